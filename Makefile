@@ -1,0 +1,45 @@
+# intent: reproducible study of self-supervised intention-to-interact prediction.
+# `make` alone lists the targets.
+.DEFAULT_GOAL := help
+SHELL := /bin/bash
+
+VENV    := .venv
+PY      := $(VENV)/bin/python
+STAMP   := $(VENV)/.installed
+REQS    := environment/requirements.txt
+QUICK   ?= 0
+DATA    ?= coffee
+SEED    ?= 0
+
+.PHONY: help setup reproduce test lab bench clean
+
+help: ## list the targets
+	@grep -hE '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  make %-10s %s\n", $$1, $$2}'
+	@echo "  variables: QUICK=1 (small data, few runs), DATA=coffee|waiter|info|path/to/recording, SEED=0"
+
+$(STAMP): $(REQS)
+	@test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r $(REQS)
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m ipykernel install --sys-prefix --name python3 --display-name "Python 3 (intent .venv)" >/dev/null
+	@touch $(STAMP)
+
+setup: $(STAMP) ## build .venv from environment/requirements.txt (idempotent) and register its python3 kernel
+
+reproduce: setup ## run every notebook on the embedded simulated data into reports/*.html (QUICK=1 for a <= 2 min run)
+	$(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,)
+
+test: setup ## run the test suite
+	$(PY) -m pytest -q tests
+
+lab: setup ## open the notebooks in JupyterLab
+	$(VENV)/bin/jupyter lab --notebook-dir=notebooks
+
+bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results/
+	@mkdir -p benchmarks/results
+	@set -e; for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b; done
+
+clean: ## remove caches and rendered reports (keeps .venv)
+	rm -rf .cache .pytest_cache reports/*.html reports/*.json benchmarks/results/*.tmp
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +
