@@ -1,0 +1,52 @@
+"""intent: predict whether a person near a service robot is about to interact with it.
+
+A reproduction and toolkit of Abbate et al. (2023), "Self-Supervised Prediction of the
+Intention to Interact with a Service Robot". The package follows the data:
+
+load -> segment -> label -> features -> models -> evaluate -> report, plus simulate and online.
+
+Units everywhere: metres, seconds, radians. Robot frame: x forward, y left, yaw
+counter-clockwise from +x. Heavy modules (torch models, simulator) are imported on first use.
+"""
+from __future__ import annotations
+
+import importlib
+
+from .features import (FEATURE_SETS, VELOCITY_TAU_S, FeatureSet, VelocityFilter, add_velocity,
+                       available_feature_sets, causal_velocity, distance, feature_matrix,
+                       get_feature_set)
+from .label import LabelledData, label_by_distance, label_by_events
+from .load import KINECT_JOINTS, SensorPose, read_kinect_json, read_tracks, read_ucy, write_tracks
+from .schema import (COLUMN_UNITS, REQUIRED_COLUMNS, YAW_COLUMNS, TrackTableError,
+                     validate_tracks, wrap_angle)
+from .segment import segment
+
+__version__ = "0.1.0"
+
+# name -> module, imported lazily (keeps `import intent` light: no torch until needed).
+_LAZY = {
+    "simulate": "simulate", "Simulation": "simulate", "write_kinect_json": "simulate",
+}
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'intent' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
+__all__ = [
+    "FEATURE_SETS", "VELOCITY_TAU_S", "FeatureSet", "VelocityFilter", "add_velocity",
+    "available_feature_sets", "causal_velocity", "distance", "feature_matrix",
+    "get_feature_set", "LabelledData", "label_by_distance", "label_by_events",
+    "KINECT_JOINTS", "SensorPose", "read_kinect_json", "read_tracks", "read_ucy",
+    "write_tracks", "COLUMN_UNITS", "REQUIRED_COLUMNS", "YAW_COLUMNS", "TrackTableError",
+    "validate_tracks", "wrap_angle", "segment", *_LAZY,
+]

@@ -1,0 +1,182 @@
+"""The paper's six feature sets (sec. 2.2) and the causal velocity they use.
+
+=====  ==================================================================  =================
+name   columns                                                             needs
+=====  ==================================================================  =================
+f1     d = hypot(x, y) (m)                                                 positions
+f2     torso_yaw (rad)                                                     torso_yaw
+f3     x, y (m)                                                            positions
+f4     f3 + sin(torso_yaw), cos(torso_yaw)                                 torso_yaw
+f5     f4 + sin(head_yaw), cos(head_yaw)                                   torso + head yaw
+f6     f5 + vx, vy (m/s)                                                   torso + head yaw
+=====  ==================================================================  =================
+
+Velocity is *causal* (from the past only) so that the same numbers come out offline and on the
+robot: finite differences of the torso position smoothed by a first-order low-pass filter with
+time constant :data:`VELOCITY_TAU_S`, starting from v = 0 at the first sample of a sequence.
+:class:`VelocityFilter` computes it one step at a time.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.signal import lfilter
+
+#: time constant of the causal velocity low-pass filter, seconds.
+VELOCITY_TAU_S = 0.5
+
+
+@dataclass(frozen=True)
+class FeatureSet:
+    """A named feature set: the columns it produces and the track-table columns it needs."""
+
+    name: str
+    columns: tuple[str, ...]
+    needs: tuple[str, ...]
+    description: str
+
+
+_POS = ("x", "y")
+_TORSO = ("sin_torso_yaw", "cos_torso_yaw")
+_HEAD = ("sin_head_yaw", "cos_head_yaw")
+FEATURE_SETS: dict[str, FeatureSet] = {
+    "f1": FeatureSet("f1", ("d",), (), "distance to the robot"),
+    "f2": FeatureSet("f2", ("torso_yaw",), ("torso_yaw",), "torso orientation"),
+    "f3": FeatureSet("f3", _POS, (), "torso position"),
+    "f4": FeatureSet("f4", _POS + _TORSO, ("torso_yaw",), "position + torso orientation"),
+    "f5": FeatureSet("f5", _POS + _TORSO + _HEAD, ("torso_yaw", "head_yaw"),
+                     "position + torso and head orientation"),
+    "f6": FeatureSet("f6", _POS + _TORSO + _HEAD + ("vx", "vy"), ("torso_yaw", "head_yaw"),
+                     "position + orientations + velocity"),
+}
+
+
+def get_feature_set(name: str) -> FeatureSet:
+    """The :class:`FeatureSet` called ``name``; a clear error lists the valid names."""
+    try:
+        return FEATURE_SETS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown feature set {name!r}; valid feature sets are "
+                         f"{', '.join(FEATURE_SETS)}") from None
+
+
+def available_feature_sets(df: pd.DataFrame) -> list[str]:
+    """Feature sets this table can give (those whose yaw columns are present)."""
+    have = {c for c in ("torso_yaw", "head_yaw") if c in df.columns and df[c].notna().any()}
+    return [n for n, fs in FEATURE_SETS.items() if set(fs.needs) <= have]
+
+
+def distance(samples: pd.DataFrame) -> np.ndarray:
+    """Distance of each sample to the robot, hypot(x, y), metres."""
+    return np.hypot(samples["x"].to_numpy(float), samples["y"].to_numpy(float))
+
+
+def causal_velocity(t, x, y, tau_s: float = VELOCITY_TAU_S) -> tuple[np.ndarray, np.ndarray]:
+    """Causal velocity (m/s) of one sequence sampled at times ``t`` (s), positions in m.
+
+    ``v_0 = 0``; ``v_k = a_k (p_k - p_{k-1}) / dt_k + (1 - a_k) v_{k-1}`` with
+    ``a_k = dt_k / (tau_s + dt_k)``. Uses only samples up to k.
+    """
+    t, x, y = (np.asarray(a, dtype=float) for a in (t, x, y))
+    n = len(t)
+    vx, vy = np.zeros(n), np.zeros(n)
+    if n < 2:
+        return vx, vy
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        raise ValueError("causal_velocity: times must be strictly increasing")
+    if np.allclose(dt, dt[0], rtol=1e-6, atol=1e-9):
+        a = dt[0] / (tau_s + dt[0])
+        b, den = [a], [1.0, -(1.0 - a)]
+        vx[1:] = lfilter(b, den, np.diff(x) / dt)
+        vy[1:] = lfilter(b, den, np.diff(y) / dt)
+        return vx, vy
+    f = VelocityFilter(tau_s)
+    for k in range(n):
+        vx[k], vy[k] = f.update(t[k], x[k], y[k])
+    return vx, vy
+
+
+class VelocityFilter:
+    """One-step version of :func:`causal_velocity`, for one tracked person."""
+
+    __slots__ = ("tau_s", "t", "x", "y", "vx", "vy")
+
+    def __init__(self, tau_s: float = VELOCITY_TAU_S):
+        self.tau_s = tau_s
+        self.t = None
+        self.x = self.y = 0.0
+        self.vx = self.vy = 0.0
+
+    def update(self, t: float, x: float, y: float) -> tuple[float, float]:
+        """Feed one sample (s, m, m); returns the velocity estimate (m/s, m/s)."""
+        if self.t is not None:
+            dt = t - self.t
+            if dt <= 0:
+                raise ValueError(f"VelocityFilter: time went from {self.t} to {t} s")
+            a = dt / (self.tau_s + dt)
+            self.vx = a * (x - self.x) / dt + (1 - a) * self.vx
+            self.vy = a * (y - self.y) / dt + (1 - a) * self.vy
+        self.t, self.x, self.y = t, x, y
+        return self.vx, self.vy
+
+
+def add_velocity(samples: pd.DataFrame, tau_s: float = VELOCITY_TAU_S) -> pd.DataFrame:
+    """Return ``samples`` with causal ``vx, vy`` (m/s) per sequence (needs sequence_id, t)."""
+    for c in ("sequence_id", "t", "x", "y"):
+        if c not in samples.columns:
+            raise ValueError(f"velocity needs column '{c}' (run intent.segment first)")
+    out = samples.copy()
+    vx = np.zeros(len(out))
+    vy = np.zeros(len(out))
+    sid = out["sequence_id"].to_numpy()
+    if len(sid) and np.any(np.diff(sid) < 0):
+        raise ValueError("velocity: samples must be sorted by (sequence_id, t)")
+    bounds = np.r_[0, np.flatnonzero(np.diff(sid)) + 1, len(sid)]
+    t, x, y = (out[c].to_numpy(float) for c in ("t", "x", "y"))
+    for s0, s1 in zip(bounds[:-1], bounds[1:]):
+        vx[s0:s1], vy[s0:s1] = causal_velocity(t[s0:s1], x[s0:s1], y[s0:s1], tau_s)
+    out["vx"], out["vy"] = vx, vy
+    return out
+
+
+def _column(samples: pd.DataFrame, col: str) -> np.ndarray:
+    if col == "d":
+        return distance(samples)
+    if col in ("x", "y", "torso_yaw", "head_yaw", "vx", "vy"):
+        return samples[col].to_numpy(float)
+    base, fn = col.split("_", 1)[1], np.sin if col.startswith("sin_") else np.cos
+    return fn(samples[base].to_numpy(float))
+
+
+def feature_matrix(samples: pd.DataFrame, name: str) -> np.ndarray:
+    """The (n_samples, k) float64 feature matrix of feature set ``name`` (f1 ... f6).
+
+    Rows are in the order of ``samples``. Raises ``ValueError`` for an unknown feature set,
+    for data lacking the yaw columns a set needs, and for NaN features (naming the sequences).
+    """
+    fs = get_feature_set(name)
+    missing = [c for c in fs.needs if c not in samples.columns or samples[c].isna().all()]
+    if missing:
+        usable = available_feature_sets(samples)
+        raise ValueError(
+            f"{name} needs {' and '.join(missing)}; this recording has "
+            f"{'only positions' if not usable or usable == ['f1', 'f3'] else 'no ' + missing[0]}; "
+            f"use {' or '.join(usable) if usable else 'f1 or f3'}")
+    if "vx" in fs.columns and not {"vx", "vy"} <= set(samples.columns):
+        samples = add_velocity(samples)
+    X = np.column_stack([_column(samples, c) for c in fs.columns]).astype(np.float64)
+    bad = ~np.isfinite(X).all(axis=1)
+    if bad.any():
+        where = (f"sequences {sorted(samples['sequence_id'].to_numpy()[bad][:5].tolist())}"
+                 if "sequence_id" in samples.columns else f"rows {np.flatnonzero(bad)[:5]}")
+        raise ValueError(f"{name}: {int(bad.sum())} samples have NaN/inf features ({where}); "
+                         "a yaw column is empty there: drop those sequences or use f1/f3")
+    return X
+
+
+__all__ = ["FEATURE_SETS", "FeatureSet", "get_feature_set", "available_feature_sets",
+           "feature_matrix", "distance", "causal_velocity", "VelocityFilter", "add_velocity",
+           "VELOCITY_TAU_S"]

@@ -1,0 +1,200 @@
+"""Self-labelling: the robot labels each sequence in hindsight (paper, sec. 3.1).
+
+Two labellers, with the same output (:class:`LabelledData`):
+
+* :func:`label_by_distance`, the coffee-machine heuristic: an interaction is detected when the
+  person stays within ``radius_m`` (1 m) of the machine for an uninterrupted ``dwell_s`` (5 s);
+  it happens at the end of that stay; the sequence ends there and its samples in the preceding
+  ``window_s`` (10 s) are positive.
+* :func:`label_by_events`, the same with interaction moments from another signal (a touch, a
+  button, the robot's camera seeing the chocolate taken).
+
+Sequences without an interaction are negative in every sample. The paper gives all samples of
+a sequence the same label, so the samples of a positive sequence earlier than the window are
+dropped by default (``drop_early_positive=True``); with ``False`` they are kept with label 0.
+Everything dropped is counted in ``LabelledData.report``.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+log = logging.getLogger("intent")
+
+SEQUENCE_COLUMNS = ("sequence_id", "track_id", "t_start", "t_end", "t_interaction", "label",
+                    "n_samples")
+
+
+@dataclass
+class LabelledData:
+    """Labelled sequences: what the classifiers train and are evaluated on.
+
+    Attributes
+    ----------
+    samples : one row per resampled sample, sorted by (sequence_id, t): the columns of
+        :func:`intent.segment` plus ``interacts`` (0/1).
+    sequences : one row per sequence: ``sequence_id, track_id, t_start, t_end`` (s),
+        ``t_interaction`` (s, NaN when none), ``label`` (0/1), ``n_samples``, and the
+        pass-through columns (``day``, ``scenario``, ``participant``, ...).
+    report : counts of what each stage kept and dropped.
+    rate_hz : sample rate of ``samples``, Hz.
+    source : where the data came from (e.g. "SIMULATED coffee scenario, seed 0").
+    """
+
+    samples: pd.DataFrame
+    sequences: pd.DataFrame
+    report: dict = field(default_factory=dict)
+    rate_hz: float = 10.0
+    source: str = ""
+
+    def subset(self, sequence_ids) -> "LabelledData":
+        """The same data restricted to ``sequence_ids`` (ids are kept as they are)."""
+        ids = np.asarray(sequence_ids)
+        samples = self.samples[self.samples["sequence_id"].isin(ids)].reset_index(drop=True)
+        sequences = self.sequences[self.sequences["sequence_id"].isin(ids)].reset_index(drop=True)
+        return LabelledData(samples, sequences, dict(self.report), self.rate_hz, self.source)
+
+    @property
+    def n_sequences(self) -> int:
+        return int(len(self.sequences))
+
+    def __repr__(self) -> str:
+        pos = int(self.sequences["label"].sum()) if len(self.sequences) else 0
+        return (f"LabelledData({self.n_sequences} sequences, {pos} positive, "
+                f"{len(self.samples)} samples at {self.rate_hz:g} Hz; {self.source or 'no source'})")
+
+
+def _check_seqs(seqs: pd.DataFrame) -> None:
+    for c in ("sequence_id", "track_id", "t", "x", "y"):
+        if c not in seqs.columns:
+            raise ValueError(f"labelling needs the output of intent.segment(); column '{c}' "
+                             "is missing")
+
+
+def _finish(seqs: pd.DataFrame, t_int: dict, *, window_s: float, drop_early_positive: bool,
+            report: dict, source: str) -> LabelledData:
+    """Truncate positive sequences at the interaction, label, build the sequence table."""
+    sid = seqs["sequence_id"].to_numpy()
+    t = seqs["t"].to_numpy()
+    ti = np.array([t_int.get(s, np.nan) for s in sid])
+    positive_seq = np.isfinite(ti)
+    after = positive_seq & (t > ti + 1e-9)
+    in_window = positive_seq & ~after & (t > ti - window_s + 1e-9)
+    early = positive_seq & ~after & ~in_window
+    keep = ~after & ~(early if drop_early_positive else np.zeros_like(early))
+    report["samples_after_interaction_dropped"] = int(after.sum())
+    report["samples_early_positive_dropped" if drop_early_positive
+           else "samples_early_positive_kept_as_0"] = int(early.sum())
+    samples = seqs.loc[keep].copy()
+    samples["interacts"] = in_window[keep].astype(int)
+    samples = samples.reset_index(drop=True)
+    samples.attrs = {}
+    passthrough = [c for c in samples.columns if c not in
+                   ("sequence_id", "track_id", "t", "x", "y", "torso_yaw", "head_yaw",
+                    "interacts")]
+    g = samples.groupby("sequence_id", sort=True)
+    sequences = g.agg(track_id=("track_id", "first"), t_start=("t", "min"), t_end=("t", "max"),
+                      n_samples=("t", "size"), **{c: (c, "first") for c in passthrough})
+    sequences = sequences.reset_index()
+    sequences["t_interaction"] = sequences["sequence_id"].map(t_int).astype(float)
+    sequences["label"] = np.isfinite(sequences["t_interaction"]).astype(int)
+    sequences = sequences[list(SEQUENCE_COLUMNS) + passthrough]
+    report["sequences"] = int(len(sequences))
+    report["positive_sequences"] = int(sequences["label"].sum())
+    report["samples"] = int(len(samples))
+    report["positive_samples"] = int(samples["interacts"].sum())
+    rate = float(seqs.attrs.get("segment_report", {}).get("rate_hz", np.nan))
+    if not np.isfinite(rate):
+        dt = np.diff(t[: min(len(t), 50)])
+        dt = dt[dt > 0]
+        rate = float(1.0 / np.median(dt)) if len(dt) else 10.0
+    return LabelledData(samples, sequences, report, rate, source)
+
+
+def _base_report(seqs: pd.DataFrame) -> dict:
+    report = dict(seqs.attrs.get("segment_report", {}))
+    report["sequences_in"] = int(seqs["sequence_id"].nunique())
+    return report
+
+
+def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: float = 5.0,
+                      window_s: float = 10.0, drop_early_positive: bool = True,
+                      source: str = "") -> LabelledData:
+    """Label sequences with the paper's distance heuristic (1 m / 5 s / 10 s).
+
+    Parameters
+    ----------
+    seqs : output of :func:`intent.segment` (uniformly resampled sequences).
+    radius_m : the person must stay within this distance of the robot, metres.
+    dwell_s : ... for this long without interruption, seconds; the interaction is at the end.
+    window_s : samples within this many seconds before the interaction are positive.
+    drop_early_positive : drop (True, the paper) or keep as 0 the earlier samples of a
+        positive sequence.
+    """
+    _check_seqs(seqs)
+    if not (radius_m > 0 and dwell_s > 0 and window_s > 0):
+        raise ValueError("radius_m, dwell_s and window_s must be positive (m, s, s)")
+    sid = seqs["sequence_id"].to_numpy()
+    t = seqs["t"].to_numpy()
+    close = np.hypot(seqs["x"].to_numpy(), seqs["y"].to_numpy()) <= radius_m
+    # Start time of the current uninterrupted close stay, per sample (NaN when not close).
+    new_run = close & np.r_[True, ~close[:-1] | (sid[1:] != sid[:-1])]
+    run_id = np.cumsum(new_run)
+    run_start = np.where(new_run, t, np.nan)
+    start_of_run = pd.Series(run_start).groupby(run_id).transform("first").to_numpy()
+    fired = close & (t - start_of_run >= dwell_s - 1e-9)
+    t_int = {}
+    if fired.any():
+        first = pd.DataFrame({"sid": sid[fired], "t": start_of_run[fired] + dwell_s})
+        t_int = first.groupby("sid")["t"].first().to_dict()
+    report = _base_report(seqs)
+    report["labeller"] = f"distance (radius {radius_m} m, dwell {dwell_s} s, window {window_s} s)"
+    return _finish(seqs, t_int, window_s=window_s, drop_early_positive=drop_early_positive,
+                   report=report, source=source)
+
+
+def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float = 10.0,
+                    max_delay_s: float = 1.0, drop_early_positive: bool = True,
+                    source: str = "") -> LabelledData:
+    """Label sequences with interaction moments from another signal.
+
+    Parameters
+    ----------
+    seqs : output of :func:`intent.segment`.
+    events : DataFrame with ``track_id`` and ``t`` (s): the moment each interaction happened
+        (a touch, a button press, a vision detection).
+    window_s : samples within this many seconds before the event are positive.
+    max_delay_s : an event up to this many seconds after its track's sequence ended still
+        belongs to it (the tracker often loses a person who is touching the robot).
+
+    Each sequence takes the first event of its track between its start and its end plus
+    ``max_delay_s``; events that match no sequence are counted in the report.
+    """
+    _check_seqs(seqs)
+    for c in ("track_id", "t"):
+        if c not in events.columns:
+            raise ValueError(f"events need columns 'track_id' and 't' (s); '{c}' is missing")
+    bounds = seqs.groupby("sequence_id").agg(track_id=("track_id", "first"),
+                                             t0=("t", "min"), t1=("t", "max")).reset_index()
+    ev = events[["track_id", "t"]].dropna().sort_values("t")
+    m = bounds.merge(ev, on="track_id", how="inner")
+    m = m[(m["t"] >= m["t0"]) & (m["t"] <= m["t1"] + max_delay_s)]
+    first = m.groupby("sequence_id")["t"].min()
+    t_int = first.to_dict()
+    report = _base_report(seqs)
+    report["labeller"] = f"events (window {window_s} s, max delay {max_delay_s} s)"
+    used = m.loc[m.groupby("sequence_id")["t"].idxmin()] if len(m) else m
+    report["events_in"] = int(len(ev))
+    report["events_unmatched"] = int(len(ev) - len(used))
+    if report["events_unmatched"]:
+        log.info("label_by_events: %d of %d events match no sequence (outside the social "
+                 "space, or a second event of one sequence)", report["events_unmatched"],
+                 len(ev))
+    return _finish(seqs, t_int, window_s=window_s, drop_early_positive=drop_early_positive,
+                   report=report, source=source)
+
+
+__all__ = ["LabelledData", "label_by_distance", "label_by_events", "SEQUENCE_COLUMNS"]

@@ -1,0 +1,260 @@
+"""Loaders: recordings on disk -> the track table (see :mod:`intent.schema`).
+
+Supported formats, chosen by file suffix:
+
+* ``.csv`` / ``.parquet``: a track table as written by :func:`write_tracks`.
+* ``.json``: the Azure Kinect Body Tracking SDK ``offline_processor`` output, mapped to the
+  robot frame with a :class:`SensorPose`.
+* UCY / ETH ``obsmat.txt`` annotations via :func:`read_ucy` (positions only).
+"""
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .schema import TrackTableError, validate_tracks, wrap_angle
+
+log = logging.getLogger("intent")
+
+# Azure Kinect Body Tracking joint order (k4abt_joint_id_t).
+KINECT_JOINTS: tuple[str, ...] = (
+    "PELVIS", "SPINE_NAVEL", "SPINE_CHEST", "NECK", "CLAVICLE_LEFT", "SHOULDER_LEFT",
+    "ELBOW_LEFT", "WRIST_LEFT", "HAND_LEFT", "HANDTIP_LEFT", "THUMB_LEFT", "CLAVICLE_RIGHT",
+    "SHOULDER_RIGHT", "ELBOW_RIGHT", "WRIST_RIGHT", "HAND_RIGHT", "HANDTIP_RIGHT",
+    "THUMB_RIGHT", "HIP_LEFT", "KNEE_LEFT", "ANKLE_LEFT", "FOOT_LEFT", "HIP_RIGHT",
+    "KNEE_RIGHT", "ANKLE_RIGHT", "FOOT_RIGHT", "HEAD", "NOSE", "EYE_LEFT", "EAR_LEFT",
+    "EYE_RIGHT", "EAR_RIGHT",
+)
+J = {name: i for i, name in enumerate(KINECT_JOINTS)}
+N_KINECT_JOINTS = len(KINECT_JOINTS)
+
+
+@dataclass(frozen=True)
+class SensorPose:
+    """Where the depth sensor sits in the robot frame and how it is tilted.
+
+    Parameters
+    ----------
+    height_m : height of the sensor's optical centre above the floor, metres.
+    pitch_rad : downward tilt of the optical axis, radians (positive = looking down).
+    x_m, y_m : position of the sensor in the robot frame, metres (x forward, y left).
+    yaw_rad : direction of the optical axis in the robot frame, radians, counter-clockwise
+        from +x (0 = the sensor looks along the robot's x axis).
+
+    The Kinect depth camera frame is +x right, +y down, +z forward (the optical axis).
+    :meth:`camera_to_robot` maps camera points (metres) to robot-frame points
+    (x forward, y left, z up from the floor); :meth:`robot_to_camera` is its inverse.
+    """
+
+    height_m: float
+    pitch_rad: float = 0.0
+    x_m: float = 0.0
+    y_m: float = 0.0
+    yaw_rad: float = 0.0
+
+    def __post_init__(self):
+        for name in ("height_m", "pitch_rad", "x_m", "y_m", "yaw_rad"):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f"SensorPose.{name} must be a finite number")
+        if not 0.0 <= self.height_m <= 10.0:
+            raise ValueError(f"SensorPose.height_m = {self.height_m} m: expected 0-10 m "
+                             "(metres above the floor; millimetres? divide by 1000)")
+        if abs(self.pitch_rad) > np.pi / 2:
+            raise ValueError(f"SensorPose.pitch_rad = {self.pitch_rad}: expected radians in "
+                             "[-pi/2, pi/2] (degrees? use numpy.deg2rad)")
+
+    def _rotation(self) -> np.ndarray:
+        """3x3 matrix R with robot_vector = R @ camera_vector."""
+        p, c, s = self.pitch_rad, np.cos(self.pitch_rad), np.sin(self.pitch_rad)
+        del p
+        # Camera axes expressed in the level sensor frame (forward, left, up).
+        x_cam = np.array([0.0, -1.0, 0.0])          # right
+        y_cam = np.array([-s, 0.0, -c])             # down, tilted back by the pitch
+        z_cam = np.array([c, 0.0, -s])              # optical axis, tilted down by the pitch
+        level = np.column_stack([x_cam, y_cam, z_cam])
+        cy, sy = np.cos(self.yaw_rad), np.sin(self.yaw_rad)
+        yaw = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+        return yaw @ level
+
+    def camera_to_robot(self, points_m: np.ndarray) -> np.ndarray:
+        """Camera-frame points (..., 3) in metres -> robot frame (x fwd, y left, z up), m."""
+        pts = np.asarray(points_m, dtype=float)
+        out = pts @ self._rotation().T
+        out = out + np.array([self.x_m, self.y_m, self.height_m])
+        return out
+
+    def robot_to_camera(self, points_m: np.ndarray) -> np.ndarray:
+        """Robot-frame points (..., 3) in metres (z up from the floor) -> camera frame, m."""
+        pts = np.asarray(points_m, dtype=float) - np.array([self.x_m, self.y_m, self.height_m])
+        return pts @ self._rotation()
+
+
+def _planar_yaw_from_left(left_xy: np.ndarray) -> np.ndarray:
+    """Facing direction (rad) of a body whose left-pointing vector is ``left_xy`` (..., 2):
+    the facing is the left vector turned 90 degrees clockwise."""
+    return np.arctan2(-left_xy[..., 0], left_xy[..., 1])
+
+
+def skeleton_to_pose(joints_robot_m: np.ndarray) -> dict[str, np.ndarray]:
+    """Planar pose from 32-joint skeletons already in the robot frame.
+
+    ``joints_robot_m`` is (n, 32, 3) in metres (x forward, y left, z up). Returns arrays
+    ``x, y`` (m) and ``torso_yaw, head_yaw`` (rad):
+
+    * position: mean of PELVIS and SPINE_NAVEL projected on the floor (drop z). These two
+      joints are the most stable of the Kinect skeleton (they move least with arm gestures and
+      head turns) and sit over the feet of a standing person.
+    * torso yaw: perpendicular of the shoulder line (SHOULDER_RIGHT -> SHOULDER_LEFT) plus the
+      hip line (HIP_RIGHT -> HIP_LEFT) at half weight: the chest direction, steadied by the
+      hips where the shoulders are noisy. A left/right swap of the tracker flips it by 180
+      degrees, as on a real Kinect.
+    * head yaw: perpendicular of the ear line (EAR_RIGHT -> EAR_LEFT) plus the direction from
+      the mid-ear point to the NOSE: ears give the head's axis, the nose resolves front/back.
+    """
+    P = np.asarray(joints_robot_m, dtype=float)
+    xy = 0.5 * (P[:, J["PELVIS"], :2] + P[:, J["SPINE_NAVEL"], :2])
+    left_torso = (P[:, J["SHOULDER_LEFT"], :2] - P[:, J["SHOULDER_RIGHT"], :2]) + 0.5 * (
+        P[:, J["HIP_LEFT"], :2] - P[:, J["HIP_RIGHT"], :2])
+    torso = _planar_yaw_from_left(left_torso)
+    ear_left = P[:, J["EAR_LEFT"], :2] - P[:, J["EAR_RIGHT"], :2]
+    ear_dir = np.column_stack([ear_left[:, 1], -ear_left[:, 0]])
+    ear_dir /= np.maximum(np.linalg.norm(ear_dir, axis=1, keepdims=True), 1e-9)
+    nose = P[:, J["NOSE"], :2] - 0.5 * (P[:, J["EAR_LEFT"], :2] + P[:, J["EAR_RIGHT"], :2])
+    nose /= np.maximum(np.linalg.norm(nose, axis=1, keepdims=True), 1e-9)
+    head_vec = ear_dir + nose
+    head = np.arctan2(head_vec[:, 1], head_vec[:, 0])
+    return {"x": xy[:, 0], "y": xy[:, 1], "torso_yaw": wrap_angle(torso),
+            "head_yaw": wrap_angle(head)}
+
+
+def _kinect_error(path, where: str, what: str) -> TrackTableError:
+    return TrackTableError(
+        f"{path}: not Azure Kinect offline_processor JSON: {what} at {where}. Expected "
+        "top-level 'frames', each with 'timestamp_usec', 'frame_id', 'bodies'; each body "
+        "'body_id' and 'joint_positions' (32 x [x, y, z] mm, depth camera frame).")
+
+
+def read_kinect_json(path, sensor_pose: SensorPose) -> pd.DataFrame:
+    """Read Azure Kinect Body Tracking JSON into the track table (robot frame).
+
+    ``joint_positions`` are millimetres in the depth camera frame; ``sensor_pose`` says where
+    the camera sits in the robot frame. See :func:`skeleton_to_pose` for which joints give
+    position, torso yaw and head yaw. ``t`` is ``timestamp_usec * 1e-6`` seconds.
+    """
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise TrackTableError(f"{path}: invalid JSON ({exc}); is the file complete?") from exc
+    if not isinstance(doc, dict) or "frames" not in doc:
+        raise _kinect_error(path, "top level", "missing key 'frames'")
+    frames = doc["frames"]
+    if not isinstance(frames, list):
+        raise _kinect_error(path, "frames", "'frames' is not a list")
+    ids, ts, joints = [], [], []
+    for fi, frame in enumerate(frames):
+        for key in ("timestamp_usec", "bodies"):
+            if key not in frame:
+                raise _kinect_error(path, f"frames[{fi}]", f"missing key '{key}'")
+        t = float(frame["timestamp_usec"]) * 1e-6
+        for bi, body in enumerate(frame["bodies"]):
+            for key in ("body_id", "joint_positions"):
+                if key not in body:
+                    raise _kinect_error(path, f"frames[{fi}].bodies[{bi}]", f"missing key '{key}'")
+            jp = np.asarray(body["joint_positions"], dtype=float)
+            if jp.shape != (N_KINECT_JOINTS, 3):
+                raise _kinect_error(path, f"frames[{fi}].bodies[{bi}].joint_positions",
+                                    f"shape {jp.shape}, expected (32, 3)")
+            ids.append(body["body_id"])
+            ts.append(t)
+            joints.append(jp)
+    if not joints:
+        raise TrackTableError(f"{path}: the Kinect recording has {len(frames)} frames but no "
+                              "bodies; nothing to load.")
+    cam = np.stack(joints) * 1e-3                    # mm -> m
+    robot = sensor_pose.camera_to_robot(cam)
+    pose = skeleton_to_pose(robot)
+    df = pd.DataFrame({"track_id": np.asarray(ids), "t": np.asarray(ts), **pose})
+    return validate_tracks(df, source=str(path))
+
+
+def read_tracks(path, *, sensor_pose: SensorPose | None = None) -> pd.DataFrame:
+    """Read a recording into the track table (see :mod:`intent.schema`).
+
+    ``.csv`` and ``.parquet`` hold the track table itself (metres, seconds, radians, robot
+    frame); ``.json`` is Azure Kinect Body Tracking output and needs ``sensor_pose``.
+    The result has ``.attrs["load_report"]`` counting what was sorted or dropped.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such recording")
+    if path.stat().st_size == 0:
+        raise TrackTableError(f"{path}: the file is empty (0 bytes)")
+    suffix = path.suffix.lower()
+    if suffix == ".json":
+        if sensor_pose is None:
+            raise TrackTableError(
+                f"{path}: Kinect JSON needs sensor_pose=intent.SensorPose(height_m=..., "
+                "pitch_rad=...) to map skeletons from the camera to the robot frame")
+        return read_kinect_json(path, sensor_pose)
+    if suffix == ".csv":
+        try:
+            df = pd.read_csv(path)
+        except pd.errors.EmptyDataError as exc:
+            raise TrackTableError(f"{path}: the CSV file has no header or rows") from exc
+    elif suffix in (".parquet", ".pq"):
+        df = pd.read_parquet(path)
+    else:
+        raise TrackTableError(f"{path}: unknown format '{suffix}'; use .csv, .parquet "
+                              "(a track table) or .json (Azure Kinect body tracking)")
+    return validate_tracks(df, source=str(path))
+
+
+def write_tracks(df: pd.DataFrame, path) -> Path:
+    """Write a track table to ``.csv`` or ``.parquet`` (chosen by suffix); returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        df.to_csv(path, index=False)
+    elif suffix in (".parquet", ".pq"):
+        df.to_parquet(path, index=False)
+    else:
+        raise ValueError(f"{path}: write_tracks writes .csv or .parquet, not '{suffix}'")
+    return path
+
+
+def read_ucy(path, *, origin_xy: tuple[float, float] = (0.0, 0.0),
+             facing_rad: float = 0.0, fps: float = 25.0) -> pd.DataFrame:
+    """Read a UCY/ETH ``obsmat.txt`` (positions only) into the track table.
+
+    The file has 8 whitespace-separated columns ``frame, pedestrian_id, pos_x, pos_z, pos_y,
+    v_x, v_z, v_y`` in metres in a world ground plane; ``t = frame / fps`` seconds. The robot
+    frame is put at ``origin_xy`` (world metres) with its x axis along ``facing_rad`` (world
+    radians), so a point of interest of the scene plays the robot. No yaw columns.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such obsmat file")
+    raw = np.loadtxt(path, ndmin=2)
+    if raw.shape[1] != 8:
+        raise TrackTableError(f"{path}: expected 8 columns (frame, id, x, z, y, vx, vz, vy), "
+                              f"found {raw.shape[1]}")
+    wx, wy = raw[:, 2] - origin_xy[0], raw[:, 4] - origin_xy[1]
+    c, s = np.cos(facing_rad), np.sin(facing_rad)
+    df = pd.DataFrame({
+        "track_id": raw[:, 1].astype(int),
+        "t": raw[:, 0] / fps,
+        "x": c * wx + s * wy,
+        "y": -s * wx + c * wy,
+    })
+    return validate_tracks(df, source=str(path))
+
+
+__all__ = ["KINECT_JOINTS", "SensorPose", "skeleton_to_pose", "read_kinect_json",
+           "read_tracks", "write_tracks", "read_ucy"]

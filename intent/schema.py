@@ -1,0 +1,173 @@
+"""The track table: the one data model every stage reads.
+
+One row per tracked person per frame, as a pandas DataFrame (Parquet or CSV on disk):
+
+=============  ========  ======================================================================
+column         unit      meaning
+=============  ========  ======================================================================
+``track_id``   --        tracker identity of the person (int or str); one person may get
+                         several ids (ID switches), one id may be reused after a track ended
+``t``          s         timestamp of the frame (any origin; increasing within a track)
+``x``          m         torso position, robot frame: x forward (away from the robot)
+``y``          m         torso position, robot frame: y to the robot's left
+``torso_yaw``  rad       OPTIONAL. direction the chest points, counter-clockwise from +x
+``head_yaw``   rad       OPTIONAL. direction the face points, counter-clockwise from +x
+=============  ========  ======================================================================
+
+The origin is the robot (or the coffee machine): ``hypot(x, y)`` is the distance to it. Yaw
+angles are wrapped to (-pi, pi]. Position-only trackers (2D lidar leg trackers, overhead
+cameras, ETH/UCY annotations) have no yaw columns: such data loads and works with the feature
+sets that do not need them (f1, f3). Any other column (``scenario``, ``day``, ``participant``,
+...) passes through every stage; it is taken as constant per track.
+
+:func:`validate_tracks` is the single gate every loader and stage goes through: it raises
+:class:`TrackTableError` naming the source, column and row and the likely fix, and it counts
+whatever it changes (sorted rows, dropped rows) in a report, never silently.
+"""
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+
+log = logging.getLogger("intent")
+
+REQUIRED_COLUMNS: tuple[str, ...] = ("track_id", "t", "x", "y")
+YAW_COLUMNS: tuple[str, ...] = ("torso_yaw", "head_yaw")
+NUMERIC_COLUMNS: tuple[str, ...] = ("t", "x", "y", *YAW_COLUMNS)
+COLUMN_UNITS: dict[str, str] = {
+    "track_id": "-", "t": "s", "x": "m", "y": "m", "torso_yaw": "rad", "head_yaw": "rad",
+}
+#: |x| or |y| above this (metres) means the positions are almost surely millimetres.
+MAX_ABS_POSITION_M = 50.0
+#: |yaw| above this (radians) means the angles are almost surely degrees.
+MAX_ABS_YAW_RAD = 2 * np.pi + 0.1
+
+
+class TrackTableError(ValueError):
+    """A track table (or recording) is malformed; the message names where and the fix."""
+
+
+def wrap_angle(a):
+    """Wrap angles (radians) to (-pi, pi]."""
+    a = np.asarray(a, dtype=float)
+    return np.pi - np.mod(np.pi - a, 2 * np.pi)
+
+
+def _first_bad_row(mask: np.ndarray, index) -> object:
+    return index[int(np.flatnonzero(mask)[0])]
+
+
+def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.DataFrame:
+    """Check a track table and return a clean copy sorted by (track_id, t).
+
+    Parameters
+    ----------
+    df : DataFrame with at least ``track_id, t, x, y`` (see the module docstring).
+    source : name of the file or object, used in every error message.
+
+    Returns
+    -------
+    DataFrame, sorted by track then time, with float columns, yaw wrapped to (-pi, pi], and
+    ``.attrs["load_report"]``: a dict counting rows in, rows out, rows re-sorted, exact
+    duplicate rows dropped and rows with NaN positions dropped.
+
+    Raises
+    ------
+    TrackTableError
+        empty table; missing required column; non-numeric values (names the first bad row);
+        positions that look like millimetres (|x| or |y| > 50); yaw that looks like degrees
+        (|yaw| > 2 pi); the same timestamp twice within a track with different values.
+    """
+    if df is None or len(df) == 0:
+        raise TrackTableError(f"{source}: the track table is empty (no rows). "
+                              "Check the file holds data and the right separator/format.")
+    missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
+    if missing:
+        raise TrackTableError(
+            f"{source}: missing required column(s) {missing}; found {list(df.columns)}. "
+            f"A track table needs {list(REQUIRED_COLUMNS)} (t in s, x/y in m, robot frame) and "
+            f"optionally {list(YAW_COLUMNS)} (rad); rename your columns to these names.")
+    df = df.copy()
+    report = {"rows_in": int(len(df))}
+    for col in NUMERIC_COLUMNS:
+        if col not in df.columns:
+            continue
+        values = pd.to_numeric(df[col], errors="coerce")
+        bad = values.isna().to_numpy() & df[col].notna().to_numpy()
+        if bad.any():
+            row = _first_bad_row(bad, df.index)
+            raise TrackTableError(
+                f"{source}: column '{col}' has non-numeric values ({int(bad.sum())} rows), "
+                f"first at row {row}: {df.loc[row, col]!r}. Expected numbers in "
+                f"{COLUMN_UNITS[col]}; fix or remove these rows.")
+        df[col] = values.astype(float)
+    if df["track_id"].isna().any():
+        row = _first_bad_row(df["track_id"].isna().to_numpy(), df.index)
+        raise TrackTableError(f"{source}: column 'track_id' is empty at row {row}; "
+                              "every row needs the id of the tracked person.")
+    if df["t"].isna().any():
+        row = _first_bad_row(df["t"].isna().to_numpy(), df.index)
+        raise TrackTableError(f"{source}: column 't' is NaN at row {row}; every frame needs "
+                              "a timestamp in seconds.")
+    for col in ("x", "y"):
+        big = (df[col].abs() > MAX_ABS_POSITION_M).to_numpy()
+        if big.any():
+            row = _first_bad_row(big, df.index)
+            raise TrackTableError(
+                f"{source}: column '{col}' has |{col}| > {MAX_ABS_POSITION_M:g} at row {row} "
+                f"({df.loc[row, col]:g}): positions look like millimetres. The track table is "
+                f"in metres: divide x and y by 1000.")
+    for col in YAW_COLUMNS:
+        if col in df.columns:
+            big = (df[col].abs() > MAX_ABS_YAW_RAD).to_numpy()
+            if big.any():
+                row = _first_bad_row(big, df.index)
+                raise TrackTableError(
+                    f"{source}: column '{col}' has |{col}| > 2*pi at row {row} "
+                    f"({df.loc[row, col]:g}): angles look like degrees. The track table is in "
+                    f"radians: apply numpy.deg2rad to {col}.")
+            df[col] = wrap_angle(df[col].to_numpy())
+    # NaN positions: dropped and counted (a tracker may emit empty detections).
+    nan_pos = df["x"].isna() | df["y"].isna()
+    report["rows_nan_position_dropped"] = int(nan_pos.sum())
+    if nan_pos.any():
+        log.warning("%s: dropped %d rows with NaN x or y (first at row %s)", source,
+                    int(nan_pos.sum()), df.index[nan_pos.to_numpy()][0])
+        df = df.loc[~nan_pos]
+        if len(df) == 0:
+            raise TrackTableError(f"{source}: every row has NaN x or y; nothing to load.")
+    # Sort by (track, time), counting rows that were out of order.
+    order = np.lexsort((df["t"].to_numpy(), pd.factorize(df["track_id"])[0]))
+    report["rows_resorted"] = int((order != np.arange(len(order))).sum())
+    if report["rows_resorted"]:
+        log.warning("%s: %d rows were not sorted by (track_id, t); sorted them", source,
+                    report["rows_resorted"])
+    df = df.iloc[order]
+    exact_dup = df.duplicated(keep="first")
+    report["rows_duplicate_dropped"] = int(exact_dup.sum())
+    if exact_dup.any():
+        log.warning("%s: dropped %d exact duplicate rows", source, int(exact_dup.sum()))
+        df = df.loc[~exact_dup]
+    same_t = df.duplicated(subset=["track_id", "t"], keep=False)
+    if same_t.any():
+        row = df.index[same_t.to_numpy()][0]
+        raise TrackTableError(
+            f"{source}: track {df.loc[row, 'track_id']!r} has two different rows at the same "
+            f"time t={df.loc[row, 't']:g} s (row {row}). Each track needs one row per "
+            "timestamp: remove the duplicate frames or give the two people different ids.")
+    df = df.reset_index(drop=True)
+    report["rows_out"] = int(len(df))
+    report["tracks"] = int(df["track_id"].nunique())
+    df.attrs["load_report"] = report
+    return df
+
+
+def yaw_columns_present(df: pd.DataFrame) -> tuple[str, ...]:
+    """The yaw columns this table has with at least one value."""
+    return tuple(c for c in YAW_COLUMNS if c in df.columns and df[c].notna().any())
+
+
+__all__ = ["REQUIRED_COLUMNS", "YAW_COLUMNS", "COLUMN_UNITS", "TrackTableError",
+           "validate_tracks", "wrap_angle", "yaw_columns_present"]
