@@ -1,0 +1,85 @@
+"""Feature sets: exact columns, causal velocity, clear errors."""
+import numpy as np
+import pandas as pd
+import pytest
+
+import intent
+from conftest import passer, walker
+
+
+@pytest.fixture
+def samples():
+    tracks = pd.concat([walker(track_id=1, yaw=2.0), passer(track_id=2, t0=0.5)])
+    return intent.label_by_distance(intent.segment(tracks)).samples
+
+
+def test_f1_is_the_distance(samples):
+    np.testing.assert_allclose(intent.feature_matrix(samples, "f1")[:, 0],
+                               np.hypot(samples["x"], samples["y"]))
+
+
+def test_sin_cos_columns_match(samples):
+    X = intent.feature_matrix(samples, "f5")
+    assert X.shape[1] == 6
+    np.testing.assert_allclose(X[:, :2], samples[["x", "y"]].to_numpy())
+    np.testing.assert_allclose(X[:, 2], np.sin(samples["torso_yaw"]))
+    np.testing.assert_allclose(X[:, 3], np.cos(samples["torso_yaw"]))
+    np.testing.assert_allclose(X[:, 4], np.sin(samples["head_yaw"]))
+    np.testing.assert_allclose(X[:, 5], np.cos(samples["head_yaw"]))
+    np.testing.assert_allclose(intent.feature_matrix(samples, "f2")[:, 0], samples["torso_yaw"])
+
+
+@pytest.mark.parametrize("name, k", [("f1", 1), ("f2", 1), ("f3", 2), ("f4", 4), ("f5", 6), ("f6", 8)])
+def test_feature_set_widths(samples, name, k):
+    assert intent.feature_matrix(samples, name).shape == (len(samples), k)
+
+
+def test_causal_velocity_of_a_walker_after_warm_up():
+    tr = passer(speed=1.2, lateral=2.0)
+    seqs = intent.segment(tr, rate_hz=10.0)
+    X = intent.feature_matrix(seqs, "f6")
+    t = seqs["t"].to_numpy() - seqs["t"].iloc[0]
+    warm = t > 2.0
+    np.testing.assert_allclose(X[warm, 7], 1.2, atol=0.05)
+    np.testing.assert_allclose(X[warm, 6], 0.0, atol=0.05)
+    assert X[0, 6] == 0 and X[0, 7] == 0
+
+
+def test_velocity_is_causal_and_matches_the_one_step_filter():
+    rng = np.random.default_rng(1)
+    t = np.arange(50) * 0.1
+    x, y = np.cumsum(rng.normal(size=50)) * 0.05, np.cumsum(rng.normal(size=50)) * 0.05
+    vx, vy = intent.causal_velocity(t, x, y)
+    vx_prefix, _ = intent.causal_velocity(t[:20], x[:20], y[:20])
+    np.testing.assert_allclose(vx[:20], vx_prefix)
+    f = intent.VelocityFilter()
+    step = np.array([f.update(*a) for a in zip(t, x, y)])
+    np.testing.assert_allclose(step[:, 0], vx, atol=1e-12)
+    np.testing.assert_allclose(step[:, 1], vy, atol=1e-12)
+    # Irregular sampling uses the same recursion.
+    t2 = np.cumsum(rng.uniform(0.05, 0.15, 50))
+    f = intent.VelocityFilter()
+    step = np.array([f.update(*a) for a in zip(t2, x, y)])
+    np.testing.assert_allclose(intent.causal_velocity(t2, x, y)[0], step[:, 0])
+
+
+def test_unknown_feature_set_lists_the_valid_ones(samples):
+    with pytest.raises(ValueError, match="unknown feature set 'f7'; valid feature sets are f1, f2, f3, f4, f5, f6"):
+        intent.feature_matrix(samples, "f7")
+
+
+def test_yaw_sets_on_position_only_data_name_the_fix(samples):
+    pos = samples.drop(columns=["torso_yaw", "head_yaw"])
+    for name in ("f2", "f4", "f5", "f6"):
+        with pytest.raises(ValueError, match=f"{name} needs torso_yaw.*only positions; use f1 or f3"):
+            intent.feature_matrix(pos, name)
+    no_head = samples.drop(columns=["head_yaw"])
+    with pytest.raises(ValueError, match="f5 needs head_yaw; this recording has no head_yaw; use f1 or f2 or f3 or f4"):
+        intent.feature_matrix(no_head, "f5")
+
+
+def test_nan_features_are_refused_naming_the_sequence(samples):
+    s = samples.copy()
+    s.loc[s.index[3], "head_yaw"] = np.nan
+    with pytest.raises(ValueError, match=r"1 samples have NaN.*sequences \[0\]"):
+        intent.feature_matrix(s, "f5")

@@ -1,0 +1,203 @@
+"""Loaders and validation: known bodies, known files, every bad input named."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import intent
+from intent.load import J, N_KINECT_JOINTS
+
+
+def body_joints(x, y, torso_yaw, head_yaw):
+    """A simple 32-joint standing body in the robot frame (metres, z up)."""
+    P = np.zeros((N_KINECT_JOINTS, 3))
+    fwd = np.array([np.cos(torso_yaw), np.sin(torso_yaw)])
+    left = np.array([-np.sin(torso_yaw), np.cos(torso_yaw)])
+    hfwd = np.array([np.cos(head_yaw), np.sin(head_yaw)])
+    hleft = np.array([-np.sin(head_yaw), np.cos(head_yaw)])
+    c = np.array([x, y])
+    P[:] = [x, y, 0.95]
+    P[J["SPINE_NAVEL"]] = [x, y, 1.10]
+    P[J["SPINE_CHEST"]] = [x, y, 1.30]
+    P[J["NECK"]] = [x, y, 1.50]
+    P[J["SHOULDER_LEFT"]] = [*(c + 0.2 * left), 1.45]
+    P[J["SHOULDER_RIGHT"]] = [*(c - 0.2 * left), 1.45]
+    P[J["HIP_LEFT"]] = [*(c + 0.1 * left), 0.95]
+    P[J["HIP_RIGHT"]] = [*(c - 0.1 * left), 0.95]
+    P[J["HEAD"]] = [x, y, 1.65]
+    P[J["EAR_LEFT"]] = [*(c + 0.08 * hleft), 1.65]
+    P[J["EAR_RIGHT"]] = [*(c - 0.08 * hleft), 1.65]
+    P[J["NOSE"]] = [*(c + 0.1 * hfwd), 1.62]
+    return P
+
+
+def kinect_doc(bodies_per_frame, pose, t0_usec=1_000_000, rate_hz=30.0):
+    frames = []
+    for k, bodies in enumerate(bodies_per_frame):
+        fr = {"timestamp_usec": int(t0_usec + k * 1e6 / rate_hz), "frame_id": k, "bodies": []}
+        for bid, P in bodies:
+            cam_mm = pose.robot_to_camera(P) * 1000.0
+            fr["bodies"].append({"body_id": bid, "joint_positions": cam_mm.tolist(),
+                                 "joint_orientations": [[1.0, 0.0, 0.0, 0.0]] * 32})
+        frames.append(fr)
+    return {"frames": frames, "joint_names": list(intent.KINECT_JOINTS)}
+
+
+@pytest.mark.parametrize("pose", [intent.SensorPose(height_m=1.3),
+                                  intent.SensorPose(height_m=2.2, pitch_rad=0.35),
+                                  intent.SensorPose(height_m=1.8, pitch_rad=0.2, x_m=0.1,
+                                                    y_m=-0.2, yaw_rad=0.3)])
+def test_kinect_body_round_trips_to_robot_frame(tmp_path, pose):
+    truth = [(2.0, 0.0, np.pi, np.pi), (1.5, 0.8, 2.5, -2.9), (3.0, -1.0, np.pi / 2, 2.0)]
+    frames = [[(7, body_joints(*truth[0])), (9, body_joints(*truth[1]))],
+              [(7, body_joints(*truth[0])), (9, body_joints(*truth[2]))]]
+    path = tmp_path / "rec.json"
+    path.write_text(json.dumps(kinect_doc(frames, pose)))
+    df = intent.read_tracks(path, sensor_pose=pose)
+    assert list(df["track_id"]) == [7, 7, 9, 9]
+    np.testing.assert_allclose(df["t"], [1.0, 1.0 + 1 / 30, 1.0, 1.0 + 1 / 30], atol=1e-6)
+    first = df.iloc[0]
+    assert first["x"] == pytest.approx(2.00, abs=0.02) and first["y"] == pytest.approx(0, abs=0.02)
+    for row, (x, y, ty, hy) in zip(df.iloc[[0, 2, 3]].itertuples(), truth):
+        assert (row.x, row.y) == pytest.approx((x, y), abs=0.02)
+        assert intent.wrap_angle(row.torso_yaw - ty) == pytest.approx(0, abs=0.02)
+        assert intent.wrap_angle(row.head_yaw - hy) == pytest.approx(0, abs=0.02)
+
+
+def test_level_sensor_body_two_metres_ahead_is_at_x_2(tmp_path):
+    pose = intent.SensorPose(height_m=1.0)
+    # Straight in front of a level camera 2 m along its optical axis (+z), mm, camera frame.
+    cam = pose.robot_to_camera(body_joints(2.0, 0.0, np.pi, np.pi))
+    assert cam[J["PELVIS"]][2] == pytest.approx(2.0)
+    path = tmp_path / "one.json"
+    path.write_text(json.dumps(kinect_doc([[(1, body_joints(2.0, 0.0, np.pi, np.pi))]], pose)))
+    df = intent.read_tracks(path, sensor_pose=pose)
+    assert df.loc[0, "x"] == pytest.approx(2.0, abs=0.02)
+    assert df.loc[0, "y"] == pytest.approx(0.0, abs=0.02)
+
+
+@pytest.mark.parametrize("doc, where", [
+    ({"no_frames": []}, "missing key 'frames' at top level"),
+    ({"frames": [{"frame_id": 0, "bodies": []}]}, "frames[0]"),
+    ({"frames": [{"timestamp_usec": 0, "bodies": [{"body_id": 1}]}]}, "frames[0].bodies[0]"),
+    ({"frames": [{"timestamp_usec": 0, "bodies": [{"body_id": 1, "joint_positions": [[0, 0, 0]]}]}]},
+     "joint_positions"),
+])
+def test_kinect_schema_errors_name_the_key_path(tmp_path, doc, where):
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(intent.TrackTableError, match=rf"bad.json.*{where.replace('[', '.').replace(']', '.')}"):
+        intent.read_tracks(path, sensor_pose=intent.SensorPose(1.0))
+
+
+def test_kinect_json_needs_a_sensor_pose(tmp_path):
+    path = tmp_path / "a.json"
+    path.write_text(json.dumps({"frames": []}))
+    with pytest.raises(intent.TrackTableError, match="sensor_pose"):
+        intent.read_tracks(path)
+
+
+def good_table():
+    return pd.DataFrame({"track_id": [1, 1, 1], "t": [0.0, 0.1, 0.2], "x": [2.0, 1.9, 1.8],
+                         "y": [0.0, 0.0, 0.0], "torso_yaw": [3.0, 3.0, 3.0],
+                         "head_yaw": [3.0, 3.0, 3.1]})
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_csv_and_parquet_round_trip(tmp_path, suffix):
+    df = good_table().assign(day=2)
+    path = intent.write_tracks(df, tmp_path / f"rec{suffix}")
+    back = intent.read_tracks(path)
+    pd.testing.assert_frame_equal(back, df, check_dtype=False)
+    assert back.attrs["load_report"]["rows_out"] == 3
+
+
+def _write(tmp_path, df, name="rec.csv"):
+    path = tmp_path / name
+    df.to_csv(path, index=False)
+    return path
+
+
+def test_missing_column_is_named(tmp_path):
+    path = _write(tmp_path, good_table().drop(columns="y"))
+    with pytest.raises(intent.TrackTableError, match=r"rec.csv: missing required column.*'y'"):
+        intent.read_tracks(path)
+
+
+def test_non_numeric_value_names_column_and_row(tmp_path):
+    df = good_table().astype({"x": object})
+    df.loc[1, "x"] = "1,9"
+    with pytest.raises(intent.TrackTableError, match=r"column 'x' has non-numeric.*row 1.*'1,9'"):
+        intent.read_tracks(_write(tmp_path, df))
+
+
+def test_millimetres_are_refused_with_the_fix(tmp_path):
+    df = good_table()
+    df["x"] *= 1000
+    with pytest.raises(intent.TrackTableError, match="millimetres.*divide x and y by 1000"):
+        intent.read_tracks(_write(tmp_path, df))
+
+
+def test_degrees_are_refused_with_the_fix(tmp_path):
+    df = good_table()
+    df["head_yaw"] = [170.0, 175.0, 180.0]
+    with pytest.raises(intent.TrackTableError, match="head_yaw.*degrees.*deg2rad"):
+        intent.read_tracks(_write(tmp_path, df))
+
+
+def test_unsorted_timestamps_are_sorted_and_counted(tmp_path):
+    df = good_table().iloc[[2, 0, 1]]
+    out = intent.read_tracks(_write(tmp_path, df))
+    assert list(out["t"]) == [0.0, 0.1, 0.2]
+    assert out.attrs["load_report"]["rows_resorted"] == 3
+
+
+def test_conflicting_duplicate_timestamps_are_refused(tmp_path):
+    df = good_table()
+    df.loc[2, "t"] = 0.1
+    with pytest.raises(intent.TrackTableError, match=r"same time t=0.1 s.*row"):
+        intent.read_tracks(_write(tmp_path, df))
+
+
+def test_exact_duplicate_rows_are_dropped_and_counted(tmp_path):
+    df = pd.concat([good_table(), good_table().iloc[[1]]])
+    out = intent.read_tracks(_write(tmp_path, df))
+    assert len(out) == 3 and out.attrs["load_report"]["rows_duplicate_dropped"] == 1
+
+
+def test_nan_positions_are_dropped_and_counted(tmp_path, caplog):
+    df = good_table()
+    df.loc[1, "x"] = np.nan
+    out = intent.read_tracks(_write(tmp_path, df))
+    assert len(out) == 2 and out.attrs["load_report"]["rows_nan_position_dropped"] == 1
+    assert "dropped 1 rows with NaN" in caplog.text
+
+
+def test_empty_files_are_refused(tmp_path):
+    (tmp_path / "empty.csv").write_text("")
+    with pytest.raises(intent.TrackTableError, match="empty"):
+        intent.read_tracks(tmp_path / "empty.csv")
+    (tmp_path / "header.csv").write_text("track_id,t,x,y\n")
+    with pytest.raises(intent.TrackTableError, match="empty"):
+        intent.read_tracks(tmp_path / "header.csv")
+
+
+def test_unknown_format_and_missing_file(tmp_path):
+    (tmp_path / "a.xlsx").write_text("x")
+    with pytest.raises(intent.TrackTableError, match="unknown format"):
+        intent.read_tracks(tmp_path / "a.xlsx")
+    with pytest.raises(FileNotFoundError, match="nope.csv"):
+        intent.read_tracks(tmp_path / "nope.csv")
+
+
+def test_position_only_table_loads(tmp_path):
+    out = intent.read_tracks(_write(tmp_path, good_table()[["track_id", "t", "x", "y"]]))
+    assert intent.available_feature_sets(out) == ["f1", "f3"]
+
+
+def test_sensor_pose_refuses_degrees_and_millimetres():
+    with pytest.raises(ValueError, match="deg2rad"):
+        intent.SensorPose(1.2, pitch_rad=20.0)
+    with pytest.raises(ValueError, match="millimetres"):
+        intent.SensorPose(1200.0)

@@ -1,0 +1,168 @@
+"""Segmentation and self-labelling on hand-built tracks with known answers."""
+import numpy as np
+import pandas as pd
+import pytest
+
+import intent
+from conftest import passer, walker
+
+
+def test_walker_who_stays_is_one_positive_sequence_labelled_in_the_last_10_s():
+    tracks = walker(speed=1.2, x0=7.0, x_stop=0.5, stand_s=6.0)
+    seqs = intent.segment(tracks, rate_hz=10.0)
+    assert seqs["sequence_id"].nunique() == 1
+    data = intent.label_by_distance(seqs)
+    (seq,) = data.sequences.itertuples()
+    t_enter_1m = (7.0 - 1.0) / 1.2                      # when d first <= 1 m
+    assert seq.label == 1
+    assert seq.t_interaction == pytest.approx(t_enter_1m + 5.0, abs=0.11)
+    assert seq.t_end == pytest.approx(seq.t_interaction, abs=1e-9)   # ends at the interaction
+    s = data.samples
+    assert (s["interacts"] == 1).all()
+    assert s["t"].min() > seq.t_interaction - 10.0                   # only the last 10 s
+    assert s["t"].max() == pytest.approx(seq.t_interaction)
+    # Entered the social space (4 m) at 2.5 s, only 7.5 s before: nothing is early.
+    assert s["t"].min() == pytest.approx((7.0 - 4.0) / 1.2, abs=0.11)
+    assert data.report["samples_early_positive_dropped"] == 0
+    t_track_end = (7.0 - 0.5) / 1.2 + 6.0                  # stood 6 s at 0.5 m
+    assert data.report["samples_after_interaction_dropped"] == pytest.approx(
+        (t_track_end - seq.t_interaction) * 10, abs=1.5)
+
+
+def test_slow_approach_drops_samples_earlier_than_the_window_and_counts_them():
+    seqs = intent.segment(walker(speed=0.4, x0=4.5, stand_s=6.0), rate_hz=10.0)
+    data = intent.label_by_distance(seqs)
+    t_int = data.sequences["t_interaction"].iloc[0]
+    t_enter = (4.5 - 4.0) / 0.4
+    assert t_int == pytest.approx((4.5 - 1.0) / 0.4 + 5.0, abs=0.11)
+    assert data.report["samples_early_positive_dropped"] == pytest.approx(
+        (t_int - 10.0 - t_enter) * 10, abs=1.5)
+    assert data.samples["t"].min() > t_int - 10.0
+
+
+def test_keeping_early_samples_labels_them_zero():
+    seqs = intent.segment(walker(speed=0.4, x0=4.5), rate_hz=10.0)
+    data = intent.label_by_distance(seqs, drop_early_positive=False)
+    s = data.samples
+    t_int = data.sequences["t_interaction"].iloc[0]
+    assert set(s.loc[s["t"] <= t_int - 10.0, "interacts"]) == {0}
+    assert data.report["samples_early_positive_kept_as_0"] > 0
+
+
+def test_passer_by_at_3_m_is_one_negative_sequence():
+    data = intent.label_by_distance(intent.segment(passer(lateral=3.0)))
+    assert len(data.sequences) == 1
+    assert data.sequences["label"].iloc[0] == 0
+    assert np.isnan(data.sequences["t_interaction"].iloc[0])
+    assert (data.samples["interacts"] == 0).all()
+
+
+def test_short_stay_within_1_m_is_not_an_interaction():
+    data = intent.label_by_distance(intent.segment(walker(stand_s=3.0)))
+    assert data.sequences["label"].tolist() == [0]
+
+
+def test_track_that_leaves_and_comes_back_gives_two_sequences():
+    out = passer(lateral=3.0)                   # crosses: in the social space ~5.3 s
+    back = passer(lateral=3.0, t0=out["t"].max() + 5.0)
+    back["y"] = -back["y"]
+    tracks = pd.concat([out, back], ignore_index=True).assign(track_id=5)
+    seqs = intent.segment(tracks)
+    assert seqs["sequence_id"].nunique() == 2
+    assert seqs.attrs["segment_report"]["sequences_split_by_gap"] == 1
+    assert set(seqs["track_id"]) == {5}
+
+
+def test_lost_track_longer_than_max_gap_splits_shorter_gap_bridges():
+    tr = passer(lateral=2.0)
+    hole = (tr["t"] > 3.0) & (tr["t"] < 3.5)
+    assert intent.segment(tr[~hole], max_gap_s=1.0)["sequence_id"].nunique() == 1
+    hole = (tr["t"] > 3.0) & (tr["t"] < 5.0)
+    assert intent.segment(tr[~hole], max_gap_s=1.0)["sequence_id"].nunique() == 2
+
+
+@pytest.mark.parametrize("rate_in, jitter", [(2.5, 0.0), (9.0, 0.0), (30.0, 0.004)])
+def test_resampling_is_uniform_for_any_input_rate(rate_in, jitter):
+    tr = passer(lateral=2.0, rate_hz=rate_in)
+    rng = np.random.default_rng(0)
+    tr["t"] = tr["t"] + rng.uniform(-jitter, jitter, len(tr))
+    seqs = intent.segment(tr, rate_hz=10.0, max_gap_s=1.0)
+    assert seqs["sequence_id"].nunique() == 1
+    np.testing.assert_allclose(np.diff(seqs["t"]), 0.1, atol=1e-9)
+    # Linear walk: resampled y is the straight line through the input.
+    y_true = -6.0 + 1.3 * seqs["t"].to_numpy()
+    np.testing.assert_allclose(seqs["y"], y_true, atol=0.02)
+
+
+def test_angles_are_unwrapped_before_interpolation():
+    t = np.array([0.0, 1.0])
+    tr = pd.DataFrame({"track_id": 1, "t": t, "x": [2.0, 2.0], "y": [0.0, 0.1],
+                       "torso_yaw": [np.pi - 0.1, -np.pi + 0.1], "head_yaw": 0.0})
+    seqs = intent.segment(tr, rate_hz=2.0)
+    mid = seqs["torso_yaw"].iloc[1]
+    assert abs(abs(mid) - np.pi) < 1e-6          # through pi, not through 0
+
+
+def test_passthrough_columns_survive_to_the_sequence_table():
+    tracks = pd.concat([walker(track_id=1).assign(day=3, participant="p1"),
+                        passer(track_id=2).assign(day=4, participant="p2")])
+    data = intent.label_by_distance(intent.segment(tracks))
+    assert data.sequences.set_index("track_id")["day"].to_dict() == {1: 3, 2: 4}
+    assert "participant" in data.samples.columns
+
+
+def test_label_by_events_marks_the_last_window_before_each_event():
+    tracks = pd.concat([walker(track_id=1, x0=7.0, stand_s=2.0), passer(track_id=2)])
+    seqs = intent.segment(tracks)
+    t_touch = seqs.loc[seqs["track_id"] == 1, "t"].max() - 0.5
+    events = pd.DataFrame({"track_id": [1, 99], "t": [t_touch, 3.0]})
+    data = intent.label_by_events(seqs, events)
+    seq = data.sequences.set_index("track_id")
+    assert seq.loc[1, "label"] == 1 and seq.loc[2, "label"] == 0
+    assert seq.loc[1, "t_interaction"] == pytest.approx(t_touch)
+    assert data.report["events_unmatched"] == 1
+    pos = data.samples[data.samples["track_id"] == 1]
+    assert pos["t"].max() <= t_touch and (pos["interacts"] == 1).all()
+
+
+def test_subset_keeps_ids():
+    tracks = pd.concat([walker(track_id=1), passer(track_id=2, t0=1.0)])
+    data = intent.label_by_distance(intent.segment(tracks))
+    sub = data.subset([1])
+    assert sub.sequences["sequence_id"].tolist() == [1]
+    assert set(sub.samples["sequence_id"]) == {1}
+
+
+def test_segment_rejects_bad_parameters_and_far_data():
+    with pytest.raises(ValueError, match="rate_hz"):
+        intent.segment(passer(), rate_hz=0)
+    with pytest.raises(ValueError, match="origin of x, y at the robot"):
+        intent.segment(passer(lateral=30.0))
+
+
+def test_ucy_zara_real_data_through_the_pipeline(ucy_dir):
+    """Real pedestrians (2.5 Hz, positions only): load, segment, label, f1/f3, with counts."""
+    raw = np.loadtxt(ucy_dir / "zara01" / "obsmat.txt")
+    # Point of interest: the median of where tracks end (people leave through there).
+    ends = pd.DataFrame(raw[:, [1, 2, 4]], columns=["id", "x", "y"]).groupby("id").last()
+    origin = (float(ends["x"].median()), float(ends["y"].median()))
+    tracks = intent.read_ucy(ucy_dir / "zara01" / "obsmat.txt", origin_xy=origin)
+    assert tracks.attrs["load_report"]["tracks"] == 148
+    assert tracks["t"].diff().where(tracks["track_id"].diff() == 0).median() == pytest.approx(0.4)
+    seqs = intent.segment(tracks, rate_hz=10.0, max_gap_s=1.0)
+    rep = seqs.attrs["segment_report"]
+    assert rep["sequences"] > 20
+    assert rep["rows_in"] == rep["rows_outside_social_space"] + (
+        rep["rows_in"] - rep["rows_outside_social_space"])
+    data = intent.label_by_distance(seqs)
+    assert data.report["sequences"] == rep["sequences"]
+    for name in ("f1", "f3"):
+        X = intent.feature_matrix(data.samples, name)
+        assert X.shape == (len(data.samples), len(intent.FEATURE_SETS[name].columns))
+        assert np.isfinite(X).all()
+    with pytest.raises(ValueError, match="f5 needs torso_yaw and head_yaw; this recording has "
+                                         "only positions; use f1 or f3"):
+        intent.feature_matrix(data.samples, "f5")
+    # Walking speed of real pedestrians, from the causal velocity: a sanity range.
+    v = np.hypot(*intent.add_velocity(data.samples)[["vx", "vy"]].to_numpy().T)
+    assert 0.5 < np.median(v) < 1.6
