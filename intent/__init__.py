@@ -15,6 +15,7 @@ import importlib
 from .features import (FEATURE_SETS, VELOCITY_TAU_S, FeatureSet, VelocityFilter, add_velocity,
                        available_feature_sets, causal_velocity, distance, feature_matrix,
                        get_feature_set)
+from .dataset import Dataset, load_dataset
 from .label import LabelledData, label_by_distance, label_by_events
 from .load import KINECT_JOINTS, SensorPose, read_kinect_json, read_tracks, read_ucy, write_tracks
 from .schema import (COLUMN_UNITS, REQUIRED_COLUMNS, YAW_COLUMNS, TrackTableError,
@@ -48,5 +49,5 @@ __all__ = [
     "get_feature_set", "LabelledData", "label_by_distance", "label_by_events",
     "KINECT_JOINTS", "SensorPose", "read_kinect_json", "read_tracks", "read_ucy",
     "write_tracks", "COLUMN_UNITS", "REQUIRED_COLUMNS", "YAW_COLUMNS", "TrackTableError",
-    "validate_tracks", "wrap_angle", "segment", *_LAZY,
+    "validate_tracks", "wrap_angle", "segment", "Dataset", "load_dataset", *_LAZY,
 ]

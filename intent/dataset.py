@@ -1,0 +1,100 @@
+"""One entry point from a ``DATA`` string (notebook parameter, CLI argument) to labelled data.
+
+``DATA`` is either a simulator scenario name (``"coffee"``, ``"waiter"``, ``"info"``) or the
+path of a recording (``.csv`` / ``.parquet`` track table, or Azure Kinect ``.json``).
+
+Sidecar files next to a recording ``rec.<ext>``, all optional:
+
+* ``rec.events.csv``: interaction moments (``track_id, t``) -> :func:`intent.label_by_events`;
+  without it the paper's distance heuristic labels the data.
+* ``rec.sensor.json``: the :class:`intent.SensorPose` of a Kinect recording, e.g.
+  ``{"height_m": 1.3, "pitch_rad": 0.0}`` (required for ``.json`` unless passed in code).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from .label import LabelledData, label_by_distance, label_by_events
+from .load import SensorPose, read_tracks
+from .segment import DEFAULT_RATE_HZ, segment
+
+SCENARIOS = ("coffee", "waiter", "info")
+
+
+@dataclass
+class Dataset:
+    """Labelled data plus what is known about where it came from.
+
+    ``simulation`` is the :class:`intent.Simulation` when the data are simulated (it holds the
+    ground truth ``truth`` for auditing the labels), else None. ``tracks`` is the raw track
+    table before segmentation.
+    """
+
+    name: str
+    data: LabelledData
+    tracks: pd.DataFrame
+    simulated: bool
+    simulation: object | None = None
+    path: Path | None = None
+
+    @property
+    def description(self) -> str:
+        return self.data.source
+
+
+def is_scenario(data: str) -> bool:
+    """True when ``data`` names a simulator scenario rather than a file."""
+    return str(data) in SCENARIOS
+
+
+def _sidecar(path: Path, suffix: str) -> Path:
+    return path.with_name(path.name[: -len(path.suffix)] + suffix)
+
+
+def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
+                 rate_hz: float = DEFAULT_RATE_HZ, sensor_pose: SensorPose | None = None,
+                 **label_kw) -> Dataset:
+    """Resolve ``data`` (a scenario name or a recording path) to a :class:`Dataset`.
+
+    Scenarios are simulated with ``seed`` and ``n_sequences`` (None = the paper's size) and
+    labelled by their own signal; recordings are read, segmented at ``rate_hz`` and labelled by
+    events (when a ``.events.csv`` sidecar exists) or by the distance heuristic.
+    """
+    if is_scenario(data):
+        from .simulate import simulate
+
+        sim = simulate(str(data), seed=seed, n_sequences=n_sequences)
+        labelled = sim.label(rate_hz=rate_hz, **label_kw)
+        return Dataset(str(data), labelled, sim.tracks, True, sim)
+    path = Path(data)
+    if not path.exists():
+        raise FileNotFoundError(
+            f"DATA={data!r} is neither a simulator scenario ({', '.join(SCENARIOS)}) nor an "
+            "existing recording file (.csv, .parquet, or Azure Kinect .json)")
+    if path.suffix.lower() == ".json" and sensor_pose is None:
+        side = _sidecar(path, ".sensor.json")
+        if not side.exists():
+            raise FileNotFoundError(
+                f"{path}: a Kinect recording needs the sensor's pose: write {side.name} next to "
+                'it, e.g. {"height_m": 1.3, "pitch_rad": 0.0}, or pass sensor_pose=')
+        sensor_pose = SensorPose(**json.loads(side.read_text()))
+    tracks = read_tracks(path, sensor_pose=sensor_pose)
+    seqs = segment(tracks, rate_hz=rate_hz)
+    events_path = _sidecar(path, ".events.csv")
+    source = f"recording {path.name}"
+    if events_path.exists():
+        events = pd.read_csv(events_path)
+        labelled = label_by_events(seqs, events, source=source + f" (events: {events_path.name})",
+                                   **label_kw)
+    else:
+        labelled = label_by_distance(seqs, source=source + " (distance heuristic labels)",
+                                     **label_kw)
+    labelled.report = {**tracks.attrs.get("load_report", {}), **labelled.report}
+    return Dataset(path.stem, labelled, tracks, False, None, path)
+
+
+__all__ = ["Dataset", "load_dataset", "is_scenario", "SCENARIOS"]
