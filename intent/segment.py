@@ -95,16 +95,12 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
                 report["sequences_dropped_short"] += 1
                 report["samples_dropped_short"] += len(run)
                 continue
-            lo, hi = run[0], run[-1] + 1          # include bridged outside samples
+            # Samples outside the social space inside a bridged gap are not used.
             tg = uniform_grid(ts[0], ts[-1], rate_hz)
-            keep = np.zeros(hi - lo, dtype=bool)
-            keep[run - lo] = True
-            tt = t[lo:hi][keep]
             piece = {"track_id": np.repeat(tid_values[tid_codes[s0]], len(tg)), "t": tg,
-                     "x": np.interp(tg, tt, x[lo:hi][keep]),
-                     "y": np.interp(tg, tt, y[lo:hi][keep])}
+                     "x": np.interp(tg, ts, x[run]), "y": np.interp(tg, ts, y[run])}
             for c in yaws:
-                piece[c] = _interp_angle(tg, tt, yaw_all[c][s0:s1][lo:hi][keep])
+                piece[c] = _interp_angle(tg, ts, yaw_all[c][s0:s1][run])
             if yaws and np.isnan(piece[yaws[0]]).all():
                 report["sequences_without_yaw"] += 1
             for c in passthrough:
