@@ -1,0 +1,351 @@
+"""Command line: ``python -m intent train ...`` and ``python -m intent replay ...``.
+
+train  DATA --model lstm --features f5 --out model.pt
+    DATA is a simulator scenario (coffee, waiter, info) or a recording (.csv / .parquet track
+    table, Azure Kinect .json with a .sensor.json sidecar or --sensor-height; optional
+    .events.csv sidecar for event labels). Trains on all of it (or on all but --holdout of the
+    sequences, reporting the held-out AUROC) and writes a model file with its metadata.
+
+replay RECORDING --model model.pt [--threshold 0.86] [--out events.csv]
+    Plays the recording frame by frame through the online predictor and the reaction policy,
+    writes the reaction events (and, with --probabilities, the per-frame probabilities) and
+    prints a summary: people seen, engagements and, when the recording holds interactions,
+    the advance time of each engagement.
+
+Errors in the arguments or the inputs print one line ``intent: error: ...`` and exit with
+status 2 (usage) or 1 (bad input); no tracebacks.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+SCENARIOS = ("coffee", "waiter", "info")
+MODELS = ("lc", "rf", "mlp", "lstm", "engagement")
+FEATURE_SETS = ("f1", "f2", "f3", "f4", "f5", "f6")
+
+
+class CLIError(Exception):
+    """An input problem reported as ``intent: error: <message>`` with exit status 1."""
+
+
+def _probability(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0.0 <= v <= 1.0:
+        raise argparse.ArgumentTypeError(f"{text} is not a probability in [0, 1]")
+    return v
+
+
+def _positive(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (v > 0 and math.isfinite(v)):
+        raise argparse.ArgumentTypeError(f"{text} must be a positive number")
+    return v
+
+
+def _nonneg(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (v >= 0 and math.isfinite(v)):
+        raise argparse.ArgumentTypeError(f"{text} must be >= 0")
+    return v
+
+
+def _fraction(text: str) -> float:
+    v = _nonneg(text)
+    if v >= 0.9:
+        raise argparse.ArgumentTypeError(f"{text} must be a fraction in [0, 0.9)")
+    return v
+
+
+def _pos_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"{text} must be a positive integer")
+    return v
+
+
+def _add_data_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("data")
+    g.add_argument("--seed", type=int, default=0,
+                   help="simulator seed when DATA is a scenario (default 0)")
+    g.add_argument("--n-sequences", type=_pos_int, default=None, metavar="N",
+                   help="simulate N sequences instead of the scenario's paper size")
+    g.add_argument("--sensor-height", type=_positive, default=None, metavar="M",
+                   help="Kinect .json only: sensor height above the floor, metres (instead of "
+                        "a .sensor.json sidecar)")
+    g.add_argument("--sensor-pitch", type=float, default=0.0, metavar="RAD",
+                   help="Kinect .json only: sensor pitch, radians, positive looking down "
+                        "(default 0)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m intent",
+        description="Predict the intention to interact with a service robot "
+                    "(Abbate et al. 2023): train a model, replay a recording online.",
+        epilog="Units: metres, seconds, radians. Run `python -m intent COMMAND --help` for "
+               "the options of each command.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    tr = sub.add_parser(
+        "train", help="train a classifier on a scenario or a recording; write a model file",
+        description="Train a classifier on DATA and write a model file with its metadata "
+                    "(feature set, sample rate, scaler, training data summary, versions).")
+    tr.add_argument("data", metavar="DATA",
+                    help=f"simulator scenario ({', '.join(SCENARIOS)}) or recording path "
+                         "(.csv, .parquet, Kinect .json)")
+    tr.add_argument("--model", choices=MODELS, default="lstm",
+                    help="classifier (default lstm: 2 LSTM layers, hidden size 10)")
+    tr.add_argument("--features", choices=FEATURE_SETS, default="f5",
+                    help="feature set (default f5: position, torso and head yaw)")
+    tr.add_argument("--out", required=True, type=Path, metavar="PATH",
+                    help="model file to write (e.g. model.pt)")
+    tr.add_argument("--rate-hz", type=_positive, default=10.0, metavar="HZ",
+                    help="sample rate of the resampled sequences, Hz (default 10)")
+    tr.add_argument("--holdout", type=_fraction, default=0.0, metavar="F",
+                    help="hold out this fraction of the sequences (chosen with --seed), train "
+                         "on the rest and report/store the held-out AUROC (default 0: train "
+                         "on everything)")
+    tr.add_argument("--max-epochs", type=_pos_int, default=None, metavar="N",
+                    help="LSTM only: maximum training epochs (default: the model's)")
+    _add_data_options(tr)
+
+    rp = sub.add_parser(
+        "replay", help="replay a recording through the online predictor and reaction policy",
+        description="Replay RECORDING frame by frame through the online predictor and the "
+                    "reaction policy; write the events, print a summary.")
+    rp.add_argument("recording", metavar="RECORDING",
+                    help=f"recording path (.csv, .parquet, Kinect .json) or a simulator "
+                         f"scenario ({', '.join(SCENARIOS)}) to simulate and replay")
+    rp.add_argument("--model", required=True, type=Path, metavar="PATH",
+                    help="model file written by `python -m intent train`")
+    rp.add_argument("--threshold", type=_probability, default=0.86, metavar="P",
+                    help="probability at or above which the robot engages (default 0.86, the "
+                         "paper's operating point)")
+    rp.add_argument("--release-threshold", type=_probability, default=None, metavar="P",
+                    help="hysteresis: stay engaged while p >= this (default threshold - 0.1)")
+    rp.add_argument("--min-hold-s", type=_nonneg, default=1.0, metavar="S",
+                    help="minimum time engaged before releasing or switching, s (default 1)")
+    rp.add_argument("--irreversible", action="store_true",
+                    help="irreversible decisions per sequence (as the paper's sequence-level "
+                         "evaluation) instead of attend/release")
+    rp.add_argument("--out", type=Path, default=None, metavar="CSV",
+                    help="write the reaction events here (t, kind, track_id, probability, "
+                         "distance_m, reason, advance_s)")
+    rp.add_argument("--probabilities", type=Path, default=None, metavar="CSV",
+                    help="write the per-frame probabilities here (t, track_id, sequence_key, "
+                         "probability, distance_m); default: next to --out as "
+                         "<out>.probabilities.csv")
+    rp.add_argument("--on-bad-time", choices=("drop", "raise"), default="drop",
+                    help="frames whose time does not increase: drop and count (default) or "
+                         "stop with an error")
+    _add_data_options(rp)
+    return parser
+
+
+def _sensor_pose(args):
+    if args.sensor_height is None:
+        return None
+    from .load import SensorPose
+
+    return SensorPose(height_m=args.sensor_height, pitch_rad=args.sensor_pitch)
+
+
+def _load(data: str, args, rate_hz: float = 10.0):
+    from .dataset import is_scenario, load_dataset
+
+    if not is_scenario(data) and not Path(data).exists():
+        raise CLIError(f"{data!r} is neither a simulator scenario ({', '.join(SCENARIOS)}) nor "
+                       "an existing recording file")
+    return load_dataset(data, seed=args.seed, n_sequences=args.n_sequences, rate_hz=rate_hz,
+                        sensor_pose=_sensor_pose(args))
+
+
+def cmd_train(args) -> int:
+    import numpy as np
+
+    from .evaluate import mean_bin_auroc, pooled_auroc, predictions_frame
+    from .features import feature_matrix
+    from .modelio import ModelBundle, save_model
+    from .models import make_model
+
+    if args.out.exists() and args.out.is_dir():
+        raise CLIError(f"--out {args.out} is a directory; give a file name like model.pt")
+    t0 = time.perf_counter()
+    ds = _load(args.data, args, args.rate_hz)
+    data = ds.data
+    try:
+        feature_matrix(data.samples.head(1), args.features)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    seqs = data.sequences
+    print(f"data: {data.source or ds.name}: {len(seqs)} sequences "
+          f"({int(seqs['label'].sum())} positive), {len(data.samples)} samples at "
+          f"{data.rate_hz:g} Hz ({time.perf_counter() - t0:.1f} s)")
+    train, test = data, None
+    if args.holdout > 0:
+        rng = np.random.default_rng(args.seed)
+        ids = seqs["sequence_id"].to_numpy()
+        perm = rng.permutation(ids)
+        n_test = max(1, int(round(args.holdout * len(ids))))
+        test, train = data.subset(perm[:n_test]), data.subset(perm[n_test:])
+    if train.sequences["label"].nunique() < 2:
+        raise CLIError("the training data hold only one class: nothing to learn "
+                       f"({len(train.sequences)} sequences)")
+    params = {}
+    if args.max_epochs is not None:
+        if args.model != "lstm":
+            raise CLIError("--max-epochs applies to --model lstm only")
+        params["max_epochs"] = args.max_epochs
+    est = make_model(args.model, seed=args.seed, **params)
+    X = feature_matrix(train.samples, args.features)
+    y = train.samples["interacts"].to_numpy()
+    g = train.samples["sequence_id"].to_numpy()
+    t1 = time.perf_counter()
+    est.fit(X, y, groups=g)
+    fit_s = time.perf_counter() - t1
+    metrics = {"fit_seconds": fit_s}
+    bundle = ModelBundle(est, args.features, data.rate_hz, metadata={})
+    if test is not None:
+        p = bundle.predict_proba(test.samples)
+        pred = predictions_frame(test, p)
+        metrics.update(holdout_fraction=args.holdout, holdout_sequences=len(test.sequences),
+                       holdout_pooled_auroc=pooled_auroc(pred),
+                       holdout_mean_bin_auroc=mean_bin_auroc(pred))
+    save_model(bundle, args.out, training_data=train, metrics=metrics, model_name=args.model,
+               extra={"data": str(args.data), "seed": args.seed})
+    print(f"trained {args.model} on {args.features} ({len(train.sequences)} sequences, "
+          f"{len(train.samples)} samples) in {fit_s:.1f} s")
+    if test is not None:
+        print(f"held-out ({len(test.sequences)} sequences): pooled AUROC "
+              f"{metrics['holdout_pooled_auroc']:.3f}, mean per-bin AUROC "
+              f"{metrics['holdout_mean_bin_auroc']:.3f}")
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _advance_times(events, sequences, tracks_ids_dtype=None):
+    """Advance time (s) of each engage event whose sequence ends in an interaction."""
+    import numpy as np
+
+    adv = np.full(len(events), np.nan)
+    if sequences is None or not len(events) or "t_interaction" not in sequences:
+        return adv
+    pos = sequences[np.isfinite(sequences["t_interaction"])]
+    by_track: dict = {}
+    for r in pos.itertuples(index=False):
+        by_track.setdefault(str(r.track_id), []).append((r.t_start, r.t_interaction))
+    for i, e in enumerate(events.itertuples(index=False)):
+        if e.kind != "engage":
+            continue
+        for ts, ti in by_track.get(str(e.track_id), []):
+            if ts - 1e-9 <= e.t <= ti + 1e-9:
+                adv[i] = ti - e.t
+                break
+    return adv
+
+
+def cmd_replay(args) -> int:
+    import numpy as np
+
+    from .modelio import load_model
+    from .online import IntentionPredictor, ReactionPolicy, replay
+
+    bundle = load_model(args.model)
+    ds = _load(args.recording, args, bundle.rate_hz)
+    tracks = ds.tracks
+    bundle.check_data(tracks, source=f"recording {args.recording}")
+    if args.release_threshold is not None and args.release_threshold > args.threshold:
+        raise CLIError(f"--release-threshold {args.release_threshold} is above --threshold "
+                       f"{args.threshold}")
+    pred = IntentionPredictor(bundle, on_bad_time=args.on_bad_time)
+    policy = ReactionPolicy(args.threshold, release_threshold=args.release_threshold,
+                            min_hold_s=args.min_hold_s, irreversible=args.irreversible)
+    t0 = time.perf_counter()
+    frames, events = replay(tracks, pred, policy)
+    wall = time.perf_counter() - t0
+    events = events.copy()
+    events["advance_s"] = _advance_times(events, ds.data.sequences)
+    n_frames = pred.stats["frames"]
+    duration = float(tracks["t"].max() - tracks["t"].min()) if len(tracks) else 0.0
+    eng = events[events["kind"] == "engage"]
+    print(f"replayed {args.recording}: {n_frames} frames over {duration:.1f} s of recording in "
+          f"{wall:.2f} s ({pred.stats['person_observations'] / max(wall, 1e-9):,.0f} "
+          "person-updates/s)")
+    print(f"model: {bundle.metadata.get('model_name')} on {bundle.feature_set} at "
+          f"{bundle.rate_hz:g} Hz; threshold {args.threshold}"
+          f"{' (irreversible)' if args.irreversible else ''}")
+    print(f"people seen: {tracks['track_id'].nunique()} tracks, "
+          f"{pred.stats['sequences_started']} sequences in the social space "
+          f"({pred.social_radius_m:g} m)")
+    skipped = {k: v for k, v in pred.stats.items()
+               if (k.startswith("frames_dropped") or k.startswith("persons_skipped")) and v}
+    if skipped:
+        print("skipped: " + ", ".join(f"{k} {v}" for k, v in skipped.items()))
+    n_int = int(np.isfinite(ds.data.sequences["t_interaction"]).sum()) \
+        if "t_interaction" in ds.data.sequences else 0
+    print(f"engagements: {len(eng)}; interactions in the recording: {n_int}")
+    for e in eng.itertuples(index=False):
+        adv = "" if not np.isfinite(e.advance_s) else f", {e.advance_s:.1f} s before the " \
+                                                     "interaction"
+        print(f"  t={e.t:9.2f} s engage {e.track_id!s:>8} p={e.probability:.2f} "
+              f"at {e.distance_m:.2f} m{adv}")
+    adv = eng["advance_s"].to_numpy(float)
+    if np.isfinite(adv).any():
+        print(f"advance time over {int(np.isfinite(adv).sum())} engagements of interacting "
+              f"people: mean {np.nanmean(adv):.2f} s, min {np.nanmin(adv):.2f} s")
+    prob_path = args.probabilities
+    if prob_path is None and args.out is not None:
+        prob_path = args.out.with_name(args.out.stem + ".probabilities.csv")
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        events.to_csv(args.out, index=False)
+        print(f"wrote {args.out} ({len(events)} events)")
+    if prob_path is not None:
+        prob_path.parent.mkdir(parents=True, exist_ok=True)
+        frames.to_csv(prob_path, index=False)
+        print(f"wrote {prob_path} ({len(frames)} rows)")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from .modelio import FeatureMismatchError, ModelFileError
+    from .online import OnlineInputError
+    from .schema import TrackTableError
+
+    try:
+        if args.command == "train":
+            return cmd_train(args)
+        return cmd_replay(args)
+    except (CLIError, ModelFileError, FeatureMismatchError, TrackTableError, OnlineInputError,
+            FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        print(f"intent: error: {exc}", file=sys.stderr)
+        return 1
+    except ValueError as exc:
+        print(f"intent: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:  # pragma: no cover
+        print("intent: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

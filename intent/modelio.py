@@ -1,0 +1,455 @@
+"""Model files: a fitted classifier together with everything needed to run it again.
+
+A model file holds the fitted estimator *and* the facts without which its numbers mean nothing:
+the feature set it was trained on, the sample rate of the sequences (Hz), the segmentation
+parameters (social radius in m, maximum gap in s), the fitted input scaler, a summary of the
+training data (sequences, positives, samples, where they came from), the metrics measured when
+it was made, and the versions of this package, numpy, scikit-learn and torch.
+
+File layout (one file, written atomically)::
+
+    b"INTENT-MODEL\\n"                magic, 13 bytes
+    b"1\\n"                           format version
+    <header length, decimal> b"\\n"
+    <header: UTF-8 JSON>             the metadata, incl. "payload_sha256" and "payload_bytes"
+    <payload>                        pickle (protocol 5) of the fitted estimator
+
+The header is plain JSON so that ``python -m json.tool`` style inspection (and `read_metadata`)
+works without unpickling anything.  The payload checksum detects truncated or corrupted files,
+which raise `ModelFileError` instead of an obscure unpickling error.
+
+Security note: the payload is a pickle.  Load only model files you (or your robot) wrote.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import io
+import json
+import os
+import pickle
+import platform
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+__all__ = [
+    "MAGIC",
+    "FORMAT_VERSION",
+    "ModelFileError",
+    "FeatureMismatchError",
+    "ModelBundle",
+    "save_model",
+    "load_model",
+    "read_metadata",
+    "training_summary",
+    "package_versions",
+]
+
+MAGIC = b"INTENT-MODEL\n"
+FORMAT_VERSION = 1
+
+
+class ModelFileError(ValueError):
+    """A model file is missing, truncated, corrupted or not a model file of this package."""
+
+
+class FeatureMismatchError(ValueError):
+    """A model is asked to run with another feature set, or on data lacking its features."""
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of this package and of the libraries a model file depends on (strings)."""
+    out = {"python": platform.python_version(), "numpy": np.__version__}
+    try:
+        from importlib.metadata import version
+
+        out["intent"] = version("intent")
+    except Exception:  # pragma: no cover - not installed (running from a source tree)
+        out["intent"] = "unknown"
+    for mod in ("sklearn", "torch", "pandas"):
+        try:
+            m = __import__(mod)
+            out[mod] = str(m.__version__)
+        except Exception:  # pragma: no cover
+            pass
+    return out
+
+
+def _jsonable(obj: Any) -> Any:
+    """Convert numpy scalars / arrays / paths / tuples into JSON-friendly Python objects."""
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.floating,)):
+        v = float(obj)
+        return None if not np.isfinite(v) else v
+    if isinstance(obj, float):
+        return None if not np.isfinite(obj) else obj
+    if isinstance(obj, (str, int, bool)) or obj is None:
+        return obj
+    if isinstance(obj, Path):
+        return str(obj)
+    return repr(obj)
+
+
+def training_summary(data: Any) -> dict[str, Any]:
+    """Summary of a `intent.label.LabelledData` (or any object with ``.samples``/``.sequences``).
+
+    Returns counts of sequences, positive sequences, samples, the sample rate (Hz), the data
+    source text, the days present (when a ``day`` column exists) and the report of the labeller.
+    """
+    seqs = getattr(data, "sequences", None)
+    samples = getattr(data, "samples", None)
+    out: dict[str, Any] = {}
+    if seqs is not None:
+        out["n_sequences"] = int(len(seqs))
+        if "label" in seqs:
+            out["n_positive"] = int(np.asarray(seqs["label"]).sum())
+        if "day" in seqs:
+            out["days"] = sorted(_jsonable(np.unique(np.asarray(seqs["day"])).tolist()))
+        if "scenario" in seqs:
+            out["scenarios"] = sorted(str(s) for s in np.unique(np.asarray(seqs["scenario"])))
+    if samples is not None:
+        out["n_samples"] = int(len(samples))
+        if "interacts" in samples:
+            out["n_positive_samples"] = int(np.asarray(samples["interacts"]).sum())
+    for attr in ("rate_hz", "source"):
+        if getattr(data, attr, None) is not None:
+            out[attr] = _jsonable(getattr(data, attr))
+    rep = getattr(data, "report", None)
+    if isinstance(rep, Mapping):
+        out["label_report"] = _jsonable(rep)
+    return out
+
+
+@dataclass
+class ModelBundle:
+    """A fitted estimator plus the metadata needed to use it correctly.
+
+    Attributes
+    ----------
+    estimator : fitted classifier with ``predict_proba(X, groups=None)``.
+    feature_set : name of the feature set (``"f1"`` .. ``"f6"``) the estimator was trained on.
+    rate_hz : sample rate (Hz) of the resampled sequences it was trained on.
+    social_radius_m, max_gap_s : segmentation parameters (m, s) of its training data.
+    metadata : everything else (model name, params, scaler, training summary, metrics, versions).
+    """
+
+    estimator: Any
+    feature_set: str
+    rate_hz: float
+    social_radius_m: float = 4.0
+    max_gap_s: float = 1.0
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def feature_columns(self) -> tuple[str, ...]:
+        """The feature columns, in the order the estimator expects them."""
+        cols = self.metadata.get("feature_columns")
+        if cols:
+            return tuple(cols)
+        from .features import FEATURE_SETS
+
+        return tuple(FEATURE_SETS[self.feature_set].columns)
+
+    @property
+    def needs(self) -> tuple[str, ...]:
+        """Optional track-table columns (e.g. ``head_yaw``) the feature set requires."""
+        needs = self.metadata.get("feature_needs")
+        if needs is not None:
+            return tuple(needs)
+        from .features import FEATURE_SETS
+
+        return tuple(FEATURE_SETS[self.feature_set].needs)
+
+    @property
+    def is_sequence_model(self) -> bool:
+        """Whether the estimator consumes whole sequences (needs ``groups``)."""
+        return bool(getattr(self.estimator, "is_sequence_model", False))
+
+    def check_feature_set(self, feature_set: str | None) -> None:
+        """Raise `FeatureMismatchError` when ``feature_set`` is given and differs from the model's."""
+        if feature_set is not None and str(feature_set) != self.feature_set:
+            raise FeatureMismatchError(
+                f"this model was trained on feature set {self.feature_set!r} "
+                f"({', '.join(self.feature_columns)}) but {feature_set!r} was asked for; "
+                f"use --features {self.feature_set} or train a new model on {feature_set}"
+            )
+
+    def check_data(self, columns: Any, *, source: str = "the data") -> None:
+        """Raise `FeatureMismatchError` when ``columns`` lacks a column the feature set needs.
+
+        ``columns`` is a DataFrame, a mapping or an iterable of column names.
+        """
+        if hasattr(columns, "columns"):
+            names = set(map(str, columns.columns))
+        elif isinstance(columns, Mapping):
+            names = set(map(str, columns.keys()))
+        else:
+            names = set(map(str, columns))
+        missing = [c for c in ("x", "y", *self.needs) if c not in names]
+        if missing:
+            have = ", ".join(sorted(names & {"x", "y", "torso_yaw", "head_yaw"})) or "none"
+            raise FeatureMismatchError(
+                f"this model uses feature set {self.feature_set} which needs "
+                f"{', '.join(missing)}; {source} has only {have} of the pose columns. "
+                f"Train a model on a feature set the data supports (f1 or f3 need positions only)"
+            )
+
+    def predict_proba(self, samples: Any) -> np.ndarray:
+        """Probability of interaction (n,) for a segmented sample table (rows of `segment`).
+
+        Checks that ``samples`` holds the needed columns, builds the feature matrix and passes
+        ``groups = samples["sequence_id"]`` to sequence models.
+        """
+        from .features import feature_matrix
+
+        self.check_data(samples)
+        X = feature_matrix(samples, self.feature_set)
+        groups = np.asarray(samples["sequence_id"]) if "sequence_id" in samples else None
+        if self.is_sequence_model:
+            p = self.estimator.predict_proba(X, groups=groups)
+        else:
+            try:
+                p = self.estimator.predict_proba(X, groups=groups)
+            except TypeError:
+                p = self.estimator.predict_proba(X)
+        return np.asarray(p)[:, 1]
+
+
+def _scaler_summary(estimator: Any) -> dict[str, Any] | None:
+    """Mean and scale of the estimator's fitted StandardScaler, wherever it lives."""
+    scaler = getattr(estimator, "scaler_", None)
+    if scaler is None and hasattr(estimator, "named_steps"):
+        for step in estimator.named_steps.values():
+            if hasattr(step, "mean_") and hasattr(step, "scale_"):
+                scaler = step
+                break
+    if scaler is None or not hasattr(scaler, "mean_"):
+        return None
+    return {
+        "type": type(scaler).__name__,
+        "mean": _jsonable(np.asarray(scaler.mean_, float)),
+        "scale": _jsonable(np.asarray(scaler.scale_, float)),
+    }
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:  # pragma: no cover - platforms without directory fds
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # pragma: no cover
+        pass
+    finally:
+        os.close(fd)
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
+    """Write ``data`` to ``path`` crash-safely: temporary file in the same folder, fsync, rename.
+
+    A reader never sees a half-written ``path``: either the old file (or none) or the new one.
+    Leftover temporaries are named ``.<name>.<random>.tmp``.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    _fsync_dir(path.parent)
+    return path
+
+
+def save_model(
+    model: Any,
+    path: str | os.PathLike,
+    *,
+    feature_set: str | None = None,
+    rate_hz: float | None = None,
+    social_radius_m: float | None = None,
+    max_gap_s: float | None = None,
+    training_data: Any = None,
+    metrics: Mapping[str, Any] | None = None,
+    model_name: str | None = None,
+    extra: Mapping[str, Any] | None = None,
+) -> Path:
+    """Save a fitted model with its metadata to ``path`` (atomically); returns the path.
+
+    Parameters
+    ----------
+    model : a fitted estimator, or a `ModelBundle` (whose fields are the defaults).
+    feature_set : feature set name it was trained on (required unless ``model`` is a bundle).
+    rate_hz : sample rate (Hz) of its training sequences (required unless a bundle).
+    social_radius_m, max_gap_s : segmentation parameters of its training data (m, s).
+    training_data : the `LabelledData` it was trained on; summarised (counts, source, days).
+    metrics : numbers measured for this model (e.g. held-out AUROC), stored as JSON.
+    model_name : short name (``"lstm"``...) given to `intent.models.make_model`.
+    extra : any further JSON-able metadata.
+    """
+    from .features import FEATURE_SETS
+
+    if isinstance(model, ModelBundle):
+        bundle = model
+        estimator = bundle.estimator
+        feature_set = feature_set or bundle.feature_set
+        rate_hz = rate_hz if rate_hz is not None else bundle.rate_hz
+        social_radius_m = social_radius_m if social_radius_m is not None else bundle.social_radius_m
+        max_gap_s = max_gap_s if max_gap_s is not None else bundle.max_gap_s
+        base = dict(bundle.metadata)
+    else:
+        estimator = model
+        base = {}
+    if feature_set is None or rate_hz is None:
+        raise ValueError("save_model needs feature_set= and rate_hz= (or a ModelBundle)")
+    if feature_set not in FEATURE_SETS:
+        raise ValueError(
+            f"unknown feature set {feature_set!r}; valid: {', '.join(sorted(FEATURE_SETS))}"
+        )
+    rate_hz = float(rate_hz)
+    if not np.isfinite(rate_hz) or rate_hz <= 0:
+        raise ValueError(f"rate_hz must be a positive number of Hz, got {rate_hz}")
+    if not hasattr(estimator, "predict_proba"):
+        raise TypeError(f"{type(estimator).__name__} has no predict_proba: not a classifier")
+    fs = FEATURE_SETS[feature_set]
+    params: dict[str, Any] = {}
+    if hasattr(estimator, "get_params"):
+        try:
+            params = _jsonable(estimator.get_params(deep=False))
+        except Exception:  # pragma: no cover
+            params = {}
+    payload = pickle.dumps(estimator, protocol=5)
+    meta: dict[str, Any] = dict(base)
+    meta.update(
+        {
+            "feature_set": feature_set,
+            "feature_columns": list(fs.columns),
+            "feature_needs": list(fs.needs),
+            "rate_hz": rate_hz,
+            "social_radius_m": float(4.0 if social_radius_m is None else social_radius_m),
+            "max_gap_s": float(1.0 if max_gap_s is None else max_gap_s),
+            "model_name": model_name or base.get("model_name") or type(estimator).__name__,
+            "estimator_class": f"{type(estimator).__module__}.{type(estimator).__qualname__}",
+            "is_sequence_model": bool(getattr(estimator, "is_sequence_model", False)),
+            "params": params,
+            "scaler": _scaler_summary(estimator),
+            "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "versions": package_versions(),
+            "payload_sha256": hashlib.sha256(payload).hexdigest(),
+            "payload_bytes": len(payload),
+        }
+    )
+    if training_data is not None:
+        meta["training_data"] = training_summary(training_data)
+    if metrics is not None:
+        meta["metrics"] = _jsonable(dict(metrics))
+    if extra:
+        meta.update(_jsonable(dict(extra)))
+    header = json.dumps(_jsonable(meta), sort_keys=True).encode("utf-8")
+    buf = io.BytesIO()
+    buf.write(MAGIC)
+    buf.write(f"{FORMAT_VERSION}\n".encode())
+    buf.write(f"{len(header)}\n".encode())
+    buf.write(header)
+    buf.write(payload)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
+def _read_header(fh: Any, path: Path) -> dict[str, Any]:
+    magic = fh.read(len(MAGIC))
+    if magic != MAGIC:
+        raise ModelFileError(
+            f"{path} is not an intent model file (it does not start with {MAGIC!r}); "
+            "make one with `python -m intent train ... --out model.pt` or intent.save_model"
+        )
+    try:
+        version = int(fh.readline().strip())
+        n = int(fh.readline().strip())
+        header = fh.read(n)
+        if len(header) != n:
+            raise EOFError
+        meta = json.loads(header.decode("utf-8"))
+    except (ValueError, EOFError, UnicodeDecodeError) as exc:
+        raise ModelFileError(f"{path}: the model file header is corrupt or truncated") from exc
+    if version > FORMAT_VERSION:
+        raise ModelFileError(
+            f"{path} has model-file format {version}; this version of intent reads up to "
+            f"{FORMAT_VERSION}: upgrade the package"
+        )
+    return meta
+
+
+def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
+    """The JSON metadata of a model file, without unpickling the estimator."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(f"model file {path} does not exist")
+    with open(path, "rb") as fh:
+        return _read_header(fh, path)
+
+
+def load_model(path: str | os.PathLike, *, feature_set: str | None = None) -> ModelBundle:
+    """Load a model file written by `save_model` and check it.
+
+    Parameters
+    ----------
+    path : the model file.
+    feature_set : when given, the feature set the caller intends to use; a model trained on
+        another one raises `FeatureMismatchError`.
+
+    Raises
+    ------
+    ModelFileError : missing, truncated or corrupted file, or not a model file.
+    FeatureMismatchError : trained on another feature set than ``feature_set``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(f"model file {path} does not exist")
+    with open(path, "rb") as fh:
+        meta = _read_header(fh, path)
+        payload = fh.read()
+    want = meta.get("payload_bytes")
+    if want is not None and len(payload) != int(want):
+        raise ModelFileError(
+            f"{path} is truncated: the estimator should be {want} bytes, found {len(payload)}"
+        )
+    if hashlib.sha256(payload).hexdigest() != meta.get("payload_sha256"):
+        raise ModelFileError(f"{path} is corrupt: the estimator's checksum does not match")
+    try:
+        estimator = pickle.loads(payload)
+    except Exception as exc:  # pragma: no cover - checksum matched but classes changed
+        raise ModelFileError(
+            f"{path}: the estimator could not be unpickled ({exc}); it was written by "
+            f"intent {meta.get('versions', {}).get('intent')}"
+        ) from exc
+    bundle = ModelBundle(
+        estimator=estimator,
+        feature_set=str(meta["feature_set"]),
+        rate_hz=float(meta["rate_hz"]),
+        social_radius_m=float(meta.get("social_radius_m", 4.0)),
+        max_gap_s=float(meta.get("max_gap_s", 1.0)),
+        metadata=meta,
+    )
+    bundle.check_feature_set(feature_set)
+    return bundle

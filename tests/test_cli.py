@@ -1,0 +1,116 @@
+"""`python -m intent train` / `replay`: end to end on simulated data and a Kinect JSON file."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+import intent
+from intent.__main__ import main
+from intent.modelio import read_metadata
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args):
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1")
+    return subprocess.run([sys.executable, "-m", "intent", *args], capture_output=True,
+                          text=True, env=env, cwd=ROOT)
+
+
+def test_help_documents_every_option():
+    r = run_cli("--help")
+    assert r.returncode == 0 and "train" in r.stdout and "replay" in r.stdout
+    r = run_cli("replay", "--help")
+    assert r.returncode == 0
+    for opt in ("--model", "--threshold", "--out", "--probabilities", "--irreversible",
+                "--min-hold-s", "--release-threshold", "--on-bad-time", "--seed"):
+        assert opt in r.stdout
+    r = run_cli("train", "--help")
+    for opt in ("--model", "--features", "--out", "--rate-hz", "--holdout", "--n-sequences"):
+        assert opt in r.stdout
+
+
+@pytest.mark.parametrize("args, msg", [
+    ((), "required"),
+    (("train", "coffee"), "--out"),
+    (("train", "coffee", "--out", "m.pt", "--model", "svm"), "invalid choice"),
+    (("train", "coffee", "--out", "m.pt", "--features", "f9"), "invalid choice"),
+    (("replay", "x.csv", "--model", "m.pt", "--threshold", "1.5"), "not a probability"),
+    (("replay", "x.csv", "--model", "m.pt", "--threshold", "abc"), "not a number"),
+    (("train", "coffee", "--out", "m.pt", "--n-sequences", "-3"), "positive integer"),
+])
+def test_usage_errors_are_not_tracebacks(args, msg, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(list(args))
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and msg in err and "usage:" in err
+
+
+def test_usage_error_in_a_real_process():
+    r = run_cli("replay", "x.csv", "--model", "m.pt", "--threshold", "1.5")
+    assert r.returncode == 2 and "not a probability" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_input_errors_are_one_line(tmp_path, capsys):
+    assert main(["train", str(tmp_path / "nope.csv"), "--out", str(tmp_path / "m.pt")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("intent: error:") and "neither a simulator scenario" in err
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"garbage")
+    (tmp_path / "rec.csv").write_text("track_id,t,x,y\n1,0.0,1.0,0.0\n1,0.1,1.0,0.0\n")
+    assert main(["replay", str(tmp_path / "rec.csv"), "--model", str(bad)]) == 1
+    assert "not an intent model file" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cli")
+    out = d / "model.pt"
+    code = main(["train", "waiter", "--n-sequences", "40", "--model", "lstm", "--features",
+                 "f5", "--max-epochs", "3", "--holdout", "0.25", "--out", str(out)])
+    assert code == 0
+    return d, out
+
+
+def test_train_writes_model_with_metadata(trained, capsys):
+    d, out = trained
+    meta = read_metadata(out)
+    assert meta["feature_set"] == "f5" and meta["model_name"] == "lstm"
+    assert meta["training_data"]["n_sequences"] == 30          # 40 minus the 25 % held out
+    assert 0.0 <= meta["metrics"]["holdout_pooled_auroc"] <= 1.0
+
+
+def test_replay_simulated_kinect_json(trained, capsys):
+    d, model = trained
+    from intent.simulate import simulate, write_kinect_json
+
+    sim = simulate("waiter", seed=5, n_sequences=6)
+    rec = d / "walks.json"
+    write_kinect_json(sim, rec)
+    pose = sim.sensor.pose()
+    (d / "walks.sensor.json").write_text(json.dumps(
+        {"height_m": pose.height_m, "pitch_rad": pose.pitch_rad, "x_m": pose.x_m,
+         "y_m": pose.y_m, "yaw_rad": pose.yaw_rad}))
+    sim.events.to_csv(d / "walks.events.csv", index=False)
+    capsys.readouterr()
+    out = d / "events.csv"
+    assert main(["replay", str(rec), "--model", str(model), "--threshold", "0.5",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "people seen:" in text and "engagements:" in text and "interactions in the " \
+        "recording: 3" in text
+    ev = pd.read_csv(out)
+    assert list(ev.columns)[:3] == ["t", "kind", "track_id"] and "advance_s" in ev
+    probs = pd.read_csv(d / "events.probabilities.csv")
+    assert len(probs) > 100 and probs["probability"].between(0, 1).all()
+    # a model on f5 refuses a position-only recording, clearly
+    sim.tracks.drop(columns=["torso_yaw", "head_yaw"]).to_csv(d / "pos.csv", index=False)
+    assert main(["replay", str(d / "pos.csv"), "--model", str(model)]) == 1
+    assert "needs torso_yaw, head_yaw" in capsys.readouterr().err
