@@ -21,13 +21,15 @@ from .load import KINECT_JOINTS, SensorPose, read_kinect_json, read_tracks, read
 from .schema import (COLUMN_UNITS, REQUIRED_COLUMNS, YAW_COLUMNS, TrackTableError,
                      validate_tracks, wrap_angle)
 from .segment import segment
+# The simulator is a package named like its entry point: import the function eagerly so that
+# ``intent.simulate`` is always the function (a lazy import would rebind it to the module).
+from .simulate import (CoffeeWorld, InfoWorld, Sensor, Simulation, TrackerNoise, WaiterWorld,
+                       simulate, write_kinect_json)
 
 __version__ = "0.1.0"
 
 # name -> module, imported lazily (keeps `import intent` light: no torch until needed).
-_LAZY = {
-    "simulate": "simulate", "Simulation": "simulate", "write_kinect_json": "simulate",
-}
+_LAZY: dict[str, str] = {}
 
 
 def __getattr__(name):
@@ -49,5 +51,7 @@ __all__ = [
     "get_feature_set", "LabelledData", "label_by_distance", "label_by_events",
     "KINECT_JOINTS", "SensorPose", "read_kinect_json", "read_tracks", "read_ucy",
     "write_tracks", "COLUMN_UNITS", "REQUIRED_COLUMNS", "YAW_COLUMNS", "TrackTableError",
-    "validate_tracks", "wrap_angle", "segment", "Dataset", "load_dataset", *_LAZY,
+    "validate_tracks", "wrap_angle", "segment", "Dataset", "load_dataset",
+    "CoffeeWorld", "InfoWorld", "Sensor", "Simulation", "TrackerNoise", "WaiterWorld",
+    "simulate", "write_kinect_json", *_LAZY,
 ]

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy.signal import lfilter
 
 #: time constant of the causal velocity low-pass filter, seconds.
 VELOCITY_TAU_S = 0.5
@@ -88,6 +87,8 @@ def causal_velocity(t, x, y, tau_s: float = VELOCITY_TAU_S) -> tuple[np.ndarray,
     if np.any(dt <= 0):
         raise ValueError("causal_velocity: times must be strictly increasing")
     if np.allclose(dt, dt[0], rtol=1e-6, atol=1e-9):
+        from scipy.signal import lfilter          # imported here: scipy.signal is slow to import
+
         a = dt[0] / (tau_s + dt[0])
         b, den = [a], [1.0, -(1.0 - a)]
         vx[1:] = lfilter(b, den, np.diff(x) / dt)

@@ -1,0 +1,263 @@
+"""Tracker model: true poses -> the track table a body tracker would record.
+
+Applies, each switchable and seeded (see :class:`TrackerNoise`): the sensor's field of view
+and range (a person is only tracked while visible; a person who leaves the view and comes back
+gets a new id), a global 30 Hz frame clock with timestamp jitter and dropped frames, short
+dropouts (same id) and rare long losses (new id), ID switches, AR(1) position noise with rare
+5-9 cm jumps, yaw noise (larger on the head, and larger still when the face points away from
+the sensor) and rare 180-degree torso flips (a left/right skeleton swap).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import lfilter
+
+from ._engine import Trajectories, wrap
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """Where the body-tracking sensor sits (robot frame) and what it can see.
+
+    x_m, y_m : sensor position, m. height_m : optical centre above the floor, m.
+    yaw_rad : direction of the optical axis, rad (0 = along the robot's +x).
+    pitch_rad : downward tilt of the optical axis, rad.
+    fov_deg : horizontal field of view, degrees (Azure Kinect: 120 wide mode, 75 narrow mode).
+    min_range_m, max_range_m : horizontal distance from the sensor within which bodies are
+        tracked, m (the Kinect body tracker loses people beyond ~5-6 m).
+    """
+
+    x_m: float = 0.0
+    y_m: float = 0.0
+    height_m: float = 2.0
+    yaw_rad: float = 0.0
+    pitch_rad: float = np.deg2rad(25.0)
+    fov_deg: float = 120.0
+    min_range_m: float = 0.3
+    max_range_m: float = 5.5
+
+    def pose(self):
+        """The same placement as an :class:`intent.SensorPose` (for the Kinect JSON)."""
+        from ..load import SensorPose
+        return SensorPose(height_m=self.height_m, pitch_rad=self.pitch_rad, x_m=self.x_m,
+                          y_m=self.y_m, yaw_rad=self.yaw_rad)
+
+    def visible(self, x, y):
+        """Boolean mask: robot-frame points (m) inside the field of view and range."""
+        dx, dy = np.asarray(x) - self.x_m, np.asarray(y) - self.y_m
+        r = np.hypot(dx, dy)
+        bearing = wrap(np.arctan2(dy, dx) - self.yaw_rad)
+        return ((np.abs(bearing) <= np.deg2rad(self.fov_deg) / 2)
+                & (r >= self.min_range_m) & (r <= self.max_range_m))
+
+
+@dataclass(frozen=True)
+class TrackerNoise:
+    """Artefacts of a body tracker (set ``enabled=False`` for perfect tracking).
+
+    All rates are per second of a tracked person unless said otherwise; durations in s;
+    lengths in m; angles in rad.
+
+    timestamp_jitter_s : sd of the frame timestamp jitter around the nominal 1/rate clock.
+    frame_drop_prob : probability that the sensor drops a whole frame (all bodies).
+    pos_sigma_m : sd of the position noise per axis (AR(1) over frames, ``pos_corr``).
+    jump_rate_hz, jump_min_m, jump_max_m : rare position jumps of 5-9 cm lasting 1-3 frames.
+    torso_yaw_sigma_rad, head_yaw_sigma_rad : yaw noise sd (AR(1), ``yaw_corr``).
+    head_back_sigma_rad : extra head yaw noise sd when the face points away from the sensor.
+    flip_rate_hz, flip_s : rare 180-degree torso flips, lasting ``flip_s`` = (min, max) s.
+    dropout_rate_hz, dropout_s : short losses (id kept), durations (min, max) s.
+    loss_rate_hz, loss_s : rare long losses (the person comes back with a new id).
+    id_switch_rate_hz : the tracker gives the same person a new id (splits the track).
+    close_range_m, close_switch_rate_hz : below this horizontal distance from the sensor the
+        body no longer fits the view (a sensor above a machine sees a user from above, the
+        legs out of frame): the tracker re-detects the person under a new id at this extra
+        rate (per s spent that close); off by default (it multiplies the heuristic positives
+        of users standing at the machine: one per fragment).
+    """
+
+    enabled: bool = True
+    timestamp_jitter_s: float = 0.002
+    frame_drop_prob: float = 0.005
+    pos_sigma_m: float = 0.012
+    pos_corr: float = 0.6
+    jump_rate_hz: float = 0.05
+    jump_min_m: float = 0.05
+    jump_max_m: float = 0.09
+    torso_yaw_sigma_rad: float = np.deg2rad(3.0)
+    head_yaw_sigma_rad: float = np.deg2rad(8.0)
+    head_back_sigma_rad: float = np.deg2rad(20.0)
+    yaw_corr: float = 0.7
+    flip_rate_hz: float = 0.01
+    flip_s: tuple = (0.1, 0.8)
+    dropout_rate_hz: float = 0.03
+    dropout_s: tuple = (0.07, 0.5)
+    loss_rate_hz: float = 0.002
+    loss_s: tuple = (1.2, 3.0)
+    id_switch_rate_hz: float = 0.002
+    close_range_m: float = 0.75
+    close_switch_rate_hz: float = 0.0
+
+    def __post_init__(self):
+        for name, val in self.__dict__.items():
+            if name == "enabled":
+                continue
+            vals = val if isinstance(val, tuple) else (val,)
+            if any((not np.isfinite(v)) or v < 0 for v in vals):
+                raise ValueError(f"TrackerNoise.{name} must be finite and >= 0, got {val}")
+        for name in ("pos_corr", "yaw_corr", "frame_drop_prob"):
+            if getattr(self, name) >= 1:
+                raise ValueError(f"TrackerNoise.{name} must be < 1, got {getattr(self, name)}")
+        for name in ("flip_s", "dropout_s", "loss_s"):
+            lo, hi = getattr(self, name)
+            if lo > hi:
+                raise ValueError(f"TrackerNoise.{name} = {getattr(self, name)}: (min, max) s")
+
+    @classmethod
+    def off(cls) -> "TrackerNoise":
+        """Perfect tracking: no noise, no losses (field of view and range still apply)."""
+        return cls(enabled=False)
+
+
+def _intervals(rng, rate, lo_s, hi_s, n_steps, dt):
+    """Random intervals per agent: returns (agent, start_step, length_steps) arrays."""
+    n_ev = rng.poisson(rate * n_steps * dt)
+    agent = np.repeat(np.arange(len(n_steps)), n_ev)
+    start = (rng.random(len(agent)) * n_steps[agent]).astype(np.int64)
+    length = np.maximum(1, np.round(rng.uniform(lo_s, hi_s, len(agent)) / dt)).astype(np.int64)
+    return agent, start, length
+
+
+def _mark(row0, n_steps, agent, start, length, n_rows):
+    """Boolean mask over rows covered by the intervals (clipped to each agent's rows)."""
+    diff = np.zeros(n_rows + 1, np.int64)
+    if len(agent):
+        end = np.minimum(start + length, n_steps[agent])
+        np.add.at(diff, row0[agent] + start, 1)
+        np.add.at(diff, row0[agent] + end, -1)
+    return np.cumsum(diff[:-1]) > 0
+
+
+def _ar1(rng, n, sigma, rho):
+    e = rng.standard_normal(n) * sigma * np.sqrt(1 - rho ** 2)
+    return lfilter([1.0], [1.0, -rho], e)
+
+
+@dataclass
+class Tracked:
+    """Tracker output (rows kept, in the order of the trajectory rows)."""
+
+    rows: np.ndarray            # index into the trajectory rows
+    track: np.ndarray           # track id per kept row (0..T-1, by first appearance)
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    torso: np.ndarray
+    head: np.ndarray
+    report: dict
+
+
+def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
+          day_t0: np.ndarray, sensor: Sensor, noise: TrackerNoise,
+          rng: np.random.Generator, single_take: bool = False) -> Tracked:
+    """Apply the sensor and tracker model to the true trajectories.
+
+    ``day`` and ``start_frame`` are per agent (the agent's step 0 is frame ``start_frame`` of its
+    day's frame clock); ``day_t0`` is the absolute time (s) of frame 0 of each day.
+    """
+    dt = traj.dt
+    a = traj.agent
+    n_rows = len(a)
+    n_steps = traj.n_steps
+    row0 = np.r_[0, np.cumsum(n_steps)[:-1]]
+    frame = start_frame[a] + traj.step.astype(np.int64)
+    d = day[a]
+    # Frame clock per day: nominal time + jitter; dropped frames.
+    n_days = len(day_t0)
+    n_frames = np.zeros(n_days, np.int64)
+    np.maximum.at(n_frames, d, frame + 1)
+    off = np.r_[0, np.cumsum(n_frames)[:-1]]
+    g = off[d] + frame
+    total = int(n_frames.sum())
+    on = noise.enabled
+    jit = (np.clip(rng.normal(0, noise.timestamp_jitter_s, total), -0.4 * dt, 0.4 * dt)
+           if on else np.zeros(total))
+    drop_frame = (rng.random(total) < noise.frame_drop_prob) if on else np.zeros(total, bool)
+    visible = sensor.visible(traj.x, traj.y)
+    if on:
+        drop = _mark(row0, n_steps, *_intervals(rng, noise.dropout_rate_hz, *noise.dropout_s,
+                                                 n_steps, dt), n_rows)
+        la, ls, ll = _intervals(rng, noise.loss_rate_hz, *noise.loss_s, n_steps, dt)
+        loss = _mark(row0, n_steps, la, ls, ll, n_rows)
+        sa, ss, _ = _intervals(rng, noise.id_switch_rate_hz, 0, 0, n_steps, dt)
+        switch = np.zeros(n_rows, bool)
+        switch[row0[sa] + ss] = True
+        if noise.close_switch_rate_hz > 0:
+            close = np.hypot(traj.x - sensor.x_m, traj.y - sensor.y_m) < noise.close_range_m
+            switch |= close & (rng.random(n_rows) < noise.close_switch_rate_hz * dt)
+        # a long loss ends with a new id
+        after_loss = row0[la] + np.minimum(ls + ll, n_steps[la] - 1)
+        switch[after_loss] = True
+    else:
+        drop = loss = switch = np.zeros(n_rows, bool)
+    first = np.zeros(n_rows, bool)
+    first[row0[n_steps > 0]] = True
+    prev_vis = np.r_[False, visible[:-1]] & ~first
+    new_track = (visible & ~prev_vis) | switch
+    run = np.cumsum(new_track)
+    keep = visible & ~drop & ~loss & ~drop_frame[g]
+    n_dropout_rows = int((drop & visible).sum())
+    del drop, loss
+    if single_take:
+        vis_idx = np.flatnonzero(visible)
+        first_run = np.full(len(n_steps), -1, np.int64)
+        ua, ui = np.unique(a[vis_idx], return_index=True)
+        first_run[ua] = run[vis_idx[ui]]
+        keep &= run == first_run[a]
+    rows = np.flatnonzero(keep)
+    del keep
+    t = day_t0[d[rows]] + frame[rows] * dt + jit[g[rows]]
+    del frame, g
+    # run is non-decreasing along the rows: ids by first appearance, tracks contiguous
+    run_k = run[rows]
+    track_id = np.cumsum(np.r_[0, np.diff(run_k) != 0]).astype(np.int64)
+    del run, run_k
+    f64 = np.float64
+    x, y = traj.x[rows].astype(f64), traj.y[rows].astype(f64)
+    torso, head = traj.torso[rows].astype(f64), traj.head[rows].astype(f64)
+    m = len(rows)
+    report = {"rows_true": int(n_rows), "rows_visible": int(visible.sum()),
+              "rows_kept": int(m), "tracks": int(track_id.max() + 1) if m else 0}
+    if on and m:
+        x += _ar1(rng, m, noise.pos_sigma_m, noise.pos_corr)
+        y += _ar1(rng, m, noise.pos_sigma_m, noise.pos_corr)
+        js = np.flatnonzero(rng.random(m) < noise.jump_rate_hz * dt)
+        if len(js):
+            ln = rng.integers(1, 4, len(js))
+            mag = rng.uniform(noise.jump_min_m, noise.jump_max_m, len(js))
+            ang = rng.uniform(-np.pi, np.pi, len(js))
+            idx = np.concatenate([js + i for i in range(3)])
+            use = np.concatenate([ln > i for i in range(3)])
+            jx, jy = np.tile(mag * np.cos(ang), 3), np.tile(mag * np.sin(ang), 3)
+            ok = use & (idx < m)
+            np.add.at(x, idx[ok], jx[ok])
+            np.add.at(y, idx[ok], jy[ok])
+        torso = torso + _ar1(rng, m, noise.torso_yaw_sigma_rad, noise.yaw_corr)
+        # the face points away from the sensor: head orientation is poorly observed
+        to_sensor = np.arctan2(sensor.y_m - y, sensor.x_m - x)
+        away = np.abs(wrap(head - to_sensor)) > np.pi / 2
+        head = head + _ar1(rng, m, noise.head_yaw_sigma_rad, noise.yaw_corr) + np.where(
+            away, _ar1(rng, m, noise.head_back_sigma_rad, noise.yaw_corr), 0.0)
+        fa, fs, fl = _intervals(rng, noise.flip_rate_hz, *noise.flip_s, n_steps, dt)
+        flip = _mark(row0, n_steps, fa, fs, fl, n_rows)[rows]
+        torso = torso + np.where(flip, np.pi, 0.0)
+        report.update(position_jumps=int(len(js)), torso_flip_rows=int(flip.sum()),
+                      id_switches=int(switch.sum()), long_losses=int(len(la)),
+                      dropout_rows=n_dropout_rows)
+    return Tracked(rows, track_id, t, x, y, wrap(torso), wrap(head), report)
+
+
+def frame_time(day_t0, day, frame, dt):
+    """Nominal (jitter-free) absolute time of a frame, s: the clock of other signals."""
+    return day_t0[day] + frame * dt

@@ -1,0 +1,231 @@
+"""The behavioural simulator: counts, behaviour statistics, determinism, Kinect round trip."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import intent
+from intent.simulate import (CoffeeWorld, InfoWorld, Sensor, TrackerNoise, WaiterWorld,
+                             simulate, write_kinect_json)
+
+TRACK_COLUMNS = {"track_id", "t", "x", "y", "torso_yaw", "head_yaw", "scenario", "day"}
+
+
+@pytest.fixture(scope="module")
+def coffee():
+    sim = simulate("coffee", seed=0, n_sequences=300)
+    return sim, sim.label()
+
+
+@pytest.fixture(scope="module")
+def waiter():
+    sim = simulate("waiter", seed=0)
+    return sim, sim.label()
+
+
+@pytest.fixture(scope="module")
+def info():
+    sim = simulate("info", seed=0)
+    return sim, sim.label()
+
+
+def _speed(samples: pd.DataFrame, lag: int = 5) -> pd.Series:
+    """Speed (m/s) over ``lag`` samples (0.5 s at 10 Hz) within each sequence."""
+    g = samples.groupby("sequence_id")
+    dx = g["x"].diff(lag)
+    dy = g["y"].diff(lag)
+    dt = g["t"].diff(lag)
+    return np.hypot(dx, dy) / dt
+
+
+# ----------------------------------------------------------------------------- counts
+def test_waiter_counts(waiter):
+    sim, data = waiter
+    assert data.n_sequences == 200
+    assert data.sequences["label"].value_counts().to_dict() == {1: 100, 0: 100}
+    assert sorted(data.sequences["day"].unique()) == [0, 1, 2]
+    assert len(sim.events) == 100
+    assert data.source == "SIMULATED waiter scenario, seed 0, n=200"
+    # close passes that come within 1-1.5 m without taking a chocolate
+    neg = data.sequences.loc[data.sequences["label"] == 0, "sequence_id"]
+    dmin = (data.samples[data.samples["sequence_id"].isin(neg)]
+            .assign(d=lambda s: np.hypot(s.x, s.y)).groupby("sequence_id")["d"].min())
+    assert ((dmin > 0.9) & (dmin < 1.6)).sum() >= 30
+
+
+def test_info_counts(info):
+    sim, data = info
+    seq = data.sequences
+    assert data.n_sequences == 72
+    assert seq["label"].value_counts().to_dict() == {1: 36, 0: 36}
+    assert seq["participant"].nunique() == 12
+    per = seq.groupby("participant")["label"].agg(["size", "sum"])
+    assert (per["size"] == 6).all() and (per["sum"] == 3).all()
+    # tracks begin at the last corner, 4.5-6 m from the robot
+    first = sim.tracks.groupby("track_id").first()
+    assert np.hypot(first.x, first.y).median() == pytest.approx(5.1, abs=0.6)
+
+
+def test_coffee_counts_days_and_labels(coffee):
+    sim, data = coffee
+    assert set(sim.tracks.columns) == TRACK_COLUMNS          # nothing from the truth leaks
+    assert abs(data.n_sequences - 300) <= 6
+    assert sim.report["expected_sequences"] == data.n_sequences
+    seq = data.sequences
+    assert sorted(seq["day"].unique()) == list(range(10))
+    day_t = sim.tracks.groupby("day")["t"].agg(["min", "max"])
+    assert (day_t["min"].to_numpy()[1:] > day_t["max"].to_numpy()[:-1]).all()
+    assert 0.1 < seq["label"].mean() < 0.35
+    # the self-labels mostly agree with what people intended, not perfectly
+    agree = sim.agreement(data)
+    assert 0.85 < agree["agreement"] < 1.0
+    assert agree["label_rate_by_true_intent"]["pass"] == 0.0
+    assert set(sim.truth["true_intent"]) >= {"interact", "pass", "linger", "other-target",
+                                            "change-mind"}
+
+
+def test_coffee_tracker_artefacts(coffee):
+    sim, _ = coffee
+    r = sim.report
+    assert r["id_switches"] > 0 and r["position_jumps"] > 0 and r["torso_flip_rows"] > 0
+    dt = sim.tracks.groupby("track_id")["t"].diff().dropna()
+    assert dt.median() == pytest.approx(1 / 30, abs=0.002)
+    assert dt.std() > 0.001                                  # timestamp jitter and drops
+    # tracks start at the edge of the view, not inside the social space
+    first = sim.tracks.groupby("track_id").first()
+    assert (np.hypot(first.x, first.y) > 4.0).mean() > 0.5
+
+
+# ----------------------------------------------------------------------------- behaviour
+def test_passer_speed_and_stance(coffee):
+    sim, data = coffee
+    s = data.samples.assign(v=_speed(data.samples))
+    intent_of = sim.truth.set_index("track_id")["true_intent"]
+    s["true_intent"] = s["track_id"].map(intent_of)
+    passers = s[s["true_intent"] == "pass"]
+    med = passers.groupby("sequence_id")["v"].median().median()
+    assert 1.2 <= med <= 1.45
+    # users standing at the machine during the 5 s dwell: stance speed near 0
+    pos = s[(s["interacts"] == 1) & (np.hypot(s.x, s.y) < 0.7)]
+    assert pos["v"].median() < 0.12
+    # accelerations stay human (true motion, 0.5 s differences of 0.5 s velocities)
+    assert np.nanpercentile(np.abs(passers.groupby("sequence_id")["v"].diff(5) / 0.5), 95) < 1.5
+
+
+def test_people_speed_distribution():
+    sim = simulate("coffee", seed=1, n_sequences=60, noise=TrackerNoise.off())
+    w = CoffeeWorld()
+    assert sim.truth["person_id"].nunique() > 30
+    tr = sim.tracks
+    v = np.hypot(tr.groupby("track_id")["x"].diff(), tr.groupby("track_id")["y"].diff()) / \
+        tr.groupby("track_id")["t"].diff()
+    walking = v[v > 0.6]
+    assert walking.median() == pytest.approx(w.speed_mean, abs=0.15)
+
+
+def test_head_leads_and_looks(waiter):
+    sim, data = waiter
+    s = data.samples
+    to_robot = np.arctan2(-s.y, -s.x)
+    off = pd.Series(np.abs(intent.wrap_angle(s["head_yaw"] - to_robot)), index=s.index)
+    lab = s["interacts"] == 1
+    # takers look at the robot more than passers-by; both classes overlap
+    assert off[lab].median() < off[~lab].median()
+    assert (off[~lab] < 0.3).mean() > 0.05
+
+
+# ----------------------------------------------------------------------------- determinism
+def test_same_seed_same_tables_different_seed_different():
+    a = simulate("info", seed=3)
+    b = simulate("info", seed=3)
+    pd.testing.assert_frame_equal(a.tracks, b.tracks)
+    pd.testing.assert_frame_equal(a.events, b.events)
+    pd.testing.assert_frame_equal(a.truth, b.truth)
+    c = simulate("info", seed=4)
+    assert len(c.tracks) != len(a.tracks) or not np.allclose(c.tracks.x, a.tracks.x)
+
+
+def test_other_rate():
+    sim = simulate("waiter", n_sequences=10, rate_hz=15.0)
+    dt = sim.tracks.groupby("track_id")["t"].diff().dropna()
+    assert dt.median() == pytest.approx(1 / 15, abs=0.003)
+    assert sim.label().n_sequences == 10
+
+
+# ----------------------------------------------------------------------------- Kinect
+@pytest.mark.parametrize("pose", [
+    intent.SensorPose(height_m=1.3),                                        # level
+    intent.SensorPose(height_m=2.0, pitch_rad=np.deg2rad(25), x_m=-0.1, y_m=0.2,
+                      yaw_rad=np.deg2rad(10)),                             # tilted
+])
+def test_kinect_round_trip(tmp_path, pose):
+    sim = simulate("waiter", seed=2, n_sequences=4)
+    path = write_kinect_json(sim, tmp_path / "walks.json", pose, fov_deg=120,
+                             max_range_m=6.0, min_range_m=0.2)
+    back = intent.read_tracks(path, sensor_pose=pose)
+    ref = sim.tracks.assign(usec=np.round(sim.tracks.t * 1e6).astype(np.int64))
+    back = back.assign(usec=np.round(back.t * 1e6).astype(np.int64))
+    m = back.merge(ref, on=["track_id", "usec"], suffixes=("", "_ref"))
+    assert len(m) == len(back) and len(m) > 0.8 * len(ref)
+    assert np.abs(m.x - m.x_ref).max() < 0.002
+    assert np.abs(m.y - m.y_ref).max() < 0.002
+    for c in ("torso_yaw", "head_yaw"):
+        assert np.abs(intent.wrap_angle(m[c] - m[c + "_ref"])).max() < 0.005
+
+
+def test_kinect_only_bodies_in_view(tmp_path):
+    sim = simulate("waiter", seed=2, n_sequences=4)
+    pose = intent.SensorPose(height_m=1.3)
+    wide = intent.read_tracks(write_kinect_json(sim, tmp_path / "w.json", pose, fov_deg=120),
+                              sensor_pose=pose)
+    narrow = intent.read_tracks(write_kinect_json(sim, tmp_path / "n.json", pose, fov_deg=40,
+                                                  max_range_m=3.0), sensor_pose=pose)
+    assert 0 < len(narrow) < len(wide)
+    bearing = np.degrees(np.abs(np.arctan2(narrow.y, narrow.x)))
+    assert bearing.max() <= 20.5 and np.hypot(narrow.x, narrow.y).max() <= 3.01
+
+
+# ----------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize("kw, match", [
+    (dict(scenario="kitchen"), "unknown scenario"),
+    (dict(scenario="coffee", n_sequences=0), "positive"),
+    (dict(scenario="coffee", n_sequences=-5), "positive"),
+    (dict(scenario="coffee", n_sequences=2.5), "integer"),
+    (dict(scenario="coffee", rate_hz=0), "rate_hz"),
+    (dict(scenario="coffee", rate_hz=-30.0), "rate_hz"),
+    (dict(scenario="coffee", rate_hz=float("nan")), "rate_hz"),
+    (dict(scenario="waiter", n_sequences=7), "even"),
+    (dict(scenario="info", n_sequences=10), "multiple of 6"),
+    (dict(scenario="coffee", seed=-1), "seed"),
+    (dict(scenario="coffee", world=WaiterWorld()), "CoffeeWorld"),
+    (dict(scenario="info", noise="lots"), "TrackerNoise"),
+])
+def test_bad_parameters(kw, match):
+    with pytest.raises(ValueError, match=match):
+        simulate(**kw)
+
+
+def test_bad_noise_and_world_values():
+    with pytest.raises(ValueError, match="pos_sigma_m"):
+        TrackerNoise(pos_sigma_m=-0.01)
+    with pytest.raises(ValueError, match="even"):
+        simulate("waiter", n_sequences=3)
+
+
+def test_custom_world_changes_behaviour():
+    slow = simulate("info", world=InfoWorld(speed_mean=0.9, speed_sd=0.01),
+                    noise=TrackerNoise.off())
+    fast = simulate("info", world=InfoWorld(speed_mean=1.6, speed_sd=0.01),
+                    noise=TrackerNoise.off())
+    dur = lambda s: (s.truth["t_end"] - s.truth["t_start"]).median()  # noqa: E731
+    assert dur(slow) > 1.3 * dur(fast)
+    assert isinstance(simulate("waiter", n_sequences=4).sensor, Sensor)
+
+
+@pytest.mark.slow
+def test_default_coffee_size():
+    sim = simulate("coffee")
+    data = sim.label()
+    assert abs(data.n_sequences - 3422) <= 30
+    assert 10.0 <= sim.report["recorded_hours"] <= 14.0
