@@ -1,0 +1,181 @@
+"""Tests of intent.models: factory, sklearn conventions, LSTM causality, engagement score."""
+from __future__ import annotations
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+from sklearn.base import clone
+
+from intent.models import (MODEL_NAMES, EngagementScore, LSTMClassifier, engagement_score,
+                           make_model, n_parameters, sequence_slices)
+
+
+def _sequences(n_seq=40, k=3, seed=0, min_len=5, max_len=30):
+    """Random sequences: label 1 sequences drift upwards in feature 0 (learnable in time)."""
+    rng = np.random.default_rng(seed)
+    lens = rng.integers(min_len, max_len, n_seq)
+    lab = np.arange(n_seq) % 2
+    X, y, g = [], [], []
+    for i, (n, c) in enumerate(zip(lens, lab)):
+        drift = (0.15 if c else -0.15) * np.arange(n)
+        xi = rng.normal(size=(n, k))
+        xi[:, 0] += drift
+        X.append(xi)
+        y.append(np.full(n, c))
+        g.append(np.full(n, i))
+    return np.vstack(X), np.concatenate(y), np.concatenate(g)
+
+
+TINY = dict(max_epochs=3, min_updates=0, batch_size=8)
+
+
+def test_unknown_name_lists_valid_names():
+    with pytest.raises(ValueError) as e:
+        make_model("svm")
+    for name in MODEL_NAMES:
+        assert name in str(e.value)
+
+
+@pytest.mark.parametrize("name", ["lc", "rf", "mlp", "lstm", "engagement"])
+def test_every_model_follows_the_contract(name):
+    X, y, g = _sequences(k=6)
+    params = TINY if name == "lstm" else ({"n_estimators": 10} if name == "rf" else {})
+    m = make_model(name, seed=0, **params)
+    assert isinstance(m.is_sequence_model, bool)
+    assert m.is_sequence_model == (name == "lstm")
+    assert isinstance(m.get_params(), dict)
+    clone(m)
+    assert m.fit(X, y, groups=g) is m
+    p = m.predict_proba(X, groups=g)
+    assert p.shape == (len(X), 2)
+    np.testing.assert_allclose(p.sum(axis=1), 1.0)
+    assert np.all((p >= 0) & (p <= 1))
+    assert list(m.classes_) == [0, 1]
+
+
+def test_params_override_defaults_and_seed_is_used():
+    m = make_model("mlp", seed=3, max_iter=7)
+    est = m.get_params()["estimator"]
+    assert est.max_iter == 7 and est.random_state == 3
+    assert est.hidden_layer_sizes == (30, 30) and est.activation == "logistic"
+    assert make_model("lstm", seed=5, lr=0.1).get_params()["lr"] == 0.1
+
+
+def test_scaling_is_fitted_inside_the_estimator():
+    X, y, g = _sequences(k=2)
+    X = X * 1000 + 5000
+    lc = make_model("lc").fit(X, y)
+    sc = lc.pipeline_.named_steps["scaler"]
+    np.testing.assert_allclose(sc.mean_, X.mean(axis=0))
+    lstm = make_model("lstm", **TINY).fit(X, y, groups=g)
+    np.testing.assert_allclose(lstm.scaler_.mean_, X.mean(axis=0))
+
+
+def test_lstm_architecture_matches_the_paper_and_contract():
+    X, y, g = _sequences(k=6)
+    m = make_model("lstm", **TINY).fit(X, y, groups=g)
+    import torch
+    assert isinstance(m.module_.lstm, torch.nn.LSTM)
+    assert m.module_.lstm.hidden_size == 10 and m.module_.lstm.num_layers == 2
+    assert m.module_.lstm.batch_first and m.module_.lstm.input_size == 6
+    assert isinstance(m.module_.head, torch.nn.Linear)
+    assert (m.module_.head.in_features, m.module_.head.out_features) == (10, 1)
+    assert 1300 <= n_parameters(m.module_) <= 1800       # paper: "approximately 1500"
+
+
+def test_lstm_needs_groups():
+    X, y, g = _sequences()
+    with pytest.raises(ValueError, match="groups"):
+        make_model("lstm", **TINY).fit(X, y)
+
+
+def test_lstm_is_causal_and_equals_running_the_module_from_zero_state():
+    import torch
+    X, y, g = _sequences(k=3, seed=1)
+    m = make_model("lstm", **TINY).fit(X, y, groups=g)
+    p = m.predict_proba(X, groups=g)[:, 1]
+    sl = sequence_slices(g)
+    s = sl[3]
+    xs = X[s]
+    # prefix probabilities do not depend on what comes after
+    for cut in (1, 4, len(xs) // 2):
+        pp = m.predict_proba(xs[:cut], groups=np.zeros(cut))[:, 1]
+        np.testing.assert_allclose(pp, p[s][:cut], atol=1e-6)
+    # changing the future leaves the past unchanged
+    xf = xs.copy()
+    xf[len(xs) // 2:] += 100.0
+    pf = m.predict_proba(xf, groups=np.zeros(len(xs)))[:, 1]
+    np.testing.assert_allclose(pf[: len(xs) // 2], p[s][: len(xs) // 2], atol=1e-6)
+    # contract: sigmoid(head(lstm(scaled x[:i+1]))[-1]) from a zero state
+    with torch.no_grad():
+        z = torch.from_numpy(m.scaler_.transform(xs).astype(np.float32))[None]
+        out, _ = m.module_.lstm(z)
+        manual = torch.sigmoid(m.module_.head(out)).numpy().ravel()
+    np.testing.assert_allclose(manual, p[s], atol=1e-6)
+
+
+def test_lstm_learns_a_temporal_pattern():
+    from sklearn.metrics import roc_auc_score
+    X, y, g = _sequences(n_seq=80, k=2, seed=2, min_len=15)
+    Xt, yt, gt = _sequences(n_seq=40, k=2, seed=3, min_len=15)
+    m = make_model("lstm", max_epochs=15, batch_size=8, seed=0).fit(X, y, groups=g)
+    assert m.best_epoch_ >= 1 and len(m.history_) >= 1
+    assert roc_auc_score(yt, m.predict_proba(Xt, groups=gt)[:, 1]) > 0.8
+
+
+def test_lstm_same_seed_same_numbers_and_pickle_roundtrip():
+    X, y, g = _sequences(seed=4)
+    a = make_model("lstm", seed=7, **TINY).fit(X, y, groups=g).predict_proba(X, groups=g)
+    m = make_model("lstm", seed=7, **TINY).fit(X, y, groups=g)
+    b = m.predict_proba(X, groups=g)
+    np.testing.assert_array_equal(a, b)
+    m2 = pickle.loads(pickle.dumps(m))
+    np.testing.assert_allclose(m2.predict_proba(X, groups=g), b, atol=1e-7)
+    c = make_model("lstm", seed=8, **TINY).fit(X, y, groups=g).predict_proba(X, groups=g)
+    assert not np.allclose(a, c)
+
+
+def test_sequence_slices_rejects_interleaved_rows():
+    assert sequence_slices([1, 1, 2, 2, 2, 0]) == [slice(0, 2), slice(2, 5), slice(5, 6)]
+    with pytest.raises(ValueError, match="contiguous"):
+        sequence_slices([1, 2, 1])
+
+
+def test_engagement_score_known_values():
+    ln = math.log(3.0) / math.log(5.0)          # d = 2 m, d_max = 4 m
+    # in front of the robot, looking straight at it: mutual gaze 1
+    assert engagement_score([2.0], [0.0], [math.pi])[0] == pytest.approx(ln)
+    # looking away
+    assert engagement_score([2.0], [0.0], [0.0])[0] == 0.0
+    # beyond d_max, and behind the robot
+    assert engagement_score([4.5], [0.0], [math.pi])[0] == 0.0
+    assert engagement_score([-2.0], [0.0], [0.0])[0] == 0.0
+    # at the robot: log term 1
+    assert engagement_score([1e-9], [0.0], [math.pi])[0] == pytest.approx(1.0)
+    # off-axis person looking at the robot: robot's gaze term 1 - |y| / (tan(60 deg) x)
+    x, y = 2.0, 1.0
+    s = engagement_score([x], [y], [math.atan2(-y, -x)])[0]
+    ld = math.log(4 + 1 - math.hypot(x, y)) / math.log(5)
+    assert s == pytest.approx((1 - abs(y) / (math.tan(math.radians(60)) * x)) * ld)
+
+
+def test_engagement_model_reads_f5_columns_and_needs_no_training():
+    x, y, th_h = np.array([2.0, 2.0]), np.array([0.0, 0.0]), np.array([math.pi, 0.0])
+    th_t = np.zeros(2)
+    X = np.column_stack([x, y, np.sin(th_t), np.cos(th_t), np.sin(th_h), np.cos(th_h)])
+    m = EngagementScore().fit(X, np.array([1, 0]))
+    p = m.predict_proba(X)[:, 1]
+    np.testing.assert_allclose(p, engagement_score(x, y, th_h))
+    assert p[0] > p[1]
+    with pytest.raises(ValueError, match="f5"):
+        EngagementScore().fit(X[:, :4])
+
+
+def test_single_class_training_data_is_a_clear_error():
+    X, _, g = _sequences()
+    with pytest.raises(ValueError, match="both classes"):
+        make_model("lc").fit(X, np.zeros(len(X)))
+    with pytest.raises(ValueError, match="both classes"):
+        LSTMClassifier(**TINY).fit(X, np.zeros(len(X)), groups=g)
