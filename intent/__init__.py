@@ -29,10 +29,52 @@ from .simulate import (CoffeeWorld, InfoWorld, Sensor, Simulation, TrackerNoise,
 __version__ = "0.1.0"
 
 # name -> module, imported lazily (keeps `import intent` light: no torch until needed).
-_LAZY: dict[str, str] = {}
+_LAZY: dict[str, str] = {
+    "make_model": "models",
+    "MODEL_NAMES": "models",
+    "StaticClassifier": "models",
+    "LSTMClassifier": "models",
+    "EngagementScore": "models",
+    "engagement_score": "models",
+    "sequence_slices": "models",
+    "n_parameters": "models",
+    "PAPER_BINS": "evaluate",
+    "BIN_LABELS": "evaluate",
+    "DEFAULT_THRESHOLDS": "evaluate",
+    "fold_assignment": "evaluate",
+    "cross_val_predict_sequences": "evaluate",
+    "predictions_frame": "evaluate",
+    "fit_predict": "evaluate",
+    "auroc": "evaluate",
+    "pooled_auroc": "evaluate",
+    "average_precision": "evaluate",
+    "per_bin_auroc": "evaluate",
+    "mean_bin_auroc": "evaluate",
+    "sequence_table": "evaluate",
+    "SequenceMetrics": "evaluate",
+    "sequence_metrics": "evaluate",
+    "day_groups": "evaluate",
+    "ssl_days": "evaluate",
+    "ssl_summary": "evaluate",
+    "waiter_days": "evaluate",
+    "TransferResult": "evaluate",
+    "transfer": "evaluate",
+    "bootstrap_ci": "evaluate",
+    "paired_bootstrap_test": "evaluate",
+    "ablation_predictions": "evaluate",
+    "run_feature_ablation": "evaluate",
+    "ablation_table": "evaluate",
+    "best_configuration": "evaluate",
+    "clear_cache": "evaluate",
+    "default_n_jobs": "evaluate",
+}
 
 
 def __getattr__(name):
+    if name in ("paper", "online", "models", "evaluate", "report", "modelio", "plots", "claims"):
+        value = importlib.import_module(f".{name}", __name__)
+        globals()[name] = value
+        return value
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'intent' has no attribute {name!r}")
