@@ -62,9 +62,13 @@ def test_info_counts(info):
     assert seq["participant"].nunique() == 12
     per = seq.groupby("participant")["label"].agg(["size", "sum"])
     assert (per["size"] == 6).all() and (per["sum"] == 3).all()
-    # tracks begin at the last corner, 4.5-6 m from the robot
+    # tracks begin at the last corner, 5.2-6.5 m from the robot (within the head sensor's range)
     first = sim.tracks.groupby("track_id").first()
-    assert np.hypot(first.x, first.y).median() == pytest.approx(5.1, abs=0.6)
+    assert np.hypot(first.x, first.y).median() == pytest.approx(5.85, abs=0.6)
+    # walking up, stopping gently and reaching for the head takes time: a touch sequence
+    # (within the 4 m social radius) lasts about 5 s, a walk past about 2.5 s
+    dur = (seq["t_end"] - seq["t_start"]).groupby(seq["label"]).median()
+    assert dur[1] > 4.5 and dur[0] < 3.5
 
 
 def test_coffee_counts_days_and_labels(coffee):
@@ -83,6 +87,29 @@ def test_coffee_counts_days_and_labels(coffee):
     assert agree["label_rate_by_true_intent"]["pass"] == 0.0
     assert set(sim.truth["true_intent"]) >= {"interact", "pass", "linger", "other-target",
                                             "change-mind"}
+
+
+def test_coffee_hard_cases_near_the_machine(coffee):
+    sim, data = coffee
+    truth = sim.truth
+    assert set(truth["party_kind"]) >= {"mingle", "table", "chat", "user", "passer"}
+    # some chatting people only take a coffee after chatting (hard positives)
+    assert (truth.loc[truth["party_kind"] == "chat", "true_intent"] == "interact").any()
+    # people hang around close to the machine without using it (hard negatives)
+    s = data.samples
+    d = np.hypot(s.x, s.y)
+    neg = s["interacts"] == 0
+    assert ((d > 0.7) & (d < 1.25) & neg).sum() > 0.1 * neg.sum()
+    # samples spread over the paper's distance bins: none holds more than 40 %
+    share = np.bincount(np.digitize(d, (0.75, 1.0, 1.25, 2.0, 2.5, 3.0)), minlength=7) / len(d)
+    assert share.max() < 0.4 and share[-1] > 0.05
+
+
+def test_coffee_same_seed_same_tables():
+    a = simulate("coffee", seed=5, n_sequences=40)
+    b = simulate("coffee", seed=5, n_sequences=40)
+    pd.testing.assert_frame_equal(a.tracks, b.tracks)
+    pd.testing.assert_frame_equal(a.truth, b.truth)
 
 
 def test_coffee_tracker_artefacts(coffee):

@@ -32,7 +32,7 @@ from ..segment import DEFAULT_MAX_GAP_S, DEFAULT_SOCIAL_RADIUS_M
 from . import _engine
 from ._kinect import write_kinect_json
 from ._scenarios import (CoffeeWorld, InfoWorld, WaiterWorld, plan_coffee_day, plan_info,
-                         plan_waiter)
+                         plan_waiter, regulars)
 from ._tracker import Sensor, TrackerNoise, frame_time, track
 
 SCENARIOS = ("coffee", "waiter", "info")
@@ -305,8 +305,9 @@ def _coffee_try(n, target, factor, seed, rate_hz, world, noise):
     people, kinds, party_id, party_kind, day, pmix = [], [], [], [], [], []
     party_counter = 0
     sessions = []
+    pool = regulars(world, rng_plan)
     for d in range(D):
-        parties, session, mix = plan_coffee_day(world, rng_plan, int(n_par[d]), d)
+        parties, session, mix = plan_coffee_day(world, rng_plan, int(n_par[d]), d, pool)
         sessions.append(session)
         pmix.append(mix)
         for kind, members in parties:

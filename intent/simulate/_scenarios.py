@@ -55,20 +55,43 @@ class CoffeeWorld:
     * ``wait``: stands alone in the area (on the phone, waiting for someone) for ``wait_s``;
     * ``counter``: goes to the counter beside the machine (cups, sugar, the bin, the dish rack:
       ``counter_d`` from it, ``counter_s``); a fraction ``user_counter_first`` of the users
-      also stops there for a cup before using the machine.
+      also stops there for a cup before using the machine; a fraction ``user_turned_fraction``
+      (and every user with a companion) stands turned toward the room / the colleague.
+
+    * ``mingle``: 1-3 people hanging around ``mingle_d`` from the machine for ``mingle_s``,
+      shifting spot ``mingle_moves`` times, a fraction ``mingle_face_machine`` of them facing
+      the machine (waiting for someone, reading the notice board, finishing a cup);
+    * ``table``: people sitting at the table (``table_xy``, ``table_r``) for ``table_s``; a
+      fraction ``table_then_coffee`` then walks straight to the machine for a coffee.
+    Users enter from the corridor, the side door (``door_xy``) or the table (``user_entry``);
+    a fraction ``chat_coffee_later`` of chatting people chat first and only then take a coffee;
+    a fraction ``passer_check_fraction`` of passers-by slow down and look at the machine (is
+    there a queue?) without stopping. Each day draws its busyness (arrival rate factor,
+    lognormal sd ``day_busy_sd``) and its mix (Dirichlet, ``day_mix_concentration``).
 
     Persons: preferred speed ~ N(``speed_mean``, ``speed_sd``) m/s (Bohannon & Williams Andrews
     2011), clipped to ``speed_clip``; the Beta distributions ``look_user``, ``look_other`` give
-    each person's propensity to look at the machine while approaching / passing.
+    each person's propensity to look at the machine while approaching / passing. Personal
+    style, drawn the same way for everybody whatever their intent: gaze toward the machine and
+    glances away scaled by lognormal factors (sd ``style_look_sd``, ``style_away_sd``), leg
+    speeds varying by up to ``style_speed_var`` (relative sd), pass-through waypoints shifted by
+    up to ``style_path_m`` (path curvature), a habitual standing orientation offset. The office
+    has ``n_regulars`` regulars whose style is fixed across days (a fraction
+    ``regular_fraction`` of the people, drawn with Zipf weights ``rank ** -regular_zipf``: some
+    come every day, others rarely); everyone else is a guest with a fresh style. Where groups
+    stand (chats, people hanging around) shifts from day to day by ~N(0,
+    ``day_hotspot_sd_deg``) in bearing.
     """
 
     n_days: int = 10
     parties_per_hour: float = 220.0
     day_start_s: float = 8 * 3600.0
     mix: dict = field(default_factory=lambda: {
-        "passer": 0.43, "pair": 0.07, "user": 0.19, "user_pair": 0.04, "tap": 0.07,
-        "chat": 0.05, "change": 0.04, "cross": 0.04, "wait": 0.03, "counter": 0.04})
-    day_mix_concentration: float = 150.0
+        "passer": 0.36, "pair": 0.06, "user": 0.17, "user_pair": 0.04, "tap": 0.07,
+        "chat": 0.05, "change": 0.04, "cross": 0.04, "wait": 0.03, "counter": 0.04,
+        "mingle": 0.06, "table": 0.04})
+    day_mix_concentration: float = 30.0
+    day_busy_sd: float = 0.25
     corridor_x: tuple = (2.3, 3.7)
     corridor_end_y: float = 7.5
     turn_y: tuple = (0.8, 2.8)
@@ -98,16 +121,39 @@ class CoffeeWorld:
     tap_via_machine_fraction: float = 0.35
     chat_s: tuple = (60.0, 420.0)
     chat_arrival_s: float = 25.0
-    chat_d: tuple = (1.25, 2.3)
+    chat_d: tuple = (1.1, 2.1)
     chat_min_d: float = 0.75
     chat_bearing_deg: float = 40.0
     chat_coffee_first: float = 0.25
     change_d: tuple = (0.6, 2.2)
     change_s: tuple = (1.0, 4.0)
     wait_s: tuple = (20.0, 200.0)
-    counter_d: tuple = (0.7, 1.3)
+    counter_d: tuple = (0.55, 1.2)
     counter_s: tuple = (2.0, 15.0)
     user_counter_first: float = 0.25
+    user_turned_fraction: float = 0.2
+    user_entry: dict = field(default_factory=lambda: {"corridor": 0.75, "door": 0.15,
+                                                      "table": 0.10})
+    door_xy: tuple = (2.0, 4.8)
+    chat_coffee_later: float = 0.3
+    mingle_size: tuple = (1, 3)
+    mingle_d: tuple = (0.65, 1.5)
+    mingle_s: tuple = (30.0, 240.0)
+    mingle_moves: tuple = (2, 5)
+    mingle_face_machine: float = 0.5
+    table_xy: tuple = (1.9, -2.7)
+    table_r: tuple = (0.5, 0.8)
+    table_s: tuple = (40.0, 300.0)
+    table_then_coffee: float = 0.35
+    passer_check_fraction: float = 0.15
+    style_look_sd: float = 0.6
+    style_away_sd: float = 0.6
+    style_speed_var: float = 0.12
+    style_path_m: float = 0.35
+    n_regulars: int = 160
+    regular_fraction: float = 0.85
+    regular_zipf: float = 0.7
+    day_hotspot_sd_deg: float = 25.0
     wall_x: float = 0.25
     sensor: Sensor = Sensor(x_m=0.0, y_m=0.0, height_m=2.0, pitch_rad=25 * DEG,
                             fov_deg=120.0, min_range_m=0.1, max_range_m=5.5)
@@ -119,7 +165,7 @@ def _person(rng, w, x0, y0, yaw0, start, speed=None):
     p = Person(x0=x0, y0=y0, yaw0=yaw0, v0=v, start_s=start,
                tau_v=rng.uniform(0.45, 0.8), a_max=rng.uniform(1.0, 1.5),
                decel=rng.uniform(0.45, 0.8), tau_torso=rng.uniform(0.25, 0.5),
-               tau_head=rng.uniform(0.1, 0.2), t_fix=rng.uniform(0.6, 1.4))
+               tau_head=rng.uniform(0.1, 0.22), t_fix=rng.uniform(0.4, 2.0))
     return p, v
 
 
@@ -143,21 +189,25 @@ def _exit_legs(rng, w, p_from, v, side_in, gaze, via=True):
 
 
 class _Machine:
-    """Occupancy of the coffee machine (times in s of the day's session)."""
+    """Occupancy of the coffee machine (times in s of the day's session): booked intervals,
+    so that a use planned far ahead (a colleague who chats first) leaves the gaps free."""
 
     def __init__(self):
-        self.busy_until = -np.inf
-        self.queue = []          # use-begin times of users not yet served
+        self.slots = []          # (begin, end) of planned uses, sorted by begin
 
     def plan(self, t_arrive, use_s):
         """When a user arriving at ``t_arrive`` can start; queue position (0 = free)."""
-        position = sum(1 for b in self.queue if b > t_arrive)
-        begin = max(t_arrive, self.busy_until + 1.0)
+        begin = t_arrive
+        for b, e in self.slots:
+            if begin < e + 1.0 and begin + use_s + 1.5 > b:
+                begin = e + 1.0
+        position = sum(1 for b, e in self.slots if b > t_arrive - 1e-9 and b < begin) + int(
+            any(b <= t_arrive < e for b, e in self.slots))
         return begin, position
 
     def commit(self, begin, use_s):
-        self.queue.append(begin)
-        self.busy_until = begin + use_s + 1.5
+        self.slots.append((begin, begin + use_s + 1.5))
+        self.slots.sort()
 
 
 def _user(rng, w, start, machine, truth_kind="interact", looks=None, entry=None,
@@ -166,14 +216,35 @@ def _user(rng, w, start, machine, truth_kind="interact", looks=None, entry=None,
 
     ``companion``: comes with a colleague and waits beside the machine rather than queuing.
     """
-    side, lane, (x0, y0), yaw0 = entry if entry is not None else _entry(rng, w)
+    where = "corridor"
+    if entry is None:
+        ks = list(w.user_entry)
+        pe = np.array([w.user_entry[k] for k in ks], float)
+        where = ks[int(rng.choice(len(ks), p=pe / pe.sum()))]
+        entry = _entry(rng, w)
+    side, lane, (x0, y0), yaw0 = entry
+    v0 = None
+    if where == "door":
+        x0, y0 = w.door_xy[0] + rng.normal(0, 0.2), side * w.door_xy[1]
+        yaw0 = np.arctan2(-y0, -x0) + rng.normal(0, 0.2)
+    elif where == "table":
+        x0, y0, yaw0 = _table_seat(rng, w)
+        v0 = 0.1
     p, v = _person(rng, w, x0, y0, yaw0, start)
+    if v0 is not None:
+        p.v0 = v0
     no_look = rng.random() < w.no_look_fraction if looks is None else not looks
     look = _beta(rng, w.look_other if no_look else w.look_user)
     g_app = _gaze(1 - look - 0.05, look, 0, 0.05)
-    ty = side * rng.uniform(*w.turn_y)
-    legs = [Leg(lane - rng.uniform(0.0, 0.5), ty, v, r_pass=0.9, gaze=g_app)]
-    path = abs(w.corridor_end_y - abs(ty)) + np.hypot(lane, ty)
+    if where == "corridor":
+        ty = side * rng.uniform(*w.turn_y)
+        legs = [Leg(lane - rng.uniform(0.0, 0.5), ty, v, r_pass=0.9, gaze=g_app)]
+        path = abs(w.corridor_end_y - abs(ty)) + np.hypot(lane, ty)
+    else:
+        side = np.sign(y0) if y0 != 0 else 1.0
+        mx_, my_ = rng.uniform(1.0, 1.8), y0 * rng.uniform(0.3, 0.6)
+        legs = [Leg(mx_, my_, v, r_pass=0.8, gaze=g_app)]
+        path = np.hypot(x0, y0)
     t_arr = start + path / v + 2.0
     use_s = rng.uniform(*w.coffee_s)
     begin, position = machine.plan(t_arr, use_s)
@@ -206,6 +277,10 @@ def _user(rng, w, start, machine, truth_kind="interact", looks=None, entry=None,
         legs.append(Leg(qx, qy, v, stop=True, dwell=0.0, release=begin - start - 1.0,
                         face=np.arctan2(-qy, -qx), gaze=_gaze(0.3, 0.45, 0, 0.25)))
     machine.commit(begin, use_s)
+    if companion or rng.random() < w.user_turned_fraction:
+        # talking to a colleague or looking into the room while the machine works
+        face = face + side * rng.uniform(0.5, 1.2)
+        g_stand = _gaze(0.3, 0.3, 0, 0.4)
     legs.append(Leg(mx, my, v * 0.9, stop=True, dwell=use_s, face=face, gaze=g_stand,
                     event_delay=rng.uniform(*w.press_delay_s)))
     legs += _exit_legs(rng, w, (mx, my), v, side, _gaze(0.8, 0.05, 0, 0.15))
@@ -247,7 +322,13 @@ def _passer(rng, w, start, pair=False):
         g = _gaze(1 - look - away, look, 0, away)
         p, _ = _person(rng, w, x0 + off, y0, yaw0, start, speed=v * rng.uniform(0.98, 1.02))
         mid = lane + off + rng.normal(0, 0.15)
-        p.legs = [Leg(mid, -side * rng.uniform(-0.5, 0.5), v, r_pass=1.0, gaze=g),
+        vm, gm = v, g
+        if not pair and rng.random() < w.passer_check_fraction:
+            # slows down and looks at the machine (is there a queue?), walks on
+            vm, gm = v * rng.uniform(0.6, 0.85), _gaze(0.45, 0.45, 0, 0.1)
+            mid -= rng.uniform(0.0, 0.5)
+        p.legs = [Leg(mid, side * rng.uniform(1.0, 2.5), v, r_pass=1.0, gaze=g),
+                  Leg(mid, -side * rng.uniform(-0.5, 0.5), vm, r_pass=1.0, gaze=gm),
                   Leg(mid + rng.normal(0, 0.2), -side * (w.corridor_end_y + 0.5), v, gaze=g)]
         if pair:
             p.gait_m = 0.015
@@ -277,9 +358,10 @@ def _tap(rng, w, start):
     return [(p, "other-target", np.nan)]
 
 
-def _chat(rng, w, start, machine):
+def _chat(rng, w, start, machine, hot=0.0):
     size = int(rng.choice([2, 3, 4], p=[0.55, 0.3, 0.15]))
-    cd, ca = rng.uniform(*w.chat_d), rng.uniform(-w.chat_bearing_deg, w.chat_bearing_deg) * DEG
+    cd = rng.uniform(*w.chat_d)
+    ca = rng.uniform(-w.chat_bearing_deg, w.chat_bearing_deg) * DEG + hot
     cx, cy = cd * np.cos(ca), cd * np.sin(ca)
     r = 0.45 + 0.1 * size
     th0 = rng.uniform(-np.pi, np.pi)
@@ -315,13 +397,149 @@ def _chat(rng, w, start, machine):
         p, v = _person(rng, w, x0, y0, yaw0, t_i)
         look = _beta(rng, w.look_other)
         legs = [Leg(lane - 0.3, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
-                    gaze=_gaze(0.7 - look, look, 0.2, 0.1), poi=(cx, cy)),
-                Leg(sx, sy, v, stop=True, dwell=0.0, release=end - t_i + rng.uniform(0, 8),
-                    face=face, gaze=g_chat, poi=partner)]
+                    gaze=_gaze(0.7 - look, look, 0.2, 0.1), poi=(cx, cy))]
+        if rng.random() < w.chat_coffee_later:
+            # chats first, then takes a coffee (a hard positive: standing near the machine,
+            # facing colleagues, then a few steps to it)
+            t_go = t_i + 15.0 + rng.uniform(0.1, 0.9) * (end - t_i - 15.0)
+            use_s = rng.uniform(*w.coffee_s)
+            begin, _ = machine.plan(t_go + 2.0, use_s)
+            machine.commit(begin, use_s)
+            mx, my = rng.uniform(*w.machine_spot_x), rng.normal(w.machine_spot_y,
+                                                                 w.machine_spot_y_sd)
+            legs += [Leg(sx, sy, v, stop=True, dwell=0.0, release=max(t_go, begin - 2.5) - t_i,
+                         face=face, gaze=_gaze(0.15, 0.15, 0.5, 0.2), poi=partner),
+                     Leg(mx, my, v * 0.7, stop=True, dwell=use_s,
+                         face=w.machine_face + rng.normal(0, w.machine_face_sd),
+                         gaze=_gaze(0.25, 0.45, 0.15, 0.15), poi=partner,
+                         event_delay=rng.uniform(*w.press_delay_s))]
+            legs += _exit_legs(rng, w, (mx, my), v, side, _gaze(0.8, 0.05, 0.05, 0.1))
+            p.legs = legs
+            out.append((p, "interact", begin))
+            continue
+        legs.append(Leg(sx, sy, v, stop=True, dwell=0.0, release=end - t_i + rng.uniform(0, 8),
+                        face=face, gaze=g_chat, poi=partner))
         legs += _exit_legs(rng, w, (sx, sy), v, side, _gaze(0.8, 0.05, 0.05, 0.1))
         p.legs = legs
         out.append((p, "linger", np.nan))
     return out
+
+
+def _table_seat(rng, w):
+    """A seat at the table: position and the direction it faces (the table's centre)."""
+    th = rng.uniform(-np.pi, np.pi)
+    r = rng.uniform(*w.table_r)
+    tx, ty = w.table_xy
+    sx, sy = tx + r * np.cos(th), ty + r * np.sin(th)
+    return sx, sy, np.arctan2(ty - sy, tx - sx)
+
+
+def _mingle(rng, w, start, hot=0.0):
+    """People hanging around near the machine for a long time, shifting spot now and then."""
+    size = int(rng.integers(w.mingle_size[0], w.mingle_size[1] + 1))
+    dur = rng.uniform(*w.mingle_s)
+    out = []
+    spots0 = []
+    for i in range(size):
+        side, lane, (x0, y0), yaw0 = _entry(rng, w)
+        p, v = _person(rng, w, x0, y0, yaw0, start + rng.uniform(0, 15))
+        look = _beta(rng, w.look_other)
+        legs = [Leg(lane - 0.3, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
+                    gaze=_gaze(0.8 - look, look, 0.1, 0.1))]
+        n_mv = int(rng.integers(w.mingle_moves[0], w.mingle_moves[1] + 1))
+        cuts = np.sort(rng.uniform(0, 1, n_mv))
+        dw = np.diff(np.r_[0.0, cuts, 1.0]) * dur
+        faces_machine = rng.random() < w.mingle_face_machine
+        last = None
+        for k, dk in enumerate(dw):
+            dd = rng.uniform(*w.mingle_d)
+            a = float(np.clip(rng.uniform(-60, 60) * DEG + hot, -75 * DEG, 75 * DEG))
+            sx, sy = max(dd * np.cos(a), w.wall_x + 0.15), dd * np.sin(a)
+            partner = spots0[0] if spots0 else (sx + 0.8 * np.cos(a + 2.0),
+                                                sy + 0.8 * np.sin(a + 2.0))
+            if faces_machine:
+                face = np.arctan2(-sy, -sx) + rng.normal(0, 0.4)
+                g = _gaze(0.2, 0.4, 0.2, 0.2)
+            else:
+                face = np.arctan2(partner[1] - sy, partner[0] - sx) + rng.normal(0, 0.4)
+                g = _gaze(0.15, 0.12, 0.5, 0.23)
+            legs.append(Leg(sx, sy, 0.6 * v, stop=True, dwell=float(dk), face=face, gaze=g,
+                            poi=partner))
+            last = (sx, sy)
+            if k == 0:
+                spots0.append(last)
+        legs += _exit_legs(rng, w, last, v, side, _gaze(0.85, 0.05, 0, 0.1))
+        p.legs = legs
+        out.append((p, "linger", np.nan))
+    return out
+
+
+def _table(rng, w, start, machine):
+    """Sits at the table; some then walk straight to the machine for a coffee."""
+    side, lane, (x0, y0), yaw0 = _entry(rng, w)
+    p, v = _person(rng, w, x0, y0, yaw0, start)
+    sx, sy, face = _table_seat(rng, w)
+    sit = rng.uniform(*w.table_s)
+    look = _beta(rng, w.look_other)
+    legs = [Leg(lane - 0.4, -abs(rng.uniform(*w.turn_y)) - 0.5, v, r_pass=0.9,
+                gaze=_gaze(0.85 - look, look, 0.1, 0.05), poi=w.table_xy),
+            Leg(sx, sy, v, stop=True, dwell=sit, face=face, gaze=_gaze(0.2, 0.1, 0.45, 0.25),
+                poi=w.table_xy)]
+    kind, t_int = "linger", np.nan
+    if rng.random() < w.table_then_coffee:
+        path = abs(w.corridor_end_y - 2.5) + 3.0
+        use_s = rng.uniform(*w.coffee_s)
+        begin, _ = machine.plan(start + path / v + sit + 3.0, use_s)
+        machine.commit(begin, use_s)
+        lk = _beta(rng, w.look_user)
+        mx, my = rng.uniform(*w.machine_spot_x), rng.normal(w.machine_spot_y,
+                                                             w.machine_spot_y_sd)
+        legs[-1].release = begin - start - 3.0
+        legs.append(Leg(mx, my, v * 0.9, stop=True, dwell=use_s,
+                        face=w.machine_face + rng.normal(0, w.machine_face_sd),
+                        gaze=_gaze(0.9 - lk, lk, 0, 0.1),
+                        event_delay=rng.uniform(*w.press_delay_s)))
+        sx, sy = mx, my
+        kind, t_int = "interact", begin
+    legs += _exit_legs(rng, w, (sx, sy), v, -1.0, _gaze(0.85, 0.05, 0, 0.1))
+    p.legs = legs
+    return [(p, kind, t_int)]
+
+
+def _draw_style(rng, w):
+    """One person's style (same distribution for everybody, whatever they intend)."""
+    return {"look": float(np.exp(rng.normal(0, w.style_look_sd))),
+            "away": float(np.exp(rng.normal(0, w.style_away_sd))),
+            "speed_var": float(rng.uniform(0, w.style_speed_var)),
+            "path_m": float(rng.uniform(0, w.style_path_m)),
+            "speed": float(np.clip(rng.normal(w.speed_mean, w.speed_sd), *w.speed_clip)),
+            "t_fix": float(rng.uniform(0.4, 2.0)), "tau_head": float(rng.uniform(0.1, 0.22)),
+            "tau_torso": float(rng.uniform(0.25, 0.5)), "face": float(rng.normal(0, 0.25))}
+
+
+def regulars(w, rng):
+    """The styles of the office's regulars (fixed across days)."""
+    return [_draw_style(rng, w) for _ in range(max(int(w.n_regulars), 0))]
+
+
+def _personalise(rng, w, p, st):
+    """Apply a style ``st`` (:func:`_draw_style`) to a person's plan."""
+    k = st["speed"] / max(p.v0, 1e-3) if p.v0 > 0.3 else 1.0
+    p.v0 *= k
+    p.t_fix, p.tau_head, p.tau_torso = st["t_fix"], st["tau_head"], st["tau_torso"]
+    n = len(p.legs)
+    for j, g in enumerate(p.legs):
+        a, t, poi, aw = g.gaze
+        g.gaze = _gaze(a, t * st["look"], poi, aw * st["away"])
+        g.speed = float(g.speed * k)
+        if not g.stop:
+            g.speed = float(g.speed * np.clip(1 + rng.normal(0, st["speed_var"]), 0.75, 1.3))
+            if j < n - 1:
+                # (never behind the counter: a waypoint there could not be reached)
+                g.x = float(max(g.x + rng.normal(0, st["path_m"]), w.wall_x + 0.3))
+                g.y = float(g.y + rng.normal(0, st["path_m"]))
+        elif np.isfinite(g.face):
+            g.face = float(g.face + st["face"])
 
 
 def _change(rng, w, start):
@@ -352,11 +570,11 @@ def _cross(rng, w, start):
     return [(p, "pass", np.nan)]
 
 
-def _wait(rng, w, start):
+def _wait(rng, w, start, hot=0.0):
     side, lane, (x0, y0), yaw0 = _entry(rng, w)
     p, v = _person(rng, w, x0, y0, yaw0, start)
-    d, a = rng.uniform(1.2, 2.5), rng.uniform(-0.9, 0.9)
-    sx, sy = d * np.cos(a), d * np.sin(a)
+    d, a = rng.uniform(1.1, 3.6), float(np.clip(rng.uniform(-0.9, 0.9) + hot, -1.2, 1.2))
+    sx, sy = max(d * np.cos(a), w.wall_x + 0.2), d * np.sin(a)
     look = _beta(rng, w.look_other)
     legs = [Leg(lane - 0.3, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
                 gaze=_gaze(0.9 - look, look, 0, 0.1)),
@@ -390,7 +608,7 @@ def _counter(rng, w, start):
     return [(p, "other-target", np.nan)]
 
 
-def plan_coffee_day(w: CoffeeWorld, rng, n_parties: int, day: int):
+def plan_coffee_day(w: CoffeeWorld, rng, n_parties: int, day: int, pool=None):
     """Plans of ``n_parties`` parties arriving over one day's session.
 
     Returns a list of (party index, [(Person, true_intent, t_use_begin)]) in arrival order and
@@ -401,7 +619,13 @@ def plan_coffee_day(w: CoffeeWorld, rng, n_parties: int, day: int):
     base = np.array([w.mix[k] for k in kinds], float)
     base = base / base.sum()
     p_day = rng.dirichlet(base * w.day_mix_concentration)
-    session = n_parties / w.parties_per_hour * 3600.0
+    busy = float(np.exp(rng.normal(0, w.day_busy_sd)))
+    hot = float(rng.normal(0, w.day_hotspot_sd_deg)) * DEG
+    if pool is None:
+        pool = regulars(w, rng)
+    zipf = np.arange(1, len(pool) + 1, dtype=float) ** -w.regular_zipf
+    zipf /= max(zipf.sum(), 1e-12)
+    session = n_parties / (w.parties_per_hour * busy) * 3600.0
     starts = np.sort(rng.uniform(0, session, n_parties))
     choice = rng.choice(len(kinds), size=n_parties, p=p_day)
     machine = _Machine()
@@ -426,17 +650,31 @@ def plan_coffee_day(w: CoffeeWorld, rng, n_parties: int, day: int):
         elif kind == "tap":
             mem = _tap(rng, w, t0)
         elif kind == "chat":
-            mem = _chat(rng, w, t0, machine)
+            mem = _chat(rng, w, t0, machine, hot)
         elif kind == "change":
             mem = _change(rng, w, t0)
         elif kind == "cross":
             mem = _cross(rng, w, t0)
         elif kind == "wait":
-            mem = _wait(rng, w, t0)
+            mem = _wait(rng, w, t0, hot)
         elif kind == "counter":
             mem = _counter(rng, w, t0)
+        elif kind == "mingle":
+            mem = _mingle(rng, w, t0, hot)
+        elif kind == "table":
+            mem = _table(rng, w, t0, machine)
         else:  # pragma: no cover - guarded by validation
             raise ValueError(kind)
+        v_party = None
+        for p, _, _ in mem:
+            if len(pool) and rng.random() < w.regular_fraction:
+                st = pool[int(rng.choice(len(pool), p=zipf))]
+            else:
+                st = _draw_style(rng, w)
+            if kind in ("pair", "user_pair"):      # walking together: one pace
+                v_party = st["speed"] if v_party is None else v_party
+                st = dict(st, speed=v_party)
+            _personalise(rng, w, p, st)
         parties.append((kind, mem))
     return parties, session, dict(zip(kinds, p_day.round(4).tolist()))
 
@@ -562,27 +800,34 @@ class InfoWorld:
     _delay_s`` after stopping ``touch_d`` away), the others walk on past it. Each participant
     has a personal style drawn once: speed ~ N(``speed_mean``, ``speed_sd``) m/s, head-motion
     amplitude (glance scale ~ U(``glance_range``)), lateral path preference ~ N(0,
-    ``lateral_sd``) m, and their own looking propensities.
+    ``lateral_sd``) m, and their own looking propensities. Walking up to the robot, people
+    slow to ``approach_slow`` of their pace and stop gently (deceleration ~U(``approach_decel``)
+    m/s^2), then reach for the head. A fraction ``pass_near_fraction`` of the walks past drift
+    toward the robot and look at it on the way (curious, but no time). The corner is 5.4-6.3 m from the robot: participants see
+    it from there, and the head sensor tracks up to ``sensor.max_range_m``.
     """
 
     n_participants: int = 12
     interact_per_participant: int = 3
     day_start_s: float = 14 * 3600.0
     walk_every_s: float = 40.0
-    corner_x: tuple = (4.8, 5.4)
+    corner_x: tuple = (5.4, 6.3)
     corner_y: float = -0.9
     exit_x: tuple = (1.2, 2.2)
     exit_y: float = 4.5
     touch_d: tuple = (0.45, 0.65)
-    touch_delay_s: tuple = (0.5, 1.2)
-    touch_stand_s: tuple = (1.5, 3.0)
+    touch_delay_s: tuple = (1.0, 2.0)
+    touch_stand_s: tuple = (2.0, 3.5)
+    approach_slow: tuple = (0.75, 0.95)
+    pass_near_fraction: float = 0.3
+    approach_decel: tuple = (0.3, 0.5)
     speed_mean: float = 1.3
     speed_sd: float = 0.15
     glance_range: tuple = (0.3, 2.0)
     lateral_sd: float = 0.3
     wall_x: float = 0.3
     sensor: Sensor = Sensor(x_m=0.0, y_m=0.0, height_m=1.3, pitch_rad=0.0, fov_deg=75.0,
-                            min_range_m=0.35, max_range_m=6.0)
+                            min_range_m=0.35, max_range_m=6.8)
 
 
 def plan_info(w: InfoWorld, rng, n_participants: int):
@@ -620,12 +865,20 @@ def plan_info(w: InfoWorld, rng, n_participants: int):
                     look_ab_pass=look_pass, take_d=w.touch_d, take_delay=w.touch_delay_s,
                     take_stand=w.touch_stand_s, pass_d=(1.0, 1.5), lateral_pref=lat / 4,
                     exit_xy=(ex, w.exit_y))
+                # walking up to a robot: slower and stopping gently, then reaching for its
+                # head (stop + reach: touch_delay_s after standing still)
+                legs[0].speed = v * rng.uniform(*w.approach_slow)
+                p.decel = min(p.decel, rng.uniform(*w.approach_decel))
                 legs = [first] + legs[:1] + [Leg(ex, 1.2, v, r_pass=0.6, gaze=legs[1].gaze),
                                              Leg(ex, w.exit_y, v, gaze=legs[1].gaze)]
             else:
                 look = _beta(rng, look_pass)
+                near = rng.random() < w.pass_near_fraction
+                if near:     # curious: drifts toward the robot and looks at it, walks on
+                    look = min(0.8, look + rng.uniform(0.15, 0.4))
                 g = _glance(_gaze(0.9 - look, look, 0, 0.1), style["glance"])
-                legs = [first, Leg(ex + 0.3, lat * 0.5 + rng.uniform(0.0, 0.5), v, r_pass=0.9,
+                px = ex - rng.uniform(0.2, 0.6) if near else ex + 0.3
+                legs = [first, Leg(px, lat * 0.5 + rng.uniform(0.0, 0.5), v, r_pass=0.9,
                                    gaze=g),
                         Leg(ex, w.exit_y, v, gaze=g)]
                 kind = "pass"
