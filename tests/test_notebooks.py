@@ -1,0 +1,191 @@
+"""Every notebook, executed with papermill in quick mode through ``intent.report`` (as
+``make reproduce QUICK=1`` does), into a temporary reports directory: each HTML report exists,
+holds figures and tables, has no error output, the headline JSON and the claims table were
+computed; the index page is rendered in headless Chromium and its links resolve."""
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import nbformat
+import pytest
+
+from intent import claims, report
+from intent.paths import NOTEBOOKS_DIR
+
+pytestmark = pytest.mark.slow
+NOTEBOOKS = [p.stem for p in report.notebooks()]
+#: the notebooks this study's generator writes (07-deployment belongs to the online predictor)
+GENERATED = ("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc",
+             "04-sequence-level", "05-ssl-days", "06-robot-scenarios")
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                  "--disable-background-networking"]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    if not NOTEBOOKS:
+        pytest.skip("no notebooks in notebooks/")
+    out = tmp_path_factory.mktemp("reports")
+    res = report.run_all("coffee", 0, True, out_dir=out, echo=None)
+    return res, out
+
+
+def test_notebooks_committed_without_outputs_and_with_parameters_tag():
+    for name in NOTEBOOKS:
+        nb = nbformat.read(str(NOTEBOOKS_DIR / f"{name}.ipynb"), as_version=4)
+        code = [c for c in nb.cells if c.cell_type == "code"]
+        assert all(not c.get("outputs") for c in code), f"{name}: commit it without outputs"
+        tagged = [i for i, c in enumerate(nb.cells) if "parameters" in c.metadata.get("tags", [])]
+        assert tagged == [1], f"{name}: cell 2 must be the one tagged 'parameters'"
+        params = nb.cells[1].source
+        for p in ("DATA", "SEED", "QUICK"):
+            assert re.search(rf"^{p}\s*=", params, re.M), f"{name}: parameter {p} missing"
+
+
+def test_generated_notebooks_are_current(tmp_path):
+    """The committed notebooks are what notebooks/generate.py writes."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("nbgen", NOTEBOOKS_DIR / "generate.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    for p in gen.write_all(tmp_path):
+        committed = nbformat.read(str(NOTEBOOKS_DIR / p.name), as_version=4)
+        fresh = nbformat.read(str(p), as_version=4)
+        assert [c.source for c in committed.cells] == [c.source for c in fresh.cells], \
+            f"{p.name} differs from notebooks/generate.py: re-run it"
+
+
+def test_every_notebook_ran(quick_run):
+    res, out = quick_run
+    failed = [r.error for r in res.results if not r.ok]
+    assert not failed, "\n".join(failed)
+    assert [r.name for r in res.results] == NOTEBOOKS
+    assert set(GENERATED) <= set(NOTEBOOKS)
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_report_html(quick_run, name):
+    res, out = quick_run
+    html_path = out / f"{name}.html"
+    assert html_path.exists(), f"{name}.html was not written"
+    html = html_path.read_text()
+    assert html_path.stat().st_size < report.MAX_REPORT_BYTES
+    n_fig = html.count('class="jp-RenderedImage')
+    n_tab = html.count("<table")
+    assert n_fig >= 1, f"{name}: no figure in the report"
+    if name in GENERATED:
+        assert n_tab >= 1, f"{name}: no table in the report"
+    assert "data:image/png;base64," in html          # figures embedded (readable offline)
+    assert "Traceback" not in html and 'data-mime-type="application/vnd.jupyter.stderr"' \
+        not in html, f"{name}: error output in the report"
+    assert "SIMULATED" in html and "git commit" in html and "SEED=0" in html
+    assert "import intent" not in html                # code cells hidden
+    for stray in ("PosixPath(", "&lt;Figure size", "&lt;Axes"):  # no stray reprs
+        assert stray not in html, f"{name}: stray output {stray!r}"
+
+
+@pytest.mark.parametrize("name", NOTEBOOKS)
+def test_headline_json(quick_run, name):
+    res, out = quick_run
+    head = json.loads((out / f"{name}.json").read_text())
+    assert head["run_id"] == res.run_id and head["params"]["QUICK"] is True
+    assert isinstance(head["headline"], dict) and head["headline"]
+    for key in claims.HEADLINE_KEYS.get(name, ()):
+        assert key in head["headline"], f"{name}: headline lacks {key!r} (read by the claims)"
+
+
+def test_claims_table_computed(quick_run):
+    res, out = quick_run
+    table = json.loads((out / "claims.json").read_text())
+    assert table["complete"] is True and table["run_id"] == res.run_id
+    rows = table["claims"]
+    assert len(rows) >= 10
+    missing = [c["id"] for c in rows if c["holds"] is None]
+    assert not missing, f"claims not computed: {missing}"
+    for c in rows:
+        assert c["measured"] is not None and c["paper_text"]
+    index = (out / "index.html").read_text()
+    assert index.count("<tr>") >= len(rows) + 2
+    assert "THIS RUN FAILED" not in index
+
+
+def _chromium():
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name) or (f"/usr/bin/{name}" if Path(f"/usr/bin/{name}").exists()
+                                      else None)
+        if path:
+            return path
+    return None
+
+
+def test_index_renders_in_chromium_and_links_resolve(quick_run):
+    exe = _chromium()
+    if exe is None:
+        pytest.skip("headless Chromium is not installed (Debian: apt-get install chromium "
+                    "chromium-driver; .ci/run installs it)")
+    res, out = quick_run
+    index = out / "index.html"
+    p = subprocess.run([exe, *CHROMIUM_FLAGS, "--dump-dom", index.as_uri()],
+                       capture_output=True, text=True, timeout=120)
+    dom = p.stdout
+    assert p.returncode == 0 and "<table" in dom, p.stderr[-2000:]
+    assert 'id="claims"' in dom
+    links = re.findall(r'href="([^"]+)"', dom)
+    local = [l for l in links if not urlparse(l).scheme or urlparse(l).scheme == "file"]
+    assert len(local) >= len(NOTEBOOKS)
+    for link in local:
+        target = out / unquote(urlparse(link).path) if not urlparse(link).scheme \
+            else Path(unquote(urlparse(link).path))
+        assert target.exists(), f"index.html links to {link}, which does not exist"
+    for name in NOTEBOOKS:
+        assert f"{name}.html" in local
+
+
+def _position_only_recording(path):
+    """A small recording without yaw columns: people walking up to the robot and staying
+    (interacting), or crossing in front of it."""
+    import numpy as np
+    import pandas as pd
+
+    import intent
+
+    rng = np.random.default_rng(0)
+    parts, t0 = [], 0.0
+    for i in range(40):
+        rate = 30.0
+        if i % 2:
+            speed, x0, x_stop = rng.uniform(1.0, 1.5), 5.0, rng.uniform(0.4, 0.8)
+            t1 = np.arange(0.0, (x0 - x_stop) / speed, 1 / rate)
+            t2 = np.arange(t1[-1] + 1 / rate, t1[-1] + 7.0, 1 / rate)
+            x = np.r_[x0 - speed * t1, np.full(len(t2), x_stop)]
+            t = np.r_[t1, t2]
+            y = np.full(len(t), rng.uniform(-0.5, 0.5))
+        else:
+            speed, lat = rng.uniform(1.1, 1.5), rng.uniform(0.8, 3.0)
+            t = np.arange(0.0, 12.0 / speed, 1 / rate)
+            x, y = np.full(len(t), lat), -6.0 + speed * t
+        parts.append(pd.DataFrame({"track_id": i, "t": t + t0, "x": x, "y": y}))
+        t0 += 20.0
+    intent.write_tracks(pd.concat(parts, ignore_index=True), path)
+    return path
+
+
+def test_recording_without_yaw_or_truth(tmp_path):
+    """DATA = a position-only recording: the notebooks that need what it lacks say so."""
+    rec = _position_only_recording(tmp_path / "walks.parquet")
+    out = tmp_path / "reports"
+    res = report.run_all(str(rec), 0, True, out_dir=out, only=["00", "01", "02"], echo=None)
+    assert res.ok, [r.error for r in res.results if not r.ok]
+    data_html = (out / "00-data.html").read_text()
+    assert "RECORDED" in data_html and "SIMULATED data:" not in data_html
+    assert "no head yaw in these data" in data_html or "head yaw available" in data_html
+    assert "no ground truth" in (out / "01-labeling.html").read_text()
+    abl = json.loads((out / "02-feature-ablation.json").read_text())
+    assert set(abl["headline"]["pooled_auroc"]["lc"]) == {"f1", "f3"}
+    assert any("f2" in n and "lack" in n for n in abl["notes"])

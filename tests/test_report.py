@@ -1,0 +1,180 @@
+"""The report machinery (intent.report, intent.claims) on tiny synthetic notebooks: headers,
+embedded figures, hidden code, failure naming the notebook and cell, no partial report left
+looking complete, the claims table computed from headline JSON."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import nbformat
+import pytest
+
+from intent import claims, paper, report
+
+IMPORTS = "from intent import report, plots\nimport matplotlib.pyplot as plt\nimport pandas as pd"
+PARAMS = 'DATA = "coffee"\nSEED = 0\nQUICK = False'
+
+
+def _nb(path, body: list[str], finish: bool = True, name: str | None = None):
+    name = name or path.stem
+    cells = [nbformat.v4.new_code_cell(IMPORTS),
+             nbformat.v4.new_code_cell(PARAMS, metadata={"tags": ["parameters"]}),
+             nbformat.v4.new_code_cell(f'run = report.start("{name}", globals())'),
+             nbformat.v4.new_markdown_cell("## A section\nOne sentence comparing with the paper.")]
+    cells += [nbformat.v4.new_code_cell(b) for b in body]
+    if finish:
+        cells.append(nbformat.v4.new_code_cell('run.finish({"summary": {"answer": 42.0}})'))
+    nb = nbformat.v4.new_notebook(cells=cells)
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
+                                 "language": "python"}
+    nbformat.write(nb, str(path))
+
+
+FIGURE = "fig, ax = plt.subplots(); ax.plot([0, 1], [0, 1]); secret_code_marker = 1"
+TABLE = 'pd.DataFrame({"auroc": [0.5, 0.9]}, index=["f1", "f5"])'
+
+
+@pytest.fixture(scope="module")
+def two_notebook_run(tmp_path_factory):
+    """One notebook that works, one whose 6th cell raises; a stale report of the second."""
+    d = tmp_path_factory.mktemp("nbs")
+    out = tmp_path_factory.mktemp("out")
+    _nb(d / "00-good.ipynb", [FIGURE, TABLE])
+    _nb(d / "01-bad.ipynb", [TABLE, "raise ValueError('boom in a cell')"])
+    _nb(d / "02-after.ipynb", [TABLE])
+    (out / "01-bad.html").write_text("<html>stale report of an earlier run</html>")
+    (out / "02-after.html").write_text("<html>stale</html>")
+    res = report.run_all("coffee", 3, True, out_dir=out, nb_dir=d, echo=None)
+    return res, out
+
+
+def test_good_notebook_report(two_notebook_run):
+    res, out = two_notebook_run
+    good = res.results[0]
+    assert good.ok and good.name == "00-good"
+    html = (out / "00-good.html").read_text()
+    assert "SIMULATED" in html                          # the data are said to be simulated
+    assert "SEED=3" in html and "QUICK=True" in html    # the parameters
+    assert "git commit" in html and res.run_id in html  # provenance
+    assert html.count('class="jp-RenderedImage') == 1   # the figure, embedded
+    assert "data:image/png;base64," in html
+    assert "<table" in html
+    assert "secret_code_marker" not in html             # no code input cells
+    assert good.html_bytes < report.MAX_REPORT_BYTES
+    head = json.loads((out / "00-good.json").read_text())
+    assert head["run_id"] == res.run_id and head["headline"]["summary"]["answer"] == 42.0
+    assert head["params"]["SEED"] == 3
+
+
+def test_kernel_environment_restored(two_notebook_run):
+    import os
+
+    assert report.ENV_HEADLESS not in os.environ and report.ENV_OUT not in os.environ
+
+
+def test_failure_names_notebook_and_cell(two_notebook_run):
+    res, out = two_notebook_run
+    bad = res.results[1]
+    assert not res.ok and not bad.ok
+    assert "01-bad.ipynb" in bad.error and "cell 6" in bad.error
+    assert "ValueError" in bad.error and "boom in a cell" in bad.error
+
+
+def test_failure_leaves_no_complete_looking_report(two_notebook_run):
+    res, out = two_notebook_run
+    assert not (out / "01-bad.html").exists()          # stale report removed
+    assert not (out / "01-bad.json").exists()
+    assert (out / "01-bad.FAILED.html").exists()        # kept for diagnosis, clearly named
+    assert "FAILED" in (out / "01-bad.FAILED.html").read_text()
+    assert res.not_run == ["02-after"] and not (out / "02-after.html").exists()
+    index = (out / "index.html").read_text()
+    assert "THIS RUN FAILED" in index and "01-bad" in index
+    assert json.loads((out / "claims.json").read_text())["complete"] is False
+    assert not list(out.glob("*.tmp"))
+
+
+def test_missing_finish_is_an_error(tmp_path):
+    d, out = tmp_path / "nbs", tmp_path / "out"
+    d.mkdir()
+    _nb(d / "00-nofinish.ipynb", [TABLE], finish=False)
+    res = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None)
+    assert not res.ok and "run.finish" in res.results[0].error
+    assert not (out / "00-nofinish.html").exists()
+
+
+def test_cli_exit_status(tmp_path):
+    d, out = tmp_path / "nbs", tmp_path / "out"
+    d.mkdir()
+    _nb(d / "00-bad.ipynb", ["1 / 0"])
+    p = subprocess.run([sys.executable, "-m", "intent.report", "--data", "coffee", "--quick",
+                        "--out", str(out), "--notebooks", str(d)], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 1
+    assert "00-bad.ipynb" in p.stderr and "ZeroDivisionError" in p.stderr
+
+
+def test_recording_header(tmp_path):
+    h = report._header_html("03-x", {"DATA": str(tmp_path / "rec.parquet"), "SEED": 0,
+                                      "QUICK": False}, None,
+                            {"run_id": "r", "version": "0", "commit": "c", "date": "today"})
+    assert "RECORDING" in h and "SIMULATED" not in h
+
+
+# ---------------------------------------------------------------------------- claims table
+def _headlines(good: bool):
+    bins = 7
+    rich = 0.75 if good else 0.45
+    per_bin_mean = {m: {"f1": 0.5 if m != "lstm" else 0.62, "f2": 0.55, "f3": 0.55,
+                        "f4": rich, "f5": rich + 0.01, "f6": rich + 0.02}
+                    for m in paper.PAPER_MODELS}
+    per_bin = {m: {"f5": [0.6, 0.62, 0.7, 0.75, 0.8, 0.85, 0.86] if good else [0.9] * bins}
+               for m in paper.PAPER_MODELS}
+    return {
+        "02-feature-ablation": {"pooled_auroc": {m: {f: 0.93 if good else 0.8 for f in
+                                                     paper.PAPER_FEATURE_SETS}
+                                                 for m in paper.PAPER_MODELS}},
+        "03-per-bin-auroc": {"per_bin_mean": per_bin_mean,
+                             "per_bin_mean_ci": {"lstm": {"f1": [0.58, 0.66]}},
+                             "per_bin_auroc": per_bin},
+        "04-sequence-level": {"sequence_auroc": 0.8, "sequence_auroc_ci": [0.75, 0.85],
+                              "thresholds": [0.1, 0.5, 0.9], "mean_advance_s": [8.0, 6.0, 2.0]},
+        "05-ssl-days": {"days": list(range(10)),
+                        "median_by_day": [0.5, 0.6, 0.66, 0.7, 0.72, 0.73, 0.735, 0.74, 0.745,
+                                          0.75]},
+        "06-robot-scenarios": {"waiter_auroc_by_day": {"0": 0.5, "1": 0.85, "2": 0.92,
+                                                       "3": 0.95},
+                               "transfer_auroc": 0.98, "transfer_recall1_threshold": 0.8,
+                               "transfer_precision_at_recall1": 0.9,
+                               "transfer_at_threshold": {"threshold": 0.86, "tpr": 1.0,
+                                                         "precision": 0.9,
+                                                         "advance_time_s": 3.5 if good else 2.0}},
+    }
+
+
+def test_claims_hold_and_fail():
+    good = {c["id"]: c for c in claims.evaluate_claims(_headlines(True))}
+    assert len(good) >= 10
+    assert all(c["holds"] is True for c in good.values()), \
+        [(c["id"], c["measured_text"]) for c in good.values() if c["holds"] is not True]
+    bad = {c["id"]: c for c in claims.evaluate_claims(_headlines(False))}
+    assert bad["2"]["holds"] is False      # richer features do not help
+    assert bad["4"]["holds"] is False      # close range not harder
+    assert bad["5"]["holds"] is False      # pooled 0.8 < 0.9
+    assert bad["12"]["holds"] is False     # advance 2 s
+    for c in good.values():                # the paper's column is filled from intent.paper
+        assert c["paper_text"] and c["rule"]
+
+
+def test_claims_missing_are_not_applicable():
+    rows = claims.evaluate_claims({})
+    assert rows and all(c["holds"] is None for c in rows)
+    assert all(c["measured_text"] == "not measured" for c in rows)
+
+
+def test_index_from_headlines(tmp_path):
+    for nb, h in _headlines(True).items():
+        (tmp_path / f"{nb}.json").write_text(json.dumps({"run_id": "x", "headline": h}))
+    page = report.build_index(tmp_path).read_text()
+    assert 'id="claims"' in page and page.count('class="yes"') >= 10
+    assert str(paper.TRANSFER_SEQUENCE_AUROC) in page
