@@ -40,6 +40,6 @@ bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results
 	@mkdir -p benchmarks/results
 	@set -e; for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b; done
 
-clean: ## remove caches and rendered reports (keeps .venv)
-	rm -rf .cache .pytest_cache reports/*.html reports/*.json benchmarks/results/*.tmp
+clean: ## remove caches and quick-mode reports (keeps .venv and the committed full reports)
+	rm -rf .cache .pytest_cache reports/quick benchmarks/results/*.tmp
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +

@@ -121,6 +121,16 @@ def _fit_predict_task(key: str, estimator, X, y, g, train_rows, test_rows):
     t0, c0 = time.perf_counter(), time.process_time()
     m = clone(estimator)
     Xtr, ytr, gtr = X[train_rows], y[train_rows], g[train_rows]
+    if len(np.unique(ytr)) < 2:
+        # Training days with one class only (a tiny data set): no model can be learned, so
+        # the robot has none yet -- the constant score of day 0 (AUROC 0.5), counted in info.
+        log.warning("training data hold one class only (%d samples): constant score 0.5",
+                    len(ytr))
+        p = np.full(len(test_rows), 0.5, dtype=np.float32)
+        info = dict(fit_seconds=0.0, predict_seconds=0.0, cpu_seconds=0.0,
+                    n_train=int(len(train_rows)), n_test=int(len(test_rows)),
+                    n_train_steps=0, epochs=0, one_class=True)
+        return p, info
     m.fit(Xtr, ytr, groups=gtr)
     t1 = time.perf_counter()
     p = m.predict_proba(X[test_rows], groups=g[test_rows])[:, 1]

@@ -16,6 +16,7 @@ from intent.evaluate import (BIN_LABELS, PAPER_BINS, _Ranker, ablation_table,
                              predictions_frame, run_feature_ablation, sequence_metrics,
                              ssl_days, ssl_summary, transfer, waiter_days)
 from intent.label import LabelledData
+import intent
 
 RATE = 10.0
 
@@ -390,3 +391,15 @@ def test_waiter_to_info_transfer_on_simulated_data(scenarios):
     tr = transfer(scenarios["waiter"], scenarios["info"], "lc", "f5", cache=False)
     assert tr.sequence.n_positive == int(scenarios["info"].sequences["label"].sum())
     assert 0.5 < tr.sequence.auroc <= 1.0
+
+
+def test_training_days_with_one_class_give_the_constant_score():
+    """A model cannot be learned from one class: the robot has no model yet (AUROC 0.5)."""
+    from intent.evaluate import _fit_predict_task
+
+    X = np.random.default_rng(0).normal(size=(20, 2))
+    y = np.r_[np.zeros(10), np.ones(10)].astype(int)
+    g = np.arange(20)
+    p, info = _fit_predict_task("k", intent.make_model("lc"), X, y, g, np.arange(10),
+                                np.arange(10, 20))
+    assert info["one_class"] and np.all(p == 0.5)
