@@ -40,6 +40,7 @@ import numpy as np
 import pandas as pd
 
 from .features import FEATURE_SETS, VELOCITY_TAU_S, get_feature_set
+from .modelio import _fsync_dir
 from .schema import wrap_angle
 from .segment import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M
 
@@ -1069,19 +1070,6 @@ class StoreWarning(UserWarning):
 
 _REC_MAGIC = b"INTENT-SEQ\n"
 _REC_RE = re.compile(r"^r(\d{9})-([0-9a-f]{32})\.seq$")
-
-
-def _fsync_dir(path: Path) -> None:
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:  # pragma: no cover
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover
-        pass
-    finally:
-        os.close(fd)
 
 
 def _parquet_bytes(df: pd.DataFrame) -> bytes:
