@@ -32,34 +32,22 @@ class CLIError(Exception):
     """An input problem reported as ``intent: error: <message>`` with exit status 1."""
 
 
-def _probability(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.0 <= v <= 1.0:
-        raise argparse.ArgumentTypeError(f"{text} is not a probability in [0, 1]")
-    return v
+def _number(ok, requirement: str):
+    """An argparse type: a finite float for which ``ok(value)`` holds, else a usage error."""
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not (math.isfinite(v) and ok(v)):
+            raise argparse.ArgumentTypeError(f"{text} {requirement}")
+        return v
+    return parse
 
 
-def _positive(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (v > 0 and math.isfinite(v)):
-        raise argparse.ArgumentTypeError(f"{text} must be a positive number")
-    return v
-
-
-def _nonneg(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (v >= 0 and math.isfinite(v)):
-        raise argparse.ArgumentTypeError(f"{text} must be >= 0")
-    return v
+_probability = _number(lambda v: 0.0 <= v <= 1.0, "is not a probability in [0, 1]")
+_positive = _number(lambda v: v > 0, "must be a positive number")
+_nonneg = _number(lambda v: v >= 0, "must be >= 0")
 
 
 def _fraction(text: str) -> float:
