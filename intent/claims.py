@@ -75,6 +75,17 @@ def _median(xs):
 
 
 # ------------------------------------------------------------------------------------------
+
+def _above_chance(c, v, ci):
+    """Fill claim ``c``: value ``v`` beats chance when its 95% CI ``[lo, hi]`` lies above 0.5
+    (without a CI: when ``v`` exceeds 0.5 + CHANCE_TOL)."""
+    lo = _num(ci[0]) if isinstance(ci, (list, tuple)) and len(ci) == 2 else None
+    holds = (lo > 0.5) if lo is not None else (v > 0.5 + CHANCE_TOL)
+    c.update(measured=v, holds=bool(holds),
+             measured_text=f"{v:.3f}" + (f" (95% CI {lo:.3f}-{_num(ci[1]):.3f})"
+                                         if lo is not None else ""))
+    return c
+
 def c_static_distance_chance(heads):
     nb = "03-per-bin-auroc"
     c = _claim("1", "Within a distance bin, distance alone (f1) is near chance for the static "
@@ -126,12 +137,7 @@ def c_lstm_f1(heads):
     ci = ((_get(heads, nb, "per_bin_mean_ci") or {}).get("lstm") or {}).get("f1")
     if v is None:
         return c
-    lo = _num(ci[0]) if isinstance(ci, (list, tuple)) and len(ci) == 2 else None
-    holds = (lo > 0.5) if lo is not None else (v > 0.5 + CHANCE_TOL)
-    c.update(measured=v, holds=bool(holds),
-             measured_text=f"{v:.3f}" + (f" (95% CI {lo:.3f}-{_num(ci[1]):.3f})"
-                                         if lo is not None else ""))
-    return c
+    return _above_chance(c, v, ci)
 
 
 def c_close_harder(heads):
@@ -190,12 +196,7 @@ def c_sequence_auroc(heads):
     if v is None:
         return c
     ci = _get(heads, nb, "sequence_auroc_ci")
-    lo = _num(ci[0]) if isinstance(ci, list) and len(ci) == 2 else None
-    holds = (lo > 0.5) if lo is not None else (v > 0.5 + CHANCE_TOL)
-    c.update(measured=v, holds=bool(holds),
-             measured_text=f"{v:.3f}" + (f" (95% CI {lo:.3f}-{_num(ci[1]):.3f})"
-                                         if lo is not None else ""))
-    return c
+    return _above_chance(c, v, ci)
 
 
 def c_advance_decreases(heads):
