@@ -206,7 +206,8 @@ def cmd_train(args) -> int:
     y = train.samples["interacts"].to_numpy()
     g = train.samples["sequence_id"].to_numpy()
     t1 = time.perf_counter()
-    est.fit(X, y, groups=g)
+    w = train.samples["scored"].to_numpy(float) if "scored" in train.samples else None
+    est.fit(X, y, groups=g, sample_weight=w)   # history samples: out of the loss
     fit_s = time.perf_counter() - t1
     metrics = {"fit_seconds": fit_s}
     bundle = ModelBundle(est, args.features, data.rate_hz, metadata={})

@@ -3,6 +3,9 @@
 ``DATA`` is either a simulator scenario name (``"coffee"``, ``"waiter"``, ``"info"``) or the
 path of a recording (``.csv`` / ``.parquet`` track table, or Azure Kinect ``.json``).
 
+A recording may carry a ``person`` column (who is who, e.g. from re-identification): it passes
+through to the sequences, and folds and bootstrap intervals then group by person.
+
 Sidecar files next to a recording ``rec.<ext>``, all optional:
 
 * ``rec.events.csv``: interaction moments (``track_id, t``) -> :func:`intent.label_by_events`;
@@ -51,6 +54,23 @@ def is_scenario(data: str) -> bool:
     return str(data) in SCENARIOS
 
 
+def attach_person(data: LabelledData, person_of_track: pd.Series) -> LabelledData:
+    """Add the ``person`` column (who is who, e.g. the simulator's ``person_id``) to the samples
+    and sequences of ``data``, from a track_id -> person mapping. Folds can then group by person
+    and bootstrap intervals resample persons (:func:`intent.evaluate.fold_assignment`). Tracks
+    missing from the mapping are their own person (counted in the report)."""
+    seqs = data.sequences
+    person = seqs["track_id"].map(person_of_track)
+    missing = person.isna()
+    person = person.astype(object).where(~missing, "track-" + seqs["track_id"].astype(str))
+    data.sequences = seqs.assign(person=person.astype(str).to_numpy())
+    data.samples = data.samples.assign(person=data.samples["sequence_id"].map(
+        data.sequences.set_index("sequence_id")["person"]).to_numpy())
+    data.report["persons"] = int(data.sequences["person"].nunique())
+    data.report["sequences_without_person"] = int(missing.sum())
+    return data
+
+
 def _sidecar(path: Path, suffix: str) -> Path:
     return path.with_name(path.name[: -len(path.suffix)] + suffix)
 
@@ -68,7 +88,8 @@ def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
         from .simulate import simulate
 
         sim = simulate(str(data), seed=seed, n_sequences=n_sequences)
-        labelled = sim.label(rate_hz=rate_hz, **label_kw)
+        labelled = attach_person(sim.label(rate_hz=rate_hz, **label_kw),
+                                 sim.truth.set_index("track_id")["person_id"])
         return Dataset(str(data), labelled, sim.tracks, True, sim)
     path = Path(data)
     if not path.exists():
@@ -97,4 +118,4 @@ def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
     return Dataset(path.stem, labelled, tracks, False, None, path)
 
 
-__all__ = ["Dataset", "load_dataset", "is_scenario", "SCENARIOS"]
+__all__ = ["Dataset", "load_dataset", "is_scenario", "attach_person", "SCENARIOS"]

@@ -55,6 +55,7 @@ __all__ = [
     "SequenceMetrics", "sequence_metrics", "day_groups", "ssl_days", "ssl_summary",
     "waiter_days", "TransferResult", "transfer", "bootstrap_ci", "paired_bootstrap_test",
     "ablation_predictions", "run_feature_ablation", "ablation_table", "best_configuration",
+    "CONTROLS", "CONTROL_SET", "FOLD_GROUPINGS", "resolve_grouping", "resampling_units",
     "fit_predict", "clear_cache",
 ]
 
@@ -115,13 +116,14 @@ def _model_name(model) -> str:
     return type(model).__name__
 
 
-def _fit_predict_task(key: str, estimator, X, y, g, train_rows, test_rows):
-    """Fit a clone of ``estimator`` on ``train_rows`` and return (P(interacts) on
-    ``test_rows``, info). ``key`` identifies the inputs for the cache."""
+def _fit_predict_task(key: str, estimator, X, y, g, w, train_rows, test_rows):
+    """Fit a clone of ``estimator`` on ``train_rows`` (weights ``w``: 0 = history, out of the
+    loss) and return (P(interacts) on ``test_rows``, info). ``key`` identifies the inputs for
+    the cache."""
     t0, c0 = time.perf_counter(), time.process_time()
     m = clone(estimator)
-    Xtr, ytr, gtr = X[train_rows], y[train_rows], g[train_rows]
-    if len(np.unique(ytr)) < 2:
+    Xtr, ytr, gtr, wtr = X[train_rows], y[train_rows], g[train_rows], w[train_rows]
+    if len(np.unique(ytr[wtr > 0])) < 2:
         # Training days with one class only (a tiny data set): no model can be learned, so
         # the robot has none yet -- the constant score of day 0 (AUROC 0.5), counted in info.
         log.warning("training data hold one class only (%d samples): constant score 0.5",
@@ -131,7 +133,7 @@ def _fit_predict_task(key: str, estimator, X, y, g, train_rows, test_rows):
                     n_train=int(len(train_rows)), n_test=int(len(test_rows)),
                     n_train_steps=0, epochs=0, one_class=True)
         return p, info
-    m.fit(Xtr, ytr, groups=gtr)
+    _fit_weighted(m, Xtr, ytr, gtr, wtr)
     t1 = time.perf_counter()
     p = m.predict_proba(X[test_rows], groups=g[test_rows])[:, 1]
     t2, c2 = time.perf_counter(), time.process_time()
@@ -144,6 +146,23 @@ def _fit_predict_task(key: str, estimator, X, y, g, train_rows, test_rows):
     return np.asarray(p, dtype=np.float32), info
 
 
+def _fit_weighted(m, X, y, g, w):
+    """``m.fit`` with history rows (weight 0) out of the loss: passed as ``sample_weight`` to
+    estimators that take it; dropped for per-sample estimators that do not."""
+    import inspect
+
+    if np.all(w > 0):
+        return m.fit(X, y, groups=g)
+    if "sample_weight" in inspect.signature(m.fit).parameters:
+        return m.fit(X, y, groups=g, sample_weight=w)
+    if getattr(m, "is_sequence_model", False):
+        raise TypeError(f"{type(m).__name__}.fit takes no sample_weight, so it cannot leave the "
+                        "history samples out of its loss; add the argument, or label with "
+                        "early_positive='drop'")
+    keep = w > 0
+    return m.fit(X[keep], y[keep], groups=g[keep])
+
+
 _CACHED = {}
 
 
@@ -154,7 +173,8 @@ def _task_fn(cache):
     loc = str(mem.location)
     if loc not in _CACHED:
         _CACHED[loc] = mem.cache(_fit_predict_task,
-                                 ignore=["estimator", "X", "y", "g", "train_rows", "test_rows"])
+                                 ignore=["estimator", "X", "y", "g", "w", "train_rows",
+                                         "test_rows"])
     return _CACHED[loc]
 
 
@@ -164,11 +184,13 @@ def _hash(*objs) -> str:
 
 @dataclass
 class _Design:
-    """Feature matrix, labels and sequence ids of a data set for one feature set."""
+    """Feature matrix, labels, sequence ids and loss weights (1 = scored, 0 = history) of a
+    data set for one feature set."""
 
     X: np.ndarray
     y: np.ndarray
     g: np.ndarray
+    w: np.ndarray
     key: str
 
     @classmethod
@@ -177,7 +199,8 @@ class _Design:
         X = feature_matrix(s, feature_set)
         y = s["interacts"].to_numpy(dtype=np.int64)
         g = s["sequence_id"].to_numpy()
-        return cls(X, y, g, _hash(X, y, g))
+        w = _scored(s).astype(np.float64)
+        return cls(X, y, g, w, _hash(X, y, g, w))
 
     def rows(self, sequence_ids) -> np.ndarray:
         return np.flatnonzero(np.isin(self.g, np.asarray(sequence_ids)))
@@ -190,7 +213,7 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
     calls = []
     for est, des, tr, te in tasks:
         key = _hash(src, type(est).__name__, est.get_params(deep=True), des.key, tr, te)
-        calls.append((key, est, des.X, des.y, des.g, tr, te))
+        calls.append((key, est, des.X, des.y, des.g, des.w, tr, te))
     n_jobs = default_n_jobs() if n_jobs is None else int(n_jobs)
     t0 = time.perf_counter()
     if n_jobs <= 1 or len(calls) <= 1:
@@ -201,7 +224,7 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
         # the workers finish together
         order = sorted(range(len(calls)),
                        key=lambda i: (not getattr(calls[i][1], "is_sequence_model", False),
-                                      -len(calls[i][5])))
+                                      -len(calls[i][6])))
         res = joblib.Parallel(n_jobs=n_jobs, max_nbytes="1M")(
             joblib.delayed(fn)(*calls[i]) for i in order)
         out = [None] * len(calls)
@@ -223,7 +246,8 @@ def fit_predict(model, train, test, feature_set: str, *, seed: int = 0, cache=Tr
     est = _resolve_model(model, seed)
     dtr, dte = _Design.of(train, feature_set), _Design.of(test, feature_set)
     both = _Design(np.vstack([dtr.X, dte.X]), np.r_[dtr.y, dte.y],
-                   np.r_[_tag(dtr.g, "a"), _tag(dte.g, "b")], _hash(dtr.key, dte.key))
+                   np.r_[_tag(dtr.g, "a"), _tag(dte.g, "b")], np.r_[dtr.w, dte.w],
+                   _hash(dtr.key, dte.key))
     tr = np.arange(len(dtr.y))
     te = np.arange(len(dtr.y), len(both.y))
     (p, info), = _run_tasks([(est, both, tr, te)], cache, 1)
@@ -245,21 +269,60 @@ def _tag(g, prefix):
 # folds and cross-validated predictions
 # =============================================================================================
 
-def fold_assignment(data, n_folds: int = 5, seed: int = 0) -> pd.Series:
-    """Sequence -> fold (0..n_folds-1): evenly sized, non-overlapping groups of sequences.
+#: how folds are formed: ``sequence`` (the paper's protocol), ``person`` (no person in two
+#: folds; needs a ``person`` column), ``auto`` (person when the data know who is who and hold at
+#: least as many persons as folds, else sequence)
+FOLD_GROUPINGS = ("auto", "person", "sequence")
 
-    The sequences are shuffled (seeded) within each class and dealt round-robin, so the folds
-    differ in size by at most one sequence and hold the same share of positive sequences.
+
+def resolve_grouping(data, n_folds: int = 5, by: str = "auto") -> str:
+    """``person`` or ``sequence``: what :func:`fold_assignment` groups by for ``by``."""
+    if by not in FOLD_GROUPINGS:
+        raise ValueError(f"by={by!r}; valid: {', '.join(FOLD_GROUPINGS)}")
+    seqs = getattr(data, "sequences", data)
+    has = "person" in seqs.columns and seqs["person"].notna().all()
+    if by == "person" and not has:
+        raise ValueError("folds by person need a 'person' column in the sequences (the "
+                         "simulator's person_id, or a 'person' column in the recording); use "
+                         "by='sequence' for the paper's folds")
+    if by == "auto":
+        return "person" if has and seqs["person"].nunique() >= n_folds else "sequence"
+    return by
+
+
+def fold_assignment(data, n_folds: int = 5, seed: int = 0, by: str = "auto") -> pd.Series:
+    """Sequence -> fold (0..n_folds-1).
+
+    ``by="sequence"`` (the paper): evenly sized, non-overlapping groups of sequences -- the
+    sequences are shuffled (seeded) within each class and dealt round-robin, so the folds differ
+    in size by at most one sequence and hold the same share of positive sequences.
+    ``by="person"``: every person's sequences fall in one fold (scikit-learn's
+    ``StratifiedGroupKFold``, shuffled with ``seed``, balancing the share of positive
+    sequences). ``by="auto"`` (default): :func:`resolve_grouping`.
 
     Parameters
     ----------
-    data : LabelledData (or its ``sequences`` table with ``sequence_id`` and ``label``).
+    data : LabelledData (or its ``sequences`` table with ``sequence_id``, ``label`` and, for
+        person folds, ``person``).
     """
     seqs = getattr(data, "sequences", data)
     if n_folds < 2:
         raise ValueError("n_folds must be >= 2")
     if len(seqs) < n_folds:
         raise ValueError(f"{len(seqs)} sequences cannot fill {n_folds} folds")
+    if resolve_grouping(seqs, n_folds, by) == "person":
+        if seqs["person"].nunique() < n_folds:
+            raise ValueError(f"{seqs['person'].nunique()} persons cannot fill {n_folds} folds")
+        from sklearn.model_selection import StratifiedGroupKFold
+
+        ids = seqs["sequence_id"].to_numpy()
+        cv = StratifiedGroupKFold(n_splits=n_folds, shuffle=True, random_state=seed)
+        fold = np.empty(len(ids), dtype=int)
+        for k, (_, te) in enumerate(cv.split(ids, seqs["label"].to_numpy(),
+                                             seqs["person"].astype(str).to_numpy())):
+            fold[te] = k
+        return pd.Series(fold, index=pd.Index(ids, name="sequence_id"),
+                         name="fold").sort_index()
     rng = np.random.default_rng(seed)
     ids = seqs["sequence_id"].to_numpy()
     lab = seqs["label"].to_numpy()
@@ -273,7 +336,8 @@ def fold_assignment(data, n_folds: int = 5, seed: int = 0) -> pd.Series:
 
 def predictions_frame(data, proba, fold=None) -> pd.DataFrame:
     """The predictions frame of ``data`` with scores ``proba`` (one per sample, row order of
-    ``data.samples``): ``sequence_id, t, d, interacts, proba[, fold]``."""
+    ``data.samples``): ``sequence_id, t, d, interacts, scored, proba[, person][, fold]``.
+    ``scored`` is False for history samples (out of every sample-level metric)."""
     s = data.samples
     proba = np.asarray(proba, dtype=np.float64)
     if len(proba) != len(s):
@@ -283,17 +347,27 @@ def predictions_frame(data, proba, fold=None) -> pd.DataFrame:
         "t": s["t"].to_numpy(float),
         "d": np.hypot(s["x"].to_numpy(float), s["y"].to_numpy(float)),
         "interacts": s["interacts"].to_numpy(int),
+        "scored": _scored(s),
         "proba": proba,
     })
+    if "person" in s.columns:
+        out["person"] = s["person"].to_numpy()
     if fold is not None:
         out["fold"] = np.asarray(fold)
     return out
 
 
-def _cv_tasks(model, data, feature_set, n_folds, seed, design=None):
+def _scored(df: pd.DataFrame) -> np.ndarray:
+    """Boolean mask of the samples that count in the metrics (all when no ``scored`` column)."""
+    if "scored" in df.columns:
+        return df["scored"].to_numpy(bool)
+    return np.ones(len(df), dtype=bool)
+
+
+def _cv_tasks(model, data, feature_set, n_folds, seed, design=None, by="auto"):
     est = _resolve_model(model, seed)
     des = design or _Design.of(data, feature_set)
-    folds = fold_assignment(data, n_folds, seed)
+    folds = fold_assignment(data, n_folds, seed, by)
     row_fold = folds.reindex(des.g).to_numpy()
     tasks = []
     for k in range(n_folds):
@@ -314,7 +388,7 @@ def _assemble(tasks, results, n):
 
 def cross_val_predict_sequences(model, data, feature_set: str, *, n_folds: int = 5,
                                 seed: int = 0, n_jobs: int | None = None,
-                                cache=True) -> pd.DataFrame:
+                                cache=True, by: str = "auto") -> pd.DataFrame:
     """Out-of-fold P(interacts) of every sample (paper, sec. 4.1.1).
 
     The sequences are split into ``n_folds`` evenly sized, non-overlapping groups
@@ -329,15 +403,17 @@ def cross_val_predict_sequences(model, data, feature_set: str, *, n_folds: int =
     feature_set : ``f1`` ... ``f6`` (:func:`intent.feature_matrix`).
     n_jobs : parallel fits (default :func:`default_n_jobs`).
     cache : True (``CACHE_DIR``), False, or a directory.
+    by : fold grouping, ``auto`` / ``person`` / ``sequence`` (:func:`fold_assignment`).
 
     Returns the predictions frame (row order of ``data.samples``) with a ``fold`` column;
-    ``attrs`` hold ``model``, ``feature_set`` and per-fold fit ``infos``.
+    ``attrs`` hold ``model``, ``feature_set``, ``grouping`` and per-fold fit ``infos``.
     """
-    tasks, row_fold = _cv_tasks(model, data, feature_set, n_folds, seed)
+    tasks, row_fold = _cv_tasks(model, data, feature_set, n_folds, seed, by=by)
     res = _run_tasks(tasks, cache, n_jobs)
     p, infos = _assemble(tasks, res, len(row_fold))
     pred = predictions_frame(data, p, row_fold)
-    pred.attrs.update(model=_model_name(model), feature_set=feature_set, infos=infos)
+    pred.attrs.update(model=_model_name(model), feature_set=feature_set, infos=infos,
+                      grouping=resolve_grouping(data, n_folds, by))
     return pred
 
 
@@ -355,7 +431,8 @@ def auroc(y_true, y_score, sample_weight=None) -> float:
 
 def _yp(pred_or_y, y_score=None, score: str = "proba"):
     if y_score is None:
-        return pred_or_y["interacts"].to_numpy(), pred_or_y[score].to_numpy(float)
+        m = _scored(pred_or_y)
+        return pred_or_y["interacts"].to_numpy()[m], pred_or_y[score].to_numpy(float)[m]
     return np.asarray(pred_or_y), np.asarray(y_score, dtype=float)
 
 
@@ -404,8 +481,9 @@ def per_bin_auroc(pred: pd.DataFrame, bins=PAPER_BINS, *, score: str = "proba"
     Returns one row per bin -- ``bin, lo_m, hi_m, n_samples, n_pos, n_neg, n_sequences,
     auroc`` -- plus a last row ``bin == "mean"`` whose ``auroc`` is the mean over the bins
     with both classes (``n_samples`` etc. are totals). A bin with one class has NaN AUROC and
-    its counts.
+    its counts. Only scored samples count (history samples are left out).
     """
+    pred = pred[_scored(pred)]
     d = pred["d"].to_numpy(float) if "d" in pred else np.hypot(pred["x"], pred["y"])
     y = pred["interacts"].to_numpy()
     p = pred[score].to_numpy(float)
@@ -471,7 +549,12 @@ class SequenceMetrics:
         precision`` (NaN when nothing is predicted positive), ``advance_time_s`` and
         ``advance_distance_m`` (means over true positives of the time from the first crossing
         to the interaction, seconds, and of the distance to the robot at the first crossing,
-        metres; NaN without true positives).
+        metres; NaN without true positives), ``advance_before_entry_s`` (mean over true
+        positives of the time from the crossing to the person's first entry within
+        ``entry_radius_m``, s; negative when decided after entering; a sequence that never
+        enters counts its interaction time) and ``share_before_entry`` (share of true positives
+        decided before that entry). With the distance heuristic the interaction is the end of a
+        5 s stay within 1 m, so ``advance_time_s`` includes the stay; the entry numbers do not.
     roc : sequence-level ROC (``fpr, tpr, threshold``) of the score max_t p(t), which is the
         irreversible decision's ROC.
     auroc, average_precision : sequence-level AUROC and AP.
@@ -518,8 +601,16 @@ def _crossing_records(pred: pd.DataFrame, score: str):
             else np.hypot(pred["x"], pred["y"]).to_numpy()[rec])
 
 
+def _entry_times(pred: pd.DataFrame, radius_m: float) -> pd.Series:
+    """Sequence -> time (s) of its first sample within ``radius_m`` of the robot (NaN: never)."""
+    d = pred["d"].to_numpy(float) if "d" in pred else np.hypot(pred["x"], pred["y"]).to_numpy()
+    inside = pred.loc[d <= radius_m]
+    return inside.groupby("sequence_id")["t"].min()
+
+
 def sequence_metrics(pred: pd.DataFrame, sequences: pd.DataFrame | None = None,
-                     thresholds=None, *, score: str = "proba") -> SequenceMetrics:
+                     thresholds=None, *, score: str = "proba",
+                     entry_radius_m: float = 1.0) -> SequenceMetrics:
     """The irreversible-decision simulation of sec. 4.1.2, for every threshold.
 
     A sequence is declared positive at its first sample with probability > threshold
@@ -550,14 +641,20 @@ def sequence_metrics(pred: pd.DataFrame, sequences: pd.DataFrame | None = None,
     keep = rlab == 1
     rs, rv, rprev, rt, rd = rs[keep], rv[keep], rprev[keep], rt[keep], rd[keep]
     adv_t = t_int.reindex(rs).to_numpy() - rt
+    t_entry = _entry_times(pred, entry_radius_m).reindex(rs).to_numpy()
+    t_entry = np.where(np.isfinite(t_entry), np.fmin(t_entry, t_int.reindex(rs).to_numpy()),
+                       t_int.reindex(rs).to_numpy())
+    adv_e = t_entry - rt
     lo = np.where(np.isfinite(rprev), np.searchsorted(thr, rprev, side="left"), 0)
     hi = np.searchsorted(thr, rv, side="left")
     n = len(thr)
-    cnt, sum_t, sum_d = (np.zeros(n + 1) for _ in range(3))
-    for arr, w in ((cnt, np.ones(len(rs))), (sum_t, adv_t), (sum_d, rd)):
+    cnt, sum_t, sum_d, sum_e, n_before = (np.zeros(n + 1) for _ in range(5))
+    for arr, w in ((cnt, np.ones(len(rs))), (sum_t, adv_t), (sum_d, rd), (sum_e, adv_e),
+                   (n_before, (adv_e > 0).astype(float))):
         np.add.at(arr, lo, w)
         np.add.at(arr, hi, -w)
-    cnt, sum_t, sum_d = (np.cumsum(a)[:n] for a in (cnt, sum_t, sum_d))
+    cnt, sum_t, sum_d, sum_e, n_before = (np.cumsum(a)[:n]
+                                          for a in (cnt, sum_t, sum_d, sum_e, n_before))
     with np.errstate(invalid="ignore", divide="ignore"):
         curve = pd.DataFrame({
             "threshold": thr, "tp": tp, "fp": fp, "tn": n_neg - fp, "fn": n_pos - tp,
@@ -566,6 +663,8 @@ def sequence_metrics(pred: pd.DataFrame, sequences: pd.DataFrame | None = None,
             "precision": np.where(tp + fp > 0, tp / np.maximum(tp + fp, 1), np.nan),
             "advance_time_s": np.where(tp > 0, sum_t / np.maximum(cnt, 1), np.nan),
             "advance_distance_m": np.where(tp > 0, sum_d / np.maximum(cnt, 1), np.nan),
+            "advance_before_entry_s": np.where(tp > 0, sum_e / np.maximum(cnt, 1), np.nan),
+            "share_before_entry": np.where(tp > 0, n_before / np.maximum(cnt, 1), np.nan),
         })
     curve["recall"] = curve["tpr"]
     if n_pos and n_neg:
@@ -654,34 +753,49 @@ _METRICS = ("pooled_auroc", "average_precision", "mean_bin_auroc", "sequence_aur
             "sequence_ap")
 
 
+def resampling_units(pred: pd.DataFrame, by: str = "auto") -> np.ndarray:
+    """The independent unit of every row for the bootstrap: its ``person`` when the frame has
+    one (``by`` ``auto`` or ``person``), else its ``sequence_id`` (``by="sequence"``)."""
+    if by not in ("auto", "person", "sequence"):
+        raise ValueError(f"by={by!r}; valid: auto, person, sequence")
+    if by != "sequence" and "person" in pred.columns:
+        return pred["person"].astype(str).to_numpy()
+    if by == "person":
+        raise ValueError("resampling persons needs a 'person' column in the predictions")
+    return pred["sequence_id"].to_numpy()
+
+
 class _Bootstrapper:
-    """Pre-grouped scorers for the named metrics of one predictions frame."""
+    """Pre-grouped scorers for the named metrics of one predictions frame; replicates weight
+    every resampling unit (person, or sequence) by its multiplicity in the resample."""
 
     def __init__(self, pred: pd.DataFrame, metric: str, bins=PAPER_BINS, score="proba",
-                 seq_index: pd.Index | None = None):
+                 seq_index: pd.Index | None = None, by: str = "auto"):
         if metric not in _METRICS:
             raise ValueError(f"unknown metric {metric!r}; valid: {', '.join(_METRICS)}")
         self.metric = metric
-        sid = pred["sequence_id"].to_numpy()
-        self.seq_index = seq_index if seq_index is not None else pd.Index(np.unique(sid))
+        unit = resampling_units(pred, by)
+        self.seq_index = seq_index if seq_index is not None else pd.Index(np.unique(unit))
         n_seq = len(self.seq_index)
-        codes = self.seq_index.get_indexer(sid)
+        codes = self.seq_index.get_indexer(unit)
         if np.any(codes < 0):
-            raise ValueError("predictions hold sequences outside the resampling index")
+            raise ValueError("predictions hold units outside the resampling index")
         y = pred["interacts"].to_numpy()
         p = pred[score].to_numpy(float)
+        m = _scored(pred)
         if metric in ("pooled_auroc", "average_precision"):
-            self.rankers = [_Ranker(y, p, codes, n_seq)]
+            self.rankers = [_Ranker(y[m], p[m], codes[m], n_seq)]
         elif metric == "mean_bin_auroc":
             d = pred["d"].to_numpy(float)
-            idx = _bin_index(d, bins)
+            idx = np.where(m, _bin_index(d, bins), -1)
             self.rankers = [_Ranker(y[idx == i], p[idx == i], codes[idx == i], n_seq)
                             for i in range(len(bins))]
         else:
-            tab = pred.groupby("sequence_id", sort=True).agg(y=("interacts", "max"),
-                                                             p=(score, "max"))
+            tab = pd.DataFrame({"sid": pred["sequence_id"].to_numpy(), "y": y, "p": p,
+                                "c": codes}).groupby("sid", sort=True).agg(
+                y=("y", "max"), p=("p", "max"), c=("c", "first"))
             self.rankers = [_Ranker(tab["y"].to_numpy(), tab["p"].to_numpy(),
-                                    self.seq_index.get_indexer(tab.index), n_seq)]
+                                    tab["c"].to_numpy(), n_seq)]
 
     def __call__(self, W) -> np.ndarray:
         """Metric per replicate for a (B, n_sequences) weight matrix (or one weight vector)."""
@@ -727,11 +841,12 @@ def _exact_metric(pred, metric, bins=PAPER_BINS, score="proba") -> float:
 
 def bootstrap_ci(pred: pd.DataFrame, metric: str = "pooled_auroc", *, n_boot: int = 1000,
                  level: float = 0.95, seed: int = 0, bins=PAPER_BINS,
-                 score: str = "proba") -> dict:
-    """Percentile bootstrap interval of a metric, resampling *sequences* with replacement.
+                 score: str = "proba", by: str = "auto") -> dict:
+    """Percentile bootstrap interval of a metric, resampling *persons* (or sequences).
 
-    Samples of one person are not independent, so whole sequences are resampled (each
-    replicate weights every sample by its sequence's multiplicity). The estimate is exact;
+    Samples of one person are not independent, so whole persons are resampled when the frame
+    has a ``person`` column (``by="auto"``), else whole sequences (each replicate weights every
+    sample by its unit's multiplicity; :func:`resampling_units`). The estimate is exact;
     the replicates group the scores into <= 4096 quantile levels (see ``_Ranker``), which
     moves a replicate's AUROC by less than 1/4096.
 
@@ -742,9 +857,10 @@ def bootstrap_ci(pred: pd.DataFrame, metric: str = "pooled_auroc", *, n_boot: in
     n_boot : number of replicates.
     level : coverage of the interval (0.95 -> 2.5th and 97.5th percentiles).
 
-    Returns ``dict(estimate, low, high, level, n_boot, n_sequences)``.
+    Returns ``dict(estimate, low, high, level, n_boot, n_sequences, n_units, unit)``
+    (``n_sequences`` counts the resampled units, kept under that name for older callers).
     """
-    b = _Bootstrapper(pred, metric, bins, score)
+    b = _Bootstrapper(pred, metric, bins, score, by=by)
     n_seq = len(b.seq_index)
     est = _exact_metric(pred, metric, bins, score)
     reps = (np.concatenate([b(W) for W in _replicate_weights(n_seq, n_boot, seed)])
@@ -752,15 +868,17 @@ def bootstrap_ci(pred: pd.DataFrame, metric: str = "pooled_auroc", *, n_boot: in
     a = (1 - level) / 2
     reps = reps[np.isfinite(reps)]
     lo, hi = (np.quantile(reps, [a, 1 - a]) if len(reps) else (np.nan, np.nan))
+    unit = "person" if by != "sequence" and "person" in pred.columns else "sequence"
     return dict(estimate=est, low=float(lo), high=float(hi), level=level, n_boot=n_boot,
-                n_sequences=n_seq)
+                n_sequences=n_seq, n_units=n_seq, unit=unit)
 
 
 def paired_bootstrap_test(pred_a: pd.DataFrame, pred_b: pd.DataFrame,
                           metric: str = "mean_bin_auroc", *, n_boot: int = 1000,
                           level: float = 0.95, seed: int = 0, bins=PAPER_BINS,
-                          score: str = "proba") -> dict:
-    """Paired bootstrap of metric(a) - metric(b) over the same resampled sequences.
+                          score: str = "proba", by: str = "auto") -> dict:
+    """Paired bootstrap of metric(a) - metric(b) over the same resampled persons (or
+    sequences, see :func:`bootstrap_ci`).
 
     Both frames must score the same sequences (e.g. two configurations' out-of-fold
     predictions on one data set). Returns ``dict(estimate_a, estimate_b, difference, low,
@@ -770,9 +888,9 @@ def paired_bootstrap_test(pred_a: pd.DataFrame, pred_b: pd.DataFrame,
     ids_a, ids_b = np.unique(pred_a["sequence_id"]), np.unique(pred_b["sequence_id"])
     if len(ids_a) != len(ids_b) or np.any(ids_a != ids_b):
         raise ValueError("paired test: both prediction frames must cover the same sequences")
-    index = pd.Index(ids_a)
-    ba = _Bootstrapper(pred_a, metric, bins, score, index)
-    bb = _Bootstrapper(pred_b, metric, bins, score, index)
+    index = pd.Index(np.unique(resampling_units(pred_a, by)))
+    ba = _Bootstrapper(pred_a, metric, bins, score, index, by)
+    bb = _Bootstrapper(pred_b, metric, bins, score, index, by)
     ea = _exact_metric(pred_a, metric, bins, score)
     eb = _exact_metric(pred_b, metric, bins, score)
     diffs = np.concatenate([ba(W) - bb(W) for W in _replicate_weights(len(index), n_boot, seed)])
@@ -794,28 +912,44 @@ def _compatible(model, feature_set: str) -> bool:
     return True
 
 
+#: The controls every claim is checked against (name -> (model, feature set)), evaluated by
+#: the same protocol as the study's models: uniformly random scores; time since the sequence
+#: began, alone (logistic regression, so its sign is learnt out of fold); the closest approach
+#: so far (minus the minimum distance so far), alone. The same model family on f1 is the
+#: "distance alone" control of each model (in the ablation grid itself).
+CONTROLS: dict[str, tuple[str, str]] = {
+    "random": ("random", "f1"),
+    "time_since_start": ("lc", "c_time"),
+    "closest_approach": ("lc", "c_closest"),
+}
+#: the feature-set label of the controls' rows in the ablation table
+CONTROL_SET = "control"
+
+
 def ablation_predictions(data, models: Sequence = ("lc", "rf", "mlp", "lstm"),
                          feature_sets: Sequence[str] = ("f1", "f2", "f3", "f4", "f5", "f6"),
                          *, n_folds: int = 5, seed: int = 0, n_jobs: int | None = None,
-                         cache=True) -> dict:
+                         cache=True, by: str = "auto", controls: bool = False) -> dict:
     """Out-of-fold predictions of every (model, feature set), all fits in one parallel pool.
 
     Returns ``{(model, feature_set): predictions frame}`` (:func:`cross_val_predict_sequences`
     for each pair, same folds for all). ``engagement`` is evaluated on f5/f6 only (it needs
-    head yaw); other pairs with it are skipped. Each fold's fit is cached on disk.
+    head yaw); other pairs with it are skipped. With ``controls`` the :data:`CONTROLS` are
+    added under the keys ``(control name, "control")``. Each fold's fit is cached on disk.
     """
     all_tasks, spans, meta = [], {}, {}
     designs = {}
-    for fs in feature_sets:
-        needed = [m for m in models if _compatible(m, fs)]
-        if not needed:
-            continue
-        designs[fs] = _Design.of(data, fs)
-        for m in needed:
-            tasks, row_fold = _cv_tasks(m, data, fs, n_folds, seed, designs[fs])
-            spans[(_model_name(m), fs)] = (len(all_tasks), len(all_tasks) + len(tasks))
-            meta[(_model_name(m), fs)] = row_fold
-            all_tasks += tasks
+    pairs = [(m, fs, _model_name(m), fs) for fs in feature_sets for m in models
+             if _compatible(m, fs)]
+    if controls:
+        pairs += [(m, fs, name, CONTROL_SET) for name, (m, fs) in CONTROLS.items()]
+    for m, fs, name, label in pairs:
+        if fs not in designs:
+            designs[fs] = _Design.of(data, fs)
+        tasks, row_fold = _cv_tasks(m, data, fs, n_folds, seed, designs[fs], by)
+        spans[(name, label)] = (len(all_tasks), len(all_tasks) + len(tasks))
+        meta[(name, label)] = row_fold
+        all_tasks += tasks
     results = _run_tasks(all_tasks, cache, n_jobs, "ablation fits")
     out = {}
     for key, (a, b) in spans.items():
@@ -834,7 +968,7 @@ def _metrics_rows(model, fs, pred, sequences, n_boot, seed, bins):
                          ci_low=(ci or {}).get("low", np.nan),
                          ci_high=(ci or {}).get("high", np.nan), **counts))
 
-    y = pred["interacts"].to_numpy()
+    y = pred["interacts"].to_numpy()[_scored(pred)]
     counts = dict(n_samples=len(y), n_pos=int(y.sum()), n_neg=int(len(y) - y.sum()))
     for metric, fn in (("pooled_auroc", pooled_auroc), ("average_precision", average_precision)):
         ci = bootstrap_ci(pred, metric, n_boot=n_boot, seed=seed, bins=bins) if n_boot else None
@@ -863,7 +997,8 @@ def run_feature_ablation(data, models: Sequence = ("lc", "rf", "mlp", "lstm", "e
                          feature_sets: Sequence[str] = ("f1", "f2", "f3", "f4", "f5", "f6"),
                          n_folds: int = 5, seed: int = 0, *, n_boot: int = 200,
                          n_jobs: int | None = None, cache=True, bins=PAPER_BINS,
-                         return_predictions: bool = False):
+                         return_predictions: bool = False, by: str = "auto",
+                         controls: bool = True):
     """The whole sample-level comparison of sec. 4.1.1 as a tidy DataFrame.
 
     For every (model, feature set): 5-fold out-of-fold predictions by sequence groups, then
@@ -873,15 +1008,19 @@ def run_feature_ablation(data, models: Sequence = ("lc", "rf", "mlp", "lstm", "e
     replicates; 0 skips them) for the pooled, AP, mean-bin and sequence metrics.
 
     Columns: ``model, feature_set, metric, bin, value, ci_low, ci_high, n_samples, n_pos,
-    n_neg``. Fits and the metric table are cached on disk. With ``return_predictions`` the
-    result is ``(table, predictions dict)``.
+    n_neg``. The :data:`CONTROLS` (``controls=True``) are rows with ``feature_set ==
+    "control"``. Folds group by ``by`` (:func:`fold_assignment`); intervals resample persons
+    where the data know them. Fits and the metric table are cached on disk. With
+    ``return_predictions`` the result is ``(table, predictions dict)``.
     """
     preds = ablation_predictions(data, models, feature_sets, n_folds=n_folds, seed=seed,
-                                 n_jobs=n_jobs, cache=cache)
+                                 n_jobs=n_jobs, cache=cache, by=by, controls=controls)
     mem = _memory(cache)
     key = _hash(_models_source_hash(), {k: _hash(v["proba"].to_numpy()) for k, v in preds.items()},
-                _hash(data.sequences[["sequence_id", "label", "t_interaction"]]), n_boot, seed,
-                tuple(bins), "v1")
+                _hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
+                _hash(next(iter(preds.values()))[["scored"] + (
+                    ["person"] if "person" in data.samples.columns else [])]),
+                n_boot, seed, tuple(bins), "v2")
     fn = _ablation_metrics if mem is None else mem.cache(_ablation_metrics,
                                                          ignore=["preds", "sequences"])
     table = fn(key, preds, data.sequences, n_boot, seed, tuple(bins))
@@ -892,14 +1031,15 @@ def ablation_table(table: pd.DataFrame, metric: str = "pooled_auroc") -> pd.Data
     """Pivot a :func:`run_feature_ablation` table to models x feature sets for one metric."""
     t = table[(table["metric"] == metric)]
     out = t.pivot_table(index="model", columns="feature_set", values="value", aggfunc="first")
-    order = [m for m in ("lc", "rf", "mlp", "lstm", "engagement") if m in out.index]
+    order = [m for m in ("lc", "rf", "mlp", "lstm", "engagement", *CONTROLS) if m in out.index]
     return out.loc[order + [m for m in out.index if m not in order]]
 
 
 def best_configuration(table: pd.DataFrame, metric: str = "mean_bin_auroc") -> tuple[str, str]:
     """(model, feature set) with the highest ``metric`` in a :func:`run_feature_ablation`
     table."""
-    t = table[table["metric"] == metric].dropna(subset=["value"])
+    t = table[(table["metric"] == metric) & (table["feature_set"] != CONTROL_SET)]
+    t = t.dropna(subset=["value"])
     r = t.loc[t["value"].idxmax()]
     return str(r["model"]), str(r["feature_set"])
 
@@ -1005,7 +1145,7 @@ def ssl_summary(table: pd.DataFrame, metric: str = "mean_bin_auroc") -> pd.DataF
 
 def waiter_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 3,
                 seed: int = 0, n_jobs: int | None = None, cache=True,
-                bins=PAPER_BINS) -> pd.DataFrame:
+                bins=PAPER_BINS, return_predictions: bool = False):
     """The waiter-robot protocol of sec. 4.2.1.
 
     The data are split into ``n_days`` temporally contiguous groups (:func:`day_groups`). Day
@@ -1016,7 +1156,8 @@ def waiter_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 3,
     figure), the mean per-bin AUROC and the average precision of the out-of-fold predictions.
 
     Returns one row per day: ``day, n_days_available, n_sequences, n_folds, pooled_auroc,
-    mean_bin_auroc, average_precision``.
+    mean_bin_auroc, average_precision``; with ``return_predictions``, ``(table, {day:
+    out-of-fold predictions frame of that day's data})``.
     """
     groups = day_groups(data, n_days)
     est = _resolve_model(model, seed)
@@ -1041,12 +1182,14 @@ def waiter_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 3,
     base = predictions_frame(data, np.full(len(des.y), 0.5))
     rows = [dict(day=0, n_days_available=0, n_sequences=0, n_folds=0,
                  pooled_auroc=0.5, mean_bin_auroc=0.5, average_precision=np.nan)]
+    preds = {}
     for k, avail, nf, a, b in plan:
         p = np.full(len(des.y), np.nan)
         for (_, _, _, te), (pk, _) in zip(tasks[a:b], results[a:b]):
             p[te] = pk
         pred = base.iloc[avail].copy()
         pred["proba"] = p[avail]
+        preds[k] = pred
         rows.append(dict(day=k, n_days_available=k, n_sequences=int(pred["sequence_id"].nunique()),
                          n_folds=nf, pooled_auroc=pooled_auroc(pred),
                          mean_bin_auroc=mean_bin_auroc(pred, bins),
@@ -1054,7 +1197,7 @@ def waiter_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 3,
     out = pd.DataFrame(rows)
     out.attrs.update(model=_model_name(model), feature_set=feature_set,
                      infos=[info for _, info in results])
-    return out
+    return (out, preds) if return_predictions else out
 
 
 @dataclass

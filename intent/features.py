@@ -52,13 +52,25 @@ FEATURE_SETS: dict[str, FeatureSet] = {
 }
 
 
+#: Cues used alone as controls (not the paper's): a claim that also holds for a model on one
+#: of these alone is not informative. ``c_time``: time since the sequence's first sample (s);
+#: ``c_closest``: the smallest distance to the robot so far in the sequence (m), i.e. the
+#: closest approach up to now.
+CONTROL_FEATURE_SETS: dict[str, FeatureSet] = {
+    "c_time": FeatureSet("c_time", ("t_since_start",), (), "time since the sequence began"),
+    "c_closest": FeatureSet("c_closest", ("d_min_so_far",), (), "closest approach so far"),
+}
+
+
 def get_feature_set(name: str) -> FeatureSet:
-    """The :class:`FeatureSet` called ``name``; a clear error lists the valid names."""
+    """The :class:`FeatureSet` called ``name`` (f1 ... f6, or a control cue of
+    :data:`CONTROL_FEATURE_SETS`); a clear error lists the valid names."""
     try:
-        return FEATURE_SETS[name]
+        return FEATURE_SETS[name] if name in FEATURE_SETS else CONTROL_FEATURE_SETS[name]
     except (KeyError, TypeError):
         raise ValueError(f"unknown feature set {name!r}; valid feature sets are "
-                         f"{', '.join(FEATURE_SETS)}") from None
+                         f"{', '.join(FEATURE_SETS)} (controls: "
+                         f"{', '.join(CONTROL_FEATURE_SETS)})") from None
 
 
 def available_feature_sets(df: pd.DataFrame) -> list[str]:
@@ -143,9 +155,20 @@ def add_velocity(samples: pd.DataFrame, tau_s: float = VELOCITY_TAU_S) -> pd.Dat
     return out
 
 
+def _per_sequence(samples: pd.DataFrame, values: np.ndarray, how: str) -> np.ndarray:
+    if "sequence_id" not in samples.columns:
+        raise ValueError("control cues need the sequence_id column (run intent.segment first)")
+    return pd.Series(values).groupby(samples["sequence_id"].to_numpy()).transform(how).to_numpy()
+
+
 def _column(samples: pd.DataFrame, col: str) -> np.ndarray:
     if col == "d":
         return distance(samples)
+    if col == "t_since_start":
+        t = samples["t"].to_numpy(float)
+        return t - _per_sequence(samples, t, "min")
+    if col == "d_min_so_far":
+        return _per_sequence(samples, distance(samples), "cummin")
     if col in ("x", "y", "torso_yaw", "head_yaw", "vx", "vy"):
         return samples[col].to_numpy(float)
     base, fn = col.split("_", 1)[1], np.sin if col.startswith("sin_") else np.cos
@@ -178,6 +201,6 @@ def feature_matrix(samples: pd.DataFrame, name: str) -> np.ndarray:
     return X
 
 
-__all__ = ["FEATURE_SETS", "FeatureSet", "get_feature_set", "available_feature_sets",
+__all__ = ["FEATURE_SETS", "CONTROL_FEATURE_SETS", "FeatureSet", "get_feature_set", "available_feature_sets",
            "feature_matrix", "distance", "causal_velocity", "VelocityFilter", "add_velocity",
            "VELOCITY_TAU_S"]

@@ -9,9 +9,18 @@ Two labellers, with the same output (:class:`LabelledData`):
 * :func:`label_by_events`, the same with interaction moments from another signal (a touch, a
   button, the robot's camera seeing the chocolate taken).
 
-Sequences without an interaction are negative in every sample. The paper gives all samples of
-a sequence the same label, so the samples of a positive sequence earlier than the window are
-dropped by default (``drop_early_positive=True``); with ``False`` they are kept with label 0.
+Sequences without an interaction are negative in every sample. Samples of a positive sequence
+earlier than the window ("early" samples) are handled by ``early_positive``:
+
+* ``"history"`` (default): kept, with ``interacts = 0`` and ``scored = False``. Sequence models
+  see every sequence from its real start, but these samples are left out of the training loss and
+  of every sample-level metric. Cutting positive sequences to their last 10 s while negative ones
+  keep their whole length would hand the classifier a length cue (time since the sequence began
+  separates the classes by itself); keeping them as history removes it.
+* ``"drop"``: dropped (one reading of the paper: every kept sample carries the sequence's label).
+* ``"negative"``: kept with label 0 and scored (the other reading of the paper).
+
+Every sample carries ``scored`` (bool): True where it counts in the loss and the metrics.
 Everything dropped is counted in ``LabelledData.report``.
 """
 from __future__ import annotations
@@ -35,7 +44,9 @@ class LabelledData:
     Attributes
     ----------
     samples : one row per resampled sample, sorted by (sequence_id, t): the columns of
-        :func:`intent.segment` plus ``interacts`` (0/1).
+        :func:`intent.segment` plus ``interacts`` (0/1) and ``scored`` (bool: the sample counts in
+        the training loss and the sample-level metrics; False for the history of a positive
+        sequence before its window, see ``early_positive``).
     sequences : one row per sequence: ``sequence_id, track_id, t_start, t_end`` (s),
         ``t_interaction`` (s, NaN when none), ``label`` (0/1), ``n_samples``, and the
         pass-through columns (``day``, ``scenario``, ``participant``, ...).
@@ -74,7 +85,20 @@ def _check_seqs(seqs: pd.DataFrame) -> None:
                              "is missing")
 
 
-def _finish(seqs: pd.DataFrame, t_int: dict, *, window_s: float, drop_early_positive: bool,
+#: how samples of a positive sequence before the positive window are handled (module docstring)
+EARLY_POSITIVE_MODES = ("history", "drop", "negative")
+
+
+def _early_mode(early_positive: str, drop_early_positive: bool | None) -> str:
+    if drop_early_positive is not None:           # the older boolean spelling
+        return "drop" if drop_early_positive else "negative"
+    if early_positive not in EARLY_POSITIVE_MODES:
+        raise ValueError(f"early_positive={early_positive!r}; valid: "
+                         f"{', '.join(EARLY_POSITIVE_MODES)}")
+    return early_positive
+
+
+def _finish(seqs: pd.DataFrame, t_int: dict, *, window_s: float, early_positive: str,
             report: dict, source: str) -> LabelledData:
     """Truncate positive sequences at the interaction, label, build the sequence table."""
     sid = seqs["sequence_id"].to_numpy()
@@ -84,17 +108,20 @@ def _finish(seqs: pd.DataFrame, t_int: dict, *, window_s: float, drop_early_posi
     after = positive_seq & (t > ti + 1e-9)
     in_window = positive_seq & ~after & (t > ti - window_s + 1e-9)
     early = positive_seq & ~after & ~in_window
-    keep = ~after & ~(early if drop_early_positive else np.zeros_like(early))
+    keep = ~after & ~(early if early_positive == "drop" else np.zeros_like(early))
     report["samples_after_interaction_dropped"] = int(after.sum())
-    report["samples_early_positive_dropped" if drop_early_positive
-           else "samples_early_positive_kept_as_0"] = int(early.sum())
+    report["early_positive"] = early_positive
+    report[{"drop": "samples_early_positive_dropped",
+            "negative": "samples_early_positive_kept_as_0",
+            "history": "samples_early_positive_kept_as_history"}[early_positive]] = int(early.sum())
     samples = seqs.loc[keep].copy()
     samples["interacts"] = in_window[keep].astype(int)
+    samples["scored"] = ~early[keep] if early_positive == "history" else True
     samples = samples.reset_index(drop=True)
     samples.attrs = {}
     passthrough = [c for c in samples.columns if c not in
                    ("sequence_id", "track_id", "t", "x", "y", "torso_yaw", "head_yaw",
-                    "interacts")]
+                    "interacts", "scored")]
     g = samples.groupby("sequence_id", sort=True)
     sequences = g.agg(track_id=("track_id", "first"), t_start=("t", "min"), t_end=("t", "max"),
                       n_samples=("t", "size"), **{c: (c, "first") for c in passthrough})
@@ -106,6 +133,7 @@ def _finish(seqs: pd.DataFrame, t_int: dict, *, window_s: float, drop_early_posi
     report["positive_sequences"] = int(sequences["label"].sum())
     report["samples"] = int(len(samples))
     report["positive_samples"] = int(samples["interacts"].sum())
+    report["scored_samples"] = int(samples["scored"].sum())
     rate = float(seqs.attrs.get("segment_report", {}).get("rate_hz", np.nan))
     if not np.isfinite(rate):
         dt = np.diff(t[: min(len(t), 50)])
@@ -121,7 +149,8 @@ def _base_report(seqs: pd.DataFrame) -> dict:
 
 
 def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: float = 5.0,
-                      window_s: float = 10.0, drop_early_positive: bool = True,
+                      window_s: float = 10.0, early_positive: str = "history",
+                      drop_early_positive: bool | None = None,
                       source: str = "") -> LabelledData:
     """Label sequences with the paper's distance heuristic (1 m / 5 s / 10 s).
 
@@ -131,8 +160,9 @@ def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: flo
     radius_m : the person must stay within this distance of the robot, metres.
     dwell_s : ... for this long without interruption, seconds; the interaction is at the end.
     window_s : samples within this many seconds before the interaction are positive.
-    drop_early_positive : drop (True, the paper) or keep as 0 the earlier samples of a
-        positive sequence.
+    early_positive : ``"history"`` (default), ``"drop"`` or ``"negative"``: what happens to
+        the samples of a positive sequence before the window (module docstring).
+    drop_early_positive : older spelling: True = ``"drop"``, False = ``"negative"``.
     """
     _check_seqs(seqs)
     if not (radius_m > 0 and dwell_s > 0 and window_s > 0):
@@ -152,12 +182,14 @@ def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: flo
         t_int = first.groupby("sid")["t"].first().to_dict()
     report = _base_report(seqs)
     report["labeller"] = f"distance (radius {radius_m} m, dwell {dwell_s} s, window {window_s} s)"
-    return _finish(seqs, t_int, window_s=window_s, drop_early_positive=drop_early_positive,
+    return _finish(seqs, t_int, window_s=window_s,
+                   early_positive=_early_mode(early_positive, drop_early_positive),
                    report=report, source=source)
 
 
 def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float = 10.0,
-                    max_delay_s: float = 1.0, drop_early_positive: bool = True,
+                    max_delay_s: float = 1.0, early_positive: str = "history",
+                    drop_early_positive: bool | None = None,
                     source: str = "") -> LabelledData:
     """Label sequences with interaction moments from another signal.
 
@@ -169,6 +201,7 @@ def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float
     window_s : samples within this many seconds before the event are positive.
     max_delay_s : an event up to this many seconds after its track's sequence ended still
         belongs to it (the tracker often loses a person who is touching the robot).
+    early_positive, drop_early_positive : as in :func:`label_by_distance`.
 
     Each sequence takes the first event of its track between its start and its end plus
     ``max_delay_s``; events that match no sequence are counted in the report.
@@ -193,8 +226,10 @@ def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float
         log.info("label_by_events: %d of %d events match no sequence (outside the social "
                  "space, or a second event of one sequence)", report["events_unmatched"],
                  len(ev))
-    return _finish(seqs, t_int, window_s=window_s, drop_early_positive=drop_early_positive,
+    return _finish(seqs, t_int, window_s=window_s,
+                   early_positive=_early_mode(early_positive, drop_early_positive),
                    report=report, source=source)
 
 
-__all__ = ["LabelledData", "label_by_distance", "label_by_events", "SEQUENCE_COLUMNS"]
+__all__ = ["LabelledData", "label_by_distance", "label_by_events", "SEQUENCE_COLUMNS",
+           "EARLY_POSITIVE_MODES"]

@@ -38,11 +38,12 @@ from sklearn.utils.validation import check_is_fitted
 
 __all__ = [
     "MODEL_NAMES", "make_model", "StaticClassifier", "LSTMClassifier", "EngagementScore",
+    "RandomScore",
     "engagement_score", "sequence_slices", "n_parameters",
 ]
 
 #: Valid names for :func:`make_model`.
-MODEL_NAMES = ("lc", "rf", "mlp", "lstm", "engagement")
+MODEL_NAMES = ("lc", "rf", "mlp", "lstm", "engagement", "random")
 
 
 # --------------------------------------------------------------------------------------------
@@ -126,8 +127,15 @@ class StaticClassifier(ClassifierMixin, BaseEstimator):
         self.max_train_samples = max_train_samples
         self.seed = seed
 
-    def fit(self, X, y, groups=None):
+    def fit(self, X, y, groups=None, sample_weight=None):
+        """Fit on the rows of ``X``; rows with ``sample_weight == 0`` (the history of a positive
+        sequence, see :func:`intent.label_by_distance`) are left out."""
         X, y = _check_Xy(X, y)
+        if sample_weight is not None:
+            keep = np.asarray(sample_weight, dtype=float).ravel() > 0
+            if len(keep) != len(X):
+                raise ValueError(f"X has {len(X)} rows but sample_weight has {len(keep)}")
+            X, y = X[keep], y[keep]
         self.classes_ = _binary_classes(y)
         self.n_train_rows_ = len(X)
         if self.max_train_samples and len(X) > self.max_train_samples:
@@ -229,12 +237,14 @@ def _make_net(input_size: int, hidden_size: int, num_layers: int):
     return LSTMNet()
 
 
-def _pad_batches(seqs_X, seqs_y, order, batch_size: int):
+def _pad_batches(seqs_X, seqs_y, order, batch_size: int, seqs_w=None):
     """Group sequences (indices ``order``, sorted by length) into zero-padded batches.
 
     Returns a list of (x (B, L, k) float32, y (B, L) float32, mask (B, L) bool, idx) tensors.
     Padding goes after the end of each sequence; the network is causal, so padding never
-    changes the outputs at real steps, and the mask keeps it out of the loss.
+    changes the outputs at real steps, and the mask keeps it out of the loss. With ``seqs_w``
+    (per-step weights of each sequence) the mask is also False where the weight is 0 (history
+    steps: fed through the network, out of the loss).
     """
     torch = _torch()
     batches = []
@@ -251,7 +261,7 @@ def _pad_batches(seqs_X, seqs_y, order, batch_size: int):
             xb[j, :n] = seqs_X[i]
             if seqs_y is not None:
                 yb[j, :n] = seqs_y[i]
-            mb[j, :n] = True
+            mb[j, :n] = True if seqs_w is None else (seqs_w[i] > 0)
         batches.append((torch.from_numpy(xb), torch.from_numpy(yb), torch.from_numpy(mb),
                         np.asarray(idx)))
     return batches
@@ -384,21 +394,38 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
         return total / max(count, 1)
 
     # -- API ---------------------------------------------------------------------------------
-    def fit(self, X, y, groups=None):
+    def fit(self, X, y, groups=None, sample_weight=None):
+        """Fit on whole sequences. ``sample_weight`` (per row, >= 0): rows of weight 0 are fed
+        through the network as history but left out of the training and validation loss."""
         import time
         torch = _torch()
         t0 = time.perf_counter()
         X, y = _check_Xy(X, y)
-        self.classes_ = _binary_classes(y)
+        w = (np.ones(len(X)) if sample_weight is None
+             else np.asarray(sample_weight, dtype=float).ravel())
+        if len(w) != len(X):
+            raise ValueError(f"X has {len(X)} rows but sample_weight has {len(w)}")
+        self.classes_ = _binary_classes(y[w > 0])
         self.n_features_in_ = X.shape[1]
-        self.scaler_ = StandardScaler().fit(X)
+        self.scaler_ = StandardScaler().fit(X[w > 0])
         Xs = self.scaler_.transform(X).astype(np.float32)
-        _, xs, ys = self._split(Xs, groups, y.astype(np.float32))
-        if self.max_train_steps:
-            # causal truncation: the first T steps of a sequence are exactly what the network
-            # sees of it at steps < T, so cutting only drops later steps from the loss
-            T = int(self.max_train_steps)
-            xs, ys = [a[:T] for a in xs], [a[:T] for a in ys]
+        sl, xs, ys = self._split(Xs, groups, y.astype(np.float32))
+        ws = [w[s] for s in sl]
+        # causal truncation: a sequence ends for training after its last weighted step (later
+        # steps cannot change the loss), and after its first T weighted steps when
+        # max_train_steps = T (the network sees exactly the same history up to there)
+        T = int(self.max_train_steps) if self.max_train_steps else None
+        ends = []
+        for a in ws:
+            on = np.flatnonzero(a > 0)
+            end = int(on[-1]) + 1 if len(on) else 0
+            if T is not None and len(on) > T:
+                end = int(on[T - 1]) + 1
+            ends.append(end)
+        keep_seq = [i for i, e in enumerate(ends) if e > 0]
+        xs = [xs[i][:ends[i]] for i in keep_seq]
+        ys = [ys[i][:ends[i]] for i in keep_seq]
+        ws = [ws[i][:ends[i]] for i in keep_seq]
         rng = np.random.default_rng(self.seed)
         n_seq = len(xs)
         perm = rng.permutation(n_seq)
@@ -412,13 +439,13 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
             # plus seeded jitter, so batches change between epochs while padding stays small
             key = loglen[tr_idx] + rng.uniform(0.0, self.length_jitter, len(tr_idx))
             return _pad_batches(xs, ys, tr_idx[np.argsort(key, kind="stable")],
-                                self.batch_size)
+                                self.batch_size, ws)
 
         va_sorted = val_idx[np.argsort(lengths[val_idx], kind="stable")]
         with _Threads(self.n_threads):
             torch.manual_seed(int(self.seed))
             self.module_ = _make_net(self.n_features_in_, self.hidden_size, self.num_layers)
-            va_b = _pad_batches(xs, ys, va_sorted, 4 * self.batch_size) if n_val else []
+            va_b = _pad_batches(xs, ys, va_sorted, 4 * self.batch_size, ws) if n_val else []
             opt = torch.optim.Adam(self.module_.parameters(), lr=self.lr,
                                    weight_decay=self.weight_decay)
             n_batches = max(1, math.ceil(len(tr_idx) / self.batch_size))
@@ -455,7 +482,7 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
             if best_state is not None:
                 self.module_.load_state_dict(best_state)
             self.module_.eval()
-        self.n_train_samples_ = int(sum(lengths[tr_idx]))
+        self.n_train_samples_ = int(sum(float((ws[i] > 0).sum()) for i in tr_idx))
         self.n_val_sequences_ = int(n_val)
         self.fit_seconds_ = time.perf_counter() - t0
         return self
@@ -575,7 +602,7 @@ class EngagementScore(ClassifierMixin, BaseEstimator):
                              f"sin/cos head yaw) or f6; got {X.shape[1]} columns")
         return X
 
-    def fit(self, X, y=None, groups=None):
+    def fit(self, X, y=None, groups=None, sample_weight=None):
         X = self._cols(X)
         self.classes_ = np.array([0, 1])
         self.n_features_in_ = X.shape[1]
@@ -594,6 +621,42 @@ class EngagementScore(ClassifierMixin, BaseEstimator):
 
 
 # --------------------------------------------------------------------------------------------
+# control: random scores
+# --------------------------------------------------------------------------------------------
+
+class RandomScore(ClassifierMixin, BaseEstimator):
+    """Control model: P(interacts) drawn uniformly from [0, 1] for every row, seeded.
+
+    It learns nothing and sees nothing: any claim that also holds for these scores is not
+    informative (e.g. a max-over-sequence AUROC above 0.5 when positive and negative sequences
+    differ in length). ``predict_proba`` of the same rows with the same seed is the same.
+    """
+
+    is_sequence_model = False
+
+    def __init__(self, seed: int = 0):
+        self.seed = seed
+
+    def fit(self, X, y=None, groups=None, sample_weight=None):
+        X = _check_Xy(X)
+        self.classes_ = np.array([0, 1])
+        self.n_features_in_ = X.shape[1]
+        return self
+
+    def predict_proba(self, X, groups=None) -> np.ndarray:
+        check_is_fitted(self, "classes_")
+        X = _check_Xy(X)
+        # the stream depends on the seed and the rows' content, so every fold gets its own
+        h = int(np.frombuffer(np.ascontiguousarray(X[: min(len(X), 64)]).tobytes(),
+                              dtype=np.uint8).sum()) if len(X) else 0
+        p = np.random.default_rng([int(self.seed), len(X), h]).uniform(0.0, 1.0, len(X))
+        return np.column_stack([1.0 - p, p])
+
+    def predict(self, X, groups=None) -> np.ndarray:
+        return (self.predict_proba(X)[:, 1] > 0.5).astype(int)
+
+
+# --------------------------------------------------------------------------------------------
 # factory
 # --------------------------------------------------------------------------------------------
 
@@ -602,7 +665,8 @@ def make_model(name: str, *, seed: int = 0, **params: Any):
 
     Parameters
     ----------
-    name : one of ``lc, rf, mlp, lstm, engagement``.
+    name : one of ``lc, rf, mlp, lstm, engagement``, or ``random`` (the control of
+        :class:`RandomScore`).
     seed : random seed (ignored by ``engagement``).
     **params : hyper-parameters passed to the underlying estimator (sklearn's
         ``LogisticRegression``/``RandomForestClassifier``/``MLPClassifier``, or
@@ -619,4 +683,6 @@ def make_model(name: str, *, seed: int = 0, **params: Any):
         return LSTMClassifier(seed=seed, **params)
     if key == "engagement":
         return EngagementScore(**params)
+    if key == "random":
+        return RandomScore(seed=seed, **params)
     raise ValueError(f"unknown model {name!r}; valid names: {', '.join(MODEL_NAMES)}")

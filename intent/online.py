@@ -1563,7 +1563,9 @@ class SelfSupervisedCollector:
         groups = data.samples["sequence_id"].to_numpy()
         est = make_model(self.model_name, seed=self.seed, **self.model_params)
         t0 = time.perf_counter()
-        est.fit(X, y, groups=groups)
+        est.fit(X, y, groups=groups,
+                sample_weight=data.samples["scored"].to_numpy(float)
+                if "scored" in data.samples else None)
         metrics["fit_seconds"] = time.perf_counter() - t0
         metrics["n_records"] = int(data.sequences["record"].max()) + 1
         if extra_metrics:

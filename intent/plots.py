@@ -394,6 +394,26 @@ def pooled_bars(table: pd.DataFrame, metric: str = "pooled_auroc"):
     return fig
 
 
+def controls_table(table: pd.DataFrame) -> pd.DataFrame:
+    """The controls of :data:`intent.evaluate.CONTROLS` beside the best model of the run, on the
+    same samples and folds: pooled, mean per-bin and sequence AUROC (with the 95% intervals
+    where computed). A result that a control also reaches could have come by accident."""
+    from . import evaluate
+
+    t = table[table["feature_set"] == evaluate.CONTROL_SET]
+    best = evaluate.best_configuration(table, "mean_bin_auroc")
+    t = pd.concat([t, table[(table["model"] == best[0]) & (table["feature_set"] == best[1])]])
+    rows = {}
+    for r in t.itertuples():
+        if r.metric not in ("pooled_auroc", "mean_bin_auroc", "sequence_auroc"):
+            continue
+        name = (r.model.replace("_", " ") if r.feature_set == evaluate.CONTROL_SET
+                else f"best model: {_label(r.model)} {r.feature_set}")
+        ci = f" [{r.ci_low:.3f}, {r.ci_high:.3f}]" if np.isfinite(r.ci_low) else ""
+        rows.setdefault(name, {})[r.metric.replace("_", " ")] = f"{r.value:.3f}{ci}"
+    return pd.DataFrame(rows).T
+
+
 def per_bin_grid(table: pd.DataFrame):
     """The paper's Fig. 3: AUROC per distance bin (columns, plus the mean over bins) for each
     model (rows), one bar per feature set; dotted line: chance (0.5)."""
@@ -464,14 +484,25 @@ def best_vs_paper_choice(table: pd.DataFrame, preds: dict, *, n_boot: int = 200,
 # ------------------------------------------------------------------------------------------
 # 04 / 06: sequence level
 # ------------------------------------------------------------------------------------------
+#: line styles of the controls on the sequence ROC
+_CONTROL_STYLE = {"random": ("#777777", ":"), "time_since_start": ("#ccbb44", "-."),
+                  "closest_approach": ("#66ccee", "--")}
+
+
 def sequence_level(sm, *, title: str = "", mark_threshold: float | None = None,
-                   paper_auroc: float | None = None):
-    """The paper's Fig. 4 / Fig. 8: sequence ROC (left); precision, recall and mean advance
-    time against the threshold (middle); mean distance to the robot at the decision, the
-    advance *distance* of the follow-up work (right)."""
+                   paper_auroc: float | None = None, controls: dict | None = None,
+                   distance_labels: bool = True):
+    """The paper's Fig. 4 / Fig. 8: sequence ROC with the controls beside the model (left);
+    precision, recall, the mean advance time to the interaction and the mean advance before
+    the person first enters 1 m, against the threshold (middle; the 5 s stay and the 10 s
+    window marked); mean distance to the robot at the decision (right; 1 m marked)."""
     plt = _plt()
     fig, (a0, a1, a3) = plt.subplots(1, 3, figsize=(14, 3.9),
                                      gridspec_kw={"width_ratios": [1, 1.3, 0.9]})
+    for name, csm in (controls or {}).items():
+        col, ls = _CONTROL_STYLE.get(name, ("#999999", ":"))
+        a0.plot(csm.roc["fpr"], csm.roc["tpr"], color=col, ls=ls, lw=1.3,
+                label=f"control: {name.replace('_', ' ')}, AUROC {csm.auroc:.3f}")
     a0.plot(sm.roc["fpr"], sm.roc["tpr"], color=C_POS, lw=1.8,
             label=f"this run, AUROC {sm.auroc:.3f}")
     a0.plot([0, 1], [0, 1], color=C_CHANCE, ls=":")
@@ -487,8 +518,16 @@ def sequence_level(sm, *, title: str = "", mark_threshold: float | None = None,
     a1.set_xlabel("threshold on P(interacts)")
     a1.set_ylim(0, 1.02)
     a2 = a1.twinx()
-    a2.plot(c["threshold"], c["advance_time_s"], color="k", ls="--", label="advance time (s)")
-    a2.set_ylabel("mean advance time over TPs (s)")
+    a2.plot(c["threshold"], c["advance_time_s"], color="k", ls="--",
+            label="advance to the interaction (s)")
+    if "advance_before_entry_s" in c:
+        a2.plot(c["threshold"], c["advance_before_entry_s"], color="#aa3377", ls="-.",
+                label="advance before entering 1 m (s)")
+    if distance_labels:
+        for v, txt in ((5.0, "5 s stay"), (10.0, "10 s window")):
+            a2.axhline(v, color="#bbbbbb", lw=0.8, ls=":")
+            a2.text(0.01, v, txt, fontsize=7, color="#777777", va="bottom")
+    a2.set_ylabel("mean over TPs (s)")
     a2.grid(False)
     if mark_threshold is not None:
         a1.axvline(mark_threshold, color="#999933", lw=1.2, label=f"threshold {mark_threshold:g}")
@@ -500,6 +539,8 @@ def sequence_level(sm, *, title: str = "", mark_threshold: float | None = None,
     a1.legend(h1 + h2, l1 + l2, fontsize=8, loc="lower left")
     a1.set_title("Irreversible decision at the first crossing")
     a3.plot(c["threshold"], c["advance_distance_m"], color="k")
+    a3.axhline(1.0, color="#bbbbbb", lw=0.8, ls=":")
+    a3.text(0.01, 1.0, "1 m", fontsize=7, color="#777777", va="bottom")
     a3.set_xlabel("threshold on P(interacts)")
     a3.set_ylabel("mean distance at the decision (m)")
     a3.set_title("How far away the person is when detected")
@@ -557,6 +598,34 @@ def ssl_table(tab: pd.DataFrame) -> pd.DataFrame:
     from .evaluate import ssl_summary
 
     return ssl_summary(tab).round(3)
+
+
+def ssl_controls_table(tab: pd.DataFrame, controls: dict) -> pd.DataFrame:
+    """Median AUROC per day of the model's SSL runs beside those of the controls
+    (:func:`intent.study.ssl_controls`)."""
+    from .evaluate import ssl_summary
+
+    s = ssl_summary(tab)
+    out = pd.DataFrame({"training sequences (median)": s["n_train_sequences"].astype(int),
+                        f"{tab.attrs.get('model', 'model')} {tab.attrs.get('feature_set', '')}":
+                            s["median"]})
+    for name, c in controls.items():
+        out[f"control: {name.replace('_', ' ')}"] = c["median_by_day"]
+    return out.round(3)
+
+
+def velocity_table(tests: dict) -> pd.DataFrame:
+    """Paired bootstraps of f6 - f5 (:func:`intent.study.velocity_tests`) as a table; p below
+    0.001 is printed as "< 0.001"."""
+    rows = {}
+    for m, t in tests.items():
+        p = t["p_value"]
+        rows[f"{_label(m)} f6 - f5" + (" (positive control)" if m == "mlp" else "")] = {
+            "f6": round(t["estimate_a"], 3), "f5": round(t["estimate_b"], 3),
+            "difference": round(t["difference"], 3),
+            "95% CI": f"[{t['low']:+.3f}, {t['high']:+.3f}]",
+            "bootstrap p": "< 0.001" if p < 0.001 else f"{p:.3f}", "replicates": t["n_boot"]}
+    return pd.DataFrame(rows).T if rows else pd.DataFrame({"note": ["f5 and f6 not both run"]})
 
 
 def waiter_curve(wt: pd.DataFrame):

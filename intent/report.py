@@ -464,13 +464,19 @@ def headline_data(data: StudyData) -> dict:
     return h
 
 
-def headline_labeling(data: StudyData) -> dict:
-    """Headline of 01-labeling: label counts and, on simulated data, agreement with truth."""
+def headline_labeling(data: StudyData, label_quality: dict | None = None,
+                      length_cue=None) -> dict:
+    """Headline of 01-labeling: label counts and, on simulated data, agreement with truth and
+    the self-labels' precision and recall beside two control labellers
+    (:func:`intent.study.label_quality`)."""
     from . import plots
 
     seqs = data.labelled.sequences
     h = {"n_sequences": int(len(seqs)), "n_positive": int(seqs["label"].sum()),
-         "labeller": data.labeller, "report": data.labelled.report}
+         "labeller": data.labeller, "report": data.labelled.report,
+         "label_quality": label_quality or {},
+         "length_cue": (length_cue.to_dict(orient="index")
+                        if hasattr(length_cue, "to_dict") else {})}
     summ = plots.label_agreement_summary(data)
     if "value" in summ.columns:
         h["agreement"] = summ["value"].to_dict()
@@ -516,8 +522,9 @@ def headline_ablation(table) -> dict:
                                                       for v in r.values())}}
 
 
-def headline_per_bin(table) -> dict:
-    """Headline of 03-per-bin-auroc from :func:`intent.evaluate.run_feature_ablation`."""
+def headline_per_bin(table, velocity_test: dict | None = None) -> dict:
+    """Headline of 03-per-bin-auroc from :func:`intent.evaluate.run_feature_ablation` (and
+    :func:`intent.study.velocity_tests`)."""
     from . import evaluate, paper
 
     t = table[table["metric"] == "bin_auroc"]
@@ -533,6 +540,7 @@ def headline_per_bin(table) -> dict:
     m, f = paper.PAPER_CHOICE
     return {"bins": list(evaluate.BIN_LABELS), "per_bin_auroc": per_bin, "per_bin_mean": mean,
             "per_bin_mean_ci": _grid_ci(table, "mean_bin_auroc"), "best": list(best),
+            "velocity_test": velocity_test or {},
             "summary": {f"mean per-bin AUROC {m.upper()} {f}": (mean.get(m) or {}).get(f),
                         "best configuration": f"{best[0].upper()} {best[1]} "
                                               f"({(mean.get(best[0]) or {}).get(best[1]):.3f})",
@@ -575,9 +583,16 @@ def headline_sequence(sm, ci: dict | None = None, prefix: str = "") -> dict:
     return h
 
 
-def headline_sequence_level(sm, ci: dict | None = None) -> dict:
-    """Headline of 04-sequence-level."""
+def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = None) -> dict:
+    """Headline of 04-sequence-level; ``study`` is the headline of
+    :func:`intent.study.sequence_study` (controls, operating point)."""
+    if ci is None and study and study.get("auroc_ci"):
+        ci = {"low": study["auroc_ci"][0], "high": study["auroc_ci"][1]}
     h = headline_sequence(sm, ci)
+    if study:
+        h["controls"] = study.get("controls") or {}
+        h["operating"] = study.get("operating") or {}
+        h["grouping"] = study.get("grouping")
     h["summary"] = {"sequence AUROC": sm.auroc,
                     "recall 1 at threshold": sm.recall1_threshold,
                     "precision there": h["precision_at_recall1"],
@@ -585,24 +600,31 @@ def headline_sequence_level(sm, ci: dict | None = None) -> dict:
     return h
 
 
-def headline_ssl(tab) -> dict:
-    """Headline of 05-ssl-days from :func:`intent.evaluate.ssl_days`."""
+def headline_ssl(tab, controls: dict | None = None) -> dict:
+    """Headline of 05-ssl-days from :func:`intent.evaluate.ssl_days` (and
+    :func:`intent.study.ssl_controls`)."""
     from .evaluate import ssl_summary
 
     s = ssl_summary(tab)
     h = {"days": [int(d) for d in s.index], "median_by_day": s["median"].tolist(),
          "q1_by_day": s["q1"].tolist(), "q3_by_day": s["q3"].tolist(),
          "n_train_sequences": s["n_train_sequences"].tolist(), "n_runs": int(tab["run"].nunique()),
-         "model": tab.attrs.get("model"), "feature_set": tab.attrs.get("feature_set")}
+         "model": tab.attrs.get("model"), "feature_set": tab.attrs.get("feature_set"),
+         "controls": {k: {"median_by_day": v["median_by_day"]}
+                      for k, v in (controls or {}).items()}}
     med = h["median_by_day"]
     h["summary"] = {"median AUROC day 1": med[1] if len(med) > 1 else None,
                     f"median AUROC day {h['days'][-1]}": med[-1], "runs": h["n_runs"]}
     return h
 
 
-def headline_robot(waiter_table, transfer_result, ci: dict | None = None) -> dict:
+def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
+                   study: dict | None = None) -> dict:
     """Headline of 06-robot-scenarios from :func:`intent.evaluate.waiter_days` and
-    :func:`intent.evaluate.transfer`."""
+    :func:`intent.evaluate.transfer` (and the control blocks of
+    :func:`intent.study.robot_study`)."""
+    if ci is None and study and study.get("transfer_auroc_ci"):
+        ci = {"low": study["transfer_auroc_ci"][0], "high": study["transfer_auroc_ci"][1]}
     w = {int(r.day): float(r.pooled_auroc) for r in waiter_table.itertuples()}
     h = {"waiter_auroc_by_day": w,
          "waiter_mean_bin_auroc_by_day": {int(r.day): float(r.mean_bin_auroc)
@@ -610,6 +632,11 @@ def headline_robot(waiter_table, transfer_result, ci: dict | None = None) -> dic
     h.update(headline_sequence(transfer_result.sequence, ci, prefix="transfer_"))
     h["transfer_pooled_auroc"] = transfer_result.pooled_auroc
     h["transfer_at_threshold"] = transfer_result.at_threshold
+    h["transfer_auroc_ci"] = h.get("transfer_sequence_auroc_ci")
+    for k in ("waiter_controls", "waiter_sequence", "waiter_auroc_ci_by_day",
+              "transfer_controls", "transfer_sequence", "transfer_operating"):
+        if study and k in study:
+            h[k] = study[k]
     last = max(w)
     at = transfer_result.at_threshold or {}
     h["summary"] = {f"waiter AUROC day {last}": w[last],
@@ -938,16 +965,74 @@ def _summary_text(h: dict) -> str:
     return "; ".join(f"{html.escape(str(k))}: {_fmt(v)}" for k, v in scal)
 
 
+_VERDICT_CLASS = {"holds": "yes", "fails": "no", "not informative": "ni",
+                  "not available": "na"}
+
+
+def _claim_row(c: dict, heads: dict) -> str:
+    src = c.get("notebook") or ""
+    link = f'<a href="{src}.html">{src}</a>' if src in heads else html.escape(src)
+    diff = c.get("difference")
+    inside = c.get("paper_in_ci")
+    dtxt = "" if diff is None else f"{diff:+.3f}"
+    if c.get("ci"):
+        dtxt += (f"; CI {c['ci'][0]:.3f}-{c['ci'][1]:.3f}: paper "
+                 + ("inside" if inside else "outside"))
+    ctl = "<br>".join(
+        f"{html.escape(x['name'])}: {html.escape(x.get('text') or _fmt(x.get('measured')))} "
+        f"&rarr; rule {'holds' if x['rule_holds'] else 'fails'}"
+        for x in c.get("controls", []) if x.get("rule_holds") is not None) or "none computed"
+    v = c.get("verdict", "not available")
+    why = f'<br><span class="meta">{html.escape(c["why"])}</span>' if c.get("why") else ""
+    return (f'<tr><td>{html.escape(str(c["id"]))}</td><td>{html.escape(c["claim"])}</td>'
+            f'<td>{html.escape(c["measured_text"])}</td>'
+            f'<td>{html.escape(c["paper_text"])}</td><td class="meta">{html.escape(dtxt)}</td>'
+            f'<td class="meta">{ctl}</td><td class="{_VERDICT_CLASS.get(v, "na")}">'
+            f'{html.escape(v)}{why}</td><td class="meta">{html.escape(c["rule"])}</td>'
+            f'<td>{link}</td></tr>')
+
+
+def _disagreement_html(claims: list[dict], numbers: list[dict]) -> str:
+    """The index section "Where this study disagrees with the paper": every claim that fails or
+    is not informative, and every paper number outside our interval, with the explanation of
+    :data:`intent.claims.EXPLANATIONS` where one is known."""
+    from .claims import EXPLANATIONS
+
+    items = []
+    for c in claims:
+        if c.get("verdict") in ("fails", "not informative"):
+            d = c.get("difference")
+            dt = "" if d is None else f" (measured - paper = {d:+.3f})"
+            items.append(f'<li><b>Claim {html.escape(str(c["id"]))}</b>, '
+                         f'{html.escape(c["verdict"])}: {html.escape(c["claim"])}. Measured '
+                         f'{html.escape(c["measured_text"])}{html.escape(dt)}; paper: '
+                         f'{html.escape(c["paper_text"])}. {html.escape(c.get("why") or "")} '
+                         f'<i>{html.escape(EXPLANATIONS.get(str(c["id"]), ""))}</i></li>')
+    outside = [n for n in numbers if n.get("inside") is False]
+    ntab = "".join(f'<tr><td>{html.escape(n["what"])}</td><td>{n["paper"]:.3f}</td>'
+                   f'<td>{n["measured"]:.3f}</td><td>{n["ci"][0]:.3f}-{n["ci"][1]:.3f}</td>'
+                   f'<td>{n["difference"]:+.3f}</td></tr>' for n in outside)
+    with_ci = sum(n.get("inside") is not None for n in numbers)
+    return f"""<h2 id="disagreement">Where this study disagrees with the paper</h2>
+<p>{len(items)} claims fail or are not informative; {len(outside)} of the {with_ci} paper numbers
+measured with an interval lie outside our 95% CI.</p>
+<ul>{''.join(items) or '<li>none</li>'}</ul>
+<table id="outside-ci"><tr><th>paper number</th><th>paper</th><th>measured</th><th>our 95% CI</th>
+<th>difference</th></tr>{ntab or '<tr><td colspan="5">none</td></tr>'}</table>"""
+
+
 def build_index(out_dir: Path | str, result: RunResult | None = None,
                 run: dict | None = None) -> Path:
     """Write ``index.html`` (links, headline numbers, claims table) and ``claims.json``."""
-    from .claims import evaluate_claims
+    from .claims import evaluate_claims, paper_numbers, verdict_counts
 
     out_dir = Path(out_dir)
     heads = read_headlines(out_dir)
     if result is not None:  # only the headlines of this run count
         heads = {k: v for k, v in heads.items() if v.get("run_id") == result.run_id}
-    claims = evaluate_claims({k: v.get("headline", {}) for k, v in heads.items()})
+    plain = {k: v.get("headline", {}) for k, v in heads.items()}
+    claims = evaluate_claims(plain)
+    numbers = paper_numbers(plain)
     run = run or {"run_id": "?", "version": package_version(), "commit": git_commit(),
                   "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")}
     params = result.params if result else next(
@@ -955,7 +1040,8 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
          for h in heads.values()), {})
     ok = result.ok if result else True
     (out_dir / "claims.json").write_text(json.dumps(_jsonable(
-        {"run_id": run["run_id"], "params": params, "complete": ok, "claims": claims}), indent=1))
+        {"run_id": run["run_id"], "params": params, "complete": ok, "claims": claims,
+         "verdicts": verdict_counts(claims), "paper_numbers": numbers}), indent=1))
     rows = []
     names = [r.name for r in result.results] + result.not_run if result else sorted(heads)
     for name in names:
@@ -972,18 +1058,9 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
         else:
             rows.append(f'<tr class="fail"><td>{name}</td><td>not run (an earlier notebook '
                         f'failed)</td><td></td></tr>')
-    crow = []
-    for c in claims:
-        holds = c["holds"]
-        cls, word = ({True: ("yes", "yes"), False: ("no", "no")}.get(holds, ("na", "n/a")))
-        src = c.get("notebook") or ""
-        link = f'<a href="{src}.html">{src}</a>' if src in heads else html.escape(src)
-        crow.append(f'<tr><td>{c["id"]}</td><td>{html.escape(c["claim"])}</td>'
-                    f'<td>{html.escape(c["measured_text"])}</td>'
-                    f'<td>{html.escape(c["paper_text"])}</td><td class="{cls}">{word}</td>'
-                    f'<td class="meta">{html.escape(c["rule"])}</td><td>{link}</td></tr>')
-    n_yes = sum(c["holds"] is True for c in claims)
-    n_eval = sum(c["holds"] is not None for c in claims)
+    crow = [_claim_row(c, heads) for c in claims]
+    counts = verdict_counts(claims)
+    disagree = _disagreement_html(claims, numbers)
     simulated = is_simulated(params.get("DATA", "coffee")) if params else True
     banner = ("All results are computed on SIMULATED data (intent.simulate): the paper's "
               "recordings were never published." if simulated else
@@ -1003,6 +1080,7 @@ table {{ border-collapse: collapse; margin: 0.5em 0 1.5em 0; }}
 td, th {{ border: 1px solid #bbb; padding: 0.3em 0.6em; vertical-align: top; text-align: left; }}
 th {{ background: #eee; }}
 td.yes {{ background: #d8f5d0; font-weight: bold; }} td.no {{ background: #f9d0d0; font-weight: bold; }}
+td.ni {{ background: #fbeec2; font-weight: bold; }}
 td.na {{ background: #eee; }} td.meta {{ color: #555; font-size: 0.85em; }}
 tr.fail td {{ background: #fde; }}
 .banner {{ border: 2px solid #d08a00; background: #fff4e5; padding: 0.6em 1em; }}
@@ -1016,13 +1094,21 @@ package intent {html.escape(run['version'])}, git commit <code>{html.escape(run[
 run {html.escape(run['date'])} (id <code>{html.escape(run['run_id'])}</code>), {timing} in total.</div>
 {status}
 <h2>Claims of the paper, checked on this run</h2>
-<p>{n_yes} of {n_eval} evaluated claims hold. Every value is read from the headline JSON that the
-notebooks write in their last cell; the paper's values come from <code>intent.paper</code>; the
-rule column says how "holds" is decided.</p>
+<p id="verdict-counts">{len(claims)} claims: {', '.join(f'<b>{n}</b> {html.escape(v)}'
+                                                     for v, n in counts.items())}.
+A claim <b>holds</b> only if its rule holds on this study's numbers <i>and fails on every
+control</i> (random scores, time since the sequence began, distance alone: numbers that could
+have produced the result by accident, computed from the same samples and folds); when a
+control passes too, the claim is <b>not informative</b>. "About X" is two-sided. Every value
+is read from the headline JSON that the notebooks write in their last cell
+(<a href="claims.json">claims.json</a> holds this table); the paper's values come from
+<code>intent.paper</code>, the rules and tolerances from <code>intent.claims</code>.</p>
 <table id="claims"><tr><th>#</th><th>claim of the paper</th><th>measured in this run</th>
-<th>paper</th><th>holds</th><th>rule</th><th>report</th></tr>
+<th>paper</th><th>difference; paper in our 95% CI</th><th>controls (rule on each)</th>
+<th>verdict</th><th>rule</th><th>report</th></tr>
 {''.join(crow)}
 </table>
+{disagree}
 <h2>Reports</h2>
 <table id="reports"><tr><th>report</th><th>headline numbers</th><th></th></tr>
 {''.join(rows)}

@@ -18,10 +18,10 @@ import nbformat
 HERE = Path(__file__).resolve().parent
 IMPORTS = """\
 import intent
-from intent import paper, plots, report"""
+from intent import paper, plots, report, study"""
 IMPORTS_EVAL = """\
 import intent
-from intent import evaluate, paper, plots, report"""
+from intent import evaluate, paper, plots, report, study"""
 COMMON_PARAMS = '''\
 DATA = "coffee"  # simulator scenario coffee / waiter / info, or the path of a recording
 SEED = 0
@@ -110,10 +110,22 @@ such criterion is very effective").
               "dwell_s=paper.LABEL_DWELL_S, window_s=paper.LABEL_WINDOW_S, seed=SEED);"),
         _md("""
 ## What the labelling kept
-Positive sequences are cut at the interaction and, as in the paper, only their last 10 s are
-kept, so that every sample of a sequence carries the sequence's label.
+Positive sequences are cut at the interaction; the samples of their last 10 s are positive.
+Their earlier samples are kept as *history*: the sequence models see every sequence from its
+real start, but these samples are left out of the training loss and of every sample-level
+metric (`early_positive="history"`; the paper's readings, dropping them or labelling them 0,
+are options of the labellers).
 """),
         _code("plots.label_report(data)"),
+        _md("""
+## Why history, not cutting: the length cue
+Cutting positive sequences to their last 10 s while negative ones keep their whole length
+hands the classifier a cue that says nothing about intention: time since the sequence began.
+Below, that time used alone as the score (a logistic regression on it, 5-fold), with positive
+sequences cut as in the paper ("drop") and fed from their real start ("history", this
+study's default). The same time is a control of every per-bin and sequence claim.
+"""),
+        _code("cue = study.length_cue(data, n_folds=run.setting(\"n_folds\"), seed=SEED)\ncue"),
         _md("""
 ## Agreement with the simulator's ground truth
 Each simulated person has an intent (interact, pass, linger, visit the tap or fridge, ...).
@@ -123,7 +135,14 @@ implies; a recording has no ground truth, and says so.
 """),
         _code("plots.label_agreement(data)"),
         _code("plots.label_agreement_summary(data)"),
-        _code("run.finish(report.headline_labeling(data))"),
+        _md("""
+## Is the heuristic "very effective"? Its precision and recall, beside two control labellers
+The paper "empirically verified that such criterion is very effective". Measured against the
+simulator's truth, beside labellers that must do worse if the 5 s stay matters: any approach
+within 1 m, and random labels at the same positive rate.
+"""),
+        _code("quality = study.label_quality(data, seed=SEED)\nstudy.label_quality_table(quality)"),
+        _code("run.finish(report.headline_labeling(data, quality, cue))"),
     ])
 
 # ---------------------------------------------------------------------- 02-feature-ablation
@@ -135,18 +154,23 @@ N_BOOT = None  # bootstrap replicates over sequences for the 95 percent interval
 ABLATION_DERIVED = """\
 data = run.load(DATA, n_sequences=N_SEQUENCES)
 feature_sets = run.feature_sets(data, FEATURE_SETS)
-table = run.ablation(data, MODELS, feature_sets, n_folds=run.setting("n_folds", N_FOLDS),
+n_folds = run.setting("n_folds", N_FOLDS)
+table = run.ablation(data, MODELS, feature_sets, n_folds=n_folds,
                      n_boot=run.setting("n_boot", N_BOOT))"""
 
 NOTEBOOKS["02-feature-ablation"] = notebook(
     "02-feature-ablation", "Which cues matter: models x feature sets, all samples pooled",
     """
-The paper's Table 2: 5-fold cross-validation by groups of sequences (no person in both the
-training and the test folds), every sample of every sequence scored out of fold, and the AUROC
-over all samples pooled, for four classifiers (LC, RF, MLP, LSTM) and six feature sets
-(f1 distance, f2 torso yaw, f3 position, f4 + torso yaw, f5 + head yaw, f6 + velocity). Beyond
-the paper: a 95% bootstrap interval over sequences, and the training-free engagement heuristic
-(Webb-Lemaignan visual social engagement, on f5's pose) as a baseline.
+The paper's Table 2: 5-fold cross-validation, every sample of every sequence scored out of
+fold, and the AUROC over all samples pooled, for four classifiers (LC, RF, MLP, LSTM) and six
+feature sets (f1 distance, f2 torso yaw, f3 position, f4 + torso yaw, f5 + head yaw, f6 +
+velocity). The paper forms its folds from groups of sequences; one person may then have
+sequences in both the training and the test folds. Where the data know who is who (the
+simulator does), the folds here group by person instead, so that no person is in both, and the
+95% bootstrap intervals resample persons; the paper's sequence folds are compared below.
+Beyond the paper: the training-free engagement heuristic (Webb-Lemaignan visual social
+engagement, on f5's pose) as a baseline, and three controls (random scores; time since the
+sequence began, alone; the closest approach so far, alone) scored by the same protocol.
 """,
     ABLATION_PARAMS,
     [
@@ -158,6 +182,19 @@ distance alone says a lot about who ends up at the machine; the paper finds 0.84
 them and 0.56-0.67 with the torso yaw alone (f2).
 """),
         _code("plots.pooled_bars(table);"),
+        _md("""
+## Controls
+The same protocol on scores that know nothing of intention. A claim about these numbers counts
+only where the controls fall short of it (the claims table on the index page checks each).
+"""),
+        _code("plots.controls_table(table)"),
+        _md("""
+## Folds by person against the paper's folds by sequence
+How much the grouping changes the numbers (the same seed and fold count; a change means the
+models had learnt something about the persons themselves).
+"""),
+        _code("study.grouping_comparison(data.labelled, [(run.model(\"lstm\"), \"f5\", \"LSTM f5\"), "
+              "(\"rf\", \"f5\", \"RF f5\"), (\"lc\", \"f1\", \"LC f1\")], n_folds=n_folds, seed=SEED)"),
         _md("## Average precision (beyond the paper)"),
         _code("plots.auroc_table(table, \"average_precision\")"),
         _code("run.finish(report.headline_ablation(table))"),
@@ -190,13 +227,27 @@ mingle near the machine). The claims table on the index page checks each on thes
 """),
         _code("plots.auroc_table(table, \"mean_bin_auroc\")"),
         _md("""
+## Controls, within the bins
+Random scores, time since the sequence began and the closest approach so far, scored within
+the same bins: a claim that also holds for one of them is not informative.
+"""),
+        _code("plots.controls_table(table)"),
+        _md("""
+## Does the LSTM benefit from explicit velocity?
+The paper: the LSTM "does not benefit" from f6's velocity (it infers motion from the positions).
+A paired bootstrap of f6 - f5; the MLP, which has no history, is the positive control: for it
+the velocity is new information.
+"""),
+        _code("vt = study.velocity_tests(preds, n_boot=run.setting(\"n_boot_seq\"), seed=SEED)\n"
+              "plots.velocity_table(vt)"),
+        _md("""
 ## The best configuration against the paper's choice (beyond the paper)
 A paired bootstrap over sequences: is the best model / feature set of this run really better
 than the LSTM on f5 that the paper carries forward?
 """),
         _code("plots.best_vs_paper_choice(table, preds, n_boot=run.setting(\"n_boot_seq\"), "
               "seed=SEED)"),
-        _code("run.finish(report.headline_per_bin(table))"),
+        _code("run.finish(report.headline_per_bin(table, vt))"),
     ], imports=IMPORTS_EVAL)
 
 # ------------------------------------------------------------------------ 04-sequence-level
@@ -218,20 +269,27 @@ N_BOOT = None''',
         _code("""\
 data = run.load(DATA, n_sequences=N_SEQUENCES)
 feature_set = run.feature_set(data, FEATURE_SET)
-pred = evaluate.cross_val_predict_sequences(run.model(MODEL), data.labelled, feature_set,
-                                            n_folds=run.setting("n_folds", N_FOLDS), seed=SEED)
-sm = evaluate.sequence_metrics(pred, data.labelled.sequences)
-ci = evaluate.bootstrap_ci(pred, "sequence_auroc", n_boot=run.setting("n_boot_seq", N_BOOT),
-                           seed=SEED)"""),
+pred, sm, seq, controls = study.sequence_study(
+    data.labelled, run.model(MODEL), feature_set, n_folds=run.setting("n_folds", N_FOLDS),
+    seed=SEED, n_boot=run.setting("n_boot_seq", N_BOOT))"""),
         _code("plots.sequence_level(sm, title=f\"{MODEL.upper()} on {feature_set}, "
-              "cross-validated\");"),
+              "cross-validated\", controls=controls);"),
         _md("""
 The paper reports a sequence AUROC "well above 0.5" and an advance time that shrinks as the
-threshold rises (the decision comes later, when the person is closer). The operating points:
+threshold rises (the decision comes later, when the person is closer). Two cautions the
+controls make visible. The sequence score is the maximum over a sequence, so its chance level
+is not 0.5 when interacting and passing sequences differ in length: random scores (dotted)
+reach it too. And with the distance heuristic the interaction is the *end* of a 5 s stay
+within 1 m, so the advance to the interaction includes that stay; the advance before the
+person first enters 1 m (dash-dot) is what a robot gains before the person is at the machine.
+The model and the controls at their operating threshold (the highest with sequence recall
+>= 0.95, chosen on these predictions):
 """),
+        _code("study.controls_sequence_table(seq)"),
+        _md("The model's operating points:"),
         _code("plots.operating_points(sm, {\"paper's robot threshold\": "
               "paper.TRANSFER_THRESHOLD})"),
-        _code("run.finish(report.headline_sequence_level(sm, ci))"),
+        _code("run.finish(report.headline_sequence_level(sm, study=seq))"),
     ], imports=IMPORTS_EVAL)
 
 # ------------------------------------------------------------------------------ 05-ssl-days
@@ -261,7 +319,15 @@ The paper: "median performance steeply increases in the first 4 days (about 1500
 additional training further improves AUROC, with reduced returns". Per day:
 """),
         _code("plots.ssl_table(tab)"),
-        _code("run.finish(report.headline_ssl(tab))"),
+        _md("""
+## Controls: the same protocol on scores that learn nothing of intention
+Random scores, and time since the sequence began (a logistic regression on it, retrained every
+day like the model). A curve of theirs that also "improves" would make the model's curve
+uninformative.
+"""),
+        _code("ctl = study.ssl_controls(data.labelled, n_days=run.setting(\"n_days\", N_DAYS), "
+              "n_runs=run.setting(\"n_runs\", N_RUNS), seed=SEED)\nplots.ssl_controls_table(tab, ctl)"),
+        _code("run.finish(report.headline_ssl(tab, ctl))"),
     ], imports=IMPORTS_EVAL)
 
 # ----------------------------------------------------------------------- 06-robot-scenarios
@@ -289,8 +355,11 @@ N_BOOT = None''',
 waiter = run.load(WAITER)
 info = run.load(INFO)
 feature_set = run.feature_set(waiter, FEATURE_SET)
-days = evaluate.waiter_days(waiter.labelled, run.model(MODEL), feature_set,
-                            n_days=run.setting("waiter_days", WAITER_DAYS), seed=SEED)"""),
+rs = study.robot_study(waiter, info, run.model(MODEL), feature_set,
+                       n_days=run.setting("waiter_days", WAITER_DAYS), seed=SEED,
+                       n_boot=run.setting("n_boot_seq", N_BOOT),
+                       threshold=paper.TRANSFER_THRESHOLD)
+days, tr = rs["days"], rs["transfer"]"""),
         _code("plots.waiter_curve(days);"),
         _code("plots.waiter_table(days)"),
         _md("""
@@ -298,20 +367,25 @@ days = evaluate.waiter_days(waiter.labelled, run.model(MODEL), feature_set,
 Trained on every waiter sequence, tested on every info-robot sequence (no retraining).
 """),
         _code("""\
-tr = evaluate.transfer(waiter.labelled, info.labelled, run.model(MODEL), feature_set, seed=SEED,
-                       threshold=paper.TRANSFER_THRESHOLD)
-ci = evaluate.bootstrap_ci(tr.predictions, "sequence_auroc",
-                           n_boot=run.setting("n_boot_seq", N_BOOT), seed=SEED)
 plots.sequence_level(tr.sequence, title="Waiter model on the information robot",
                      mark_threshold=paper.TRANSFER_THRESHOLD,
                      paper_auroc=paper.TRANSFER_SEQUENCE_AUROC);"""),
         _code("plots.operating_points(tr.sequence, {\"paper's threshold\": "
               "paper.TRANSFER_THRESHOLD})"),
         _md("""
-The claims table on the index page compares the transfer AUROC, the precision where recall
-reaches 1 and the advance time there with the paper's.
+## Is distance enough? The model beside the LSTM on distance alone and the controls
+The paper recorded "difficult sequences in which people approach the robot just to pass by it",
+where "the use of only distance-based features would not be sufficient". Sequence AUROC on the
+waiter's last day (cross-validated over the days) and on the transfer, for the model, the same
+LSTM on f1, and the controls; advance at each operating threshold (the highest with recall
+>= 0.95).
 """),
-        _code("run.finish(report.headline_robot(days, tr, ci))"),
+        _code("study.robot_controls_table(rs)"),
+        _md("""
+The claims table on the index page compares the transfer AUROC, the precision where recall
+reaches 1 and the advance time there with the paper's, each beside these controls.
+"""),
+        _code("run.finish(report.headline_robot(days, tr, study=rs))"),
     ], imports=IMPORTS_EVAL)
 
 

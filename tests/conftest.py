@@ -33,3 +33,91 @@ def ucy_dir():
     if not d.exists():
         pytest.skip(f"real-data test needs the UCY Zara data in {d} (../shared is absent)")
     return d
+
+
+def claim_headlines() -> dict:
+    """Headlines of a run in which every claim's rule holds and every control's fails (the
+    numbers are constructed, not measured); tests perturb one number at a time."""
+    import copy
+
+    from intent import paper
+
+    f5 = [0.60, 0.62, 0.70, 0.75, 0.80, 0.85, 0.86]
+    grid = {}
+    for m in paper.PAPER_MODELS:
+        lift = 0.02 if m == "lstm" else 0.0
+        grid[m] = {"f1": [0.5] * 7, "f2": [0.55] * 7, "f3": [0.55] * 7,
+                   "f4": [v - 0.01 + lift for v in f5], "f5": [v + lift for v in f5],
+                   "f6": [v + 0.01 + lift for v in f5]}
+    grid["random"] = {"control": [0.5] * 7}
+    grid["time_since_start"] = {"control": [0.52] * 7}
+    mean = {m: {f: sum(v) / 7 for f, v in row.items()} for m, row in grid.items()}
+    mean["lstm"]["f1"] = 0.62
+    mean_ci = {m: {f: [v - 0.04, v + 0.04] for f, v in row.items()} for m, row in mean.items()}
+    pooled = {m: {f: 0.93 for f in paper.PAPER_FEATURE_SETS} for m in paper.PAPER_MODELS}
+    pooled_ci = {m: {f: [paper.TABLE2_POOLED_AUROC[m][f] - 0.02,
+                         paper.TABLE2_POOLED_AUROC[m][f] + 0.02] for f in row}
+                 for m, row in pooled.items()}
+    pooled.update(random={"control": 0.5}, time_since_start={"control": 0.6})
+    pooled_ci.update(random={"control": [0.48, 0.52]},
+                     time_since_start={"control": [0.57, 0.63]})
+
+    def seq(auroc, advance, ci=None, curve=(8.0, 6.0, 2.0), at=None):
+        return {"auroc": auroc, "sequence_auroc": auroc, "auroc_ci": ci,
+                "sequence_auroc_ci": ci, "thresholds": [0.1, 0.5, 0.9],
+                "mean_advance_s": list(curve),
+                "operating": {"threshold": 0.5, "tpr": 0.95, "precision": 0.8,
+                              "advance_time_s": advance, "advance_before_entry_s": 1.0,
+                              "share_before_entry": 0.6},
+                "at_threshold": at or {}}
+
+    flat = (5.0, 5.5, 6.0)
+    robot_seq = {"lstm_f5": seq(0.95, 4.0), "lstm_f1": seq(0.80, 2.5),
+                 "closest_approach": seq(0.75, 2.0), "random": seq(0.5, 2.5, curve=flat),
+                 "time_since_start": seq(0.55, 2.0, curve=flat)}
+    t_ctl = {"lstm_f1": seq(0.80, 2.5, at={"tpr": 0.9, "precision": 0.7,
+                                           "advance_time_s": 2.0}),
+             "random": seq(0.5, 2.9, curve=flat, at={"tpr": 1.0, "precision": 0.5,
+                                                     "advance_time_s": 2.0}),
+             "closest_approach": seq(0.7, 2.0, at={"tpr": 1.0, "precision": 0.6,
+                                                   "advance_time_s": 1.5}),
+             "time_since_start": seq(0.55, 2.0, curve=flat, at={"tpr": 0.8, "precision": 0.5,
+                                                                "advance_time_s": 1.0})}
+    return {
+        "01-labeling": {"label_quality": {
+            "heuristic": {"precision": 0.9, "recall": 0.95, "n_positive": 400},
+            "reach_1m": {"precision": 0.6, "recall": 0.99, "n_positive": 700},
+            "random": {"precision": 0.3, "recall": 0.3, "n_positive": 400}}},
+        "02-feature-ablation": {"pooled_auroc": pooled, "pooled_auroc_ci": pooled_ci},
+        "03-per-bin-auroc": {
+            "per_bin_mean": mean, "per_bin_mean_ci": mean_ci, "per_bin_auroc": grid,
+            "velocity_test": {"lstm": {"difference": 0.005, "low": -0.01, "high": 0.02,
+                                       "p_value": 0.4},
+                              "mlp": {"difference": 0.05, "low": 0.03, "high": 0.07,
+                                      "p_value": 0.0005}}},
+        "04-sequence-level": {
+            "sequence_auroc": 0.8, "sequence_auroc_ci": [0.75, 0.85],
+            "thresholds": [0.1, 0.5, 0.9], "mean_advance_s": [8.0, 6.0, 2.0],
+            "operating": seq(0.8, 4.0)["operating"],
+            "controls": {"random": seq(0.5, 2.0, [0.45, 0.55], flat),
+                         "time_since_start": seq(0.5, 2.0, [0.44, 0.56], flat)}},
+        "05-ssl-days": {"days": list(range(10)),
+                        "median_by_day": [0.5, 0.6, 0.66, 0.7, 0.72, 0.73, 0.735, 0.74, 0.745,
+                                          0.75],
+                        "n_train_sequences": [0] + [340 * k for k in range(1, 10)],
+                        "controls": {"random": {"median_by_day": [0.5] * 10},
+                                     "time_since_start": {"median_by_day": [0.5] + [0.52] * 9}}},
+        "06-robot-scenarios": {
+            "waiter_auroc_by_day": {"0": 0.5, "1": 0.86, "2": 0.93, "3": 0.95},
+            "waiter_auroc_ci_by_day": {"1": [0.8, 0.9], "2": [0.9, 0.96], "3": [0.92, 0.97]},
+            "waiter_controls": {"lstm_f1": {"0": 0.5, "1": 0.7, "2": 0.75, "3": 0.78},
+                                "random": {"0": 0.5, "1": 0.5, "2": 0.5, "3": 0.5}},
+            "waiter_sequence": robot_seq,
+            "transfer_auroc": 0.98, "transfer_auroc_ci": [0.95, 1.0],
+            "transfer_at_threshold": {"threshold": 0.86, "tpr": 1.0, "precision": 0.9,
+                                      "advance_time_s": 3.5, "advance_before_entry_s": 1.2,
+                                      "share_before_entry": 0.7},
+            "transfer_operating": seq(0.98, 4.0)["operating"],
+            "transfer_controls": t_ctl,
+            "transfer_sequence": {"lstm_f5": seq(0.98, 4.0), **copy.deepcopy(t_ctl)}},
+    }

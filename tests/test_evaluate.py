@@ -9,7 +9,7 @@ import pytest
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.metrics import average_precision_score, roc_auc_score
 
-from intent.evaluate import (BIN_LABELS, PAPER_BINS, _Ranker, ablation_table,
+from intent.evaluate import (BIN_LABELS, CONTROLS, PAPER_BINS, _Ranker, ablation_table,
                              best_configuration, bootstrap_ci, cross_val_predict_sequences,
                              day_groups, fold_assignment, mean_bin_auroc,
                              paired_bootstrap_test, per_bin_auroc, pooled_auroc,
@@ -307,7 +307,8 @@ def test_run_feature_ablation_tidy_table(tmp_path):
     table, preds = run_feature_ablation(data, ("lc", "engagement"), ("f1", "f5"), n_folds=3,
                                         n_boot=20, n_jobs=1, cache=tmp_path,
                                         return_predictions=True)
-    assert set(preds) == {("lc", "f1"), ("lc", "f5"), ("engagement", "f5")}
+    assert set(preds) == {("lc", "f1"), ("lc", "f5"), ("engagement", "f5"),
+                          *((c, "control") for c in CONTROLS)}
     assert {"model", "feature_set", "metric", "bin", "value", "ci_low", "ci_high",
             "n_samples", "n_pos", "n_neg"} <= set(table.columns)
     pivot = ablation_table(table)
@@ -400,6 +401,6 @@ def test_training_days_with_one_class_give_the_constant_score():
     X = np.random.default_rng(0).normal(size=(20, 2))
     y = np.r_[np.zeros(10), np.ones(10)].astype(int)
     g = np.arange(20)
-    p, info = _fit_predict_task("k", intent.make_model("lc"), X, y, g, np.arange(10),
-                                np.arange(10, 20))
+    p, info = _fit_predict_task("k", intent.make_model("lc"), X, y, g, np.ones(20),
+                                np.arange(10), np.arange(10, 20))
     assert info["one_class"] and np.all(p == 0.5)

@@ -104,14 +104,37 @@ def test_claims_table_computed(quick_run):
     res, out = quick_run
     table = json.loads((out / "claims.json").read_text())
     assert table["complete"] is True and table["run_id"] == res.run_id
-    rows = table["claims"]
-    assert len(rows) >= 10
-    missing = [c["id"] for c in rows if c["holds"] is None]
-    assert not missing, f"claims not computed: {missing}"
-    for c in rows:
-        assert c["measured"] is not None and c["paper_text"]
+    rows = {c["id"]: c for c in table["claims"]}
+    assert len(rows) >= 16 and "?" not in rows, [c["measured_text"] for c in rows.values()]
+    assert sum(table["verdicts"].values()) == len(rows)
+    heads = {p.stem: json.loads(p.read_text())["headline"] for p in out.glob("[0-9][0-9]-*.json")}
+    for c in rows.values():
+        assert c["verdict"] in claims.VERDICTS and c["paper_text"] and c["rule"]
+        assert c["controls"] or c["verdict"] == "not available", f"claim {c['id']}: no control"
+        # no claim whose control passes may be reported as holding
+        if any(x["rule_holds"] for x in c["controls"]):
+            assert c["verdict"] != "holds", c
+        if c["verdict"] in ("holds", "fails", "not informative"):
+            assert c["measured"] is not None or c["id"] == "8b"
+    # the claims read the very numbers the notebooks wrote
+    assert rows["6"]["measured"] == heads["04-sequence-level"]["sequence_auroc"]
+    assert rows["10"]["measured"] == heads["06-robot-scenarios"]["transfer_auroc"]
+    lstm_f1 = heads["03-per-bin-auroc"]["per_bin_mean"]["lstm"]["f1"]
+    assert rows["3"]["measured"] == lstm_f1
+    # controls are what they say: random scores are at chance on the samples; time since the
+    # sequence began carries no length cue at the sample level once positives start at their
+    # real start (it stays a control, it is not what the claims measure)
+    pooled = heads["02-feature-ablation"]["pooled_auroc"]
+    assert abs(pooled["random"]["control"] - 0.5) < 0.03
+    assert abs(heads["03-per-bin-auroc"]["per_bin_mean"]["random"]["control"] - 0.5) < 0.05
+    ctl = heads["04-sequence-level"]["controls"]
+    assert set(ctl) == {"random", "time_since_start", "closest_approach"}
+    # self-labels: simulated data carry ground truth, so the quality claim is evaluated
+    q = heads["01-labeling"]["label_quality"]["heuristic"]
+    assert 0 < q["precision"] <= 1 and 0 < q["recall"] <= 1
+    assert rows["15"]["verdict"] != "not available"
     index = (out / "index.html").read_text()
-    assert index.count("<tr>") >= len(rows) + 2
+    assert index.count("<tr>") >= len(rows) + 2 and 'id="disagreement"' in index
     assert "THIS RUN FAILED" not in index
 
 

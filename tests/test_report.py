@@ -10,6 +10,7 @@ import sys
 import nbformat
 import pytest
 
+from conftest import claim_headlines
 from intent import claims, paper, report
 
 IMPORTS = "from intent import report, plots\nimport matplotlib.pyplot as plt\nimport pandas as pd"
@@ -121,60 +122,23 @@ def test_recording_header(tmp_path):
     assert "RECORDING" in h and "SIMULATED" not in h
 
 
-# ---------------------------------------------------------------------------- claims table
-def _headlines(good: bool):
-    bins = 7
-    rich = 0.75 if good else 0.45
-    per_bin_mean = {m: {"f1": 0.5 if m != "lstm" else 0.62, "f2": 0.55, "f3": 0.55,
-                        "f4": rich, "f5": rich + 0.01, "f6": rich + 0.02}
-                    for m in paper.PAPER_MODELS}
-    per_bin = {m: {"f5": [0.6, 0.62, 0.7, 0.75, 0.8, 0.85, 0.86] if good else [0.9] * bins}
-               for m in paper.PAPER_MODELS}
-    return {
-        "02-feature-ablation": {"pooled_auroc": {m: {f: 0.93 if good else 0.8 for f in
-                                                     paper.PAPER_FEATURE_SETS}
-                                                 for m in paper.PAPER_MODELS}},
-        "03-per-bin-auroc": {"per_bin_mean": per_bin_mean,
-                             "per_bin_mean_ci": {"lstm": {"f1": [0.58, 0.66]}},
-                             "per_bin_auroc": per_bin},
-        "04-sequence-level": {"sequence_auroc": 0.8, "sequence_auroc_ci": [0.75, 0.85],
-                              "thresholds": [0.1, 0.5, 0.9], "mean_advance_s": [8.0, 6.0, 2.0]},
-        "05-ssl-days": {"days": list(range(10)),
-                        "median_by_day": [0.5, 0.6, 0.66, 0.7, 0.72, 0.73, 0.735, 0.74, 0.745,
-                                          0.75]},
-        "06-robot-scenarios": {"waiter_auroc_by_day": {"0": 0.5, "1": 0.85, "2": 0.92,
-                                                       "3": 0.95},
-                               "transfer_auroc": 0.98, "transfer_recall1_threshold": 0.8,
-                               "transfer_precision_at_recall1": 0.9,
-                               "transfer_at_threshold": {"threshold": 0.86, "tpr": 1.0,
-                                                         "precision": 0.9,
-                                                         "advance_time_s": 3.5 if good else 2.0}},
-    }
-
-
-def test_claims_hold_and_fail():
-    good = {c["id"]: c for c in claims.evaluate_claims(_headlines(True))}
-    assert len(good) >= 10
-    assert all(c["holds"] is True for c in good.values()), \
-        [(c["id"], c["measured_text"]) for c in good.values() if c["holds"] is not True]
-    bad = {c["id"]: c for c in claims.evaluate_claims(_headlines(False))}
-    assert bad["2"]["holds"] is False      # richer features do not help
-    assert bad["4"]["holds"] is False      # close range not harder
-    assert bad["5"]["holds"] is False      # pooled 0.8 < 0.9
-    assert bad["12"]["holds"] is False     # advance 2 s
-    for c in good.values():                # the paper's column is filled from intent.paper
-        assert c["paper_text"] and c["rule"]
-
-
-def test_claims_missing_are_not_applicable():
-    rows = claims.evaluate_claims({})
-    assert rows and all(c["holds"] is None for c in rows)
-    assert all(c["measured_text"] == "not measured" for c in rows)
-
-
+# ---------------------------------------------------------------------------- index page
 def test_index_from_headlines(tmp_path):
-    for nb, h in _headlines(True).items():
+    heads = claim_headlines()
+    heads["06-robot-scenarios"]["transfer_controls"]["lstm_f1"]["auroc"] = 1.0   # not informative
+    heads["06-robot-scenarios"]["waiter_auroc_by_day"]["1"] = 0.70               # fails
+    heads["06-robot-scenarios"]["waiter_auroc_ci_by_day"]["1"] = [0.65, 0.75]    # paper outside
+    for nb, h in heads.items():
         (tmp_path / f"{nb}.json").write_text(json.dumps({"run_id": "x", "headline": h}))
     page = report.build_index(tmp_path).read_text()
-    assert 'id="claims"' in page and page.count('class="yes"') >= 10
+    n = len(claims.CLAIMS)
+    assert 'id="claims"' in page and page.count('class="yes"') == n - 2
+    assert page.count('class="ni"') == 1 and page.count('class="no"') == 1
+    assert f"{n} claims: <b>{n - 2}</b> holds, <b>1</b> not informative, <b>1</b> fails" in page
     assert str(paper.TRANSFER_SEQUENCE_AUROC) in page
+    sec = page[page.index('id="disagreement"'):]
+    assert "Claim 9</b>, fails" in sec and "Claim 10</b>, not informative" in sec
+    assert "<td>waiter day 1 AUROC</td><td>0.871</td><td>0.700</td>" in sec
+    out = json.loads((tmp_path / "claims.json").read_text())
+    assert {c["verdict"] for c in out["claims"]} == {"holds", "fails", "not informative"}
+    assert 'href="claims.json"' in page

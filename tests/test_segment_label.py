@@ -11,7 +11,7 @@ def test_walker_who_stays_is_one_positive_sequence_labelled_in_the_last_10_s():
     tracks = walker(speed=1.2, x0=7.0, x_stop=0.5, stand_s=6.0)
     seqs = intent.segment(tracks, rate_hz=10.0)
     assert seqs["sequence_id"].nunique() == 1
-    data = intent.label_by_distance(seqs)
+    data = intent.label_by_distance(seqs, early_positive="drop")
     (seq,) = data.sequences.itertuples()
     t_enter_1m = (7.0 - 1.0) / 1.2                      # when d first <= 1 m
     assert seq.label == 1
@@ -31,13 +31,32 @@ def test_walker_who_stays_is_one_positive_sequence_labelled_in_the_last_10_s():
 
 def test_slow_approach_drops_samples_earlier_than_the_window_and_counts_them():
     seqs = intent.segment(walker(speed=0.4, x0=4.5, stand_s=6.0), rate_hz=10.0)
-    data = intent.label_by_distance(seqs)
+    data = intent.label_by_distance(seqs, early_positive="drop")
     t_int = data.sequences["t_interaction"].iloc[0]
     t_enter = (4.5 - 4.0) / 0.4
     assert t_int == pytest.approx((4.5 - 1.0) / 0.4 + 5.0, abs=0.11)
     assert data.report["samples_early_positive_dropped"] == pytest.approx(
         (t_int - 10.0 - t_enter) * 10, abs=1.5)
     assert data.samples["t"].min() > t_int - 10.0
+    assert data.samples["scored"].all()
+
+
+def test_by_default_early_samples_are_history_kept_from_the_real_start_but_not_scored():
+    seqs = intent.segment(walker(speed=0.4, x0=4.5, stand_s=6.0), rate_hz=10.0)
+    data = intent.label_by_distance(seqs)
+    s = data.samples
+    t_int = data.sequences["t_interaction"].iloc[0]
+    t_enter = (4.5 - 4.0) / 0.4                             # entered the 4 m space at 1.25 s
+    assert s["t"].min() == pytest.approx(t_enter, abs=0.11)  # fed from its real start
+    assert data.sequences["t_start"].iloc[0] == pytest.approx(t_enter, abs=0.11)
+    early = s["t"] <= t_int - 10.0 + 1e-9
+    assert not s.loc[early, "scored"].any() and s.loc[~early, "scored"].all()
+    assert set(s.loc[early, "interacts"]) == {0} and set(s.loc[~early, "interacts"]) == {1}
+    n_hist = data.report["samples_early_positive_kept_as_history"]
+    assert n_hist == int(early.sum()) == pytest.approx((t_int - 10.0 - t_enter) * 10, abs=1.5)
+    assert data.report["scored_samples"] == int((~early).sum())
+    with pytest.raises(ValueError, match="early_positive"):
+        intent.label_by_distance(seqs, early_positive="keep")
 
 
 def test_keeping_early_samples_labels_them_zero():

@@ -1,0 +1,263 @@
+"""What the notebooks compute beyond one model's metrics: the controls beside every result,
+the folds by person beside the paper's folds, the self-labels against the truth, and the
+robot scenarios' sequence-level comparisons.
+
+Every function here runs the evaluation protocol of :mod:`intent.evaluate` (same folds, same
+cache) on the study's model *and* on the :data:`intent.evaluate.CONTROLS`, so that each claim
+in :mod:`intent.claims` can be checked against numbers that could have produced it by accident.
+Results are plain dicts (the notebooks' headline JSON) or DataFrames (their tables).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from . import evaluate as ev
+from .claims import OPERATING_RECALL
+from .label import label_by_distance
+
+#: the distance-only comparisons at sequence level: name -> (model, feature set)
+DISTANCE_ONLY = {"lstm_f1": ("lstm", "f1"), "closest_approach": ev.CONTROLS["closest_approach"]}
+
+
+def operating_point(sm: ev.SequenceMetrics, recall: float = OPERATING_RECALL) -> dict:
+    """The curve row at the operating threshold: the highest grid threshold whose sequence
+    recall is at least ``recall`` (chosen on these predictions: an in-sample choice, stated
+    as such in the reports)."""
+    c = sm.curve
+    ok = np.flatnonzero(c["tpr"].to_numpy() >= recall)
+    if not len(ok):
+        return {}
+    row = c.iloc[int(ok.max())].to_dict()
+    row["rule"] = f"highest threshold with sequence recall >= {recall}"
+    return row
+
+
+def sequence_block(pred: pd.DataFrame, sequences: pd.DataFrame, *, n_boot: int, seed: int,
+                   threshold: float | None = None) -> tuple[ev.SequenceMetrics, dict]:
+    """Sequence metrics of ``pred`` and their headline dict: ``auroc, auroc_ci, operating``,
+    the curve at every 0.05 (``thresholds, mean_advance_s, recall, precision``) and, with
+    ``threshold``, ``at_threshold`` (the curve at that exact threshold)."""
+    sm = ev.sequence_metrics(pred, sequences)
+    ci = ev.bootstrap_ci(pred, "sequence_auroc", n_boot=n_boot, seed=seed) if n_boot else None
+    c = sm.curve
+    keep = np.isclose(c["threshold"] * 20 - np.round(c["threshold"] * 20), 0, atol=1e-6)
+    out = {"auroc": sm.auroc, "sequence_auroc": sm.auroc,
+           "auroc_ci": [ci["low"], ci["high"]] if ci else None,
+           "operating": operating_point(sm),
+           "thresholds": c.loc[keep, "threshold"].tolist(),
+           "mean_advance_s": c.loc[keep, "advance_time_s"].tolist(),
+           "recall": c.loc[keep, "tpr"].tolist(), "precision": c.loc[keep, "precision"].tolist()}
+    out["sequence_auroc_ci"] = out["auroc_ci"]
+    if threshold is not None:
+        out["at_threshold"] = ev.sequence_metrics(pred, sequences, [threshold]).curve.iloc[0] \
+            .to_dict()
+    return sm, out
+
+
+def control_predictions(data, *, n_folds: int, seed: int, by: str = "auto") -> dict:
+    """Out-of-fold predictions of every :data:`intent.evaluate.CONTROLS` (cached fits)."""
+    return {name: ev.cross_val_predict_sequences(m, data, fs, n_folds=n_folds, seed=seed, by=by)
+            for name, (m, fs) in ev.CONTROLS.items()}
+
+
+def sequence_study(data, model, feature_set: str, *, n_folds: int, seed: int, n_boot: int):
+    """The sequence-level experiment (sec. 4.1.2) for ``model`` on ``feature_set`` and for the
+    controls, on the same folds. Returns ``(pred, sm, headline, control_metrics)``:
+    ``headline['controls']`` holds the controls' sequence blocks (random, time since start,
+    closest approach) and ``control_metrics`` their :class:`intent.evaluate.SequenceMetrics`
+    (for the ROC plot)."""
+    pred = ev.cross_val_predict_sequences(model, data, feature_set, n_folds=n_folds, seed=seed)
+    sm, h = sequence_block(pred, data.sequences, n_boot=n_boot, seed=seed)
+    blocks = {name: sequence_block(p, data.sequences, n_boot=n_boot, seed=seed)
+              for name, p in control_predictions(data, n_folds=n_folds, seed=seed).items()}
+    h["controls"] = {name: b[1] for name, b in blocks.items()}
+    h["grouping"] = pred.attrs.get("grouping")
+    return pred, sm, h, {name: b[0] for name, b in blocks.items()}
+
+
+def controls_sequence_table(headline: dict) -> pd.DataFrame:
+    """The model and its controls side by side at sequence level: AUROC with its interval,
+    and recall / precision / advance at the operating threshold."""
+    rows = {"model": headline, **(headline.get("controls") or {})}
+    out = {}
+    for name, h in rows.items():
+        op = h.get("operating") or {}
+        ci = h.get("auroc_ci")
+        out[name] = {"sequence AUROC": h.get("auroc"),
+                     "95% CI": f"{ci[0]:.3f}-{ci[1]:.3f}" if ci else "-",
+                     "operating threshold": op.get("threshold"), "recall": op.get("tpr"),
+                     "precision": op.get("precision"), "advance (s)": op.get("advance_time_s"),
+                     "advance before entering 1 m (s)": op.get("advance_before_entry_s"),
+                     "share decided before entering 1 m": op.get("share_before_entry")}
+    return pd.DataFrame(out).T.map(lambda v: round(v, 3) if isinstance(v, float) else v)
+
+
+def grouping_comparison(data, configs, *, n_folds: int, seed: int) -> pd.DataFrame:
+    """Folds by sequence (the paper) against folds by person, for a few (model, feature set)
+    configurations: pooled and mean per-bin AUROC under each, and the change. Empty when
+    the data do not know who is who."""
+    if ev.resolve_grouping(data, n_folds, "auto") != "person":
+        return pd.DataFrame({"note": ["the data hold no person column (or fewer persons than "
+                                      "folds): folds are by sequence only"]})
+    rows = []
+    for model, fs, label in configs:
+        vals = {}
+        for by in ("sequence", "person"):
+            p = ev.cross_val_predict_sequences(model, data, fs, n_folds=n_folds, seed=seed,
+                                               by=by)
+            vals[by] = (ev.pooled_auroc(p), ev.mean_bin_auroc(p))
+        rows.append({"configuration": label,
+                     "pooled, folds by sequence": vals["sequence"][0],
+                     "pooled, folds by person": vals["person"][0],
+                     "mean per-bin, folds by sequence": vals["sequence"][1],
+                     "mean per-bin, folds by person": vals["person"][1],
+                     "change of mean per-bin": vals["person"][1] - vals["sequence"][1]})
+    return pd.DataFrame(rows).set_index("configuration").round(3)
+
+
+def velocity_tests(preds: dict, *, n_boot: int, seed: int) -> dict:
+    """Paired bootstraps of f6 - f5 (mean per-bin AUROC) for the LSTM (the paper: no benefit)
+    and for the MLP (the positive control: without history, velocity is new information)."""
+    out = {}
+    for m in ("lstm", "mlp"):
+        if (m, "f6") in preds and (m, "f5") in preds:
+            out[m] = ev.paired_bootstrap_test(preds[(m, "f6")], preds[(m, "f5")],
+                                              "mean_bin_auroc", n_boot=max(n_boot, 50),
+                                              seed=seed)
+    return out
+
+
+def ssl_controls(data, *, n_days: int, n_runs: int, seed: int) -> dict:
+    """The SSL-over-days protocol (:func:`intent.evaluate.ssl_days`) on the random and the
+    time-since-start controls: ``{name: {median_by_day, table}}``."""
+    out = {}
+    for name in ("random", "time_since_start"):
+        m, fs = ev.CONTROLS[name]
+        tab = ev.ssl_days(data, m, fs, n_days=n_days, n_runs=n_runs, seed=seed)
+        out[name] = {"median_by_day": ev.ssl_summary(tab)["median"].tolist(), "table": tab}
+    return out
+
+
+def label_quality(data, *, seed: int = 0, radius_m: float = 1.0) -> dict:
+    """Precision and recall of the self-labels against the simulator's ground truth, and of
+    two control labellers: any approach within ``radius_m`` (no 5 s stay), and random labels
+    at the same positive rate. Empty without ground truth (a recording)."""
+    sim = getattr(data, "simulation", None)
+    if sim is None or not hasattr(sim, "agreement"):
+        return {}
+
+    def pr(ag):
+        tp, fp, fn = ag["true_positive"], ag["false_positive"], ag["false_negative"]
+        return {"precision": tp / (tp + fp) if tp + fp else None,
+                "recall": tp / (tp + fn) if tp + fn else None, "n_positive": int(tp + fp)}
+
+    out = {"heuristic": pr(sim.agreement(data.labelled))}
+    if data.labelled.report.get("labeller", "").startswith("distance"):
+        seg = data.segments()
+        reach = label_by_distance(seg, radius_m=radius_m, dwell_s=1.0 / data.labelled.rate_hz)
+        out["reach_1m"] = pr(sim.agreement(reach))
+    lab = data.labelled
+    rnd = lab.sequences.copy()
+    rate = float(rnd["label"].mean())
+    rnd["label"] = (np.random.default_rng(seed).uniform(size=len(rnd)) < rate).astype(int)
+    out["random"] = pr(sim.agreement(type(lab)(lab.samples, rnd, lab.report, lab.rate_hz)))
+    return out
+
+
+def label_quality_table(q: dict) -> pd.DataFrame:
+    """:func:`label_quality` as a table (one row per labeller)."""
+    if not q:
+        return pd.DataFrame({"note": ["no ground truth (a recording): the self-labels cannot be "
+                                      "checked"]})
+    names = {"heuristic": "the paper's heuristic (1 m for 5 s)",
+             "reach_1m": "control: any approach within 1 m",
+             "random": "control: random labels, same positive rate"}
+    return pd.DataFrame({names.get(k, k): v for k, v in q.items()}).T.round(3)
+
+
+def length_cue(data, *, n_folds: int, seed: int) -> pd.DataFrame:
+    """Time since the sequence began, used alone as the score (logistic regression, folds by
+    sequence), with positive sequences cut to their window as in the paper (``drop``) and fed
+    from their real start (``history``, the default): pooled, mean per-bin and sequence AUROC.
+    The first reading hands the classifier a length cue; the second removes it."""
+    from .label import label_by_events
+
+    seg = data.segments()
+    rows = {}
+    for mode in ("drop", "history"):
+        if data.labelled.report.get("labeller", "").startswith("events"):
+            if data.events is None:
+                return pd.DataFrame({"note": ["labels come from events the data do not carry"]})
+            lab = label_by_events(seg, data.events, early_positive=mode)
+        else:
+            lab = label_by_distance(seg, early_positive=mode)
+        p = ev.cross_val_predict_sequences("lc", lab, "c_time", n_folds=n_folds, seed=seed,
+                                           by="sequence")
+        rows[f"positives {'cut to the window' if mode == 'drop' else 'from their real start'}"
+             f" ({mode})"] = {"pooled AUROC": ev.pooled_auroc(p),
+                              "mean per-bin AUROC": ev.mean_bin_auroc(p),
+                              "sequence AUROC": ev.sequence_metrics(p, lab.sequences).auroc}
+    return pd.DataFrame(rows).T.round(3)
+
+
+def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int,
+                n_boot: int, threshold: float) -> dict:
+    """The robot experiments (sec. 4.2) with their controls.
+
+    Waiter: :func:`intent.evaluate.waiter_days` for ``model`` on ``feature_set``, for the
+    LSTM on f1 and for the controls; the pooled AUROC per day with a bootstrap interval; at
+    sequence level, the last day's out-of-fold predictions of each. Transfer (waiter -> info):
+    :func:`intent.evaluate.transfer` for the same set. Returns a dict with ``days`` (the
+    model's waiter table), ``transfer`` (its TransferResult) and the headline blocks
+    ``waiter_controls``, ``waiter_sequence``, ``waiter_auroc_ci_by_day``,
+    ``transfer_controls``, ``transfer_sequence``.
+    """
+    configs = {"lstm_f5": (model, feature_set), "lstm_f1": (model, "f1"), **ev.CONTROLS}
+    w, wseq, wci, tr, tseq = {}, {}, {}, {}, {}
+    for name, (m, fs) in configs.items():
+        days, preds = ev.waiter_days(waiter.labelled, m, fs, n_days=n_days, seed=seed,
+                                     return_predictions=True)
+        w[name] = days
+        last = preds[max(preds)]
+        wseq[name] = sequence_block(last, waiter.labelled.sequences, n_boot=0, seed=seed)[1]
+        if name == "lstm_f5" and n_boot:
+            for d, p in preds.items():
+                ci = ev.bootstrap_ci(p, "pooled_auroc", n_boot=n_boot, seed=seed)
+                wci[str(d)] = [ci["low"], ci["high"]]
+        t = ev.transfer(waiter.labelled, info.labelled, m, fs, seed=seed, threshold=threshold)
+        tr[name] = t
+        tseq[name] = sequence_block(t.predictions, info.labelled.sequences,
+                                    n_boot=n_boot if name == "lstm_f5" else 0, seed=seed,
+                                    threshold=threshold)[1]
+    by_day = {name: {int(r.day): float(r.pooled_auroc) for r in t.itertuples()}
+              for name, t in w.items()}
+    return {"days": w["lstm_f5"], "transfer": tr["lstm_f5"],
+            "waiter_controls": {k: v for k, v in by_day.items() if k != "lstm_f5"},
+            "waiter_sequence": wseq, "waiter_auroc_ci_by_day": wci,
+            "transfer_controls": {k: v for k, v in tseq.items() if k != "lstm_f5"},
+            "transfer_sequence": tseq, "transfer_operating": tseq["lstm_f5"]["operating"],
+            "transfer_auroc_ci": tseq["lstm_f5"]["auroc_ci"]}
+
+
+def robot_controls_table(study: dict) -> pd.DataFrame:
+    """Waiter (last day, cross-validated) and transfer sequence AUROC of the model, the LSTM
+    on distance alone and the controls, with the advance at each operating threshold."""
+    rows = {}
+    for name in study["waiter_sequence"]:
+        ws, ts = study["waiter_sequence"][name], study["transfer_sequence"][name]
+        rows[name] = {"waiter sequence AUROC": ws["auroc"],
+                      "waiter advance (s)": (ws["operating"] or {}).get("advance_time_s"),
+                      "transfer sequence AUROC": ts["auroc"],
+                      "transfer advance (s)": (ts["operating"] or {}).get("advance_time_s"),
+                      "transfer recall at 0.86": (ts.get("at_threshold") or {}).get("tpr"),
+                      "transfer precision at 0.86": (ts.get("at_threshold") or {}).get(
+                          "precision")}
+    return pd.DataFrame(rows).T.astype(float).round(3)
+
+
+__all__ = ["operating_point", "sequence_block", "control_predictions", "sequence_study",
+           "controls_sequence_table", "grouping_comparison", "velocity_tests", "ssl_controls",
+           "length_cue",
+           "label_quality", "label_quality_table", "robot_study", "robot_controls_table",
+           "DISTANCE_ONLY"]
