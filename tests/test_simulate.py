@@ -47,11 +47,38 @@ def test_waiter_counts(waiter):
     assert sorted(data.sequences["day"].unique()) == [0, 1, 2]
     assert len(sim.events) == 100
     assert data.source == "SIMULATED waiter scenario, seed 0, n=200"
-    # close passes that come within 1-1.5 m without taking a chocolate
-    neg = data.sequences.loc[data.sequences["label"] == 0, "sequence_id"]
-    dmin = (data.samples[data.samples["sequence_id"].isin(neg)]
-            .assign(d=lambda s: np.hypot(s.x, s.y)).groupby("sequence_id")["d"].min())
-    assert ((dmin > 0.9) & (dmin < 1.6)).sum() >= 30
+    # difficult passes come as close as the takers (0.5-0.9 m) without taking a chocolate
+    dmin = _closest(data)
+    neg = dmin[data.sequences.set_index("sequence_id")["label"].loc[dmin.index] == 0]
+    assert (neg < 0.9).sum() >= 40
+    assert ((neg > 0.9) & (neg < 1.6)).sum() >= 15
+
+
+def _closest(data) -> pd.Series:
+    """Closest approach to the robot (m) per sequence."""
+    s = data.samples
+    return np.hypot(s.x, s.y).groupby(s["sequence_id"]).min()
+
+
+def _closest_auroc(data) -> float:
+    from sklearn.metrics import roc_auc_score
+    dmin = _closest(data)
+    lab = data.sequences.set_index("sequence_id")["label"].loc[dmin.index]
+    return float(roc_auc_score(lab, -dmin))
+
+
+@pytest.mark.parametrize("name", ["waiter", "info"])
+def test_distance_alone_does_not_solve_the_robot_scenarios(name, waiter, info):
+    """The paper's difficult sequences: the closest approach separates takers / touchers from
+    passers with AUROC <= 0.90 (it was 1.000 when passers never came within 1 m)."""
+    sim, data = {"waiter": waiter, "info": info}[name]
+    auc = _closest_auroc(data)
+    assert 0.6 < auc <= 0.90
+    # ... and without the difficult passers it would (the rule must be able to fail)
+    world = (WaiterWorld(difficult_pass_fraction=0.0) if name == "waiter"
+             else InfoWorld(pass_near_fraction=0.0))
+    easy = simulate(name, seed=0, world=world).label()
+    assert _closest_auroc(easy) > 0.97
 
 
 def test_info_counts(info):
@@ -81,10 +108,11 @@ def test_coffee_counts_days_and_labels(coffee):
     day_t = sim.tracks.groupby("day")["t"].agg(["min", "max"])
     assert (day_t["min"].to_numpy()[1:] > day_t["max"].to_numpy()[:-1]).all()
     assert 0.1 < seq["label"].mean() < 0.35
-    # the self-labels mostly agree with what people intended, not perfectly
+    # the self-labels agree with what people intended (paper: "very effective as a proxy")
     agree = sim.agreement(data)
     assert 0.85 < agree["agreement"] < 1.0
     assert agree["label_rate_by_true_intent"]["pass"] == 0.0
+    assert agree["label_rate_by_true_intent"]["linger"] < 0.05
     assert set(sim.truth["true_intent"]) >= {"interact", "pass", "linger", "other-target",
                                             "change-mind"}
 
@@ -95,11 +123,13 @@ def test_coffee_hard_cases_near_the_machine(coffee):
     assert set(truth["party_kind"]) >= {"mingle", "table", "chat", "user", "passer"}
     # some chatting people only take a coffee after chatting (hard positives)
     assert (truth.loc[truth["party_kind"] == "chat", "true_intent"] == "interact").any()
-    # people hang around close to the machine without using it (hard negatives)
+    # people hang around near the machine without using it (hard negatives), keeping a social
+    # distance from it; a few brush past inside 1 m
     s = data.samples
     d = np.hypot(s.x, s.y)
     neg = s["interacts"] == 0
-    assert ((d > 0.7) & (d < 1.25) & neg).sum() > 0.1 * neg.sum()
+    assert ((d > 1.0) & (d < 1.6) & neg).sum() > 0.15 * neg.sum()
+    assert ((d > 0.7) & (d < 1.0) & neg).sum() > 0.002 * neg.sum()
     # samples spread over the paper's distance bins: none holds more than 40 %
     share = np.bincount(np.digitize(d, (0.75, 1.0, 1.25, 2.0, 2.5, 3.0)), minlength=7) / len(d)
     assert share.max() < 0.4 and share[-1] > 0.05
@@ -144,7 +174,9 @@ def test_people_speed_distribution():
     sim = simulate("coffee", seed=1, n_sequences=60, noise=TrackerNoise.off())
     w = CoffeeWorld()
     assert sim.truth["person_id"].nunique() > 30
-    tr = sim.tracks
+    # people walking through (passers-by, pairs) walk at their preferred speed; others stroll
+    through = sim.truth.loc[sim.truth["party_kind"].isin(["passer", "pair"]), "track_id"]
+    tr = sim.tracks[sim.tracks["track_id"].isin(through)]
     v = np.hypot(tr.groupby("track_id")["x"].diff(), tr.groupby("track_id")["y"].diff()) / \
         tr.groupby("track_id")["t"].diff()
     walking = v[v > 0.6]
@@ -255,4 +287,99 @@ def test_default_coffee_size():
     sim = simulate("coffee")
     data = sim.label()
     assert abs(data.n_sequences - 3422) <= 30
-    assert 10.0 <= sim.report["recorded_hours"] <= 14.0
+    assert 12.0 <= sim.report["recorded_hours"] <= 16.0     # paper: "more than 12 hours"
+
+
+# ----------------------------------------------------------------------------- realism (issue 10)
+@pytest.fixture(scope="module")
+def coffee_full():
+    """The default coffee data set (3422 sequences, seed 0), as the reports use it."""
+    sim = simulate("coffee", seed=0)
+    return sim, sim.label()
+
+
+def _precision_recall(sim, data):
+    ag = sim.agreement(data)
+    tp, fp, fn = ag["true_positive"], ag["false_positive"], ag["false_negative"]
+    return tp / (tp + fp), tp / (tp + fn)
+
+
+def test_coffee_self_labels_precise_and_hours(coffee_full):
+    """Default settings, tracker artefacts on: the 1 m / 5 s heuristic is a good proxy
+    (precision was 0.46 with minglers standing inside 1 m), and the data set is as long as
+    the paper's (more than 12 h over its 3422 sequences)."""
+    sim, data = coffee_full
+    assert sim.noise.enabled and sim.report["id_switches"] > 0
+    precision, recall = _precision_recall(sim, data)
+    assert precision >= 0.85 and recall >= 0.90
+    seq = data.sequences
+    assert abs(len(seq) - 3422) <= 10
+    assert (seq["t_end"] - seq["t_start"]).sum() / 3600.0 > 12.0
+
+
+def test_coffee_minglers_near_the_machine_spoil_the_labels():
+    """The rule above can fail: minglers standing inside 1 m (the old world) give false
+    positives."""
+    near = CoffeeWorld(mingle_d=(0.65, 1.5), mingle_brush_fraction=0.0, chat_min_d=0.75,
+                       companion_d=(0.75, 1.3))
+    sim = simulate("coffee", seed=0, n_sequences=600, world=near)
+    precision, _ = _precision_recall(sim, sim.label())
+    assert precision < 0.8
+
+
+def _noise_sd_by_range(noise, col="x"):
+    """sd (m or rad) of the tracker's error on a person standing still, at 1 m and 5 m."""
+    from intent.simulate._engine import Trajectories
+    from intent.simulate._tracker import track
+    n, steps = 2, 3000
+    x = np.repeat([1.0, 5.0], steps).astype(np.float32)
+    traj = Trajectories(np.repeat(np.arange(n), steps).astype(np.int32),
+                        np.tile(np.arange(steps), n).astype(np.int32), x,
+                        np.zeros(n * steps, np.float32), np.full(n * steps, np.pi, np.float32),
+                        np.full(n * steps, np.pi, np.float32), np.zeros((n, 1), np.int64),
+                        np.full(n, steps), 1 / 30)
+    tr = track(traj, day=np.zeros(n, np.int64), start_frame=np.zeros(n, np.int64),
+               day_t0=np.zeros(1), sensor=Sensor(), noise=noise, rng=np.random.default_rng(0))
+    agent = traj.agent[tr.rows]
+    err = {"x": tr.x - traj.x[tr.rows], "head": np.angle(np.exp(1j * (tr.head - np.pi)))}[col]
+    return [float(np.std(err[agent == i])) for i in range(n)]
+
+
+def test_tracker_noise_grows_with_range():
+    quiet = dict(jump_rate_hz=0.0, flip_rate_hz=0.0, loss_rate_hz=0.0, id_switch_rate_hz=0.0,
+                 partial_head_turn=False)
+    near, far = _noise_sd_by_range(TrackerNoise(**quiet))
+    assert near == pytest.approx(0.012, rel=0.25) and far == pytest.approx(0.036, rel=0.25)
+    hn, hf = _noise_sd_by_range(TrackerNoise(**quiet), "head")
+    assert hf > 1.8 * hn
+    # switched off: the same noise at every range
+    near, far = _noise_sd_by_range(TrackerNoise(range_effects=False, **quiet))
+    assert far == pytest.approx(near, rel=0.15)
+
+
+def test_tracker_switches_toggle_off():
+    """Range / occlusion-driven switches and flips and the partial head turn are seeded and
+    each can be switched off."""
+    base = simulate("coffee", seed=0, n_sequences=200)
+    again = simulate("coffee", seed=0, n_sequences=200)
+    assert base.report["id_switches"] == again.report["id_switches"]
+    assert base.report["occluded_rows"] > 0
+    off = simulate("coffee", seed=0, n_sequences=200,
+                   noise=TrackerNoise(occlusion_effects=False, id_switch_rate_hz=0.0,
+                                      loss_rate_hz=0.0, flip_rate_hz=0.0))
+    assert off.report["occluded_rows"] == 0
+    assert off.report["id_switches"] == 0 and off.report["long_losses"] == 0
+    assert off.report["torso_flip_rows"] == 0
+    # far people switch more often than near ones (hazard ~ range squared)
+    n1 = TrackerNoise(range_effects=True)
+    assert n1.range_ref_m == 3.0
+    # head: with the partial turn the head yaw of a standing waiter taker points less exactly
+    # at the robot than the gaze does
+    def aimed(noise):
+        sim = simulate("waiter", seed=0, noise=noise)
+        data = sim.label()
+        s = data.samples[data.samples["interacts"] == 1]
+        err = np.angle(np.exp(1j * (s["head_yaw"] - np.arctan2(-s.y, -s.x))))
+        return float(np.mean(np.abs(err) < np.deg2rad(10)))
+    exact = dict(loss_rate_hz=0.0, id_switch_rate_hz=0.0, close_switch_rate_hz=0.0)
+    assert aimed(TrackerNoise(**exact)) < aimed(TrackerNoise(partial_head_turn=False, **exact))

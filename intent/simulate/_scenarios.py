@@ -60,7 +60,11 @@ class CoffeeWorld:
 
     * ``mingle``: 1-3 people hanging around ``mingle_d`` from the machine for ``mingle_s``,
       shifting spot ``mingle_moves`` times, a fraction ``mingle_face_machine`` of them facing
-      the machine (waiting for someone, reading the notice board, finishing a cup);
+      the machine (waiting for someone, reading the notice board, finishing a cup). People who
+      do not use the machine keep a social distance from it (and from whoever is using it):
+      minglers, chatters (``chat_min_d``) and companions (``companion_d``) stand beyond ~1.1 m;
+      a fraction ``mingle_brush_fraction`` of the minglers' moves brushes past the machine
+      (``mingle_brush_d``, without stopping: a glance at the notice board, a napkin);
     * ``table``: people sitting at the table (``table_xy``, ``table_r``) for ``table_s``; a
       fraction ``table_then_coffee`` then walks straight to the machine for a coffee.
     Users enter from the corridor, the side door (``door_xy``) or the table (``user_entry``);
@@ -84,7 +88,7 @@ class CoffeeWorld:
     """
 
     n_days: int = 10
-    parties_per_hour: float = 220.0
+    parties_per_hour: float = 150.0
     day_start_s: float = 8 * 3600.0
     mix: dict = field(default_factory=lambda: {
         "passer": 0.36, "pair": 0.06, "user": 0.17, "user_pair": 0.04, "tap": 0.07,
@@ -102,7 +106,7 @@ class CoffeeWorld:
     machine_face_sd: float = 12 * DEG
     queue_d: tuple = (1.05, 1.5)
     queue2_d: tuple = (1.6, 2.2)
-    companion_d: tuple = (0.75, 1.3)
+    companion_d: tuple = (1.1, 1.6)
     companion_no_coffee: float = 0.4
     chat_face_sd: float = 35 * DEG
     tap_xy: tuple = (1.2, 1.75)
@@ -119,10 +123,10 @@ class CoffeeWorld:
     patience_s: tuple = (15.0, 90.0)
     tap_s: tuple = (4.0, 40.0)
     tap_via_machine_fraction: float = 0.35
-    chat_s: tuple = (60.0, 420.0)
+    chat_s: tuple = (40.0, 220.0)
     chat_arrival_s: float = 25.0
-    chat_d: tuple = (1.1, 2.1)
-    chat_min_d: float = 0.75
+    chat_d: tuple = (1.2, 2.6)
+    chat_min_d: float = 1.2
     chat_bearing_deg: float = 40.0
     chat_coffee_first: float = 0.25
     change_d: tuple = (0.6, 2.2)
@@ -137,13 +141,15 @@ class CoffeeWorld:
     door_xy: tuple = (2.0, 4.8)
     chat_coffee_later: float = 0.3
     mingle_size: tuple = (1, 3)
-    mingle_d: tuple = (0.65, 1.5)
-    mingle_s: tuple = (30.0, 240.0)
+    mingle_d: tuple = (1.15, 2.8)
+    mingle_brush_fraction: float = 0.15
+    mingle_brush_d: tuple = (0.6, 1.0)
+    mingle_s: tuple = (25.0, 150.0)
     mingle_moves: tuple = (2, 5)
     mingle_face_machine: float = 0.5
     table_xy: tuple = (1.9, -2.7)
     table_r: tuple = (0.5, 0.8)
-    table_s: tuple = (40.0, 300.0)
+    table_s: tuple = (30.0, 200.0)
     table_then_coffee: float = 0.35
     passer_check_fraction: float = 0.15
     style_look_sd: float = 0.6
@@ -463,7 +469,12 @@ def _mingle(rng, w, start, hot=0.0):
             else:
                 face = np.arctan2(partner[1] - sy, partner[0] - sx) + rng.normal(0, 0.4)
                 g = _gaze(0.15, 0.12, 0.5, 0.23)
-            legs.append(Leg(sx, sy, 0.6 * v, stop=True, dwell=float(dk), face=face, gaze=g,
+            if k and rng.random() < w.mingle_brush_fraction:
+                # on the way to the next spot, brushes past the machine without stopping
+                bd, ba = rng.uniform(*w.mingle_brush_d), rng.uniform(-0.7, 0.7)
+                legs.append(Leg(max(bd * np.cos(ba), w.wall_x + 0.15), bd * np.sin(ba),
+                                0.7 * v, r_pass=0.35, gaze=_gaze(0.4, 0.4, 0.1, 0.1)))
+            legs.append(Leg(sx, sy, 0.75 * v, stop=True, dwell=float(dk), face=face, gaze=g,
                             poi=partner))
             last = (sx, sy)
             if k == 0:
@@ -685,13 +696,20 @@ class WaiterWorld:
     """A waiter robot on a table offering chocolate (robot at the origin, facing +x).
 
     One actor walks ``n`` times (``n_days`` sessions), half of the walks to the table to take a
-    chocolate (standing ``take_d`` from the robot; the robot's camera sees it taken
-    ``take_delay_s`` after the actor stops), the other half past it: a fraction
-    ``close_pass_fraction`` of the passes comes within ``close_pass_d`` of the robot (where
-    distance alone fails), the rest within ``far_pass_d``. Walks start ``start_d`` away at a
-    bearing within +-``start_bearing_deg``, one every ``walk_every_s``. The actor's style:
-    ``speed`` (m/s, with per-walk sd ``speed_walk_sd``), ``look_take`` / ``look_pass`` (Beta of
-    the propensity to look at the robot), ``glance_rad`` (amplitude scale of glances away).
+    chocolate (standing ``take_d`` from the robot, reaching over the table; the robot's camera
+    sees it taken ``take_delay_s`` after the actor stops), the other half past it. The passes
+    are of three kinds: a fraction ``difficult_pass_fraction`` walks up as close as a taker
+    (``difficult_pass_d``), slows to ``difficult_slow`` of the pace, looks at the robot
+    (a glance at the chocolate) and goes on - the paper's "difficult sequences in which people
+    approach the robot just to pass by it", where distance alone fails; of the others a
+    fraction ``close_pass_fraction`` comes within ``close_pass_d``, the rest within
+    ``far_pass_d``. Walks start ``start_d`` away at a bearing within +-``start_bearing_deg``,
+    one every ``walk_every_s``. The actor's style: ``speed`` (m/s, with per-walk sd
+    ``speed_walk_sd``); walking to take, the pace varies by a factor ~U(``take_speed``) (a
+    hurried grab or a leisurely look) and the side of the table taken by
+    ~N(0, ``take_side_sd_rad``) around the line from the start; ``look_take`` / ``look_pass``
+    (Beta of the propensity to look at the robot), ``glance_rad`` (amplitude scale of glances
+    away).
     """
 
     n_days: int = 3
@@ -699,7 +717,12 @@ class WaiterWorld:
     walk_every_s: float = 30.0
     start_d: tuple = (4.5, 5.5)
     start_bearing_deg: float = 45.0
-    take_d: tuple = (0.5, 0.7)
+    take_d: tuple = (0.5, 0.85)
+    take_speed: tuple = (0.75, 1.15)
+    take_side_sd_rad: float = 0.45
+    difficult_pass_fraction: float = 0.6
+    difficult_pass_d: tuple = (0.5, 0.9)
+    difficult_slow: tuple = (0.55, 0.85)
     take_delay_s: tuple = (0.6, 1.5)
     take_stand_s: tuple = (1.5, 3.0)
     close_pass_fraction: float = 0.5
@@ -727,15 +750,19 @@ def _glance(g, scale):
 
 
 def _approach_or_pass(rng, interact, *, start_xy, v, style, look_ab_take, look_ab_pass,
-                      take_d, take_delay, take_stand, pass_d, lateral_pref=0.0, exit_xy):
-    """Legs of one walk toward a robot at the origin: take/touch it, or pass it."""
+                      take_d, take_delay, take_stand, pass_d, lateral_pref=0.0, exit_xy,
+                      side_sd=0.15, slow=None):
+    """Legs of one walk toward the waiter robot at the origin: take a chocolate, or pass it
+    (``slow``: (min, max) fraction of the pace near the robot, a pass that slows down and
+    looks at it)."""
     x0, y0 = start_xy
     gs = style["glance"]
     if interact:
         look = _beta(rng, look_ab_take)
         g = _glance(_gaze(0.95 - look, look, 0, 0.05), gs)
         d = rng.uniform(*take_d)
-        a = np.arctan2(y0, x0) * 0.3 + rng.normal(lateral_pref, 0.15)
+        a = float(np.clip(np.arctan2(y0, x0) * 0.3 + rng.normal(lateral_pref, side_sd),
+                          -0.6, 0.6))    # (in front of the robot, in the camera's view)
         sx, sy = d * np.cos(a), d * np.sin(a)
         legs = [Leg(sx, sy, v, stop=True, dwell=rng.uniform(*take_stand),
                     face=np.arctan2(-sy, -sx) + rng.normal(0, 0.1),
@@ -752,7 +779,15 @@ def _approach_or_pass(rng, interact, *, start_xy, v, style, look_ab_take, look_a
     mid = np.array([(x0 + exit_xy[0]) / 2, (y0 + exit_xy[1]) / 2])
     ang = np.arctan2(mid[1], mid[0]) + rng.normal(0, 0.25)
     cx, cy = d * np.cos(ang), d * np.sin(ang)
-    legs = [Leg(cx, cy, v, r_pass=0.35, gaze=g), Leg(*exit_xy, v, gaze=g)]
+    if slow is None:
+        return [Leg(cx, cy, v, r_pass=0.35, gaze=g), Leg(*exit_xy, v, gaze=g)], "pass"
+    # slows down on the way in, looks at the robot (the chocolate), and walks on
+    look_c = min(0.85, look + rng.uniform(0.2, 0.5))
+    g_c = _glance(_gaze(0.9 - look_c, look_c, 0, 0.1), gs)
+    vs = v * rng.uniform(*slow)
+    ax, ay = 0.5 * (x0 + cx), 0.5 * (y0 + cy)
+    legs = [Leg(ax, ay, v, r_pass=0.6, gaze=g), Leg(cx, cy, vs, r_pass=0.3, gaze=g_c),
+            Leg(*exit_xy, v, gaze=g)]
     return legs, "pass"
 
 
@@ -778,12 +813,17 @@ def plan_waiter(w: WaiterWorld, rng, n: int):
         v = max(0.6, w.speed + rng.normal(0, w.speed_walk_sd))
         yaw0 = np.arctan2(-y0, -x0) + rng.normal(0, 0.3)
         p = _actor_person(rng, x0, y0, yaw0, start, v, style)
+        difficult = rng.random() < w.difficult_pass_fraction
         close = rng.random() < w.close_pass_fraction
+        pass_d = (w.difficult_pass_d if difficult else
+                  w.close_pass_d if close else w.far_pass_d)
+        if interact:
+            v = v * rng.uniform(*w.take_speed)
         p.legs, kind = _approach_or_pass(
             rng, interact, start_xy=(x0, y0), v=v, style=style, look_ab_take=w.look_take,
             look_ab_pass=w.look_pass, take_d=w.take_d, take_delay=w.take_delay_s,
-            take_stand=w.take_stand_s, pass_d=w.close_pass_d if close else w.far_pass_d,
-            exit_xy=exit_xy)
+            take_stand=w.take_stand_s, pass_d=pass_d, exit_xy=exit_xy,
+            side_sd=w.take_side_sd_rad, slow=w.difficult_slow if difficult else None)
         out.append((d, p, kind, None))
     return out
 
@@ -802,9 +842,17 @@ class InfoWorld:
     amplitude (glance scale ~ U(``glance_range``)), lateral path preference ~ N(0,
     ``lateral_sd``) m, and their own looking propensities. Walking up to the robot, people
     slow to ``approach_slow`` of their pace and stop gently (deceleration ~U(``approach_decel``)
-    m/s^2), then reach for the head. A fraction ``pass_near_fraction`` of the walks past drift
-    toward the robot and look at it on the way (curious, but no time). The corner is 5.4-6.3 m from the robot: participants see
-    it from there, and the head sensor tracks up to ``sensor.max_range_m``.
+    m/s^2), then reach for the head. The approach model is the corridor's own
+    (:func:`_info_walk`): each participant has an approach style - walking straight down the
+    corridor's middle, or hugging one wall and crossing over at the end
+    (``approach_styles``) - and walks up to the robot at a pace varying by
+    ~U(``approach_slow``), from a side ~N(lateral preference, ``touch_side_sd_rad``). The
+    walks past turn left into the exit at ``exit_x``; a fraction ``pass_near_fraction`` first
+    walks up to the robot as close as a toucher (``pass_near_d``, the inner corner of the
+    turn), slowing to ``pass_near_slow`` of the pace and looking at it (curious, but no time),
+    and turns away. Passing walkers keep the participant's pace (x ~U(``pass_speed``)). The
+    corner is 5.4-6.3 m from the robot: participants see it from there, and the head sensor
+    tracks up to ``sensor.max_range_m``.
     """
 
     n_participants: int = 12
@@ -815,11 +863,16 @@ class InfoWorld:
     corner_y: float = -0.9
     exit_x: tuple = (1.2, 2.2)
     exit_y: float = 4.5
-    touch_d: tuple = (0.45, 0.65)
+    touch_d: tuple = (0.45, 0.8)
+    touch_side_sd_rad: float = 0.35
     touch_delay_s: tuple = (1.0, 2.0)
     touch_stand_s: tuple = (2.0, 3.5)
-    approach_slow: tuple = (0.75, 0.95)
-    pass_near_fraction: float = 0.3
+    approach_slow: tuple = (0.7, 1.05)
+    approach_styles: dict = field(default_factory=lambda: {"straight": 0.6, "wall": 0.4})
+    pass_near_fraction: float = 0.6
+    pass_near_d: tuple = (0.45, 0.9)
+    pass_near_slow: tuple = (0.6, 0.9)
+    pass_speed: tuple = (0.92, 1.08)
     approach_decel: tuple = (0.3, 0.5)
     speed_mean: float = 1.3
     speed_sd: float = 0.15
@@ -830,11 +883,67 @@ class InfoWorld:
                             min_range_m=0.35, max_range_m=6.8)
 
 
+def _info_walk(rng, w, interact, *, x0, y0, v, style, lat, wall_side, look_take, look_pass):
+    """Legs of one walk down the info robot's corridor (after the corner at ``(x0, y0)``):
+    touch the robot's head, or turn left into the exit before it.
+
+    ``lat``: the participant's lateral preference (m); ``wall_side``: 0 for a walk down the
+    middle, +-1 for one hugging the left / right wall and crossing over near the robot.
+    """
+    gs = style["glance"]
+    ex = rng.uniform(*w.exit_x)
+    lane = lat + wall_side * rng.uniform(0.4, 0.7) + rng.normal(0, 0.1)
+    first = Leg(x0 - 1.3, lane, v, r_pass=0.9,
+                gaze=_glance(_gaze(0.7, 0.25, 0, 0.05), gs))
+    g_exit = _glance(_gaze(0.85, 0.05, 0, 0.1), gs)
+    if interact:
+        look = _beta(rng, look_take)
+        g = _glance(_gaze(0.95 - look, look, 0, 0.05), gs)
+        d = rng.uniform(*w.touch_d)
+        a = float(np.clip(rng.normal(np.arctan2(lane, 2.5) * 0.5, w.touch_side_sd_rad),
+                          -0.45, 0.45))            # within the head sensor's view
+        sx, sy = d * np.cos(a), d * np.sin(a)
+        va = v * rng.uniform(*w.approach_slow)
+        mid = Leg(0.5 * (x0 - 1.3 + sx) + 0.3, 0.5 * (lane + sy), va, r_pass=0.7, gaze=g)
+        # walking up to a robot: stopping gently, then reaching for its head (stop + reach:
+        # touch_delay_s after standing still)
+        touch = Leg(sx, sy, va, stop=True, dwell=rng.uniform(*w.touch_stand_s),
+                    face=np.arctan2(-sy, -sx) + rng.normal(0, 0.1),
+                    gaze=_glance(_gaze(0.2, 0.7, 0, 0.1), gs),
+                    event_delay=rng.uniform(*w.touch_delay_s))
+        return [first, mid, touch, Leg(ex, 1.2, v, r_pass=0.6, gaze=g_exit),
+                Leg(ex, w.exit_y, v, gaze=g_exit)], "interact"
+    look = _beta(rng, look_pass)
+    vp = v * rng.uniform(*w.pass_speed)
+    first.speed = vp
+    if rng.random() < w.pass_near_fraction:
+        # curious: walks up to the robot as close as a toucher, slowing and looking at it,
+        # then turns away into the exit (the inner corner of the turn)
+        look_c = min(0.85, look + rng.uniform(0.2, 0.5))
+        g = _glance(_gaze(0.9 - look_c, look_c, 0, 0.1), gs)
+        d = rng.uniform(*w.pass_near_d)
+        a = rng.uniform(0.1, 0.75)                 # toward the exit side (+y)
+        cx, cy = max(d * np.cos(a), w.wall_x + 0.15), d * np.sin(a)
+        vs = vp * rng.uniform(*w.pass_near_slow)
+        legs = [first, Leg(0.5 * (x0 - 1.3 + cx) + 0.3, 0.5 * (lane + cy), vs, r_pass=0.7,
+                           gaze=g),
+                Leg(cx, cy, vs, r_pass=0.3, gaze=g), Leg(ex, 1.4, vp, r_pass=0.6, gaze=g_exit),
+                Leg(ex, w.exit_y, vp, gaze=g_exit)]
+        return legs, "pass"
+    g = _glance(_gaze(0.9 - look, look, 0, 0.1), style["glance"])
+    legs = [first, Leg(ex + rng.uniform(0.2, 0.6), lane * 0.5 + rng.uniform(0.0, 0.5), vp,
+                       r_pass=0.9, gaze=g),
+            Leg(ex, w.exit_y, vp, gaze=g)]
+    return legs, "pass"
+
+
 def plan_info(w: InfoWorld, rng, n_participants: int):
     """Plans of every participant's 6 walks (order of interacting / not shuffled per person)."""
     out = []
     k = 0
     per = 2 * w.interact_per_participant
+    ks = list(w.approach_styles)
+    pst = np.array([w.approach_styles[c] for c in ks], float)
     for pid in range(n_participants):
         style = {"tau_v": rng.uniform(0.45, 0.8), "a_max": rng.uniform(1.0, 1.5),
                  "decel": rng.uniform(0.45, 0.8), "tau_torso": rng.uniform(0.25, 0.5),
@@ -844,6 +953,7 @@ def plan_info(w: InfoWorld, rng, n_participants: int):
         lat = rng.normal(0, w.lateral_sd)
         look_take = (rng.uniform(3, 8), rng.uniform(1.5, 3))
         look_pass = (rng.uniform(1, 3), rng.uniform(4, 9))
+        wall = ks[int(rng.choice(len(ks), p=pst / pst.sum()))] == "wall"
         acts = rng.permutation(np.r_[np.ones(w.interact_per_participant, bool),
                                      np.zeros(per - w.interact_per_participant, bool)])
         for interact in acts:
@@ -852,36 +962,13 @@ def plan_info(w: InfoWorld, rng, n_participants: int):
             x0 = rng.uniform(*w.corner_x)
             y0 = w.corner_y + rng.normal(0, 0.15)
             v = max(0.6, v_p + rng.normal(0, 0.06))
-            if not interact:
-                v *= rng.uniform(1.0, 1.12)      # "no time"
             yaw0 = np.pi - rng.uniform(0.3, 0.7)  # finishing the turn at the corner
             p = _actor_person(rng, x0, y0, yaw0, start, v * 0.85, style)
-            ex = rng.uniform(*w.exit_x)
-            first = Leg(x0 - 1.3, lat + rng.normal(0, 0.1), v, r_pass=0.9,
-                        gaze=_glance(_gaze(0.7, 0.25, 0, 0.05), style["glance"]))
             if interact:
-                legs, kind = _approach_or_pass(
-                    rng, True, start_xy=(x0, y0), v=v, style=style, look_ab_take=look_take,
-                    look_ab_pass=look_pass, take_d=w.touch_d, take_delay=w.touch_delay_s,
-                    take_stand=w.touch_stand_s, pass_d=(1.0, 1.5), lateral_pref=lat / 4,
-                    exit_xy=(ex, w.exit_y))
-                # walking up to a robot: slower and stopping gently, then reaching for its
-                # head (stop + reach: touch_delay_s after standing still)
-                legs[0].speed = v * rng.uniform(*w.approach_slow)
                 p.decel = min(p.decel, rng.uniform(*w.approach_decel))
-                legs = [first] + legs[:1] + [Leg(ex, 1.2, v, r_pass=0.6, gaze=legs[1].gaze),
-                                             Leg(ex, w.exit_y, v, gaze=legs[1].gaze)]
-            else:
-                look = _beta(rng, look_pass)
-                near = rng.random() < w.pass_near_fraction
-                if near:     # curious: drifts toward the robot and looks at it, walks on
-                    look = min(0.8, look + rng.uniform(0.15, 0.4))
-                g = _glance(_gaze(0.9 - look, look, 0, 0.1), style["glance"])
-                px = ex - rng.uniform(0.2, 0.6) if near else ex + 0.3
-                legs = [first, Leg(px, lat * 0.5 + rng.uniform(0.0, 0.5), v, r_pass=0.9,
-                                   gaze=g),
-                        Leg(ex, w.exit_y, v, gaze=g)]
-                kind = "pass"
-            p.legs = legs
+            side = (1.0 if rng.random() < 0.5 else -1.0) if wall else 0.0
+            p.legs, kind = _info_walk(rng, w, bool(interact), x0=x0, y0=y0, v=v, style=style,
+                                      lat=lat, wall_side=side, look_take=look_take,
+                                      look_pass=look_pass)
             out.append((pid, p, kind, None))
     return out

@@ -6,6 +6,13 @@ gets a new id), a global 30 Hz frame clock with timestamp jitter and dropped fra
 dropouts (same id) and rare long losses (new id), ID switches, AR(1) position noise with rare
 5-9 cm jumps, yaw noise (larger on the head, and larger still when the face points away from
 the sensor) and rare 180-degree torso flips (a left/right skeleton swap).
+
+Range and occlusion: position and yaw noise sds grow linearly with the horizontal distance
+from the sensor; ID switches, long losses and torso flips are hazards that grow with the
+square of that distance and jump while another person stands between the sensor and the body
+(occlusion, decided per frame from the true positions). The head pose the tracker reports is
+not the gaze direction: people turn the head only part of the way toward what they look at
+(the eyes do the rest), each with their own gain and a habitual offset.
 """
 from __future__ import annotations
 
@@ -62,7 +69,8 @@ class TrackerNoise:
 
     timestamp_jitter_s : sd of the frame timestamp jitter around the nominal 1/rate clock.
     frame_drop_prob : probability that the sensor drops a whole frame (all bodies).
-    pos_sigma_m : sd of the position noise per axis (AR(1) over frames, ``pos_corr``).
+    pos_sigma_m : sd of the position noise per axis (AR(1) over frames, ``pos_corr``) at the
+        sensor (plus ``pos_sigma_per_m`` per m of range, see below).
     jump_rate_hz, jump_min_m, jump_max_m : rare position jumps of 5-9 cm lasting 1-3 frames.
     torso_yaw_sigma_rad, head_yaw_sigma_rad : yaw noise sd (AR(1), ``yaw_corr``).
     head_back_sigma_rad : extra head yaw noise sd when the face points away from the sensor.
@@ -75,18 +83,46 @@ class TrackerNoise:
         legs out of frame): the tracker re-detects the person under a new id at this extra
         rate (per s spent that close); off by default (it multiplies the heuristic positives
         of users standing at the machine: one per fragment).
+
+    Range model (``range_effects``; r = horizontal distance from the sensor, m): the sd of
+    position noise is ``pos_sigma_m + pos_sigma_per_m * r``, of the yaws
+    ``*_yaw_sigma_rad + *_yaw_sigma_per_m * r``; the hazards of ID switches, long losses and
+    torso flips are their base rates times ``(r / range_ref_m) ** 2`` (so they are the base
+    rates at ``range_ref_m``). Numbers: the Azure Kinect depth error grows with distance
+    (Toelgyessy et al. 2021, "Evaluation of the Azure Kinect and its comparison to Kinect V1
+    and Kinect V2", Sensors 21(2):413: depth sd of a few mm at 1 m rising several-fold toward
+    4-5 m), and its body tracking's joint positions scatter by about 1-2 cm near the sensor and
+    several cm at 3-5 m, with more lost / mis-oriented skeletons (left/right swaps) far away and
+    in side views (Albert et al. 2020, "Evaluation of the pose tracking performance of the Azure
+    Kinect and Kinect v2 for gait analysis", Sensors 20(18):5104; Romeo et al. 2021, Sensors
+    21(3):984). The defaults give a pelvis sd of 1.2 cm at 1 m and 3.9 cm at 5.5 m, head-yaw
+    sd 7.5 deg at 1 m and 19 deg at 5.5 m; with ``range_effects=False`` the sds and rates are
+    the values at ``range_ref_m`` everywhere (no range dependence).
+
+    Occlusion (``occlusion_effects``): a body is occluded in a frame when another tracked
+    person is nearer the sensor by more than 0.3 m and within ``occlusion_width_m`` of its line
+    of sight, and tall enough to cut it (:func:`occluded`); while occluded, the ID-switch hazard grows by
+    ``occlusion_switch_rate_hz``, the long-loss hazard by ``occlusion_loss_rate_hz`` and the flip
+    hazard is multiplied by ``occlusion_flip_factor``.
+
+    Head pose (``head_gain``, ``head_offset_sd_rad``; ``partial_head_turn``): the reported head
+    yaw relative to the torso is ``gain * (gaze - torso) + offset`` with a person-specific
+    ``gain`` ~ U(``head_gain``) and ``offset`` ~ N(0, ``head_offset_sd_rad``): in orienting
+    shifts the head contributes only part of the gaze shift, typically 50-90 % and less for
+    small shifts (Freedman 2008, "Coordination of the eyes and head during visual orienting",
+    Exp Brain Res 190:369; Stahl 1999, Exp Brain Res 126:41).
     """
 
     enabled: bool = True
     timestamp_jitter_s: float = 0.002
     frame_drop_prob: float = 0.005
-    pos_sigma_m: float = 0.012
+    pos_sigma_m: float = 0.006
     pos_corr: float = 0.6
     jump_rate_hz: float = 0.05
     jump_min_m: float = 0.05
     jump_max_m: float = 0.09
-    torso_yaw_sigma_rad: float = np.deg2rad(3.0)
-    head_yaw_sigma_rad: float = np.deg2rad(8.0)
+    torso_yaw_sigma_rad: float = np.deg2rad(2.0)
+    head_yaw_sigma_rad: float = np.deg2rad(5.0)
     head_back_sigma_rad: float = np.deg2rad(20.0)
     yaw_corr: float = 0.7
     flip_rate_hz: float = 0.01
@@ -98,10 +134,23 @@ class TrackerNoise:
     id_switch_rate_hz: float = 0.002
     close_range_m: float = 0.75
     close_switch_rate_hz: float = 0.0
+    range_effects: bool = True
+    range_ref_m: float = 3.0
+    pos_sigma_per_m: float = 0.006
+    torso_yaw_sigma_per_m: float = np.deg2rad(0.8)
+    head_yaw_sigma_per_m: float = np.deg2rad(2.5)
+    occlusion_effects: bool = True
+    occlusion_width_m: float = 0.25
+    occlusion_switch_rate_hz: float = 0.01
+    occlusion_loss_rate_hz: float = 0.005
+    occlusion_flip_factor: float = 5.0
+    partial_head_turn: bool = True
+    head_gain: tuple = (0.55, 0.9)
+    head_offset_sd_rad: float = np.deg2rad(6.0)
 
     def __post_init__(self):
         for name, val in self.__dict__.items():
-            if name == "enabled":
+            if isinstance(val, bool):
                 continue
             vals = val if isinstance(val, tuple) else (val,)
             if any((not np.isfinite(v)) or v < 0 for v in vals):
@@ -109,7 +158,12 @@ class TrackerNoise:
         for name in ("pos_corr", "yaw_corr", "frame_drop_prob"):
             if getattr(self, name) >= 1:
                 raise ValueError(f"TrackerNoise.{name} must be < 1, got {getattr(self, name)}")
-        for name in ("flip_s", "dropout_s", "loss_s"):
+        if self.range_ref_m <= 0:
+            raise ValueError(f"TrackerNoise.range_ref_m must be > 0 m, got {self.range_ref_m}")
+        if self.head_gain[1] > 1.5:
+            raise ValueError(f"TrackerNoise.head_gain = {self.head_gain}: a fraction of the "
+                             "gaze shift the head makes, (min, max) <= 1.5")
+        for name in ("flip_s", "dropout_s", "loss_s", "head_gain"):
             lo, hi = getattr(self, name)
             if lo > hi:
                 raise ValueError(f"TrackerNoise.{name} = {getattr(self, name)}: (min, max) s")
@@ -120,23 +174,53 @@ class TrackerNoise:
         return cls(enabled=False)
 
 
-def _intervals(rng, rate, lo_s, hi_s, n_steps, dt):
-    """Random intervals per agent: returns (agent, start_step, length_steps) arrays."""
-    n_ev = rng.poisson(rate * n_steps * dt)
-    agent = np.repeat(np.arange(len(n_steps)), n_ev)
-    start = (rng.random(len(agent)) * n_steps[agent]).astype(np.int64)
-    length = np.maximum(1, np.round(rng.uniform(lo_s, hi_s, len(agent)) / dt)).astype(np.int64)
-    return agent, start, length
+def _row_intervals(rng, hazard, row_end, lo_s, hi_s, dt):
+    """Random intervals starting at rows with per-row ``hazard`` (1/s): returns the start rows
+    and the end rows (exclusive, clipped to each row's agent: ``row_end``)."""
+    start = np.flatnonzero(rng.random(len(hazard)) < hazard * dt)
+    length = np.maximum(1, np.round(rng.uniform(lo_s, hi_s, len(start)) / dt)).astype(np.int64)
+    return start, np.minimum(start + length, row_end[start])
 
 
-def _mark(row0, n_steps, agent, start, length, n_rows):
-    """Boolean mask over rows covered by the intervals (clipped to each agent's rows)."""
+def _mark(n_rows, start, end):
+    """Boolean mask over rows covered by the intervals [start, end)."""
     diff = np.zeros(n_rows + 1, np.int64)
-    if len(agent):
-        end = np.minimum(start + length, n_steps[agent])
-        np.add.at(diff, row0[agent] + start, 1)
-        np.add.at(diff, row0[agent] + end, -1)
+    np.add.at(diff, start, 1)
+    np.add.at(diff, end, -1)
     return np.cumsum(diff[:-1]) > 0
+
+
+def occluded(g, x, y, sensor: Sensor, visible, width_m=0.25, margin_m=0.3):
+    """Per row: another visible person in the same frame ``g`` stands nearer the sensor (by
+    more than ``margin_m``) within ``width_m`` of the line of sight (m) to this body's chest
+    (1.3 m high), and high enough (1.7 m) to cut it: a sensor above head height sees over
+    people close to it (those nearer than ``(h - 1.7) / (h - 1.3)`` of the range)."""
+    h = sensor.height_m
+    near_frac = float(np.clip((h - 1.7) / (h - 1.3), 0.0, 1.0)) if h > 1.3 else 0.0
+    idx = np.flatnonzero(visible)
+    out = np.zeros(len(g), bool)
+    if len(idx) < 2:
+        return out
+    idx = idx[np.argsort(g[idx], kind="stable")]
+    gg = g[idx]
+    dx, dy = x[idx] - sensor.x_m, y[idx] - sensor.y_m
+    r = np.hypot(dx, dy)
+    ux, uy = dx / np.maximum(r, 1e-6), dy / np.maximum(r, 1e-6)
+    occ = np.zeros(len(idx), bool)
+    k = 1
+    while k < len(idx):
+        same = np.flatnonzero(gg[k:] == gg[:-k])
+        if not len(same):
+            break
+        i, j = same, same + k
+        for a, b in ((i, j), (j, i)):      # does b hide a?
+            along = dx[b] * ux[a] + dy[b] * uy[a]
+            across = np.abs(dx[b] * uy[a] - dy[b] * ux[a])
+            occ[a] |= ((along < r[a] - margin_m) & (along > near_frac * r[a])
+                       & (across < width_m))
+        k += 1
+    out[idx] = occ
+    return out
 
 
 def _ar1(rng, n, sigma, rho):
@@ -185,22 +269,31 @@ def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
            if on else np.zeros(total))
     drop_frame = (rng.random(total) < noise.frame_drop_prob) if on else np.zeros(total, bool)
     visible = sensor.visible(traj.x, traj.y)
+    row_end = (row0 + n_steps)[a]
+    rng_true = np.hypot(traj.x - sensor.x_m, traj.y - sensor.y_m).astype(np.float64)
     if on:
-        drop = _mark(row0, n_steps, *_intervals(rng, noise.dropout_rate_hz, *noise.dropout_s,
-                                                 n_steps, dt), n_rows)
-        la, ls, ll = _intervals(rng, noise.loss_rate_hz, *noise.loss_s, n_steps, dt)
-        loss = _mark(row0, n_steps, la, ls, ll, n_rows)
-        sa, ss, _ = _intervals(rng, noise.id_switch_rate_hz, 0, 0, n_steps, dt)
-        switch = np.zeros(n_rows, bool)
-        switch[row0[sa] + ss] = True
+        rf = ((rng_true / noise.range_ref_m) ** 2 if noise.range_effects
+              else np.ones(n_rows))
+        occ = (occluded(g, traj.x, traj.y, sensor, visible, noise.occlusion_width_m)
+               if noise.occlusion_effects else np.zeros(n_rows, bool))
+        drop = _mark(n_rows, *_row_intervals(rng, np.full(n_rows, noise.dropout_rate_hz),
+                                             row_end, *noise.dropout_s, dt))
+        loss_h = noise.loss_rate_hz * rf + noise.occlusion_loss_rate_hz * occ
+        ls, le = _row_intervals(rng, loss_h, row_end, *noise.loss_s, dt)
+        loss = _mark(n_rows, ls, le)
+        sw_h = noise.id_switch_rate_hz * rf + noise.occlusion_switch_rate_hz * occ
+        switch = rng.random(n_rows) < sw_h * dt
         if noise.close_switch_rate_hz > 0:
-            close = np.hypot(traj.x - sensor.x_m, traj.y - sensor.y_m) < noise.close_range_m
+            close = rng_true < noise.close_range_m
             switch |= close & (rng.random(n_rows) < noise.close_switch_rate_hz * dt)
         # a long loss ends with a new id
-        after_loss = row0[la] + np.minimum(ls + ll, n_steps[la] - 1)
-        switch[after_loss] = True
+        switch[np.minimum(le, row_end[ls] - 1)] = True
+        flip_h = noise.flip_rate_hz * rf * np.where(occ, noise.occlusion_flip_factor, 1.0)
+        flip_all = _mark(n_rows, *_row_intervals(rng, flip_h, row_end, *noise.flip_s, dt))
+        n_loss, n_occ = int(len(ls)), int((occ & visible).sum())
+        del rf, loss_h, sw_h, flip_h
     else:
-        drop = loss = switch = np.zeros(n_rows, bool)
+        drop = loss = switch = flip_all = np.zeros(n_rows, bool)
     first = np.zeros(n_rows, bool)
     first[row0[n_steps > 0]] = True
     prev_vis = np.r_[False, visible[:-1]] & ~first
@@ -230,8 +323,10 @@ def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
     report = {"rows_true": int(n_rows), "rows_visible": int(visible.sum()),
               "rows_kept": int(m), "tracks": int(track_id.max() + 1) if m else 0}
     if on and m:
-        x += _ar1(rng, m, noise.pos_sigma_m, noise.pos_corr)
-        y += _ar1(rng, m, noise.pos_sigma_m, noise.pos_corr)
+        r_k = rng_true[rows] if noise.range_effects else np.full(m, noise.range_ref_m)
+        sig = noise.pos_sigma_m + noise.pos_sigma_per_m * r_k
+        x += _ar1(rng, m, 1.0, noise.pos_corr) * sig
+        y += _ar1(rng, m, 1.0, noise.pos_corr) * sig
         js = np.flatnonzero(rng.random(m) < noise.jump_rate_hz * dt)
         if len(js):
             ln = rng.integers(1, 4, len(js))
@@ -243,18 +338,26 @@ def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
             ok = use & (idx < m)
             np.add.at(x, idx[ok], jx[ok])
             np.add.at(y, idx[ok], jy[ok])
-        torso = torso + _ar1(rng, m, noise.torso_yaw_sigma_rad, noise.yaw_corr)
+        if noise.partial_head_turn:
+            # the head makes only part of the gaze shift, with a habitual offset (per person)
+            n_ag = len(n_steps)
+            gain = rng.uniform(*noise.head_gain, n_ag)
+            offset = rng.normal(0, noise.head_offset_sd_rad, n_ag)
+            ag = a[rows]
+            head = torso + gain[ag] * wrap(head - torso) + offset[ag]
+        torso = torso + _ar1(rng, m, 1.0, noise.yaw_corr) * (
+            noise.torso_yaw_sigma_rad + noise.torso_yaw_sigma_per_m * r_k)
         # the face points away from the sensor: head orientation is poorly observed
         to_sensor = np.arctan2(sensor.y_m - y, sensor.x_m - x)
         away = np.abs(wrap(head - to_sensor)) > np.pi / 2
-        head = head + _ar1(rng, m, noise.head_yaw_sigma_rad, noise.yaw_corr) + np.where(
+        head = head + _ar1(rng, m, 1.0, noise.yaw_corr) * (
+            noise.head_yaw_sigma_rad + noise.head_yaw_sigma_per_m * r_k) + np.where(
             away, _ar1(rng, m, noise.head_back_sigma_rad, noise.yaw_corr), 0.0)
-        fa, fs, fl = _intervals(rng, noise.flip_rate_hz, *noise.flip_s, n_steps, dt)
-        flip = _mark(row0, n_steps, fa, fs, fl, n_rows)[rows]
+        flip = flip_all[rows]
         torso = torso + np.where(flip, np.pi, 0.0)
         report.update(position_jumps=int(len(js)), torso_flip_rows=int(flip.sum()),
-                      id_switches=int(switch.sum()), long_losses=int(len(la)),
-                      dropout_rows=n_dropout_rows)
+                      id_switches=int(switch.sum()), long_losses=n_loss,
+                      dropout_rows=n_dropout_rows, occluded_rows=n_occ)
     return Tracked(rows, track_id, t, x, y, wrap(torso), wrap(head), report)
 
 
