@@ -57,6 +57,45 @@ def _rng(seed=0):
 # ------------------------------------------------------------------------------------------
 # 00-data
 # ------------------------------------------------------------------------------------------
+def walking_comparison(data, *, real=None):
+    """Simulated people beside real pedestrians (UCY zara, ETH hotel; see
+    :mod:`intent.pedestrians`): a table of walking speed, path straightness and stop
+    durations (median [10 %, 90 %]) with the simulator parameter that sets each, and a figure
+    of the three distributions. Returns (table, parameters, figure); a note instead where the
+    real data (``../shared/data``) or the simulated tracks are absent."""
+    from . import pedestrians
+
+    real = pedestrians.load_real() if real is None else real
+    if not real:
+        return pd.DataFrame({"note": ["real pedestrian data (../shared/data/ucy_zara, "
+                                      "eth_hotel) not found: comparison skipped"]}), None, None
+    if data.tracks is None:
+        return pd.DataFrame({"note": ["no track table: comparison skipped"]}), None, None
+    table = pedestrians.compare(data.tracks, real)
+    params = pd.DataFrame({"simulator parameter": pd.Series(pedestrians.SIM_PARAMETERS)})
+    stats = {"simulated": pedestrians.walking_stats(data.tracks),
+             **{k: pedestrians.walking_stats(v) for k, v in real.items()}}
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.2))
+    for ax, key, label, bins in ((axes[0], "speed_mps", "walking speed (m/s)",
+                                  np.linspace(0.5, 2.5, 41)),
+                                 (axes[1], "straightness", "path straightness",
+                                  np.linspace(0, 1, 41)),
+                                 (axes[2], "stop_s", "stop duration (s)",
+                                  np.logspace(-0.2, 2.6, 30))):
+        for name, st in stats.items():
+            if len(st[key]):
+                ax.hist(st[key], bins=bins, density=True, histtype="step", lw=1.5,
+                        label=f"{name} (n={len(st[key])})")
+        ax.set_xlabel(label)
+        if key == "stop_s":
+            ax.set_xscale("log")
+    axes[0].set_ylabel("density")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    return table, params, fig
+
+
 def data_summary(data) -> pd.DataFrame:
     """Counts, class balance and durations of a :class:`intent.report.StudyData`."""
     lab = data.labelled

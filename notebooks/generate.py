@@ -87,6 +87,16 @@ down and look at the machine more, the cues the richer feature sets carry.
 """),
         _code("plots.distributions(data);"),
         _code("plots.example_sequences(data, seed=SEED);"),
+        _md("""
+## Simulated people beside real pedestrians
+
+Walking speed, path straightness and stop durations of the tracks above next to real
+pedestrians (UCY zara01/zara02 and ETH hotel, position only, 2.5 Hz; every track is resampled to
+the same 0.4 s grid first), with the simulator parameter that sets each quantity. Where the
+real data (`../shared/data`) are absent the table says so and the section is skipped.
+"""),
+        _code("walk_table, walk_params, walk_fig = plots.walking_comparison(data)\nwalk_table"),
+        _code("walk_params"),
         _code("run.finish(report.headline_data(data))"),
     ])
 

@@ -383,3 +383,18 @@ def test_tracker_switches_toggle_off():
         return float(np.mean(np.abs(err) < np.deg2rad(10)))
     exact = dict(loss_rate_hz=0.0, id_switch_rate_hz=0.0, close_switch_rate_hz=0.0)
     assert aimed(TrackerNoise(**exact)) < aimed(TrackerNoise(partial_head_turn=False, **exact))
+
+
+def test_walking_stats_on_known_tracks():
+    from intent.pedestrians import walking_stats
+    t = np.arange(0, 10, 1 / 30)
+    straight = pd.DataFrame({"track_id": 0, "t": t, "x": 1.2 * t, "y": 0.0})
+    # walks 3 s, stands 2 s, walks back 3 s: straightness 0, one 2 s stop
+    x = np.interp(np.arange(0, 8, 1 / 30), [0, 3, 5, 8], [0, 3.6, 3.6, 0])
+    back = pd.DataFrame({"track_id": 1, "t": np.arange(0, 8, 1 / 30) + 100, "x": x, "y": 0.0})
+    st = walking_stats(pd.concat([straight, back]))
+    assert np.median(st["speed_mps"]) == pytest.approx(1.2, abs=0.01)
+    assert st["straightness"][0] == pytest.approx(1.0) and st["straightness"][1] < 0.1
+    assert len(st["stop_s"]) == 1 and st["stop_s"][0] == pytest.approx(2.0, abs=0.45)
+    with pytest.raises(ValueError, match="lacks columns"):
+        walking_stats(straight.drop(columns="y"))
