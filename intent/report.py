@@ -236,14 +236,15 @@ def _full_settings() -> dict:
     from . import paper
 
     return {"n_folds": 5, "n_boot": 200, "n_boot_seq": 1000, "n_days": paper.SSL_N_DAYS,
-            "n_runs": paper.SSL_N_RUNS, "waiter_days": max(paper.WAITER_DAY_AUROC)}
+            "n_runs": paper.SSL_N_RUNS, "waiter_days": max(paper.WAITER_DAY_AUROC),
+            "sensitivity_sequences": 1200}
 
 
 #: n_boot: replicates of the ablation's intervals (every model x feature set; none in quick
 #: mode, where they cost more than the fits); n_boot_seq: sequence-level intervals and the
 #: paired test (cheap)
 QUICK_SETTINGS = {"n_folds": 2, "n_boot": 0, "n_boot_seq": 50, "n_days": 6, "n_runs": 1,
-                  "waiter_days": 3}
+                  "waiter_days": 3, "sensitivity_sequences": 100}
 #: quick mode only: a lighter training schedule (the LSTM's floor of 300 gradient updates per
 #: fit dominates the cost on small data; 60 gives similar AUROCs at a twentieth of the time)
 QUICK_MODEL_PARAMS = {"lstm": {"min_updates": 60}}
@@ -465,7 +466,7 @@ def headline_data(data: StudyData) -> dict:
 
 
 def headline_labeling(data: StudyData, label_quality: dict | None = None,
-                      length_cue=None) -> dict:
+                      length_cue=None, sensitivity=None) -> dict:
     """Headline of 01-labeling: label counts and, on simulated data, agreement with truth and
     the self-labels' precision and recall beside two control labellers
     (:func:`intent.study.label_quality`)."""
@@ -476,7 +477,9 @@ def headline_labeling(data: StudyData, label_quality: dict | None = None,
          "labeller": data.labeller, "report": data.labelled.report,
          "label_quality": label_quality or {},
          "length_cue": (length_cue.to_dict(orient="index")
-                        if hasattr(length_cue, "to_dict") else {})}
+                        if hasattr(length_cue, "to_dict") else {}),
+         "label_noise_sensitivity": (sensitivity.to_dict()
+                                     if hasattr(sensitivity, "to_dict") else {})}
     summ = plots.label_agreement_summary(data)
     if "value" in summ.columns:
         h["agreement"] = summ["value"].to_dict()

@@ -201,6 +201,59 @@ def length_cue(data, *, n_folds: int, seed: int) -> pd.DataFrame:
     return pd.DataFrame(rows).T.round(3)
 
 
+#: label-noise sensitivity: the old near-machine coffee world (issue 10's "before") and the
+#: tracker with close-range ID switches on, beside the defaults
+NEAR_MACHINE_WORLD = dict(mingle_d=(0.65, 1.5), mingle_brush_fraction=0.0, chat_min_d=0.75,
+                          companion_d=(0.75, 1.3))
+CLOSE_SWITCH_RATE_HZ = 0.05
+
+
+def _sensitivity_row(setting: str, seed: int, n_sequences: int, n_folds: int, lstm) -> dict:
+    from .dataset import attach_person
+    from .simulate import CoffeeWorld, TrackerNoise, simulate
+
+    world = CoffeeWorld(**NEAR_MACHINE_WORLD) if setting != "default" else None
+    noise = TrackerNoise(close_switch_rate_hz=CLOSE_SWITCH_RATE_HZ) \
+        if setting != "default" else None
+    sim = simulate("coffee", seed=seed, n_sequences=n_sequences, world=world, noise=noise)
+    data = attach_person(sim.label(), sim.truth.set_index("track_id")["person_id"])
+    ag = sim.agreement(data)
+    tp, fp, fn = ag["true_positive"], ag["false_positive"], ag["false_negative"]
+    row = {"setting": setting, "sequences": len(data.sequences),
+           "labelled positive": int(tp + fp),
+           "self-label precision": tp / (tp + fp) if tp + fp else np.nan,
+           "self-label recall": tp / (tp + fn) if tp + fn else np.nan}
+    static = {}
+    for m in ("lc", "rf", "mlp"):
+        p = ev.cross_val_predict_sequences(m, data, "f5", n_folds=n_folds, seed=seed)
+        static[m] = (ev.mean_bin_auroc(p), ev.pooled_auroc(p))
+    best = max(static, key=lambda m: static[m][0])
+    p = ev.cross_val_predict_sequences(lstm, data, "f5", n_folds=n_folds, seed=seed)
+    row.update({"LSTM f5 pooled AUROC": ev.pooled_auroc(p),
+                "LSTM f5 mean per-bin AUROC": ev.mean_bin_auroc(p),
+                "best static model (f5)": best.upper(),
+                "its pooled AUROC": static[best][1], "its mean per-bin AUROC": static[best][0]})
+    return row
+
+
+def label_noise_sensitivity(data, *, seed: int, n_sequences: int, n_folds: int,
+                            lstm="lstm") -> pd.DataFrame:
+    """How label noise moves the results: coffee self-label precision and recall against the
+    truth, and the pooled and mean per-bin AUROC of the LSTM on f5 and of the best static model
+    on f5, at the default simulator settings and with mingling near the machine
+    (:data:`NEAR_MACHINE_WORLD`, the world before issue 10) and close-range ID switches
+    (:data:`CLOSE_SWITCH_RATE_HZ`) turned back up. ``n_sequences`` coffee sequences each; the
+    fits are cached like the rest of the protocol. Only for the simulated coffee scenario
+    (``data``): elsewhere the table says so."""
+    if not (getattr(data, "simulated", False) and getattr(data, "spec", "") == "coffee"):
+        return pd.DataFrame({"note": ["the label-noise sensitivity simulates the coffee "
+                                      "scenario: shown for DATA='coffee' only"]})
+    rows = [_sensitivity_row(s, seed, n_sequences, n_folds, lstm)
+            for s in ("default", "mingling near the machine + close ID switches")]
+    return pd.DataFrame(rows).set_index("setting").T.map(
+        lambda v: round(v, 3) if isinstance(v, float) else v)
+
+
 def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int,
                 n_boot: int, threshold: float) -> dict:
     """The robot experiments (sec. 4.2) with their controls.
@@ -258,6 +311,6 @@ def robot_controls_table(study: dict) -> pd.DataFrame:
 
 __all__ = ["operating_point", "sequence_block", "control_predictions", "sequence_study",
            "controls_sequence_table", "grouping_comparison", "velocity_tests", "ssl_controls",
-           "length_cue",
+           "length_cue", "label_noise_sensitivity",
            "label_quality", "label_quality_table", "robot_study", "robot_controls_table",
            "DISTANCE_ONLY"]

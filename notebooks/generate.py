@@ -113,7 +113,7 @@ it kept and dropped, and, on simulated data, how well it agrees with what the si
 actually intended (a check the paper could only make by eye: "we empirically verified that
 such criterion is very effective").
 """,
-    "",
+    "SENSITIVITY_SEQUENCES = None  # coffee sequences per setting of the label-noise table; None means 1200, fewer in quick mode",
     [
         _code("data = run.load(DATA, n_sequences=N_SEQUENCES)\nsegments = data.segments()"),
         _code("plots.labeling_timeline(segments, data.labelled, radius_m=paper.LABEL_RADIUS_M, "
@@ -152,7 +152,17 @@ simulator's truth, beside labellers that must do worse if the 5 s stay matters: 
 within 1 m, and random labels at the same positive rate.
 """),
         _code("quality = study.label_quality(data, seed=SEED)\nstudy.label_quality_table(quality)"),
-        _code("run.finish(report.headline_labeling(data, quality, cue))"),
+        _md("""
+## How label noise moves the results
+The same measurements on coffee data simulated at the default settings and with the world
+before this study tightened it: people mingling near the machine (inside 1 m) and ID switches
+at close range turned back up. A reader sees how much the self-labels' precision moves the
+AUROCs of the LSTM on f5 and of the best static model.
+"""),
+        _code("sensitivity = study.label_noise_sensitivity(data, seed=SEED, n_sequences=run.setting("
+              "\"sensitivity_sequences\", SENSITIVITY_SEQUENCES),\n    n_folds=run.setting(\"n_folds\"), "
+              "lstm=run.model(\"lstm\"))\nsensitivity"),
+        _code("run.finish(report.headline_labeling(data, quality, cue, sensitivity))"),
     ])
 
 # ---------------------------------------------------------------------- 02-feature-ablation
@@ -402,6 +412,8 @@ reaches 1 and the advance time there with the paper's, each beside these control
 def write_all(out_dir: Path = HERE) -> list[Path]:
     paths = []
     for name, nb in NOTEBOOKS.items():
+        for i, cell in enumerate(nb.cells):
+            cell["id"] = f"cell-{i:02d}"           # stable ids: a re-run changes no line
         nbformat.validate(nb)
         p = out_dir / f"{name}.ipynb"
         nbformat.write(nb, str(p))

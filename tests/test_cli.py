@@ -84,7 +84,20 @@ def test_train_writes_model_with_metadata(trained, capsys):
     meta = read_metadata(out)
     assert meta["feature_set"] == "f5" and meta["model_name"] == "lstm"
     assert meta["training_data"]["n_sequences"] == 30          # 40 minus the 25 % held out
-    assert 0.0 <= meta["metrics"]["holdout_pooled_auroc"] <= 1.0
+    # the stored held-out AUROC is the saved model's on the held-out sequences (known split:
+    # seed 0's permutation of the sequence ids), recomputed here
+    import numpy as np
+    from intent.dataset import load_dataset
+    from intent.evaluate import pooled_auroc, predictions_frame
+    from intent.modelio import load_model
+
+    data = load_dataset("waiter", seed=0, n_sequences=40).data
+    ids = np.random.default_rng(0).permutation(data.sequences["sequence_id"].to_numpy())
+    test = data.subset(ids[:10])
+    p = load_model(out).predict_proba(test.samples)
+    assert meta["metrics"]["holdout_pooled_auroc"] == pytest.approx(
+        pooled_auroc(predictions_frame(test, p)), abs=1e-6)
+    assert meta["metrics"]["holdout_pooled_auroc"] > 0.6
 
 
 def test_replay_simulated_kinect_json(trained, capsys):

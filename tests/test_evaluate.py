@@ -11,7 +11,7 @@ from sklearn.metrics import average_precision_score, roc_auc_score
 
 from intent.evaluate import (BIN_LABELS, CONTROLS, PAPER_BINS, _Ranker, ablation_table,
                              best_configuration, bootstrap_ci, cross_val_predict_sequences,
-                             day_groups, fold_assignment, mean_bin_auroc,
+                             day_groups, fit_predict, fold_assignment, mean_bin_auroc,
                              paired_bootstrap_test, per_bin_auroc, pooled_auroc,
                              predictions_frame, run_feature_ablation, sequence_metrics,
                              ssl_days, ssl_summary, transfer, waiter_days)
@@ -391,7 +391,97 @@ def test_protocol_runs_on_every_scenario(scenarios, scenario):
 def test_waiter_to_info_transfer_on_simulated_data(scenarios):
     tr = transfer(scenarios["waiter"], scenarios["info"], "lc", "f5", cache=False)
     assert tr.sequence.n_positive == int(scenarios["info"].sequences["label"].sum())
-    assert 0.5 < tr.sequence.auroc <= 1.0
+    # the transfer scores exactly what fit_predict gives on the info data
+    again = fit_predict("lc", scenarios["waiter"], scenarios["info"], "f5", cache=False)
+    assert tr.sequence.auroc == pytest.approx(
+        sequence_metrics(again, scenarios["info"].sequences).auroc, abs=1e-12)
+    # and a random score transfers at its own chance level, not at the model's
+    rnd = transfer(scenarios["waiter"], scenarios["info"], "random", "f5", cache=False)
+    assert abs(rnd.pooled_auroc - 0.5) < 0.05
+
+
+def _walkers_and_passers(n, t0=0.0):
+    """n people walking up to the robot and staying (interacting), n crossing at 3 m."""
+    from conftest import passer, walker
+    parts = []
+    for i in range(n):
+        parts.append(walker(track_id=2 * i, t0=t0 + 40 * i, speed=1.0 + 0.05 * i))
+        parts.append(passer(track_id=2 * i + 1, t0=t0 + 40 * i + 20, lateral=2.5 + 0.1 * i))
+    tracks = pd.concat(parts, ignore_index=True)
+    return intent.label_by_distance(intent.segment(tracks))
+
+
+def test_transfer_known_answers_on_hand_built_tracks():
+    """Distance separates walkers-up (closest approach 0.5 m) from passers (>= 2.5 m)
+    perfectly, so a model trained on distance, and the closest approach alone, transfer with
+    sequence AUROC exactly 1; random scores do not."""
+    train, test = _walkers_and_passers(4), _walkers_and_passers(3, t0=1000.0)
+    assert test.sequences["label"].tolist().count(1) == 3
+    assert transfer(train, test, "lc", "f1", cache=False).sequence.auroc == 1.0
+    assert transfer(train, test, *CONTROLS["closest_approach"], cache=False).sequence.auroc == 1.0
+    assert transfer(train, test, "random", "f1", cache=False).sequence.auroc < 1.0
+
+
+def test_folds_by_person_never_split_a_person():
+    seqs = pd.DataFrame({"sequence_id": np.arange(60), "label": np.tile([0, 1, 0], 20),
+                         "person": np.repeat([f"p{i}" for i in range(12)], 5)})
+    folds = fold_assignment(seqs, 5, seed=3, by="person")
+    per_person = pd.Series(folds.to_numpy(), index=seqs.set_index("sequence_id")
+                           .loc[folds.index, "person"]).groupby(level=0).nunique()
+    assert (per_person == 1).all() and folds.nunique() == 5
+    # the paper's folds by sequence do split persons
+    by_seq = fold_assignment(seqs, 5, seed=3, by="sequence")
+    split = pd.Series(by_seq.to_numpy(), index=seqs.set_index("sequence_id")
+                      .loc[by_seq.index, "person"]).groupby(level=0).nunique()
+    assert (split > 1).any()
+    with pytest.raises(ValueError, match="person"):
+        fold_assignment(seqs.drop(columns="person"), 5, by="person")
+
+
+def test_bootstrap_resamples_persons_when_known():
+    rng = np.random.default_rng(0)
+    n = 400
+    person = np.repeat(np.arange(4), 100)
+    y = np.repeat(np.tile([0, 1], 20), 10)
+    # each person scores on their own scale (a shared offset): the samples of one person are
+    # not independent, and only resampling persons shows how much that moves the AUROC
+    offset = np.array([-0.6, -0.2, 0.2, 0.6])[person]
+    pred = pd.DataFrame({"sequence_id": np.repeat(np.arange(40), 10), "t": np.tile(
+        np.arange(10.0), 40), "d": 1.0, "interacts": y,
+        "proba": 0.3 * y + offset * (1 - 0.8 * y) + 0.1 * rng.normal(size=n)})
+    by_seq = bootstrap_ci(pred, "pooled_auroc", n_boot=300, seed=0)
+    # 40 sequences of 4 persons: resampling persons gives a wider interval
+    pred["person"] = person
+    by_person = bootstrap_ci(pred, "pooled_auroc", n_boot=300, seed=0)
+    assert by_person["unit"] == "person" and by_person["n_units"] == 4
+    assert by_seq["unit"] == "sequence" and by_seq["n_units"] == 40
+    assert by_person["estimate"] == by_seq["estimate"]
+    assert (by_person["high"] - by_person["low"]) > (by_seq["high"] - by_seq["low"])
+
+
+def test_history_samples_are_out_of_every_sample_metric():
+    pred = pd.DataFrame({"sequence_id": [0, 0, 0, 1, 1], "t": [0, 1, 2, 0, 1.0],
+                         "d": [3.0, 2.0, 0.5, 3.0, 2.0], "interacts": [0, 1, 1, 0, 0],
+                         "scored": [False, True, True, True, True],
+                         "proba": [0.99, 0.9, 0.8, 0.1, 0.2]})
+    # with the unscored history sample (label 0, score 0.99) the AUROC would be below 1
+    assert pooled_auroc(pred) == 1.0
+    assert pooled_auroc(pred.assign(scored=True)) < 1.0
+    assert per_bin_auroc(pred)["n_samples"].iloc[-1] == 4
+    # the sequence-level decision sees the whole sequence: the crossing at t=0 counts
+    sm = sequence_metrics(pred, thresholds=[0.95])
+    assert sm.curve["tp"].iloc[0] == 1 and sm.curve["advance_time_s"].iloc[0] == 2.0
+
+
+def test_advance_before_entering_1_m():
+    pred = pd.DataFrame({"sequence_id": [0] * 5, "t": [0.0, 1, 2, 3, 4],
+                         "d": [3.0, 2.0, 0.9, 0.8, 0.7], "interacts": [1] * 5,
+                         "proba": [0.1, 0.7, 0.8, 0.9, 0.95]})
+    c = sequence_metrics(pred, thresholds=[0.5, 0.85]).curve.set_index("threshold")
+    # first entry within 1 m at t = 2 s; the interaction (last sample) at t = 4 s
+    assert c.loc[0.5, "advance_time_s"] == 3.0 and c.loc[0.5, "advance_before_entry_s"] == 1.0
+    assert c.loc[0.5, "share_before_entry"] == 1.0
+    assert c.loc[0.85, "advance_before_entry_s"] == -1.0 and c.loc[0.85, "share_before_entry"] == 0
 
 
 def test_training_days_with_one_class_give_the_constant_score():
