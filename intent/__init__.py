@@ -38,6 +38,8 @@ _LAZY: dict[str, str] = {
     "engagement_score": "models",
     "sequence_slices": "models",
     "n_parameters": "models",
+    "read_ros4hri_bag": "rosbag",
+    "ros4hri_engagement_table": "rosbag",
     "PAPER_BINS": "evaluate",
     "BIN_LABELS": "evaluate",
     "DEFAULT_THRESHOLDS": "evaluate",

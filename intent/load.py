@@ -6,6 +6,8 @@ Supported formats, chosen by file suffix:
 * ``.json``: the Azure Kinect Body Tracking SDK ``offline_processor`` output, mapped to the
   robot frame with a :class:`SensorPose`.
 * UCY / ETH ``obsmat.txt`` annotations via :func:`read_ucy` (positions only).
+* ROS 2 bags with ROS4HRI (REP 155) tf frames: a folder holding ``metadata.yaml``, or that
+  file, or one of its ``.db3`` / ``.mcap`` files; see :mod:`intent.rosbag`.
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .rosbag import is_ros2_bag, read_ros4hri_bag
 from .schema import TrackTableError, validate_tracks, wrap_angle
 
 log = logging.getLogger("intent")
@@ -183,16 +186,24 @@ def read_kinect_json(path, sensor_pose: SensorPose) -> pd.DataFrame:
     return validate_tracks(df, source=str(path))
 
 
-def read_tracks(path, *, sensor_pose: SensorPose | None = None) -> pd.DataFrame:
+def read_tracks(path, *, sensor_pose: SensorPose | None = None,
+                frame: str = "camera_link") -> pd.DataFrame:
     """Read a recording into the track table (see :mod:`intent.schema`).
 
     ``.csv`` and ``.parquet`` hold the track table itself (metres, seconds, radians, robot
-    frame); ``.json`` is Azure Kinect Body Tracking output and needs ``sensor_pose``.
+    frame); ``.json`` is Azure Kinect Body Tracking output and needs ``sensor_pose``; a ROS 2
+    bag (folder with ``metadata.yaml``, that file, or a ``.db3`` / ``.mcap`` file) is read with
+    :func:`intent.rosbag.read_ros4hri_bag` in the tf frame ``frame`` (ROS 2 bags only).
     The result has ``.attrs["load_report"]`` counting what was sorted or dropped.
     """
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such recording")
+    if is_ros2_bag(path):
+        return read_ros4hri_bag(path, frame)
+    if path.is_dir():
+        raise TrackTableError(f"{path}: a folder without metadata.yaml is not a recording; "
+                              "pass a track table file, a Kinect JSON or a ROS 2 bag folder")
     if path.stat().st_size == 0:
         raise TrackTableError(f"{path}: the file is empty (0 bytes)")
     suffix = path.suffix.lower()
@@ -211,7 +222,8 @@ def read_tracks(path, *, sensor_pose: SensorPose | None = None) -> pd.DataFrame:
         df = pd.read_parquet(path)
     else:
         raise TrackTableError(f"{path}: unknown format '{suffix}'; use .csv, .parquet "
-                              "(a track table) or .json (Azure Kinect body tracking)")
+                              "(a track table), .json (Azure Kinect body tracking) or a ROS 2 "
+                              "bag folder (metadata.yaml + .db3/.mcap)")
     return validate_tracks(df, source=str(path))
 
 
