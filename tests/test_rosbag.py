@@ -197,6 +197,12 @@ def test_every_real_bag_reads_with_plausible_people(ros4hri_bags):
         # nothing dropped, the bag's own tf used (no default transform needed)
         assert rep["rows_out"] == rep["face_samples"] > 100, bag.name
         assert rep["default_transforms_used"] == [], bag.name
+        # the 2-person bags also carry the test's camera_link -> optical link on /tf: tf allows
+        # one parent, the camera driver's static calibration is kept and the clash reported
+        chain = rep["tf_chains"][next(iter(rep["tf_chains"]))]
+        want = "camera_color_optical_frame <- camera_color_frame <- camera_link"
+        assert chain.startswith("face_") and want in chain, chain
+        assert ("tf_parent_conflicts" in rep) == bag.name.startswith("2p"), bag.name
         assert json.loads(json.dumps(rep))["rows_out"] == len(df)     # report is plain JSON
         assert 0.0 <= df["t"].min() < 1.0 and df["t"].max() < 30.0
 
