@@ -229,32 +229,68 @@ def write_tracks(df: pd.DataFrame, path) -> Path:
     return path
 
 
-def read_ucy(path, *, origin_xy: tuple[float, float] = (0.0, 0.0),
-             facing_rad: float = 0.0, fps: float = 25.0) -> pd.DataFrame:
-    """Read a UCY/ETH ``obsmat.txt`` (positions only) into the track table.
+def world_to_robot(wx, wy, *, origin_xy: tuple[float, float] = (0.0, 0.0),
+                   facing_rad: float = 0.0, world_right_handed: bool = True):
+    """World ground-plane points (metres) -> the robot frame of a point of interest, metres.
 
-    The file has 8 whitespace-separated columns ``frame, pedestrian_id, pos_x, pos_z, pos_y,
-    v_x, v_z, v_y`` in metres in a world ground plane; ``t = frame / fps`` seconds. The robot
-    frame is put at ``origin_xy`` (world metres) with its x axis along ``facing_rad`` (world
-    radians), so a point of interest of the scene plays the robot. No yaw columns.
+    The robot sits at ``origin_xy`` (world metres) with its x axis along ``facing_rad``
+    (radians in the world frame, from world +x toward world +y). Robot x is forward, y is to
+    the robot's left seen from above. ``world_right_handed=False`` is for world frames that
+    are mirrored seen from above (world +y is clockwise from +x, as in the UCY Zara
+    annotations): their "+90 degrees" is the robot's right, so robot y changes sign.
+    A point ``d`` metres along the facing maps to ``(d, 0)`` in either case.
     """
+    dx = np.asarray(wx, dtype=float) - origin_xy[0]
+    dy = np.asarray(wy, dtype=float) - origin_xy[1]
+    c, s = np.cos(facing_rad), np.sin(facing_rad)
+    side = 1.0 if world_right_handed else -1.0
+    return c * dx + s * dy, side * (-s * dx + c * dy)
+
+
+#: Frame step and rate of the UCY and ETH BIWI annotations: 25 fps video, every 10th frame.
+OBSMAT_FPS = 25.0
+
+
+def read_obsmat(path) -> np.ndarray:
+    """The raw rows of a UCY/ETH ``obsmat.txt``: (n, 8) floats, columns ``frame,
+    pedestrian_id, pos_x, pos_z, pos_y, v_x, v_z, v_y`` (metres, m/s, world ground plane)."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such obsmat file")
-    raw = np.loadtxt(path, ndmin=2)
+    try:
+        raw = np.loadtxt(path, ndmin=2)
+    except ValueError as exc:
+        raise TrackTableError(f"{path}: not a whitespace-separated table of numbers ({exc}); "
+                              "expected the 8 obsmat columns (frame, id, x, z, y, vx, vz, vy)"
+                              ) from exc
+    if raw.size == 0:
+        raise TrackTableError(f"{path}: the obsmat file has no rows")
     if raw.shape[1] != 8:
         raise TrackTableError(f"{path}: expected 8 columns (frame, id, x, z, y, vx, vz, vy), "
                               f"found {raw.shape[1]}")
-    wx, wy = raw[:, 2] - origin_xy[0], raw[:, 4] - origin_xy[1]
-    c, s = np.cos(facing_rad), np.sin(facing_rad)
-    df = pd.DataFrame({
-        "track_id": raw[:, 1].astype(int),
-        "t": raw[:, 0] / fps,
-        "x": c * wx + s * wy,
-        "y": -s * wx + c * wy,
-    })
+    return raw
+
+
+def read_ucy(path, *, origin_xy: tuple[float, float] = (0.0, 0.0),
+             facing_rad: float = 0.0, fps: float = OBSMAT_FPS,
+             world_right_handed: bool = True) -> pd.DataFrame:
+    """Read a UCY/ETH ``obsmat.txt`` (positions only) into the track table.
+
+    The file has 8 whitespace-separated columns ``frame, pedestrian_id, pos_x, pos_z, pos_y,
+    v_x, v_z, v_y`` in metres in a world ground plane; ``t = frame / fps`` seconds. UCY Zara
+    and ETH BIWI (Hotel) share this layout and time base: 25 fps video annotated every 10
+    frames (2.5 Hz), frame numbers count video frames. The robot frame is put at
+    ``origin_xy`` (world metres) with its x axis along ``facing_rad`` (world radians), so a
+    point of interest of the scene plays the robot (see :func:`world_to_robot`, also for
+    ``world_right_handed``). No yaw columns.
+    """
+    raw = read_obsmat(path)
+    x, y = world_to_robot(raw[:, 2], raw[:, 4], origin_xy=origin_xy, facing_rad=facing_rad,
+                          world_right_handed=world_right_handed)
+    df = pd.DataFrame({"track_id": raw[:, 1].astype(int), "t": raw[:, 0] / fps, "x": x, "y": y})
     return validate_tracks(df, source=str(path))
 
 
 __all__ = ["KINECT_JOINTS", "SensorPose", "skeleton_to_pose", "read_kinect_json",
-           "read_tracks", "write_tracks", "read_ucy"]
+           "read_tracks", "write_tracks", "read_ucy", "read_obsmat",
+           "world_to_robot", "OBSMAT_FPS"]
