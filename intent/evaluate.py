@@ -49,7 +49,8 @@ from .paths import CACHE_DIR
 log = logging.getLogger("intent")
 
 __all__ = [
-    "PAPER_BINS", "BIN_LABELS", "DEFAULT_THRESHOLDS", "default_n_jobs", "fold_assignment",
+    "PAPER_BINS", "BIN_LABELS", "DEFAULT_THRESHOLDS", "default_n_jobs", "dask_scheduler",
+    "fold_assignment",
     "cross_val_predict_sequences", "predictions_frame", "auroc", "pooled_auroc",
     "average_precision", "per_bin_auroc", "mean_bin_auroc", "sequence_table",
     "SequenceMetrics", "sequence_metrics", "day_groups", "ssl_days", "ssl_summary",
@@ -74,11 +75,44 @@ _PRED_COLUMNS = ("sequence_id", "t", "d", "interacts")
 # =============================================================================================
 
 def default_n_jobs() -> int:
-    """Parallel fits: ``$INTENT_N_JOBS`` if set, else min(2, cores)."""
+    """Parallel fits: ``$INTENT_N_JOBS`` if set, else min(2, cores). Every fit runs torch and
+    the BLAS on one thread (the LSTM's ``n_threads=1``; joblib's worker processes limit
+    BLAS/OpenMP to cores // n_jobs), so n_jobs workers use n_jobs cores."""
     env = os.environ.get("INTENT_N_JOBS")
     if env:
         return max(1, int(env))
     return max(1, min(2, os.cpu_count() or 1))
+
+
+#: environment variable naming a Dask scheduler (``host:port``); when set, the fit grid runs
+#: on that cluster through joblib's ``dask`` backend instead of local worker processes
+ENV_DASK_SCHEDULER = "DASK_SCHEDULER"
+_DASK_CLIENTS: dict = {}
+
+
+def dask_scheduler() -> str | None:
+    """The Dask scheduler address of ``$DASK_SCHEDULER`` (``host:port`` or
+    ``tcp://host:port``), or None: fits run locally."""
+    addr = (os.environ.get(ENV_DASK_SCHEDULER) or "").strip()
+    return addr or None
+
+
+def _dask_client(address: str):
+    """A ``distributed.Client`` connected to ``address`` (one per address and process)."""
+    if address not in _DASK_CLIENTS or _DASK_CLIENTS[address].status != "running":
+        try:
+            from distributed import Client
+        except ImportError as e:  # pragma: no cover - pinned in requirements.txt
+            raise RuntimeError(f"{ENV_DASK_SCHEDULER}={address} is set but the 'distributed' "
+                               "package is missing: pip install -r "
+                               "environment/requirements.txt") from e
+        try:
+            _DASK_CLIENTS[address] = Client(address, timeout="20s", set_as_default=False)
+        except OSError as e:
+            raise RuntimeError(f"cannot reach the Dask scheduler {address} named by "
+                               f"${ENV_DASK_SCHEDULER}: {e}; start one (dask scheduler) or "
+                               "unset the variable to run locally") from e
+    return _DASK_CLIENTS[address]
 
 
 @functools.lru_cache(maxsize=1)
@@ -117,7 +151,9 @@ def _model_name(model) -> str:
 
 def _fit_predict_task(key: str, estimator, X, y, g, train_rows, test_rows):
     """Fit a clone of ``estimator`` on ``train_rows`` and return (P(interacts) on
-    ``test_rows``, info). ``key`` identifies the inputs for the cache."""
+    ``test_rows``, info). ``key`` identifies the inputs for the cache. ``info`` holds the
+    timings, sizes and the training record of :func:`intent.models.fit_history`
+    (``history, epochs, best_epoch, stopped_epoch, epoch_limit, hit_cap``)."""
     t0, c0 = time.perf_counter(), time.process_time()
     m = clone(estimator)
     Xtr, ytr, gtr = X[train_rows], y[train_rows], g[train_rows]
@@ -129,7 +165,7 @@ def _fit_predict_task(key: str, estimator, X, y, g, train_rows, test_rows):
         p = np.full(len(test_rows), 0.5, dtype=np.float32)
         info = dict(fit_seconds=0.0, predict_seconds=0.0, cpu_seconds=0.0,
                     n_train=int(len(train_rows)), n_test=int(len(test_rows)),
-                    n_train_steps=0, epochs=0, one_class=True)
+                    n_train_steps=0, one_class=True, **_models.fit_history(m))
         return p, info
     m.fit(Xtr, ytr, groups=gtr)
     t1 = time.perf_counter()
@@ -139,7 +175,9 @@ def _fit_predict_task(key: str, estimator, X, y, g, train_rows, test_rows):
                 n_train=int(len(train_rows)),
                 n_test=int(len(test_rows)),
                 n_train_steps=int(getattr(m, "n_train_samples_", len(train_rows))),
-                epochs=int(len(getattr(m, "history_", []))))
+                # per-epoch (epoch, train_loss, val_loss), epochs run, stopping epoch and
+                # whether the epoch bound ended the fit (models.fit_history)
+                **_models.fit_history(m))
     # float32 halves the cache on disk; probabilities need no more than 7 digits
     return np.asarray(p, dtype=np.float32), info
 
@@ -192,22 +230,31 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
         key = _hash(src, type(est).__name__, est.get_params(deep=True), des.key, tr, te)
         calls.append((key, est, des.X, des.y, des.g, tr, te))
     n_jobs = default_n_jobs() if n_jobs is None else int(n_jobs)
+    scheduler = dask_scheduler()
     t0 = time.perf_counter()
-    if n_jobs <= 1 or len(calls) <= 1:
+    if scheduler is None and (n_jobs <= 1 or len(calls) <= 1):
         out = [fn(*c) for c in calls]
     else:
-        # sequence models first: they are the long tasks (better load balance)
         # sequence models first, largest training sets first: the long tasks go first so
         # the workers finish together
         order = sorted(range(len(calls)),
                        key=lambda i: (not getattr(calls[i][1], "is_sequence_model", False),
                                       -len(calls[i][5])))
-        res = joblib.Parallel(n_jobs=n_jobs, max_nbytes="1M")(
-            joblib.delayed(fn)(*calls[i]) for i in order)
+        jobs = (joblib.delayed(fn)(*calls[i]) for i in order)
+        if scheduler is not None:
+            # every fit is a task on the cluster (the large arrays are scattered once); each
+            # fit is seeded and single-threaded, so the numbers equal a local run's. The
+            # cache is the workers' (same CACHE_DIR path: shared with a local cluster).
+            client = _dask_client(scheduler)
+            with joblib.parallel_config(backend="dask", client=client):
+                res = joblib.Parallel(n_jobs=-1)(jobs)
+        else:
+            res = joblib.Parallel(n_jobs=n_jobs, max_nbytes="1M")(jobs)
         out = [None] * len(calls)
         for i, r in zip(order, res):
             out[i] = r
-    log.debug("%d %s in %.1f s", len(calls), what, time.perf_counter() - t0)
+    log.debug("%d %s in %.1f s%s", len(calls), what, time.perf_counter() - t0,
+              f" on {scheduler}" if scheduler else "")
     return out
 
 

@@ -38,7 +38,8 @@ from sklearn.utils.validation import check_is_fitted
 
 __all__ = [
     "MODEL_NAMES", "make_model", "StaticClassifier", "LSTMClassifier", "EngagementScore",
-    "engagement_score", "sequence_slices", "n_parameters",
+    "engagement_score", "sequence_slices", "n_parameters", "loss_window", "fit_history",
+    "ValLossMLP",
 ]
 
 #: Valid names for :func:`make_model`.
@@ -126,8 +127,17 @@ class StaticClassifier(ClassifierMixin, BaseEstimator):
         self.max_train_samples = max_train_samples
         self.seed = seed
 
-    def fit(self, X, y, groups=None):
+    def fit(self, X, y, groups=None, sample_weight=None):
+        """Fit on the rows of ``X, y``; rows whose ``sample_weight`` is 0 (the history of a
+        sequence, out of the loss) are dropped first, before the ``max_train_samples``
+        subsample, and the number dropped is kept in ``n_dropped_weight0_``. Other weights
+        are not used (the per-sample models fit every kept row alike)."""
         X, y = _check_Xy(X, y)
+        w = _check_weights(sample_weight, len(X))
+        self.n_dropped_weight0_ = 0
+        if w is not None:
+            self.n_dropped_weight0_ = int(np.sum(w == 0))
+            X, y = X[w > 0], y[w > 0]
         self.classes_ = _binary_classes(y)
         self.n_train_rows_ = len(X)
         if self.max_train_samples and len(X) > self.max_train_samples:
@@ -145,10 +155,14 @@ class StaticClassifier(ClassifierMixin, BaseEstimator):
         if isinstance(bs, int) and bs > len(X):
             est.set_params(batch_size=len(X))      # small data: one batch
         with warnings.catch_warnings():
-            # the MLP's epoch cap is a deliberate budget, not a failure
+            # an epoch cap that is reached is recorded (fit_history: hit_cap), not warned
             warnings.simplefilter("ignore", ConvergenceWarning)
             self.pipeline_ = Pipeline(steps + [("clf", est)]).fit(X, y.astype(int))
         self.n_features_in_ = X.shape[1]
+        clf = self.pipeline_.named_steps["clf"]
+        if hasattr(clf, "history_"):
+            for a in ("history_", "best_epoch_", "stopped_epoch_", "epoch_limit_", "hit_cap_"):
+                setattr(self, a, getattr(clf, a))
         return self
 
     def predict_proba(self, X, groups=None) -> np.ndarray:
@@ -187,17 +201,89 @@ def _rf(seed: int, **params) -> StaticClassifier:
                             **{"max_train_samples": STATIC_MAX_TRAIN_SAMPLES, **outer})
 
 
+class ValLossMLP(MLPClassifier):
+    """scikit-learn's ``MLPClassifier`` (Adam), early-stopped on the validation *loss*.
+
+    sklearn's own ``early_stopping`` watches the validation accuracy; here, with
+    ``early_stopping=True``, a seeded ``validation_fraction`` of the rows is held out, one
+    epoch is run at a time (``partial_fit`` on the other rows, reshuffled every epoch), and
+    training stops when the held-out log-loss has not improved by more than ``tol`` for
+    ``n_iter_no_change`` epochs; the best epoch's weights are kept. ``max_iter`` is the
+    epoch bound. With ``early_stopping=False`` it is plain ``MLPClassifier``.
+
+    After fit: ``history_`` (per epoch ``epoch, train_loss, val_loss``), ``best_epoch_``,
+    ``stopped_epoch_``, ``epoch_limit_`` (= ``max_iter``) and ``hit_cap_``.
+    """
+
+    def fit(self, X, y, sample_weight=None):
+        if not self.early_stopping:
+            return super().fit(X, y, sample_weight=sample_weight)
+        from sklearn.metrics import log_loss
+        X = np.asarray(X, dtype=np.float64)
+        y = np.asarray(y)
+        classes = np.unique(y)
+        rng = np.random.default_rng(self.random_state)
+        n_val = int(round(self.validation_fraction * len(X)))
+        perm = rng.permutation(len(X))
+        va, tr = perm[:n_val], perm[n_val:]
+        if n_val < 2 or len(np.unique(y[tr])) < 2 or len(np.unique(y[va])) < 2:
+            raise ValueError(f"{len(X)} rows are too few to hold out a validation split "
+                             "with both classes; use early_stopping=False")
+        best, bad, best_state = math.inf, 0, None
+        self.history_, self.best_epoch_, self.hit_cap_ = [], 0, True
+        self.early_stopping = False     # partial_fit refuses sklearn's own early stopping
+        try:
+            for epoch in range(1, int(self.max_iter) + 1):
+                rows = tr[rng.permutation(len(tr))]
+                self.partial_fit(X[rows], y[rows], classes=classes)
+                va_loss = float(log_loss(y[va], self.predict_proba(X[va]), labels=classes))
+                self.history_.append(dict(epoch=epoch, train_loss=float(self.loss_),
+                                          val_loss=va_loss))
+                if va_loss < best - self.tol:
+                    best, bad, self.best_epoch_ = va_loss, 0, epoch
+                    best_state = ([c.copy() for c in self.coefs_],
+                                  [b.copy() for b in self.intercepts_])
+                else:
+                    bad += 1
+                    if bad >= self.n_iter_no_change:
+                        self.hit_cap_ = False
+                        break
+        finally:
+            self.early_stopping = True
+        self.coefs_, self.intercepts_ = best_state
+        self.stopped_epoch_ = len(self.history_)
+        self.epoch_limit_ = int(self.max_iter)
+        return self
+
+
 def _mlp(seed: int, **params) -> StaticClassifier:
     # Paper: 2 hidden layers of 30 sigmoid units (~1.2k parameters). Adam on mini-batches of
-    # 250 samples, at most 15 epochs (a fixed budget), early stopping on a 10% validation
-    # split of the training rows.
+    # 250 samples until the log-loss on a 10% validation split of the training rows stops
+    # improving (5 epochs without a gain > 1e-4; the epoch bound of 300 is a safety net).
     outer, params = _split_params(params)
     kw = dict(hidden_layer_sizes=(30, 30), activation="logistic", batch_size=250,
-              learning_rate_init=1e-2, max_iter=15, early_stopping=True,
-              validation_fraction=0.1, n_iter_no_change=3, tol=1e-4)
+              learning_rate_init=1e-2, max_iter=300, early_stopping=True,
+              validation_fraction=0.1, n_iter_no_change=5, tol=1e-4)
     kw.update(params)
-    return StaticClassifier(MLPClassifier(random_state=seed, **kw), seed=seed,
+    return StaticClassifier(ValLossMLP(random_state=seed, **kw), seed=seed,
                             **{"max_train_samples": STATIC_MAX_TRAIN_SAMPLES, **outer})
+
+
+def fit_history(model) -> dict:
+    """Training record of a fitted model, for the fit info of :mod:`intent.evaluate`:
+    ``history`` (list of ``{epoch, train_loss, val_loss}``), ``epochs`` (run),
+    ``best_epoch``, ``stopped_epoch``, ``epoch_limit`` and ``hit_cap`` (the fit ended at its
+    epoch bound, not by early stopping). Models trained without epochs (lc, rf, engagement)
+    give ``epochs=0``, an empty history and ``hit_cap=None``."""
+    hist = list(getattr(model, "history_", []) or [])
+    if not hist:
+        return dict(history=[], epochs=0, best_epoch=None, stopped_epoch=None,
+                    epoch_limit=None, hit_cap=None)
+    return dict(history=[dict(epoch=int(h["epoch"]), train_loss=float(h["train_loss"]),
+                              val_loss=float(h["val_loss"])) for h in hist],
+                epochs=len(hist), best_epoch=int(model.best_epoch_),
+                stopped_epoch=int(model.stopped_epoch_), epoch_limit=int(model.epoch_limit_),
+                hit_cap=bool(model.hit_cap_))
 
 
 # --------------------------------------------------------------------------------------------
@@ -229,12 +315,29 @@ def _make_net(input_size: int, hidden_size: int, num_layers: int):
     return LSTMNet()
 
 
-def _pad_batches(seqs_X, seqs_y, order, batch_size: int):
+def _seeded_init(module, seed: int) -> None:
+    """Initialise every parameter as torch's defaults for ``nn.LSTM`` and ``nn.Linear`` do
+    (uniform in +-1/sqrt(hidden size), resp. +-1/sqrt(fan in)), from a private generator
+    seeded with ``seed``: no global RNG state, so fits running in threads of one process (a
+    Dask worker) cannot disturb each other's initial weights."""
+    torch = _torch()
+    g = torch.Generator().manual_seed(int(seed))
+    with torch.no_grad():
+        for name, p in module.named_parameters():
+            if name.startswith("lstm."):
+                bound = 1.0 / math.sqrt(module.lstm.hidden_size)
+            else:
+                bound = 1.0 / math.sqrt(module.head.in_features)
+            torch.nn.init.uniform_(p, -bound, bound, generator=g)
+
+
+def _pad_batches(seqs_X, seqs_y, order, batch_size: int, seqs_w=None):
     """Group sequences (indices ``order``, sorted by length) into zero-padded batches.
 
-    Returns a list of (x (B, L, k) float32, y (B, L) float32, mask (B, L) bool, idx) tensors.
-    Padding goes after the end of each sequence; the network is causal, so padding never
-    changes the outputs at real steps, and the mask keeps it out of the loss.
+    Returns a list of (x (B, L, k) float32, y (B, L) float32, w (B, L) float32, idx) tensors;
+    ``w`` is the loss weight of every step: ``seqs_w`` (1 where None) at real steps, 0 at the
+    padding. Padding goes after the end of each sequence; the network is causal, so padding
+    never changes the outputs at real steps, and its zero weight keeps it out of the loss.
     """
     torch = _torch()
     batches = []
@@ -245,16 +348,57 @@ def _pad_batches(seqs_X, seqs_y, order, batch_size: int):
         k = seqs_X[idx[0]].shape[1]
         xb = np.zeros((len(idx), L, k), dtype=np.float32)
         yb = np.zeros((len(idx), L), dtype=np.float32)
-        mb = np.zeros((len(idx), L), dtype=bool)
+        wb = np.zeros((len(idx), L), dtype=np.float32)
         for j, i in enumerate(idx):
             n = lens[j]
             xb[j, :n] = seqs_X[i]
             if seqs_y is not None:
                 yb[j, :n] = seqs_y[i]
-            mb[j, :n] = True
-        batches.append((torch.from_numpy(xb), torch.from_numpy(yb), torch.from_numpy(mb),
+            wb[j, :n] = 1.0 if seqs_w is None else seqs_w[i]
+        batches.append((torch.from_numpy(xb), torch.from_numpy(yb), torch.from_numpy(wb),
                         np.asarray(idx)))
     return batches
+
+
+def _check_weights(sample_weight, n: int) -> np.ndarray | None:
+    """Per-row loss weights (>= 0, finite, one per row) as float64, or None."""
+    if sample_weight is None:
+        return None
+    w = np.asarray(sample_weight, dtype=np.float64).ravel()
+    if len(w) != n:
+        raise ValueError(f"X has {n} rows but sample_weight has {len(w)}")
+    if not np.all(np.isfinite(w)) or np.any(w < 0):
+        bad = int(np.flatnonzero(~np.isfinite(w) | (w < 0))[0])
+        raise ValueError(f"sample_weight must be finite and >= 0; row {bad} holds {w[bad]}")
+    if not np.any(w > 0):
+        raise ValueError("every sample_weight is 0: nothing to train on")
+    return w
+
+
+def loss_window(w: np.ndarray | None, n: int, max_steps: int | None) -> slice:
+    """Steps of one sequence (``n`` steps, loss weights ``w``) kept for training.
+
+    Steps after the last weighted step are dropped (the network is causal: they change
+    nothing before them). If more than ``max_steps`` remain, the window of ``max_steps``
+    steps is kept that starts at the first weighted step ``a`` minus as much history as fits:
+    start ``max(0, a - (max_steps - span))`` where ``span`` is the weighted span's length
+    (first to last weighted step). All-ones weights give the first ``max_steps`` steps; a long
+    positive sequence whose loss covers its last 10 s keeps those 10 s and the history before
+    them up to ``max_steps`` in all. A window that starts after step 0 starts from a zero
+    state (the history before it is not fed).
+    """
+    if w is None:
+        a, e = 0, n
+    else:
+        nz = np.flatnonzero(w > 0)
+        if len(nz) == 0:
+            return slice(0, 0)
+        a, e = int(nz[0]), int(nz[-1]) + 1
+    if not max_steps or e <= int(max_steps):
+        return slice(0, e)
+    T = int(max_steps)
+    s0 = max(0, a - max(0, T - (e - a)))
+    return slice(s0, min(e, s0 + T))
 
 
 class _Threads:
@@ -278,53 +422,63 @@ class _Threads:
 class LSTMClassifier(ClassifierMixin, BaseEstimator):
     """Causal LSTM classifier over whole sequences (paper: 2 LSTM cells, 10-d hidden state).
 
-    Trained with binary cross-entropy on every time step of zero-padded, length-bucketed
-    batches of whole sequences (Adam), early-stopped on the validation loss of a held-out
-    fraction of the training sequences; seeded and CPU-only.
+    Trained with binary cross-entropy on every weighted time step of zero-padded,
+    length-bucketed batches of sequences (Adam, exponentially decaying learning rate), until
+    the loss on a held-out fraction of the training sequences stops improving (early
+    stopping; the best epoch's weights are kept). ``max_epochs`` is a safety bound, not the
+    budget: with the defaults, fits stop on their validation loss. Seeded and CPU-only.
 
     Parameters
     ----------
     hidden_size, num_layers : LSTM size (paper: 10 and 2; ~1.6k parameters with 6 inputs).
     lr : Adam learning rate of the first epoch.
     lr_decay : the learning rate is multiplied by this after every epoch (exponential decay;
-        by ``lr_decay ** (max_epochs / epoch_limit)`` when the epoch limit is raised).
+        by ``lr_decay ** (max_epochs / epoch_limit)`` when ``min_updates`` raises the limit).
     batch_size : sequences per mini-batch.
-    max_epochs : upper bound on passes over the training sequences, raised for small training
-        sets to ``ceil(min_updates / batches per epoch)``.
-    min_updates : gradient updates the epoch limit allows at least (small data sets need
-        more epochs: ~9 batches per epoch for one SSL "day").
+    max_epochs : upper bound on passes over the training sequences (a fit that reaches it
+        records ``hit_cap_ = True``); raised for small training sets to
+        ``ceil(min_updates / batches per epoch)``.
+    min_updates : gradient updates the epoch limit allows at least (0: no floor).
     patience : stop after this many epochs without a validation-loss improvement
         (> ``min_delta``; stretched like the epoch limit); the best epoch's weights are kept.
     val_fraction : fraction of training sequences held out for early stopping (none when
-        fewer than 10 sequences; then all ``max_epochs`` run).
+        fewer than 10 sequences; then all epochs up to the limit run).
     weight_decay : Adam L2 penalty.
     grad_clip : gradient-norm clip.
-    max_train_steps : train on the first ``max_train_steps`` steps of each training sequence
-        (200 = 20 s at 10 Hz; None = whole sequences). The network is causal, so this drops
-        the later steps of very long sequences (people lingering for minutes) from the loss
-        without changing anything about the earlier ones; prediction covers whole sequences.
+    max_train_steps : train on at most this many steps of each training sequence (200 =
+        20 s at 10 Hz; None = whole sequences), chosen by :func:`loss_window` so that the
+        weighted (loss) steps are kept: with all-ones weights the first ``max_train_steps``
+        steps; for a sequence whose loss covers only its end, that end and the history before
+        it. Prediction always covers whole sequences from a zero state.
     length_jitter : width of the uniform jitter added to log(length) when batches are drawn
         each epoch (0.3: sequences within a factor ~1.35 of length share batches).
     seed : seeds the validation split, the initial weights and the batch order.
     n_threads : torch intra-op threads during fit/predict (1 is fastest for this small net).
 
+    ``fit(X, y, groups, sample_weight=None)``: ``sample_weight`` (one per row, >= 0) weighs
+    each step's loss (training and validation); weight-0 rows are fed through the network as
+    history but contribute nothing to the loss. None means all ones.
+
     Attributes after fit
     --------------------
-    scaler_ : fitted ``StandardScaler`` on the input features.
+    scaler_ : fitted ``StandardScaler`` on the input features (all rows, weighted or not).
     module_ : torch module with ``lstm`` (``torch.nn.LSTM``, batch_first) and ``head``
         (``torch.nn.Linear(hidden_size, 1)``); probability at step i is
         ``sigmoid(head(lstm(scaled x[:i+1]))[-1])``.
-    history_ : list of dicts per epoch: ``epoch, train_loss, val_loss, seconds``.
+    history_ : list of dicts per epoch: ``epoch, train_loss, val_loss, lr, seconds``.
     best_epoch_ : epoch whose weights were kept.
-    n_train_samples_ : samples (time steps) the loss was computed on per epoch.
+    stopped_epoch_ : last epoch run; ``epoch_limit_`` : the bound; ``hit_cap_`` : True when
+        the fit ended at the bound rather than by early stopping.
+    n_train_samples_ : weighted samples (time steps) the loss was computed on per epoch;
+        ``n_input_steps_`` : steps fed per epoch (weighted + history).
     fit_seconds_ : wall time of fit, seconds.
     """
 
     is_sequence_model = True
 
-    def __init__(self, hidden_size: int = 10, num_layers: int = 2, lr: float = 3e-2,
-                 batch_size: int = 32, max_epochs: int = 6, min_updates: int = 300,
-                 patience: int = 2, lr_decay: float = 0.6,
+    def __init__(self, hidden_size: int = 10, num_layers: int = 2, lr: float = 1e-2,
+                 batch_size: int = 64, max_epochs: int = 100, min_updates: int = 0,
+                 patience: int = 5, lr_decay: float = 0.9,
                  val_fraction: float = 0.15, weight_decay: float = 0.0, grad_clip: float = 1.0,
                  min_delta: float = 1e-4, max_train_steps: int | None = 200,
                  length_jitter: float = 0.3, seed: int = 0, n_threads: int | None = 1):
@@ -360,51 +514,58 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
         return sl, xs, ys
 
     def _loss(self, batches, train: bool, opt=None, order=None):
+        """Weighted mean BCE over the batches (one pass; an update per batch if ``train``)."""
         torch = _torch()
         bce = torch.nn.functional.binary_cross_entropy_with_logits
-        total, count = 0.0, 0
+        total, count = 0.0, 0.0
         seq = order if order is not None else range(len(batches))
         for bi in seq:
-            xb, yb, mb, _ = batches[bi]
+            xb, yb, wb, _ = batches[bi]
+            wsum = float(wb.sum())
+            if wsum <= 0:
+                continue
             if train:
                 opt.zero_grad()
-                logits = self.module_(xb)
-                loss = bce(logits[mb], yb[mb])
+                loss = bce(self.module_(xb), yb, weight=wb, reduction="sum") / wsum
                 loss.backward()
                 if self.grad_clip:
                     torch.nn.utils.clip_grad_norm_(self.module_.parameters(), self.grad_clip)
                 opt.step()
             else:
                 with torch.no_grad():
-                    logits = self.module_(xb)
-                    loss = bce(logits[mb], yb[mb])
-            n = int(mb.sum())
-            total += float(loss.detach()) * n
-            count += n
-        return total / max(count, 1)
+                    loss = bce(self.module_(xb), yb, weight=wb, reduction="sum") / wsum
+            total += float(loss.detach()) * wsum
+            count += wsum
+        return total / count if count else float("nan")
 
     # -- API ---------------------------------------------------------------------------------
-    def fit(self, X, y, groups=None):
+    def fit(self, X, y, groups=None, sample_weight=None):
         import time
         torch = _torch()
         t0 = time.perf_counter()
         X, y = _check_Xy(X, y)
-        self.classes_ = _binary_classes(y)
+        w = _check_weights(sample_weight, len(X))
+        self.classes_ = _binary_classes(y if w is None else y[w > 0])
         self.n_features_in_ = X.shape[1]
         self.scaler_ = StandardScaler().fit(X)
         Xs = self.scaler_.transform(X).astype(np.float32)
-        _, xs, ys = self._split(Xs, groups, y.astype(np.float32))
-        if self.max_train_steps:
-            # causal truncation: the first T steps of a sequence are exactly what the network
-            # sees of it at steps < T, so cutting only drops later steps from the loss
-            T = int(self.max_train_steps)
-            xs, ys = [a[:T] for a in xs], [a[:T] for a in ys]
+        sl, xs, ys = self._split(Xs, groups, y.astype(np.float32))
+        ws = None if w is None else [w[s].astype(np.float32) for s in sl]
+        # the steps of each sequence that are trained on (loss_window: weighted steps kept)
+        win = [loss_window(None if ws is None else ws[i], len(xs[i]), self.max_train_steps)
+               for i in range(len(xs))]
+        keep = [i for i, s in enumerate(win) if s.stop > s.start]
+        xs = [xs[i][win[i]] for i in keep]
+        ys = [ys[i][win[i]] for i in keep]
+        ws = None if ws is None else [ws[i][win[i]] for i in keep]
         rng = np.random.default_rng(self.seed)
         n_seq = len(xs)
         perm = rng.permutation(n_seq)
         n_val = int(round(self.val_fraction * n_seq)) if n_seq >= 10 else 0
         val_idx, tr_idx = perm[:n_val], perm[n_val:]
         lengths = np.array([len(a) for a in xs])
+        wsum = np.array([len(a) if ws is None else float(ws[i].sum())
+                         for i, a in enumerate(xs)])
         loglen = np.log(np.maximum(lengths, 1))
 
         def buckets():
@@ -412,13 +573,13 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
             # plus seeded jitter, so batches change between epochs while padding stays small
             key = loglen[tr_idx] + rng.uniform(0.0, self.length_jitter, len(tr_idx))
             return _pad_batches(xs, ys, tr_idx[np.argsort(key, kind="stable")],
-                                self.batch_size)
+                                self.batch_size, ws)
 
         va_sorted = val_idx[np.argsort(lengths[val_idx], kind="stable")]
         with _Threads(self.n_threads):
-            torch.manual_seed(int(self.seed))
             self.module_ = _make_net(self.n_features_in_, self.hidden_size, self.num_layers)
-            va_b = _pad_batches(xs, ys, va_sorted, 4 * self.batch_size) if n_val else []
+            _seeded_init(self.module_, self.seed)
+            va_b = _pad_batches(xs, ys, va_sorted, 4 * self.batch_size, ws) if n_val else []
             opt = torch.optim.Adam(self.module_.parameters(), lr=self.lr,
                                    weight_decay=self.weight_decay)
             n_batches = max(1, math.ceil(len(tr_idx) / self.batch_size))
@@ -434,8 +595,10 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
             best, best_state, bad = math.inf, None, 0
             self.history_ = []
             self.best_epoch_ = 0
+            self.hit_cap_ = True
             for epoch in range(1, epoch_limit + 1):
                 te = time.perf_counter()
+                lr_now = float(opt.param_groups[0]["lr"])
                 self.module_.train()
                 tr_b = buckets()
                 order = rng.permutation(len(tr_b))
@@ -444,18 +607,21 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
                 va_loss = self._loss(va_b, False) if va_b else tr_loss
                 sched.step()
                 self.history_.append(dict(epoch=epoch, train_loss=tr_loss, val_loss=va_loss,
-                                          seconds=time.perf_counter() - te))
+                                          lr=lr_now, seconds=time.perf_counter() - te))
                 if va_loss < best - self.min_delta:
                     best, bad, self.best_epoch_ = va_loss, 0, epoch
                     best_state = copy.deepcopy(self.module_.state_dict())
                 else:
                     bad += 1
                     if va_b and bad >= patience:
+                        self.hit_cap_ = False
                         break
             if best_state is not None:
                 self.module_.load_state_dict(best_state)
             self.module_.eval()
-        self.n_train_samples_ = int(sum(lengths[tr_idx]))
+        self.stopped_epoch_ = len(self.history_)
+        self.n_train_samples_ = int(round(sum(wsum[tr_idx])))
+        self.n_input_steps_ = int(sum(lengths[tr_idx]))
         self.n_val_sequences_ = int(n_val)
         self.fit_seconds_ = time.perf_counter() - t0
         return self
@@ -476,7 +642,7 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
         p = np.empty(len(X), dtype=np.float64)
         with _Threads(self.n_threads), torch.no_grad():
             self.module_.eval()
-            for xb, _, mb, idx in _pad_batches(xs, None, order, 256):
+            for xb, _, _, idx in _pad_batches(xs, None, order, 256):
                 prob = torch.sigmoid(self.module_(xb)).numpy()
                 for j, i in enumerate(idx):
                     s = sl[i]
@@ -575,7 +741,8 @@ class EngagementScore(ClassifierMixin, BaseEstimator):
                              f"sin/cos head yaw) or f6; got {X.shape[1]} columns")
         return X
 
-    def fit(self, X, y=None, groups=None):
+    def fit(self, X, y=None, groups=None, sample_weight=None):
+        """Records the classes; ``y``, ``groups`` and ``sample_weight`` are ignored."""
         X = self._cols(X)
         self.classes_ = np.array([0, 1])
         self.n_features_in_ = X.shape[1]

@@ -593,6 +593,68 @@ def waiter_table(wt: pd.DataFrame) -> pd.DataFrame:
 # ------------------------------------------------------------------------------------------
 # shared table helpers
 # ------------------------------------------------------------------------------------------
+# 02-feature-ablation: training (early stopping)
+# ------------------------------------------------------------------------------------------
+def training_curves(preds: dict, models=("lstm", "mlp"), feature_set: str | None = None):
+    """Validation loss per epoch of every fold's fit (one line per fold, one panel per model)
+    of the cross-validated predictions ``preds`` (``{(model, feature set): frame}``, fit
+    records in ``attrs["infos"]``) on ``feature_set`` (default f5, else the last feature set
+    in ``preds``); a dot marks the epoch whose weights were kept, a cross an epoch bound that
+    ended a fit. Training loss dashed."""
+    plt = _plt()
+    if feature_set is None:
+        fsets = sorted({fs for _, fs in preds})
+        feature_set = "f5" if "f5" in fsets else (fsets[-1] if fsets else "f5")
+    have = [m for m in models if (m, feature_set) in preds
+            and any(i.get("history") for i in preds[(m, feature_set)].attrs.get("infos", []))]
+    if not have:
+        return _note_figure(f"no per-epoch training record for {', '.join(models)} on "
+                            f"{feature_set} (models trained without epochs, or old cache)")
+    fig, axes = plt.subplots(1, len(have), figsize=(5.0 * len(have), 3.4), squeeze=False)
+    cmap = plt.get_cmap("tab10")
+    for ax, m in zip(axes[0], have):
+        for k, info in enumerate(preds[(m, feature_set)].attrs["infos"]):
+            h = pd.DataFrame(info.get("history") or [])
+            if h.empty:
+                continue
+            c = cmap(k % 10)
+            ax.plot(h["epoch"], h["val_loss"], color=c, lw=1.4, label=f"fold {k}")
+            ax.plot(h["epoch"], h["train_loss"], color=c, lw=0.8, ls="--", alpha=0.6)
+            best = h[h["epoch"] == info.get("best_epoch")]
+            ax.plot(best["epoch"], best["val_loss"], "o", color=c, ms=5)
+            if info.get("hit_cap"):
+                ax.plot(h["epoch"].iloc[-1], h["val_loss"].iloc[-1], "x", color="k", ms=7)
+        ax.set_xlabel("epoch")
+        ax.set_ylabel("loss (binary cross-entropy)")
+        ax.set_title(f"{_label(m)}, {feature_set}: validation (solid), training (dashed)")
+        ax.legend(fontsize=8, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def stopping_table(preds: dict) -> pd.DataFrame:
+    """Per model and feature set: the epoch each fold's fit stopped at, the epoch kept (best
+    validation loss), the epoch bound and how many fits ended at it (not by early stopping).
+    Models trained without epochs (lc, rf, engagement) are left out."""
+    rows = []
+    for (m, fs), p in preds.items():
+        infos = [i for i in p.attrs.get("infos", []) if i.get("epochs")]
+        if not infos:
+            continue
+        rows.append({"model": m, "feature set": fs,
+                     "stopped at epoch (per fold)": ", ".join(str(i["stopped_epoch"]) for i in infos),
+                     "best epoch (per fold)": ", ".join(str(i["best_epoch"]) for i in infos),
+                     "epoch bound": max(i["epoch_limit"] for i in infos),
+                     "fits at the bound": f"{sum(bool(i['hit_cap']) for i in infos)}/{len(infos)}"})
+    if not rows:
+        return pd.DataFrame(columns=["model", "feature set"])
+    order = {m: i for i, m in enumerate(MODEL_ORDER)}
+    return (pd.DataFrame(rows).sort_values(["model", "feature set"],
+                                           key=lambda c: c.map(order) if c.name == "model" else c)
+            .set_index(["model", "feature set"]))
+
+
+# ------------------------------------------------------------------------------------------
 def side_by_side(measured: pd.DataFrame, reference: pd.DataFrame, *, names=("this run", "paper"),
                  precision: int = 3):
     """Two tables of the same shape side by side (e.g. measured AUROC and the paper's)."""
@@ -605,4 +667,5 @@ __all__ = ["label_report", "label_agreement", "label_agreement_summary", "auroc_
            "ssl_table", "best_vs_paper_choice",
            "waiter_curve", "waiter_table",
            "setup", "data_summary", "compare_sizes", "per_day_table", "trajectory_map", "distributions",
-           "example_sequences", "labeling_timeline", "side_by_side"]
+           "example_sequences", "labeling_timeline", "side_by_side", "training_curves",
+           "stopping_table"]

@@ -132,11 +132,11 @@ MODELS = ["lc", "rf", "mlp", "lstm", "engagement"]
 FEATURE_SETS = ["f1", "f2", "f3", "f4", "f5", "f6"]
 N_FOLDS = None  # None means the paper's 5 folds, fewer in quick mode
 N_BOOT = None  # bootstrap replicates over sequences for the 95 percent intervals, none in quick mode'''
-ABLATION_DERIVED = """\
+ABLATION_DERIVED_PREDS = """\
 data = run.load(DATA, n_sequences=N_SEQUENCES)
 feature_sets = run.feature_sets(data, FEATURE_SETS)
-table = run.ablation(data, MODELS, feature_sets, n_folds=run.setting("n_folds", N_FOLDS),
-                     n_boot=run.setting("n_boot", N_BOOT))"""
+table, preds = run.ablation(data, MODELS, feature_sets, n_folds=run.setting("n_folds", N_FOLDS),
+                            n_boot=run.setting("n_boot", N_BOOT), return_predictions=True)"""
 
 NOTEBOOKS["02-feature-ablation"] = notebook(
     "02-feature-ablation", "Which cues matter: models x feature sets, all samples pooled",
@@ -150,7 +150,7 @@ the paper: a 95% bootstrap interval over sequences, and the training-free engage
 """,
     ABLATION_PARAMS,
     [
-        _code(ABLATION_DERIVED),
+        _code(ABLATION_DERIVED_PREDS),
         _code("plots.auroc_table(table, \"pooled_auroc\")"),
         _md("""
 Pooled over all distances, every feature set that carries the distance scores high, because
@@ -160,16 +160,20 @@ them and 0.56-0.67 with the torso yaw alone (f2).
         _code("plots.pooled_bars(table);"),
         _md("## Average precision (beyond the paper)"),
         _code("plots.auroc_table(table, \"average_precision\")"),
+        _md("""
+## Training: until the validation loss stops improving (beyond the paper)
+
+The LSTM and the MLP train until the loss on a held-out 15% (LSTM: of the training
+sequences) or 10% (MLP: of the training samples) stops improving, and keep the best epoch's
+weights; the epoch bound is a safety net that a converged fit does not reach. Below: the
+validation loss per epoch of each fold's fit (f5), then the stopping epochs of every fit.
+"""),
+        _code("plots.training_curves(preds);"),
+        _code("plots.stopping_table(preds)"),
         _code("run.finish(report.headline_ablation(table))"),
     ], imports=IMPORTS_EVAL)
 
 # ------------------------------------------------------------------------- 03-per-bin-auroc
-ABLATION_DERIVED_PREDS = """\
-data = run.load(DATA, n_sequences=N_SEQUENCES)
-feature_sets = run.feature_sets(data, FEATURE_SETS)
-table, preds = run.ablation(data, MODELS, feature_sets, n_folds=run.setting("n_folds", N_FOLDS),
-                            n_boot=run.setting("n_boot", N_BOOT), return_predictions=True)"""
-
 NOTEBOOKS["03-per-bin-auroc"] = notebook(
     "03-per-bin-auroc", "Intention independent of distance: AUROC within distance bins",
     """

@@ -179,3 +179,125 @@ def test_single_class_training_data_is_a_clear_error():
         make_model("lc").fit(X, np.zeros(len(X)))
     with pytest.raises(ValueError, match="both classes"):
         LSTMClassifier(**TINY).fit(X, np.zeros(len(X)), groups=g)
+
+
+# ------------------------------------------------------------------ sample weights (history)
+def _with_history(seed=0, n_seq=30, hist=20, win=10):
+    """Sequences of ``hist`` history steps then ``win`` weighted steps; labels of the history
+    steps are random (they must not matter), weights 0 there and 1 in the window."""
+    X, y, g = _sequences(n_seq=n_seq, k=3, seed=seed, min_len=hist + win, max_len=hist + win + 1)
+    w = np.zeros(len(X))
+    for s in sequence_slices(g):
+        w[s.stop - win:s.stop] = 1.0
+    return X, y, g, w
+
+
+def test_lstm_weight0_rows_are_history_fed_but_out_of_the_loss():
+    X, y, g, w = _with_history()
+    base = make_model("lstm", seed=0, **TINY).fit(X, y, groups=g, sample_weight=w)
+    # the labels of weight-0 rows do not matter: flipping them gives the same model
+    y2 = np.where(w == 0, 1 - y, y)
+    same = make_model("lstm", seed=0, **TINY).fit(X, y2, groups=g, sample_weight=w)
+    np.testing.assert_array_equal(base.predict_proba(X, groups=g), same.predict_proba(X, groups=g))
+    assert [h["val_loss"] for h in base.history_] == [h["val_loss"] for h in same.history_]
+    assert base.n_train_samples_ == int(w[np.isin(g, np.unique(g))].sum()) - 10 * base.n_val_sequences_
+    assert base.n_input_steps_ == 3 * base.n_train_samples_     # 20 history + 10 loss steps
+    # ... but their features are fed through the network: changing them changes the fit
+    X3 = X.copy()
+    X3[w == 0, 0] += 3.0
+    other = make_model("lstm", seed=0, **TINY).fit(X3, y, groups=g, sample_weight=w)
+    assert not np.allclose(base.predict_proba(X, groups=g), other.predict_proba(X, groups=g))
+    # all-ones weights are today's unweighted fit, bit for bit
+    a = make_model("lstm", seed=0, **TINY).fit(X, y, groups=g)
+    b = make_model("lstm", seed=0, **TINY).fit(X, y, groups=g, sample_weight=np.ones(len(X)))
+    np.testing.assert_array_equal(a.predict_proba(X, groups=g), b.predict_proba(X, groups=g))
+
+
+def test_bad_sample_weights_are_clear_errors():
+    X, y, g, w = _with_history()
+    with pytest.raises(ValueError, match="sample_weight has"):
+        make_model("lstm", **TINY).fit(X, y, groups=g, sample_weight=w[:-1])
+    w[5] = -1.0
+    with pytest.raises(ValueError, match="row 5"):
+        make_model("lstm", **TINY).fit(X, y, groups=g, sample_weight=w)
+    with pytest.raises(ValueError, match="every sample_weight is 0"):
+        make_model("lc").fit(X, y, sample_weight=np.zeros(len(X)))
+
+
+def test_loss_window_keeps_the_weighted_steps_and_history_before_them():
+    from intent.models import loss_window
+    # no weights: the first max_steps steps (the old truncation); short sequences whole
+    assert loss_window(None, 500, 200) == slice(0, 200)
+    assert loss_window(None, 150, 200) == slice(0, 150)
+    assert loss_window(None, 500, None) == slice(0, 500)
+    # a long positive sequence whose loss covers its last 100 steps (10 s at 10 Hz): those
+    # 100 steps and the 100 steps of history just before them
+    w = np.r_[np.zeros(600), np.ones(100)]
+    assert loss_window(w, 700, 200) == slice(500, 700)
+    # steps after the last weighted one are dropped (they change nothing before them)
+    w = np.r_[np.zeros(50), np.ones(30), np.zeros(40)]
+    assert loss_window(w, 120, 200) == slice(0, 80)
+    # a weighted span longer than the cap: its first max_steps steps, no history
+    w = np.r_[np.zeros(100), np.ones(300)]
+    assert loss_window(w, 400, 200) == slice(100, 300)
+    assert loss_window(np.zeros(10), 10, 200) == slice(0, 0)
+
+
+def test_static_models_drop_weight0_rows_before_the_subsample():
+    X, y, g, w = _with_history()
+    m = make_model("lc", seed=0).fit(X, y, sample_weight=w)
+    ref = make_model("lc", seed=0).fit(X[w > 0], y[w > 0])
+    np.testing.assert_array_equal(m.predict_proba(X), ref.predict_proba(X))
+    assert m.n_dropped_weight0_ == int((w == 0).sum()) and m.n_train_rows_ == int(w.sum())
+    # the subsample is drawn from the weighted rows only
+    rf = make_model("rf", seed=0, n_estimators=5, max_train_samples=100).fit(X, y, sample_weight=w)
+    rf_ref = make_model("rf", seed=0, n_estimators=5, max_train_samples=100).fit(X[w > 0], y[w > 0])
+    np.testing.assert_array_equal(rf.predict_proba(X), rf_ref.predict_proba(X))
+    # engagement accepts and ignores weights
+    X6 = np.column_stack([X, X])
+    e = EngagementScore().fit(X6, y, sample_weight=w)
+    np.testing.assert_array_equal(e.predict_proba(X6), EngagementScore().fit(X6, y).predict_proba(X6))
+
+
+# ------------------------------------------------------------- converged training, records
+def test_lstm_stops_on_its_validation_loss_and_records_it():
+    from intent.models import fit_history
+    X, y, g = _sequences(n_seq=60, k=2, seed=2, min_len=15)
+    m = make_model("lstm", seed=0, batch_size=8, patience=2).fit(X, y, groups=g)
+    rec = fit_history(m)
+    assert rec["hit_cap"] is False and rec["epoch_limit"] == 100
+    assert rec["stopped_epoch"] == rec["epochs"] == len(rec["history"]) < 100
+    # stopped = best epoch + patience: no improvement in the last 2 epochs
+    assert rec["stopped_epoch"] == rec["best_epoch"] + 2
+    vl = [h["val_loss"] for h in rec["history"]]
+    assert min(vl) == vl[rec["best_epoch"] - 1]
+    assert set(rec["history"][0]) == {"epoch", "train_loss", "val_loss"}
+    # a bound below the stopping epoch is reached and recorded as such
+    capped = fit_history(make_model("lstm", seed=0, batch_size=8, max_epochs=2,
+                                    patience=5).fit(X, y, groups=g))
+    assert capped["hit_cap"] is True and capped["epochs"] == capped["epoch_limit"] == 2
+    # models without epochs
+    assert fit_history(make_model("lc").fit(X, y))["hit_cap"] is None
+
+
+def test_mlp_stops_on_its_validation_log_loss():
+    from sklearn.metrics import log_loss
+    from intent.models import ValLossMLP, fit_history
+    X, y, g = _sequences(n_seq=80, k=3, seed=5)
+    m = make_model("mlp", seed=0).fit(X, y)
+    rec = fit_history(m)
+    clf = m.pipeline_.named_steps["clf"]
+    assert isinstance(clf, ValLossMLP) and clf.early_stopping
+    assert rec["hit_cap"] is False and rec["epoch_limit"] == 300
+    assert rec["stopped_epoch"] == rec["best_epoch"] + 5
+    # the kept weights are those of the best epoch: their validation log-loss is the minimum
+    rng = np.random.default_rng(0)
+    perm = rng.permutation(len(X))
+    va = perm[:int(round(0.1 * len(X)))]
+    Xs = m.pipeline_.named_steps["scaler"].transform(X)
+    best = min(h["val_loss"] for h in rec["history"])
+    assert log_loss(y[va], clf.predict_proba(Xs[va])) == pytest.approx(best, rel=1e-9)
+    capped = fit_history(make_model("mlp", seed=0, max_iter=2).fit(X, y))
+    assert capped["hit_cap"] is True and capped["epochs"] == 2
+    # clone keeps the class and its parameters
+    assert type(clone(clf)) is ValLossMLP
