@@ -10,12 +10,15 @@ REQS    := environment/requirements.txt
 QUICK   ?= 0
 DATA    ?= coffee
 SEED    ?= 0
+# host:port of a Dask scheduler: the fit grid runs on that cluster (empty: local processes)
+DASK_SCHEDULER ?=
 
 .PHONY: help setup reproduce test lab bench clean
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  make %-10s %s\n", $$1, $$2}'
-	@echo "  variables: QUICK=1 (small data, few runs), DATA=coffee|waiter|info|path/to/recording, SEED=0"
+	@echo "  variables: QUICK=1 (small data, few runs), DATA=coffee|waiter|info|path/to/recording, SEED=0,"
+	@echo "             DASK_SCHEDULER=host:port (fit on a Dask cluster)"
 
 $(STAMP): $(REQS)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -28,7 +31,7 @@ $(STAMP): $(REQS)
 setup: $(STAMP) ## build .venv from environment/requirements.txt (idempotent) and register its python3 kernel
 
 reproduce: setup ## run every notebook on the embedded simulated data into reports/*.html (QUICK=1 for a <= 2 min run)
-	$(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,)
+	$(if $(DASK_SCHEDULER),DASK_SCHEDULER="$(DASK_SCHEDULER)" ,)$(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,)
 
 test: setup ## run the test suite
 	$(PY) -m pytest -q tests

@@ -10,9 +10,13 @@ is really trained), with ``n_jobs`` parallel fits:
 4. SSL: 20 runs x 10 days (LSTM, f5);
 5. waiter protocol (3 days) and 6. waiter -> info transfer.
 
-Budget: steps 1-6 <= 600 s on this 2-core machine. Also measured, outside the budget: the
-bootstrap confidence intervals, a re-run of the ablation from the warm cache (what a report
-re-render costs), and the LSTM training throughput (samples/s, one thread).
+Budget: steps 1-6 <= 600 s on this 2-core machine. Every fitting step (ablation, SSL, waiter,
+transfer) is run twice, cold (empty cache) and warm (the same call again: what a report
+re-render costs); ``fit_steps`` records per step the cold and warm wall time, the number of
+fits, the epochs per fit (min / median / max, and how many fits ended at their epoch bound
+rather than by early stopping) and the training samples (time steps) per second of fit time.
+Also measured, outside the budget: the bootstrap confidence intervals and the LSTM training
+throughput of one fit (samples/s, one thread).
 
 Figures go to ``benchmarks/results/protocol.json`` (plus the headline numbers of the run, next to
 the paper's). Usage: ``python benchmarks/bench_protocol.py [--quick] [--n-jobs N]``.
@@ -79,12 +83,39 @@ def lstm_throughput(data, feature_set="f5", seed=0) -> dict:
     train_s = sum(h["seconds"] for h in m.history_)
     steps = m.n_train_samples_ * epochs
     return dict(train_samples=int(m.n_train_samples_), train_sequences=int(len(np.unique(des.g[tr]))),
-                epochs=epochs, best_epoch=int(m.best_epoch_), fit_seconds=round(fit_s, 2),
+                epochs=epochs, best_epoch=int(m.best_epoch_), hit_cap=bool(m.hit_cap_),
+                fit_seconds=round(fit_s, 2),
                 epoch_seconds_mean=round(train_s / max(epochs, 1), 3),
                 samples_per_second=round(steps / train_s),
                 note="training samples (time steps) processed per second of epoch time "
                      "(forward + backward + validation), 1 torch thread, batch "
                      f"{m.batch_size} sequences")
+
+
+def fit_summary(infos) -> dict:
+    """Fits, epochs per fit and training throughput of a step, from its fit records."""
+    infos = [i for i in infos if not i.get("one_class")]
+    ep = [int(i.get("epochs") or 0) for i in infos]
+    trained = [i for i in infos if i.get("epochs")]
+    steps = sum(i["n_train_steps"] * i["epochs"] for i in trained)
+    secs = sum(i["fit_seconds"] for i in trained)
+    return dict(n_fits=len(infos),
+                epochs_per_fit=(dict(min=min(ep), median=float(np.median(ep)), max=max(ep))
+                                if trained else None),
+                fits_at_epoch_bound=sum(bool(i.get("hit_cap")) for i in trained),
+                fit_seconds_total=round(sum(i["fit_seconds"] for i in infos), 1),
+                samples_per_second=(round(steps / secs) if secs else None))
+
+
+def cold_warm(clk, name, fn, infos_of):
+    """Run ``fn()`` twice (cold, then from the warm cache); the step's record."""
+    with clk(name):
+        res = fn()
+    with clk(name + "_warm_cache"):
+        fn()
+    rec = dict(cold_seconds=clk.steps[name], warm_seconds=clk.steps[name + "_warm_cache"],
+               **fit_summary(infos_of(res)))
+    return res, rec
 
 
 def main(argv=None):
@@ -111,24 +142,37 @@ def main(argv=None):
     tmp = Path(tempfile.mkdtemp(prefix="intent-bench-"))
     protocol_steps = ["ablation_fits", "ablation_auroc", "sequence_metrics", "ssl", "waiter",
                       "transfer"]
-    with clk("ablation_fits"):
-        preds = ev.ablation_predictions(coffee, MODELS, FEATURE_SETS, n_folds=5, seed=args.seed,
-                                        n_jobs=n_jobs, cache=tmp)
+    fit_steps = {}
+    preds, fit_steps["ablation_fits"] = cold_warm(
+        clk, "ablation_fits",
+        lambda: ev.ablation_predictions(coffee, MODELS, FEATURE_SETS, n_folds=5, seed=args.seed,
+                                        n_jobs=n_jobs, cache=tmp),
+        lambda r: [i for p in r.values() for i in p.attrs["infos"]])
+    for m in MODELS:
+        fit_steps[f"ablation_fits[{m}]"] = fit_summary(
+            [i for (mm, _), p in preds.items() if mm == m for i in p.attrs["infos"]])
     with clk("ablation_auroc"):
         pooled = {k: ev.pooled_auroc(p) for k, p in preds.items()}
         bins = {k: ev.per_bin_auroc(p) for k, p in preds.items()}
     with clk("sequence_metrics"):
         sm = ev.sequence_metrics(preds[("lstm", "f5")], coffee.sequences)
         seq_auc = {k: ev.sequence_metrics(p, coffee.sequences).auroc for k, p in preds.items()}
-    with clk("ssl"):
-        ssl = ev.ssl_days(coffee, "lstm", "f5", n_days=paper.SSL_N_DAYS, n_runs=n_runs,
-                          seed=args.seed, n_jobs=n_jobs, cache=tmp)
-    with clk("waiter"):
-        wd = ev.waiter_days(waiter, "lstm", "f5", n_days=3, seed=args.seed, n_jobs=n_jobs,
-                            cache=tmp)
-    with clk("transfer"):
-        tr = ev.transfer(waiter, info, "lstm", "f5", seed=args.seed,
-                         threshold=paper.TRANSFER_THRESHOLD, cache=tmp)
+    ssl, fit_steps["ssl"] = cold_warm(
+        clk, "ssl",
+        lambda: ev.ssl_days(coffee, "lstm", "f5", n_days=paper.SSL_N_DAYS, n_runs=n_runs,
+                            seed=args.seed, n_jobs=n_jobs, cache=tmp),
+        lambda r: r.attrs["infos"])
+    wd, fit_steps["waiter"] = cold_warm(
+        clk, "waiter",
+        lambda: ev.waiter_days(waiter, "lstm", "f5", n_days=3, seed=args.seed, n_jobs=n_jobs,
+                               cache=tmp),
+        lambda r: r.attrs["infos"])
+    tr, fit_steps["transfer"] = cold_warm(
+        clk, "transfer",
+        lambda: ev.transfer(waiter, info, "lstm", "f5", seed=args.seed,
+                            threshold=paper.TRANSFER_THRESHOLD, cache=tmp),
+        lambda r: [r.predictions.attrs["fit"]])
+    print(json.dumps(fit_steps, indent=1), flush=True)
     protocol_s = sum(clk.steps[s] for s in protocol_steps)
     print(f"== protocol total {protocol_s:.1f} s (budget {BUDGET_S:.0f} s)", flush=True)
     # CPU seconds of the fits (worker processes) per step: independent of what else runs on
@@ -151,9 +195,6 @@ def main(argv=None):
     with clk("paired_test"):
         paired = ev.paired_bootstrap_test(preds[best], preds[("lstm", "f5")], "mean_bin_auroc",
                                           n_boot=1000 if not args.quick else 50, seed=args.seed)
-    with clk("ablation_fits_warm_cache"):
-        ev.ablation_predictions(coffee, MODELS, FEATURE_SETS, n_folds=5, seed=args.seed,
-                                n_jobs=n_jobs, cache=tmp)
     with clk("lstm_throughput_fit"):
         thr = lstm_throughput(coffee, "f5", args.seed)
 
@@ -208,7 +249,7 @@ def main(argv=None):
         timing_note=("protocol_seconds is wall time on the shared machine; "
                      "protocol_seconds_idle_estimate = the non-fit steps' wall time + the fits' "
                      "CPU seconds / n_jobs, i.e. the wall time with the 2 cores to ourselves"),
-        fits_per_model=per_model, lstm_training=thr, results=results,
+        fit_steps=fit_steps, fits_per_model=per_model, lstm_training=thr, results=results,
         paper=dict(table2_pooled_auroc=paper.TABLE2_POOLED_AUROC,
                    waiter_day_auroc=paper.WAITER_DAY_AUROC,
                    transfer=dict(sequence_auroc=paper.TRANSFER_SEQUENCE_AUROC,

@@ -39,7 +39,7 @@ from sklearn.utils.validation import check_is_fitted
 __all__ = [
     "MODEL_NAMES", "make_model", "StaticClassifier", "LSTMClassifier", "EngagementScore",
     "engagement_score", "sequence_slices", "n_parameters", "loss_window", "fit_history",
-    "ValLossMLP",
+    "ValLossMLP", "fit_cached",
 ]
 
 #: Valid names for :func:`make_model`.
@@ -428,6 +428,11 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
     stopping; the best epoch's weights are kept). ``max_epochs`` is a safety bound, not the
     budget: with the defaults, fits stop on their validation loss. Seeded and CPU-only.
 
+    The default recipe: batches of 32 sequences, Adam from lr 3e-2 decayed by 0.8 every
+    epoch, stop after 6 epochs without a validation-loss gain > 1e-4, at most 100 epochs
+    (coffee folds stop after 18-23 epochs, best at 12-17; three times the patience and the
+    bound give the same best epochs, hence the same model).
+
     Parameters
     ----------
     hidden_size, num_layers : LSTM size (paper: 10 and 2; ~1.6k parameters with 6 inputs).
@@ -476,9 +481,9 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
 
     is_sequence_model = True
 
-    def __init__(self, hidden_size: int = 10, num_layers: int = 2, lr: float = 1e-2,
-                 batch_size: int = 64, max_epochs: int = 100, min_updates: int = 0,
-                 patience: int = 5, lr_decay: float = 0.9,
+    def __init__(self, hidden_size: int = 10, num_layers: int = 2, lr: float = 3e-2,
+                 batch_size: int = 32, max_epochs: int = 100, min_updates: int = 0,
+                 patience: int = 6, lr_decay: float = 0.8,
                  val_fraction: float = 0.15, weight_decay: float = 0.0, grad_clip: float = 1.0,
                  min_delta: float = 1e-4, max_train_steps: int | None = 200,
                  length_jitter: float = 0.3, seed: int = 0, n_threads: int | None = 1):
@@ -758,6 +763,40 @@ class EngagementScore(ClassifierMixin, BaseEstimator):
 
     def predict(self, X, groups=None) -> np.ndarray:
         return (self.predict_proba(X)[:, 1] > 0.5).astype(int)
+
+
+# --------------------------------------------------------------------------------------------
+# cached fits (the online collector's retraining)
+# --------------------------------------------------------------------------------------------
+
+def _fit_estimator(key: str, estimator, X, y, groups, sample_weight):
+    m = clone(estimator)
+    return m.fit(X, y, groups=groups, sample_weight=sample_weight)
+
+
+def fit_cached(estimator, X, y, groups=None, sample_weight=None, *, cache=True):
+    """``clone(estimator).fit(X, y, groups=groups, sample_weight=sample_weight)``, cached on
+    disk (joblib.Memory under ``CACHE_DIR/fits``, or the directory ``cache``; False: no
+    cache) by the estimator's class and parameters, the inputs and the source of this module:
+    a second identical fit (e.g. a report re-render, or a notebook re-training what another
+    already trained) loads the fitted model instead of training it again. Fits are seeded, so
+    the loaded model is the one the fit would give."""
+    import hashlib
+    from pathlib import Path
+
+    import joblib
+
+    if cache is False or cache is None:
+        return _fit_estimator("", estimator, X, y, groups, sample_weight)
+    from .paths import CACHE_DIR
+
+    src = hashlib.sha1(Path(__file__).read_bytes()).hexdigest()[:12]
+    key = joblib.hash((src, type(estimator).__name__, estimator.get_params(deep=True),
+                       np.asarray(X), np.asarray(y), None if groups is None else np.asarray(groups),
+                       None if sample_weight is None else np.asarray(sample_weight)))
+    mem = joblib.Memory(Path(CACHE_DIR if cache is True else cache) / "fits", verbose=0)
+    fn = mem.cache(_fit_estimator, ignore=["estimator", "X", "y", "groups", "sample_weight"])
+    return fn(key, estimator, X, y, groups, sample_weight)
 
 
 # --------------------------------------------------------------------------------------------

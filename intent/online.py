@@ -1537,7 +1537,7 @@ class SelfSupervisedCollector:
         Raises ValueError when there are fewer than ``min_sequences`` sequences or one class.
         """
         from .features import feature_matrix
-        from .models import make_model
+        from .models import fit_cached, make_model
         from .modelio import ModelBundle, save_model
 
         data = self.data()
@@ -1561,10 +1561,12 @@ class SelfSupervisedCollector:
         X = feature_matrix(data.samples, self.feature_set)
         y = data.samples["interacts"].to_numpy()
         groups = data.samples["sequence_id"].to_numpy()
-        est = make_model(self.model_name, seed=self.seed, **self.model_params)
         t0 = time.perf_counter()
-        est.fit(X, y, groups=groups)
-        metrics["fit_seconds"] = time.perf_counter() - t0
+        # cached on disk by the training data and parameters: re-rendering a report, or the
+        # same store retrained again, loads the model instead of training it anew
+        est = fit_cached(make_model(self.model_name, seed=self.seed, **self.model_params),
+                         X, y, groups=groups)
+        metrics["fit_seconds"] = float(getattr(est, "fit_seconds_", time.perf_counter() - t0))
         metrics["n_records"] = int(data.sequences["record"].max()) + 1
         if extra_metrics:
             metrics.update(dict(extra_metrics))

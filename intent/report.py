@@ -244,9 +244,9 @@ def _full_settings() -> dict:
 #: paired test (cheap)
 QUICK_SETTINGS = {"n_folds": 2, "n_boot": 0, "n_boot_seq": 50, "n_days": 6, "n_runs": 1,
                   "waiter_days": 3}
-#: quick mode only: a lighter training schedule (the LSTM's floor of 300 gradient updates per
-#: fit dominates the cost on small data; 60 gives similar AUROCs at a twentieth of the time)
-QUICK_MODEL_PARAMS = {"lstm": {"min_updates": 60}}
+#: quick mode only: a lighter training schedule (the LSTM stops after 3 epochs without a
+#: validation-loss gain instead of 6; the MLP after 3 instead of 5)
+QUICK_MODEL_PARAMS = {"lstm": {"patience": 3}, "mlp": {"n_iter_no_change": 3}}
 
 
 # --------------------------------------------------------------------------------------------
