@@ -438,14 +438,17 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
     hidden_size, num_layers : LSTM size (paper: 10 and 2; ~1.6k parameters with 6 inputs).
     lr : Adam learning rate of the first epoch.
     lr_decay : the learning rate is multiplied by this after every epoch (exponential decay;
-        by ``lr_decay ** (max_epochs / epoch_limit)`` when ``min_updates`` raises the limit).
+        by ``lr_decay ** (1 / stretch)`` on small training sets, see ``min_updates``).
     batch_size : sequences per mini-batch.
     max_epochs : upper bound on passes over the training sequences (a fit that reaches it
-        records ``hit_cap_ = True``); raised for small training sets to
-        ``ceil(min_updates / batches per epoch)``.
-    min_updates : gradient updates the epoch limit allows at least (0: no floor).
+        records ``hit_cap_ = True``); times ``stretch`` on small training sets.
+    min_updates : batches an epoch of the schedule holds at least. A training set of fewer
+        batches per epoch (an early SSL day) has its decay, patience and epoch bound
+        stretched by ``stretch = min_updates / batches per epoch`` (``schedule_stretch_``), so
+        it gets as many updates at each learning rate as a set of ``min_updates`` batches
+        (0: no stretch).
     patience : stop after this many epochs without a validation-loss improvement
-        (> ``min_delta``; stretched like the epoch limit); the best epoch's weights are kept.
+        (> ``min_delta``; times ``stretch``); the best epoch's weights are kept.
     val_fraction : fraction of training sequences held out for early stopping (none when
         fewer than 10 sequences; then all epochs up to the limit run).
     weight_decay : Adam L2 penalty.
@@ -482,7 +485,7 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
     is_sequence_model = True
 
     def __init__(self, hidden_size: int = 10, num_layers: int = 2, lr: float = 3e-2,
-                 batch_size: int = 32, max_epochs: int = 100, min_updates: int = 0,
+                 batch_size: int = 32, max_epochs: int = 100, min_updates: int = 20,
                  patience: int = 6, lr_decay: float = 0.8,
                  val_fraction: float = 0.15, weight_decay: float = 0.0, grad_clip: float = 1.0,
                  min_delta: float = 1e-4, max_train_steps: int | None = 200,
@@ -588,15 +591,17 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
             opt = torch.optim.Adam(self.module_.parameters(), lr=self.lr,
                                    weight_decay=self.weight_decay)
             n_batches = max(1, math.ceil(len(tr_idx) / self.batch_size))
-            epoch_limit = max(int(self.max_epochs),
-                              math.ceil(int(self.min_updates or 0) / n_batches))
+            # small data: an epoch of fewer than min_updates batches counts as a fraction
+            # 1/stretch of one; the decay per epoch, the patience and the epoch bound are
+            # stretched alike, so a small training set gets as many updates at each learning
+            # rate as one of min_updates batches per epoch
+            stretch = max(1.0, int(self.min_updates or 0) / n_batches)
+            epoch_limit = int(math.ceil(int(self.max_epochs) * stretch))
             self.epoch_limit_ = epoch_limit
-            # when small data raise the epoch limit, decay and patience stretch with it: the
-            # same total decay, and patience counted in the same number of updates
-            stretch = epoch_limit / int(self.max_epochs)
             gamma = float(self.lr_decay or 1.0) ** (1.0 / stretch)
             sched = torch.optim.lr_scheduler.ExponentialLR(opt, gamma=gamma)
-            patience = max(int(self.patience), int(round(self.patience * stretch)))
+            patience = int(math.ceil(int(self.patience) * stretch))
+            self.schedule_stretch_ = float(stretch)
             best, best_state, bad = math.inf, None, 0
             self.history_ = []
             self.best_epoch_ = 0

@@ -38,7 +38,7 @@ def _oof(data, model, n_jobs=2):
 
 def test_dask_cluster_gives_the_local_out_of_fold_predictions(data, cluster, monkeypatch):
     lstm = ev._models.make_model("lstm", seed=0, **LSTM_SMALL)
-    mlp = ev._models.make_model("mlp", seed=0, max_train_samples=3000)
+    mlp = ev._models.make_model("mlp", seed=0, max_train_samples=1500)
     monkeypatch.delenv(ev.ENV_DASK_SCHEDULER, raising=False)
     assert ev.dask_scheduler() is None
     local = {name: _oof(data, m) for name, m in (("lstm", lstm), ("mlp", mlp))}

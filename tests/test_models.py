@@ -263,7 +263,7 @@ def test_static_models_drop_weight0_rows_before_the_subsample():
 def test_lstm_stops_on_its_validation_loss_and_records_it():
     from intent.models import fit_history
     X, y, g = _sequences(n_seq=60, k=2, seed=2, min_len=15)
-    m = make_model("lstm", seed=0, batch_size=8, patience=2).fit(X, y, groups=g)
+    m = make_model("lstm", seed=0, batch_size=8, patience=2, min_updates=0).fit(X, y, groups=g)
     rec = fit_history(m)
     assert rec["hit_cap"] is False and rec["epoch_limit"] == 100
     assert rec["stopped_epoch"] == rec["epochs"] == len(rec["history"]) < 100
@@ -274,7 +274,7 @@ def test_lstm_stops_on_its_validation_loss_and_records_it():
     assert set(rec["history"][0]) == {"epoch", "train_loss", "val_loss"}
     # a bound below the stopping epoch is reached and recorded as such
     capped = fit_history(make_model("lstm", seed=0, batch_size=8, max_epochs=2,
-                                    patience=5).fit(X, y, groups=g))
+                                    patience=5, min_updates=0).fit(X, y, groups=g))
     assert capped["hit_cap"] is True and capped["epochs"] == capped["epoch_limit"] == 2
     # models without epochs
     assert fit_history(make_model("lc").fit(X, y))["hit_cap"] is None
@@ -301,3 +301,48 @@ def test_mlp_stops_on_its_validation_log_loss():
     assert capped["hit_cap"] is True and capped["epochs"] == 2
     # clone keeps the class and its parameters
     assert type(clone(clf)) is ValLossMLP
+
+
+def test_fit_records_reach_the_predictions_frame():
+    from intent.evaluate import cross_val_predict_sequences
+    from intent.simulate import simulate
+    data = simulate("coffee", seed=0, n_sequences=40).label()
+    p = cross_val_predict_sequences(make_model("lstm", seed=0, hidden_size=4, max_epochs=3,
+                                               patience=1, min_updates=0), data, "f5", n_folds=2, cache=False)
+    for info in p.attrs["infos"]:
+        assert 1 <= info["stopped_epoch"] <= 3 and info["epoch_limit"] == 3
+        if info["hit_cap"]:          # ran to the bound
+            assert info["stopped_epoch"] == info["epoch_limit"]
+        else:                        # early-stopped: the last epoch (patience 1) did not improve
+            assert info["best_epoch"] == info["stopped_epoch"] - 1
+        assert [h["epoch"] for h in info["history"]] == list(range(1, info["epochs"] + 1))
+        assert all(np.isfinite(h["val_loss"]) for h in info["history"])
+
+
+def test_fit_cached_loads_the_same_model_the_second_time(tmp_path):
+    from intent.models import fit_cached
+    X, y, g = _sequences(seed=6)
+    est = make_model("lstm", seed=0, **TINY)
+    a = fit_cached(est, X, y, groups=g, cache=tmp_path)
+    b = fit_cached(est, X, y, groups=g, cache=tmp_path)
+    assert b.fit_seconds_ == a.fit_seconds_            # loaded, not fitted again
+    np.testing.assert_allclose(a.predict_proba(X, groups=g), b.predict_proba(X, groups=g),
+                               atol=1e-7)
+    c = fit_cached(make_model("lstm", seed=1, **TINY), X, y, groups=g, cache=tmp_path)
+    assert c.fit_seconds_ != a.fit_seconds_            # other parameters: a new fit
+    assert not hasattr(est, "module_")                 # the given estimator stays unfitted
+
+
+def test_small_training_sets_stretch_the_schedule():
+    X, y, g = _sequences(n_seq=60, k=2, seed=2, min_len=15)
+    # 51 training sequences in batches of 8: 7 batches per epoch, below min_updates=21
+    m = make_model("lstm", seed=0, batch_size=8, max_epochs=4, patience=1,
+                   min_updates=21).fit(X, y, groups=g)
+    assert m.schedule_stretch_ == pytest.approx(3.0)
+    assert m.epoch_limit_ == 12
+    lrs = [h["lr"] for h in m.history_]
+    assert lrs[1] / lrs[0] == pytest.approx(0.8 ** (1 / 3), rel=1e-6)
+    if not m.hit_cap_:       # patience 1 x 3: three epochs without a gain
+        assert m.stopped_epoch_ == m.best_epoch_ + 3
+    big = make_model("lstm", seed=0, batch_size=8, max_epochs=4, min_updates=5).fit(X, y, groups=g)
+    assert big.schedule_stretch_ == 1.0 and big.epoch_limit_ == 4
