@@ -95,11 +95,11 @@ def lstm_throughput(data, feature_set="f5", seed=0) -> dict:
 def fit_summary(infos) -> dict:
     """Fits, epochs per fit and training throughput of a step, from its fit records."""
     infos = [i for i in infos if not i.get("one_class")]
-    ep = [int(i.get("epochs") or 0) for i in infos]
-    trained = [i for i in infos if i.get("epochs")]
+    trained = [i for i in infos if i.get("epochs")]      # fits that train by epochs
+    ep = [int(i["epochs"]) for i in trained]
     steps = sum(i["n_train_steps"] * i["epochs"] for i in trained)
     secs = sum(i["fit_seconds"] for i in trained)
-    return dict(n_fits=len(infos),
+    return dict(n_fits=len(infos), n_fits_with_epochs=len(trained),
                 epochs_per_fit=(dict(min=min(ep), median=float(np.median(ep)), max=max(ep))
                                 if trained else None),
                 fits_at_epoch_bound=sum(bool(i.get("hit_cap")) for i in trained),
