@@ -26,6 +26,7 @@ from pathlib import Path
 SCENARIOS = ("coffee", "waiter", "info")
 MODELS = ("lc", "rf", "mlp", "lstm", "engagement")
 FEATURE_SETS = ("f1", "f2", "f3", "f4", "f5", "f6")
+MAX_LISTED = 15   # engagements printed by replay (all are written to --out)
 
 
 class CLIError(Exception):
@@ -112,6 +113,21 @@ def build_parser() -> argparse.ArgumentParser:
                          "on everything)")
     tr.add_argument("--max-epochs", type=_pos_int, default=None, metavar="N",
                     help="LSTM only: maximum training epochs (default: the model's)")
+    op = tr.add_argument_group("operating point and calibration (chosen on held-out "
+                               "training sequences, stored in the model file)")
+    op.add_argument("--validation", type=_fraction, default=0.2, metavar="F",
+                    help="fraction of the training sequences (by person when the data have a "
+                         "person column) held out to calibrate and choose the threshold; the "
+                         "model is fitted on the rest (default 0.2; 0: fit on everything, no "
+                         "calibration, threshold only with --operating-point fixed=T)")
+    op.add_argument("--operating-point", default="recall=0.95", metavar="RULE",
+                    help="how the engagement threshold is chosen on the validation sequences: "
+                         "recall=R (highest threshold with sequence recall >= R; default "
+                         "recall=0.95), precision=P (lowest threshold with sequence precision "
+                         ">= P) or fixed=T (e.g. fixed=0.86, the paper's)")
+    op.add_argument("--calibration", choices=("isotonic", "platt", "none"), default="isotonic",
+                    help="calibrate the probabilities on the validation sequences (default "
+                         "isotonic; platt: logistic on the logit; none: raw probabilities)")
     _add_data_options(tr)
 
     rp = sub.add_parser(
@@ -123,9 +139,10 @@ def build_parser() -> argparse.ArgumentParser:
                          f"scenario ({', '.join(SCENARIOS)}) to simulate and replay")
     rp.add_argument("--model", required=True, type=Path, metavar="PATH",
                     help="model file written by `python -m intent train`")
-    rp.add_argument("--threshold", type=_probability, default=0.86, metavar="P",
-                    help="probability at or above which the robot engages (default 0.86, the "
-                         "paper's operating point)")
+    rp.add_argument("--threshold", type=_probability, default=None, metavar="P",
+                    help="probability at or above which the robot engages (default: the "
+                         "operating point stored in the model file at training time; 0.86, "
+                         "the paper's, for a model file without one)")
     rp.add_argument("--release-threshold", type=_probability, default=None, metavar="P",
                     help="hysteresis: stay engaged while p >= this (default threshold - 0.1)")
     rp.add_argument("--min-hold-s", type=_nonneg, default=1.0, metavar="S",
@@ -172,6 +189,8 @@ def cmd_train(args) -> int:
     from .features import feature_matrix
     from .modelio import ModelBundle, save_model
     from .models import make_model
+    from .operating import (OperatingRule, choose_operating_point, fit_calibration, parse_rule,
+                            validation_split)
 
     if args.out.exists() and args.out.is_dir():
         raise CLIError(f"--out {args.out} is a directory; give a file name like model.pt")
@@ -201,32 +220,122 @@ def cmd_train(args) -> int:
         if args.model != "lstm":
             raise CLIError("--max-epochs applies to --model lstm only")
         params["max_epochs"] = args.max_epochs
+    try:
+        rule = parse_rule(args.operating_point)
+    except ValueError as exc:
+        raise CLIError(f"--operating-point: {exc}") from None
+    fit_data, val = train, None
+    if args.validation > 0:
+        fit_ids, val_ids, unit = validation_split(train, args.validation, seed=args.seed)
+        val = train.subset(val_ids)
+        if val.sequences["label"].nunique() < 2:
+            raise CLIError(f"the validation split ({len(val_ids)} sequences) holds only one "
+                           "class: too few sequences to choose a threshold; give more data or "
+                           "--validation 0 --operating-point fixed=0.86")
+        fit_data = train.subset(fit_ids)
+        print(f"validation: {len(val.sequences)} of {len(train.sequences)} training sequences "
+              f"held out by {unit} ({int(val.sequences['label'].sum())} positive) to "
+              f"calibrate and choose the threshold")
+    elif rule.kind != "fixed":
+        print("validation: none (--validation 0): no calibration and no threshold chosen; "
+              "replay will use the paper's 0.86 unless given --threshold")
     est = make_model(args.model, seed=args.seed, **params)
-    X = feature_matrix(train.samples, args.features)
-    y = train.samples["interacts"].to_numpy()
-    g = train.samples["sequence_id"].to_numpy()
+    X = feature_matrix(fit_data.samples, args.features)
+    y = fit_data.samples["interacts"].to_numpy()
+    g = fit_data.samples["sequence_id"].to_numpy()
     t1 = time.perf_counter()
-    w = train.samples["scored"].to_numpy(float) if "scored" in train.samples else None
-    est.fit(X, y, groups=g, sample_weight=w)   # history samples: out of the loss
+    w = fit_data.samples["scored"].to_numpy(float) if "scored" in fit_data.samples else None
+    with _epoch_bar(est):
+        est.fit(X, y, groups=g, sample_weight=w)   # history samples: out of the loss
     fit_s = time.perf_counter() - t1
     metrics = {"fit_seconds": fit_s}
-    bundle = ModelBundle(est, args.features, data.rate_hz, metadata={})
+    meta: dict = {}
+    bundle = ModelBundle(est, args.features, data.rate_hz, metadata=meta)
+    if val is not None:
+        raw = predictions_frame(val, bundle.predict_proba(val.samples))
+        if args.calibration != "none":
+            try:
+                cal = fit_calibration(raw, args.calibration)
+            except ValueError as exc:
+                raise CLIError(f"--calibration {args.calibration}: {exc}") from None
+            meta["calibration"] = cal.to_dict()
+            print(f"calibration: {cal.method} on {cal.n_samples} scored samples of "
+                  f"{cal.n_sequences} sequences; Brier score {cal.brier_before:.4f} raw -> "
+                  f"{cal.brier_after:.4f} calibrated (on those same samples)")
+        pred_val = predictions_frame(val, bundle.predict_proba(val.samples))
+        meta["operating_point"] = choose_operating_point(pred_val, val.sequences, rule)
+    elif rule.kind == "fixed":
+        meta["operating_point"] = {"threshold": rule.value, "rule": str(rule),
+                                   "rule_kind": "fixed", "rule_value": rule.value,
+                                   "n_sequences": 0}
     if test is not None:
         p = bundle.predict_proba(test.samples)
         pred = predictions_frame(test, p)
         metrics.update(holdout_fraction=args.holdout, holdout_sequences=len(test.sequences),
                        holdout_pooled_auroc=pooled_auroc(pred),
                        holdout_mean_bin_auroc=mean_bin_auroc(pred))
+        if "operating_point" in meta:
+            at = choose_operating_point(pred, test.sequences,
+                                        OperatingRule("fixed", meta["operating_point"]
+                                                      ["threshold"]))
+            metrics.update({f"holdout_{k}": at[k] for k in
+                            ("precision", "recall", "fpr", "advance_time_s")})
+    metrics.update(fit_sequences=len(fit_data.sequences),
+                   validation_sequences=0 if val is None else len(val.sequences))
     save_model(bundle, args.out, training_data=train, metrics=metrics, model_name=args.model,
                extra={"data": str(args.data), "seed": args.seed})
-    print(f"trained {args.model} on {args.features} ({len(train.sequences)} sequences, "
-          f"{len(train.samples)} samples) in {fit_s:.1f} s")
+    print(f"trained {args.model} on {args.features} ({len(fit_data.sequences)} sequences, "
+          f"{len(fit_data.samples)} samples) in {fit_s:.1f} s")
+    op = meta.get("operating_point")
+    if op is not None:
+        if op.get("n_sequences"):
+            print(f"operating point: threshold {op['threshold']:.3f} ({op['rule']}"
+                  f"{'' if op.get('target_met', True) else '; target NOT reached, highest precision taken'}"
+                  f"); on the {op['n_sequences']} validation sequences: precision "
+                  f"{_f(op['precision'])}, recall {_f(op['recall'])}, FPR {_f(op['fpr'])}, "
+                  f"advance {_f(op['advance_time_s'], 2)} s")
+        else:
+            print(f"operating point: threshold {op['threshold']:.3f} ({op['rule']}; not "
+                  "validated)")
     if test is not None:
         print(f"held-out ({len(test.sequences)} sequences): pooled AUROC "
               f"{metrics['holdout_pooled_auroc']:.3f}, mean per-bin AUROC "
-              f"{metrics['holdout_mean_bin_auroc']:.3f}")
+              f"{metrics['holdout_mean_bin_auroc']:.3f}"
+              + (f"; at the threshold: precision {_f(metrics['holdout_precision'])}, recall "
+                 f"{_f(metrics['holdout_recall'])}" if "holdout_recall" in metrics else ""))
     print(f"wrote {args.out}")
     return 0
+
+
+def _f(v, nd: int = 3) -> str:
+    return "n/a" if v is None or not math.isfinite(v) else f"{v:.{nd}f}"
+
+
+class _epoch_bar:
+    """Context: a tqdm bar over the LSTM's epochs (terminal only), via its epoch_callback."""
+
+    def __init__(self, est):
+        self.est = est
+        self.bar = None
+
+    def __enter__(self):
+        from .progress import bar, progress_enabled
+
+        if hasattr(self.est, "max_epochs") and progress_enabled():
+            self.bar = bar(total=None, desc="train", unit="epoch")
+
+            def cb(epoch, limit, tr_loss, va_loss):
+                self.bar.total = limit
+                self.bar.set_postfix(loss=f"{tr_loss:.4f}", val=f"{va_loss:.4f}")
+                self.bar.update(1)
+            self.est.epoch_callback = cb
+        return self
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.close()
+            del self.est.epoch_callback      # not pickled into the model file
+        return False
 
 
 def _advance_times(events, sequences, tracks_ids_dtype=None):
@@ -260,14 +369,18 @@ def cmd_replay(args) -> int:
     ds = _load(args.recording, args, bundle.rate_hz)
     tracks = ds.tracks
     bundle.check_data(tracks, source=f"recording {args.recording}")
-    if args.release_threshold is not None and args.release_threshold > args.threshold:
-        raise CLIError(f"--release-threshold {args.release_threshold} is above --threshold "
-                       f"{args.threshold}")
-    pred = IntentionPredictor(bundle, on_bad_time=args.on_bad_time)
-    policy = ReactionPolicy(args.threshold, release_threshold=args.release_threshold,
+    threshold, source = bundle.threshold(args.threshold)
+    if args.threshold is not None:
+        source = "--threshold"
+    if args.release_threshold is not None and args.release_threshold > threshold:
+        raise CLIError(f"--release-threshold {args.release_threshold} is above the threshold "
+                       f"{threshold} ({source})")
+    pred = IntentionPredictor(bundle, on_bad_time=args.on_bad_time, threshold=threshold)
+    pred.threshold_source = source
+    policy = ReactionPolicy(release_threshold=args.release_threshold, model=pred,
                             min_hold_s=args.min_hold_s, irreversible=args.irreversible)
     t0 = time.perf_counter()
-    frames, events = replay(tracks, pred, policy)
+    frames, events = replay(tracks, pred, policy, progress=True)
     wall = time.perf_counter() - t0
     events = events.copy()
     events["advance_s"] = _advance_times(events, ds.data.sequences)
@@ -277,8 +390,11 @@ def cmd_replay(args) -> int:
     print(f"replayed {args.recording}: {n_frames} frames over {duration:.1f} s of recording in "
           f"{wall:.2f} s ({pred.stats['person_observations'] / max(wall, 1e-9):,.0f} "
           "person-updates/s)")
+    cal = bundle.calibration
     print(f"model: {bundle.metadata.get('model_name')} on {bundle.feature_set} at "
-          f"{bundle.rate_hz:g} Hz; threshold {args.threshold}"
+          f"{bundle.rate_hz:g} Hz; probabilities "
+          f"{'calibrated (' + cal.method + ')' if cal is not None else 'raw (no calibration stored)'}")
+    print(f"threshold: {policy.threshold:.3f} from {source}"
           f"{' (irreversible)' if args.irreversible else ''}")
     print(f"people seen: {tracks['track_id'].nunique()} tracks, "
           f"{pred.stats['sequences_started']} sequences in the social space "
@@ -290,15 +406,33 @@ def cmd_replay(args) -> int:
     n_int = int(np.isfinite(ds.data.sequences["t_interaction"]).sum()) \
         if "t_interaction" in ds.data.sequences else 0
     print(f"engagements: {len(eng)}; interactions in the recording: {n_int}")
-    for e in eng.itertuples(index=False):
+    if n_int and "label" in ds.data.sequences:
+        from .online import engagement_summary
+
+        es = engagement_summary(events, ds.data.sequences)
+        print(f"  precision {_f(es['precision'])} ({es['engaged_interacting']} of "
+              f"{es['engaged_sequences']} engaged sequences end in an interaction); recall "
+              f"{_f(es['recall'])} ({es['anticipated']} of {es['interactions']} interactions "
+              f"engaged at or before their start; {es['late']} only after)"
+              + (f"; {es['unmatched_engagements']} engagements outside every offline sequence"
+                 if es["unmatched_engagements"] else ""))
+    elif not len(eng):
+        print(f"  no probability reached the threshold {policy.threshold:.3f}: highest "
+              f"{_f(float(frames['probability'].max()) if len(frames) else float('nan'))}")
+    show = eng.drop_duplicates("track_id") if len(eng) else eng   # first per track
+    for e in show.head(MAX_LISTED).itertuples(index=False):
         adv = "" if not np.isfinite(e.advance_s) else f", {e.advance_s:.1f} s before the " \
                                                      "interaction"
         print(f"  t={e.t:9.2f} s engage {e.track_id!s:>8} p={e.probability:.2f} "
               f"at {e.distance_m:.2f} m{adv}")
-    adv = eng["advance_s"].to_numpy(float)
+    if len(eng) > min(len(show), MAX_LISTED):
+        print(f"  ... {len(eng) - min(len(show), MAX_LISTED)} more engagements (first of each "
+              f"track listed; all in --out)")
+    adv = eng.drop_duplicates("track_id")["advance_s"].to_numpy(float) if len(eng) else []
     if np.isfinite(adv).any():
-        print(f"advance time over {int(np.isfinite(adv).sum())} engagements of interacting "
-              f"people: mean {np.nanmean(adv):.2f} s, min {np.nanmin(adv):.2f} s")
+        print(f"advance time (first engagement of each interacting track, "
+              f"{int(np.isfinite(adv).sum())} tracks): mean {np.nanmean(adv):.2f} s, min "
+              f"{np.nanmin(adv):.2f} s")
     prob_path = args.probabilities
     if prob_path is None and args.out is not None:
         prob_path = args.out.with_name(args.out.stem + ".probabilities.csv")

@@ -142,7 +142,9 @@ class ModelBundle:
     feature_set : name of the feature set (``"f1"`` .. ``"f6"``) the estimator was trained on.
     rate_hz : sample rate (Hz) of the resampled sequences it was trained on.
     social_radius_m, max_gap_s : segmentation parameters (m, s) of its training data.
-    metadata : everything else (model name, params, scaler, training summary, metrics, versions).
+    metadata : everything else (model name, params, scaler, training summary, metrics, versions;
+        ``calibration`` and ``operating_point`` when chosen at training time, see
+        `intent.operating`).
     """
 
     estimator: Any
@@ -206,11 +208,47 @@ class ModelBundle:
                 f"Train a model on a feature set the data supports (f1 or f3 need positions only)"
             )
 
-    def predict_proba(self, samples: Any) -> np.ndarray:
+    @property
+    def calibration(self):
+        """The `intent.operating.Calibration` stored in the model file (None: raw
+        probabilities)."""
+        from .operating import Calibration
+
+        return Calibration.from_dict(self.metadata.get("calibration"))
+
+    @property
+    def operating_point(self) -> dict | None:
+        """The operating point chosen at training time (``threshold``, ``rule``, validation
+        ``precision, recall, fpr, advance_time_s`` ...), or None for a model without one."""
+        op = self.metadata.get("operating_point")
+        return dict(op) if op else None
+
+    def threshold(self, given: float | None = None) -> tuple[float, str]:
+        """``(threshold, where it came from)``: ``given`` when not None, else the stored
+        operating point, else the paper's 0.86."""
+        from .operating import PAPER_THRESHOLD
+
+        if given is not None:
+            return float(given), "given by the caller"
+        op = self.operating_point
+        if op and op.get("threshold") is not None:
+            return float(op["threshold"]), (
+                f"model file: {op.get('rule', 'stored operating point')} on "
+                f"{op.get('n_sequences', '?')} held-out training sequences")
+        return PAPER_THRESHOLD, ("the paper's operating point (the model file stores none; "
+                                 "retrain with `python -m intent train` to choose one)")
+
+    def calibrate(self, p: Any) -> np.ndarray:
+        """Apply the stored calibration to raw probabilities ``p`` (identity without one)."""
+        cal = self.calibration
+        return np.asarray(p, float) if cal is None else cal(p)
+
+    def predict_proba(self, samples: Any, *, calibrated: bool = True) -> np.ndarray:
         """Probability of interaction (n,) for a segmented sample table (rows of `segment`).
 
         Checks that ``samples`` holds the needed columns, builds the feature matrix and passes
-        ``groups = samples["sequence_id"]`` to sequence models.
+        ``groups = samples["sequence_id"]`` to sequence models. With ``calibrated`` (default)
+        the stored calibration, if any, is applied.
         """
         from .features import feature_matrix
 
@@ -224,7 +262,8 @@ class ModelBundle:
                 p = self.estimator.predict_proba(X, groups=groups)
             except TypeError:
                 p = self.estimator.predict_proba(X)
-        return np.asarray(p)[:, 1]
+        p = np.asarray(p)[:, 1]
+        return self.calibrate(p) if calibrated else p
 
 
 def _scaler_summary(estimator: Any) -> dict[str, Any] | None:

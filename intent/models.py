@@ -472,6 +472,8 @@ class LSTMClassifier(ClassifierMixin, BaseEstimator):
                 sched.step()
                 self.history_.append(dict(epoch=epoch, train_loss=tr_loss, val_loss=va_loss,
                                           seconds=time.perf_counter() - te))
+                if getattr(self, "epoch_callback", None) is not None:  # progress (CLI)
+                    self.epoch_callback(epoch, epoch_limit, tr_loss, va_loss)
                 if va_loss < best - self.min_delta:
                     best, bad, self.best_epoch_ = va_loss, 0, epoch
                     best_state = copy.deepcopy(self.module_.state_dict())

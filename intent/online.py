@@ -61,6 +61,8 @@ __all__ = [
     "replay",
     "frames_of",
     "busy_window",
+    "engagement_table",
+    "engagement_summary",
     "plot_filmstrip",
     "ssl_over_days",
 ]
@@ -389,6 +391,11 @@ class IntentionPredictor:
     velocity_tau_s : time constant of the causal velocity filter (s), feature set f6.
     dtype : float type of the LSTM arithmetic (float32 like torch, or float64).
     capacity : initial number of track slots (grows as needed).
+    calibrated : apply the model file's calibration (`intent.operating`) to every probability,
+        as `ModelBundle.predict_proba` does (default True; no effect without one).
+    threshold : the engagement threshold this predictor's probabilities are meant for; None
+        (default) takes the model file's operating point (else the paper's 0.86). See
+        ``threshold`` and ``threshold_source``; `ReactionPolicy(model=predictor)` uses them.
 
     Behaviour (documented choices)
     ------------------------------
@@ -412,8 +419,10 @@ class IntentionPredictor:
                  rate_hz: float | None = None, social_radius_m: float | None = None,
                  max_gap_s: float | None = None, on_bad_time: str = "drop",
                  record_steps: bool = False, velocity_tau_s: float = VELOCITY_TAU_S,
-                 dtype: Any = np.float32, capacity: int = 64):
+                 dtype: Any = np.float32, capacity: int = 64, calibrated: bool = True,
+                 threshold: float | None = None):
         from .modelio import ModelBundle, load_model
+        from .operating import PAPER_THRESHOLD
 
         if isinstance(model, (str, os.PathLike)):
             model = load_model(model, feature_set=feature_set)
@@ -435,6 +444,15 @@ class IntentionPredictor:
                 rate_hz = DEFAULT_RATE_HZ
         if on_bad_time not in ("drop", "raise"):
             raise ValueError(f"on_bad_time must be 'drop' or 'raise', got {on_bad_time!r}")
+        if self.bundle is not None:
+            self.calibration = self.bundle.calibration if calibrated else None
+            self.threshold, self.threshold_source = self.bundle.threshold(threshold)
+        else:
+            self.calibration = None
+            self.threshold, self.threshold_source = (
+                (float(threshold), "given by the caller") if threshold is not None
+                else (PAPER_THRESHOLD, "the paper's operating point (a bare estimator "
+                                       "carries none)"))
         self.estimator = estimator
         self.feature_set = get_feature_set(feature_set)
         self.rate_hz = float(rate_hz)
@@ -720,6 +738,8 @@ class IntentionPredictor:
                 ghy = lu + w * (chy[m] - lu)
             X = self._features(ss, g, gx, gy, gty, ghy)
             p = self.engine.step(X, ss)
+            if self.calibration is not None:
+                p = self.calibration(p)
             self._prob[ss] = p
             if isinstance(m, slice):
                 peak = p.copy() if r == 0 else np.maximum(peak, p)
@@ -835,16 +855,21 @@ def frames_of(tracks: pd.DataFrame) -> Iterable[tuple[float, pd.DataFrame]]:
 
 
 def replay(tracks: pd.DataFrame, predictor: IntentionPredictor,
-           policy: "ReactionPolicy | None" = None, *, keep_frames: bool = True
-           ) -> tuple[pd.DataFrame, pd.DataFrame]:
+           policy: "ReactionPolicy | None" = None, *, keep_frames: bool = True,
+           progress: bool = False) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Feed a recording frame by frame through ``predictor`` (and ``policy``).
 
     Returns ``(frames, events)``: ``frames`` has one row per (frame, active track):
     ``t, track_id, sequence_key, probability, distance_m`` (empty when ``keep_frames`` is
-    False); ``events`` is the policy's event table (empty without a policy).
+    False); ``events`` is the policy's event table (empty without a policy). ``progress``: a
+    tqdm bar over the frames when stderr is a terminal (`intent.progress`).
     """
+    from .progress import bar
+
     rows_t, rows_id, rows_key, rows_p, rows_d = [], [], [], [], []
-    for t, persons in frames_of(tracks):
+    n_frames = int(tracks["t"].nunique()) if progress else None
+    for t, persons in bar(frames_of(tracks), total=n_frames, desc="replay", unit="frame",
+                          enabled=progress):
         predictor.update(t, persons)
         fr = predictor.last_frame
         if policy is not None:
@@ -914,11 +939,30 @@ class ReactionPolicy:
     ``engage`` and the decision is never withdrawn; a ``release`` with reason
     ``"sequence_ended"`` follows only when the sequence ends. `attended` is then the closest
     decided person.
+
+    The threshold: ``threshold`` when given; else, with ``model`` (a `ModelBundle` or an
+    `IntentionPredictor`), the operating point stored in the model file at training time;
+    else the paper's 0.86. ``threshold_source`` says which; ``describe()`` prints it (and
+    ``verbose=True`` prints it at construction).
     """
 
-    def __init__(self, threshold: float = 0.86, *, release_threshold: float | None = None,
+    def __init__(self, threshold: float | None = None, *, release_threshold: float | None = None,
                  min_hold_s: float = 1.0, switch_margin_m: float = 0.25,
-                 irreversible: bool = False, inclusive: bool | None = None):
+                 irreversible: bool = False, inclusive: bool | None = None,
+                 model: Any = None, verbose: bool = False):
+        from .operating import PAPER_THRESHOLD
+
+        if model is not None and hasattr(model, "threshold_source"):   # an IntentionPredictor
+            threshold, source = ((float(threshold), "given by the caller")
+                                 if threshold is not None
+                                 else (model.threshold, model.threshold_source))
+        elif model is not None:                                          # a ModelBundle
+            threshold, source = model.threshold(threshold)
+        elif threshold is not None:
+            source = "given by the caller"
+        else:
+            threshold, source = PAPER_THRESHOLD, "the paper's operating point (no model given)"
+        self.threshold_source = source
         threshold = float(threshold)
         if not 0.0 <= threshold <= 1.0:
             raise ValueError(f"threshold must be a probability in [0, 1], got {threshold}")
@@ -945,6 +989,15 @@ class ReactionPolicy:
         self._decided: dict = {}               # irreversible: key -> (track_id, t)
         self._last = {}                        # track_id -> (p, d, key)
         self._t = None
+        log.info("reaction policy: %s", self.describe())
+        if verbose:
+            print(self.describe())
+
+    def describe(self) -> str:
+        """One line: the threshold in use and where it came from."""
+        mode = "irreversible" if self.irreversible else (
+            f"release below {self.release_threshold:.3g}, hold {self.min_hold_s:g} s")
+        return f"threshold {self.threshold:.3g} ({self.threshold_source}); {mode}"
 
     def _above(self, p: float) -> bool:
         return p >= self.threshold if self.inclusive else p > self.threshold
@@ -1602,6 +1655,77 @@ class SelfSupervisedCollector:
 # ------------------------------------------------------------------------------------------
 # helpers for the deployment notebook (07-deployment)
 # ------------------------------------------------------------------------------------------
+
+def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
+                     tol_s: float = 0.5) -> pd.DataFrame:
+    """Per sequence of ``sequences`` (a `LabelledData.sequences`): was it engaged, when, and
+    was that before the interaction.
+
+    Each ``engage`` event of ``events`` (from `replay`) is matched to the sequence of the same
+    track whose span ``[t_start - tol_s, t_end + tol_s]`` holds it. Columns: ``sequence_id,
+    track_id, label, t_start, t_interaction, n_engagements, t_first_engage`` (s, NaN if never),
+    ``engaged`` (bool), ``in_advance`` (engaged at or before the interaction), ``advance_s``
+    (``t_interaction - t_first_engage``, s). ``.attrs["unmatched_engagements"]`` counts engage
+    events no sequence holds (online segmentation starting a sequence the offline one cut).
+    """
+    seqs = sequences
+    eng = events[events["kind"] == "engage"] if len(events) else events
+    first = np.full(len(seqs), np.nan)
+    count = np.zeros(len(seqs), dtype=int)
+    by_track: dict = {}
+    for i, (tid, a, b) in enumerate(zip(seqs["track_id"].astype(str), seqs["t_start"],
+                                         seqs["t_end"])):
+        by_track.setdefault(tid, []).append((a - tol_s, b + tol_s, i))
+    unmatched = 0
+    for tid, t in zip(eng["track_id"].astype(str) if len(eng) else [],
+                      eng["t"].to_numpy(float) if len(eng) else []):
+        hit = [i for a, b, i in by_track.get(tid, []) if a <= t <= b]
+        if not hit:
+            unmatched += 1
+            continue
+        i = hit[0]
+        count[i] += 1
+        first[i] = t if not np.isfinite(first[i]) else min(first[i], t)
+    t_int = (seqs["t_interaction"].to_numpy(float) if "t_interaction" in seqs
+             else np.full(len(seqs), np.nan))
+    out = pd.DataFrame({
+        "sequence_id": seqs["sequence_id"].to_numpy(), "track_id": seqs["track_id"].to_numpy(),
+        "label": seqs["label"].to_numpy(int), "t_start": seqs["t_start"].to_numpy(float),
+        "t_interaction": t_int, "n_engagements": count, "t_first_engage": first,
+        "engaged": count > 0,
+        "in_advance": (count > 0) & np.isfinite(t_int) & (first <= t_int + 1e-9),
+        "advance_s": t_int - first,
+    })
+    out.attrs["unmatched_engagements"] = unmatched
+    return out
+
+
+def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame) -> dict:
+    """The robot's engagements scored against the true interactions of a recording.
+
+    From :func:`engagement_table`: ``n_engagements`` (engage events), ``engaged_sequences``,
+    ``engaged_interacting`` (engaged sequences ending in an interaction), ``precision`` (their
+    share of the engaged sequences), ``interactions``, ``anticipated`` (interactions engaged at
+    or before their start), ``recall`` (anticipated / interactions), ``late`` (engaged only
+    after the interaction started), ``mean_advance_s`` (over the anticipated), and
+    ``unmatched_engagements``. Precision/recall are NaN when undefined.
+    """
+    tab = engagement_table(events, sequences)
+    eng = tab[tab["engaged"]]
+    pos = tab[tab["label"] == 1]
+    n_eng_pos = int((eng["label"] == 1).sum())
+    ant = pos[pos["in_advance"]]
+    return {
+        "n_engagements": int(tab["n_engagements"].sum() + tab.attrs["unmatched_engagements"]),
+        "engaged_sequences": int(len(eng)), "engaged_interacting": n_eng_pos,
+        "precision": n_eng_pos / len(eng) if len(eng) else float("nan"),
+        "interactions": int(len(pos)), "anticipated": int(len(ant)),
+        "recall": len(ant) / len(pos) if len(pos) else float("nan"),
+        "late": int((pos["engaged"] & ~pos["in_advance"]).sum()),
+        "mean_advance_s": float(ant["advance_s"].mean()) if len(ant) else float("nan"),
+        "unmatched_engagements": int(tab.attrs["unmatched_engagements"]),
+    }
+
 
 def busy_window(tracks: pd.DataFrame, data, *, length_s: float = 20.0,
                 social_radius_m: float = DEFAULT_SOCIAL_RADIUS_M) -> tuple[float, float]:

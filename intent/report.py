@@ -779,6 +779,11 @@ def _remove(*paths: Path) -> None:
             pass
 
 
+#: papermill's tqdm bar over the cells of each notebook (the fit grid is cells of 02-06): set
+#: by `run_all` from the runner's own terminal before the kernels' environment is set.
+_CELL_PROGRESS = False
+
+
 def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
                  timeout: int = CELL_TIMEOUT_S) -> NotebookResult:
     """Execute one notebook and export it; raises nothing, returns the result."""
@@ -797,7 +802,7 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
     t0 = time.perf_counter()
     try:
         pm.execute_notebook(str(nb_path), str(executed), parameters=params, kernel_name="python3",
-                            progress_bar=False, cwd=str(nb_path.parent),
+                            progress_bar=_CELL_PROGRESS, cwd=str(nb_path.parent),
                             request_save_on_cell_execute=False, execution_timeout=timeout,
                             # the kernel's own log (e.g. ipykernel's TCP notice) off the console
                             extra_arguments=["--IPKernelApp.log_level=CRITICAL"])
@@ -877,6 +882,10 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
                   "MPLBACKEND": "module://matplotlib_inline.backend_inline",
                   "PYTHONWARNINGS": os.environ.get("PYTHONWARNINGS",
                                                    "ignore::DeprecationWarning")}
+    global _CELL_PROGRESS
+    from .progress import progress_enabled
+
+    _CELL_PROGRESS = progress_enabled()   # terminal only: not CI, not redirected, not papermill
     saved = {k: os.environ.get(k) for k in kernel_env}
     os.environ.update(kernel_env)
     try:

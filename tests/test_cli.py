@@ -127,3 +127,58 @@ def test_replay_simulated_kinect_json(trained, capsys):
     sim.tracks.drop(columns=["torso_yaw", "head_yaw"]).to_csv(d / "pos.csv", index=False)
     assert main(["replay", str(d / "pos.csv"), "--model", str(model)]) == 1
     assert "needs torso_yaw, head_yaw" in capsys.readouterr().err
+
+
+def test_train_stores_operating_point_and_replay_uses_it(trained, capsys):
+    d, out = trained
+    meta = read_metadata(out)
+    op, cal = meta["operating_point"], meta["calibration"]
+    assert op["rule"] == "highest threshold with sequence recall >= 0.95"
+    assert op["recall"] >= 0.95 and 0 < op["threshold"] < 1
+    assert op["n_sequences"] == meta["metrics"]["validation_sequences"] == 6
+    assert meta["metrics"]["fit_sequences"] == 24
+    assert cal["method"] == "isotonic" and cal["brier_after"] <= cal["brier_before"]
+    capsys.readouterr()
+    assert main(["replay", "waiter", "--n-sequences", "12", "--seed", "3", "--model",
+                 str(out)]) == 0
+    text = capsys.readouterr().out
+    assert f"threshold: {op['threshold']:.3f} from model file: highest threshold" in text
+    assert "probabilities calibrated (isotonic)" in text
+    assert "precision" in text and "recall" in text
+    assert main(["replay", "waiter", "--n-sequences", "12", "--seed", "3", "--model",
+                 str(out), "--threshold", "0.99"]) == 0
+    assert "threshold: 0.990 from --threshold" in capsys.readouterr().out
+
+
+def test_train_rules_and_refusals(tmp_path, capsys):
+    out = tmp_path / "m.pt"
+    assert main(["train", "waiter", "--n-sequences", "40", "--model", "lc", "--features", "f3",
+                 "--operating-point", "fixed=0.86", "--calibration", "platt",
+                 "--out", str(out)]) == 0
+    meta = read_metadata(out)
+    assert meta["operating_point"]["threshold"] == 0.86
+    assert meta["calibration"]["method"] == "platt"
+    assert main(["train", "waiter", "--n-sequences", "40", "--model", "lc", "--features", "f3",
+                 "--operating-point", "f1=0.5", "--out", str(out)]) == 1
+    assert "--operating-point" in capsys.readouterr().err
+    assert main(["train", "waiter", "--n-sequences", "40", "--model", "lc", "--features", "f3",
+                 "--validation", "0", "--out", str(out)]) == 0
+    assert "no calibration and no threshold chosen" in capsys.readouterr().out
+    assert "operating_point" not in read_metadata(out)
+
+
+def test_progress_only_in_a_terminal(monkeypatch):
+    from intent.progress import bar, progress_enabled
+
+    class Tty:
+        def isatty(self):
+            return True
+    for k in ("TQDM_DISABLE", "CI", "INTENT_HEADLESS"):
+        monkeypatch.delenv(k, raising=False)
+    assert progress_enabled(Tty()) and not progress_enabled(open(os.devnull, "w"))
+    monkeypatch.setenv("CI", "true")
+    assert not progress_enabled(Tty())                    # CI logs
+    monkeypatch.delenv("CI")
+    monkeypatch.setenv("TQDM_DISABLE", "1")               # the report's notebook kernels
+    assert not progress_enabled(Tty())
+    assert bar(range(3)).disable                         # pytest: stderr is no terminal
