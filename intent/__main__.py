@@ -189,8 +189,8 @@ def cmd_train(args) -> int:
     from .features import feature_matrix
     from .modelio import ModelBundle, save_model
     from .models import make_model
-    from .operating import (OperatingRule, choose_operating_point, fit_calibration, parse_rule,
-                            validation_split)
+    from .operating import (OperatingRule, calibrate_and_choose, choose_operating_point,
+                            parse_rule, validation_split)
 
     if args.out.exists() and args.out.is_dir():
         raise CLIError(f"--out {args.out} is a directory; give a file name like model.pt")
@@ -252,18 +252,15 @@ def cmd_train(args) -> int:
     meta: dict = {}
     bundle = ModelBundle(est, args.features, data.rate_hz, metadata=meta)
     if val is not None:
-        raw = predictions_frame(val, bundle.predict_proba(val.samples))
-        if args.calibration != "none":
-            try:
-                cal = fit_calibration(raw, args.calibration)
-            except ValueError as exc:
-                raise CLIError(f"--calibration {args.calibration}: {exc}") from None
-            meta["calibration"] = cal.to_dict()
+        try:
+            calibrate_and_choose(bundle, val, rule, args.calibration)
+        except ValueError as exc:
+            raise CLIError(f"--calibration {args.calibration}: {exc}") from None
+        cal = bundle.calibration
+        if cal is not None:
             print(f"calibration: {cal.method} on {cal.n_samples} scored samples of "
                   f"{cal.n_sequences} sequences; Brier score {cal.brier_before:.4f} raw -> "
                   f"{cal.brier_after:.4f} calibrated (on those same samples)")
-        pred_val = predictions_frame(val, bundle.predict_proba(val.samples))
-        meta["operating_point"] = choose_operating_point(pred_val, val.sequences, rule)
     elif rule.kind == "fixed":
         meta["operating_point"] = {"threshold": rule.value, "rule": str(rule),
                                    "rule_kind": "fixed", "rule_value": rule.value,

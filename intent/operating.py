@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["Calibration", "fit_calibration", "validation_split", "OperatingRule",
-           "parse_rule", "choose_operating_point", "brier_score", "reliability_table",
+           "parse_rule", "choose_operating_point", "calibrate_and_choose", "brier_score", "reliability_table",
            "CALIBRATION_METHODS", "DEFAULT_RULE", "PAPER_THRESHOLD"]
 
 CALIBRATION_METHODS = ("isotonic", "platt")
@@ -261,3 +261,23 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
         "sequence_auroc": _num(sm.auroc),
     }
 
+
+
+def calibrate_and_choose(bundle, val, rule: OperatingRule | str = DEFAULT_RULE,
+                         calibration: str | None = "isotonic") -> dict:
+    """On held-out ``val`` (a `LabelledData`): fit ``calibration`` (None / "none": keep raw)
+    to ``bundle``'s probabilities, store it in ``bundle.metadata["calibration"]``, then choose
+    the threshold by ``rule`` on the calibrated probabilities and store it in
+    ``bundle.metadata["operating_point"]``. Returns the operating point. The threshold is chosen
+    on the same samples the calibration was fitted on (calibration is monotone: it changes the
+    scale of the threshold, not which sequences cross it, apart from ties)."""
+    from .evaluate import predictions_frame
+
+    bundle.metadata.pop("calibration", None)
+    if calibration not in (None, "none"):
+        raw = predictions_frame(val, bundle.predict_proba(val.samples))
+        bundle.metadata["calibration"] = fit_calibration(raw, calibration).to_dict()
+    pred = predictions_frame(val, bundle.predict_proba(val.samples))
+    op = choose_operating_point(pred, val.sequences, rule)
+    bundle.metadata["operating_point"] = op
+    return op

@@ -611,6 +611,56 @@ def operating_points(sm, thresholds) -> pd.DataFrame:
     return out.astype(float).round(3)
 
 
+#: colour-blind-safe colours (Okabe-Ito)
+OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442",
+             "#000000")
+
+
+def cross_fitted_calibration(pred: pd.DataFrame, method: str = "isotonic") -> pd.DataFrame:
+    """``pred`` with ``proba`` calibrated fold by fold: each fold's probabilities mapped by a
+    calibration (`intent.operating.fit_calibration`) fitted on the other folds' predictions, so
+    no sample is calibrated on itself. Needs a ``fold`` column (out-of-fold predictions)."""
+    from .operating import fit_calibration
+
+    out = pred.copy()
+    for f in np.unique(pred["fold"]):
+        m = (pred["fold"] == f).to_numpy()
+        out.loc[m, "proba"] = fit_calibration(pred[~m], method)(pred.loc[m, "proba"])
+    return out
+
+
+def reliability(preds: dict, *, n_bins: int = 10, title: str = ""):
+    """Reliability diagram: observed interaction rate against mean predicted probability in
+    ``n_bins`` bins of scored samples, one line per entry of ``preds`` (name -> predictions
+    frame), with its Brier score in the legend; bar heights below: samples per bin."""
+    from .operating import brier_score, reliability_table
+
+    plt = _plt()
+    fig, (ax, axn) = plt.subplots(2, 1, figsize=(5.2, 5.2), sharex=True,
+                                  gridspec_kw={"height_ratios": [3, 1]})
+    ax.plot([0, 1], [0, 1], color="0.6", ls=":", lw=1, label="perfect calibration")
+    width = 1.0 / n_bins / (len(preds) + 1)
+    for i, (name, pred) in enumerate(preds.items()):
+        rel = reliability_table(pred, n_bins=n_bins)
+        sc = pred["scored"].to_numpy(bool) if "scored" in pred else np.ones(len(pred), bool)
+        b = brier_score(pred.loc[sc, "interacts"], pred.loc[sc, "proba"])
+        ok = rel["n"] > 0
+        c = OKABE_ITO[i % len(OKABE_ITO)]
+        ax.plot(rel.loc[ok, "mean_predicted"], rel.loc[ok, "observed_rate"], "-", color=c,
+                marker="os^D"[i % 4], label=f"{name} (Brier {b:.3f})")
+        axn.bar(rel["bin_low"] + (i + 0.5) * width, rel["n"], width=width, color=c)
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_ylabel("observed share interacting")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(title or "Reliability of the probabilities (scored samples)", fontsize=9)
+    axn.set_yscale("log")
+    axn.set_ylabel("samples")
+    axn.set_xlabel("predicted P(interact), binned")
+    fig.tight_layout()
+    return fig
+
+
 # ------------------------------------------------------------------------------------------
 # 05: self-supervised days; 06: the waiter
 # ------------------------------------------------------------------------------------------

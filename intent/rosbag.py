@@ -506,6 +506,46 @@ def ros4hri_engagement_table(data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "came
     return pd.DataFrame(rows)
 
 
+def ros4hri_model_table(model, data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "camera_link",
+                        ) -> pd.DataFrame:
+    """Per bag and person: the ROS4HRI expected level beside a TRAINED model's probabilities.
+
+    ``model`` is a `ModelBundle` or model file. Every bag is read with
+    :func:`read_ros4hri_bag` (``torso_from_head=True`` when the model's features need a torso
+    yaw, since these bags hold no body frames) and replayed frame by frame through
+    `intent.online.IntentionPredictor` (its sequences, its calibration). Columns: ``bag,
+    person_id, expected_level, expected, mean_proba, max_proba, final_proba`` (mean over the
+    last second), ``n_steps`` (model steps; 0 when the person never came within the social
+    radius: then the probabilities are NaN, counted, never dropped).
+    """
+    from .modelio import load_model
+    from .online import IntentionPredictor, replay
+
+    bundle = model if hasattr(model, "feature_set") else load_model(model)
+    data_dir = Path(data_dir)
+    expected = ros4hri_expected_levels(data_dir).set_index(["bag", "person_id"])
+    rows = []
+    for bag in sorted(p for p in data_dir.iterdir() if is_ros2_bag(p)):
+        df = read_ros4hri_bag(bag, frame, torso_from_head="torso_yaw" in bundle.needs)
+        bundle.check_data(df, source=f"bag {bag.name}")
+        frames, _ = replay(df, IntentionPredictor(bundle))
+        for tid, g in df.groupby("track_id", sort=True):
+            key = (bag.name, g["person_id"].iloc[0])
+            exp = expected.loc[key] if key in expected.index else None
+            f = frames[frames["track_id"].astype(str) == str(tid)]
+            last = f[f["t"] >= f["t"].max() - 1.0] if len(f) else f
+            rows.append({
+                "bag": bag.name, "person_id": key[1] or tid,
+                "expected_level": exp["expected_level"] if exp is not None else np.nan,
+                "expected": exp["expected"] if exp is not None else "",
+                "mean_proba": float(f["probability"].mean()) if len(f) else np.nan,
+                "max_proba": float(f["probability"].max()) if len(f) else np.nan,
+                "final_proba": float(last["probability"].mean()) if len(f) else np.nan,
+                "n_steps": int(len(f)),
+            })
+    return pd.DataFrame(rows)
+
+
 def ros4hri_ranking_auroc(table: pd.DataFrame, score: str = "mean_score") -> float:
     """AUROC of ``score`` ranking ENGAGED (level 3) above DISENGAGED (level 1) persons of
     :func:`ros4hri_engagement_table` (persons with another or no expected level left out)."""
@@ -516,4 +556,4 @@ def ros4hri_ranking_auroc(table: pd.DataFrame, score: str = "mean_score") -> flo
 
 __all__ = ["RosbagError", "StaticTransform", "DEFAULT_TRANSFORMS", "read_ros4hri_bag",
            "is_ros2_bag", "planar_pose", "ros4hri_expected_levels", "ros4hri_engagement_table",
-           "ros4hri_ranking_auroc", "ENGAGEMENT_LEVELS", "ROS4HRI_ENGAGEMENT_DIR"]
+           "ros4hri_ranking_auroc", "ros4hri_model_table", "ENGAGEMENT_LEVELS", "ROS4HRI_ENGAGEMENT_DIR"]

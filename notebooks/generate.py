@@ -309,6 +309,16 @@ The model and the controls at their operating threshold (the highest with sequen
         _md("The model's operating points:"),
         _code("plots.operating_points(sm, {\"paper's robot threshold\": "
               "paper.TRANSFER_THRESHOLD})"),
+        _md("""
+## Do the probabilities mean what they say?
+A threshold such as the paper's 0.86 is only portable if a probability of 0.86 means that about
+86 % of such samples belong to people who interact. The reliability diagram of the
+cross-validated probabilities, raw and after an isotonic calibration fitted on the *other*
+folds (what `python -m intent train` does on its validation sequences), with the Brier score
+(mean squared error of the probability; lower is better):
+"""),
+        _code("plots.reliability({f\"{MODEL.upper()} {feature_set}, raw\": pred, "
+              "\"isotonic, cross-fitted\": plots.cross_fitted_calibration(pred)});"),
         _code("run.finish(report.headline_sequence_level(sm, study=seq))"),
     ], imports=IMPORTS_EVAL)
 
@@ -401,6 +411,14 @@ LSTM on f1, and the controls; advance at each operating threshold (the highest w
 >= 0.95).
 """),
         _code("study.robot_controls_table(rs)"),
+        _md("""
+## Does 0.86 mean the same on another robot?
+Reliability of the waiter model's probabilities on the information robot (raw: nothing of the
+info robot is used to calibrate), with the Brier score. Compare with the coffee model's diagram
+in report 04: where the curves differ, one threshold cannot mean the same in both scenarios,
+which is why `python -m intent train` chooses and stores a threshold per model.
+"""),
+        _code("plots.reliability({\"waiter model on the info robot, raw\": tr.predictions});"),
         _md("""
 The claims table on the index page compares the transfer AUROC, the precision where recall
 reaches 1 and the advance time there with the paper's, each beside these controls.

@@ -267,3 +267,22 @@ def test_bad_copies_of_a_real_bag_fail_clearly(ros4hri_bags, tmp_path):
         intent.read_tracks(bag / "1p_AA_eng_1.db3")
     with pytest.raises(RosbagError, match="no metadata.yaml"):
         intent.read_tracks(bag)
+
+
+def test_trained_model_ranks_engaged_above_disengaged(tmp_path):
+    """A model trained by `python -m intent train info --features f5` (defaults, seed 0) on the
+    simulated information robot, replayed online over the 16 real bags (torso yaw taken from
+    the head: the bags hold no body frames). Measured: AUROC of the mean probability 0.86 over
+    the 20 persons (baseline engagement score: 0.76); the maximum probability ranks at chance
+    (0.50): the model is confident on everyone at some point."""
+    from intent.__main__ import main
+    from intent.rosbag import ros4hri_model_table
+
+    out = tmp_path / "info.pt"
+    assert main(["train", "info", "--features", "f5", "--out", str(out)]) == 0
+    tab = ros4hri_model_table(out)
+    assert len(tab) == 20 and (tab["n_steps"] > 0).all()
+    assert set(tab["expected"]) == {"ENGAGED", "DISENGAGED"}
+    auc = ros4hri_ranking_auroc(tab, "mean_proba")
+    assert auc > 0.75, auc
+    assert ros4hri_ranking_auroc(tab, "max_proba") < 0.65     # honest: max does not rank
