@@ -1752,24 +1752,36 @@ def busy_window(tracks: pd.DataFrame, data, *, length_s: float = 20.0,
 
 def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFrame, *,
                    n_panels: int = 6, radius_m: float = DEFAULT_SOCIAL_RADIUS_M,
-                   tail_s: float = 2.0):
+                   tail_s: float = 2.0, interacting: Iterable = ()):
     """Floor-plan filmstrip of a replay: people coloured by probability, engaged one ringed.
 
-    ``frames`` and ``events`` come from `replay`; ``tracks`` is the replayed track table.
+    ``frames`` and ``events`` come from `replay`; ``tracks`` is the replayed track table;
+    ``interacting``: track ids that truly interact (drawn as stars). Panels are spread over
+    the replay with one at each engagement when there are few. Axes in metres (robot frame, x
+    forward); colour scale cividis (colour-blind safe); labels offset in turn to stay apart.
     Returns the matplotlib figure.
     """
     import matplotlib.pyplot as plt
 
     ts = np.unique(frames["t"].to_numpy())
     picks = ts[np.linspace(0, len(ts) - 1, n_panels).round().astype(int)]
-    ncol = min(n_panels, 3)
-    nrow = int(np.ceil(n_panels / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.3 * ncol, 3.3 * nrow), squeeze=False)
-    cmap = plt.get_cmap("RdYlGn")
+    eng_t = events.loc[events["kind"] == "engage", "t"].to_numpy(float) if len(events) else []
+    if len(eng_t):       # show the engagements: replace the panels nearest to them
+        for te in eng_t[: n_panels // 2]:
+            i = int(np.argmin(np.abs(picks - te)))
+            picks[i] = ts[min(np.searchsorted(ts, te), len(ts) - 1)]
+        picks = np.unique(picks)
+    inter = {str(i) for i in interacting}
+    ncol = min(len(picks), 3)
+    nrow = int(np.ceil(len(picks) / ncol))
+    lim = radius_m + 0.4
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.4 * nrow), squeeze=False)
+    cmap = plt.get_cmap("cividis")
     ev = events.sort_values("t") if len(events) else events
+    offsets = ((6, 6), (6, -12), (-30, 6), (-30, -12))
     for ax, t in zip(axes.ravel(), picks):
-        ax.add_patch(plt.Circle((0, 0), radius_m, fill=False, ls=":", color="0.6"))
-        ax.add_patch(plt.Circle((0, 0), 1.0, fill=False, ls="--", color="0.75"))
+        ax.add_patch(plt.Circle((0, 0), radius_m, fill=False, ls=":", color="0.5"))
+        ax.add_patch(plt.Circle((0, 0), 1.0, fill=False, ls="--", color="0.7"))
         ax.plot(0, 0, marker="s", color="k", ms=7)
         past = tracks[(tracks["t"] <= t) & (tracks["t"] > t - tail_s)]
         for _, g in past.groupby("track_id"):
@@ -1781,25 +1793,33 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
             before = ev[ev["t"] <= t]
             if len(before) and before.iloc[-1]["kind"] == "engage":
                 engaged = before.iloc[-1]["track_id"]
-        for r in now.itertuples(index=False):
+        for j, r in enumerate(now.sort_values("distance_m").itertuples(index=False)):
             if r.track_id not in last.index:
                 continue
             px, py = last.loc[r.track_id, ["x", "y"]]
-            ax.scatter(px, py, c=[cmap(r.probability)], s=90, edgecolors="k", zorder=3)
+            star = str(r.track_id) in inter
+            ax.scatter(px, py, c=[cmap(r.probability)], s=140 if star else 80,
+                       marker="*" if star else "o", edgecolors="k", zorder=3)
             if "head_yaw" in last.columns:
                 hy = last.loc[r.track_id, "head_yaw"]
                 ax.plot([px, px + 0.4 * np.cos(hy)], [py, py + 0.4 * np.sin(hy)], color="k",
                         lw=1)
             if engaged is not None and str(r.track_id) == str(engaged):
-                ax.scatter(px, py, s=350, facecolors="none", edgecolors="b", lw=2, zorder=4)
-            ax.annotate(f"{r.probability:.2f}", (px, py), xytext=(5, 5),
-                        textcoords="offset points", fontsize=7)
-        ax.set_xlim(-radius_m, radius_m)
-        ax.set_ylim(-radius_m, radius_m)
+                ax.scatter(px, py, s=380, facecolors="none", edgecolors="#D55E00", lw=2.2,
+                           zorder=4)
+            ax.annotate(f"{r.track_id}: {r.probability:.2f}", (px, py),
+                        xytext=offsets[j % len(offsets)], textcoords="offset points",
+                        fontsize=6.5)
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
         ax.set_aspect("equal")
-        ax.set_title(f"t = {t - ts[0]:.1f} s", fontsize=9)
-        ax.set_xticks([])
-        ax.set_yticks([])
+        ax.set_title(f"t = {t - ts[0]:.1f} s" + (f", engaged: {engaged}" if engaged is not None
+                                                 else ""), fontsize=8)
+        ax.set_xticks(np.arange(-4, 5, 2))
+        ax.set_yticks(np.arange(-4, 5, 2))
+        ax.tick_params(labelsize=7)
+        ax.set_xlabel("x (m)", fontsize=7)
+        ax.set_ylabel("y (m)", fontsize=7)
     for ax in axes.ravel()[len(picks):]:
         ax.axis("off")
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, 1))
