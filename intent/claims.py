@@ -175,7 +175,9 @@ def _ctl_row(heads, nb, key, name):
     return (_get(heads, nb, key, name) or {}).get(CONTROL)
 
 
-def c_static_distance_chance(heads):
+def c_static_distance_chance(heads, rich: str = "f5"):
+    """Claim 1. ``rich``: the feature set of the positive control (the same static models on
+    it must not be near chance): f5 on the simulated data, f3 on position-only recordings."""
     nb = "03-per-bin-auroc"
     c = _Claim("1", "Within a distance bin, distance alone (f1) is near chance for the static "
                "models (LC, RF, MLP)", nb, "AUROC always close to 0.5 (Fig. 3)",
@@ -190,16 +192,55 @@ def c_static_distance_chance(heads):
     got = dev("f1")
     if got is None:
         return c.missing()
-    pos = dev("f5")
+    pos = dev(rich)
     if pos is not None:
         # the rule can only show "near chance" for a model whose rich features are not
         least = min(abs(v - 0.5) for v in pos[1].values())
-        c.control("positive control: the same models on f5 (none may be near chance)", least,
-                  least <= CHANCE_TOL,
+        c.control(f"positive control: the same models on {rich} (none may be near chance)",
+                  least, least <= CHANCE_TOL,
                   ", ".join(f"{m.upper()} {_f(v)}" for m, v in pos[1].items()))
     worst = max(got[1].values(), key=lambda v: abs(v - 0.5))
     return c.done(worst, ", ".join(f"{m.upper()} {_f(v)}" for m, v in got[1].items())
                   + f" (max |AUROC - 0.5| = {got[0]:.3f})", got[0] <= CHANCE_TOL)
+
+
+def c_static_distance_chance_positions(heads):
+    """Claim 1 on position-only data: the positive control is the static models on f3."""
+    return c_static_distance_chance(heads, rich="f3")
+
+
+def _position_adds(c: _Claim, heads, models) -> dict:
+    pm = _get(heads, "03-per-bin-auroc", "per_bin_mean") or {}
+    f1 = {m: _num((pm.get(m) or {}).get("f1")) for m in models}
+    f3 = {m: _num((pm.get(m) or {}).get("f3")) for m in models}
+    if None in f1.values() or None in f3.values():
+        return c.missing()
+    for name in ("random", "time_since_start"):
+        cv = _num((pm.get(name) or {}).get(CONTROL))
+        if cv is not None:
+            gain = min(cv - f1[m] for m in models)
+            c.control(f"{name} in place of f3", gain, gain >= MARGIN,
+                      f"{_f(cv)}; smallest gain over f1 {gain:+.3f}")
+    gains = {m: f3[m] - f1[m] for m in models}
+    worst = min(gains.values())
+    return c.done(worst, "; ".join(f"{m.upper()} f1 {f1[m]:.3f} -> f3 {f3[m]:.3f} "
+                                   f"({gains[m]:+.3f})" for m in models), worst >= MARGIN)
+
+
+def c_position_adds_lstm(heads):
+    c = _Claim("18a", "The position (x, y) adds to distance alone for the LSTM (f3 beats f1)",
+               "03-per-bin-auroc", "f3 above f1 for the LSTM (Fig. 3)",
+               f"LSTM mean per-bin AUROC on f3 above that on f1 by at least {MARGIN}",
+               tolerance=MARGIN, kind="better than")
+    return _position_adds(c, heads, ("lstm",))
+
+
+def c_position_adds_every_model(heads):
+    c = _Claim("18b", "The position (x, y) adds to distance alone for every model (f3 beats "
+               "f1)", "03-per-bin-auroc", "f3 above f1 for every model (Fig. 3)",
+               f"for each of LC, RF, MLP and LSTM, mean per-bin AUROC on f3 above that on f1 by "
+               f"at least {MARGIN}", tolerance=MARGIN, kind="better than")
+    return _position_adds(c, heads, paper.PAPER_MODELS)
 
 
 def _richer_rule(grid_rich: dict, grid_poor: dict):
@@ -804,11 +845,18 @@ CLAIMS = (c_static_distance_chance, c_richer_features_per_bin, c_richer_features
           c_waiter_distance, c_info_distance, c_advance_everywhere)
 
 
-def evaluate_claims(headlines: dict[str, dict[str, Any]]) -> list[dict]:
-    """``headlines``: notebook name -> its headline dict. Returns one row per claim (the
-    fields of ``reports/claims.json``)."""
+#: The paper's position-only claims, for recordings of real people without orientation
+#: (intent.realdata): the same rules and controls as the simulated study, claim 1 with f3 as
+#: its positive control, and "(x, y) adds to distance" (18a, 18b).
+REAL_CLAIMS = (c_static_distance_chance_positions, c_lstm_f1, c_position_adds_lstm,
+               c_position_adds_every_model, c_advance_decreases, c_ssl)
+
+
+def evaluate_claims(headlines: dict[str, dict[str, Any]], claims=CLAIMS) -> list[dict]:
+    """``headlines``: notebook name -> its headline dict. Returns one row per claim of
+    ``claims`` (default :data:`CLAIMS`; the fields of ``reports/claims.json``)."""
     out = []
-    for fn in CLAIMS:
+    for fn in claims:
         try:
             row = fn(headlines)
         except Exception as e:  # a malformed headline must not hide the other claims
@@ -816,6 +864,30 @@ def evaluate_claims(headlines: dict[str, dict[str, Any]]) -> list[dict]:
                 None, f"error: {type(e).__name__}: {e}", None, why="error")
         out.append(row)
     return out
+
+
+def side_by_side(simulated: dict[str, dict], real: dict[str, dict[str, dict]]) -> list[dict]:
+    """The position-only claims (:data:`REAL_CLAIMS`) on each real place beside the same
+    claims on the simulated study.
+
+    ``simulated``: notebook name -> headline of the simulated run (may be empty); ``real``:
+    place name -> its headlines shaped like the simulated notebooks' (keys
+    ``"03-per-bin-auroc"``, ``"04-sequence-level"``, ``"05-ssl-days"``; see
+    :func:`intent.realdata.claims_headlines`). On the simulated side claim 1 keeps its f5
+    positive control, as in the simulated table. Returns one row per claim: ``id, claim, rule,
+    simulated`` (its row) and ``places`` (place -> its row).
+    """
+    sim_fns = [c_static_distance_chance if fn is c_static_distance_chance_positions else fn
+               for fn in REAL_CLAIMS]
+    sim = evaluate_claims(simulated, sim_fns)
+    per_place = {name: evaluate_claims(h, REAL_CLAIMS) for name, h in real.items()}
+    rows = []
+    for i, s_row in enumerate(sim):
+        places = {name: r[i] for name, r in per_place.items()}
+        first = next(iter(places.values()), s_row)
+        rows.append({"id": first["id"], "claim": first["claim"], "rule": first["rule"],
+                     "simulated": s_row, "places": places})
+    return rows
 
 
 def verdict_counts(rows: list[dict]) -> dict[str, int]:
@@ -852,7 +924,7 @@ def paper_numbers(headlines: dict[str, dict[str, Any]]) -> list[dict]:
     return [r for r in rows if r["measured"] is not None]
 
 
-__all__ = ["CLAIMS", "HEADLINE_KEYS", "VERDICTS", "evaluate_claims", "verdict_counts",
+__all__ = ["CLAIMS", "REAL_CLAIMS", "HEADLINE_KEYS", "side_by_side", "VERDICTS", "evaluate_claims", "verdict_counts",
            "paper_numbers", "CHANCE_TOL", "ABOUT_TOL", "MARGIN", "OPERATING_RECALL"]
 
 

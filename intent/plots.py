@@ -462,7 +462,10 @@ def per_bin_grid(table: pd.DataFrame):
     t = table[table["metric"].isin(["bin_auroc", "mean_bin_auroc"])]
     models = [m for m in MODEL_ORDER if m in set(t["model"])]
     fsets = [f for f in paper.PAPER_FEATURE_SETS if f in set(t["feature_set"])]
-    cols = list(evaluate.BIN_LABELS) + ["mean"]
+    # the table's own bins, in order (the paper's seven unless the ablation used others)
+    cols = list(dict.fromkeys(t.loc[t["metric"] == "bin_auroc", "bin"])) or \
+        list(evaluate.BIN_LABELS)
+    cols.append("mean")
     fig, axes = plt.subplots(len(models), len(cols), figsize=(13, 1.7 * len(models) + 0.8),
                              sharey=True, squeeze=False)
     cmap = plt.get_cmap("viridis")

@@ -302,17 +302,23 @@ class Run:
         seed = int(self.params.get("SEED", 0))
         n_sequences = resolve_n_sequences(spec, n_sequences, bool(self.params.get("QUICK")))
         data = load_data(spec, seed=seed, n_sequences=n_sequences, rate_hz=rate_hz)
+        self.add_source(data, description=describe_data(spec), n_sequences_requested=n_sequences)
+        return data
+
+    def add_source(self, data: StudyData, *, description: str, **extra) -> None:
+        """Record ``data`` in the report header and the headline JSON (what :meth:`load` does
+        for the data it loads; notebooks that load data otherwise, e.g. the real places of
+        :mod:`intent.realdata`, call it themselves)."""
         lab = data.labelled
         seqs = lab.sequences
-        entry = {"spec": str(spec), "simulated": data.simulated,
-                 "description": describe_data(spec), "source": data.description,
+        entry = {"spec": str(data.spec), "simulated": data.simulated,
+                 "description": description, "source": data.description,
                  "labeller": data.labeller, "n_sequences": int(len(seqs)),
                  "n_positive": int(seqs["label"].sum()) if "label" in seqs else None,
                  "n_samples": int(len(lab.samples)), "rate_hz": float(lab.rate_hz),
-                 "seed": seed, "n_sequences_requested": n_sequences}
+                 "seed": int(self.params.get("SEED", 0)), **extra}
         if entry not in self.sources:
             self.sources.append(entry)
-        return data
 
     def setting(self, name: str, value=None):
         """``value`` when the notebook's parameter sets it, else the run's default for ``name``
@@ -335,16 +341,18 @@ class Run:
         return make_model(name, seed=int(self.params.get("SEED", 0)), **params)
 
     def ablation(self, data: StudyData, models: list, feature_sets: list, *, n_folds: int,
-                 n_boot: int, return_predictions: bool = False):
+                 n_boot: int, return_predictions: bool = False, bins=None):
         """:func:`intent.evaluate.run_feature_ablation` with :meth:`model` for each name; the
-        table and the predictions are keyed by the names given."""
+        table and the predictions are keyed by the names given. ``bins``: distance bins in
+        metres (default the paper's seven)."""
         from . import evaluate
 
         resolved = [self.model(m) for m in models]
         rename = {type(r).__name__: m for m, r in zip(models, resolved) if not isinstance(r, str)}
         out = evaluate.run_feature_ablation(data.labelled, resolved, feature_sets,
                                             n_folds=n_folds, seed=int(self.params.get("SEED", 0)),
-                                            n_boot=n_boot, return_predictions=True)
+                                            n_boot=n_boot, return_predictions=True,
+                                            bins=evaluate.PAPER_BINS if bins is None else bins)
         table, preds = out
         if rename:
             table = table.assign(model=table["model"].replace(rename))
@@ -531,17 +539,19 @@ def headline_per_bin(table, velocity_test: dict | None = None) -> dict:
     from . import evaluate, paper
 
     t = table[table["metric"] == "bin_auroc"]
+    # the table's bins in order: the paper's seven, or those a recording's range needed
+    labels = list(dict.fromkeys(t["bin"])) or list(evaluate.BIN_LABELS)
     per_bin = {}
     for mdl in dict.fromkeys(t["model"]):
         per_bin[mdl] = {}
         for fs in dict.fromkeys(t.loc[t["model"] == mdl, "feature_set"]):
             rows = t[(t["model"] == mdl) & (t["feature_set"] == fs)].set_index("bin")
             per_bin[mdl][fs] = [float(rows["value"].get(b)) if b in rows.index else None
-                                for b in evaluate.BIN_LABELS]
+                                for b in labels]
     mean = _grid(table, "mean_bin_auroc")
     best = evaluate.best_configuration(table, "mean_bin_auroc")
     m, f = paper.PAPER_CHOICE
-    return {"bins": list(evaluate.BIN_LABELS), "per_bin_auroc": per_bin, "per_bin_mean": mean,
+    return {"bins": labels, "per_bin_auroc": per_bin, "per_bin_mean": mean,
             "per_bin_mean_ci": _grid_ci(table, "mean_bin_auroc"), "best": list(best),
             "velocity_test": velocity_test or {},
             "summary": {f"mean per-bin AUROC {m.upper()} {f}": (mean.get(m) or {}).get(f),
@@ -712,7 +722,7 @@ def _header_html(name: str, params: dict, headline: dict | None, run: dict) -> s
     simulated = all(s.get("simulated") for s in sources) if sources else is_simulated(data)
     banner = ("These results are computed on SIMULATED data (intent.simulate), not on the "
               "paper's recordings." if simulated else
-              "These results are computed on a RECORDING supplied by the user.")
+              "These results are computed on RECORDINGS of people (not simulated).")
     nb_params = (headline or {}).get("params") or {}
     shown = {**nb_params, **params}
     ptxt = ", ".join(f"<code>{html.escape(k)}={html.escape(repr(v))}</code>"
@@ -1024,6 +1034,72 @@ measured with an interval lie outside our 95% CI.</p>
 <th>difference</th></tr>{ntab or '<tr><td colspan="5">none</td></tr>'}</table>"""
 
 
+REAL_NOTEBOOK = "08-real-recordings"
+
+
+def real_claims(plain: dict) -> tuple[list[dict], dict]:
+    """The position-only claims on the real places of :data:`REAL_NOTEBOOK`'s headline beside
+    the same claims on the simulated notebooks of this run (:func:`intent.claims.side_by_side`).
+    ``plain``: notebook -> headline. Returns ``(rows, real headline)``; no rows without places."""
+    from .claims import side_by_side
+
+    real = plain.get(REAL_NOTEBOOK) or {}
+    places = {name: v.get("claims_headlines") or {}
+              for name, v in (real.get("places") or {}).items()}
+    if not places:
+        return [], real
+    sim = {k: v for k, v in plain.items() if k != REAL_NOTEBOOK}
+    return side_by_side(sim, places), real
+
+
+def _verdict_cell(row: dict) -> str:
+    v = row.get("verdict", "not available")
+    why = f'<br><span class="meta">{html.escape(row["why"])}</span>' if row.get("why") else ""
+    ctl = "<br>".join(
+        f"{html.escape(x['name'])}: {html.escape(x.get('text') or _fmt(x.get('measured')))} "
+        f"&rarr; rule {'holds' if x['rule_holds'] else 'fails'}"
+        for x in row.get("controls", []) if x.get("rule_holds") is not None) or "none computed"
+    return (f'<td>{html.escape(row.get("measured_text", ""))}<br><span class="meta">controls: '
+            f'{ctl}</span></td><td class="{_VERDICT_CLASS.get(v, "na")}">{html.escape(v)}{why}'
+            '</td>')
+
+
+def _real_claims_html(rows: list[dict], real: dict, heads: dict) -> str:
+    """The index section "on real recordings": one row per position-only claim, the simulated
+    verdict of this run beside the verdict on each real place, and the left-out places."""
+    link = (f'<a href="{REAL_NOTEBOOK}.html">{REAL_NOTEBOOK}</a>' if REAL_NOTEBOOK in heads
+            else REAL_NOTEBOOK)
+    head = f'<h2 id="real">The paper\'s position-only claims on real recordings ({link})</h2>'
+    left = "".join(f"<li>{html.escape(str(x.get('place')))} ({html.escape(str(x.get('recording')))})"
+                   f": {x.get('sequences')} sequences, {x.get('positives')} positive &mdash; "
+                   f"{html.escape(str(x.get('status')))}</li>" for x in real.get("left_out") or [])
+    left = f"<p>Places left out:</p><ul>{left}</ul>" if left else ""
+    if not rows:
+        why = real.get("skipped") or ("the report on real recordings was not part of this run"
+                                      if not real else "no place qualified")
+        return f'{head}<p id="real-claims-none">Not computed: {html.escape(str(why))}.</p>{left}'
+    places = list(rows[0]["places"])
+    counts = "; ".join(
+        f"{html.escape(n)}: {(real['places'][n].get('counts') or {}).get('sequences')} sequences, "
+        f"{(real['places'][n].get('counts') or {}).get('positives')} positive" for n in places)
+    th = "".join(f"<th>{html.escape(n)}: measured, controls</th><th>{html.escape(n)}: verdict</th>"
+                 for n in places)
+    body = "".join(
+        f'<tr><td>{html.escape(str(r["id"]))}</td><td>{html.escape(r["claim"])}</td>'
+        f'{_verdict_cell(r["simulated"])}'
+        + "".join(_verdict_cell(r["places"][n]) for n in places)
+        + f'<td class="meta">{html.escape(r["rule"])}</td></tr>' for r in rows)
+    return f"""{head}
+<p>The claims that need positions only, computed by the same rules and controls on people
+recorded in public places (no orientation: f1 distance and f3 position only; claim 1's positive
+control is the static models on f3 instead of f5). Places studied: {counts}. Beside each, the
+verdict of the simulated study of this run.</p>
+<table id="real-claims"><tr><th>#</th><th>claim of the paper</th><th>simulated: measured,
+controls</th><th>simulated: verdict</th>{th}<th>rule</th></tr>
+{body}
+</table>{left}"""
+
+
 def build_index(out_dir: Path | str, result: RunResult | None = None,
                 run: dict | None = None) -> Path:
     """Write ``index.html`` (links, headline numbers, claims table) and ``claims.json``."""
@@ -1036,6 +1112,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     plain = {k: v.get("headline", {}) for k, v in heads.items()}
     claims = evaluate_claims(plain)
     numbers = paper_numbers(plain)
+    rclaims, real = real_claims(plain)
     run = run or {"run_id": "?", "version": package_version(), "commit": git_commit(),
                   "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")}
     params = result.params if result else next(
@@ -1044,7 +1121,8 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     ok = result.ok if result else True
     (out_dir / "claims.json").write_text(json.dumps(_jsonable(
         {"run_id": run["run_id"], "params": params, "complete": ok, "claims": claims,
-         "verdicts": verdict_counts(claims), "paper_numbers": numbers}), indent=1))
+         "verdicts": verdict_counts(claims), "paper_numbers": numbers,
+         "real_claims": rclaims}), indent=1))
     rows = []
     names = [r.name for r in result.results] + result.not_run if result else sorted(heads)
     for name in names:
@@ -1111,6 +1189,7 @@ is read from the headline JSON that the notebooks write in their last cell
 <th>verdict</th><th>rule</th><th>report</th></tr>
 {''.join(crow)}
 </table>
+{_real_claims_html(rclaims, real, heads)}
 {disagree}
 <h2>Reports</h2>
 <table id="reports"><tr><th>report</th><th>headline numbers</th><th></th></tr>

@@ -128,13 +128,14 @@ def velocity_tests(preds: dict, *, n_boot: int, seed: int) -> dict:
     return out
 
 
-def ssl_controls(data, *, n_days: int, n_runs: int, seed: int) -> dict:
-    """The SSL-over-days protocol (:func:`intent.evaluate.ssl_days`) on the random and the
-    time-since-start controls: ``{name: {median_by_day, table}}``."""
+def ssl_controls(data, *, n_days: int, n_runs: int, seed: int, bins=ev.PAPER_BINS) -> dict:
+    """The SSL-over-days protocol (:func:`intent.evaluate.ssl_days`, distance ``bins`` in
+    metres) on the random and the time-since-start controls: ``{name: {median_by_day,
+    table}}``."""
     out = {}
     for name in ("random", "time_since_start"):
         m, fs = ev.CONTROLS[name]
-        tab = ev.ssl_days(data, m, fs, n_days=n_days, n_runs=n_runs, seed=seed)
+        tab = ev.ssl_days(data, m, fs, n_days=n_days, n_runs=n_runs, seed=seed, bins=bins)
         out[name] = {"median_by_day": ev.ssl_summary(tab)["median"].tolist(), "table": tab}
     return out
 

@@ -142,3 +142,69 @@ def test_verdict_counts_and_paper_numbers():
     assert all(n["inside"] for n in nums if n["what"].startswith("Table 2"))
     day1 = next(n for n in nums if n["what"] == "waiter day 1 AUROC")
     assert day1["inside"] is True and day1["difference"] == pytest.approx(0.86 - 0.871)
+
+
+# ------------------------------------------------------------------ position-only claims
+def _real_heads(f1=0.55, f3=0.70, static_f1=0.50, static_f3=0.65, random=0.50, time=0.52):
+    """Per-bin means of a position-only study (f1, f3 and the controls only)."""
+    heads = claim_headlines()
+    pm = {m: {"f1": static_f1, "f3": static_f3} for m in claims.STATIC_MODELS}
+    pm["lstm"] = {"f1": f1, "f3": f3}
+    pm["random"], pm["time_since_start"] = {"control": random}, {"control": time}
+    heads["03-per-bin-auroc"] = {"per_bin_mean": pm, "per_bin_mean_ci": {
+        m: {k: [v - 0.03, v + 0.03] for k, v in row.items()} for m, row in pm.items()}}
+    return heads
+
+
+def _real(heads):
+    return {c["id"]: c for c in claims.evaluate_claims(heads, claims.REAL_CLAIMS)}
+
+
+def test_real_claims_read_positions_only():
+    rows = _real(_real_heads())
+    assert list(rows) == ["1", "3", "18a", "18b", "7", "8"]
+    assert all(c["verdict"] == "holds" for c in rows.values()), \
+        {k: (c["verdict"], c["measured_text"]) for k, c in rows.items()}
+    # claim 1's positive control is f3 here; the simulated claim keeps f5
+    assert "on f3" in rows["1"]["controls"][0]["name"]
+    sim = {c["id"]: c for c in claims.evaluate_claims(claim_headlines())}
+    assert "on f5" in sim["1"]["controls"][0]["name"] and sim["1"]["verdict"] == "holds"
+    assert rows["18a"]["measured"] == pytest.approx(0.15)
+    assert rows["18b"]["measured"] == pytest.approx(0.15)
+
+
+def test_claim_1_on_positions_needs_f3_away_from_chance():
+    # the same numbers: with f5 as positive control claim 1 holds, with f3 (near chance) it
+    # cannot tell
+    heads = claim_headlines()                       # f3 = 0.55 for every model
+    assert claims.c_static_distance_chance(heads)["verdict"] == "holds"
+    c = claims.c_static_distance_chance(heads, rich="f3")
+    assert c["verdict"] == "not informative" and "f3" in c["why"]
+
+
+@pytest.mark.parametrize("kw, cid, verdict", [
+    (dict(f3=0.58), "18a", "fails"),                      # +0.03 < margin 0.05
+    (dict(f1=0.44), "18a", "not informative"),            # random beats f1 by 0.06 too
+    (dict(static_f3=0.52), "18b", "fails"),               # LC, RF, MLP gain only 0.02
+    (dict(static_f1=0.56), "1", "fails"),                 # distance alone off chance
+    (dict(f1=0.52), "3", "fails"),                        # CI 0.49-0.55 reaches 0.5
+])
+def test_real_claims_fail_or_are_not_informative(kw, cid, verdict):
+    assert _real(_real_heads(**kw))[cid]["verdict"] == verdict
+
+
+def test_side_by_side_pairs_each_place_with_the_simulated_verdict():
+    rows = claims.side_by_side(claim_headlines(), {"door": _real_heads(),
+                                                   "bench": _real_heads(f3=0.58)})
+    by = {r["id"]: r for r in rows}
+    assert list(by) == ["1", "3", "18a", "18b", "7", "8"]
+    assert by["18a"]["places"]["door"]["verdict"] == "holds"
+    assert by["18a"]["places"]["bench"]["verdict"] == "fails"
+    # simulated side: claim 1 with f5 (holds); 18a on the simulated numbers (f3 0.55 below
+    # the LSTM's f1 0.62: fails)
+    assert by["1"]["simulated"]["verdict"] == "holds"
+    assert by["18a"]["simulated"]["verdict"] == "fails"
+    # no simulated run: the real verdicts still stand
+    none = claims.side_by_side({}, {"door": _real_heads()})
+    assert {r["simulated"]["verdict"] for r in none} == {"not available"}
+    assert all(r["places"]["door"]["verdict"] == "holds" for r in none)

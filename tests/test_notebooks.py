@@ -21,7 +21,9 @@ pytestmark = pytest.mark.slow
 NOTEBOOKS = [p.stem for p in report.notebooks()]
 #: the notebooks this study's generator writes (07-deployment belongs to the online predictor)
 GENERATED = ("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc",
-             "04-sequence-level", "05-ssl-days", "06-robot-scenarios")
+             "04-sequence-level", "05-ssl-days", "06-robot-scenarios", "08-real-recordings")
+#: the notebooks on recordings of real people, whatever DATA is
+REAL = ("08-real-recordings",)
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
                   "--disable-background-networking"]
 
@@ -84,7 +86,11 @@ def test_report_html(quick_run, name):
     assert "data:image/png;base64," in html          # figures embedded (readable offline)
     assert "Traceback" not in html and 'data-mime-type="application/vnd.jupyter.stderr"' \
         not in html, f"{name}: error output in the report"
-    assert "SIMULATED" in html and "git commit" in html and "SEED=0" in html
+    if name in REAL and html.count("RECORDED data:"):
+        assert "SIMULATED data:" not in html      # the header names the real recordings
+    else:
+        assert "SIMULATED" in html
+    assert "git commit" in html and "SEED=0" in html
     assert "import intent" not in html                # code cells hidden
     for stray in ("PosixPath(", "&lt;Figure size", "&lt;Axes"):  # no stray reprs
         assert stray not in html, f"{name}: stray output {stray!r}"
@@ -137,6 +143,36 @@ def test_claims_table_computed(quick_run):
     assert index.count("<tr>") >= len(rows) + 2 and 'id="disagreement"' in index
     assert "THIS RUN FAILED" not in index
 
+
+def test_real_recordings_report(quick_run):
+    """08 on the shipped recordings (DATA=coffee does not matter): the qualifying place with
+    its counts, f1/f3 only, the left-out places, a transfer, and the second claims table."""
+    res, out = quick_run
+    head = json.loads((out / "08-real-recordings.json").read_text())["headline"]
+    if head.get("skipped"):
+        assert "not available" in head["skipped"]
+        pytest.skip(head["skipped"])
+    assert set(head["places"]) == {"zara_door"}
+    z = head["places"]["zara_door"]
+    assert z["counts"]["sequences"] == 157 and z["counts"]["positives"] == 30
+    assert set(z["numbers"]["pooled_auroc"]["lc"]) == {"f1", "f3"}
+    assert "engagement" not in z["numbers"]["pooled_auroc"]
+    assert set(z["claims"]) == {"1", "3", "18a", "18b", "7", "8"}
+    assert all(c["verdict"] in claims.VERDICTS for c in z["claims"].values())
+    left = {x["place"]: x["positives"] for x in head["left_out"]}
+    assert left == {"eth_hotel_bench": 7, "eth_hotel_tram_side": 11, "eth_hotel_waiting": 12,
+                    "zara01_door": 9, "zara02_door": 21}
+    assert set(head["transfer"]) == {"zara01_door -> zara02_door", "zara02_door -> zara01_door"}
+    table = json.loads((out / "claims.json").read_text())
+    real = {r["id"]: r for r in table["real_claims"]}
+    assert real["3"]["places"]["zara_door"]["measured"] == z["numbers"]["per_bin_mean"]["lstm"]["f1"]
+    # the simulated column is the simulated table's own claim
+    sim = {c["id"]: c for c in table["claims"]}
+    assert real["1"]["simulated"]["measured"] == sim["1"]["measured"]
+    index = (out / "index.html").read_text()
+    assert 'id="real-claims"' in index and "zara_door" in index
+    html = (out / "08-real-recordings.html").read_text()
+    assert "RECORDED data:" in html and "no orientation" in html.lower()
 
 def _chromium():
     for name in ("chromium", "chromium-browser", "google-chrome"):

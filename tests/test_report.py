@@ -142,3 +142,42 @@ def test_index_from_headlines(tmp_path):
     out = json.loads((tmp_path / "claims.json").read_text())
     assert {c["verdict"] for c in out["claims"]} == {"holds", "fails", "not informative"}
     assert 'href="claims.json"' in page
+
+
+def test_index_real_claims_table(tmp_path):
+    """The second claims table: each real place's verdicts beside the simulated ones, the
+    left-out places with their counts; without the real report it says why."""
+    from test_claims import _real_heads
+
+    heads = claim_headlines()
+    real = {"places": {"zara_door": {"counts": {"sequences": 157, "positives": 30},
+                                     "claims_headlines": _real_heads(f3=0.58)}},
+            "left_out": [{"place": "eth_hotel_bench", "recording": "eth_hotel",
+                          "sequences": 204, "positives": 7,
+                          "status": "left out: 7 positive sequences < 30"}]}
+    for nb, h in {**heads, report.REAL_NOTEBOOK: real}.items():
+        (tmp_path / f"{nb}.json").write_text(json.dumps({"run_id": "x", "headline": h}))
+    page = report.build_index(tmp_path).read_text()
+    sec = page[page.index('id="real"'):page.index('id="disagreement"')]
+    assert 'id="real-claims"' in sec and "zara_door: 157 sequences, 30 positive" in sec
+    rows = sec.split("<tr>")[2:]
+    assert len(rows) == len(claims.REAL_CLAIMS)
+    r18a = next(r for r in rows if r.startswith("<td>18a</td>"))
+    # simulated: fails (f3 0.55 below the LSTM's f1 0.62); zara_door: +0.03 fails too
+    assert r18a.count('class="no"') == 2
+    r1 = next(r for r in rows if r.startswith("<td>1</td>"))
+    assert "same models on f5" in r1 and "same models on f3" in r1
+    assert "eth_hotel_bench (eth_hotel): 204 sequences, 7 positive" in sec
+    # the simulated table is unchanged by the real report
+    assert page.count('class="yes"') >= len(claims.CLAIMS)
+    out = json.loads((tmp_path / "claims.json").read_text())
+    assert [r["id"] for r in out["real_claims"]] == ["1", "3", "18a", "18b", "7", "8"]
+    # a run without the real report, or one that skipped it, says so
+    (tmp_path / f"{report.REAL_NOTEBOOK}.json").write_text(json.dumps(
+        {"run_id": "x", "headline": {"places": {}, "skipped": "the real recordings are not "
+                                     "available", "left_out": []}}))
+    page = report.build_index(tmp_path).read_text()
+    assert 'id="real-claims-none"' in page and "the real recordings are not available" in page
+    (tmp_path / f"{report.REAL_NOTEBOOK}.json").unlink()
+    page = report.build_index(tmp_path).read_text()
+    assert "was not part of this run" in page
