@@ -86,7 +86,7 @@ def test_report_html(quick_run, name):
     assert "data:image/png;base64," in html          # figures embedded (readable offline)
     assert "Traceback" not in html and 'data-mime-type="application/vnd.jupyter.stderr"' \
         not in html, f"{name}: error output in the report"
-    if name in REAL and html.count("RECORDED data:"):
+    if name in REAL and "<b>RECORDED</b> data" in html:
         assert "SIMULATED data:" not in html      # the header names the real recordings
     else:
         assert "SIMULATED" in html
@@ -172,7 +172,7 @@ def test_real_recordings_report(quick_run):
     index = (out / "index.html").read_text()
     assert 'id="real-claims"' in index and "zara_door" in index
     html = (out / "08-real-recordings.html").read_text()
-    assert "RECORDED data:" in html and "no orientation" in html.lower()
+    assert "<b>RECORDED</b> data" in html and "no orientation" in html.lower()
 
 def _chromium():
     for name in ("chromium", "chromium-browser", "google-chrome"):
