@@ -171,10 +171,6 @@ class _Claim:
 # sample level: 02 and 03
 # ------------------------------------------------------------------------------------------
 
-def _ctl_row(heads, nb, key, name):
-    return (_get(heads, nb, key, name) or {}).get(CONTROL)
-
-
 def c_static_distance_chance(heads, rich: str = "f5"):
     """Claim 1. ``rich``: the feature set of the positive control (the same static models on
     it must not be near chance): f5 on the simulated data, f3 on position-only recordings."""

@@ -626,6 +626,18 @@ class SequenceMetrics:
         i = int(np.argmin(np.abs(self.curve["threshold"].to_numpy() - threshold)))
         return self.curve.iloc[i].to_dict()
 
+    def at_recall(self, recall: float) -> dict:
+        """The curve row at the highest grid threshold whose sequence recall is at least
+        ``recall`` (``{}`` when none: no positive sequence)."""
+        ok = np.flatnonzero(self.curve["tpr"].to_numpy(float) >= recall - 1e-12)
+        return self.curve.iloc[int(ok.max())].to_dict() if len(ok) else {}
+
+    def grid(self, step: float = 0.05) -> pd.DataFrame:
+        """The curve at the thresholds that are multiples of ``step`` (headline points)."""
+        t = self.curve["threshold"]
+        keep = np.isclose((t / step) - np.round(t / step), 0, atol=1e-6)
+        return self.curve[keep]
+
 
 def _crossing_records(pred: pd.DataFrame, score: str):
     """Rows where a sequence's running maximum of the score strictly increases.
@@ -722,13 +734,11 @@ def sequence_metrics(pred: pd.DataFrame, sequences: pd.DataFrame | None = None,
     else:
         roc = pd.DataFrame(columns=["fpr", "tpr", "threshold"])
         auc = ap = float("nan")
-    full = np.flatnonzero(curve["tpr"].to_numpy() >= 1.0)
-    if n_pos and len(full):
-        i = int(full.max())
-        r1t, r1 = float(thr[i]), curve.iloc[i].to_dict()
-    else:
-        r1t, r1 = float("nan"), {}
-    return SequenceMetrics(curve, roc, auc, ap, r1t, r1, tab, n_pos, n_neg)
+    sm = SequenceMetrics(curve, roc, auc, ap, float("nan"), {}, tab, n_pos, n_neg)
+    if n_pos:
+        sm.recall1 = sm.at_recall(1.0)
+        sm.recall1_threshold = float(sm.recall1["threshold"]) if sm.recall1 else float("nan")
+    return sm
 
 
 # =============================================================================================

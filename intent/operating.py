@@ -237,18 +237,18 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
         thr = float(rule.value)
         row = sequence_metrics(pred, sequences, [thr], score=score).curve.iloc[0]
     else:
-        col = "tpr" if rule.kind == "recall" else "precision"
-        ok = c[c[col].to_numpy(float) >= rule.value - 1e-12]
         if rule.kind == "recall":
-            if not len(ok):      # cannot happen unless no positive: threshold 0 has recall 1
+            row = sm.at_recall(rule.value)       # highest threshold with recall >= target
+            if not row:      # cannot happen unless no positive: threshold 0 has recall 1
                 raise ValueError("no threshold reaches the recall target: the held-out "
                                  "sequences hold no interaction")
-            row = ok.iloc[-1]                    # highest threshold with recall >= target
-        elif len(ok):
-            row = ok.iloc[0]                     # lowest threshold with precision >= target
         else:
-            met = False
-            row = c.iloc[int(np.nanargmax(c["precision"].to_numpy(float)))]
+            ok = c[c["precision"].to_numpy(float) >= rule.value - 1e-12]
+            if len(ok):
+                row = ok.iloc[0]                 # lowest threshold with precision >= target
+            else:
+                met = False
+                row = c.iloc[int(np.nanargmax(c["precision"].to_numpy(float)))]
         thr = float(row["threshold"])
     tab = sequences.set_index("sequence_id")["label"].reindex(pred["sequence_id"].unique())
     return {

@@ -561,11 +561,7 @@ def headline_per_bin(table, velocity_test: dict | None = None) -> dict:
 
 
 def _curve_points(sm, step: float = 0.05) -> dict:
-    import numpy as np
-
-    c = sm.curve
-    keep = np.isclose((c["threshold"] / step) - np.round(c["threshold"] / step), 0, atol=1e-6)
-    c = c[keep]
+    c = sm.grid(step)
     return {"thresholds": c["threshold"].tolist(), "recall": c["tpr"].tolist(),
             "precision": c["precision"].tolist(), "fpr": c["fpr"].tolist(),
             "mean_advance_s": c["advance_time_s"].tolist(),

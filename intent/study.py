@@ -16,20 +16,15 @@ from . import evaluate as ev
 from .claims import OPERATING_RECALL
 from .label import label_by_distance
 
-#: the distance-only comparisons at sequence level: name -> (model, feature set)
-DISTANCE_ONLY = {"lstm_f1": ("lstm", "f1"), "closest_approach": ev.CONTROLS["closest_approach"]}
 
 
 def operating_point(sm: ev.SequenceMetrics, recall: float = OPERATING_RECALL) -> dict:
     """The curve row at the operating threshold: the highest grid threshold whose sequence
     recall is at least ``recall`` (chosen on these predictions: an in-sample choice, stated
     as such in the reports)."""
-    c = sm.curve
-    ok = np.flatnonzero(c["tpr"].to_numpy() >= recall)
-    if not len(ok):
-        return {}
-    row = c.iloc[int(ok.max())].to_dict()
-    row["rule"] = f"highest threshold with sequence recall >= {recall}"
+    row = sm.at_recall(recall)
+    if row:
+        row["rule"] = f"highest threshold with sequence recall >= {recall}"
     return row
 
 
@@ -40,14 +35,13 @@ def sequence_block(pred: pd.DataFrame, sequences: pd.DataFrame, *, n_boot: int, 
     ``threshold``, ``at_threshold`` (the curve at that exact threshold)."""
     sm = ev.sequence_metrics(pred, sequences)
     ci = ev.bootstrap_ci(pred, "sequence_auroc", n_boot=n_boot, seed=seed) if n_boot else None
-    c = sm.curve
-    keep = np.isclose(c["threshold"] * 20 - np.round(c["threshold"] * 20), 0, atol=1e-6)
+    g = sm.grid(0.05)
     out = {"auroc": sm.auroc, "sequence_auroc": sm.auroc,
            "auroc_ci": [ci["low"], ci["high"]] if ci else None,
            "operating": operating_point(sm),
-           "thresholds": c.loc[keep, "threshold"].tolist(),
-           "mean_advance_s": c.loc[keep, "advance_time_s"].tolist(),
-           "recall": c.loc[keep, "tpr"].tolist(), "precision": c.loc[keep, "precision"].tolist()}
+           "thresholds": g["threshold"].tolist(),
+           "mean_advance_s": g["advance_time_s"].tolist(),
+           "recall": g["tpr"].tolist(), "precision": g["precision"].tolist()}
     out["sequence_auroc_ci"] = out["auroc_ci"]
     if threshold is not None:
         out["at_threshold"] = ev.sequence_metrics(pred, sequences, [threshold]).curve.iloc[0] \
@@ -140,6 +134,14 @@ def ssl_controls(data, *, n_days: int, n_runs: int, seed: int, bins=ev.PAPER_BIN
     return out
 
 
+def _precision_recall(ag: dict) -> dict:
+    """Precision and recall (None when undefined) and the number labelled positive, from the
+    confusion counts of :meth:`intent.Simulation.agreement`."""
+    tp, fp, fn = ag["true_positive"], ag["false_positive"], ag["false_negative"]
+    return {"precision": tp / (tp + fp) if tp + fp else None,
+            "recall": tp / (tp + fn) if tp + fn else None, "n_positive": int(tp + fp)}
+
+
 def label_quality(data, *, seed: int = 0, radius_m: float = 1.0) -> dict:
     """Precision and recall of the self-labels against the simulator's ground truth, and of
     two control labellers: any approach within ``radius_m`` (no 5 s stay), and random labels
@@ -148,11 +150,7 @@ def label_quality(data, *, seed: int = 0, radius_m: float = 1.0) -> dict:
     if sim is None or not hasattr(sim, "agreement"):
         return {}
 
-    def pr(ag):
-        tp, fp, fn = ag["true_positive"], ag["false_positive"], ag["false_negative"]
-        return {"precision": tp / (tp + fp) if tp + fp else None,
-                "recall": tp / (tp + fn) if tp + fn else None, "n_positive": int(tp + fp)}
-
+    pr = _precision_recall
     out = {"heuristic": pr(sim.agreement(data.labelled))}
     if data.labelled.report.get("labeller", "").startswith("distance"):
         seg = data.segments()
@@ -218,12 +216,11 @@ def _sensitivity_row(setting: str, seed: int, n_sequences: int, n_folds: int, ls
         if setting != "default" else None
     sim = simulate("coffee", seed=seed, n_sequences=n_sequences, world=world, noise=noise)
     data = attach_person(sim.label(), sim.truth.set_index("track_id")["person_id"])
-    ag = sim.agreement(data)
-    tp, fp, fn = ag["true_positive"], ag["false_positive"], ag["false_negative"]
+    q = _precision_recall(sim.agreement(data))
     row = {"setting": setting, "sequences": len(data.sequences),
-           "labelled positive": int(tp + fp),
-           "self-label precision": tp / (tp + fp) if tp + fp else np.nan,
-           "self-label recall": tp / (tp + fn) if tp + fn else np.nan}
+           "labelled positive": q["n_positive"],
+           "self-label precision": np.nan if q["precision"] is None else q["precision"],
+           "self-label recall": np.nan if q["recall"] is None else q["recall"]}
     static = {}
     for m in ("lc", "rf", "mlp"):
         p = ev.cross_val_predict_sequences(m, data, "f5", n_folds=n_folds, seed=seed)
@@ -314,4 +311,4 @@ __all__ = ["operating_point", "sequence_block", "control_predictions", "sequence
            "controls_sequence_table", "grouping_comparison", "velocity_tests", "ssl_controls",
            "length_cue", "label_noise_sensitivity",
            "label_quality", "label_quality_table", "robot_study", "robot_controls_table",
-           "DISTANCE_ONLY"]
+]
