@@ -30,7 +30,8 @@ import numpy as np  # noqa: E402
 import intent  # noqa: E402
 from intent.models import make_model  # noqa: E402
 from intent.online import IntentionPredictor  # noqa: E402
-from intent.paths import BENCH_DIR  # noqa: E402
+from intent.config import BENCH_DIR  # noqa: E402
+from intent.dataset import label_simulation  # noqa: E402
 
 HISTORY_S = 10.0
 RATE_HZ = 10.0
@@ -39,7 +40,7 @@ COUNTS = (1, 10, 100, 1000)
 
 def train_model():
     sim = intent.simulate("coffee", seed=0, n_sequences=150)
-    data = sim.label(rate_hz=RATE_HZ)
+    data = label_simulation(sim, rate_hz=RATE_HZ)
     X = intent.feature_matrix(data.samples, "f5")
     est = make_model("lstm", seed=0, max_epochs=3)
     est.fit(X, data.samples["interacts"].to_numpy(), data.samples["sequence_id"].to_numpy())

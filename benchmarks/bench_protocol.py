@@ -38,8 +38,9 @@ sys.path.insert(0, str(ROOT))
 
 from intent import evaluate as ev  # noqa: E402
 from intent import paper  # noqa: E402
+from intent.dataset import label_simulation  # noqa: E402
 from intent.models import make_model  # noqa: E402
-from intent.paths import BENCH_DIR  # noqa: E402
+from intent.config import BENCH_DIR  # noqa: E402
 
 BUDGET_S = 600.0
 MODELS = ("lc", "rf", "mlp", "lstm", "engagement")
@@ -133,10 +134,10 @@ def main(argv=None):
     n_runs, n_boot = (3, 20) if args.quick else (paper.SSL_N_RUNS, 200)
 
     with clk("data_coffee"):
-        coffee = simulate("coffee", seed=args.seed, n_sequences=nseq.get("coffee")).label()
+        coffee = label_simulation(simulate("coffee", seed=args.seed, n_sequences=nseq.get("coffee")))
     with clk("data_waiter_info"):
-        waiter = simulate("waiter", seed=args.seed, n_sequences=nseq.get("waiter")).label()
-        info = simulate("info", seed=args.seed, n_sequences=nseq.get("info")).label()
+        waiter = label_simulation(simulate("waiter", seed=args.seed, n_sequences=nseq.get("waiter")))
+        info = label_simulation(simulate("info", seed=args.seed, n_sequences=nseq.get("info")))
     print(coffee, waiter, info, sep="\n")
 
     tmp = Path(tempfile.mkdtemp(prefix="intent-bench-"))

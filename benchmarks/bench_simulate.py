@@ -20,7 +20,8 @@ import time
 
 import numpy as np
 
-from intent.paths import BENCH_DIR
+from intent.config import BENCH_DIR
+from intent.dataset import label_simulation  # noqa: E402
 
 PAPER_EDGES = (0.75, 1.0, 1.25, 2.0, 2.5, 3.0)
 
@@ -145,14 +146,14 @@ def main(argv=None):
                                  "within_limit": wall <= 30.0}}
     print(json.dumps(out), flush=True)
     t1 = time.perf_counter()
-    coffee = sim.label()
+    coffee = label_simulation(sim)
     out["coffee_label_s"] = round(time.perf_counter() - t1, 2)
     out["coffee"] = audit(sim, coffee)
     for sc in ("waiter", "info"):
         t2 = time.perf_counter()
         s2 = simulate(sc, seed=args.seed)
         out[f"{sc}_generation_s"] = round(time.perf_counter() - t2, 2)
-        d2 = s2.label()
+        d2 = label_simulation(s2)
         out[sc] = audit(s2, d2)
         if sc == "info":
             out[sc]["participants"] = int(d2.sequences["participant"].nunique())

@@ -15,11 +15,12 @@ import importlib
 from .features import (FEATURE_SETS, VELOCITY_TAU_S, FeatureSet, VelocityFilter, add_velocity,
                        available_feature_sets, causal_velocity, distance, feature_matrix,
                        get_feature_set)
-from .dataset import Dataset, load_dataset
+from .config import SCENARIOS
+from .dataset import Dataset, label_simulation, load_dataset
 from .label import LabelledData, label_by_distance, label_by_events
-from .load import KINECT_JOINTS, SensorPose, read_kinect_json, read_tracks, read_ucy, write_tracks
-from .schema import (COLUMN_UNITS, REQUIRED_COLUMNS, YAW_COLUMNS, TrackTableError,
-                     validate_tracks, wrap_angle)
+from .load import read_kinect_json, read_tracks, read_ucy, write_tracks
+from .schema import (COLUMN_UNITS, KINECT_JOINTS, REQUIRED_COLUMNS, YAW_COLUMNS, SensorPose,
+                     TrackTableError, validate_tracks, wrap_angle)
 from .segment import segment
 # The simulator is a package named like its entry point: import the function eagerly so that
 # ``intent.simulate`` is always the function (a lazy import would rebind it to the module).
@@ -96,7 +97,7 @@ __all__ = [
     "get_feature_set", "LabelledData", "label_by_distance", "label_by_events",
     "KINECT_JOINTS", "SensorPose", "read_kinect_json", "read_tracks", "read_ucy",
     "write_tracks", "COLUMN_UNITS", "REQUIRED_COLUMNS", "YAW_COLUMNS", "TrackTableError",
-    "validate_tracks", "wrap_angle", "segment", "Dataset", "load_dataset",
+    "validate_tracks", "wrap_angle", "segment", "Dataset", "load_dataset", "label_simulation", "SCENARIOS",
     "CoffeeWorld", "InfoWorld", "Sensor", "Simulation", "TrackerNoise", "WaiterWorld",
     "simulate", "write_kinect_json", *_LAZY,
 ]

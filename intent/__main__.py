@@ -23,7 +23,8 @@ import sys
 import time
 from pathlib import Path
 
-SCENARIOS = ("coffee", "waiter", "info")
+from .config import SCENARIOS, is_scenario
+
 MODELS = ("lc", "rf", "mlp", "lstm", "engagement")
 FEATURE_SETS = ("f1", "f2", "f3", "f4", "f5", "f6")
 MAX_LISTED = 15   # engagements printed by replay (all are written to --out)
@@ -167,13 +168,13 @@ def build_parser() -> argparse.ArgumentParser:
 def _sensor_pose(args):
     if args.sensor_height is None:
         return None
-    from .load import SensorPose
+    from .schema import SensorPose
 
     return SensorPose(height_m=args.sensor_height, pitch_rad=args.sensor_pitch)
 
 
 def _load(data: str, args, rate_hz: float = 10.0):
-    from .dataset import is_scenario, load_dataset
+    from .dataset import load_dataset
 
     if not is_scenario(data) and not Path(data).exists():
         raise CLIError(f"{data!r} is neither a simulator scenario ({', '.join(SCENARIOS)}) nor "

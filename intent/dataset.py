@@ -21,11 +21,13 @@ from pathlib import Path
 
 import pandas as pd
 
+from .config import DEFAULT_RATE_HZ, SCENARIOS, is_scenario
 from .label import LabelledData, label_by_distance, label_by_events
-from .load import SensorPose, read_tracks
-from .segment import DEFAULT_RATE_HZ, segment
+from .load import read_tracks
+from .schema import SensorPose
+from .segment import segment
+from .simulate import simulate
 
-SCENARIOS = ("coffee", "waiter", "info")
 
 
 @dataclass
@@ -49,11 +51,6 @@ class Dataset:
         return self.data.source
 
 
-def is_scenario(data: str) -> bool:
-    """True when ``data`` names a simulator scenario rather than a file."""
-    return str(data) in SCENARIOS
-
-
 def attach_person(data: LabelledData, person_of_track: pd.Series) -> LabelledData:
     """Add the ``person`` column (who is who, e.g. the simulator's ``person_id``) to the samples
     and sequences of ``data``, from a track_id -> person mapping. Folds can then group by person
@@ -75,6 +72,27 @@ def _sidecar(path: Path, suffix: str) -> Path:
     return path.with_name(path.name[: -len(path.suffix)] + suffix)
 
 
+def label_simulation(sim, rate_hz: float = DEFAULT_RATE_HZ, **kw) -> LabelledData:
+    """Segment and self-label a :class:`intent.simulate.Simulation`'s tracks the way the
+    scenario's robot would.
+
+    coffee: :func:`intent.label_by_distance` (1 m / 5 s / 10 s); waiter and info:
+    :func:`intent.label_by_events` with the simulation's ``events``. ``rate_hz`` is the sample
+    rate of the sequences (Hz); ``social_radius_m``, ``max_gap_s``, ``min_duration_s`` go to
+    :func:`intent.segment`, everything else to the labeller. Returns
+    :class:`intent.LabelledData` with ``.source`` naming the simulation.
+    """
+    seg_kw = {k: kw.pop(k) for k in ("social_radius_m", "max_gap_s", "min_duration_s")
+              if k in kw}
+    seqs = segment(sim.tracks, rate_hz=rate_hz, **seg_kw)
+    if sim.scenario == "coffee":
+        data = label_by_distance(seqs, **kw)
+    else:
+        data = label_by_events(seqs, sim.events, **kw)
+    data.source = sim.source
+    return data
+
+
 def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
                  rate_hz: float = DEFAULT_RATE_HZ, sensor_pose: SensorPose | None = None,
                  **label_kw) -> Dataset:
@@ -85,10 +103,8 @@ def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
     events (when a ``.events.csv`` sidecar exists) or by the distance heuristic.
     """
     if is_scenario(data):
-        from .simulate import simulate
-
         sim = simulate(str(data), seed=seed, n_sequences=n_sequences)
-        labelled = attach_person(sim.label(rate_hz=rate_hz, **label_kw),
+        labelled = attach_person(label_simulation(sim, rate_hz=rate_hz, **label_kw),
                                  sim.truth.set_index("track_id")["person_id"])
         return Dataset(str(data), labelled, sim.tracks, True, sim)
     path = Path(data)
@@ -118,4 +134,4 @@ def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
     return Dataset(path.stem, labelled, tracks, False, None, path)
 
 
-__all__ = ["Dataset", "load_dataset", "is_scenario", "attach_person", "SCENARIOS"]
+__all__ = ["Dataset", "load_dataset", "attach_person", "label_simulation"]

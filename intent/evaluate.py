@@ -20,7 +20,7 @@ A *predictions frame* is a DataFrame with one row per sample: ``sequence_id, t``
 (m, distance to the robot), ``interacts`` (0/1 label), ``proba`` (P(interacts)) and, for
 cross-validated predictions, ``fold``. Metric functions take it.
 
-Fitted results are cached on disk (joblib.Memory under ``intent.paths.CACHE_DIR``), keyed by
+Fitted results are cached on disk (joblib.Memory under ``intent.config.CACHE_DIR``), keyed by
 the feature matrix, labels, sequence ids, the training/test rows, the estimator's parameters
 and the source of ``intent/models.py``, so re-rendering a report does not retrain.
 """
@@ -44,7 +44,7 @@ from sklearn.metrics import roc_auc_score, roc_curve
 
 from . import models as _models
 from .features import feature_matrix, get_feature_set
-from .paths import CACHE_DIR
+from .config import CACHE_DIR
 
 log = logging.getLogger("intent")
 

@@ -13,89 +13,16 @@ from __future__ import annotations
 
 import json
 import logging
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from .rosbag import is_ros2_bag, read_ros4hri_bag
-from .schema import TrackTableError, validate_tracks, wrap_angle
+from .schema import (J, KINECT_JOINTS, N_KINECT_JOINTS, SensorPose, TrackTableError,
+                     validate_tracks, wrap_angle)
 
 log = logging.getLogger("intent")
-
-# Azure Kinect Body Tracking joint order (k4abt_joint_id_t).
-KINECT_JOINTS: tuple[str, ...] = (
-    "PELVIS", "SPINE_NAVEL", "SPINE_CHEST", "NECK", "CLAVICLE_LEFT", "SHOULDER_LEFT",
-    "ELBOW_LEFT", "WRIST_LEFT", "HAND_LEFT", "HANDTIP_LEFT", "THUMB_LEFT", "CLAVICLE_RIGHT",
-    "SHOULDER_RIGHT", "ELBOW_RIGHT", "WRIST_RIGHT", "HAND_RIGHT", "HANDTIP_RIGHT",
-    "THUMB_RIGHT", "HIP_LEFT", "KNEE_LEFT", "ANKLE_LEFT", "FOOT_LEFT", "HIP_RIGHT",
-    "KNEE_RIGHT", "ANKLE_RIGHT", "FOOT_RIGHT", "HEAD", "NOSE", "EYE_LEFT", "EAR_LEFT",
-    "EYE_RIGHT", "EAR_RIGHT",
-)
-J = {name: i for i, name in enumerate(KINECT_JOINTS)}
-N_KINECT_JOINTS = len(KINECT_JOINTS)
-
-
-@dataclass(frozen=True)
-class SensorPose:
-    """Where the depth sensor sits in the robot frame and how it is tilted.
-
-    Parameters
-    ----------
-    height_m : height of the sensor's optical centre above the floor, metres.
-    pitch_rad : downward tilt of the optical axis, radians (positive = looking down).
-    x_m, y_m : position of the sensor in the robot frame, metres (x forward, y left).
-    yaw_rad : direction of the optical axis in the robot frame, radians, counter-clockwise
-        from +x (0 = the sensor looks along the robot's x axis).
-
-    The Kinect depth camera frame is +x right, +y down, +z forward (the optical axis).
-    :meth:`camera_to_robot` maps camera points (metres) to robot-frame points
-    (x forward, y left, z up from the floor); :meth:`robot_to_camera` is its inverse.
-    """
-
-    height_m: float
-    pitch_rad: float = 0.0
-    x_m: float = 0.0
-    y_m: float = 0.0
-    yaw_rad: float = 0.0
-
-    def __post_init__(self):
-        for name in ("height_m", "pitch_rad", "x_m", "y_m", "yaw_rad"):
-            if not np.isfinite(getattr(self, name)):
-                raise ValueError(f"SensorPose.{name} must be a finite number")
-        if not 0.0 <= self.height_m <= 10.0:
-            raise ValueError(f"SensorPose.height_m = {self.height_m} m: expected 0-10 m "
-                             "(metres above the floor; millimetres? divide by 1000)")
-        if abs(self.pitch_rad) > np.pi / 2:
-            raise ValueError(f"SensorPose.pitch_rad = {self.pitch_rad}: expected radians in "
-                             "[-pi/2, pi/2] (degrees? use numpy.deg2rad)")
-
-    def _rotation(self) -> np.ndarray:
-        """3x3 matrix R with robot_vector = R @ camera_vector."""
-        p, c, s = self.pitch_rad, np.cos(self.pitch_rad), np.sin(self.pitch_rad)
-        del p
-        # Camera axes expressed in the level sensor frame (forward, left, up).
-        x_cam = np.array([0.0, -1.0, 0.0])          # right
-        y_cam = np.array([-s, 0.0, -c])             # down, tilted back by the pitch
-        z_cam = np.array([c, 0.0, -s])              # optical axis, tilted down by the pitch
-        level = np.column_stack([x_cam, y_cam, z_cam])
-        cy, sy = np.cos(self.yaw_rad), np.sin(self.yaw_rad)
-        yaw = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-        return yaw @ level
-
-    def camera_to_robot(self, points_m: np.ndarray) -> np.ndarray:
-        """Camera-frame points (..., 3) in metres -> robot frame (x fwd, y left, z up), m."""
-        pts = np.asarray(points_m, dtype=float)
-        out = pts @ self._rotation().T
-        out = out + np.array([self.x_m, self.y_m, self.height_m])
-        return out
-
-    def robot_to_camera(self, points_m: np.ndarray) -> np.ndarray:
-        """Robot-frame points (..., 3) in metres (z up from the floor) -> camera frame, m."""
-        pts = np.asarray(points_m, dtype=float) - np.array([self.x_m, self.y_m, self.height_m])
-        return pts @ self._rotation()
-
 
 def _planar_yaw_from_left(left_xy: np.ndarray) -> np.ndarray:
     """Facing direction (rad) of a body whose left-pointing vector is ``left_xy`` (..., 2):
@@ -303,6 +230,6 @@ def read_ucy(path, *, origin_xy: tuple[float, float] = (0.0, 0.0),
     return validate_tracks(df, source=str(path))
 
 
-__all__ = ["KINECT_JOINTS", "SensorPose", "skeleton_to_pose", "read_kinect_json",
+__all__ = ["skeleton_to_pose", "read_kinect_json",
            "read_tracks", "write_tracks", "read_ucy", "read_obsmat",
            "world_to_robot", "OBSMAT_FPS"]

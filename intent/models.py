@@ -795,7 +795,7 @@ def fit_cached(estimator, X, y, groups=None, sample_weight=None, *, cache=True):
 
     if cache is False or cache is None:
         return _fit_estimator("", estimator, X, y, groups, sample_weight)
-    from .paths import CACHE_DIR
+    from .config import CACHE_DIR
 
     src = hashlib.sha1(Path(__file__).read_bytes()).hexdigest()[:12]
     key = joblib.hash((src, type(estimator).__name__, estimator.get_params(deep=True),

@@ -1,7 +1,7 @@
 """Simulated people beside real ones: walking speed, path straightness and stops.
 
 The simulator's people should walk like people. Real pedestrian tracks (position only) come
-from two public data sets under :data:`intent.paths.SHARED_DATA_DIR`: UCY "zara" (zara01,
+from two public data sets under :data:`intent.config.SHARED_DATA_DIR`: UCY "zara" (zara01,
 zara02) and ETH BIWI "hotel", both annotated at 2.5 Hz (``obsmat.txt``, see each
 ``PROVENANCE.md``). To compare like with like every track - simulated (30 Hz) or real - is
 resampled onto the same 0.4 s grid before the statistics are taken.
@@ -90,10 +90,10 @@ def walking_stats(tracks: pd.DataFrame, *, walk_min_mps: float = 0.5, stop_mps: 
 
 def load_real(root: Path | None = None) -> dict:
     """The real pedestrian track tables found under ``root`` (default
-    :data:`intent.paths.SHARED_DATA_DIR`): name -> track table; sets that are absent are left
+    :data:`intent.config.SHARED_DATA_DIR`): name -> track table; sets that are absent are left
     out (an empty dict when none is there)."""
     from .load import read_ucy
-    from .paths import SHARED_DATA_DIR
+    from .config import SHARED_DATA_DIR
 
     root = Path(root) if root is not None else SHARED_DATA_DIR
     out = {}

@@ -33,7 +33,7 @@ from . import claims as _claims
 from . import evaluate as ev
 from . import places as _places
 from . import study as _study
-from .paths import SHARED_DATA_DIR
+from .config import SHARED_DATA_DIR
 
 #: the classifiers of the paper; the engagement heuristic needs head yaw, which the
 #: recordings lack

@@ -43,12 +43,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .paths import CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, ROOT
+from .config import CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, ROOT, SCENARIOS, is_scenario
 
 log = logging.getLogger("intent.report")
 
 #: the simulator's scenario names: any other DATA value is a path to a recording
-SCENARIOS = ("coffee", "waiter", "info")
 #: environment variables report.py passes to the notebook kernels
 ENV_OUT = "INTENT_REPORT_DIR"
 ENV_RUN_ID = "INTENT_RUN_ID"
@@ -89,13 +88,9 @@ def git_commit() -> str:
     return head + ("+dirty" if dirty else "")
 
 
-def is_simulated(data: str) -> bool:
-    return str(data) in SCENARIOS
-
-
 def describe_data(data: str) -> str:
     """One line for the report header: SIMULATED scenario, or which recording."""
-    if is_simulated(data):
+    if is_scenario(data):
         return (f"SIMULATED data: scenario '{data}' of intent.simulate (the paper's recordings "
                 f"were never published; every number here comes from the simulator)")
     p = Path(str(data))
@@ -206,7 +201,7 @@ def load_data(spec: str, *, seed: int = 0, n_sequences: int | None = None,
     signal, or a recording (see :func:`intent.dataset.load_dataset`: ``.parquet``/``.csv``
     track table or Kinect ``.json``, optional ``.events.csv`` / ``.sensor.json`` sidecars).
     Cached on disk, keyed by the arguments, the recording's files and the data modules' code."""
-    if is_simulated(spec):
+    if is_scenario(spec):
         key = _code_hash()
     else:
         path = Path(str(spec))
@@ -715,7 +710,7 @@ def _header_html(name: str, params: dict, headline: dict | None, run: dict) -> s
                          f"labels: {html.escape(str(s.get('labeller')))}")
     else:
         lines.append(html.escape(describe_data(data)))
-    simulated = all(s.get("simulated") for s in sources) if sources else is_simulated(data)
+    simulated = all(s.get("simulated") for s in sources) if sources else is_scenario(data)
     banner = ("These results are computed on SIMULATED data (intent.simulate), not on the "
               "paper's recordings." if simulated else
               "These results are computed on RECORDINGS of people (not simulated).")
@@ -871,7 +866,7 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     out_dir.mkdir(parents=True, exist_ok=True)
     if out_dir.resolve() == QUICK_REPORTS_DIR.resolve():
         (out_dir / ".gitignore").write_text("# quick-mode reports are not committed\n*\n")
-    if not is_simulated(data):  # the kernels run in notebooks/: pass recordings by absolute path
+    if not is_scenario(data):  # the kernels run in notebooks/: pass recordings by absolute path
         path = Path(str(data)).expanduser()
         if not path.exists():
             raise SystemExit(f"DATA={data!r} is neither a simulator scenario ({', '.join(SCENARIOS)})"
@@ -1147,7 +1142,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     crow = [_claim_row(c, heads) for c in claims]
     counts = verdict_counts(claims)
     disagree = _disagreement_html(claims, numbers)
-    simulated = is_simulated(params.get("DATA", "coffee")) if params else True
+    simulated = is_scenario(params.get("DATA", "coffee")) if params else True
     banner = ("All results are computed on SIMULATED data (intent.simulate): the paper's "
               "recordings were never published." if simulated else
               f"Results computed on the recording {html.escape(str(params.get('DATA')))}.")

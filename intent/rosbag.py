@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .paths import SHARED_DATA_DIR
+from .config import SHARED_DATA_DIR
 from .schema import TrackTableError, validate_tracks, wrap_angle
 
 log = logging.getLogger("intent")

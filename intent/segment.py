@@ -13,13 +13,10 @@ import logging
 import numpy as np
 import pandas as pd
 
+from .config import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M
 from .schema import REQUIRED_COLUMNS, YAW_COLUMNS, validate_tracks, wrap_angle
 
 log = logging.getLogger("intent")
-
-DEFAULT_RATE_HZ = 10.0
-DEFAULT_MAX_GAP_S = 1.0
-DEFAULT_SOCIAL_RADIUS_M = 4.0
 
 
 def _interp_angle(tg: np.ndarray, t: np.ndarray, a: np.ndarray) -> np.ndarray:

@@ -14,7 +14,9 @@ import pandas as pd
 
 from . import evaluate as ev
 from .claims import OPERATING_RECALL
+from .dataset import attach_person, label_simulation
 from .label import label_by_distance
+from .simulate import CoffeeWorld, TrackerNoise, simulate
 
 
 
@@ -208,14 +210,11 @@ CLOSE_SWITCH_RATE_HZ = 0.05
 
 
 def _sensitivity_row(setting: str, seed: int, n_sequences: int, n_folds: int, lstm) -> dict:
-    from .dataset import attach_person
-    from .simulate import CoffeeWorld, TrackerNoise, simulate
-
     world = CoffeeWorld(**NEAR_MACHINE_WORLD) if setting != "default" else None
     noise = TrackerNoise(close_switch_rate_hz=CLOSE_SWITCH_RATE_HZ) \
         if setting != "default" else None
     sim = simulate("coffee", seed=seed, n_sequences=n_sequences, world=world, noise=noise)
-    data = attach_person(sim.label(), sim.truth.set_index("track_id")["person_id"])
+    data = attach_person(label_simulation(sim), sim.truth.set_index("track_id")["person_id"])
     q = _precision_recall(sim.agreement(data))
     row = {"setting": setting, "sequences": len(data.sequences),
            "labelled positive": q["n_positive"],

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from intent.paths import SHARED_DATA_DIR
+from intent.config import SHARED_DATA_DIR
 
 
 def walker(*, track_id=1, speed=1.2, x0=5.0, x_stop=0.5, stand_s=6.0, rate_hz=30.0, t0=0.0,

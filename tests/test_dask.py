@@ -6,6 +6,7 @@ import pytest
 
 from intent import evaluate as ev
 from intent.simulate import simulate
+from intent.dataset import label_simulation
 
 distributed = pytest.importorskip("distributed")
 
@@ -15,7 +16,7 @@ LSTM_SMALL = dict(hidden_size=6, max_epochs=8, patience=2)
 
 @pytest.fixture(scope="module")
 def data():
-    return simulate("coffee", seed=0, n_sequences=80).label()
+    return label_simulation(simulate("coffee", seed=0, n_sequences=80))
 
 
 @pytest.fixture(scope="module")

@@ -17,6 +17,7 @@ from intent.evaluate import (BIN_LABELS, CONTROLS, PAPER_BINS, _Ranker, ablation
                              ssl_days, ssl_summary, transfer, waiter_days)
 from intent.label import LabelledData
 import intent
+from intent.dataset import label_simulation
 
 RATE = 10.0
 
@@ -364,9 +365,9 @@ def test_waiter_days_and_transfer():
 @pytest.fixture(scope="module")
 def scenarios():
     simulate = pytest.importorskip("intent.simulate").simulate
-    return {"coffee": simulate("coffee", seed=0, n_sequences=100).label(),
-            "waiter": simulate("waiter", seed=0, n_sequences=44).label(),
-            "info": simulate("info", seed=0, n_sequences=24).label()}
+    return {"coffee": label_simulation(simulate("coffee", seed=0, n_sequences=100)),
+            "waiter": label_simulation(simulate("waiter", seed=0, n_sequences=44)),
+            "info": label_simulation(simulate("info", seed=0, n_sequences=24))}
 
 
 @pytest.mark.parametrize("scenario", ["coffee", "waiter", "info"])

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 import intent
-from intent.load import J, N_KINECT_JOINTS
+from intent.schema import J, N_KINECT_JOINTS
 
 
 def body_joints(x, y, torso_yaw, head_yaw):

@@ -10,6 +10,7 @@ from sklearn.base import clone
 
 from intent.models import (MODEL_NAMES, EngagementScore, LSTMClassifier, engagement_score,
                            make_model, n_parameters, sequence_slices)
+from intent.dataset import label_simulation
 
 
 def _sequences(n_seq=40, k=3, seed=0, min_len=5, max_len=30):
@@ -306,7 +307,7 @@ def test_mlp_stops_on_its_validation_log_loss():
 def test_fit_records_reach_the_predictions_frame():
     from intent.evaluate import cross_val_predict_sequences
     from intent.simulate import simulate
-    data = simulate("coffee", seed=0, n_sequences=40).label()
+    data = label_simulation(simulate("coffee", seed=0, n_sequences=40))
     p = cross_val_predict_sequences(make_model("lstm", seed=0, hidden_size=4, max_epochs=3,
                                                patience=1, min_updates=0), data, "f5", n_folds=2, cache=False)
     for info in p.attrs["infos"]:

@@ -15,7 +15,7 @@ import nbformat
 import pytest
 
 from intent import claims, report
-from intent.paths import NOTEBOOKS_DIR
+from intent.config import NOTEBOOKS_DIR
 
 pytestmark = pytest.mark.slow
 NOTEBOOKS = [p.stem for p in report.notebooks()]

@@ -9,7 +9,7 @@ import pytest
 
 import intent
 from intent import places
-from intent.paths import SHARED_DATA_DIR
+from intent.config import SHARED_DATA_DIR
 
 SHIPPED = ("eth_hotel_bench", "eth_hotel_tram_side", "eth_hotel_waiting", "zara01_door",
            "zara02_door", "zara_door")

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from intent import evaluate, realdata, report
-from intent.paths import SHARED_DATA_DIR
+from intent.config import SHARED_DATA_DIR
 
 
 def _samples(d_pos, d_neg):

@@ -165,7 +165,7 @@ def test_bag_without_tf_or_faces_is_refused(tmp_path):
 
 @pytest.fixture(scope="module")
 def ros4hri_bags():
-    d = intent.paths.SHARED_DATA_DIR / "ros4hri_engagement"
+    d = intent.config.SHARED_DATA_DIR / "ros4hri_engagement"
     if not d.exists():
         pytest.skip(f"real-data test needs the ROS4HRI engagement bags in {d} "
                     "(../shared is absent)")

@@ -8,6 +8,7 @@ import pytest
 import intent
 from intent.simulate import (CoffeeWorld, InfoWorld, Sensor, TrackerNoise, WaiterWorld,
                              simulate, write_kinect_json)
+from intent.dataset import label_simulation
 
 TRACK_COLUMNS = {"track_id", "t", "x", "y", "torso_yaw", "head_yaw", "scenario", "day"}
 
@@ -15,19 +16,19 @@ TRACK_COLUMNS = {"track_id", "t", "x", "y", "torso_yaw", "head_yaw", "scenario",
 @pytest.fixture(scope="module")
 def coffee():
     sim = simulate("coffee", seed=0, n_sequences=300)
-    return sim, sim.label()
+    return sim, label_simulation(sim)
 
 
 @pytest.fixture(scope="module")
 def waiter():
     sim = simulate("waiter", seed=0)
-    return sim, sim.label()
+    return sim, label_simulation(sim)
 
 
 @pytest.fixture(scope="module")
 def info():
     sim = simulate("info", seed=0)
-    return sim, sim.label()
+    return sim, label_simulation(sim)
 
 
 def _speed(samples: pd.DataFrame, lag: int = 5) -> pd.Series:
@@ -77,7 +78,7 @@ def test_distance_alone_does_not_solve_the_robot_scenarios(name, waiter, info):
     # ... and without the difficult passers it would (the rule must be able to fail)
     world = (WaiterWorld(difficult_pass_fraction=0.0) if name == "waiter"
              else InfoWorld(pass_near_fraction=0.0))
-    easy = simulate(name, seed=0, world=world).label()
+    easy = label_simulation(simulate(name, seed=0, world=world))
     assert _closest_auroc(easy) > 0.97
 
 
@@ -209,7 +210,7 @@ def test_other_rate():
     sim = simulate("waiter", n_sequences=10, rate_hz=15.0)
     dt = sim.tracks.groupby("track_id")["t"].diff().dropna()
     assert dt.median() == pytest.approx(1 / 15, abs=0.003)
-    assert sim.label().n_sequences == 10
+    assert label_simulation(sim).n_sequences == 10
 
 
 # ----------------------------------------------------------------------------- Kinect
@@ -285,7 +286,7 @@ def test_custom_world_changes_behaviour():
 @pytest.mark.slow
 def test_default_coffee_size():
     sim = simulate("coffee")
-    data = sim.label()
+    data = label_simulation(sim)
     assert abs(data.n_sequences - 3422) <= 30
     assert 12.0 <= sim.report["recorded_hours"] <= 16.0     # paper: "more than 12 hours"
 
@@ -295,7 +296,7 @@ def test_default_coffee_size():
 def coffee_full():
     """The default coffee data set (3422 sequences, seed 0), as the reports use it."""
     sim = simulate("coffee", seed=0)
-    return sim, sim.label()
+    return sim, label_simulation(sim)
 
 
 def _precision_recall(sim, data):
@@ -323,7 +324,7 @@ def test_coffee_minglers_near_the_machine_spoil_the_labels():
     near = CoffeeWorld(mingle_d=(0.65, 1.5), mingle_brush_fraction=0.0, chat_min_d=0.75,
                        companion_d=(0.75, 1.3))
     sim = simulate("coffee", seed=0, n_sequences=600, world=near)
-    precision, _ = _precision_recall(sim, sim.label())
+    precision, _ = _precision_recall(sim, label_simulation(sim))
     assert precision < 0.8
 
 
@@ -377,7 +378,7 @@ def test_tracker_switches_toggle_off():
     # at the robot than the gaze does
     def aimed(noise):
         sim = simulate("waiter", seed=0, noise=noise)
-        data = sim.label()
+        data = label_simulation(sim)
         s = data.samples[data.samples["interacts"] == 1]
         err = np.angle(np.exp(1j * (s["head_yaw"] - np.arctan2(-s.y, -s.x))))
         return float(np.mean(np.abs(err) < np.deg2rad(10)))

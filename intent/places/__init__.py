@@ -38,7 +38,7 @@ import pandas as pd
 
 from ..label import LabelledData, label_by_distance, label_by_events
 from ..load import OBSMAT_FPS, read_obsmat, read_ucy, world_to_robot
-from ..paths import SHARED_DATA_DIR
+from ..config import SHARED_DATA_DIR
 from ..segment import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, segment
 
 PLACES_DIR = Path(__file__).resolve().parent
@@ -287,7 +287,7 @@ def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
     ----------
     name : a shipped place name (see :func:`list_places`) or a :class:`Place`.
     rate_hz : resampling rate of the sequences, Hz (the annotations are 2.5 Hz).
-    data_dir : the shared data directory (default: ``../shared/data``, see intent.paths).
+    data_dir : the shared data directory (default: ``../shared/data``, see intent.config).
     max_gap_s : a track unseen for longer than this (s) ends the sequence.
 
     Returns

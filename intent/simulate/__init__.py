@@ -11,7 +11,7 @@ applied to the tracked data: the 1 m / 5 s distance heuristic for the coffee mac
 chocolate-taken / head-touch events for the robots.
 
 >>> sim = simulate("waiter", seed=0)
->>> data = sim.label()                       # segment + label_by_events, 10 Hz
+>>> data = intent.dataset.label_simulation(sim)   # segment + label_by_events, 10 Hz
 >>> data.sequences["label"].value_counts()   # 100 / 100
 
 Public names: :func:`simulate`, :class:`Simulation`, :func:`write_kinect_json`, the world
@@ -28,14 +28,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..segment import DEFAULT_MAX_GAP_S, DEFAULT_SOCIAL_RADIUS_M
+from ..config import DEFAULT_MAX_GAP_S, DEFAULT_SOCIAL_RADIUS_M, SCENARIOS
 from . import _engine
 from ._kinect import write_kinect_json
 from ._scenarios import (CoffeeWorld, InfoWorld, WaiterWorld, plan_coffee_day, plan_info,
                          plan_waiter, regulars)
 from ._tracker import Sensor, TrackerNoise, frame_time, track
 
-SCENARIOS = ("coffee", "waiter", "info")
 DEFAULT_N = {"coffee": 3422, "waiter": 200, "info": 72}
 #: the tracker of the robot scenarios (controlled recordings of one walk at a time): no long
 #: losses or ID switches, so that each walk is one sequence, as in the paper's 200 / 72.
@@ -84,27 +83,6 @@ class Simulation:
     def source(self) -> str:
         n = self.report.get("target_sequences")
         return f"SIMULATED {self.scenario} scenario, seed {self.seed}, n={n}"
-
-    def label(self, rate_hz: float = 10.0, **kw):
-        """Segment and self-label the tracks the way the scenario's robot would.
-
-        coffee: :func:`intent.label_by_distance` (1 m / 5 s / 10 s); waiter and info:
-        :func:`intent.label_by_events` with :attr:`events`. ``rate_hz`` is the sample rate of
-        the sequences (Hz); ``social_radius_m``, ``max_gap_s``, ``min_duration_s`` go to
-        :func:`intent.segment`, everything else to the labeller. Returns
-        :class:`intent.LabelledData` with ``.source`` naming the simulation.
-        """
-        from ..label import label_by_distance, label_by_events
-        from ..segment import segment
-        seg_kw = {k: kw.pop(k) for k in ("social_radius_m", "max_gap_s", "min_duration_s")
-                  if k in kw}
-        seqs = segment(self.tracks, rate_hz=rate_hz, **seg_kw)
-        if self.scenario == "coffee":
-            data = label_by_distance(seqs, **kw)
-        else:
-            data = label_by_events(seqs, self.events, **kw)
-        data.source = self.source
-        return data
 
     def agreement(self, data) -> dict:
         """Agreement of self-labels with the ground truth, per labelled sequence.

@@ -26,14 +26,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..schema import wrap_angle
+
 NECK_LIMIT_RAD = np.deg2rad(75.0)
 N_GAZE = 4          # ahead, target (origin), poi, away
 G_AHEAD, G_TARGET, G_POI, G_AWAY = range(N_GAZE)
-
-
-def wrap(a):
-    """Wrap radians to (-pi, pi]."""
-    return np.pi - np.mod(np.pi - a, 2 * np.pi)
 
 
 @dataclass
@@ -198,8 +195,8 @@ def run(people: list[Person], dt: float, rng: np.random.Generator, *,
         fc = s["face"][ar, li]
         walking = (spd > 0.3) & ~standing
         tgt_t = np.where(walking, heading, np.where(np.isnan(fc), s["torso"], fc))
-        err = wrap(tgt_t - s["torso"])
-        s["torso"] = wrap(s["torso"] + np.clip(err * dt / s["tau_t"], -w_max_t * dt, w_max_t * dt))
+        err = wrap_angle(tgt_t - s["torso"])
+        s["torso"] = wrap_angle(s["torso"] + np.clip(err * dt / s["tau_t"], -w_max_t * dt, w_max_t * dt))
         # head: a new fixation target when the current one expires
         sw_idx = np.flatnonzero(k >= s["gaze_until"])
         if len(sw_idx):
@@ -221,9 +218,9 @@ def run(people: list[Person], dt: float, rng: np.random.Generator, *,
         gc = s["gaze_cat"]
         tgt_h = np.select([gc == G_AHEAD, gc == G_TARGET, gc == G_POI],
                           [ahead, at_target, at_poi], s["torso"] + s["gaze_off"])
-        rel = np.clip(wrap(tgt_h - s["torso"]), -NECK_LIMIT_RAD, NECK_LIMIT_RAD)
-        err = wrap(s["torso"] + rel - s["head"])
-        s["head"] = wrap(s["head"] + np.clip(err * dt / s["tau_h"], -w_max_h * dt, w_max_h * dt))
+        rel = np.clip(wrap_angle(tgt_h - s["torso"]), -NECK_LIMIT_RAD, NECK_LIMIT_RAD)
+        err = wrap_angle(s["torso"] + rel - s["head"])
+        s["head"] = wrap_angle(s["head"] + np.clip(err * dt / s["tau_h"], -w_max_h * dt, w_max_h * dt))
         # record
         if k % record_every == 0:
             al = s["alive"]

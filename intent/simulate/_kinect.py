@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..load import KINECT_JOINTS, SensorPose
+from ..schema import KINECT_JOINTS, SensorPose
 
 J = {name: i for i, name in enumerate(KINECT_JOINTS)}
 

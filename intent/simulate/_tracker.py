@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import lfilter
 
-from ._engine import Trajectories, wrap
+from ..schema import SensorPose, wrap_angle
+from ._engine import Trajectories
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,6 @@ class Sensor:
 
     def pose(self):
         """The same placement as an :class:`intent.SensorPose` (for the Kinect JSON)."""
-        from ..load import SensorPose
         return SensorPose(height_m=self.height_m, pitch_rad=self.pitch_rad, x_m=self.x_m,
                           y_m=self.y_m, yaw_rad=self.yaw_rad)
 
@@ -55,7 +55,7 @@ class Sensor:
         """Boolean mask: robot-frame points (m) inside the field of view and range."""
         dx, dy = np.asarray(x) - self.x_m, np.asarray(y) - self.y_m
         r = np.hypot(dx, dy)
-        bearing = wrap(np.arctan2(dy, dx) - self.yaw_rad)
+        bearing = wrap_angle(np.arctan2(dy, dx) - self.yaw_rad)
         return ((np.abs(bearing) <= np.deg2rad(self.fov_deg) / 2)
                 & (r >= self.min_range_m) & (r <= self.max_range_m))
 
@@ -344,12 +344,12 @@ def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
             gain = rng.uniform(*noise.head_gain, n_ag)
             offset = rng.normal(0, noise.head_offset_sd_rad, n_ag)
             ag = a[rows]
-            head = torso + gain[ag] * wrap(head - torso) + offset[ag]
+            head = torso + gain[ag] * wrap_angle(head - torso) + offset[ag]
         torso = torso + _ar1(rng, m, 1.0, noise.yaw_corr) * (
             noise.torso_yaw_sigma_rad + noise.torso_yaw_sigma_per_m * r_k)
         # the face points away from the sensor: head orientation is poorly observed
         to_sensor = np.arctan2(sensor.y_m - y, sensor.x_m - x)
-        away = np.abs(wrap(head - to_sensor)) > np.pi / 2
+        away = np.abs(wrap_angle(head - to_sensor)) > np.pi / 2
         head = head + _ar1(rng, m, 1.0, noise.yaw_corr) * (
             noise.head_yaw_sigma_rad + noise.head_yaw_sigma_per_m * r_k) + np.where(
             away, _ar1(rng, m, noise.head_back_sigma_rad, noise.yaw_corr), 0.0)
@@ -358,7 +358,7 @@ def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
         report.update(position_jumps=int(len(js)), torso_flip_rows=int(flip.sum()),
                       id_switches=int(switch.sum()), long_losses=n_loss,
                       dropout_rows=n_dropout_rows, occluded_rows=n_occ)
-    return Tracked(rows, track_id, t, x, y, wrap(torso), wrap(head), report)
+    return Tracked(rows, track_id, t, x, y, wrap_angle(torso), wrap_angle(head), report)
 
 
 def frame_time(day_t0, day, frame, dt):
