@@ -461,12 +461,13 @@ def c_velocity(heads):
         c.control("positive control: MLP f6 - f5 (no history, velocity is new information)",
                   md, mlo <= 0, f"{md:+.3f} (95% CI {mlo:+.3f} to {_f(_num(mt.get('high')))})")
     return c.done(d, f"{d:+.3f} (95% CI {lo:+.3f} to {_f(_num(lt.get('high')))}, "
-                  f"p {_p(lt.get('p_value'))})", lo <= 0, ci=[lo, lt.get("high")])
+                  f"p {_p(lt.get('p_value'), lt.get('n_boot'))})", lo <= 0, ci=[lo, lt.get("high")])
 
 
-def _p(v):
-    v = _num(v)
-    return "n/a" if v is None else ("< 0.001" if v < 0.001 else f"{v:.3f}")
+def _p(v, n_boot=None):
+    from .plots import format_p
+
+    return format_p(_num(v), n_boot)
 
 
 def c_lstm_far(heads):

@@ -54,7 +54,7 @@ __all__ = [
     "cross_val_predict_sequences", "predictions_frame", "auroc", "pooled_auroc",
     "average_precision", "per_bin_auroc", "mean_bin_auroc", "sequence_table",
     "SequenceMetrics", "sequence_metrics", "day_groups", "ssl_days", "ssl_summary",
-    "waiter_days", "TransferResult", "transfer", "bootstrap_ci", "paired_bootstrap_test",
+    "waiter_days", "TransferResult", "transfer", "bootstrap_ci", "bootstrap_bins", "paired_bootstrap_test",
     "ablation_predictions", "run_feature_ablation", "ablation_table", "best_configuration",
     "CONTROLS", "CONTROL_SET", "FOLD_GROUPINGS", "resolve_grouping", "resampling_units",
     "fit_predict", "clear_cache",
@@ -930,6 +930,40 @@ def bootstrap_ci(pred: pd.DataFrame, metric: str = "pooled_auroc", *, n_boot: in
                 n_sequences=n_seq, n_units=n_seq, unit=unit)
 
 
+def bootstrap_bins(pred: pd.DataFrame, *, n_boot: int = 1000, level: float = 0.95,
+                   seed: int = 0, bins=PAPER_BINS, score: str = "proba",
+                   by: str = "auto") -> dict:
+    """Percentile bootstrap intervals of the AUROC within each distance bin and of their mean,
+    from one set of replicates (resampling persons, or sequences; see :func:`bootstrap_ci`,
+    whose ``mean_bin_auroc`` interval for the same seed this ``mean`` equals).
+
+    Returns ``dict(mean=<bootstrap_ci-like dict>, bins=[dict(low, high), ...] per bin)``; a bin
+    whose replicates never hold both classes has NaN bounds."""
+    b = _Bootstrapper(pred, "mean_bin_auroc", bins, score, by=by)
+    n_seq = len(b.seq_index)
+    per, mean = [], []
+    for W in (_replicate_weights(n_seq, n_boot, seed) if n_boot else ()):
+        v = np.vstack([r.auc(W) for r in b.rankers])                  # (bins, B)
+        ok = np.isfinite(v)
+        with np.errstate(invalid="ignore"):
+            mean.append(np.where(ok.any(0), np.nansum(v, 0) / np.maximum(ok.sum(0), 1), np.nan))
+        per.append(v)
+    a = (1 - level) / 2
+
+    def bounds(reps):
+        reps = reps[np.isfinite(reps)]
+        return (tuple(float(x) for x in np.quantile(reps, [a, 1 - a])) if len(reps)
+                else (np.nan, np.nan))
+
+    per = np.hstack(per) if per else np.empty((len(bins), 0))
+    lo, hi = bounds(np.concatenate(mean) if mean else np.array([]))
+    unit = "person" if by != "sequence" and "person" in pred.columns else "sequence"
+    return {"mean": dict(estimate=_exact_metric(pred, "mean_bin_auroc", bins, score), low=lo,
+                         high=hi, level=level, n_boot=n_boot, n_sequences=n_seq, n_units=n_seq,
+                         unit=unit),
+            "bins": [dict(zip(("low", "high"), bounds(per[i]))) for i in range(len(bins))]}
+
+
 def paired_bootstrap_test(pred_a: pd.DataFrame, pred_b: pd.DataFrame,
                           metric: str = "mean_bin_auroc", *, n_boot: int = 1000,
                           level: float = 0.95, seed: int = 0, bins=PAPER_BINS,
@@ -1031,11 +1065,12 @@ def _metrics_rows(model, fs, pred, sequences, n_boot, seed, bins):
         ci = bootstrap_ci(pred, metric, n_boot=n_boot, seed=seed, bins=bins) if n_boot else None
         add(metric, fn(pred), ci=ci, **counts)
     pb = per_bin_auroc(pred, bins)
-    for r in pb.iloc[:-1].itertuples():
-        add("bin_auroc", r.auroc, r.bin, n_samples=r.n_samples, n_pos=r.n_pos, n_neg=r.n_neg)
-    ci = bootstrap_ci(pred, "mean_bin_auroc", n_boot=n_boot, seed=seed,
-                      bins=bins) if n_boot else None
-    add("mean_bin_auroc", float(pb["auroc"].iloc[-1]), ci=ci, **counts)
+    bb = bootstrap_bins(pred, n_boot=n_boot, seed=seed, bins=bins) if n_boot else None
+    for i, r in enumerate(pb.iloc[:-1].itertuples()):
+        add("bin_auroc", r.auroc, r.bin, ci=bb["bins"][i] if bb else None,
+            n_samples=r.n_samples, n_pos=r.n_pos, n_neg=r.n_neg, n_sequences=r.n_sequences)
+    add("mean_bin_auroc", float(pb["auroc"].iloc[-1]), ci=bb["mean"] if bb else None,
+        **counts, n_sequences=int(pb["n_sequences"].iloc[-1]))
     sm = sequence_metrics(pred, sequences)
     ci = bootstrap_ci(pred, "sequence_auroc", n_boot=n_boot, seed=seed) if n_boot else None
     add("sequence_auroc", sm.auroc, ci=ci, n_samples=sm.n_positive + sm.n_negative,
@@ -1062,10 +1097,12 @@ def run_feature_ablation(data, models: Sequence = ("lc", "rf", "mlp", "lstm", "e
     one row per metric -- ``pooled_auroc`` (Table 2), ``average_precision``, ``bin_auroc``
     (one row per distance bin, Fig. 3), ``mean_bin_auroc`` and ``sequence_auroc`` (AUROC of
     max_t p over sequences) -- with a 95% bootstrap interval over sequences (``n_boot``
-    replicates; 0 skips them) for the pooled, AP, mean-bin and sequence metrics.
+    replicates; 0 skips them) for the pooled, AP, per-bin, mean-bin and sequence metrics.
 
     Columns: ``model, feature_set, metric, bin, value, ci_low, ci_high, n_samples, n_pos,
-    n_neg``. The :data:`CONTROLS` (``controls=True``) are rows with ``feature_set ==
+    n_neg, n_sequences`` (``n_sequences``: sequences with a scored sample in the bin, for
+    ``bin_auroc`` and ``mean_bin_auroc``; the bins' intervals come from the replicates of the
+    mean's, :func:`bootstrap_bins`). The :data:`CONTROLS` (``controls=True``) are rows with ``feature_set ==
     "control"``. Folds group by ``by`` (:func:`fold_assignment`); intervals resample persons
     where the data know them. Fits and the metric table are cached on disk. With
     ``return_predictions`` the result is ``(table, predictions dict)``.
@@ -1077,7 +1114,7 @@ def run_feature_ablation(data, models: Sequence = ("lc", "rf", "mlp", "lstm", "e
                 _hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
                 _hash(next(iter(preds.values()))[["scored"] + (
                     ["person"] if "person" in data.samples.columns else [])]),
-                n_boot, seed, tuple(bins), "v2")
+                n_boot, seed, tuple(bins), "v3")
     fn = _ablation_metrics if mem is None else mem.cache(_ablation_metrics,
                                                          ignore=["preds", "sequences"])
     table = fn(key, preds, data.sequences, n_boot, seed, tuple(bins))

@@ -216,6 +216,8 @@ def trajectories(studies, *, seed: int = 0) -> None:
         fig = plots.trajectory_map(s.data, seed=seed)
         fig.suptitle(f"{name}: trajectories in the place's frame (square: the place; solid: "
                      "1 m; dashed: 4 m)")
+        plots.figure(fig, f"{name}: real trajectories in the place's frame (metres), by label, "
+                          "with the 1 m and 4 m circles.")
 
 
 def auroc_tables(studies, metric: str = "pooled_auroc") -> pd.DataFrame:
@@ -233,6 +235,8 @@ def per_bin_figures(studies) -> None:
     for name, s in studies.items():
         fig = plots.per_bin_grid(s.table)
         fig.suptitle(f"{name}: AUROC within distance bins (f1, f3); dotted: chance")
+        plots.figure(fig, f"{name}: AUROC within each distance bin and their mean, per model "
+                          "(rows) on f1 and f3, with 95% intervals where computed.")
 
 
 def controls_tables(studies) -> pd.DataFrame:
@@ -248,8 +252,11 @@ def sequence_figures(studies) -> None:
     from . import plots
 
     for name, s in studies.items():
-        plots.sequence_level(s.sequence, title=f"{name}: LSTM on f3, cross-validated",
-                             controls=s.sequence_controls)
+        plots.figure(plots.sequence_level(s.sequence, title=f"{name}: LSTM on f3, cross-validated",
+                                          controls=s.sequence_controls),
+                     f"{name}: sequence ROC of the LSTM on f3 with the controls; recall, "
+                     "precision and advance time against the threshold; distance at the "
+                     "decision.")
 
 
 def sequence_tables(studies) -> pd.DataFrame:
@@ -262,10 +269,12 @@ def ssl_figures(studies) -> None:
     from . import plots
 
     for name, s in studies.items():
-        fig = plots.ssl_boxplots(s.ssl)
+        fig = plots.ssl_boxplots(s.ssl, paper_steep=False)
         fig.axes[0].set_title(f"{name}: SSL over {s.ssl['day'].nunique()} days (consecutive "
                               f"time slices), {s.ssl['run'].nunique()} runs, LSTM on f3",
                               fontsize=10)
+        plots.figure(fig, f"{name}: mean AUROC within the distance bins of each day's model "
+                          "over the shuffled runs (days: consecutive time slices).")
 
 
 def ssl_tables(studies) -> pd.DataFrame:

@@ -1105,6 +1105,11 @@ controls</th><th>simulated: verdict</th>{th}<th>rule</th></tr>
 </table>{left}"""
 
 
+PAPER_FIG_CAPTION = ("Every number the paper reports (Table 2, the waiter days, the transfer "
+                     "to the information robot) against this run's value, with our 95% "
+                     "bootstrap intervals; on the dashed identity line the two agree.")
+
+
 def build_index(out_dir: Path | str, result: RunResult | None = None,
                 run: dict | None = None) -> Path:
     """Write ``index.html`` (links, headline numbers, claims table) and ``claims.json``."""
@@ -1145,6 +1150,10 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
             rows.append(f'<tr class="fail"><td>{name}</td><td>not run (an earlier notebook '
                         f'failed)</td><td></td></tr>')
     crow = [_claim_row(c, heads) for c in claims]
+    from . import plots  # the paper beside us: every number it reports against this run's
+    pfig = plots.paper_vs_ours_figure(plain)
+    paper_fig = "" if pfig is None else ('<h2 id="paper-vs-ours">The paper beside this run</h2>'
+                                         + plots.figure_html(pfig, PAPER_FIG_CAPTION, 1))
     counts = verdict_counts(claims)
     disagree = _disagreement_html(claims, numbers)
     simulated = is_simulated(params.get("DATA", "coffee")) if params else True
@@ -1194,6 +1203,7 @@ is read from the headline JSON that the notebooks write in their last cell
 <th>verdict</th><th>rule</th><th>report</th></tr>
 {''.join(crow)}
 </table>
+{paper_fig}
 {_real_claims_html(rclaims, real, heads)}
 {disagree}
 <h2>Reports</h2>

@@ -79,14 +79,20 @@ Interacting people end within 1 m of the machine (they are cut at the interactio
 pass, linger or visit something else nearby, including inside the 1 m circle: distance alone
 cannot separate every case, which is what the paper's per-bin analysis is about.
 """),
-        _code("plots.trajectory_map(data, seed=SEED);"),
+        _code('plots.figure(plots.trajectory_map(data, seed=SEED), "Trajectories in the robot frame '
+              '(metres; the robot at the origin, x forward, y left), by self-label, with the 1 m '
+              'labelling radius and the 4 m social space.")'),
         _md("""
 ## Walking speed and gaze
 The paper cites a mean human walking speed of 1.35 m/s; people who are about to interact slow
 down and look at the machine more, the cues the richer feature sets carry.
 """),
-        _code("plots.distributions(data);"),
-        _code("plots.example_sequences(data, seed=SEED);"),
+        _code('plots.figure(plots.distributions(data), "Speed of every sample from 0 m/s (left; '
+              'the 0.3 m/s standing threshold and the paper\'s 1.35 m/s marked) and head yaw '
+              'relative to the bearing of the robot (right), by label.")'),
+        _code('plots.figure(plots.example_sequences(data, seed=SEED), "Four example sequences over '
+              'time: distance to the robot (top) and torso / head yaw relative to the bearing of '
+              'the robot, unwrapped (bottom).")'),
         _md("""
 ## Simulated people beside real pedestrians
 
@@ -95,7 +101,10 @@ pedestrians (UCY zara01/zara02 and ETH hotel, position only, 2.5 Hz; every track
 the same 0.4 s grid first), with the simulator parameter that sets each quantity. Where the
 real data (`../shared/data`) are absent the table says so and the section is skipped.
 """),
-        _code("walk_table, walk_params, walk_fig = plots.walking_comparison(data)\nwalk_table"),
+        _code("walk_table, walk_params, walk_fig = plots.walking_comparison(data)\n"
+              'plots.figure(walk_fig, "Walking speed, path straightness and stop durations of the '
+              'simulated people beside real pedestrians (UCY zara01/02, ETH hotel).")'),
+        _code("walk_table"),
         _code("walk_params"),
         _code("run.finish(report.headline_data(data))"),
     ])
@@ -116,8 +125,12 @@ such criterion is very effective").
     "SENSITIVITY_SEQUENCES = None  # coffee sequences per setting of the label-noise table; None means 1200, fewer in quick mode",
     [
         _code("data = run.load(DATA, n_sequences=N_SEQUENCES)\nsegments = data.segments()"),
-        _code("plots.labeling_timeline(segments, data.labelled, radius_m=paper.LABEL_RADIUS_M, "
-              "dwell_s=paper.LABEL_DWELL_S, window_s=paper.LABEL_WINDOW_S, seed=SEED);"),
+        _code("plots.figure(plots.labeling_timeline(segments, data.labelled, "
+              "radius_m=paper.LABEL_RADIUS_M, dwell_s=paper.LABEL_DWELL_S, "
+              "window_s=paper.LABEL_WINDOW_S, seed=SEED, intents=plots.true_intents(data)),\n"
+              '    "Distance to the machine over time for three self-labelled interacting '
+              'sequences, each titled with its person\'s true intent (simulator): the 1 m radius, '
+              'the 5 s stay that fires the label and the 10 s window of positive samples.")'),
         _md("""
 ## What the labelling kept
 Positive sequences are cut at the interaction; the samples of their last 10 s are positive.
@@ -201,7 +214,8 @@ Pooled over all distances, every feature set that carries the distance scores hi
 distance alone says a lot about who ends up at the machine; the paper finds 0.84-0.94 with
 them and 0.56-0.67 with the torso yaw alone (f2).
 """),
-        _code("plots.pooled_bars(table);"),
+        _code('plots.figure(plots.pooled_bars(table), "Pooled sample-level AUROC per model and '
+              'feature set with 95% intervals; black diamonds: the paper\'s Table 2.")'),
         _md("""
 ## Controls
 The same protocol on scores that know nothing of intention. A claim about these numbers counts
@@ -215,7 +229,10 @@ models had learnt something about the persons themselves).
 """),
         _code("study.grouping_comparison(data.labelled, [(run.model(\"lstm\"), \"f5\", \"LSTM f5\"), "
               "(\"rf\", \"f5\", \"RF f5\"), (\"lc\", \"f1\", \"LC f1\")], n_folds=n_folds, seed=SEED)"),
-        _md("## Average precision (beyond the paper)"),
+        _md("""
+## Average precision (beyond the paper)
+Its chance level is not 0.5 but the share of positive samples (last row).
+"""),
         _code("plots.auroc_table(table, \"average_precision\")"),
         _md("""
 ## Training: until the validation loss stops improving (beyond the paper)
@@ -225,7 +242,8 @@ sequences) or 10% (MLP: of the training samples) stops improving, and keep the b
 weights; the epoch bound is a safety net that a converged fit does not reach. Below: the
 validation loss per epoch of each fold's fit (f5), then the stopping epochs of every fit.
 """),
-        _code("plots.training_curves(preds);"),
+        _code('plots.figure(plots.training_curves(preds), "Validation (solid) and training '
+              '(dashed) loss per epoch of every fold\'s fit on f5; dot: the epoch kept.")'),
         _code("plots.stopping_table(preds)"),
         _code("run.finish(report.headline_ablation(table))"),
     ], imports=IMPORTS_EVAL)
@@ -242,7 +260,21 @@ predictions as in `02-feature-ablation` (read from the cache), plus the engageme
     ABLATION_PARAMS,
     [
         _code(ABLATION_DERIVED_PREDS),
-        _code("plots.per_bin_grid(table);"),
+        _code('plots.figure(plots.per_bin_grid(table), "AUROC within each distance bin (columns) '
+              'and their mean, per model (rows) and feature set (colours), with 95% intervals '
+              'where computed; dotted: chance.")'),
+        _md("""
+The paper gives Fig. 3 only as a graphic, without its numbers: the comparison with it is
+qualitative (the statements below), not number by number.
+
+## Counts and intervals per bin
+Scored samples, positives and sequences in each bin (the paper chose its bins for about equal
+counts), then the AUROC of every model and feature set in every bin with its 95% bootstrap
+interval (persons resampled where known; the bins' intervals come from the replicates of the
+mean's). Quick mode computes no intervals.
+"""),
+        _code("plots.per_bin_counts(table)"),
+        _code("plots.per_bin_auroc_table(table)"),
         _md("""
 The paper observes: f1 alone is near chance within a bin for the static models (LC, RF, MLP);
 richer features are better for every model; the LSTM beats chance even on f1, because it sees
@@ -296,8 +328,17 @@ feature_set = run.feature_set(data, FEATURE_SET)
 pred, sm, seq, controls = study.sequence_study(
     data.labelled, run.model(MODEL), feature_set, n_folds=run.setting("n_folds", N_FOLDS),
     seed=SEED, n_boot=run.setting("n_boot_seq", N_BOOT))"""),
-        _code("plots.sequence_level(sm, title=f\"{MODEL.upper()} on {feature_set}, "
-              "cross-validated\", controls=controls);"),
+        _code("plots.figure(plots.sequence_level(sm, title=f\"{MODEL.upper()} on {feature_set}, "
+              "cross-validated\", controls=controls,\n    mark_threshold=paper.TRANSFER_THRESHOLD, "
+              "mark_label=f\"paper's robot threshold {paper.TRANSFER_THRESHOLD:g} (sec. 4.2.2)\"),\n"
+              '    "Sequence level: ROC with the controls (left); recall, precision and the mean '
+              'advance time against the threshold, the paper\'s robot threshold 0.86 marked '
+              '(middle); distance at the decision (right).")'),
+        _md("""
+The paper gives Fig. 4 only as a graphic (no numbers for the coffee data beyond "well above
+0.5"): the comparison with it is qualitative. Its only numbers at sequence level are those of
+the transfer to the information robot (report 06), where they are drawn on the plot.
+"""),
         _md("""
 The paper reports a sequence AUROC "well above 0.5" and an advance time that shrinks as the
 threshold rises (the decision comes later, when the person is closer). Two cautions the
@@ -321,8 +362,10 @@ cross-validated probabilities, raw and after an isotonic calibration fitted on t
 folds (what `python -m intent train` does on its validation sequences), with the Brier score
 (mean squared error of the probability; lower is better):
 """),
-        _code("plots.reliability({f\"{MODEL.upper()} {feature_set}, raw\": pred, "
-              "\"isotonic, cross-fitted\": plots.cross_fitted_calibration(pred)});"),
+        _code("plots.figure(plots.reliability({f\"{MODEL.upper()} {feature_set}, raw\": pred, "
+              "\"isotonic, cross-fitted\": plots.cross_fitted_calibration(pred)}),\n"
+              '    "Reliability of the cross-validated probabilities, raw and isotonic-calibrated '
+              'on the other folds, with samples per bin (below).")'),
         _code("run.finish(report.headline_sequence_level(sm, study=seq))"),
     ], imports=IMPORTS_EVAL)
 
@@ -347,7 +390,16 @@ feature_set = run.feature_set(data, FEATURE_SET)
 tab = evaluate.ssl_days(data.labelled, run.model(MODEL), feature_set,
                         n_days=run.setting("n_days", N_DAYS), n_runs=run.setting("n_runs", N_RUNS),
                         seed=SEED)"""),
-        _code("plots.ssl_boxplots(tab);"),
+        _code('plots.figure(plots.ssl_boxplots(tab), "Mean AUROC within the distance bins of each '
+              'day\'s model over the shuffled runs (day 0: no model, chance); dashed: the day by '
+              'which the paper\'s median rises steeply.")'),
+        _md("""
+The paper gives Fig. 5 only as a graphic with two statements (a steep rise over the first 4
+days, about 1500 sequences, then smaller gains): the comparison is qualitative, marked on the
+plot. The sequences of each day group (in time order; every run collects them in another
+order):
+"""),
+        _code("plots.ssl_day_counts(data.labelled, run.setting(\"n_days\", N_DAYS))"),
         _md("""
 The paper: "median performance steeply increases in the first 4 days (about 1500 sequences);
 additional training further improves AUROC, with reduced returns". Per day:
@@ -394,16 +446,22 @@ rs = study.robot_study(waiter, info, run.model(MODEL), feature_set,
                        n_boot=run.setting("n_boot_seq", N_BOOT),
                        threshold=paper.TRANSFER_THRESHOLD)
 days, tr = rs["days"], rs["transfer"]"""),
-        _code("plots.waiter_curve(days);"),
+        _code('plots.figure(plots.waiter_curve(days), "Waiter robot: AUROC of the model of each '
+              'day (this run) and the paper\'s four values (crosses).")'),
         _code("plots.waiter_table(days)"),
         _md("""
 ## Transfer: waiter model on the information robot
 Trained on every waiter sequence, tested on every info-robot sequence (no retraining).
 """),
         _code("""\
-plots.sequence_level(tr.sequence, title="Waiter model on the information robot",
-                     mark_threshold=paper.TRANSFER_THRESHOLD,
-                     paper_auroc=paper.TRANSFER_SEQUENCE_AUROC);"""),
+plots.figure(plots.sequence_level(tr.sequence, title="Waiter model on the information robot",
+                                  mark_threshold=paper.TRANSFER_THRESHOLD,
+                                  mark_label=f"paper's threshold {paper.TRANSFER_THRESHOLD:g}",
+                                  paper_auroc=paper.TRANSFER_SEQUENCE_AUROC,
+                                  paper_point=plots.paper_transfer_point()),
+             "Transfer to the information robot: sequence ROC with the paper's operating point "
+             "(star), recall, precision and advance time against the threshold with the paper's "
+             "values at 0.86 (stars, triangle: more than 3 s), distance at the decision.")"""),
         _code("plots.operating_points(tr.sequence, {\"paper's threshold\": "
               "paper.TRANSFER_THRESHOLD})"),
         _md("""
@@ -422,7 +480,9 @@ info robot is used to calibrate), with the Brier score. Compare with the coffee 
 in report 04: where the curves differ, one threshold cannot mean the same in both scenarios,
 which is why `python -m intent train` chooses and stores a threshold per model.
 """),
-        _code("plots.reliability({\"waiter model on the info robot, raw\": tr.predictions});"),
+        _code("plots.figure(plots.reliability({\"waiter model on the info robot, raw\": "
+              "tr.predictions}),\n    \"Reliability of the waiter model's raw probabilities on the "
+              "information robot, with samples per bin (below).\")"),
         _md("""
 The claims table on the index page compares the transfer AUROC, the precision where recall
 reaches 1 and the advance time there with the paper's, each beside these controls.
