@@ -819,14 +819,14 @@ def sequence_level(sm, *, title: str = "", mark_threshold: float | None = None,
         rec, prec = paper_point["recall"], paper_point["precision"]
         fpr = rec * sm.n_positive * (1 / prec - 1) / sm.n_negative
         a0.plot([fpr], [rec], marker="*", ms=13, color=C_PAPER, mec="white", ls="none",
-                zorder=6, clip_on=False, label=f"paper at {paper_point['threshold']:g}: recall "
-                f"{rec:g}, precision {prec:.2f} (FPR {fpr:.2f} for these counts)")
+                zorder=6, clip_on=False, label=f"paper at {paper_point['threshold']:g}: "
+                f"recall {rec:g}, precision {prec:.2f}")
     a0.set_xlim(-0.03, 1.03)
     a0.set_ylim(-0.03, 1.05)
     a0.set_xlabel("false positive rate (sequences)")
     a0.set_ylabel("true positive rate = recall")
     a0.set_title(f"Sequence-level ROC ({sm.n_positive} interacting, {sm.n_negative} not)")
-    a0.legend(loc="lower right", fontsize=8)
+    a0.legend(loc="lower right", fontsize=7)
     c = sm.curve
     a1.plot(c["threshold"], c["tpr"], color=C_POS, label="recall")
     a1.plot(c["threshold"], c["precision"], color=C_NEG, label="precision")
@@ -841,7 +841,7 @@ def sequence_level(sm, *, title: str = "", mark_threshold: float | None = None,
     if distance_labels:
         for v, txt in ((5.0, "5 s stay"), (10.0, "10 s window")):
             a2.axhline(v, color="#bbbbbb", lw=0.8, ls=":")
-            a2.text(0.5, v, txt, fontsize=7, color="#777777", va="bottom", ha="center",
+            a2.text(0.98, v, txt, fontsize=7, color="#777777", va="bottom", ha="right",
                     transform=a2.get_yaxis_transform())
     a2.set_ylabel("mean advance over true positives (s)")
     a2.set_ylim(bottom=0)
@@ -864,11 +864,11 @@ def sequence_level(sm, *, title: str = "", mark_threshold: float | None = None,
                    label=f"last threshold with recall 1 ({sm.recall1_threshold:.2f})")
     h1, l1 = a1.get_legend_handles_labels()
     h2, l2 = a2.get_legend_handles_labels()
-    a1.legend(h1 + h2, l1 + l2, fontsize=8, loc="lower left")
+    a1.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower left", framealpha=0.8, frameon=True)
     a1.set_title("Irreversible decision at the first crossing")
     a3.plot(c["threshold"], c["advance_distance_m"], color="k")
     a3.axhline(1.0, color="#bbbbbb", lw=0.8, ls=":")
-    a3.text(0.5, 1.0, "1 m", fontsize=7, color="#777777", va="bottom", ha="center",
+    a3.text(0.98, 1.0, "1 m", fontsize=7, color="#777777", va="bottom", ha="right",
             transform=a3.get_yaxis_transform())
     a3.set_ylim(bottom=0)
     a3.set_xlabel("threshold on P(interacts)")
@@ -1196,7 +1196,7 @@ def paper_vs_ours_figure(source):
         hi = np.array([r["ci"][1] - y[i] if r.get("ci") else 0 for i, r in enumerate(sub)])
         n_in = sum(bool(r.get("inside")) for r in sub)
         n_ci = sum(r.get("ci") is not None for r in sub)
-        ax.errorbar(x, y, yerr=[lo, hi], fmt=markers[gname], color=OKABE_ITO[k % 8], ms=6,
+        ax.errorbar(x, y, yerr=[np.maximum(lo, 0), np.maximum(hi, 0)], fmt=markers[gname], color=OKABE_ITO[k % 8], ms=6,
                     capsize=2, lw=0.8, label=f"{gname} ({len(sub)}" +
                     (f"; paper inside our CI: {n_in}/{n_ci})" if n_ci else ")"))
     lim = (0.45, 1.02)

@@ -78,11 +78,17 @@ def test_report_html(quick_run, name):
     assert html_path.exists(), f"{name}.html was not written"
     html = html_path.read_text()
     assert html_path.stat().st_size < report.MAX_REPORT_BYTES
-    n_fig = html.count('class="jp-RenderedImage')
+    n_fig = html.count('class="jp-RenderedImage') + html.count('<figure class="intent-figure"')
     n_tab = html.count("<table")
     assert n_fig >= 1, f"{name}: no figure in the report"
     if name in GENERATED:
         assert n_tab >= 1, f"{name}: no table in the report"
+        # every figure numbered, captioned and described (plots.figure), none left bare
+        nums = [int(n) for n in re.findall(r"<figcaption><b>Figure (\d+)\.</b>", html)]
+        assert nums and nums == list(range(1, len(nums) + 1)), f"{name}: figure numbers {nums}"
+        assert "No description has been provided" not in html, f"{name}: image without alt"
+        assert 'class="jp-RenderedImage' not in html, f"{name}: a figure not via plots.figure"
+        assert len(re.findall(r'<img[^>]*\balt="Figure \d+\. ', html)) == len(nums)
     assert "data:image/png;base64," in html          # figures embedded (readable offline)
     assert "Traceback" not in html and 'data-mime-type="application/vnd.jupyter.stderr"' \
         not in html, f"{name}: error output in the report"
