@@ -57,7 +57,7 @@ __all__ = [
     "waiter_days", "TransferResult", "transfer", "bootstrap_ci", "paired_bootstrap_test",
     "ablation_predictions", "run_feature_ablation", "ablation_table", "best_configuration",
     "CONTROLS", "CONTROL_SET", "FOLD_GROUPINGS", "resolve_grouping", "resampling_units",
-    "fit_predict", "clear_cache",
+    "fit_predict", "clear_cache", "cache_stats",
 ]
 
 #: The paper's seven distance bins (sec. 4.1.1), metres, as [lo, hi) intervals.
@@ -202,6 +202,15 @@ def _fit_weighted(m, X, y, g, w):
 
 
 _CACHED = {}
+#: fits of this process found in the cache / run (looked up before running; see cache_stats)
+_CACHE_STATS = {"fits_cached": 0, "fits_run": 0}
+
+
+def cache_stats() -> dict:
+    """``{"fits_cached": n, "fits_run": m}``: the cross-validation fits this process took
+    from the on-disk cache and those it ran, since it started (a report re-rendered from a
+    warm cache shows ``fits_run == 0``)."""
+    return dict(_CACHE_STATS)
 
 
 def _task_fn(cache):
@@ -252,6 +261,10 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
     for est, des, tr, te in tasks:
         key = _hash(src, type(est).__name__, est.get_params(deep=True), des.key, tr, te)
         calls.append((key, est, des.X, des.y, des.g, des.w, tr, te))
+    hits = sum(bool(fn.check_call_in_cache(*c)) for c in calls) if fn is not _fit_predict_task \
+        else 0
+    _CACHE_STATS["fits_cached"] += hits
+    _CACHE_STATS["fits_run"] += len(calls) - hits
     n_jobs = default_n_jobs() if n_jobs is None else int(n_jobs)
     scheduler = dask_scheduler()
     t0 = time.perf_counter()

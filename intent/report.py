@@ -89,6 +89,154 @@ def git_commit() -> str:
     return head + ("+dirty" if dirty else "")
 
 
+def git_head(short: bool = True) -> str | None:
+    """``git rev-parse [--short] HEAD`` of the checkout, None outside git."""
+    try:
+        return subprocess.run(["git", "rev-parse", *(["--short"] if short else []), "HEAD"],
+                              cwd=ROOT, text=True, capture_output=True, timeout=10,
+                              check=True).stdout.strip()
+    except Exception:
+        return None
+
+
+#: the code a report depends on: a change here since the render commit makes reports stale
+REPORT_CODE_PATHS = ("intent", "notebooks", "environment/requirements.txt")
+
+
+def rendered_commit(out_dir: Path | str = REPORTS_DIR) -> str | None:
+    """The commit the reports in ``out_dir`` were rendered from, as recorded in their
+    ``index.html`` (``<meta name="intent-commit">``; ``+dirty`` kept), None without one."""
+    import re
+
+    try:
+        page = (Path(out_dir) / "index.html").read_text()
+    except FileNotFoundError:
+        return None
+    m = (re.search(r'<meta name="intent-commit" content="([^"]*)"', page)
+         or re.search(r"git commit <code>([^<]*)</code>", page))   # indexes before the meta tag
+    return html.unescape(m.group(1)) if m else None
+
+
+def staleness(out_dir: Path | str = REPORTS_DIR) -> dict:
+    """Are the reports in ``out_dir`` older than the code? ``rendered`` (commit of the index),
+    ``head`` (current HEAD), ``dirty_render`` (rendered from a modified tree), ``changed``
+    (files of :data:`REPORT_CODE_PATHS` that differ between the render commit and the working
+    tree: ``git diff --name-only``), ``stale`` (True when anything changed, the render was dirty
+    or the commit is unknown) and ``message`` (what to do)."""
+    rendered = rendered_commit(out_dir)
+    head = git_head()
+    out = {"rendered": rendered, "head": head, "dirty_render": False, "changed": [],
+           "stale": True}
+    if rendered is None:
+        out["message"] = (f"{Path(out_dir) / 'index.html'} records no render commit: "
+                          f"re-render with make reproduce")
+        return out
+    commit = rendered.split("+")[0]
+    out["dirty_render"] = rendered.endswith("+dirty")
+    try:
+        diff = subprocess.run(["git", "diff", "--name-only", commit, "--", *REPORT_CODE_PATHS],
+                              cwd=ROOT, text=True, capture_output=True, timeout=30, check=True)
+        out["changed"] = [f for f in diff.stdout.splitlines() if f.strip()]
+    except Exception as e:
+        out["message"] = f"cannot compare render commit {commit} with the code: {e}"
+        return out
+    out["stale"] = bool(out["changed"]) or out["dirty_render"]
+    if out["stale"]:
+        what = (f"{len(out['changed'])} code file(s) changed since" if out["changed"]
+                else "rendered from a modified working tree at")
+        out["message"] = (f"the reports in {out_dir} are older than the code: {what} their "
+                          f"render commit {rendered} (HEAD {head}): run make reproduce")
+    else:
+        out["message"] = (f"the reports in {out_dir} were rendered from {rendered}; the code "
+                          f"(intent/, notebooks/, requirements) is unchanged since (HEAD {head})")
+    return out
+
+
+def model_provenance(quick: bool = False, seed: int = 0,
+                     feature_sets: tuple = ("f1", "f5", "f6")) -> dict:
+    """The MLP and LSTM this run uses beside the paper's (sec. 3.3): the hyperparameters read
+    off the estimators of :func:`intent.models.make_model` (with :data:`QUICK_MODEL_PARAMS` in
+    quick mode) and their trainable parameters counted on built models, per feature set:
+    the MLP fitted briefly on random rows of that width (``coefs_`` + ``intercepts_``), the
+    LSTM's torch module (:func:`intent.models.n_parameters`)."""
+    import numpy as np
+
+    from . import paper
+    from .features import FEATURE_SETS
+    from .models import _make_net, make_model, n_parameters
+
+    def params(name):
+        return (QUICK_MODEL_PARAMS.get(name) or {}) if quick else {}
+
+    mlp = make_model("mlp", seed=seed, **params("mlp"))
+    lstm = make_model("lstm", seed=seed, **params("lstm"))
+    mp = mlp.estimator.get_params()
+    lp = lstm.get_params()
+    rng = np.random.default_rng(seed)
+    counts = {"mlp": {}, "lstm": {}}
+    for fs in feature_sets:
+        k = len(FEATURE_SETS[fs].columns)
+        X = rng.normal(size=(300, k))
+        y = (X[:, 0] + rng.normal(size=300) > 0).astype(int)
+        fitted = make_model("mlp", seed=seed, max_iter=2).fit(X, y)
+        clf = fitted.pipeline_.named_steps["clf"]
+        counts["mlp"][fs] = int(sum(c.size for c in clf.coefs_)
+                                + sum(b.size for b in clf.intercepts_))
+        counts["lstm"][fs] = n_parameters(_make_net(k, lp["hidden_size"], lp["num_layers"]))
+    sizes = mp["hidden_layer_sizes"]
+    return {
+        "mlp": {"ours": f"{len(sizes)} hidden layers x {'/'.join(map(str, sizes))} "
+                        f"{mp['activation']} units; {mp['solver']} lr {mp['learning_rate_init']:g}, batch "
+                        f"{mp['batch_size']}, stops after {mp['n_iter_no_change']} epochs "
+                        f"without a gain on {mp['validation_fraction']:.0%} validation rows "
+                        f"(bound {mp['max_iter']})",
+                "paper": "2 hidden layers x 30 sigmoid units",
+                "parameters": counts["mlp"]},
+        "lstm": {"ours": f"{lp['num_layers']} LSTM layers x {lp['hidden_size']} units + linear "
+                         f"read-out; Adam (intent.models) lr {lp['lr']:g}, batch {lp['batch_size']} sequences, "
+                         f"stops after {lp['patience']} epochs without a gain on "
+                         f"{lp['val_fraction']:.0%} validation sequences (bound "
+                         f"{lp['max_epochs']})",
+                 "paper": "2 LSTM cells x 10-d hidden state",
+                 "parameters": counts["lstm"]},
+        "paper_parameters": paper.MODEL_PARAMETERS_APPROX,
+    }
+
+
+def _models_html(models: dict | None) -> str:
+    if not models:
+        return ""
+    rows = []
+    for key, label in (("mlp", "MLP"), ("lstm", "LSTM")):
+        m = models.get(key) or {}
+        n = ", ".join(f"{v} on {fs}" for fs, v in (m.get("parameters") or {}).items())
+        rows.append(f"<b>{label}</b>: {html.escape(m.get('ours', '?'))}; {html.escape(n)} "
+                    f"trainable parameters (paper: {html.escape(m.get('paper', '?'))}, about "
+                    f"{models.get('paper_parameters')})")
+    return "<li>models: " + "<br>".join(rows) + "</li>"
+
+
+def _cache_text(headline: dict | None, seconds: float | None) -> str:
+    c = (headline or {}).get("cache") or {}
+    run_s = f"rendered in {seconds:.0f} s" if seconds is not None else ""
+    if not c:
+        return run_s
+    fits = c.get("fits_cached", 0) + c.get("fits_run", 0)
+    if fits == 0:
+        how = "no model fits"
+    elif c.get("fits_run", 0) == 0:
+        how = f"<b>all {fits} model fits loaded from the cache</b> (.cache/, results of an earlier run)"
+    elif c.get("fits_cached", 0) == 0:
+        how = f"all {fits} model fits run now"
+    else:
+        how = (f"{c['fits_cached']} of {fits} model fits loaded from the cache, "
+               f"{c['fits_run']} run now")
+    data = c.get("data_cached", 0) + c.get("data_built", 0)
+    dtxt = (f"; data: {c.get('data_cached', 0)} of {data} data sets from the cache"
+            if data else "")
+    return f"{run_s}; {how}{dtxt}"
+
+
 def is_simulated(data: str) -> bool:
     return str(data) in SCENARIOS
 
@@ -216,12 +364,19 @@ def load_data(spec: str, *, seed: int = 0, n_sequences: int | None = None,
         spec = str(path.resolve())
         key = _code_hash() + _file_hash(path)
     fn = _memory().cache(_load_dataset) if cache else _load_dataset
-    ds = fn(str(spec), int(seed), n_sequences, float(rate_hz), key)
+    args = (str(spec), int(seed), n_sequences, float(rate_hz), key)
+    hit = bool(cache) and fn.check_call_in_cache(*args)
+    _DATA_STATS["data_cached" if hit else "data_built"] += 1
+    ds = fn(*args)
     sim = ds.simulation
     events = getattr(sim, "events", None) if sim is not None else None
     return StudyData(spec=str(spec), labelled=ds.data, simulated=bool(ds.simulated),
                      tracks=ds.tracks, truth=getattr(sim, "truth", None), events=events,
                      simulation=sim, description=ds.description)
+
+
+#: data sets this process loaded from the cache / built (see :func:`cache_stats`)
+_DATA_STATS = {"data_cached": 0, "data_built": 0}
 
 
 def _memory():
@@ -293,6 +448,46 @@ class Run:
     sources: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     settings: dict = field(default_factory=dict)
+    tables: list = field(default_factory=list)
+    t0: float = field(default_factory=time.perf_counter)
+
+    # -- tables --------------------------------------------------------------------------------
+    @property
+    def table_dir(self) -> Path:
+        """Where this report's tables go as CSV: ``<out_dir>/<notebook name>/``."""
+        return self.out_dir / self.name
+
+    def table(self, df, name: str | None = None, caption: str | None = None):
+        """Show ``df`` (a DataFrame or a pandas ``Styler``) as "Table K." with ``caption``
+        above it and, under it, a link to the CSV of its full-precision values, written to
+        ``<notebook>/table-KK-<name>.csv`` beside the report (K counts this report's tables in
+        the order shown). Under ``intent.report`` every other DataFrame a cell shows gets the
+        same CSV and link (as ``table-KK.csv``, see :func:`start`); interactively (JupyterLab)
+        no file is written. Returns None, so a notebook cell can end with it."""
+        _display_html(self._table_html(df, name, caption))
+
+    def _table_html(self, df, name: str | None = None, caption: str | None = None) -> str:
+        import re
+
+        data = getattr(df, "data", df)      # a Styler's frame
+        k = len(self.tables) + 1
+        slug = re.sub(r"[^a-z0-9]+", "-", str(name or "").lower()).strip("-")
+        fname = f"table-{k:02d}" + (f"-{slug}" if slug else "") + ".csv"
+        entry = {"number": k, "name": name, "caption": caption,
+                 "rows": int(data.shape[0]), "columns": int(data.shape[1]), "file": None}
+        link = ""
+        if self.headless:
+            self.table_dir.mkdir(parents=True, exist_ok=True)
+            data.to_csv(self.table_dir / fname)
+            entry["file"] = f"{self.name}/{fname}"
+            link = (f'<p class="intent-csv" style="font-size:0.85em;margin:0.2em 0 1em 0">'
+                    f'<a href="{html.escape(entry["file"])}" download>Table {k} as CSV</a> '
+                    f'({entry["rows"]} rows, full precision)</p>')
+        self.tables.append(entry)
+        cap = (f'<p class="intent-caption"><b>Table {k}.</b> {html.escape(caption)}</p>'
+               if caption else "")
+        body = df._repr_html_() if hasattr(df, "_repr_html_") else df.to_html()
+        return f'<div class="intent-table">{cap}{body}{link}</div>'
 
     # -- data ----------------------------------------------------------------------------------
     def load(self, spec: str | None = None, *, n_sequences: int | None = None,
@@ -410,6 +605,8 @@ class Run:
                    "started": self.started,
                    "finished": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
                    "version": package_version(), "commit": git_commit(),
+                   "seconds": round(time.perf_counter() - self.t0, 1),
+                   "cache": cache_stats(), "tables": self.tables,
                    "headline": _jsonable(headline)}
         self.out_dir.mkdir(parents=True, exist_ok=True)
         tmp = self.json_path.with_suffix(".json.tmp")
@@ -417,6 +614,42 @@ class Run:
         os.replace(tmp, self.json_path)
         if not self.headless:
             _display_markdown(f"Headline numbers written to `{self.json_path}`.")
+
+
+def _display_html(text: str) -> None:
+    try:
+        from IPython.display import HTML, display
+
+        display(HTML(text))
+    except Exception:  # pragma: no cover - outside IPython
+        print(text)
+
+
+def cache_stats() -> dict:
+    """What this process took from the on-disk caches: ``fits_cached`` / ``fits_run`` (the
+    cross-validation fits of :mod:`intent.evaluate`, looked up before they run) and
+    ``data_cached`` / ``data_built`` (the data sets of :func:`load_data`)."""
+    from . import evaluate
+
+    return {**evaluate.cache_stats(), **_DATA_STATS}
+
+
+def _register_table_formatter(run: "Run") -> None:
+    """Under ``intent.report``: every DataFrame or Styler a cell shows is shown through
+    :meth:`Run._table_html` (numbered, with its CSV link)."""
+    try:
+        from IPython import get_ipython
+    except Exception:  # pragma: no cover
+        return
+    ip = get_ipython()
+    if ip is None:
+        return
+    import pandas as pd
+    from pandas.io.formats.style import Styler
+
+    fmt = ip.display_formatter.formatters["text/html"]
+    fmt.for_type(pd.DataFrame, lambda df: run._table_html(df))
+    fmt.for_type(Styler, lambda st: run._table_html(st))
 
 
 def _display_markdown(text: str) -> None:
@@ -446,6 +679,8 @@ def start(name: str, namespace: dict | None = None, **params) -> Run:
     from . import plots
 
     plots.setup()
+    if headless:
+        _register_table_formatter(run)
     if not headless:
         _display_markdown(f"**{name}** -- parameters: "
                           + ", ".join(f"`{k}={v!r}`" for k, v in got.items()))
@@ -659,10 +894,16 @@ def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
 # --------------------------------------------------------------------------------------------
 # running notebooks
 # --------------------------------------------------------------------------------------------
+#: notebooks for JupyterLab only (widgets): not run by ``make reproduce``, named on the index
+INTERACTIVE_NOTEBOOKS = ("09-explore",)
+
+
 def notebooks(nb_dir: Path = NOTEBOOKS_DIR) -> list[Path]:
-    """The study's notebooks, ``NN-topic.ipynb``, in order."""
+    """The study's notebooks, ``NN-topic.ipynb``, in order (without
+    :data:`INTERACTIVE_NOTEBOOKS`)."""
     return sorted(p for p in Path(nb_dir).glob("[0-9][0-9]-*.ipynb")
-                  if not p.name.endswith(".FAILED.ipynb"))
+                  if not p.name.endswith(".FAILED.ipynb")
+                  and p.stem not in INTERACTIVE_NOTEBOOKS)
 
 
 class NotebookFailed(RuntimeError):
@@ -698,7 +939,8 @@ class RunResult:
         return all(r.ok for r in self.results) and not self.not_run
 
 
-def _header_html(name: str, params: dict, headline: dict | None, run: dict) -> str:
+def _header_html(name: str, params: dict, headline: dict | None, run: dict,
+                 seconds: float | None = None) -> str:
     """The header every report starts with."""
     sources = (headline or {}).get("sources") or []
     data = params.get("DATA", "coffee")
@@ -736,7 +978,8 @@ padding:0.6em 1em;margin:0.5em 0 1em 0;font-family:sans-serif;font-size:0.95em">
 <li>parameters: {ptxt}; seed <b>{html.escape(str(params.get('SEED')))}</b>;
 quick mode: <b>{'yes' if params.get('QUICK') else 'no'}</b></li>
 <li>package intent {html.escape(run['version'])}, git commit <code>{html.escape(run['commit'])}</code>,
-run {html.escape(run['date'])} (run id <code>{html.escape(run['run_id'])}</code>)</li>{notes}
+run {html.escape(run['date'])} (run id <code>{html.escape(run['run_id'])}</code>);
+{_cache_text(headline, seconds)}</li>{_models_html(run.get('models'))}{notes}
 </ul>
 <div><a href="index.html">&larr; all reports and the claims table</a></div></div>"""
 
@@ -752,10 +995,50 @@ def _source_cell_number(nb_path: Path, source: str) -> int | None:
     return None
 
 
+#: the lab template without what it would fetch from a CDN: require.js (no widget or JS output
+#: in the reports needs it), MathJax (no notebook uses LaTeX), mermaid (no diagrams) and the
+#: ipywidgets embedder (widgets are not exported: 09-explore is for JupyterLab)
+OFFLINE_TEMPLATE = """{%- extends 'index.html.j2' -%}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
+{%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
+{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+{% block jupyter_widgets %}{% endblock jupyter_widgets %}
+"""
+
+
+def offline_exporter():
+    """nbconvert's ``HTMLExporter`` (lab template) whose pages reference no external URL:
+    figures are embedded as data URIs, the CSS is inlined, and the template blocks that load
+    require.js, MathJax, mermaid and the widget embedder from a CDN are emptied
+    (:data:`OFFLINE_TEMPLATE`). Math in markdown would then show as its TeX source."""
+    from jinja2 import DictLoader
+    from nbconvert import HTMLExporter
+
+    return HTMLExporter(template_name="lab", template_file="intent_offline.html.j2",
+                        extra_loaders=[DictLoader({"intent_offline.html.j2": OFFLINE_TEMPLATE})],
+                        embed_images=True)
+
+
+def external_urls(page: str) -> list[str]:
+    """The external URLs a page would fetch: ``http(s)://`` or protocol-relative ``//`` in a
+    ``src``/``href`` attribute, a CSS ``url(...)`` or ``@import`` (links inside CSS comments
+    and plain text are not requests)."""
+    import re
+
+    page = re.sub(r"/\*.*?\*/", "", page, flags=re.S)   # CSS comments
+    pats = (r"""\b(?:src|href)\s*=\s*["']?\s*((?:https?:)?//[^"'\s>]+)""",
+            r"""url\(\s*["']?\s*((?:https?:)?//[^"')\s]+)""",
+            r"""@import\s+["']((?:https?:)?//[^"']+)""",
+            r"""\bimport\s*\(?\s*["']((?:https?:)?//[^"']+)""")
+    out = []
+    for pat in pats:
+        out += re.findall(pat, page, flags=re.I)
+    return sorted(set(out))
+
+
 def _export_html(nb, header: str) -> str:
     """Executed notebook -> self-contained HTML without code input, figures embedded."""
     import nbformat
-    from nbconvert import HTMLExporter
 
     nb = nbformat.from_dict(nb)
     warnings = []
@@ -769,12 +1052,17 @@ def _export_html(nb, header: str) -> str:
                 keep.append(o)
             c["outputs"] = keep
     nb.cells.insert(0, nbformat.v4.new_markdown_cell(header))
-    exporter = HTMLExporter(template_name="lab")
+    exporter = offline_exporter()
     exporter.exclude_input = True
     exporter.exclude_input_prompt = True
     exporter.exclude_output_prompt = True
     body, _ = exporter.from_notebook_node(nb)
     return body, warnings
+
+
+def _table_files(out_dir: Path, name: str) -> list[Path]:
+    """The CSV tables of report ``name`` (:meth:`Run.table`)."""
+    return sorted((Path(out_dir) / name).glob("table-*.csv"))
 
 
 def _remove(*paths: Path) -> None:
@@ -804,7 +1092,7 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
     work.mkdir(parents=True, exist_ok=True)
     executed = work / f"{name}.ipynb"
     # stale outputs of this notebook never survive a new attempt
-    _remove(json_path, failed_html, executed)
+    _remove(json_path, failed_html, executed, *_table_files(out_dir, name))
     t0 = time.perf_counter()
     try:
         pm.execute_notebook(str(nb_path), str(executed), parameters=params, kernel_name="python3",
@@ -836,7 +1124,7 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
                      f"its last cell must call run.finish(...)")
         err_cell = None
     if error is not None:
-        _remove(html_path, json_path)
+        _remove(html_path, json_path, *_table_files(out_dir, name))
         if executed.exists():  # keep the executed notebook, clearly marked, for diagnosis
             try:
                 nb = nbformat.read(str(executed), as_version=4)
@@ -848,7 +1136,7 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
                 pass
         return NotebookResult(name, False, seconds, error=error)
     nb = nbformat.read(str(executed), as_version=4)
-    body, warnings = _export_html(nb, _header_html(name, params, headline, run))
+    body, warnings = _export_html(nb, _header_html(name, params, headline, run, seconds))
     size = len(body.encode())
     if size > MAX_REPORT_BYTES:
         _remove(html_path, json_path)
@@ -880,7 +1168,8 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     params = {"DATA": str(data), "SEED": int(seed), "QUICK": bool(quick), **(extra_params or {})}
     run_id = _dt.datetime.now().strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:6]
     run = {"run_id": run_id, "version": package_version(), "commit": git_commit(),
-           "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")}
+           "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+           "models": model_provenance(bool(quick), int(seed))}
     # the kernels inherit this environment (set for the run only, restored afterwards)
     kernel_env = {ENV_OUT: str(out_dir.resolve()), ENV_RUN_ID: run_id, ENV_HEADLESS: "1",
                   "TQDM_DISABLE": "1",  # no progress bars in executed notebooks
@@ -921,7 +1210,8 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo)
         for nb in nbs:
             if nb.stem not in done and nb.stem not in result.not_run:
                 result.not_run.append(nb.stem)
-                _remove(out_dir / f"{nb.stem}.html", out_dir / f"{nb.stem}.json")
+                _remove(out_dir / f"{nb.stem}.html", out_dir / f"{nb.stem}.json",
+                        *_table_files(out_dir, nb.stem))
         result.seconds = time.perf_counter() - t0
         build_index(out_dir, result, run)
         raise
@@ -935,7 +1225,8 @@ def _run_loop(nbs, out_dir, params, run, result, keep_going, echo):
     for i, nb in enumerate(nbs, start=1):
         if failed and not keep_going:
             result.not_run.append(nb.stem)
-            _remove(out_dir / f"{nb.stem}.html", out_dir / f"{nb.stem}.json")
+            _remove(out_dir / f"{nb.stem}.html", out_dir / f"{nb.stem}.json",
+                    *_table_files(out_dir, nb.stem))
             continue
         if echo is print:
             echo(f"[{i}/{len(nbs)}] {nb.name} ...", flush=True)
@@ -1136,14 +1427,29 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
         summ = _summary_text(h)
         if r is not None and r.ok or (r is None and name in heads and result is None):
             size = f"{r.html_bytes / 1e6:.2f} MB, {r.seconds:.0f} s" if r else ""
+            head = heads.get(name, {})
+            cache = _cache_text(head, None).lstrip("; ")
+            csvs = [t for t in head.get("tables") or [] if t.get("file")]
+            files = [f'<a href="{name}.json">headline JSON</a>']
+            if csvs:
+                files.append(f'{len(csvs)} tables as CSV: ' + ", ".join(
+                    f'<a href="{html.escape(t["file"])}">{t["number"]}</a>' for t in csvs))
             rows.append(f'<tr><td><a href="{name}.html">{name}</a></td><td>{summ}</td>'
-                        f'<td class="meta">{size}</td></tr>')
+                        f'<td class="meta">{"; ".join(files)}</td>'
+                        f'<td class="meta">{size}{"; " + cache if cache else ""}</td></tr>')
         elif r is not None:
             rows.append(f'<tr class="fail"><td>{name} (<a href="{name}.FAILED.html">failed run'
-                        f'</a>)</td><td>FAILED: {html.escape(r.error)}</td><td></td></tr>')
+                        f'</a>)</td><td>FAILED: {html.escape(r.error)}</td><td></td><td></td>'
+                        f'</tr>')
         else:
             rows.append(f'<tr class="fail"><td>{name}</td><td>not run (an earlier notebook '
-                        f'failed)</td><td></td></tr>')
+                        f'failed)</td><td></td><td></td></tr>')
+    for name in INTERACTIVE_NOTEBOOKS:
+        rows.append(f'<tr id="explorer"><td>{name} (interactive)</td><td>Not exported: sliders '
+                    f'for the decision threshold and the distance bins redraw precision, recall, '
+                    f'advance time and the per-bin AUROC grid from the cached predictions. Open '
+                    f'it with <code>make lab</code>, then <code>{name}.ipynb</code>, and run all '
+                    f'cells.</td><td></td><td></td></tr>')
     crow = [_claim_row(c, heads) for c in claims]
     counts = verdict_counts(claims)
     disagree = _disagreement_html(claims, numbers)
@@ -1160,6 +1466,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     timing = f"{result.seconds:.0f} s" if result else "?"
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>intent: study reports</title>
+<meta name="intent-commit" content="{html.escape(run['commit'])}">
 <style>
 body {{ font-family: sans-serif; max-width: 80em; margin: 1em auto; padding: 0 1em; }}
 table {{ border-collapse: collapse; margin: 0.5em 0 1.5em 0; }}
@@ -1177,7 +1484,13 @@ tr.fail td {{ background: #fde; }}
 <div class="banner"><b>{banner}</b><br>
 Parameters: {', '.join(f'<code>{k}={html.escape(repr(v))}</code>' for k, v in params.items())};
 package intent {html.escape(run['version'])}, git commit <code>{html.escape(run['commit'])}</code>;
-run {html.escape(run['date'])} (id <code>{html.escape(run['run_id'])}</code>), {timing} in total.</div>
+run {html.escape(run['date'])} (id <code>{html.escape(run['run_id'])}</code>), {timing} in total.
+{_models_html(run.get('models')).replace('<li>', '<br>').replace('</li>', '')}</div>
+<p class="failbanner" id="commit-warning" style="border-color:#d08a00;background:#fff4e5">
+Rendered from git commit <code>{html.escape(run['commit'])}</code>. This page is static: if the
+code has changed since (<code>python -m intent.report --check</code> compares this commit with
+your checkout and lists the changed files; <code>git rev-parse --short HEAD</code> shows yours),
+these reports are older than the code: run <code>make reproduce</code>.</p>
 {status}
 <h2>Claims of the paper, checked on this run</h2>
 <p id="verdict-counts">{len(claims)} claims: {', '.join(f'<b>{n}</b> {html.escape(v)}'
@@ -1197,7 +1510,8 @@ is read from the headline JSON that the notebooks write in their last cell
 {_real_claims_html(rclaims, real, heads)}
 {disagree}
 <h2>Reports</h2>
-<table id="reports"><tr><th>report</th><th>headline numbers</th><th></th></tr>
+<table id="reports"><tr><th>report</th><th>headline numbers</th><th>data files</th>
+<th>size, runtime, cache</th></tr>
 {''.join(rows)}
 </table>
 </body></html>
@@ -1225,9 +1539,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--notebooks", default=str(NOTEBOOKS_DIR), help=argparse.SUPPRESS)
     ap.add_argument("--keep-going", action="store_true",
                     help="run the remaining notebooks after a failure (the run still fails)")
+    ap.add_argument("--check", action="store_true",
+                    help="run nothing: compare the commit the reports were rendered from with "
+                         "the code; exit status 1 when the reports are older than the code")
     a = ap.parse_args(argv)
+    if a.check:
+        st = staleness(a.out or REPORTS_DIR)
+        print(("WARNING: " if st["stale"] else "ok: ") + st["message"])
+        for f in st["changed"][:20]:
+            print("    changed: " + f)
+        if len(st["changed"]) > 20:
+            print(f"    ... and {len(st['changed']) - 20} more")
+        return 1 if st["stale"] else 0
     if a.out is None:
         a.out = str(QUICK_REPORTS_DIR if a.quick else REPORTS_DIR)
+    committed = staleness(REPORTS_DIR)
+    if committed["stale"]:
+        print("WARNING: " + committed["message"], file=sys.stderr)
     logging.basicConfig(level=logging.WARNING)
     logging.getLogger("traitlets").setLevel(logging.ERROR)  # nbconvert's alt-text nagging
     print(f"intent.report: DATA={a.data} SEED={a.seed} QUICK={a.quick} -> {a.out}")
