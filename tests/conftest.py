@@ -121,3 +121,47 @@ def claim_headlines() -> dict:
             "transfer_controls": t_ctl,
             "transfer_sequence": {"lstm_f5": seq(0.98, 4.0), **copy.deepcopy(t_ctl)}},
     }
+
+
+def chromium():
+    """Path of a headless Chromium, None if not installed."""
+    import shutil
+    from pathlib import Path
+
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name) or (f"/usr/bin/{name}" if Path(f"/usr/bin/{name}").exists()
+                                      else None)
+        if path:
+            return path
+    return None
+
+
+def page_requests(exe, page, tmp_path) -> tuple[str, list[str]]:
+    """Load the local file ``page`` in headless Chromium with the network disabled (every host
+    name resolves to nothing) and return (the rendered DOM, every non-file URL that the page
+    tried to fetch), read from Chromium's net log: the requests whose network isolation key is
+    the page's file:// origin (the browser's own background requests have another key)."""
+    import json
+    import re
+    import subprocess
+
+    log = tmp_path / f"{page.stem}.netlog.json"
+    p = subprocess.run([exe, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                        "--disable-background-networking", "--disable-component-update",
+                        "--host-resolver-rules=MAP * ~NOTFOUND", f"--log-net-log={log}",
+                        "--virtual-time-budget=5000", "--dump-dom", page.as_uri()],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr[-2000:]
+    text = log.read_text().rstrip()
+    try:
+        net = json.loads(text)
+    except json.JSONDecodeError:         # the log of a browser that exits may be left open
+        net = json.loads(text.rstrip(",") + "]}")
+    start = net["constants"]["logEventTypes"]["URL_REQUEST_START_JOB"]
+    urls = []
+    for e in net["events"]:
+        par = e.get("params") or {}
+        if e["type"] == start and str(par.get("network_isolation_key", "")).startswith("file://"):
+            if not re.match(r"(file|data|blob):", par.get("url", "")):
+                urls.append(par["url"])
+    return p.stdout, urls

@@ -10,7 +10,7 @@ import sys
 import nbformat
 import pytest
 
-from conftest import claim_headlines
+from conftest import chromium, claim_headlines, page_requests
 from intent import claims, paper, report
 
 IMPORTS = "from intent import report, plots\nimport matplotlib.pyplot as plt\nimport pandas as pd"
@@ -34,6 +34,9 @@ def _nb(path, body: list[str], finish: bool = True, name: str | None = None):
 
 FIGURE = "fig, ax = plt.subplots(); ax.plot([0, 1], [0, 1]); secret_code_marker = 1"
 TABLE = 'pd.DataFrame({"auroc": [0.5, 0.9]}, index=["f1", "f5"])'
+NAMED_TABLE = ('run.table(pd.DataFrame({"n": [3, 4], "auroc": [0.123456789, 0.5]}, '
+               'index=["lc", "rf"]).style.format(precision=2), "AUROC by model", '
+               '"Pooled AUROC of two models.")')
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +44,7 @@ def two_notebook_run(tmp_path_factory):
     """One notebook that works, one whose 6th cell raises; a stale report of the second."""
     d = tmp_path_factory.mktemp("nbs")
     out = tmp_path_factory.mktemp("out")
-    _nb(d / "00-good.ipynb", [FIGURE, TABLE])
+    _nb(d / "00-good.ipynb", [FIGURE, TABLE, NAMED_TABLE])
     _nb(d / "01-bad.ipynb", [TABLE, "raise ValueError('boom in a cell')"])
     _nb(d / "02-after.ipynb", [TABLE])
     (out / "01-bad.html").write_text("<html>stale report of an earlier run</html>")
@@ -66,6 +69,112 @@ def test_good_notebook_report(two_notebook_run):
     head = json.loads((out / "00-good.json").read_text())
     assert head["run_id"] == res.run_id and head["headline"]["summary"]["answer"] == 42.0
     assert head["params"]["SEED"] == 3
+
+
+def test_tables_downloadable_as_csv(two_notebook_run):
+    """Every table shown, plain or through run.table, is numbered and written as CSV beside
+    the report (full precision, not the 2 digits shown), linked under it."""
+    import pandas as pd
+
+    res, out = two_notebook_run
+    html = (out / "00-good.html").read_text()
+    assert 'href="00-good/table-01.csv"' in html and 'href="00-good/table-02-auroc-by-model.csv"' \
+        in html
+    assert "<b>Table 2.</b> Pooled AUROC of two models." in html
+    t1 = pd.read_csv(out / "00-good" / "table-01.csv", index_col=0)
+    assert t1.loc["f5", "auroc"] == 0.9 and list(t1.index) == ["f1", "f5"]
+    t2 = pd.read_csv(out / "00-good" / "table-02-auroc-by-model.csv", index_col=0)
+    assert t2.loc["lc", "auroc"] == 0.123456789 and t2.loc["rf", "n"] == 4
+    head = json.loads((out / "00-good.json").read_text())
+    assert [t["file"] for t in head["tables"]] == ["00-good/table-01.csv",
+                                                   "00-good/table-02-auroc-by-model.csv"]
+    # the failed notebook left no CSV behind; the index links the JSON and the CSVs
+    assert not list((out / "01-bad").glob("*.csv")) if (out / "01-bad").exists() else True
+    index = (out / "index.html").read_text()
+    assert 'href="00-good.json"' in index and 'href="00-good/table-02-auroc-by-model.csv"' in index
+
+
+def test_report_provenance_banner(two_notebook_run):
+    """Models beside the paper's with counted parameters, the runtime, the cache use."""
+    res, out = two_notebook_run
+    html = (out / "00-good.html").read_text()
+    # MLP 2 x 30 on f5 (6 inputs): 7*30 + 31*30 + 31 weights; LSTM 2 x 10: 4*10*(6+10) + 80
+    # + 4*10*(10+10) + 80 + 11
+    assert "2 hidden layers x 30/30 logistic units" in html and "1171 on f5" in html
+    assert "2 LSTM layers x 10 units" in html and "1611 on f5" in html
+    assert "paper: 2 hidden layers x 30 sigmoid units, about 1500" in html
+    assert "patience" not in html and "stops after 3 epochs" in html     # quick-mode LSTM/MLP
+    assert "rendered in " in html and "no model fits" in html
+    head = json.loads((out / "00-good.json").read_text())
+    assert head["cache"] == {"fits_cached": 0, "fits_run": 0, "data_cached": 0,
+                             "data_built": 0}
+    index = (out / "index.html").read_text()
+    assert f'<meta name="intent-commit" content="{report.git_commit()}">' in index
+    assert 'id="commit-warning"' in index and "make reproduce" in index
+
+
+def test_model_parameter_counts():
+    prov = report.model_provenance()
+    # MLP: (k + 1) * 30 + 31 * 30 + 31 for k inputs; LSTM: layer 1 4*10*(k + 10) + 80, layer 2
+    # 880, read-out 11
+    for fs, k in (("f1", 1), ("f5", 6), ("f6", 8)):
+        assert prov["mlp"]["parameters"][fs] == (k + 1) * 30 + 31 * 30 + 31
+        assert prov["lstm"]["parameters"][fs] == 40 * (k + 10) + 80 + 880 + 11
+    assert prov["paper_parameters"] == paper.MODEL_PARAMETERS_APPROX == 1500
+    quick = report.model_provenance(quick=True)
+    assert "stops after 3 epochs" in quick["lstm"]["ours"]
+    assert "stops after 6 epochs" in prov["lstm"]["ours"]
+
+
+def test_staleness_against_head(tmp_path):
+    """The index records its commit; --check says whether the code changed since."""
+    head = report.git_head()
+    if head is None:
+        pytest.skip("not a git checkout")
+    (tmp_path / "index.html").write_text(f'<meta name="intent-commit" content="{head}">')
+    st = report.staleness(tmp_path)
+    changed = subprocess.run(["git", "diff", "--name-only", "HEAD", "--",
+                              *report.REPORT_CODE_PATHS], cwd=report.ROOT, capture_output=True,
+                             text=True).stdout.split()
+    assert st["rendered"] == head and st["changed"] == changed and st["stale"] == bool(changed)
+    # the repository's first commit: intent/report.py (at least) has changed since
+    first = subprocess.run(["git", "rev-list", "--max-parents=0", "HEAD"], cwd=report.ROOT,
+                           capture_output=True, text=True).stdout.split()[0]
+    (tmp_path / "index.html").write_text(f'<meta name="intent-commit" content="{first[:7]}">')
+    st = report.staleness(tmp_path)
+    assert st["stale"] and "intent/report.py" in st["changed"] and "make reproduce" in st["message"]
+    p = subprocess.run([sys.executable, "-m", "intent.report", "--check", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 1 and "WARNING" in p.stdout and "    changed: intent/" in p.stdout
+    assert f"{len(st['changed'])} code file(s) changed since" in p.stdout
+    (tmp_path / "index.html").write_text(f'<meta name="intent-commit" content="{head}+dirty">')
+    assert report.staleness(tmp_path)["stale"]
+    (tmp_path / "index.html").unlink()
+    assert report.staleness(tmp_path)["stale"]
+
+
+def test_reports_reference_no_external_url(two_notebook_run, tmp_path):
+    """No script, stylesheet or image of a report comes from the network (the lab template's
+    require.js, MathJax and mermaid from a CDN are dropped); with the network disabled in
+    Chromium the page makes no request outside its own file."""
+    res, out = two_notebook_run
+    html = (out / "00-good.html").read_text()
+    assert report.external_urls(html) == []
+    assert "cdnjs" not in html and "MathJax.Hub" not in html
+    # the detector finds what it must find
+    bad = '<script src="https://cdn.example/x.js"></script><img src="//img.example/a.png">'
+    assert report.external_urls(bad) == ["//img.example/a.png", "https://cdn.example/x.js"]
+    exe = chromium()
+    if exe is None:
+        pytest.skip("headless Chromium is not installed (Debian: apt-get install chromium)")
+    dom, urls = page_requests(exe, out / "00-good.html", tmp_path)
+    assert "jp-RenderedImage" in dom and urls == []
+    # positive control: a page with one external script is caught making its request
+    probe = tmp_path / "probe.html"
+    probe.write_text('<html><body><script src="https://cdn.example.invalid/x.js"></script>'
+                     '<p>probe</p></body></html>')
+    _, urls = page_requests(exe, probe, tmp_path)
+    assert urls == ["https://cdn.example.invalid/x.js"]
 
 
 def test_kernel_environment_restored(two_notebook_run):
