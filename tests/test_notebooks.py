@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 import subprocess
 from pathlib import Path
 from urllib.parse import unquote, urlparse
@@ -16,6 +15,8 @@ import pytest
 
 from intent import claims, report
 from intent.paths import NOTEBOOKS_DIR
+
+from conftest import chromium, page_requests
 
 pytestmark = pytest.mark.slow
 NOTEBOOKS = [p.stem for p in report.notebooks()]
@@ -38,7 +39,7 @@ def quick_run(tmp_path_factory):
 
 
 def test_notebooks_committed_without_outputs_and_with_parameters_tag():
-    for name in NOTEBOOKS:
+    for name in NOTEBOOKS + list(report.INTERACTIVE_NOTEBOOKS):
         nb = nbformat.read(str(NOTEBOOKS_DIR / f"{name}.ipynb"), as_version=4)
         code = [c for c in nb.cells if c.cell_type == "code"]
         assert all(not c.get("outputs") for c in code), f"{name}: commit it without outputs"
@@ -176,13 +177,65 @@ def test_real_recordings_report(quick_run):
     html = (out / "08-real-recordings.html").read_text()
     assert "<b>RECORDED</b> data" in html and "no orientation" in html.lower()
 
-def _chromium():
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name) or (f"/usr/bin/{name}" if Path(f"/usr/bin/{name}").exists()
-                                      else None)
-        if path:
-            return path
-    return None
+_chromium = chromium
+
+
+def test_tables_as_csv_beside_each_report(quick_run):
+    """Every table of a report has its CSV beside it, linked under the table; the index links
+    every headline JSON."""
+    res, out = quick_run
+    index = (out / "index.html").read_text()
+    for name in NOTEBOOKS:
+        html = (out / f"{name}.html").read_text()
+        head = json.loads((out / f"{name}.json").read_text())
+        files = [t["file"] for t in head["tables"]]
+        if name in GENERATED:
+            assert files, f"{name}: no table written as CSV"
+        for f in files:
+            assert (out / f).stat().st_size > 0 and f'href="{f}"' in html, f
+        assert f'href="{name}.json"' in index
+        assert report.external_urls(html) == [], name
+
+
+def test_reports_make_no_request_offline(quick_run, tmp_path):
+    """Each report loaded in Chromium with the network disabled requests nothing outside its
+    own file (Chromium's net log)."""
+    exe = _chromium()
+    if exe is None:
+        pytest.skip("headless Chromium is not installed")
+    res, out = quick_run
+    for name in NOTEBOOKS:
+        dom, urls = page_requests(exe, out / f"{name}.html", tmp_path)
+        assert "jp-RenderedImage" in dom and urls == [], (name, urls)
+    dom, urls = page_requests(exe, out / "index.html", tmp_path)
+    assert urls == [] and 'id="commit-warning"' in dom
+
+
+def test_explorer_notebook_runs(quick_run, tmp_path):
+    """09-explore (JupyterLab only, not in the reports) runs headless on the quick run's cached
+    predictions; its widget-free numbers are intent.explore's."""
+    import papermill as pm
+
+    res, out = quick_run
+    name = report.INTERACTIVE_NOTEBOOKS[0]
+    assert name not in NOTEBOOKS and f"{name}.html" not in {p.name for p in out.iterdir()}
+    assert 'id="explorer"' in (out / "index.html").read_text()
+    import os
+
+    env = {report.ENV_OUT: str(tmp_path), report.ENV_HEADLESS: "1"}
+    saved = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)
+    try:
+        pm.execute_notebook(str(NOTEBOOKS_DIR / f"{name}.ipynb"), str(tmp_path / "x.ipynb"),
+                            parameters={"QUICK": True}, kernel_name="python3",
+                            cwd=str(NOTEBOOKS_DIR), progress_bar=False)
+    finally:
+        for k, v in saved.items():
+            os.environ.pop(k) if v is None else os.environ.__setitem__(k, v)
+    head = json.loads((tmp_path / f"{name}.json").read_text())
+    assert head["cache"]["fits_run"] == 0 and head["cache"]["fits_cached"] > 0
+    s = head["headline"]["summary"]
+    assert s["threshold"] == 0.86 and 0 <= s["recall"] <= 1
 
 
 def test_index_renders_in_chromium_and_links_resolve(quick_run):
