@@ -469,7 +469,9 @@ class Run:
     def _table_html(self, df, name: str | None = None, caption: str | None = None) -> str:
         import re
 
-        data = getattr(df, "data", df)      # a Styler's frame
+        from pandas.io.formats.style import Styler
+
+        data = df.data if isinstance(df, Styler) else df    # a Styler's frame, unformatted
         k = len(self.tables) + 1
         slug = re.sub(r"[^a-z0-9]+", "-", str(name or "").lower()).strip("-")
         fname = f"table-{k:02d}" + (f"-{slug}" if slug else "") + ".csv"
