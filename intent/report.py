@@ -222,14 +222,16 @@ def _cache_text(headline: dict | None, seconds: float | None) -> str:
     if not c:
         return run_s
     fits = c.get("fits_cached", 0) + c.get("fits_run", 0)
+    # counted: the fits of intent.evaluate (not the online predictor's fit_cached retraining)
     if fits == 0:
-        how = "no model fits"
+        how = "no cross-validation fits"
     elif c.get("fits_run", 0) == 0:
-        how = f"<b>all {fits} model fits loaded from the cache</b> (.cache/, results of an earlier run)"
+        how = (f"<b>all {fits} cross-validation fits loaded from the cache</b> (.cache/, "
+               f"results of an earlier run)")
     elif c.get("fits_cached", 0) == 0:
-        how = f"all {fits} model fits run now"
+        how = f"all {fits} cross-validation fits run now"
     else:
-        how = (f"{c['fits_cached']} of {fits} model fits loaded from the cache, "
+        how = (f"{c['fits_cached']} of {fits} cross-validation fits loaded from the cache, "
                f"{c['fits_run']} run now")
     data = c.get("data_cached", 0) + c.get("data_built", 0)
     dtxt = (f"; data: {c.get('data_cached', 0)} of {data} data sets from the cache"

@@ -104,7 +104,7 @@ def test_report_provenance_banner(two_notebook_run):
     assert "2 LSTM layers x 10 units" in html and "1611 on f5" in html
     assert "paper: 2 hidden layers x 30 sigmoid units, about 1500" in html
     assert "patience" not in html and "stops after 3 epochs" in html     # quick-mode LSTM/MLP
-    assert "rendered in " in html and "no model fits" in html
+    assert "rendered in " in html and "no cross-validation fits" in html
     head = json.loads((out / "00-good.json").read_text())
     assert head["cache"] == {"fits_cached": 0, "fits_run": 0, "data_cached": 0,
                              "data_built": 0}
