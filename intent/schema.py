@@ -125,9 +125,12 @@ class TrackTableError(ValueError):
 
 def wrap_angle(a):
     """Wrap angles (radians) to (-pi, pi]: the project's one wrap. A scalar stays a scalar
-    (numpy float); anything else becomes a float array."""
+    (numpy float); a float array keeps its precision (the simulator computes in float32);
+    anything else becomes a float64 array."""
     if not np.isscalar(a):
-        a = np.asarray(a, dtype=float)
+        a = np.asarray(a)
+        if a.dtype.kind != "f":
+            a = a.astype(np.float64)
     return np.pi - np.mod(np.pi - a, 2 * np.pi)
 
 

@@ -185,3 +185,16 @@ def test_ucy_zara_real_data_through_the_pipeline(ucy_dir):
     # Walking speed of real pedestrians, from the causal velocity: a sanity range.
     v = np.hypot(*intent.add_velocity(data.samples)[["vx", "vy"]].to_numpy().T)
     assert 0.5 < np.median(v) < 1.6
+
+
+def test_wrap_angle_keeps_float_precision_and_scalars():
+    from intent.schema import wrap_angle
+
+    a32 = np.array([3.5, -3.5, 7.0], dtype=np.float32)
+    out = wrap_angle(a32)
+    assert out.dtype == np.float32          # the simulator's float32 yaws stay float32
+    np.testing.assert_allclose(out, [3.5 - 2 * np.pi, 2 * np.pi - 3.5, 7.0 - 2 * np.pi],
+                               rtol=1e-6)
+    assert wrap_angle([0, 4]).dtype == np.float64   # ints and lists become float64
+    assert np.isscalar(wrap_angle(4.0)) and abs(wrap_angle(4.0) - (4.0 - 2 * np.pi)) < 1e-12
+    assert wrap_angle(np.pi) == np.pi and wrap_angle(-np.pi) == np.pi   # (-pi, pi]
