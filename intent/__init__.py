@@ -74,7 +74,7 @@ _LAZY: dict[str, str] = {
 
 
 def __getattr__(name):
-    if name in ("paper", "online", "models", "evaluate", "report", "modelio", "plots", "claims",
+    if name in ("paper", "online", "models", "evaluate", "report", "plots", "claims",
                 "places"):
         value = importlib.import_module(f".{name}", __name__)
         globals()[name] = value

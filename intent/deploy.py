@@ -21,7 +21,7 @@ import pandas as pd
 
 from .online import (IntentionPredictor, ReactionPolicy, busy_window, engagement_summary,
                      engagement_table, replay, ssl_over_days)
-from .operating import DEFAULT_RULE, calibrate_and_choose, validation_split
+from .models.operating import DEFAULT_RULE, calibrate_and_choose, validation_split
 from .plots import OKABE_ITO
 
 __all__ = ["train_deployment_model", "scene", "plot_timeline", "info_traces", "ssl_runs",
@@ -34,7 +34,7 @@ def train_deployment_model(data, *, model: str = "lstm", feature_set: str = "f5"
     """A `ModelBundle` fitted on ``1 - validation`` of ``data`` (by person), calibrated and
     with its threshold chosen on the rest, as ``python -m intent train``."""
     from .features import feature_matrix
-    from .modelio import ModelBundle
+    from .models.bundle import ModelBundle
     from .models import make_model
 
     fit_ids, val_ids, _ = validation_split(data, validation, seed=seed)

@@ -27,7 +27,6 @@ and the source of ``intent/models.py``, so re-rendering a report does not retrai
 from __future__ import annotations
 
 import functools
-import hashlib
 import logging
 import math
 import os
@@ -118,10 +117,10 @@ def _dask_client(address: str):
 
 @functools.lru_cache(maxsize=1)
 def _models_source_hash() -> str:
-    """Hash of the source of intent/models.py as imported (part of every cache key: a change
-    to the models retrains)."""
-    src = Path(_models.__file__).read_bytes()
-    return hashlib.sha1(src).hexdigest()[:12]
+    """Hash of the sources of the intent/models/ package as imported, every file in name order
+    (:func:`intent.models.source_hash`; part of every cache key: a change to the models
+    retrains)."""
+    return _models.source_hash()
 
 
 def _memory(cache) -> joblib.Memory | None:

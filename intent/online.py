@@ -40,7 +40,7 @@ import numpy as np
 import pandas as pd
 
 from .features import FEATURE_SETS, VELOCITY_TAU_S, get_feature_set
-from .modelio import _fsync_dir
+from .models.bundle import fsync_dir as _fsync_dir
 from .schema import wrap_angle
 from .segment import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M
 
@@ -421,8 +421,8 @@ class IntentionPredictor:
                  record_steps: bool = False, velocity_tau_s: float = VELOCITY_TAU_S,
                  dtype: Any = np.float32, capacity: int = 64, calibrated: bool = True,
                  threshold: float | None = None):
-        from .modelio import ModelBundle, load_model
-        from .operating import PAPER_THRESHOLD
+        from .models.bundle import ModelBundle, load_model
+        from .models.operating import PAPER_THRESHOLD
 
         if isinstance(model, (str, os.PathLike)):
             model = load_model(model, feature_set=feature_set)
@@ -950,7 +950,7 @@ class ReactionPolicy:
                  min_hold_s: float = 1.0, switch_margin_m: float = 0.25,
                  irreversible: bool = False, inclusive: bool | None = None,
                  model: Any = None, verbose: bool = False):
-        from .operating import PAPER_THRESHOLD
+        from .models.operating import PAPER_THRESHOLD
 
         if model is not None and hasattr(model, "threshold_source"):   # an IntentionPredictor
             threshold, source = ((float(threshold), "given by the caller")
@@ -1327,7 +1327,7 @@ class SequenceStore:
 
 
 def _json_safe(obj: Any) -> Any:
-    from .modelio import _jsonable
+    from .models.bundle import jsonable as _jsonable
 
     return _jsonable(obj)
 
@@ -1428,7 +1428,7 @@ class SelfSupervisedCollector:
         return sorted(out)
 
     def _load_latest_model(self) -> None:
-        from .modelio import ModelFileError, load_model
+        from .models.bundle import ModelFileError, load_model
 
         for version, path in reversed(self._model_files()):
             try:
@@ -1458,7 +1458,7 @@ class SelfSupervisedCollector:
 
     def versions(self) -> pd.DataFrame:
         """One row per saved model version: version, file, training size and metrics."""
-        from .modelio import ModelFileError, read_metadata
+        from .models.bundle import ModelFileError, read_metadata
 
         rows = []
         for version, path in self._model_files():
@@ -1591,7 +1591,7 @@ class SelfSupervisedCollector:
         """
         from .features import feature_matrix
         from .models import fit_cached, make_model
-        from .modelio import ModelBundle, save_model
+        from .models.bundle import ModelBundle, save_model
 
         data = self.data()
         if data is None or len(data.sequences) < self.min_sequences:
@@ -1628,7 +1628,7 @@ class SelfSupervisedCollector:
             metrics.update(dict(extra_metrics))
         version = (self._model_files()[-1][0] + 1) if self._model_files() else 1
         path = self.models_dir / f"v{version:04d}.model"
-        from .modelio import training_summary
+        from .models.bundle import training_summary
 
         summary = training_summary(data)
         summary["n_records"] = metrics["n_records"]
@@ -1636,7 +1636,7 @@ class SelfSupervisedCollector:
                              self.max_gap_s, {"training_data": summary})
         save_model(bundle, path, model_name=self.model_name, metrics=metrics,
                    extra={"version": version})
-        from .modelio import load_model
+        from .models.bundle import load_model
 
         self._set_model(load_model(path, feature_set=self.feature_set), version)
         return RetrainResult(version, path, int(len(data.sequences)),

@@ -914,7 +914,7 @@ def cross_fitted_calibration(pred: pd.DataFrame, method: str = "isotonic") -> pd
     """``pred`` with ``proba`` calibrated fold by fold: each fold's probabilities mapped by a
     calibration (`intent.operating.fit_calibration`) fitted on the other folds' predictions, so
     no sample is calibrated on itself. Needs a ``fold`` column (out-of-fold predictions)."""
-    from .operating import fit_calibration
+    from .models.operating import fit_calibration
 
     out = pred.copy()
     for f in np.unique(pred["fold"]):
@@ -927,7 +927,7 @@ def reliability(preds: dict, *, n_bins: int = 10, title: str = ""):
     """Reliability diagram: observed interaction rate against mean predicted probability in
     ``n_bins`` bins of scored samples, one line per entry of ``preds`` (name -> predictions
     frame), with its Brier score in the legend; bar heights below: samples per bin."""
-    from .operating import brier_score, reliability_table
+    from .models.operating import brier_score, reliability_table
 
     plt = _plt()
     fig, (ax, axn) = plt.subplots(2, 1, figsize=(5.2, 5.2), sharex=True,

@@ -162,7 +162,8 @@ def model_provenance(quick: bool = False, seed: int = 0,
 
     from . import paper
     from .features import FEATURE_SETS
-    from .models import _make_net, make_model, n_parameters
+    from .models import make_model, n_parameters
+    from .models.lstm import make_net as _make_net
 
     def params(name):
         return (QUICK_MODEL_PARAMS.get(name) or {}) if quick else {}

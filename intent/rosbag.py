@@ -518,7 +518,7 @@ def ros4hri_model_table(model, data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "ca
     last second), ``n_steps`` (model steps; 0 when the person never came within the social
     radius: then the probabilities are NaN, counted, never dropped).
     """
-    from .modelio import load_model
+    from .models.bundle import load_model
     from .online import IntentionPredictor, replay
 
     bundle = model if hasattr(model, "feature_set") else load_model(model)

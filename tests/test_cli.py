@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 
 import intent
-from intent.__main__ import main
-from intent.modelio import read_metadata
+from intent.cli import main
+from intent.models.bundle import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -89,7 +89,7 @@ def test_train_writes_model_with_metadata(trained, capsys):
     import numpy as np
     from intent.dataset import load_dataset
     from intent.evaluate import pooled_auroc, predictions_frame
-    from intent.modelio import load_model
+    from intent.models.bundle import load_model
 
     data = load_dataset("waiter", seed=0, n_sequences=40).data
     ids = np.random.default_rng(0).permutation(data.sequences["sequence_id"].to_numpy())

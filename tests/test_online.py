@@ -17,7 +17,7 @@ import pytest
 
 import intent
 from intent.evaluate import predictions_frame, sequence_metrics
-from intent.modelio import (FeatureMismatchError, ModelBundle, ModelFileError, load_model,
+from intent.models.bundle import (FeatureMismatchError, ModelBundle, ModelFileError, load_model,
                             read_metadata, save_model)
 from intent.models import make_model
 from intent.online import (IntentionPredictor, OnlineInputError, ReactionPolicy,

@@ -26,6 +26,8 @@ from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
+from sklearn.isotonic import IsotonicRegression
+from sklearn.linear_model import LogisticRegression
 
 __all__ = ["Calibration", "fit_calibration", "validation_split", "OperatingRule",
            "parse_rule", "choose_operating_point", "calibrate_and_choose", "brier_score", "reliability_table",
@@ -111,9 +113,6 @@ def fit_calibration(pred: pd.DataFrame, method: str = "isotonic", *,
                     score: str = "proba") -> Calibration:
     """Fit a calibration on held-out predictions (``interacts``, ``score``, optional
     ``scored``: unscored history rows are left out, as in the sample metrics)."""
-    from sklearn.isotonic import IsotonicRegression
-    from sklearn.linear_model import LogisticRegression
-
     if method not in CALIBRATION_METHODS:
         raise ValueError(f"calibration method {method!r}: use one of "
                          f"{', '.join(CALIBRATION_METHODS)}")
@@ -227,7 +226,8 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
     a precision target: then the threshold of highest precision is taken), ``precision, recall,
     fpr, advance_time_s, advance_before_entry_s, n_sequences, n_positive, sequence_auroc``.
     """
-    from .evaluate import sequence_metrics
+    # evaluate is a later stage than models and imports them: imported on use (no cycle)
+    from ..evaluate import sequence_metrics
 
     rule = parse_rule(rule) if isinstance(rule, str) else rule
     sm = sequence_metrics(pred, sequences, score=score)
@@ -262,7 +262,6 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
     }
 
 
-
 def calibrate_and_choose(bundle, val, rule: OperatingRule | str = DEFAULT_RULE,
                          calibration: str | None = "isotonic") -> dict:
     """On held-out ``val`` (a `LabelledData`): fit ``calibration`` (None / "none": keep raw)
@@ -271,7 +270,8 @@ def calibrate_and_choose(bundle, val, rule: OperatingRule | str = DEFAULT_RULE,
     ``bundle.metadata["operating_point"]``. Returns the operating point. The threshold is chosen
     on the same samples the calibration was fitted on (calibration is monotone: it changes the
     scale of the threshold, not which sequences cross it, apart from ties)."""
-    from .evaluate import predictions_frame
+    # evaluate is a later stage than models and imports them: imported on use (no cycle)
+    from ..evaluate import predictions_frame
 
     bundle.metadata.pop("calibration", None)
     if calibration not in (None, "none"):

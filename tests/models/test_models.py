@@ -1,4 +1,4 @@
-"""Tests of intent.models: factory, sklearn conventions, LSTM causality, engagement score."""
+"""Tests of intent.models: factory, sklearn conventions, LSTM causality, engagement score, cached fits."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""Operating point and calibration chosen at training time (intent.operating), stored in the
+"""Operating point and calibration chosen at training time (intent.models.operating), stored in the
 model file and used by the batch predictor, the online predictor and the reaction policy."""
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import pandas as pd
 import pytest
 
 import intent
-from intent.modelio import ModelBundle, load_model, save_model
+from intent.models.bundle import ModelBundle, load_model, save_model
 from intent.models import make_model
 from intent.online import IntentionPredictor, ReactionPolicy, engagement_summary, replay
-from intent.operating import (Calibration, OperatingRule, brier_score, choose_operating_point,
+from intent.models.operating import (Calibration, OperatingRule, brier_score, choose_operating_point,
                               fit_calibration, parse_rule, reliability_table, validation_split)
 
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import hashlib
+import importlib.metadata
 import io
 import json
 import os
@@ -37,17 +38,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..features import FEATURE_SETS, feature_matrix
+from .operating import PAPER_THRESHOLD, Calibration
+
 __all__ = [
-    "MAGIC",
-    "FORMAT_VERSION",
-    "ModelFileError",
-    "FeatureMismatchError",
-    "ModelBundle",
-    "save_model",
-    "load_model",
-    "read_metadata",
-    "training_summary",
-    "package_versions",
+    "MAGIC", "FORMAT_VERSION", "ModelFileError", "FeatureMismatchError", "ModelBundle",
+    "save_model", "load_model", "read_metadata", "training_summary", "package_versions",
+    "jsonable", "fsync_dir", "atomic_write_bytes",
 ]
 
 MAGIC = b"INTENT-MODEL\n"
@@ -66,9 +63,7 @@ def package_versions() -> dict[str, str]:
     """Versions of this package and of the libraries a model file depends on (strings)."""
     out = {"python": platform.python_version(), "numpy": np.__version__}
     try:
-        from importlib.metadata import version
-
-        out["intent"] = version("intent")
+        out["intent"] = importlib.metadata.version("intent")
     except Exception:  # pragma: no cover - not installed (running from a source tree)
         out["intent"] = "unknown"
     for mod in ("sklearn", "torch", "pandas"):
@@ -80,14 +75,14 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def _jsonable(obj: Any) -> Any:
+def jsonable(obj: Any) -> Any:
     """Convert numpy scalars / arrays / paths / tuples into JSON-friendly Python objects."""
     if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return jsonable(obj.tolist())
     if isinstance(obj, (np.integer,)):
         return int(obj)
     if isinstance(obj, (np.floating,)):
@@ -116,7 +111,7 @@ def training_summary(data: Any) -> dict[str, Any]:
         if "label" in seqs:
             out["n_positive"] = int(np.asarray(seqs["label"]).sum())
         if "day" in seqs:
-            out["days"] = sorted(_jsonable(np.unique(np.asarray(seqs["day"])).tolist()))
+            out["days"] = sorted(jsonable(np.unique(np.asarray(seqs["day"])).tolist()))
         if "scenario" in seqs:
             out["scenarios"] = sorted(str(s) for s in np.unique(np.asarray(seqs["scenario"])))
     if samples is not None:
@@ -125,10 +120,10 @@ def training_summary(data: Any) -> dict[str, Any]:
             out["n_positive_samples"] = int(np.asarray(samples["interacts"]).sum())
     for attr in ("rate_hz", "source"):
         if getattr(data, attr, None) is not None:
-            out[attr] = _jsonable(getattr(data, attr))
+            out[attr] = jsonable(getattr(data, attr))
     rep = getattr(data, "report", None)
     if isinstance(rep, Mapping):
-        out["label_report"] = _jsonable(rep)
+        out["label_report"] = jsonable(rep)
     return out
 
 
@@ -144,7 +139,7 @@ class ModelBundle:
     social_radius_m, max_gap_s : segmentation parameters (m, s) of its training data.
     metadata : everything else (model name, params, scaler, training summary, metrics, versions;
         ``calibration`` and ``operating_point`` when chosen at training time, see
-        `intent.operating`).
+        `intent.models.operating`).
     """
 
     estimator: Any
@@ -160,8 +155,6 @@ class ModelBundle:
         cols = self.metadata.get("feature_columns")
         if cols:
             return tuple(cols)
-        from .features import FEATURE_SETS
-
         return tuple(FEATURE_SETS[self.feature_set].columns)
 
     @property
@@ -170,8 +163,6 @@ class ModelBundle:
         needs = self.metadata.get("feature_needs")
         if needs is not None:
             return tuple(needs)
-        from .features import FEATURE_SETS
-
         return tuple(FEATURE_SETS[self.feature_set].needs)
 
     @property
@@ -210,10 +201,8 @@ class ModelBundle:
 
     @property
     def calibration(self):
-        """The `intent.operating.Calibration` stored in the model file (None: raw
+        """The `intent.models.operating.Calibration` stored in the model file (None: raw
         probabilities)."""
-        from .operating import Calibration
-
         return Calibration.from_dict(self.metadata.get("calibration"))
 
     @property
@@ -226,8 +215,6 @@ class ModelBundle:
     def threshold(self, given: float | None = None) -> tuple[float, str]:
         """``(threshold, where it came from)``: ``given`` when not None, else the stored
         operating point, else the paper's 0.86."""
-        from .operating import PAPER_THRESHOLD
-
         if given is not None:
             return float(given), "given by the caller"
         op = self.operating_point
@@ -250,8 +237,6 @@ class ModelBundle:
         ``groups = samples["sequence_id"]`` to sequence models. With ``calibrated`` (default)
         the stored calibration, if any, is applied.
         """
-        from .features import feature_matrix
-
         self.check_data(samples)
         X = feature_matrix(samples, self.feature_set)
         groups = np.asarray(samples["sequence_id"]) if "sequence_id" in samples else None
@@ -278,12 +263,14 @@ def _scaler_summary(estimator: Any) -> dict[str, Any] | None:
         return None
     return {
         "type": type(scaler).__name__,
-        "mean": _jsonable(np.asarray(scaler.mean_, float)),
-        "scale": _jsonable(np.asarray(scaler.scale_, float)),
+        "mean": jsonable(np.asarray(scaler.mean_, float)),
+        "scale": jsonable(np.asarray(scaler.scale_, float)),
     }
 
 
-def _fsync_dir(path: Path) -> None:
+def fsync_dir(path: Path) -> None:
+    """fsync the directory ``path`` (a rename in it survives a crash); a no-op where the
+    platform has no directory file descriptors."""
     try:
         fd = os.open(path, os.O_RDONLY)
     except OSError:  # pragma: no cover - platforms without directory fds
@@ -317,8 +304,37 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
         except OSError:
             pass
         raise
-    _fsync_dir(path.parent)
+    fsync_dir(path.parent)
     return path
+
+
+def _check_save_args(estimator: Any, feature_set: str | None, rate_hz: float | None) -> float:
+    """Refuse a model file without a known feature set, a positive rate (Hz) or a classifier;
+    returns the rate as float."""
+    if feature_set is None or rate_hz is None:
+        raise ValueError("save_model needs feature_set= and rate_hz= (or a ModelBundle)")
+    if feature_set not in FEATURE_SETS:
+        raise ValueError(
+            f"unknown feature set {feature_set!r}; valid: {', '.join(sorted(FEATURE_SETS))}"
+        )
+    rate_hz = float(rate_hz)
+    if not np.isfinite(rate_hz) or rate_hz <= 0:
+        raise ValueError(f"rate_hz must be a positive number of Hz, got {rate_hz}")
+    if not hasattr(estimator, "predict_proba"):
+        raise TypeError(f"{type(estimator).__name__} has no predict_proba: not a classifier")
+    return rate_hz
+
+
+def _file_bytes(meta: Mapping[str, Any], payload: bytes) -> bytes:
+    """The model file: magic, format version, header length, JSON header, pickle payload."""
+    header = json.dumps(jsonable(meta), sort_keys=True).encode("utf-8")
+    buf = io.BytesIO()
+    buf.write(MAGIC)
+    buf.write(f"{FORMAT_VERSION}\n".encode())
+    buf.write(f"{len(header)}\n".encode())
+    buf.write(header)
+    buf.write(payload)
+    return buf.getvalue()
 
 
 def save_model(
@@ -347,8 +363,6 @@ def save_model(
     model_name : short name (``"lstm"``...) given to `intent.models.make_model`.
     extra : any further JSON-able metadata.
     """
-    from .features import FEATURE_SETS
-
     if isinstance(model, ModelBundle):
         bundle = model
         estimator = bundle.estimator
@@ -360,22 +374,12 @@ def save_model(
     else:
         estimator = model
         base = {}
-    if feature_set is None or rate_hz is None:
-        raise ValueError("save_model needs feature_set= and rate_hz= (or a ModelBundle)")
-    if feature_set not in FEATURE_SETS:
-        raise ValueError(
-            f"unknown feature set {feature_set!r}; valid: {', '.join(sorted(FEATURE_SETS))}"
-        )
-    rate_hz = float(rate_hz)
-    if not np.isfinite(rate_hz) or rate_hz <= 0:
-        raise ValueError(f"rate_hz must be a positive number of Hz, got {rate_hz}")
-    if not hasattr(estimator, "predict_proba"):
-        raise TypeError(f"{type(estimator).__name__} has no predict_proba: not a classifier")
+    rate_hz = _check_save_args(estimator, feature_set, rate_hz)
     fs = FEATURE_SETS[feature_set]
     params: dict[str, Any] = {}
     if hasattr(estimator, "get_params"):
         try:
-            params = _jsonable(estimator.get_params(deep=False))
+            params = jsonable(estimator.get_params(deep=False))
         except Exception:  # pragma: no cover
             params = {}
     payload = pickle.dumps(estimator, protocol=5)
@@ -402,17 +406,10 @@ def save_model(
     if training_data is not None:
         meta["training_data"] = training_summary(training_data)
     if metrics is not None:
-        meta["metrics"] = _jsonable(dict(metrics))
+        meta["metrics"] = jsonable(dict(metrics))
     if extra:
-        meta.update(_jsonable(dict(extra)))
-    header = json.dumps(_jsonable(meta), sort_keys=True).encode("utf-8")
-    buf = io.BytesIO()
-    buf.write(MAGIC)
-    buf.write(f"{FORMAT_VERSION}\n".encode())
-    buf.write(f"{len(header)}\n".encode())
-    buf.write(header)
-    buf.write(payload)
-    return atomic_write_bytes(path, buf.getvalue())
+        meta.update(jsonable(dict(extra)))
+    return atomic_write_bytes(path, _file_bytes(meta, payload))
 
 
 def _read_header(fh: Any, path: Path) -> dict[str, Any]:
