@@ -14,7 +14,7 @@ Colours are Okabe-Ito (colour-blind safe); axes in metres and seconds.
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
@@ -25,7 +25,10 @@ from .operating import DEFAULT_RULE, calibrate_and_choose, validation_split
 from .plots import OKABE_ITO
 
 __all__ = ["train_deployment_model", "scene", "plot_timeline", "info_traces", "ssl_runs",
-           "ssl_spread"]
+           "ssl_spread", "QUICK_CAPS", "settings", "split_days", "ssl_labeller", "ssl_tracks",
+           "headline", "crowded_waiter", "attention_table", "choose_crowded_engagement",
+           "crowded_scene", "ros4hri_comparison", "plot_ssl_spread", "CROWDED_WALK_EVERY_S",
+           "operating_point_table"]
 
 
 def train_deployment_model(data, *, model: str = "lstm", feature_set: str = "f5",
@@ -166,15 +169,10 @@ def info_traces(bundle, data, tracks: pd.DataFrame, *, seed: int = 0):
 
 
 def ssl_runs(tracks: pd.DataFrame, store_root, *, seeds=(0, 1, 2), **kw) -> pd.DataFrame:
-    """`ssl_over_days` once per model seed (each in its own store under ``store_root``); one
-    row per (run, day). The spread over runs is what a single curve hides."""
-    from pathlib import Path
-
-    out = []
-    for s in seeds:
-        t = ssl_over_days(tracks, Path(store_root) / f"run{s}", seed=s, **kw)
-        out.append(t.assign(run=s))
-    return pd.concat(out, ignore_index=True)
+    """`ssl_over_days` once per model seed, one row per (run, day); the runs share one store
+    (the labelling does not depend on the model), each seed retrains into its own folder.
+    The spread over runs is what a single curve hides."""
+    return ssl_over_days(tracks, store_root, seeds=list(seeds), **kw)
 
 
 def ssl_spread(runs: pd.DataFrame, metric: str = "mean_bin_auroc_on_day") -> pd.DataFrame:
@@ -182,3 +180,265 @@ def ssl_spread(runs: pd.DataFrame, metric: str = "mean_bin_auroc_on_day") -> pd.
     g = runs.groupby("day")[metric]
     return pd.DataFrame({"median": g.median(), "min": g.min(), "max": g.max(),
                          "runs": g.count()}).reset_index()
+
+
+# ------------------------------------------------------------------------------------------
+# report 07's settings, splits, labeller and headline (the notebook stays one call a cell)
+# ------------------------------------------------------------------------------------------
+
+#: quick-mode caps of report 07 (``make reproduce QUICK=1`` and the tests): each size of
+#: :func:`settings` is at most this in quick mode (None: no cap)
+QUICK_CAPS = {"n_sequences": 200, "max_epochs": 4, "n_ssl_runs": 2, "n_ssl_days": 4,
+              "waiter_sequences": 80}
+
+
+def settings(quick: bool, **sizes) -> dict:
+    """The sizes report 07 runs with: ``sizes`` as given (the parameters cell's values, so
+    papermill's ``-p`` overrides reach here), each capped at :data:`QUICK_CAPS` when
+    ``quick`` (None counts as unbounded: the quick cap replaces it). Unknown names raise."""
+    bad = sorted(set(sizes) - set(QUICK_CAPS))
+    if bad:
+        raise ValueError(f"unknown report-07 size(s) {bad}; known: {sorted(QUICK_CAPS)}")
+    out = dict(sizes)
+    if quick:
+        for k, cap in QUICK_CAPS.items():
+            if k in out:
+                out[k] = cap if out[k] is None else min(int(out[k]), cap)
+    return out
+
+
+def split_days(data, day_column: str = "day"):
+    """``(train, later, train_days, later_days)``: the first half of the days (at least one)
+    to train on, the rest to replay (prospective: people of later days). Data without a day
+    column, or with one day, are used for both (the page then replays training people;
+    ``later_days`` is then the training days)."""
+    seqs = data.sequences
+    if day_column not in seqs or seqs[day_column].nunique() < 2:
+        days = sorted(seqs[day_column].unique()) if day_column in seqs else [0]
+        return data, data, days, days
+    days = sorted(seqs[day_column].unique())
+    k = max(1, len(days) // 2)
+
+    def by_day(keep):
+        return data.subset(seqs.loc[seqs[day_column].isin(keep), "sequence_id"].to_numpy())
+
+    return by_day(days[:k]), by_day(days[k:]), days[:k], days[k:]
+
+
+def ssl_labeller(ds):
+    """The self-labelling of the online loop for `Dataset` ``ds``, by a stated rule: the
+    paper's distance heuristic (1 m / 5 s / 10 s) for the coffee scenario and for recordings
+    (no other signal is assumed on the robot); the scenario's own interaction signal
+    (chocolate seen taken, head touched: `label_by_events` on the simulator's events) for the
+    simulated waiter and info robots, as their robots label in the paper. Returns what
+    `SelfSupervisedCollector` takes as ``labeller``."""
+    if ds.name == "coffee" or not ds.simulated:
+        return "distance"
+    from .label import label_by_events
+
+    events = ds.simulation.events
+
+    def by_events(seg, _ev):
+        return label_by_events(seg, events)
+
+    return by_events
+
+
+def ssl_tracks(tracks: pd.DataFrame, n_days: int | None, day_column: str = "day"):
+    """The tracks of the first ``n_days`` days (all when None or without a day column)."""
+    if n_days is None or day_column not in tracks:
+        return tracks
+    days = sorted(tracks[day_column].unique())[: int(n_days)]
+    return tracks[tracks[day_column].isin(days)]
+
+
+def _finite(v):
+    return None if isinstance(v, float) and not np.isfinite(v) else v
+
+
+def headline(sc: dict, wsc: dict, bag_auc: Mapping, spread: pd.DataFrame,
+             n_runs: int) -> dict:
+    """Report 07's headline dict (JSON-able: NaN -> None) from the coffee scene ``sc``, the
+    waiter scene ``wsc`` (`scene`), the ROS4HRI AUROCs and the SSL spread (`ssl_spread`)."""
+    eng = sc["events"][sc["events"]["kind"] == "engage"]
+    s = sc["summary"]
+    last = float(spread["median"].iloc[-1])
+    people = int(sc["window"]["track_id"].nunique())
+    base = bag_auc.get("engagement baseline (mean score)", float("nan"))
+    model = bag_auc.get("info-trained LSTM f5 (mean probability)", float("nan"))
+    summary = (f"{people} people replayed, {len(eng)} engagements (precision "
+               f"{s['precision']:.2f}, recall {s['recall']:.2f}) at threshold "
+               f"{sc['policy'].threshold:.2f}; waiter scene {wsc['max_together']} people at "
+               f"once, {wsc['summary']['n_engagements']} engagements; ROS4HRI bags AUROC "
+               f"baseline {base:.2f}, trained model {model:.2f}; SSL last-day median mean "
+               f"per-bin AUROC {last:.3f} over {n_runs} runs")
+    return {"summary": summary, "people_in_scene": people, "engagements": int(len(eng)),
+            "threshold": float(sc["policy"].threshold),
+            "scene": {k: _finite(v) for k, v in s.items()},
+            "waiter_scene": {k: _finite(v) for k, v in wsc["summary"].items()},
+            "waiter_people_together": int(wsc["max_together"]),
+            "ros4hri_auroc": {k: float(v) for k, v in bag_auc.items()},
+            "ssl_days": int(spread["day"].nunique()), "ssl_runs": int(n_runs),
+            "ssl_mean_bin_auroc": [_finite(float(v)) for v in spread["median"]],
+            "ssl_spread": [_finite(float(v)) for v in (spread["max"] - spread["min"])]}
+
+
+# ------------------------------------------------------------------------------------------
+# the waiter robot among several people (paper Fig. 6)
+# ------------------------------------------------------------------------------------------
+
+#: seconds between the starts of two walks in the crowded waiter world (the recorded
+#: waiter world has one walk every 30 s: never two people in view at once)
+CROWDED_WALK_EVERY_S = 5.0
+
+
+def crowded_waiter(seed: int = 0, n_sequences: int = 60,
+                   walk_every_s: float = CROWDED_WALK_EVERY_S):
+    """A crowded waiter recording: the simulated waiter world with a walk starting every
+    ``walk_every_s`` seconds (one day), so up to three walkers are in the social space at
+    once; seeded with ``seed + 1000`` (people a model trained on ``seed`` never saw).
+    Returns ``(data, tracks)`` (labelled by the chocolate seen taken)."""
+    from .simulate import WaiterWorld, simulate
+
+    sim = simulate("waiter", seed=int(seed) + 1000, n_sequences=int(n_sequences),
+                   world=WaiterWorld(walk_every_s=float(walk_every_s), n_days=1))
+    return sim.label(), sim.tracks
+
+
+def _at(frames: pd.DataFrame, t: float) -> pd.DataFrame:
+    return frames[np.isclose(frames["t"].to_numpy(float), t, rtol=0, atol=1e-9)]
+
+
+def attention_table(frames: pd.DataFrame, events: pd.DataFrame, threshold: float
+                    ) -> pd.DataFrame:
+    """Who is attended, when and why: one row per event of a replay, with ``t`` (s),
+    ``kind``, ``track_id``, ``probability``, ``distance_m`` (m), ``reason``, the number of
+    people tracked at that frame (``n_tracked``) and the *other* people at or above the
+    threshold then, closest first, as ``others_above`` ("id p=0.93 at 1.2 m; ...")."""
+    rows = []
+    for e in events.itertuples(index=False):
+        now = _at(frames, e.t)
+        oth = now[(now["track_id"].astype(str) != str(e.track_id))
+                  & (now["probability"] >= threshold)].sort_values("distance_m")
+        rows.append({"t": e.t, "kind": e.kind, "track_id": e.track_id,
+                     "probability": e.probability, "distance_m": e.distance_m,
+                     "reason": e.reason, "n_tracked": int(len(now)),
+                     "others_above": "; ".join(f"{r.track_id} p={r.probability:.2f} at "
+                                               f"{r.distance_m:.1f} m"
+                                               for r in oth.itertuples(index=False))})
+    return pd.DataFrame(rows, columns=["t", "kind", "track_id", "probability", "distance_m",
+                                       "reason", "n_tracked", "others_above"])
+
+
+def choose_crowded_engagement(frames: pd.DataFrame, events: pd.DataFrame, threshold: float,
+                              *, min_people: int = 3) -> pd.Series:
+    """The engagement of a whole-recording replay to show, by this rule: among the
+    ``engage`` events at a frame where at least ``min_people`` people are tracked, the one
+    with the most *other* people at or above ``threshold`` (the robot had to choose), then the
+    most people tracked, then the earliest. Returns its `attention_table` row; raises
+    ValueError naming the most people tracked at any engagement when none qualifies."""
+    eng = events[events["kind"] == "engage"] if len(events) else events
+    tab = attention_table(frames, eng, threshold)
+    if not len(tab) or tab["n_tracked"].max() < min_people:
+        most = int(tab["n_tracked"].max()) if len(tab) else 0
+        raise ValueError(f"no engagement with at least {min_people} people tracked (the most "
+                         f"at any of the {len(tab)} engagements: {most}); simulate a busier "
+                         "recording (crowded_waiter walk_every_s) or lower min_people")
+    tab = tab[tab["n_tracked"] >= min_people].copy()
+    tab["n_others_above"] = [len(s.split("; ")) if s else 0 for s in tab["others_above"]]
+    tab = tab.sort_values(["n_others_above", "n_tracked", "t"],
+                          ascending=[False, False, True], kind="stable")
+    return tab.iloc[0]
+
+
+def crowded_scene(bundle, tracks: pd.DataFrame, data, *, length_s: float = 30.0,
+                  min_people: int = 3, threshold: float | None = None) -> dict:
+    """The robot among several people: the whole of ``tracks`` replayed through the
+    predictor and the reaction policy (as the robot runs all along), then the ``length_s``
+    window centred on the engagement chosen by `choose_crowded_engagement`. Returns the keys
+    of `scene` (frames and events clipped to the window) plus ``chosen`` (that engagement's
+    row), ``attention`` (`attention_table` of the window's events), ``max_together`` (most
+    people tracked in one frame of the window) and ``rule`` (the choice, in words)."""
+    pred = IntentionPredictor(bundle, threshold=threshold)
+    policy = ReactionPolicy(model=pred)
+    frames, events = replay(tracks, pred, policy)
+    chosen = choose_crowded_engagement(frames, events, policy.threshold,
+                                       min_people=min_people)
+    t0, t1 = float(chosen["t"]) - length_s / 2, float(chosen["t"]) + length_s / 2
+    fr = frames[(frames["t"] >= t0) & (frames["t"] <= t1)]
+    ev = events[(events["t"] >= t0) & (events["t"] <= t1)].reset_index(drop=True)
+    seqs = data.sequences
+    inside = seqs[(seqs["t_end"] >= t0) & (seqs["t_start"] <= t1)]
+    together = int(fr.groupby("t")["track_id"].nunique().max()) if len(fr) else 0
+    return {"window": tracks[(tracks["t"] >= t0) & (tracks["t"] <= t1)], "frames": fr,
+            "events": ev, "policy": policy, "table": engagement_table(ev, inside),
+            "summary": engagement_summary(ev, inside), "note": "", "t0": t0, "t1": t1,
+            "chosen": chosen, "attention": attention_table(fr, ev, policy.threshold),
+            "max_together": together,
+            "rule": (f"the engagement with at least {min_people} people tracked and the most "
+                     "others at or above the threshold (then most people, then earliest), "
+                     f"+-{length_s / 2:g} s")}
+
+
+# ------------------------------------------------------------------------------------------
+# ROS4HRI bags and the SSL figure
+# ------------------------------------------------------------------------------------------
+
+def ros4hri_comparison(bundle) -> tuple[pd.Series, pd.DataFrame]:
+    """The 16 ROS4HRI engagement bags: our engagement baseline and ``bundle`` (a model
+    trained on the simulated information robot) replayed over every bag. Returns the AUROC of
+    ranking ENGAGED above DISENGAGED persons (baseline mean score; model mean and max
+    probability) and the per-person table ``bag, person_id, expected, mean_score,
+    mean_proba, max_proba``. The two-person bags' tf gives one frame two parents: the reader
+    keeps the first and says so in the load report (its log warning is silenced here)."""
+    import logging
+
+    from . import rosbag
+
+    lg = logging.getLogger("intent")
+    old = lg.level
+    lg.setLevel(logging.ERROR)
+    try:
+        base = rosbag.ros4hri_engagement_table()
+        model_tab = rosbag.ros4hri_model_table(bundle)
+    finally:
+        lg.setLevel(old)
+    tab = base[["bag", "person_id", "expected", "mean_score"]].merge(
+        model_tab[["bag", "person_id", "mean_proba", "max_proba"]], on=["bag", "person_id"])
+    auc = pd.Series({
+        "engagement baseline (mean score)": rosbag.ros4hri_ranking_auroc(base, "mean_score"),
+        "info-trained LSTM f5 (mean probability)":
+            rosbag.ros4hri_ranking_auroc(model_tab, "mean_proba"),
+        "info-trained LSTM f5 (max probability)":
+            rosbag.ros4hri_ranking_auroc(model_tab, "max_proba")},
+        name=f"AUROC, ENGAGED above DISENGAGED ({len(tab)} persons)")
+    return auc, tab
+
+
+def plot_ssl_spread(spread: pd.DataFrame):
+    """The online loop's median mean per-bin AUROC per day with the min-max band over runs
+    (`ssl_spread`). Returns ``(figure, sentence)``: the sentence gives the widest spread over
+    runs on a day (a day-to-day change smaller than it is not evidence of learning)."""
+    import matplotlib.pyplot as plt
+
+    n = int(spread["runs"].max())
+    fig, ax = plt.subplots(figsize=(5, 3))
+    ax.fill_between(spread["day"], spread["min"], spread["max"], color=OKABE_ITO[5],
+                    alpha=0.4, label=f"min-max over {n} runs")
+    ax.plot(spread["day"], spread["median"], "o-", color=OKABE_ITO[0],
+            label="median mean per-bin AUROC")
+    ax.axhline(0.5, color="0.6", ls=":")
+    ax.set_xlabel("day (model version deployed = all earlier days)")
+    ax.set_ylabel("AUROC on that day")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    width = (float((spread["max"] - spread["min"]).iloc[1:].max()) if len(spread) > 1
+             else float("nan"))
+    return fig, (f"widest spread over {n} runs on a day: {width:.3f} AUROC; a day-to-day "
+                 "change smaller than this is not evidence of learning or forgetting")
+
+
+def operating_point_table(bundle) -> pd.DataFrame:
+    """The operating point stored in ``bundle`` at training time (threshold, rule and the
+    validation precision, recall, false-positive rate, advance time) as a one-column table."""
+    return pd.Series(bundle.operating_point).to_frame("operating point (validation sequences)")

@@ -1217,7 +1217,34 @@ class SequenceStore:
         warnings.warn(f"sequence store {self.dir}: {path.name} {what}; ignored (never read "
                       "as data)", StoreWarning, stacklevel=3)
 
+    #: parsed valid records by (file, size, mtime): a record file is never modified once
+    #: written, so a store read every day (the online loop's `retrain`) parses each file once;
+    #: `forget` drops a store's entries (its directory removed)
+    _parsed: dict = {}
+
+    @classmethod
+    def forget(cls, root: str | os.PathLike) -> int:
+        """Drop the parsed records of the store at ``root`` from memory; returns how many."""
+        pre = str(Path(root) / "sequences") + os.sep
+        keys = [k for k in cls._parsed if k[0].startswith(pre)]
+        for k in keys:
+            del cls._parsed[k]
+        return len(keys)
+
     def _read(self, path: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame] | None:
+        try:
+            st = path.stat()
+            key = (str(path), st.st_size, st.st_mtime_ns)
+        except OSError:
+            key = None
+        if key is not None and key in self._parsed:
+            return self._parsed[key]
+        r = self._read_file(path)
+        if r is not None and key is not None:
+            self._parsed[key] = r
+        return r
+
+    def _read_file(self, path: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame] | None:
         try:
             raw = path.read_bytes()
         except OSError as exc:
@@ -1376,6 +1403,9 @@ class SelfSupervisedCollector:
     model_params : extra hyper-parameters for `make_model`.
     label_params : extra keyword arguments for the labeller (e.g. ``radius_m``).
     min_sequences : `retrain` needs at least this many stored sequences, of both classes.
+    models_subdir : folder of the store holding this collector's model versions (several
+        collectors with other model seeds can train on one store, each in its own folder;
+        only one of them may write data).
     """
 
     def __init__(self, store_dir: str | os.PathLike, labeller: Any = "distance", *,
@@ -1384,7 +1414,8 @@ class SelfSupervisedCollector:
                  social_radius_m: float = DEFAULT_SOCIAL_RADIUS_M,
                  max_gap_s: float = DEFAULT_MAX_GAP_S, seed: int = 0,
                  model_params: Mapping[str, Any] | None = None,
-                 label_params: Mapping[str, Any] | None = None, min_sequences: int = 10):
+                 label_params: Mapping[str, Any] | None = None, min_sequences: int = 10,
+                 models_subdir: str = "models"):
         if not (labeller in ("distance", "events") or callable(labeller)):
             raise ValueError("labeller must be 'distance', 'events' or a callable "
                              "labeller(segmented, events) -> LabelledData")
@@ -1392,7 +1423,7 @@ class SelfSupervisedCollector:
         self.store = SequenceStore(store_dir)
         self.store.remove_temporaries()      # this collector is the store's only writer
         self.root = self.store.root
-        self.models_dir = self.root / "models"
+        self.models_dir = self.root / models_subdir
         self.models_dir.mkdir(parents=True, exist_ok=True)
         self.labeller = labeller
         self.model_name = model
@@ -1753,6 +1784,27 @@ def busy_window(tracks: pd.DataFrame, data, *, length_s: float = 20.0,
     return best
 
 
+_LABEL_OFFSETS_PT = ((8, 8), (8, -8), (-8, 8), (-8, -8), (0, 12), (0, -12), (12, 0),
+                     (-12, 0), (16, 16), (-16, -16), (16, -16), (-16, 16))
+
+
+def _free_offset(ax, x: float, y: float, placed: list, n_chars: int):
+    """An offset (points) from the data point ``(x, y)`` where a label of ``n_chars`` digits
+    overlaps no box in ``placed`` (boxes in points; the chosen one is appended); None when
+    every candidate of ``_LABEL_OFFSETS_PT`` overlaps."""
+    fig = ax.figure
+    px, py = ax.transData.transform((x, y)) * 72.0 / fig.dpi
+    w, h = 4.5 * n_chars + 2, 9.0
+    for dx, dy in _LABEL_OFFSETS_PT:
+        cx, cy = px + dx, py + dy
+        box = (cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2)
+        if all(box[2] <= b[0] or box[0] >= b[2] or box[3] <= b[1] or box[1] >= b[3]
+               for b in placed):
+            placed.append(box)
+            return (dx, dy)
+    return None
+
+
 def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFrame, *,
                    n_panels: int = 6, radius_m: float = DEFAULT_SOCIAL_RADIUS_M,
                    tail_s: float = 2.0, interacting: Iterable = ()):
@@ -1762,7 +1814,9 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
     ``interacting``: track ids that truly interact (drawn as stars). Panels are spread over
     the replay with one at each engagement when there are few. Axes in metres (robot frame, x
     forward); colour scale cividis (colour-blind safe); labels offset in turn to stay apart.
-    Returns the matplotlib figure.
+    People inside ``radius_m`` carry a number (closest first) placed where it overlaps no
+    other number (`_free_offset`); the key under each panel gives number, track id and
+    P(interact). Returns the matplotlib figure.
     """
     import matplotlib.pyplot as plt
 
@@ -1778,10 +1832,9 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
     ncol = min(len(picks), 3)
     nrow = int(np.ceil(len(picks) / ncol))
     lim = radius_m + 0.4
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.4 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 4.2 * nrow), squeeze=False)
     cmap = plt.get_cmap("cividis")
     ev = events.sort_values("t") if len(events) else events
-    offsets = ((6, 6), (6, -12), (-30, 6), (-30, -12))
     for ax, t in zip(axes.ravel(), picks):
         ax.add_patch(plt.Circle((0, 0), radius_m, fill=False, ls=":", color="0.5"))
         ax.add_patch(plt.Circle((0, 0), 1.0, fill=False, ls="--", color="0.7"))
@@ -1796,7 +1849,13 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
             before = ev[ev["t"] <= t]
             if len(before) and before.iloc[-1]["kind"] == "engage":
                 engaged = before.iloc[-1]["track_id"]
-        for j, r in enumerate(now.sort_values("distance_m").itertuples(index=False)):
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        placed: list = []            # label boxes placed in this panel (points, figure space)
+        key = []
+        k = 0
+        for r in now.sort_values("distance_m").itertuples(index=False):
             if r.track_id not in last.index:
                 continue
             px, py = last.loc[r.track_id, ["x", "y"]]
@@ -1810,12 +1869,19 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
             if engaged is not None and str(r.track_id) == str(engaged):
                 ax.scatter(px, py, s=380, facecolors="none", edgecolors="#D55E00", lw=2.2,
                            zorder=4)
-            ax.annotate(f"{r.track_id}: {r.probability:.2f}", (px, py),
-                        xytext=offsets[j % len(offsets)], textcoords="offset points",
-                        fontsize=6.5)
-        ax.set_xlim(-lim, lim)
-        ax.set_ylim(-lim, lim)
-        ax.set_aspect("equal")
+            if r.distance_m > radius_m:
+                continue                  # outside the social space: no label
+            k += 1
+            key.append(f"{k}: {r.track_id} {r.probability:.2f}")
+            off = _free_offset(ax, px, py, placed, len(str(k)))
+            if off is None:
+                continue                  # no free place: the key still lists it
+            ax.annotate(str(k), (px, py), xytext=off, textcoords="offset points",
+                        fontsize=7, fontweight="bold", ha="center", va="center", zorder=5)
+        if key:
+            lines = ["  ".join(key[i:i + 3]) for i in range(0, len(key), 3)]
+            ax.text(0.0, -0.24, "\n".join(lines), transform=ax.transAxes, fontsize=6,
+                    va="top", ha="left", family="monospace")
         ax.set_title(f"t = {t - ts[0]:.1f} s" + (f", engaged: {engaged}" if engaged is not None
                                                  else ""), fontsize=8)
         ax.set_xticks(np.arange(-4, 5, 2))
@@ -1833,7 +1899,9 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
 def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_column: str = "day",
                   feature_set: str = "f5", model: str = "lstm", seed: int = 0,
                   model_params: Mapping[str, Any] | None = None,
-                  labeller: Any = "distance", min_sequences: int = 10) -> pd.DataFrame:
+                  labeller: Any = "distance", min_sequences: int = 10,
+                  seeds: Sequence[int] | None = None, n_jobs: int | None = None
+                  ) -> pd.DataFrame:
     """The online self-supervised loop over the days of a recording.
 
     Day by day: the day's tracks go into a `SelfSupervisedCollector` (segmented, self-labelled
@@ -1843,28 +1911,69 @@ def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_col
     never seen by it). Returns one row per day: ``day, version, n_sequences`` (stored),
     ``auroc_on_day`` and ``mean_bin_auroc_on_day`` of the model that was deployed during the
     day (0.5 / NaN on the first day: no model, the robot does not react).
+
+    ``seeds``: run the loop once per model seed (column ``run`` = the seed). The
+    self-labelling does not depend on the model, so the runs share one store: the day's
+    tracks are labelled and stored once, and each seed's collector retrains on it into its
+    own ``models-seed<S>`` folder, the seeds' retrains of a day in ``n_jobs`` threads
+    (default `intent.evaluate.default_n_jobs`; fits are seeded and thread-safe, so the
+    numbers are those of separate runs).
     """
-    col = SelfSupervisedCollector(store_dir, labeller, model=model, feature_set=feature_set,
-                                  seed=seed, model_params=model_params,
-                                  min_sequences=min_sequences)
-    rows = []
-    for day in sorted(tracks[day_column].unique()):
-        day_tracks = tracks[tracks[day_column] == day]
-        col.ingest(day_tracks)
-        row = {"day": day, "deployed_version": col.version}
+    from concurrent.futures import ThreadPoolExecutor
+
+    multi = seeds is not None
+    seeds = [int(seed)] if seeds is None else [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("ssl_over_days: seeds is empty; give at least one model seed")
+    kw = dict(model=model, feature_set=feature_set, model_params=model_params,
+              min_sequences=min_sequences)
+    cols = [SelfSupervisedCollector(store_dir, labeller, seed=s,
+                                    models_subdir=f"models-seed{s}" if multi else "models",
+                                    **kw) for s in seeds]
+    writer = cols[0]
+    if n_jobs is None:
+        from .evaluate import default_n_jobs
+
+        n_jobs = default_n_jobs()
+    n_jobs = max(1, min(int(n_jobs), len(cols)))
+
+    def retrain(col):
         try:
-            res = col.retrain()
-        except ValueError as exc:              # not enough data yet: keep collecting
-            row.update(version=col.version, n_sequences=len(col.data().sequences)
-                       if col.data() is not None else 0, note=str(exc))
-            rows.append(row)
-            continue
-        m = res.metrics
-        row.update(version=res.version, n_sequences=res.n_sequences,
-                   auroc_on_day=m.get("prev_pooled_auroc", 0.5 if row["deployed_version"] == 0
-                                      else np.nan),
-                   mean_bin_auroc_on_day=m.get("prev_mean_bin_auroc", 0.5 if
-                                               row["deployed_version"] == 0 else np.nan),
-                   fit_seconds=m.get("fit_seconds"))
-        rows.append(row)
-    return pd.DataFrame(rows)
+            return col.retrain()
+        except ValueError as exc:               # not enough data yet: keep collecting
+            return exc
+
+    rows = []
+    try:
+        for day in sorted(tracks[day_column].unique()):
+            writer.ingest(tracks[tracks[day_column] == day])
+            deployed = [c.version for c in cols]
+            if n_jobs > 1:
+                with ThreadPoolExecutor(n_jobs) as pool:
+                    results = list(pool.map(retrain, cols))
+            else:
+                results = [retrain(c) for c in cols]
+            for col, dep, res in zip(cols, deployed, results):
+                row = {"day": day, "deployed_version": dep}
+                if isinstance(res, ValueError):
+                    data = col.data()
+                    row.update(version=col.version,
+                               n_sequences=len(data.sequences) if data is not None else 0,
+                               note=str(res))
+                else:
+                    m = res.metrics
+                    row.update(version=res.version, n_sequences=res.n_sequences,
+                               auroc_on_day=m.get("prev_pooled_auroc",
+                                                  0.5 if dep == 0 else np.nan),
+                               mean_bin_auroc_on_day=m.get("prev_mean_bin_auroc",
+                                                           0.5 if dep == 0 else np.nan),
+                               fit_seconds=m.get("fit_seconds"))
+                if multi:
+                    row["run"] = col.seed
+                rows.append(row)
+    finally:
+        SequenceStore.forget(writer.root)
+    out = pd.DataFrame(rows)
+    if multi:
+        out = out.sort_values(["run", "day"], kind="stable").reset_index(drop=True)
+    return out
