@@ -70,8 +70,17 @@ def scene(bundle, tracks: pd.DataFrame, data, *, length_s: float = 30.0,
         top = float(frames["probability"].max()) if len(frames) else float("nan")
         note = (f"no engagement: the highest probability in this window is {top:.2f}, below "
                 f"the threshold {policy.threshold:.2f} ({policy.threshold_source})")
+    summary = engagement_summary(events, inside)
+    extra = summary["unmatched_engagements"]
+    if extra:
+        late = summary["engaged_after_interaction"]
+        note = (note + "; " if note else "") + (
+            f"{extra} engagement(s) outside every labelled sequence, {late} of them of a "
+            "person whose interaction had already happened (a labelled sequence ends at the "
+            "interaction; the person is still at the robot, and the replay starts with them "
+            "already there)")
     return {"window": window, "frames": frames, "events": events, "policy": policy,
-            "table": table, "summary": engagement_summary(events, inside), "note": note,
+            "table": table, "summary": summary, "note": note,
             "t0": t0, "t1": t1}
 
 

@@ -1700,7 +1700,10 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
     track_id, label, t_start, t_interaction, n_engagements, t_first_engage`` (s, NaN if never),
     ``engaged`` (bool), ``in_advance`` (engaged at or before the interaction), ``advance_s``
     (``t_interaction - t_first_engage``, s). ``.attrs["unmatched_engagements"]`` counts engage
-    events no sequence holds (online segmentation starting a sequence the offline one cut).
+    events no sequence holds (online segmentation starting a sequence the offline one cut);
+    ``.attrs["unmatched_after_interaction"]`` those of a person whose interaction had already
+    happened (an offline sequence ends at its interaction; online the person is still seen,
+    e.g. standing at the coffee machine, and can be engaged then).
     """
     seqs = sequences
     eng = events[events["kind"] == "engage"] if len(events) else events
@@ -1710,12 +1713,18 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
     for i, (tid, a, b) in enumerate(zip(seqs["track_id"].astype(str), seqs["t_start"],
                                          seqs["t_end"])):
         by_track.setdefault(tid, []).append((a - tol_s, b + tol_s, i))
-    unmatched = 0
+    unmatched = after = 0
+    t_int_all = (seqs["t_interaction"].to_numpy(float) if "t_interaction" in seqs
+                 else np.full(len(seqs), np.nan))
     for tid, t in zip(eng["track_id"].astype(str) if len(eng) else [],
                       eng["t"].to_numpy(float) if len(eng) else []):
         hit = [i for a, b, i in by_track.get(tid, []) if a <= t <= b]
         if not hit:
             unmatched += 1
+            # a labelled sequence ends at its interaction: a person still at the robot
+            # after it (using the machine) is engaged outside every sequence
+            if any(t_int_all[i] <= t for _, _, i in by_track.get(tid, [])):
+                after += 1
             continue
         i = hit[0]
         count[i] += 1
@@ -1731,6 +1740,7 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
         "advance_s": t_int - first,
     })
     out.attrs["unmatched_engagements"] = unmatched
+    out.attrs["unmatched_after_interaction"] = after
     return out
 
 
@@ -1758,6 +1768,7 @@ def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame) -> dict:
         "late": int((pos["engaged"] & ~pos["in_advance"]).sum()),
         "mean_advance_s": float(ant["advance_s"].mean()) if len(ant) else float("nan"),
         "unmatched_engagements": int(tab.attrs["unmatched_engagements"]),
+        "engaged_after_interaction": int(tab.attrs["unmatched_after_interaction"]),
     }
 
 

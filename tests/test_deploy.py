@@ -1,0 +1,109 @@
+"""Report 07's package side (intent.deploy): sizes, the day split, the labeller rule, the
+crowded waiter scene and the SSL loop's shared store, with real numbers."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from intent import deploy
+from intent.dataset import load_dataset
+from intent.online import SequenceStore, engagement_summary
+
+
+def test_settings_caps_quick_sizes_and_keeps_full_ones():
+    full = deploy.settings(False, n_sequences=None, max_epochs=100, n_ssl_runs=3)
+    assert full == {"n_sequences": None, "max_epochs": 100, "n_ssl_runs": 3}
+    q = deploy.settings(True, n_sequences=None, max_epochs=100, n_ssl_runs=3, n_ssl_days=None)
+    assert q == {"n_sequences": 200, "max_epochs": 4, "n_ssl_runs": 2, "n_ssl_days": 4}
+    # a smaller value given by papermill survives the quick cap
+    assert deploy.settings(True, n_ssl_runs=1)["n_ssl_runs"] == 1
+    with pytest.raises(ValueError, match="unknown report-07 size"):
+        deploy.settings(True, n_epochs=3)
+
+
+@pytest.fixture(scope="module")
+def coffee():
+    return load_dataset("coffee", seed=0, n_sequences=200)
+
+
+def test_split_days_first_half_trains_rest_replays(coffee):
+    train, later, td, ld = deploy.split_days(coffee.data)
+    days = sorted(coffee.data.sequences["day"].unique())
+    assert td == days[: len(days) // 2] and ld == days[len(days) // 2:]
+    assert set(train.sequences["day"]) == set(td) and set(later.sequences["day"]) == set(ld)
+    assert len(train.sequences) + len(later.sequences) == len(coffee.data.sequences)
+    # one day only: train and replay on the same data, said by equal day lists
+    one = coffee.data.subset(coffee.data.sequences.loc[coffee.data.sequences["day"] == days[0],
+                                                       "sequence_id"].to_numpy())
+    a, b, d1, d2 = deploy.split_days(one)
+    assert a is b and d1 == d2 == [days[0]]
+
+
+def test_ssl_labeller_rule(coffee):
+    assert deploy.ssl_labeller(coffee) == "distance"
+    info = load_dataset("info", seed=0)
+    lab = deploy.ssl_labeller(info)
+    assert callable(lab)
+    from intent.segment import segment
+
+    tid = info.data.sequences["track_id"].iloc[0]
+    seg = segment(info.tracks[info.tracks["track_id"] == tid])
+    out = lab(seg, pd.DataFrame(columns=["track_id", "t"]))
+    want = info.data.sequences[info.data.sequences["track_id"] == tid]["label"].max()
+    assert out.sequences["label"].max() == want      # the simulator's own signal
+
+
+def test_ssl_runs_share_the_store_and_match_a_single_run(tmp_path, coffee):
+    tracks = deploy.ssl_tracks(coffee.tracks, 3)
+    assert sorted(tracks["day"].unique()) == sorted(coffee.tracks["day"].unique())[:3]
+    kw = dict(labeller="distance", model_params={"max_epochs": 2}, min_sequences=10)
+    runs = deploy.ssl_runs(tracks, tmp_path / "shared", seeds=(0, 1), **kw)
+    assert list(runs["run"]) == [0, 0, 0, 1, 1, 1] and list(runs["day"][:3]) == [0, 1, 2]
+    # labelled and stored once, one model folder per seed
+    assert (tmp_path / "shared" / "models-seed0").is_dir()
+    assert len(list((tmp_path / "shared" / "models-seed1").glob("v*.model"))) == 3
+    n_rec = len(list((tmp_path / "shared" / "sequences").glob("*.seq")))
+    assert 0 < n_rec <= runs["n_sequences"].iloc[2]       # one record a track, written once
+    # seed 1 alone in its own store gives the same numbers
+    from intent.online import ssl_over_days
+
+    alone = ssl_over_days(tracks, tmp_path / "alone", seed=1, **kw)
+    r1 = runs[runs["run"] == 1].reset_index(drop=True)
+    np.testing.assert_allclose(r1["mean_bin_auroc_on_day"], alone["mean_bin_auroc_on_day"])
+    np.testing.assert_array_equal(r1["n_sequences"], alone["n_sequences"])
+    assert r1["mean_bin_auroc_on_day"].iloc[0] == 0.5          # day 0: no model
+    assert not SequenceStore._parsed or all(
+        not k[0].startswith(str(tmp_path / "shared")) for k in SequenceStore._parsed)
+    spread = deploy.ssl_spread(runs)
+    assert list(spread["runs"]) == [2, 2, 2]
+    assert (spread["min"] <= spread["median"]).all() and (spread["median"] <= spread["max"]).all()
+
+
+def test_crowded_waiter_has_three_people_at_once_and_the_choice_rule():
+    data, tracks = deploy.crowded_waiter(0, 60)
+    inside = tracks[np.hypot(tracks["x"], tracks["y"]) <= 4.0]
+    together = inside.groupby(inside["t"].round(1))["track_id"].nunique().max()
+    assert together >= 3 and len(data.sequences) == 60
+    fr = pd.DataFrame({"t": [1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 2.0],
+                       "track_id": ["a", "b", "c", "a", "b", "c", "d"],
+                       "probability": [0.9, 0.2, 0.1, 0.9, 0.95, 0.91, 0.1],
+                       "distance_m": [1.0, 2.0, 3.0, 0.8, 1.5, 2.5, 3.5]})
+    ev = pd.DataFrame({"t": [1.0, 2.0], "kind": ["engage", "engage"], "track_id": ["a", "a"],
+                       "probability": [0.9, 0.9], "distance_m": [1.0, 0.8],
+                       "reason": ["closest_above_threshold"] * 2})
+    pick = deploy.choose_crowded_engagement(fr, ev, 0.9)
+    assert pick["t"] == 2.0 and pick["n_tracked"] == 4
+    assert pick["others_above"] == "b p=0.95 at 1.5 m; c p=0.91 at 2.5 m"
+    with pytest.raises(ValueError, match="at least 5 people"):
+        deploy.choose_crowded_engagement(fr, ev, 0.9, min_people=5)
+
+
+def test_engagement_after_the_interaction_is_counted_apart():
+    seqs = pd.DataFrame({"sequence_id": [0], "track_id": [1], "t_start": [0.0],
+                         "t_end": [8.0], "t_interaction": [8.0], "label": [1]})
+    ev = pd.DataFrame({"t": [5.0, 20.0, 30.0], "kind": "engage", "track_id": [1, 1, 7]})
+    s = engagement_summary(ev, seqs)
+    # 20 s: person 1 still at the machine after their interaction; 30 s: nobody's sequence
+    assert s["unmatched_engagements"] == 2 and s["engaged_after_interaction"] == 1
+    assert s["anticipated"] == 1 and s["n_engagements"] == 3
