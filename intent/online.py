@@ -926,7 +926,10 @@ class ReactionPolicy:
     ``release(id)`` when it stops, with
 
     * hysteresis: the engaged person is kept while their probability stays at or above
-      ``release_threshold`` (default ``threshold - 0.1``, floored at 0);
+      ``release_threshold`` (default ``threshold - 0.1``, floored at 0), and is released for a
+      drop only once the probability has stayed below it for ``release_dwell_s`` (s): a
+      calibrated (isotonic) probability jumps between plateaus, and a dip of a few frames
+      below the band would otherwise release and re-engage the same person;
     * a minimum hold time: no release for a probability drop, and no switch to a closer
       candidate, within ``min_hold_s`` (s) of the engagement; a person whose sequence ends
       (left the social space, lost) is released at once;
@@ -948,7 +951,7 @@ class ReactionPolicy:
 
     def __init__(self, threshold: float | None = None, *, release_threshold: float | None = None,
                  min_hold_s: float = 1.0, switch_margin_m: float = 0.25,
-                 irreversible: bool = False, inclusive: bool | None = None,
+                 release_dwell_s: float = 1.0, irreversible: bool = False, inclusive: bool | None = None,
                  model: Any = None, verbose: bool = False):
         from .operating import PAPER_THRESHOLD
 
@@ -974,6 +977,10 @@ class ReactionPolicy:
                              f"got {release_threshold}")
         if not min_hold_s >= 0:
             raise ValueError(f"min_hold_s must be >= 0 seconds, got {min_hold_s}")
+        if not release_dwell_s >= 0:
+            raise ValueError(f"release_dwell_s must be >= 0 seconds, got {release_dwell_s}")
+        self.release_dwell_s = float(release_dwell_s)
+        self._below_since: float | None = None
         self.threshold = threshold
         self.release_threshold = release_threshold
         self.min_hold_s = float(min_hold_s)
@@ -996,7 +1003,8 @@ class ReactionPolicy:
     def describe(self) -> str:
         """One line: the threshold in use and where it came from."""
         mode = "irreversible" if self.irreversible else (
-            f"release below {self.release_threshold:.3g}, hold {self.min_hold_s:g} s")
+            f"release below {self.release_threshold:.3g} for {self.release_dwell_s:g} s, "
+            f"hold {self.min_hold_s:g} s")
         return f"threshold {self.threshold:.3g} ({self.threshold_source}); {mode}"
 
     def _above(self, p: float) -> bool:
@@ -1075,10 +1083,16 @@ class ReactionPolicy:
                 out.append(self._emit(t, "release", self.engaged, self._engaged_key, last[0],
                                       last[1], "sequence_ended"))
                 self.engaged = self._engaged_key = None
-            elif now[0] < self.release_threshold and held:
-                out.append(self._emit(t, "release", self.engaged, self._engaged_key, now[0],
-                                      now[1], "probability_dropped"))
-                self.engaged = self._engaged_key = None
+            elif now[0] < self.release_threshold:
+                if self._below_since is None:
+                    self._below_since = t
+                if held and t - self._below_since >= self.release_dwell_s - 1e-12:
+                    out.append(self._emit(t, "release", self.engaged, self._engaged_key,
+                                          now[0], now[1], "probability_dropped"))
+                    self.engaged = self._engaged_key = None
+                    self._below_since = None
+            else:
+                self._below_since = None
         candidates = [(dv, -pv, str(tid), tid) for tid, (pv, dv, key) in cur.items()
                       if self._above(pv)]
         if candidates:
@@ -1087,6 +1101,7 @@ class ReactionPolicy:
                 pv, dv, key = cur[best]
                 out.append(self._emit(t, "engage", best, key, pv, dv, "closest_above_threshold"))
                 self.engaged, self._engaged_key, self._engaged_since = best, key, t
+                self._below_since = None
             elif best != self.engaged:
                 pe, de, ke = cur[self.engaged]
                 held = t - self._engaged_since >= self.min_hold_s - 1e-12
@@ -1096,6 +1111,7 @@ class ReactionPolicy:
                     pv, dv, key = cur[best]
                     out.append(self._emit(t, "engage", best, key, pv, dv, "closer_person"))
                     self.engaged, self._engaged_key, self._engaged_since = best, key, t
+                    self._below_since = None
         self._last = cur
         self._t = t
         return out

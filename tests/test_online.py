@@ -207,7 +207,8 @@ def test_static_model_online(tracks):
 # ---------------------------------------------------------------------------------------------
 
 def test_policy_closest_hysteresis_hold_and_switch():
-    pol = ReactionPolicy(0.8, release_threshold=0.6, min_hold_s=1.0, switch_margin_m=0.2)
+    pol = ReactionPolicy(0.8, release_threshold=0.6, min_hold_s=1.0, switch_margin_m=0.2,
+                         release_dwell_s=0.0)
     ev = pol.update(0.0, {"a": 0.9, "b": 0.95, "c": 0.5}, {"a": 2.0, "b": 3.0, "c": 0.5})
     assert [(e.kind, e.track_id) for e in ev] == [("engage", "a")]   # closest above threshold
     assert pol.update(0.5, {"a": 0.65, "b": 0.95}, {"a": 2.0, "b": 3.0}) == []   # hysteresis
@@ -228,6 +229,28 @@ def test_policy_closest_hysteresis_hold_and_switch():
         ReactionPolicy(1.5)
     with pytest.raises(ValueError):
         ReactionPolicy(0.5, release_threshold=0.7)
+
+
+def test_policy_release_needs_the_drop_to_last():
+    """A calibrated probability jumping 0.71 -> 0.56 -> 0.71 (isotonic plateaus, the coffee
+    replay's person 116) must not release and re-engage the same person."""
+    pol = ReactionPolicy(0.7, min_hold_s=1.0, release_dwell_s=1.0)      # release below 0.6
+    assert [e.kind for e in pol.update(0.0, {"p": 0.71}, {"p": 0.8})] == ["engage"]
+    assert pol.update(1.03, {"p": 0.56}, {"p": 0.5}) == []       # dip: below only now
+    assert pol.update(1.33, {"p": 0.56}, {"p": 0.5}) == []
+    assert pol.update(1.63, {"p": 0.71}, {"p": 0.5}) == []       # back: still engaged
+    assert pol.engaged == "p"
+    assert pol.update(2.0, {"p": 0.52}, {"p": 0.9}) == []        # a lasting drop starts
+    assert pol.update(2.9, {"p": 0.52}, {"p": 0.9}) == []        # 0.9 s below
+    ev = pol.update(3.0, {"p": 0.52}, {"p": 0.9})                # 1.0 s below: released
+    assert [(e.kind, e.reason) for e in ev] == [("release", "probability_dropped")]
+    # without the dwell the same dip releases and re-engages: the toggling it prevents
+    old = ReactionPolicy(0.7, min_hold_s=1.0, release_dwell_s=0.0)
+    kinds = [e.kind for t, p in ((0.0, 0.71), (1.03, 0.56), (1.63, 0.71))
+             for e in old.update(t, {"p": p}, {"p": 0.8})]
+    assert kinds == ["engage", "release", "engage"]
+    with pytest.raises(ValueError, match="release_dwell_s"):
+        ReactionPolicy(0.7, release_dwell_s=-1)
 
 
 def test_irreversible_policy_matches_sequence_metrics(tracks, lstm_f5):
