@@ -255,8 +255,13 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
     n_jobs = default_n_jobs() if n_jobs is None else int(n_jobs)
     scheduler = dask_scheduler()
     t0 = time.perf_counter()
+    from .progress import bar
+
+    # a bar over the fits only for a person at a terminal (never in a notebook kernel, whose
+    # stderr is no terminal, nor in CI or redirected output: intent.progress)
     if scheduler is None and (n_jobs <= 1 or len(calls) <= 1):
-        out = [fn(*c) for c in calls]
+        out = [fn(*c) for c in bar(calls, total=len(calls), desc=what, unit="fit",
+                                   enabled=len(calls) > 1)]
     else:
         # sequence models first, largest training sets first: the long tasks go first so
         # the workers finish together
@@ -272,7 +277,9 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
             with joblib.parallel_config(backend="dask", client=client):
                 res = joblib.Parallel(n_jobs=-1)(jobs)
         else:
-            res = joblib.Parallel(n_jobs=n_jobs, max_nbytes="1M")(jobs)
+            res = list(bar(joblib.Parallel(n_jobs=n_jobs, max_nbytes="1M",
+                                           return_as="generator")(jobs),
+                           total=len(calls), desc=what, unit="fit"))
         out = [None] * len(calls)
         for i, r in zip(order, res):
             out[i] = r
