@@ -70,7 +70,7 @@ def scene(bundle, tracks: pd.DataFrame, data, *, length_s: float = 30.0,
         top = float(frames["probability"].max()) if len(frames) else float("nan")
         note = (f"no engagement: the highest probability in this window is {top:.2f}, below "
                 f"the threshold {policy.threshold:.2f} ({policy.threshold_source})")
-    summary = engagement_summary(events, inside)
+    summary = engagement_summary(events, inside, earlier=seqs)
     extra = summary["unmatched_engagements"]
     if extra:
         late = summary["engaged_after_interaction"]

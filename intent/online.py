@@ -1707,7 +1707,8 @@ class SelfSupervisedCollector:
 # ------------------------------------------------------------------------------------------
 
 def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
-                     tol_s: float = 0.5) -> pd.DataFrame:
+                     tol_s: float = 0.5, *, earlier: pd.DataFrame | None = None
+                     ) -> pd.DataFrame:
     """Per sequence of ``sequences`` (a `LabelledData.sequences`): was it engaged, when, and
     was that before the interaction.
 
@@ -1719,7 +1720,8 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
     events no sequence holds (online segmentation starting a sequence the offline one cut);
     ``.attrs["unmatched_after_interaction"]`` those of a person whose interaction had already
     happened (an offline sequence ends at its interaction; online the person is still seen,
-    e.g. standing at the coffee machine, and can be engaged then).
+    e.g. standing at the coffee machine, and can be engaged then); ``earlier``: more
+    sequences (e.g. all of the recording's) searched for that interaction only.
     """
     seqs = sequences
     eng = events[events["kind"] == "engage"] if len(events) else events
@@ -1730,8 +1732,12 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
                                          seqs["t_end"])):
         by_track.setdefault(tid, []).append((a - tol_s, b + tol_s, i))
     unmatched = after = 0
-    t_int_all = (seqs["t_interaction"].to_numpy(float) if "t_interaction" in seqs
-                 else np.full(len(seqs), np.nan))
+    hist = seqs if earlier is None else earlier
+    done: dict = {}                      # track -> interaction times (s)
+    if "t_interaction" in hist:
+        for tid, ti in zip(hist["track_id"].astype(str), hist["t_interaction"].to_numpy(float)):
+            if np.isfinite(ti):
+                done.setdefault(tid, []).append(ti)
     for tid, t in zip(eng["track_id"].astype(str) if len(eng) else [],
                       eng["t"].to_numpy(float) if len(eng) else []):
         hit = [i for a, b, i in by_track.get(tid, []) if a <= t <= b]
@@ -1739,7 +1745,7 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
             unmatched += 1
             # a labelled sequence ends at its interaction: a person still at the robot
             # after it (using the machine) is engaged outside every sequence
-            if any(t_int_all[i] <= t for _, _, i in by_track.get(tid, [])):
+            if any(ti <= t for ti in done.get(tid, [])):
                 after += 1
             continue
         i = hit[0]
@@ -1760,7 +1766,8 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
     return out
 
 
-def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame) -> dict:
+def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame, *,
+                       earlier: pd.DataFrame | None = None) -> dict:
     """The robot's engagements scored against the true interactions of a recording.
 
     From :func:`engagement_table`: ``n_engagements`` (engage events), ``engaged_sequences``,
@@ -1770,7 +1777,7 @@ def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame) -> dict:
     after the interaction started), ``mean_advance_s`` (over the anticipated), and
     ``unmatched_engagements``. Precision/recall are NaN when undefined.
     """
-    tab = engagement_table(events, sequences)
+    tab = engagement_table(events, sequences, earlier=earlier)
     eng = tab[tab["engaged"]]
     pos = tab[tab["label"] == 1]
     n_eng_pos = int((eng["label"] == 1).sum())

@@ -107,3 +107,7 @@ def test_engagement_after_the_interaction_is_counted_apart():
     # 20 s: person 1 still at the machine after their interaction; 30 s: nobody's sequence
     assert s["unmatched_engagements"] == 2 and s["engaged_after_interaction"] == 1
     assert s["anticipated"] == 1 and s["n_engagements"] == 3
+    # the interaction before the scored window is found among ``earlier`` sequences
+    s2 = engagement_summary(ev[ev["t"] > 10], seqs.iloc[:0], earlier=seqs)
+    assert s2["unmatched_engagements"] == 2 and s2["engaged_after_interaction"] == 1
+    assert engagement_summary(ev[ev["t"] > 10], seqs.iloc[:0])["engaged_after_interaction"] == 0
