@@ -28,7 +28,7 @@ __all__ = ["train_deployment_model", "scene", "plot_timeline", "info_traces", "s
            "ssl_spread", "QUICK_CAPS", "settings", "split_days", "ssl_labeller", "ssl_tracks",
            "headline", "crowded_waiter", "attention_table", "choose_crowded_engagement",
            "crowded_scene", "ros4hri_comparison", "plot_ssl_spread", "CROWDED_WALK_EVERY_S",
-           "operating_point_table"]
+           "operating_point_table", "load"]
 
 
 def train_deployment_model(data, *, model: str = "lstm", feature_set: str = "f5",
@@ -451,3 +451,15 @@ def operating_point_table(bundle) -> pd.DataFrame:
     """The operating point stored in ``bundle`` at training time (threshold, rule and the
     validation precision, recall, false-positive rate, advance time) as a one-column table."""
     return pd.Series(bundle.operating_point).to_frame("operating point (validation sequences)")
+
+
+def load(spec: str, *, seed: int = 0, n_sequences: int | None = None):
+    """`intent.dataset.load_dataset` through the reports' disk cache (`report.load_data`):
+    the full run's reports 00-06 have simulated and labelled the same scenario with the same
+    seed and size already, so report 07 loads it instead of simulating it again. Returns a
+    `intent.dataset.Dataset`."""
+    from .dataset import Dataset
+    from .report import load_data
+
+    sd = load_data(spec, seed=seed, n_sequences=n_sequences)
+    return Dataset(str(spec), sd.labelled, sd.tracks, sd.simulated, sd.simulation)
