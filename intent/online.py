@@ -1568,6 +1568,60 @@ class SelfSupervisedCollector:
             written.extend(self._flush(tid))
         return written
 
+    def ingest_batch(self, tracks: pd.DataFrame) -> list[str]:
+        """Label every track of a recorded track table at once and store them as ONE record
+        (a day's recording read back at the end of the day): the same segmentation and
+        labeller as `ingest`, applied to all tracks together (both work per track, so the
+        labelled sequences are those of `ingest`, in the same order), without a parquet file
+        and two fsyncs per track. Returns the record id (empty list when no track gave a
+        sequence). The counters in ``stats`` count tracks as `ingest` does."""
+        from .label import label_by_distance, label_by_events
+        from .segment import segment
+
+        cols = [c for c in ("track_id", "t", *_FIELDS) if c in tracks.columns]
+        order = pd.unique(tracks["track_id"])             # first-seen order, as ingest
+        n_tracks = len(order)
+        self.stats["tracks_ended"] += n_tracks
+        if not n_tracks:
+            return []
+        tab = tracks[cols].copy()
+        tab["_order"] = pd.Categorical(tab["track_id"], categories=order).codes
+        tab = tab.sort_values(["_order", "t"], kind="stable").drop(columns="_order")
+        tab = tab.reset_index(drop=True)
+        tab.attrs["source"] = f"collector batch of {n_tracks} tracks"
+        try:
+            seg = segment(tab, social_radius_m=self.social_radius_m,
+                          max_gap_s=self.max_gap_s, rate_hz=self.rate_hz)
+        except ValueError:
+            self.stats["tracks_without_sequence"] += n_tracks
+            return []
+        ev = pd.DataFrame([e for e in self._events], columns=["track_id", "t"])
+        if self.labeller == "distance":
+            data = label_by_distance(seg, **self.label_params)
+        elif self.labeller == "events":
+            data = label_by_events(seg, ev, **self.label_params)
+        else:
+            data = self.labeller(seg, ev)
+        t_last = float(tab["t"].max())
+        self._events = [e for e in self._events if e[1] > t_last + self.max_gap_s]
+        n_with = int(data.sequences["track_id"].nunique()) if len(data.sequences) else 0
+        self.stats["tracks_without_sequence"] += n_tracks - n_with
+        if not len(data.sequences):
+            return []
+        # sequences in the track order of ``ingest`` (one track after the other)
+        q = data.sequences.assign(_o=pd.Categorical(data.sequences["track_id"],
+                                                    categories=order).codes)
+        q = q.sort_values(["_o", "t_start"], kind="stable").drop(columns="_o")
+        rank = pd.Series(np.arange(len(q)), index=q["sequence_id"].to_numpy())
+        smp = data.samples.assign(_r=rank.reindex(data.samples["sequence_id"]).to_numpy())
+        smp = smp.sort_values(["_r", "t"], kind="stable").drop(columns="_r")
+        rec = self.store.append(smp.reset_index(drop=True), q.reset_index(drop=True),
+                                {"track_id": None, "n_tracks": n_with,
+                                 "rate_hz": self.rate_hz, "model_version": self.version,
+                                 "report": data.report})
+        self.stats["records_written"] += 1
+        return [rec]
+
     def step(self, t: float, persons: Any) -> dict:
         """`observe` the frame, then predict with the current model: ``{track_id: p}``.
 
@@ -1939,7 +1993,8 @@ def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_col
     """The online self-supervised loop over the days of a recording.
 
     Day by day: the day's tracks go into a `SelfSupervisedCollector` (segmented, self-labelled
-    and appended to the crash-safe store, exactly as at the end of each track on the robot);
+    and appended to the crash-safe store with `ingest_batch`: the labelling of the end of each
+    track on the robot, applied to the whole day at once, one record a day);
     at the end of the day `retrain` trains a new version from scratch on everything stored,
     and scores the previous version on that day's sequences (prospective: those people were
     never seen by it). Returns one row per day: ``day, version, n_sequences`` (stored),
@@ -1980,7 +2035,7 @@ def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_col
     rows = []
     try:
         for day in sorted(tracks[day_column].unique()):
-            writer.ingest(tracks[tracks[day_column] == day])
+            writer.ingest_batch(tracks[tracks[day_column] == day])
             deployed = [c.version for c in cols]
             if n_jobs > 1:
                 with ThreadPoolExecutor(n_jobs) as pool:

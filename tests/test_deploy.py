@@ -111,3 +111,23 @@ def test_engagement_after_the_interaction_is_counted_apart():
     s2 = engagement_summary(ev[ev["t"] > 10], seqs.iloc[:0], earlier=seqs)
     assert s2["unmatched_engagements"] == 2 and s2["engaged_after_interaction"] == 1
     assert engagement_summary(ev[ev["t"] > 10], seqs.iloc[:0])["engaged_after_interaction"] == 0
+
+
+def test_ingest_batch_stores_the_sequences_ingest_stores(tmp_path, coffee):
+    from intent.online import SelfSupervisedCollector
+
+    days = sorted(coffee.tracks["day"].unique())[:2]
+    tr = coffee.tracks[coffee.tracks["day"].isin(days)]
+    one, many = (SelfSupervisedCollector(tmp_path / n, "distance") for n in ("batch", "each"))
+    for d in days:
+        one.ingest_batch(tr[tr["day"] == d])
+        many.ingest(tr[tr["day"] == d])
+    assert one.stats["records_written"] == 2                      # one record a day
+    assert many.stats["records_written"] == one.stats["tracks_ended"] == tr["track_id"].nunique()
+    a, b = many.data(), one.data()
+    drop = ["record", "record_id"]
+    pd.testing.assert_frame_equal(a.samples.drop(columns=drop),
+                                  b.samples.drop(columns=drop)[a.samples.columns.drop(drop)])
+    pd.testing.assert_frame_equal(a.sequences.drop(columns=drop),
+                                  b.sequences.drop(columns=drop)[a.sequences.columns.drop(drop)])
+    assert len(a.sequences) == 41 and int(a.sequences["label"].sum()) == 4
