@@ -376,7 +376,7 @@ class IntentionPredictor:
 
     Parameters
     ----------
-    model : a `intent.modelio.ModelBundle` (from `load_model`), a path to a model file, or a
+    model : a `intent.models.bundle.ModelBundle` (from `load_model`), a path to a model file, or a
         fitted estimator (then ``feature_set`` and ``rate_hz`` are required).
     feature_set : feature set name; checked against the bundle's when both are given.
     rate_hz : model sample rate (Hz); default the bundle's.
@@ -391,7 +391,7 @@ class IntentionPredictor:
     velocity_tau_s : time constant of the causal velocity filter (s), feature set f6.
     dtype : float type of the LSTM arithmetic (float32 like torch, or float64).
     capacity : initial number of track slots (grows as needed).
-    calibrated : apply the model file's calibration (`intent.operating`) to every probability,
+    calibrated : apply the model file's calibration (`intent.models.operating`) to every probability,
         as `ModelBundle.predict_proba` does (default True; no effect without one).
     threshold : the engagement threshold this predictor's probabilities are meant for; None
         (default) takes the model file's operating point (else the paper's 0.86). See
@@ -926,7 +926,10 @@ class ReactionPolicy:
     ``release(id)`` when it stops, with
 
     * hysteresis: the engaged person is kept while their probability stays at or above
-      ``release_threshold`` (default ``threshold - 0.1``, floored at 0);
+      ``release_threshold`` (default ``threshold - 0.1``, floored at 0), and is released for a
+      drop only once the probability has stayed below it for ``release_dwell_s`` (s): a
+      calibrated (isotonic) probability jumps between plateaus, and a dip of a few frames
+      below the band would otherwise release and re-engage the same person;
     * a minimum hold time: no release for a probability drop, and no switch to a closer
       candidate, within ``min_hold_s`` (s) of the engagement; a person whose sequence ends
       (left the social space, lost) is released at once;
@@ -948,7 +951,7 @@ class ReactionPolicy:
 
     def __init__(self, threshold: float | None = None, *, release_threshold: float | None = None,
                  min_hold_s: float = 1.0, switch_margin_m: float = 0.25,
-                 irreversible: bool = False, inclusive: bool | None = None,
+                 release_dwell_s: float = 1.0, irreversible: bool = False, inclusive: bool | None = None,
                  model: Any = None, verbose: bool = False):
         from .models.operating import PAPER_THRESHOLD
 
@@ -974,6 +977,10 @@ class ReactionPolicy:
                              f"got {release_threshold}")
         if not min_hold_s >= 0:
             raise ValueError(f"min_hold_s must be >= 0 seconds, got {min_hold_s}")
+        if not release_dwell_s >= 0:
+            raise ValueError(f"release_dwell_s must be >= 0 seconds, got {release_dwell_s}")
+        self.release_dwell_s = float(release_dwell_s)
+        self._below_since: float | None = None
         self.threshold = threshold
         self.release_threshold = release_threshold
         self.min_hold_s = float(min_hold_s)
@@ -996,7 +1003,8 @@ class ReactionPolicy:
     def describe(self) -> str:
         """One line: the threshold in use and where it came from."""
         mode = "irreversible" if self.irreversible else (
-            f"release below {self.release_threshold:.3g}, hold {self.min_hold_s:g} s")
+            f"release below {self.release_threshold:.3g} for {self.release_dwell_s:g} s, "
+            f"hold {self.min_hold_s:g} s")
         return f"threshold {self.threshold:.3g} ({self.threshold_source}); {mode}"
 
     def _above(self, p: float) -> bool:
@@ -1075,10 +1083,16 @@ class ReactionPolicy:
                 out.append(self._emit(t, "release", self.engaged, self._engaged_key, last[0],
                                       last[1], "sequence_ended"))
                 self.engaged = self._engaged_key = None
-            elif now[0] < self.release_threshold and held:
-                out.append(self._emit(t, "release", self.engaged, self._engaged_key, now[0],
-                                      now[1], "probability_dropped"))
-                self.engaged = self._engaged_key = None
+            elif now[0] < self.release_threshold:
+                if self._below_since is None:
+                    self._below_since = t
+                if held and t - self._below_since >= self.release_dwell_s - 1e-12:
+                    out.append(self._emit(t, "release", self.engaged, self._engaged_key,
+                                          now[0], now[1], "probability_dropped"))
+                    self.engaged = self._engaged_key = None
+                    self._below_since = None
+            else:
+                self._below_since = None
         candidates = [(dv, -pv, str(tid), tid) for tid, (pv, dv, key) in cur.items()
                       if self._above(pv)]
         if candidates:
@@ -1087,6 +1101,7 @@ class ReactionPolicy:
                 pv, dv, key = cur[best]
                 out.append(self._emit(t, "engage", best, key, pv, dv, "closest_above_threshold"))
                 self.engaged, self._engaged_key, self._engaged_since = best, key, t
+                self._below_since = None
             elif best != self.engaged:
                 pe, de, ke = cur[self.engaged]
                 held = t - self._engaged_since >= self.min_hold_s - 1e-12
@@ -1096,6 +1111,7 @@ class ReactionPolicy:
                     pv, dv, key = cur[best]
                     out.append(self._emit(t, "engage", best, key, pv, dv, "closer_person"))
                     self.engaged, self._engaged_key, self._engaged_since = best, key, t
+                    self._below_since = None
         self._last = cur
         self._t = t
         return out
@@ -1217,7 +1233,34 @@ class SequenceStore:
         warnings.warn(f"sequence store {self.dir}: {path.name} {what}; ignored (never read "
                       "as data)", StoreWarning, stacklevel=3)
 
+    #: parsed valid records by (file, size, mtime): a record file is never modified once
+    #: written, so a store read every day (the online loop's `retrain`) parses each file once;
+    #: `forget` drops a store's entries (its directory removed)
+    _parsed: dict = {}
+
+    @classmethod
+    def forget(cls, root: str | os.PathLike) -> int:
+        """Drop the parsed records of the store at ``root`` from memory; returns how many."""
+        pre = str(Path(root) / "sequences") + os.sep
+        keys = [k for k in cls._parsed if k[0].startswith(pre)]
+        for k in keys:
+            del cls._parsed[k]
+        return len(keys)
+
     def _read(self, path: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame] | None:
+        try:
+            st = path.stat()
+            key = (str(path), st.st_size, st.st_mtime_ns)
+        except OSError:
+            key = None
+        if key is not None and key in self._parsed:
+            return self._parsed[key]
+        r = self._read_file(path)
+        if r is not None and key is not None:
+            self._parsed[key] = r
+        return r
+
+    def _read_file(self, path: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame] | None:
         try:
             raw = path.read_bytes()
         except OSError as exc:
@@ -1376,6 +1419,9 @@ class SelfSupervisedCollector:
     model_params : extra hyper-parameters for `make_model`.
     label_params : extra keyword arguments for the labeller (e.g. ``radius_m``).
     min_sequences : `retrain` needs at least this many stored sequences, of both classes.
+    models_subdir : folder of the store holding this collector's model versions (several
+        collectors with other model seeds can train on one store, each in its own folder;
+        only one of them may write data).
     """
 
     def __init__(self, store_dir: str | os.PathLike, labeller: Any = "distance", *,
@@ -1384,7 +1430,8 @@ class SelfSupervisedCollector:
                  social_radius_m: float = DEFAULT_SOCIAL_RADIUS_M,
                  max_gap_s: float = DEFAULT_MAX_GAP_S, seed: int = 0,
                  model_params: Mapping[str, Any] | None = None,
-                 label_params: Mapping[str, Any] | None = None, min_sequences: int = 10):
+                 label_params: Mapping[str, Any] | None = None, min_sequences: int = 10,
+                 models_subdir: str = "models"):
         if not (labeller in ("distance", "events") or callable(labeller)):
             raise ValueError("labeller must be 'distance', 'events' or a callable "
                              "labeller(segmented, events) -> LabelledData")
@@ -1392,7 +1439,7 @@ class SelfSupervisedCollector:
         self.store = SequenceStore(store_dir)
         self.store.remove_temporaries()      # this collector is the store's only writer
         self.root = self.store.root
-        self.models_dir = self.root / "models"
+        self.models_dir = self.root / models_subdir
         self.models_dir.mkdir(parents=True, exist_ok=True)
         self.labeller = labeller
         self.model_name = model
@@ -1520,6 +1567,60 @@ class SelfSupervisedCollector:
             self._buf[tid] = rows
             written.extend(self._flush(tid))
         return written
+
+    def ingest_batch(self, tracks: pd.DataFrame) -> list[str]:
+        """Label every track of a recorded track table at once and store them as ONE record
+        (a day's recording read back at the end of the day): the same segmentation and
+        labeller as `ingest`, applied to all tracks together (both work per track, so the
+        labelled sequences are those of `ingest`, in the same order), without a parquet file
+        and two fsyncs per track. Returns the record id (empty list when no track gave a
+        sequence). The counters in ``stats`` count tracks as `ingest` does."""
+        from .label import label_by_distance, label_by_events
+        from .segment import segment
+
+        cols = [c for c in ("track_id", "t", *_FIELDS) if c in tracks.columns]
+        order = pd.unique(tracks["track_id"])             # first-seen order, as ingest
+        n_tracks = len(order)
+        self.stats["tracks_ended"] += n_tracks
+        if not n_tracks:
+            return []
+        tab = tracks[cols].copy()
+        tab["_order"] = pd.Categorical(tab["track_id"], categories=order).codes
+        tab = tab.sort_values(["_order", "t"], kind="stable").drop(columns="_order")
+        tab = tab.reset_index(drop=True)
+        tab.attrs["source"] = f"collector batch of {n_tracks} tracks"
+        try:
+            seg = segment(tab, social_radius_m=self.social_radius_m,
+                          max_gap_s=self.max_gap_s, rate_hz=self.rate_hz)
+        except ValueError:
+            self.stats["tracks_without_sequence"] += n_tracks
+            return []
+        ev = pd.DataFrame([e for e in self._events], columns=["track_id", "t"])
+        if self.labeller == "distance":
+            data = label_by_distance(seg, **self.label_params)
+        elif self.labeller == "events":
+            data = label_by_events(seg, ev, **self.label_params)
+        else:
+            data = self.labeller(seg, ev)
+        t_last = float(tab["t"].max())
+        self._events = [e for e in self._events if e[1] > t_last + self.max_gap_s]
+        n_with = int(data.sequences["track_id"].nunique()) if len(data.sequences) else 0
+        self.stats["tracks_without_sequence"] += n_tracks - n_with
+        if not len(data.sequences):
+            return []
+        # sequences in the track order of ``ingest`` (one track after the other)
+        q = data.sequences.assign(_o=pd.Categorical(data.sequences["track_id"],
+                                                    categories=order).codes)
+        q = q.sort_values(["_o", "t_start"], kind="stable").drop(columns="_o")
+        rank = pd.Series(np.arange(len(q)), index=q["sequence_id"].to_numpy())
+        smp = data.samples.assign(_r=rank.reindex(data.samples["sequence_id"]).to_numpy())
+        smp = smp.sort_values(["_r", "t"], kind="stable").drop(columns="_r")
+        rec = self.store.append(smp.reset_index(drop=True), q.reset_index(drop=True),
+                                {"track_id": None, "n_tracks": n_with,
+                                 "rate_hz": self.rate_hz, "model_version": self.version,
+                                 "report": data.report})
+        self.stats["records_written"] += 1
+        return [rec]
 
     def step(self, t: float, persons: Any) -> dict:
         """`observe` the frame, then predict with the current model: ``{track_id: p}``.
@@ -1660,7 +1761,8 @@ class SelfSupervisedCollector:
 # ------------------------------------------------------------------------------------------
 
 def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
-                     tol_s: float = 0.5) -> pd.DataFrame:
+                     tol_s: float = 0.5, *, earlier: pd.DataFrame | None = None
+                     ) -> pd.DataFrame:
     """Per sequence of ``sequences`` (a `LabelledData.sequences`): was it engaged, when, and
     was that before the interaction.
 
@@ -1669,7 +1771,11 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
     track_id, label, t_start, t_interaction, n_engagements, t_first_engage`` (s, NaN if never),
     ``engaged`` (bool), ``in_advance`` (engaged at or before the interaction), ``advance_s``
     (``t_interaction - t_first_engage``, s). ``.attrs["unmatched_engagements"]`` counts engage
-    events no sequence holds (online segmentation starting a sequence the offline one cut).
+    events no sequence holds (online segmentation starting a sequence the offline one cut);
+    ``.attrs["unmatched_after_interaction"]`` those of a person whose interaction had already
+    happened (an offline sequence ends at its interaction; online the person is still seen,
+    e.g. standing at the coffee machine, and can be engaged then); ``earlier``: more
+    sequences (e.g. all of the recording's) searched for that interaction only.
     """
     seqs = sequences
     eng = events[events["kind"] == "engage"] if len(events) else events
@@ -1679,12 +1785,22 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
     for i, (tid, a, b) in enumerate(zip(seqs["track_id"].astype(str), seqs["t_start"],
                                          seqs["t_end"])):
         by_track.setdefault(tid, []).append((a - tol_s, b + tol_s, i))
-    unmatched = 0
+    unmatched = after = 0
+    hist = seqs if earlier is None else earlier
+    done: dict = {}                      # track -> interaction times (s)
+    if "t_interaction" in hist:
+        for tid, ti in zip(hist["track_id"].astype(str), hist["t_interaction"].to_numpy(float)):
+            if np.isfinite(ti):
+                done.setdefault(tid, []).append(ti)
     for tid, t in zip(eng["track_id"].astype(str) if len(eng) else [],
                       eng["t"].to_numpy(float) if len(eng) else []):
         hit = [i for a, b, i in by_track.get(tid, []) if a <= t <= b]
         if not hit:
             unmatched += 1
+            # a labelled sequence ends at its interaction: a person still at the robot
+            # after it (using the machine) is engaged outside every sequence
+            if any(ti <= t for ti in done.get(tid, [])):
+                after += 1
             continue
         i = hit[0]
         count[i] += 1
@@ -1700,10 +1816,12 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
         "advance_s": t_int - first,
     })
     out.attrs["unmatched_engagements"] = unmatched
+    out.attrs["unmatched_after_interaction"] = after
     return out
 
 
-def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame) -> dict:
+def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame, *,
+                       earlier: pd.DataFrame | None = None) -> dict:
     """The robot's engagements scored against the true interactions of a recording.
 
     From :func:`engagement_table`: ``n_engagements`` (engage events), ``engaged_sequences``,
@@ -1713,7 +1831,7 @@ def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame) -> dict:
     after the interaction started), ``mean_advance_s`` (over the anticipated), and
     ``unmatched_engagements``. Precision/recall are NaN when undefined.
     """
-    tab = engagement_table(events, sequences)
+    tab = engagement_table(events, sequences, earlier=earlier)
     eng = tab[tab["engaged"]]
     pos = tab[tab["label"] == 1]
     n_eng_pos = int((eng["label"] == 1).sum())
@@ -1727,6 +1845,7 @@ def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame) -> dict:
         "late": int((pos["engaged"] & ~pos["in_advance"]).sum()),
         "mean_advance_s": float(ant["advance_s"].mean()) if len(ant) else float("nan"),
         "unmatched_engagements": int(tab.attrs["unmatched_engagements"]),
+        "engaged_after_interaction": int(tab.attrs["unmatched_after_interaction"]),
     }
 
 
@@ -1753,6 +1872,27 @@ def busy_window(tracks: pd.DataFrame, data, *, length_s: float = 20.0,
     return best
 
 
+_LABEL_OFFSETS_PT = ((8, 8), (8, -8), (-8, 8), (-8, -8), (0, 12), (0, -12), (12, 0),
+                     (-12, 0), (16, 16), (-16, -16), (16, -16), (-16, 16))
+
+
+def _free_offset(ax, x: float, y: float, placed: list, n_chars: int):
+    """An offset (points) from the data point ``(x, y)`` where a label of ``n_chars`` digits
+    overlaps no box in ``placed`` (boxes in points; the chosen one is appended); None when
+    every candidate of ``_LABEL_OFFSETS_PT`` overlaps."""
+    fig = ax.figure
+    px, py = ax.transData.transform((x, y)) * 72.0 / fig.dpi
+    w, h = 4.5 * n_chars + 2, 9.0
+    for dx, dy in _LABEL_OFFSETS_PT:
+        cx, cy = px + dx, py + dy
+        box = (cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2)
+        if all(box[2] <= b[0] or box[0] >= b[2] or box[3] <= b[1] or box[1] >= b[3]
+               for b in placed):
+            placed.append(box)
+            return (dx, dy)
+    return None
+
+
 def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFrame, *,
                    n_panels: int = 6, radius_m: float = DEFAULT_SOCIAL_RADIUS_M,
                    tail_s: float = 2.0, interacting: Iterable = ()):
@@ -1762,7 +1902,9 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
     ``interacting``: track ids that truly interact (drawn as stars). Panels are spread over
     the replay with one at each engagement when there are few. Axes in metres (robot frame, x
     forward); colour scale cividis (colour-blind safe); labels offset in turn to stay apart.
-    Returns the matplotlib figure.
+    People inside ``radius_m`` carry a number (closest first) placed where it overlaps no
+    other number (`_free_offset`); the key under each panel gives number, track id and
+    P(interact). Returns the matplotlib figure.
     """
     import matplotlib.pyplot as plt
 
@@ -1778,10 +1920,9 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
     ncol = min(len(picks), 3)
     nrow = int(np.ceil(len(picks) / ncol))
     lim = radius_m + 0.4
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 3.4 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 4.2 * nrow), squeeze=False)
     cmap = plt.get_cmap("cividis")
     ev = events.sort_values("t") if len(events) else events
-    offsets = ((6, 6), (6, -12), (-30, 6), (-30, -12))
     for ax, t in zip(axes.ravel(), picks):
         ax.add_patch(plt.Circle((0, 0), radius_m, fill=False, ls=":", color="0.5"))
         ax.add_patch(plt.Circle((0, 0), 1.0, fill=False, ls="--", color="0.7"))
@@ -1796,7 +1937,13 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
             before = ev[ev["t"] <= t]
             if len(before) and before.iloc[-1]["kind"] == "engage":
                 engaged = before.iloc[-1]["track_id"]
-        for j, r in enumerate(now.sort_values("distance_m").itertuples(index=False)):
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        placed: list = []            # label boxes placed in this panel (points, figure space)
+        key = []
+        k = 0
+        for r in now.sort_values("distance_m").itertuples(index=False):
             if r.track_id not in last.index:
                 continue
             px, py = last.loc[r.track_id, ["x", "y"]]
@@ -1810,12 +1957,19 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
             if engaged is not None and str(r.track_id) == str(engaged):
                 ax.scatter(px, py, s=380, facecolors="none", edgecolors="#D55E00", lw=2.2,
                            zorder=4)
-            ax.annotate(f"{r.track_id}: {r.probability:.2f}", (px, py),
-                        xytext=offsets[j % len(offsets)], textcoords="offset points",
-                        fontsize=6.5)
-        ax.set_xlim(-lim, lim)
-        ax.set_ylim(-lim, lim)
-        ax.set_aspect("equal")
+            if r.distance_m > radius_m:
+                continue                  # outside the social space: no label
+            k += 1
+            key.append(f"{k}: {r.track_id} {r.probability:.2f}")
+            off = _free_offset(ax, px, py, placed, len(str(k)))
+            if off is None:
+                continue                  # no free place: the key still lists it
+            ax.annotate(str(k), (px, py), xytext=off, textcoords="offset points",
+                        fontsize=7, fontweight="bold", ha="center", va="center", zorder=5)
+        if key:
+            lines = ["  ".join(key[i:i + 3]) for i in range(0, len(key), 3)]
+            ax.text(0.0, -0.24, "\n".join(lines), transform=ax.transAxes, fontsize=6,
+                    va="top", ha="left", family="monospace")
         ax.set_title(f"t = {t - ts[0]:.1f} s" + (f", engaged: {engaged}" if engaged is not None
                                                  else ""), fontsize=8)
         ax.set_xticks(np.arange(-4, 5, 2))
@@ -1833,38 +1987,82 @@ def plot_filmstrip(frames: pd.DataFrame, tracks: pd.DataFrame, events: pd.DataFr
 def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_column: str = "day",
                   feature_set: str = "f5", model: str = "lstm", seed: int = 0,
                   model_params: Mapping[str, Any] | None = None,
-                  labeller: Any = "distance", min_sequences: int = 10) -> pd.DataFrame:
+                  labeller: Any = "distance", min_sequences: int = 10,
+                  seeds: Sequence[int] | None = None, n_jobs: int | None = None
+                  ) -> pd.DataFrame:
     """The online self-supervised loop over the days of a recording.
 
     Day by day: the day's tracks go into a `SelfSupervisedCollector` (segmented, self-labelled
-    and appended to the crash-safe store, exactly as at the end of each track on the robot);
+    and appended to the crash-safe store with `ingest_batch`: the labelling of the end of each
+    track on the robot, applied to the whole day at once, one record a day);
     at the end of the day `retrain` trains a new version from scratch on everything stored,
     and scores the previous version on that day's sequences (prospective: those people were
     never seen by it). Returns one row per day: ``day, version, n_sequences`` (stored),
     ``auroc_on_day`` and ``mean_bin_auroc_on_day`` of the model that was deployed during the
     day (0.5 / NaN on the first day: no model, the robot does not react).
+
+    ``seeds``: run the loop once per model seed (column ``run`` = the seed). The
+    self-labelling does not depend on the model, so the runs share one store: the day's
+    tracks are labelled and stored once, and each seed's collector retrains on it into its
+    own ``models-seed<S>`` folder, the seeds' retrains of a day in ``n_jobs`` threads
+    (default `intent.evaluate.default_n_jobs`; fits are seeded and thread-safe, so the
+    numbers are those of separate runs).
     """
-    col = SelfSupervisedCollector(store_dir, labeller, model=model, feature_set=feature_set,
-                                  seed=seed, model_params=model_params,
-                                  min_sequences=min_sequences)
-    rows = []
-    for day in sorted(tracks[day_column].unique()):
-        day_tracks = tracks[tracks[day_column] == day]
-        col.ingest(day_tracks)
-        row = {"day": day, "deployed_version": col.version}
+    from concurrent.futures import ThreadPoolExecutor
+
+    multi = seeds is not None
+    seeds = [int(seed)] if seeds is None else [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("ssl_over_days: seeds is empty; give at least one model seed")
+    kw = dict(model=model, feature_set=feature_set, model_params=model_params,
+              min_sequences=min_sequences)
+    cols = [SelfSupervisedCollector(store_dir, labeller, seed=s,
+                                    models_subdir=f"models-seed{s}" if multi else "models",
+                                    **kw) for s in seeds]
+    writer = cols[0]
+    if n_jobs is None:
+        from .evaluate import default_n_jobs
+
+        n_jobs = default_n_jobs()
+    n_jobs = max(1, min(int(n_jobs), len(cols)))
+
+    def retrain(col):
         try:
-            res = col.retrain()
-        except ValueError as exc:              # not enough data yet: keep collecting
-            row.update(version=col.version, n_sequences=len(col.data().sequences)
-                       if col.data() is not None else 0, note=str(exc))
-            rows.append(row)
-            continue
-        m = res.metrics
-        row.update(version=res.version, n_sequences=res.n_sequences,
-                   auroc_on_day=m.get("prev_pooled_auroc", 0.5 if row["deployed_version"] == 0
-                                      else np.nan),
-                   mean_bin_auroc_on_day=m.get("prev_mean_bin_auroc", 0.5 if
-                                               row["deployed_version"] == 0 else np.nan),
-                   fit_seconds=m.get("fit_seconds"))
-        rows.append(row)
-    return pd.DataFrame(rows)
+            return col.retrain()
+        except ValueError as exc:               # not enough data yet: keep collecting
+            return exc
+
+    rows = []
+    try:
+        for day in sorted(tracks[day_column].unique()):
+            writer.ingest_batch(tracks[tracks[day_column] == day])
+            deployed = [c.version for c in cols]
+            if n_jobs > 1:
+                with ThreadPoolExecutor(n_jobs) as pool:
+                    results = list(pool.map(retrain, cols))
+            else:
+                results = [retrain(c) for c in cols]
+            for col, dep, res in zip(cols, deployed, results):
+                row = {"day": day, "deployed_version": dep}
+                if isinstance(res, ValueError):
+                    data = col.data()
+                    row.update(version=col.version,
+                               n_sequences=len(data.sequences) if data is not None else 0,
+                               note=str(res))
+                else:
+                    m = res.metrics
+                    row.update(version=res.version, n_sequences=res.n_sequences,
+                               auroc_on_day=m.get("prev_pooled_auroc",
+                                                  0.5 if dep == 0 else np.nan),
+                               mean_bin_auroc_on_day=m.get("prev_mean_bin_auroc",
+                                                           0.5 if dep == 0 else np.nan),
+                               fit_seconds=m.get("fit_seconds"))
+                if multi:
+                    row["run"] = col.seed
+                rows.append(row)
+    finally:
+        SequenceStore.forget(writer.root)
+    out = pd.DataFrame(rows)
+    if multi:
+        out = out.sort_values(["run", "day"], kind="stable").reset_index(drop=True)
+    return out

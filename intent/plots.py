@@ -912,7 +912,7 @@ OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "
 
 def cross_fitted_calibration(pred: pd.DataFrame, method: str = "isotonic") -> pd.DataFrame:
     """``pred`` with ``proba`` calibrated fold by fold: each fold's probabilities mapped by a
-    calibration (`intent.operating.fit_calibration`) fitted on the other folds' predictions, so
+    calibration (`intent.models.operating.fit_calibration`) fitted on the other folds' predictions, so
     no sample is calibrated on itself. Needs a ``fold`` column (out-of-fold predictions)."""
     from .models.operating import fit_calibration
 
