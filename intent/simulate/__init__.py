@@ -31,8 +31,9 @@ import pandas as pd
 from ..config import DEFAULT_MAX_GAP_S, DEFAULT_SOCIAL_RADIUS_M, SCENARIOS
 from . import _engine
 from ._kinect import write_kinect_json
-from ._scenarios import (CoffeeWorld, InfoWorld, WaiterWorld, plan_coffee_day, plan_info,
-                         plan_waiter, regulars)
+from ._coffee_day import plan_coffee_day, regulars
+from ._coffee_world import CoffeeWorld
+from ._robots import InfoWorld, WaiterWorld, plan_info, plan_waiter
 from ._tracker import Sensor, TrackerNoise, frame_time, track
 
 DEFAULT_N = {"coffee": 3422, "waiter": 200, "info": 72}
