@@ -3,7 +3,8 @@
 A reproduction and toolkit of Abbate et al. (2023), "Self-Supervised Prediction of the
 Intention to Interact with a Service Robot". The package follows the data:
 
-load -> segment -> label -> features -> models -> evaluate -> report, plus simulate and online.
+load -> segment -> label -> features -> models -> evaluate -> study -> report, plus simulate
+and online.
 
 Units everywhere: metres, seconds, radians. Robot frame: x forward, y left, yaw
 counter-clockwise from +x. Heavy modules (torch models, simulator) are imported on first use.
@@ -73,10 +74,17 @@ _LAZY: dict[str, str] = {
 }
 
 
+#: sub-packages and modules reached as ``intent.X`` (imported on first use); paper, plots,
+#: claims, realdata and explore live in intent.study
+_SUBMODULES = {"online": "online", "models": "models", "evaluate": "evaluate", "report": "report",
+               "modelio": "modelio", "places": "places", "study": "study",
+               "paper": "study.paper", "plots": "study.plots", "claims": "study.claims",
+               "realdata": "study.realdata", "explore": "study.explore"}
+
+
 def __getattr__(name):
-    if name in ("paper", "online", "models", "evaluate", "report", "modelio", "plots", "claims",
-                "places"):
-        value = importlib.import_module(f".{name}", __name__)
+    if name in _SUBMODULES:
+        value = importlib.import_module(f".{_SUBMODULES[name]}", __name__)
         globals()[name] = value
         return value
     module = _LAZY.get(name)

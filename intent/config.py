@@ -1,9 +1,12 @@
 """Project configuration: the paths, built from the project root so that code runs the same
-from JupyterLab, papermill, pytest and the command line, whatever the working directory; and
-the simulator's scenarios (the one list every module uses)."""
+from JupyterLab, papermill, pytest and the command line, whatever the working directory; the
+simulator's scenarios (the one list every module uses); the study's protocol sizes, full and
+quick; and the identity of the code (package version, git commit, source hash)."""
 from __future__ import annotations
 
+import hashlib
 import os
+import subprocess
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,4 +45,67 @@ def is_scenario(data) -> bool:
     return str(data) in SCENARIOS
 
 
-__all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "BENCH_DIR", "SHARED_DATA_DIR"]
+#: protocol sizes of a full run: the paper's (5 folds; sec. 4.1.3: 10 SSL days, 20 runs; sec.
+#: 4.2.1: 3 waiter days, i.e. ``intent.study.paper.SSL_N_DAYS``, ``SSL_N_RUNS`` and
+#: ``max(WAITER_DAY_AUROC)``, a test checks they agree) and this study's bootstrap replicates
+FULL_SETTINGS = {"n_folds": 5, "n_boot": 200, "n_boot_seq": 1000, "n_days": 10, "n_runs": 20,
+                 "waiter_days": 3, "sensitivity_sequences": 1200}
+#: the quick-mode sizes (make reproduce QUICK=1). n_boot: replicates of the ablation's
+#: intervals (every model x feature set; none in quick mode, where they cost more than the
+#: fits); n_boot_seq: sequence-level intervals and the paired test (cheap)
+QUICK_SETTINGS = {"n_folds": 2, "n_boot": 0, "n_boot_seq": 50, "n_days": 6, "n_runs": 1,
+                  "waiter_days": 3, "sensitivity_sequences": 100}
+#: quick mode only: a lighter training schedule (the LSTM stops after 3 epochs without a
+#: validation-loss gain instead of 6; the MLP after 3 instead of 5)
+QUICK_MODEL_PARAMS = {"lstm": {"patience": 3}, "mlp": {"n_iter_no_change": 3}}
+#: data sizes in quick mode (sequences; a scenario not named here keeps its full size)
+QUICK_N_SEQUENCES = {"coffee": 100, "waiter": 120, "info": 72}
+
+
+def package_version() -> str:
+    """The installed version of the ``intent`` distribution ("unknown" when not installed)."""
+    try:
+        from importlib.metadata import version
+
+        return version("intent")
+    except Exception:  # pragma: no cover - not installed (running from a source tree)
+        return "unknown"
+
+
+def source_hash(files, n: int = 16) -> str:
+    """SHA-1 (first ``n`` hex digits) of the names and bytes of ``files`` (paths; missing ones
+    are skipped): the identity of the code a cache depends on."""
+    h = hashlib.sha1()
+    for f in map(Path, files):
+        if f.exists():
+            h.update(f.name.encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:n]
+
+
+def git_head(short: bool = True) -> str | None:
+    """``git rev-parse [--short] HEAD`` of the checkout, None outside git."""
+    try:
+        return subprocess.run(["git", "rev-parse", *(["--short"] if short else []), "HEAD"],
+                              cwd=ROOT, text=True, capture_output=True, timeout=10,
+                              check=True).stdout.strip()
+    except Exception:
+        return None
+
+
+def git_commit() -> str:
+    """Short commit hash of the working tree, with ``+dirty`` when tracked files are modified."""
+    head = git_head()
+    if head is None:
+        return "unknown (not a git checkout)"
+    try:
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               text=True, capture_output=True, timeout=10).stdout.strip()
+    except Exception:
+        dirty = ""
+    return head + ("+dirty" if dirty else "")
+
+
+__all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "BENCH_DIR", "SHARED_DATA_DIR",
+           "FULL_SETTINGS", "QUICK_SETTINGS", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
+           "package_version", "source_hash", "git_head", "git_commit"]

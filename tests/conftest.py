@@ -40,7 +40,7 @@ def claim_headlines() -> dict:
     numbers are constructed, not measured); tests perturb one number at a time."""
     import copy
 
-    from intent import paper
+    from intent.study import paper
 
     f5 = [0.60, 0.62, 0.70, 0.75, 0.80, 0.85, 0.86]
     grid = {}
@@ -121,6 +121,21 @@ def claim_headlines() -> dict:
             "transfer_controls": t_ctl,
             "transfer_sequence": {"lstm_f5": seq(0.98, 4.0), **copy.deepcopy(t_ctl)}},
     }
+
+
+def real_headlines(f1=0.55, f3=0.70, static_f1=0.50, static_f3=0.65, random=0.50, time=0.52):
+    """Per-bin means of a position-only study (f1, f3 and the controls only), on top of
+    :func:`claim_headlines`."""
+    from intent.study.claims import STATIC_MODELS
+
+    heads = claim_headlines()
+    pm = {m: {"f1": static_f1, "f3": static_f3} for m in STATIC_MODELS}
+    pm["lstm"] = {"f1": f1, "f3": f3}
+    pm["random"], pm["time_since_start"] = {"control": random}, {"control": time}
+    heads["03-per-bin-auroc"] = {"per_bin_mean": pm, "per_bin_mean_ci": {
+        m: {k: [v - 0.03, v + 0.03] for k, v in row.items()} for m, row in pm.items()}}
+    return heads
+
 
 
 def chromium():

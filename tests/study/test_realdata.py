@@ -6,7 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from intent import evaluate, realdata, report
+from intent import evaluate, study
+from intent.study import realdata
 from intent.config import SHARED_DATA_DIR
 
 
@@ -62,7 +63,7 @@ def test_absent_recordings_skip_with_a_clear_message(tmp_path):
     msg = realdata.missing_data_message(tmp_path)
     assert "ucy_zara/zara01" in msg and "eth_hotel" in msg and str(tmp_path) in msg
     assert "INTENT_SHARED_DATA" in msg
-    run = report.start("08-real-recordings", {"SEED": 0, "QUICK": True})
+    run = study.start("08-real-recordings", {"SEED": 0, "QUICK": True})
     assert realdata.study_places(run, data_dir=tmp_path) == {}
     assert run.notes == [msg]
     assert "note" in realdata.counts_table(tmp_path).columns

@@ -15,7 +15,7 @@ protocol, called through the same functions:
 * self-supervised "days" (:func:`intent.evaluate.ssl_days`): consecutive time slices, in
   recording order then time (a ``day`` column holds the recording's index);
 * transfer across places (:func:`intent.evaluate.transfer`);
-* the paper's position-only claims (:data:`intent.claims.REAL_CLAIMS`) on headlines shaped
+* the paper's position-only claims (:data:`intent.study.claims.REAL_CLAIMS`) on headlines shaped
   like the simulated notebooks' (:func:`claims_headlines`).
 
 Only places with at least :data:`intent.places.MIN_POSITIVES` positive sequences are studied;
@@ -29,11 +29,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .. import evaluate as ev
+from .. import places as _places
+from ..config import SHARED_DATA_DIR
 from . import claims as _claims
-from . import evaluate as ev
-from . import places as _places
-from . import study as _study
-from .config import SHARED_DATA_DIR
+from . import experiments as _study
+from . import headlines, plots
+from .data import StudyData
+
 
 #: the classifiers of the paper; the engagement heuristic needs head yaw, which the
 #: recordings lack
@@ -103,19 +106,16 @@ def adapt_bins(samples: pd.DataFrame, bins=ev.PAPER_BINS) -> tuple[tuple, str]:
 
 
 def place_data(name, rate_hz: float = 10.0, *, data_dir=None):
-    """The place's self-labelled sequences as a :class:`intent.report.StudyData` (real data:
+    """The place's self-labelled sequences as a :class:`intent.study.StudyData` (real data:
     no truth), with a ``day`` column on samples and sequences: the index of the recording in
     the place's order, so that :func:`intent.evaluate.day_groups` slices recording after
     recording, each in time order."""
-    from .report import StudyData
-
     data, info = _places.load_place(name, rate_hz, data_dir=data_dir)
     order = {p.recording: i for i, p in enumerate(_parts(info["place"]))}
     for df in (data.samples, data.sequences):
         df["day"] = df["recording"].map(order).astype(int)
-    return StudyData(spec=str(info["place"].name), labelled=data, simulated=False,
-                     tracks=info["tracks"], events=info["events"],
-                     description=data.source), info
+    return StudyData(name=str(info["place"].name), data=data, tracks=info["tracks"],
+                     simulated=False, spec=str(info["place"].name), events=info["events"]), info
 
 
 @dataclass
@@ -123,7 +123,7 @@ class PlaceStudy:
     """Everything the report shows for one place (see :func:`study_place`)."""
 
     name: str
-    data: object                      # intent.report.StudyData
+    data: object                      # intent.study.StudyData
     info: dict
     bins: tuple
     bins_note: str
@@ -210,8 +210,6 @@ def bins_table(studies) -> pd.DataFrame:
 
 def trajectories(studies, *, seed: int = 0) -> None:
     """One trajectory map by label per place (the place's robot frame, metres)."""
-    from . import plots
-
     for name, s in studies.items():
         fig = plots.trajectory_map(s.data, seed=seed)
         fig.suptitle(f"{name}: trajectories in the place's frame (square: the place; solid: "
@@ -223,15 +221,11 @@ def trajectories(studies, *, seed: int = 0) -> None:
 def auroc_tables(studies, metric: str = "pooled_auroc") -> pd.DataFrame:
     """Models x {f1, f3} of ``metric`` with 95% intervals, one block per place (the paper's
     Table 2 beside the pooled AUROC)."""
-    from . import plots
-
     return _by_place(studies, lambda s: plots.auroc_table(s.table, metric))
 
 
 def per_bin_figures(studies) -> None:
     """The paper's Fig. 3 on each place (its bins)."""
-    from . import plots
-
     for name, s in studies.items():
         fig = plots.per_bin_grid(s.table)
         fig.suptitle(f"{name}: AUROC within distance bins (f1, f3); dotted: chance")
@@ -241,16 +235,12 @@ def per_bin_figures(studies) -> None:
 
 def controls_tables(studies) -> pd.DataFrame:
     """The controls beside the best model, per place."""
-    from . import plots
-
     return _by_place(studies, lambda s: plots.controls_table(s.table))
 
 
 def sequence_figures(studies) -> None:
     """The paper's Fig. 4 on each place: sequence ROC with the controls, precision, recall
     and advance time against the threshold (the LSTM on f3)."""
-    from . import plots
-
     for name, s in studies.items():
         plots.figure(plots.sequence_level(s.sequence, title=f"{name}: LSTM on f3, cross-validated",
                                           controls=s.sequence_controls),
@@ -266,8 +256,6 @@ def sequence_tables(studies) -> pd.DataFrame:
 
 def ssl_figures(studies) -> None:
     """The paper's Fig. 5 on each place (days = consecutive time slices)."""
-    from . import plots
-
     for name, s in studies.items():
         fig = plots.ssl_boxplots(s.ssl, paper_steep=False)
         fig.axes[0].set_title(f"{name}: SSL over {s.ssl['day'].nunique()} days (consecutive "
@@ -279,8 +267,6 @@ def ssl_figures(studies) -> None:
 
 def ssl_tables(studies) -> pd.DataFrame:
     """Median AUROC per day beside the controls, per place."""
-    from . import plots
-
     return _by_place(studies, lambda s: plots.ssl_controls_table(s.ssl, s.ssl_controls))
 
 
@@ -358,18 +344,16 @@ def transfer_table(tr: dict) -> pd.DataFrame:
 def claims_headlines(s: PlaceStudy) -> dict:
     """The place's numbers shaped like the simulated notebooks' headlines (``03-per-bin-auroc``,
     ``04-sequence-level``, ``05-ssl-days``, and ``02-feature-ablation``), for
-    :mod:`intent.claims`."""
-    from . import report
-
-    return {"02-feature-ablation": report.headline_ablation(s.table),
-            "03-per-bin-auroc": report.headline_per_bin(s.table),
-            "04-sequence-level": report.headline_sequence_level(s.sequence,
+    :mod:`intent.study.claims`."""
+    return {"02-feature-ablation": headlines.headline_ablation(s.table),
+            "03-per-bin-auroc": headlines.headline_per_bin(s.table),
+            "04-sequence-level": headlines.headline_sequence_level(s.sequence,
                                                                 study=s.sequence_headline),
-            "05-ssl-days": report.headline_ssl(s.ssl, s.ssl_controls)}
+            "05-ssl-days": headlines.headline_ssl(s.ssl, s.ssl_controls)}
 
 
 def claims_table(studies) -> pd.DataFrame:
-    """The position-only claims (:data:`intent.claims.REAL_CLAIMS`) per place: measured, the
+    """The position-only claims (:data:`intent.study.claims.REAL_CLAIMS`) per place: measured, the
     controls, the verdict."""
     empty = _none_note(studies)
     if empty is not None:

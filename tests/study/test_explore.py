@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from intent import explore as ex
+from intent.study import explore as ex
 
 T = [0.0, 2.0, 4.0, 6.0, 8.0]        # s
 D = [4.0, 3.0, 2.0, 1.5, 1.2]        # m: the first two samples beyond 2.5 m, three within

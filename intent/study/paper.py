@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+
 #: Citation used in captions.
 PAPER = ("Abbate et al. (2023), Self-Supervised Prediction of the Intention to Interact with a "
          "Service Robot")

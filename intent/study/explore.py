@@ -4,7 +4,7 @@ cached out-of-fold predictions (notebooks/09-explore.ipynb, JupyterLab only).
 The logic is :func:`explore` (no widgets: testable, and callable from any script); the
 sliders of :func:`explorer` only call it and redraw :func:`explore_figure`::
 
-    data = report.load_data("coffee")
+    data = study.load_data("coffee")
     table, preds = run.ablation(data, ["lc", "mlp", "lstm"], ["f1", "f5"], n_folds=5,
                                 n_boot=0, return_predictions=True)     # cache hits after 02
     res = explore(preds, data.labelled.sequences, config=("lstm", "f5"), threshold=0.86,
@@ -21,8 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from . import evaluate as ev
+from .. import evaluate as ev
 from .paper import PAPER_BIN_EDGES_M
+
 
 #: how :func:`bin_edges` places the bins
 BIN_MODES = ("paper", "equal counts", "equal width")
@@ -95,7 +96,7 @@ def explore(preds: dict, sequences: pd.DataFrame, *, config=("lstm", "f5"),
     ``threshold``, and the per-bin AUROC of every prediction in ``preds`` for the bins with
     inner edges ``edges_m`` (metres).
 
-    ``preds``: ``{(model, feature_set): predictions frame}`` (:meth:`intent.report.Run.ablation`
+    ``preds``: ``{(model, feature_set): predictions frame}`` (:meth:`intent.study.Run.ablation`
     with ``return_predictions=True``, or :func:`intent.evaluate.ablation_predictions`);
     ``sequences``: the labelled data's sequence table. ``curve``: the config's
     :func:`intent.evaluate.sequence_metrics` curve when already computed (it does not depend

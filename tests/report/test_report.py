@@ -1,4 +1,4 @@
-"""The report machinery (intent.report, intent.claims) on tiny synthetic notebooks: headers,
+"""The report machinery (intent.report, intent.study.run and intent.study.claims) on tiny synthetic notebooks: headers,
 embedded figures, hidden code, failure naming the notebook and cell, no partial report left
 looking complete, the claims table computed from headline JSON."""
 from __future__ import annotations
@@ -10,10 +10,12 @@ import sys
 import nbformat
 import pytest
 
-from conftest import chromium, claim_headlines, page_requests
-from intent import claims, paper, report
+from conftest import chromium, claim_headlines, page_requests, real_headlines
+from intent import config, report, study
+from intent.report import provenance, runner
+from intent.study import claims, paper
 
-IMPORTS = "from intent import report, plots\nimport matplotlib.pyplot as plt\nimport pandas as pd"
+IMPORTS = "from intent import study\nfrom intent.study import plots\nimport matplotlib.pyplot as plt\nimport pandas as pd"
 PARAMS = 'DATA = "coffee"\nSEED = 0\nQUICK = False'
 
 
@@ -21,7 +23,7 @@ def _nb(path, body: list[str], finish: bool = True, name: str | None = None):
     name = name or path.stem
     cells = [nbformat.v4.new_code_cell(IMPORTS),
              nbformat.v4.new_code_cell(PARAMS, metadata={"tags": ["parameters"]}),
-             nbformat.v4.new_code_cell(f'run = report.start("{name}", globals())'),
+             nbformat.v4.new_code_cell(f'run = study.start("{name}", globals())'),
              nbformat.v4.new_markdown_cell("## A section\nOne sentence comparing with the paper.")]
     cells += [nbformat.v4.new_code_cell(b) for b in body]
     if finish:
@@ -109,7 +111,7 @@ def test_report_provenance_banner(two_notebook_run):
     assert head["cache"] == {"fits_cached": 0, "fits_run": 0, "data_cached": 0,
                              "data_built": 0}
     index = (out / "index.html").read_text()
-    assert f'<meta name="intent-commit" content="{report.git_commit()}">' in index
+    assert f'<meta name="intent-commit" content="{config.git_commit()}">' in index
     assert 'id="commit-warning"' in index and "make reproduce" in index
 
 
@@ -128,21 +130,21 @@ def test_model_parameter_counts():
 
 def test_staleness_against_head(tmp_path):
     """The index records its commit; --check says whether the code changed since."""
-    head = report.git_head()
+    head = config.git_head()
     if head is None:
         pytest.skip("not a git checkout")
     (tmp_path / "index.html").write_text(f'<meta name="intent-commit" content="{head}">')
     st = report.staleness(tmp_path)
     changed = subprocess.run(["git", "diff", "--name-only", "HEAD", "--",
-                              *report.REPORT_CODE_PATHS], cwd=report.ROOT, capture_output=True,
+                              *report.REPORT_CODE_PATHS], cwd=config.ROOT, capture_output=True,
                              text=True).stdout.split()
     assert st["rendered"] == head and st["changed"] == changed and st["stale"] == bool(changed)
-    # the repository's first commit: intent/report.py (at least) has changed since
-    first = subprocess.run(["git", "rev-list", "--max-parents=0", "HEAD"], cwd=report.ROOT,
+    # the repository's first commit: intent/config.py (at least) has changed since
+    first = subprocess.run(["git", "rev-list", "--max-parents=0", "HEAD"], cwd=config.ROOT,
                            capture_output=True, text=True).stdout.split()[0]
     (tmp_path / "index.html").write_text(f'<meta name="intent-commit" content="{first[:7]}">')
     st = report.staleness(tmp_path)
-    assert st["stale"] and "intent/report.py" in st["changed"] and "make reproduce" in st["message"]
+    assert st["stale"] and "intent/config.py" in st["changed"] and "make reproduce" in st["message"]
     p = subprocess.run([sys.executable, "-m", "intent.report", "--check", "--out", str(tmp_path)],
                        capture_output=True, text=True, timeout=60)
     assert p.returncode == 1 and "WARNING" in p.stdout and "    changed: intent/" in p.stdout
@@ -180,7 +182,7 @@ def test_reports_reference_no_external_url(two_notebook_run, tmp_path):
 def test_kernel_environment_restored(two_notebook_run):
     import os
 
-    assert report.ENV_HEADLESS not in os.environ and report.ENV_OUT not in os.environ
+    assert study.ENV_HEADLESS not in os.environ and study.ENV_OUT not in os.environ
 
 
 def test_failure_names_notebook_and_cell(two_notebook_run):
@@ -225,7 +227,7 @@ def test_cli_exit_status(tmp_path):
 
 
 def test_recording_header(tmp_path):
-    h = report._header_html("03-x", {"DATA": str(tmp_path / "rec.parquet"), "SEED": 0,
+    h = runner._header_html("03-x", {"DATA": str(tmp_path / "rec.parquet"), "SEED": 0,
                                       "QUICK": False}, None,
                             {"run_id": "r", "version": "0", "commit": "c", "date": "today"})
     assert "RECORDING" in h and "SIMULATED" not in h
@@ -256,15 +258,14 @@ def test_index_from_headlines(tmp_path):
 def test_index_real_claims_table(tmp_path):
     """The second claims table: each real place's verdicts beside the simulated ones, the
     left-out places with their counts; without the real report it says why."""
-    from test_claims import _real_heads
 
     heads = claim_headlines()
     real = {"places": {"zara_door": {"counts": {"sequences": 157, "positives": 30},
-                                     "claims_headlines": _real_heads(f3=0.58)}},
+                                     "claims_headlines": real_headlines(f3=0.58)}},
             "left_out": [{"place": "eth_hotel_bench", "recording": "eth_hotel",
                           "sequences": 204, "positives": 7,
                           "status": "left out: 7 positive sequences < 30"}]}
-    for nb, h in {**heads, report.REAL_NOTEBOOK: real}.items():
+    for nb, h in {**heads, report.index.REAL_NOTEBOOK: real}.items():
         (tmp_path / f"{nb}.json").write_text(json.dumps({"run_id": "x", "headline": h}))
     page = report.build_index(tmp_path).read_text()
     sec = page[page.index('id="real"'):page.index('id="disagreement"')]
@@ -282,11 +283,11 @@ def test_index_real_claims_table(tmp_path):
     out = json.loads((tmp_path / "claims.json").read_text())
     assert [r["id"] for r in out["real_claims"]] == ["1", "3", "18a", "18b", "7", "8"]
     # a run without the real report, or one that skipped it, says so
-    (tmp_path / f"{report.REAL_NOTEBOOK}.json").write_text(json.dumps(
+    (tmp_path / f"{report.index.REAL_NOTEBOOK}.json").write_text(json.dumps(
         {"run_id": "x", "headline": {"places": {}, "skipped": "the real recordings are not "
                                      "available", "left_out": []}}))
     page = report.build_index(tmp_path).read_text()
     assert 'id="real-claims-none"' in page and "the real recordings are not available" in page
-    (tmp_path / f"{report.REAL_NOTEBOOK}.json").unlink()
+    (tmp_path / f"{report.index.REAL_NOTEBOOK}.json").unlink()
     page = report.build_index(tmp_path).read_text()
     assert "was not part of this run" in page

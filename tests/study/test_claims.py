@@ -6,8 +6,8 @@ import copy
 
 import pytest
 
-from conftest import claim_headlines
-from intent import claims, paper
+from conftest import claim_headlines, real_headlines
+from intent.study import claims, paper
 
 
 def _verdicts(heads):
@@ -145,23 +145,12 @@ def test_verdict_counts_and_paper_numbers():
 
 
 # ------------------------------------------------------------------ position-only claims
-def _real_heads(f1=0.55, f3=0.70, static_f1=0.50, static_f3=0.65, random=0.50, time=0.52):
-    """Per-bin means of a position-only study (f1, f3 and the controls only)."""
-    heads = claim_headlines()
-    pm = {m: {"f1": static_f1, "f3": static_f3} for m in claims.STATIC_MODELS}
-    pm["lstm"] = {"f1": f1, "f3": f3}
-    pm["random"], pm["time_since_start"] = {"control": random}, {"control": time}
-    heads["03-per-bin-auroc"] = {"per_bin_mean": pm, "per_bin_mean_ci": {
-        m: {k: [v - 0.03, v + 0.03] for k, v in row.items()} for m, row in pm.items()}}
-    return heads
-
-
 def _real(heads):
     return {c["id"]: c for c in claims.evaluate_claims(heads, claims.REAL_CLAIMS)}
 
 
 def test_real_claims_read_positions_only():
-    rows = _real(_real_heads())
+    rows = _real(real_headlines())
     assert list(rows) == ["1", "3", "18a", "18b", "7", "8"]
     assert all(c["verdict"] == "holds" for c in rows.values()), \
         {k: (c["verdict"], c["measured_text"]) for k, c in rows.items()}
@@ -190,12 +179,12 @@ def test_claim_1_on_positions_needs_f3_away_from_chance():
     (dict(f1=0.52), "3", "fails"),                        # CI 0.49-0.55 reaches 0.5
 ])
 def test_real_claims_fail_or_are_not_informative(kw, cid, verdict):
-    assert _real(_real_heads(**kw))[cid]["verdict"] == verdict
+    assert _real(real_headlines(**kw))[cid]["verdict"] == verdict
 
 
 def test_side_by_side_pairs_each_place_with_the_simulated_verdict():
-    rows = claims.side_by_side(claim_headlines(), {"door": _real_heads(),
-                                                   "bench": _real_heads(f3=0.58)})
+    rows = claims.side_by_side(claim_headlines(), {"door": real_headlines(),
+                                                   "bench": real_headlines(f3=0.58)})
     by = {r["id"]: r for r in rows}
     assert list(by) == ["1", "3", "18a", "18b", "7", "8"]
     assert by["18a"]["places"]["door"]["verdict"] == "holds"
@@ -205,6 +194,6 @@ def test_side_by_side_pairs_each_place_with_the_simulated_verdict():
     assert by["1"]["simulated"]["verdict"] == "holds"
     assert by["18a"]["simulated"]["verdict"] == "fails"
     # no simulated run: the real verdicts still stand
-    none = claims.side_by_side({}, {"door": _real_heads()})
+    none = claims.side_by_side({}, {"door": real_headlines()})
     assert {r["simulated"]["verdict"] for r in none} == {"not available"}
     assert all(r["places"]["door"]["verdict"] == "holds" for r in none)

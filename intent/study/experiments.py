@@ -4,7 +4,7 @@ robot scenarios' sequence-level comparisons.
 
 Every function here runs the evaluation protocol of :mod:`intent.evaluate` (same folds, same
 cache) on the study's model *and* on the :data:`intent.evaluate.CONTROLS`, so that each claim
-in :mod:`intent.claims` can be checked against numbers that could have produced it by accident.
+in :mod:`intent.study.claims` can be checked against numbers that could have produced it by accident.
 Results are plain dicts (the notebooks' headline JSON) or DataFrames (their tables).
 """
 from __future__ import annotations
@@ -12,11 +12,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from . import evaluate as ev
+from .. import evaluate as ev
+from ..dataset import attach_person, label_simulation
+from ..label import label_by_distance, label_by_events
+from ..simulate import CoffeeWorld, TrackerNoise, simulate
 from .claims import OPERATING_RECALL
-from .dataset import attach_person, label_simulation
-from .label import label_by_distance
-from .simulate import CoffeeWorld, TrackerNoise, simulate
 
 
 
@@ -182,8 +182,6 @@ def length_cue(data, *, n_folds: int, seed: int) -> pd.DataFrame:
     sequence), with positive sequences cut to their window as in the paper (``drop``) and fed
     from their real start (``history``, the default): pooled, mean per-bin and sequence AUROC.
     The first reading hands the classifier a length cue; the second removes it."""
-    from .label import label_by_events
-
     seg = data.segments()
     rows = {}
     for mode in ("drop", "history"):

@@ -12,7 +12,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-from intent import claims, evaluate, paper, plots  # noqa: E402
+from intent import evaluate  # noqa: E402
+from intent.study import claims, paper, plots  # noqa: E402
+from intent.study.claims.base import _p  # noqa: E402
+from intent.study.plots import data as plots_data, figures  # noqa: E402
 
 
 def _fig():
@@ -42,7 +45,7 @@ def test_figure_html_embeds_png_with_alt_and_caption():
 def test_figure_numbers_count_up_and_repeat_for_the_same_caption(monkeypatch):
     shown = []
     plt.close("all")
-    monkeypatch.setattr(plots, "_FIGURE_NUMBERS", {})
+    monkeypatch.setattr(figures, "_FIGURE_NUMBERS", {})
     import IPython.display as ipd
 
     monkeypatch.setattr(ipd, "display", lambda obj, raw=False: shown.append(obj))
@@ -63,7 +66,7 @@ def test_describe_figure_of_a_grid_and_a_note():
         ax.set_ylabel("LC\nAUROC" if i < 4 else "RF\nAUROC")
     d = plots.describe_figure(fig)
     assert "A grid of 8 panels" in d and "rows: LC AUROC, RF AUROC" in d and "bin 3" in d
-    assert "no data" in plots.describe_figure(plots._note_figure("no data"))
+    assert "no data" in plots.describe_figure(figures._note_figure("no data"))
 
 
 @pytest.mark.parametrize("p, n_boot, text", [(0.0, None, "< 0.001"), (0.0004, 1000, "< 0.001"),
@@ -71,11 +74,11 @@ def test_describe_figure_of_a_grid_and_a_note():
                                              (0.01, 200, "0.010"), (0.5, None, "0.500"),
                                              (None, None, "n/a"), (float("nan"), 10, "n/a")])
 def test_format_p(p, n_boot, text):
-    assert plots.format_p(p, n_boot) == text
+    assert claims.format_p(p, n_boot) == text
 
 
 def test_claims_and_tables_share_the_p_formatter():
-    assert claims._p(0.0, 200) == plots.format_p(0.0, 200) == "< 0.005"
+    assert _p(0.0, 200) == claims.format_p(0.0, 200) == "< 0.005"
     vt = {"lstm": dict(estimate_a=0.7, estimate_b=0.69, difference=0.01, low=-0.01, high=0.03,
                        p_value=0.0, n_boot=1000)}
     assert plots.velocity_table(vt).iloc[0]["bootstrap p"] == "< 0.001"
@@ -149,7 +152,7 @@ def test_operating_points_counts_are_integers():
 def test_unwrapped_yaw_has_no_jump():
     a = np.linspace(2.8, 3.6, 50)               # crosses +180 deg
     wrapped = (a + np.pi) % (2 * np.pi) - np.pi
-    deg = plots._unwrapped_deg(wrapped)
+    deg = plots_data._unwrapped_deg(wrapped)
     assert np.max(np.abs(np.diff(deg))) < 2 and -180 <= np.median(deg) < 180
 
 

@@ -1,0 +1,27 @@
+"""Run the study's notebooks headlessly and publish them as self-contained HTML reports.
+
+``runner``      papermill over ``notebooks/NN-topic.ipynb``, the offline HTML export with its
+                header, the tables as CSV beside each report
+``provenance``  the render commit and whether the code changed since, the models used
+``index``       the landing page ``index.html`` and ``claims.json``
+``__main__``    the command line (``python -m intent.report``, called by ``make reproduce``)
+"""
+from __future__ import annotations
+
+from .index import INTERACTIVE_NOTEBOOKS, build_index, read_headlines, real_claims
+from .provenance import REPORT_CODE_PATHS, model_provenance, rendered_commit, staleness
+from .runner import (CELL_TIMEOUT_S, MAX_REPORT_BYTES, QUICK_REPORTS_DIR, NotebookFailed,
+                     NotebookResult, RunResult, external_urls, notebooks, offline_exporter,
+                     run_all, run_notebook)
+# TEMPORARY (issue 12, until the notebooks use intent.study): the names the notebooks and their
+# tests call as ``report.X`` (tests/test_notebooks.py: ENV_OUT, ENV_HEADLESS); they live in intent.study
+from ..study import (ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, StudyData, Run, start, load_data,  # noqa: F401
+                     headline_data, headline_labeling,
+                     headline_ablation, headline_per_bin, headline_sequence,
+                     headline_sequence_level, headline_ssl, headline_robot)
+
+__all__ = ["INTERACTIVE_NOTEBOOKS", "build_index", "read_headlines", "real_claims",
+           "REPORT_CODE_PATHS", "model_provenance", "rendered_commit", "staleness",
+           "CELL_TIMEOUT_S", "MAX_REPORT_BYTES", "QUICK_REPORTS_DIR", "NotebookFailed",
+           "NotebookResult", "RunResult", "external_urls", "notebooks", "offline_exporter",
+           "run_all", "run_notebook"]

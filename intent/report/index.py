@@ -1,0 +1,321 @@
+"""The landing page ``index.html``: the links to the reports, their headline numbers, the claims
+table, the paper beside this run, the claims on real recordings, and ``claims.json``."""
+from __future__ import annotations
+
+import datetime as _dt
+import html
+import json
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from ..config import REPORTS_DIR, git_commit, is_scenario, package_version
+from ..study import plots
+from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_by_side,
+                            verdict_counts)
+from ..study.run import _jsonable
+from .provenance import _cache_text, _models_html
+
+if TYPE_CHECKING:  # the runner imports this module: its result type is for the annotation only
+    from .runner import RunResult
+
+#: notebooks for JupyterLab only (widgets): not run by ``make reproduce``, named on the index
+INTERACTIVE_NOTEBOOKS = ("09-explore",)
+
+#: the landing page's style sheet
+INDEX_CSS = """body { font-family: sans-serif; max-width: 80em; margin: 1em auto; padding: 0 1em; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em 0; }
+td, th { border: 1px solid #bbb; padding: 0.3em 0.6em; vertical-align: top; text-align: left; }
+th { background: #eee; }
+td.yes { background: #d8f5d0; font-weight: bold; } td.no { background: #f9d0d0; font-weight: bold; }
+td.ni { background: #fbeec2; font-weight: bold; }
+td.na { background: #eee; } td.meta { color: #555; font-size: 0.85em; }
+tr.fail td { background: #fde; }
+.banner { border: 2px solid #d08a00; background: #fff4e5; padding: 0.6em 1em; }
+.failbanner { border: 3px solid red; background: #fdd; padding: 0.6em 1em; font-weight: bold; }
+"""
+
+
+def read_headlines(out_dir: Path | str = REPORTS_DIR) -> dict[str, dict]:
+    out = {}
+    for p in sorted(Path(out_dir).glob("[0-9][0-9]-*.json")):
+        try:
+            out[p.stem] = json.loads(p.read_text())
+        except Exception:
+            continue
+    return out
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.3f}"
+    if isinstance(v, list):
+        return ", ".join(_fmt(x) for x in v)
+    return html.escape(str(v))
+
+
+def _summary_text(h: dict) -> str:
+    """The headline's ``summary`` (a dict or a sentence); else its first scalar entries."""
+    summary = h.get("summary") if isinstance(h, dict) else None
+    if isinstance(summary, dict):
+        return "; ".join(f"{html.escape(str(k))}: {_fmt(v)}" for k, v in summary.items())
+    if summary:
+        return html.escape(str(summary))
+    scal = [(k, v) for k, v in (h or {}).items() if isinstance(v, (int, float, str))][:4]
+    return "; ".join(f"{html.escape(str(k))}: {_fmt(v)}" for k, v in scal)
+
+
+_VERDICT_CLASS = {"holds": "yes", "fails": "no", "not informative": "ni",
+                  "not available": "na"}
+
+
+def _claim_row(c: dict, heads: dict) -> str:
+    src = c.get("notebook") or ""
+    link = f'<a href="{src}.html">{src}</a>' if src in heads else html.escape(src)
+    diff = c.get("difference")
+    inside = c.get("paper_in_ci")
+    dtxt = "" if diff is None else f"{diff:+.3f}"
+    if c.get("ci"):
+        dtxt += (f"; CI {c['ci'][0]:.3f}-{c['ci'][1]:.3f}: paper "
+                 + ("inside" if inside else "outside"))
+    ctl = "<br>".join(
+        f"{html.escape(x['name'])}: {html.escape(x.get('text') or _fmt(x.get('measured')))} "
+        f"&rarr; rule {'holds' if x['rule_holds'] else 'fails'}"
+        for x in c.get("controls", []) if x.get("rule_holds") is not None) or "none computed"
+    v = c.get("verdict", "not available")
+    why = f'<br><span class="meta">{html.escape(c["why"])}</span>' if c.get("why") else ""
+    return (f'<tr><td>{html.escape(str(c["id"]))}</td><td>{html.escape(c["claim"])}</td>'
+            f'<td>{html.escape(c["measured_text"])}</td>'
+            f'<td>{html.escape(c["paper_text"])}</td><td class="meta">{html.escape(dtxt)}</td>'
+            f'<td class="meta">{ctl}</td><td class="{_VERDICT_CLASS.get(v, "na")}">'
+            f'{html.escape(v)}{why}</td><td class="meta">{html.escape(c["rule"])}</td>'
+            f'<td>{link}</td></tr>')
+
+
+def _disagreement_html(claims: list[dict], numbers: list[dict]) -> str:
+    """The index section "Where this study disagrees with the paper": every claim that fails or
+    is not informative, and every paper number outside our interval, with the explanation of
+    :data:`intent.study.claims.EXPLANATIONS` where one is known."""
+    items = []
+    for c in claims:
+        if c.get("verdict") in ("fails", "not informative"):
+            d = c.get("difference")
+            dt = "" if d is None else f" (measured - paper = {d:+.3f})"
+            items.append(f'<li><b>Claim {html.escape(str(c["id"]))}</b>, '
+                         f'{html.escape(c["verdict"])}: {html.escape(c["claim"])}. Measured '
+                         f'{html.escape(c["measured_text"])}{html.escape(dt)}; paper: '
+                         f'{html.escape(c["paper_text"])}. {html.escape(c.get("why") or "")} '
+                         f'<i>{html.escape(EXPLANATIONS.get(str(c["id"]), ""))}</i></li>')
+    outside = [n for n in numbers if n.get("inside") is False]
+    ntab = "".join(f'<tr><td>{html.escape(n["what"])}</td><td>{n["paper"]:.3f}</td>'
+                   f'<td>{n["measured"]:.3f}</td><td>{n["ci"][0]:.3f}-{n["ci"][1]:.3f}</td>'
+                   f'<td>{n["difference"]:+.3f}</td></tr>' for n in outside)
+    with_ci = sum(n.get("inside") is not None for n in numbers)
+    return f"""<h2 id="disagreement">Where this study disagrees with the paper</h2>
+<p>{len(items)} claims fail or are not informative; {len(outside)} of the {with_ci} paper numbers
+measured with an interval lie outside our 95% CI.</p>
+<ul>{''.join(items) or '<li>none</li>'}</ul>
+<table id="outside-ci"><tr><th>paper number</th><th>paper</th><th>measured</th><th>our 95% CI</th>
+<th>difference</th></tr>{ntab or '<tr><td colspan="5">none</td></tr>'}</table>"""
+
+
+REAL_NOTEBOOK = "08-real-recordings"
+
+
+def real_claims(plain: dict) -> tuple[list[dict], dict]:
+    """The position-only claims on the real places of :data:`REAL_NOTEBOOK`'s headline beside
+    the same claims on the simulated notebooks of this run (:func:`intent.study.claims.side_by_side`).
+    ``plain``: notebook -> headline. Returns ``(rows, real headline)``; no rows without places."""
+    real = plain.get(REAL_NOTEBOOK) or {}
+    places = {name: v.get("claims_headlines") or {}
+              for name, v in (real.get("places") or {}).items()}
+    if not places:
+        return [], real
+    sim = {k: v for k, v in plain.items() if k != REAL_NOTEBOOK}
+    return side_by_side(sim, places), real
+
+
+def _verdict_cell(row: dict) -> str:
+    v = row.get("verdict", "not available")
+    why = f'<br><span class="meta">{html.escape(row["why"])}</span>' if row.get("why") else ""
+    ctl = "<br>".join(
+        f"{html.escape(x['name'])}: {html.escape(x.get('text') or _fmt(x.get('measured')))} "
+        f"&rarr; rule {'holds' if x['rule_holds'] else 'fails'}"
+        for x in row.get("controls", []) if x.get("rule_holds") is not None) or "none computed"
+    return (f'<td>{html.escape(row.get("measured_text", ""))}<br><span class="meta">controls: '
+            f'{ctl}</span></td><td class="{_VERDICT_CLASS.get(v, "na")}">{html.escape(v)}{why}'
+            '</td>')
+
+
+def _real_claims_html(rows: list[dict], real: dict, heads: dict) -> str:
+    """The index section "on real recordings": one row per position-only claim, the simulated
+    verdict of this run beside the verdict on each real place, and the left-out places."""
+    link = (f'<a href="{REAL_NOTEBOOK}.html">{REAL_NOTEBOOK}</a>' if REAL_NOTEBOOK in heads
+            else REAL_NOTEBOOK)
+    head = f'<h2 id="real">The paper\'s position-only claims on real recordings ({link})</h2>'
+    left = "".join(f"<li>{html.escape(str(x.get('place')))} ({html.escape(str(x.get('recording')))})"
+                   f": {x.get('sequences')} sequences, {x.get('positives')} positive &mdash; "
+                   f"{html.escape(str(x.get('status')))}</li>" for x in real.get("left_out") or [])
+    left = f"<p>Places left out:</p><ul>{left}</ul>" if left else ""
+    if not rows:
+        why = real.get("skipped") or ("the report on real recordings was not part of this run"
+                                      if not real else "no place qualified")
+        return f'{head}<p id="real-claims-none">Not computed: {html.escape(str(why))}.</p>{left}'
+    places = list(rows[0]["places"])
+    counts = "; ".join(
+        f"{html.escape(n)}: {(real['places'][n].get('counts') or {}).get('sequences')} sequences, "
+        f"{(real['places'][n].get('counts') or {}).get('positives')} positive" for n in places)
+    th = "".join(f"<th>{html.escape(n)}: measured, controls</th><th>{html.escape(n)}: verdict</th>"
+                 for n in places)
+    body = "".join(
+        f'<tr><td>{html.escape(str(r["id"]))}</td><td>{html.escape(r["claim"])}</td>'
+        f'{_verdict_cell(r["simulated"])}'
+        + "".join(_verdict_cell(r["places"][n]) for n in places)
+        + f'<td class="meta">{html.escape(r["rule"])}</td></tr>' for r in rows)
+    return f"""{head}
+<p>The claims that need positions only, computed by the same rules and controls on people
+recorded in public places (no orientation: f1 distance and f3 position only; claim 1's positive
+control is the static models on f3 instead of f5). Places studied: {counts}. Beside each, the
+verdict of the simulated study of this run.</p>
+<table id="real-claims"><tr><th>#</th><th>claim of the paper</th><th>simulated: measured,
+controls</th><th>simulated: verdict</th>{th}<th>rule</th></tr>
+{body}
+</table>{left}"""
+
+
+def _report_rows(heads: dict, result: RunResult | None) -> list[str]:
+    """The rows of the reports table: a link, the headline numbers and the files of each report
+    (or why it failed / was not run), then the interactive notebooks."""
+    rows = []
+    names = [r.name for r in result.results] + result.not_run if result else sorted(heads)
+    for name in names:
+        r = next((x for x in (result.results if result else []) if x.name == name), None)
+        h = heads.get(name, {}).get("headline", {})
+        summ = _summary_text(h)
+        if r is not None and r.ok or (r is None and name in heads and result is None):
+            size = f"{r.html_bytes / 1e6:.2f} MB, {r.seconds:.0f} s" if r else ""
+            head = heads.get(name, {})
+            cache = _cache_text(head, None).lstrip("; ")
+            csvs = [t for t in head.get("tables") or [] if t.get("file")]
+            files = [f'<a href="{name}.json">headline JSON</a>']
+            if csvs:
+                files.append(f'{len(csvs)} tables as CSV: ' + ", ".join(
+                    f'<a href="{html.escape(t["file"])}">{t["number"]}</a>' for t in csvs))
+            rows.append(f'<tr><td><a href="{name}.html">{name}</a></td><td>{summ}</td>'
+                        f'<td class="meta">{"; ".join(files)}</td>'
+                        f'<td class="meta">{size}{"; " + cache if cache else ""}</td></tr>')
+        elif r is not None:
+            rows.append(f'<tr class="fail"><td>{name} (<a href="{name}.FAILED.html">failed run'
+                        f'</a>)</td><td>FAILED: {html.escape(r.error)}</td><td></td><td></td>'
+                        f'</tr>')
+        else:
+            rows.append(f'<tr class="fail"><td>{name}</td><td>not run (an earlier notebook '
+                        f'failed)</td><td></td><td></td></tr>')
+    for name in INTERACTIVE_NOTEBOOKS:
+        rows.append(f'<tr id="explorer"><td>{name} (interactive)</td><td>Not exported: sliders '
+                    f'for the decision threshold and the distance bins redraw precision, recall, '
+                    f'advance time and the per-bin AUROC grid from the cached predictions. Open '
+                    f'it with <code>make lab</code>, then <code>{name}.ipynb</code>, and run all '
+                    f'cells.</td><td></td><td></td></tr>')
+    return rows
+
+
+def _banners(params: dict, ok: bool) -> tuple[str, str]:
+    """The data banner (simulated or which recording) and the status lines (failed, quick)."""
+    simulated = is_scenario(params.get("DATA", "coffee")) if params else True
+    banner = ("All results are computed on SIMULATED data (intent.simulate): the paper's "
+              "recordings were never published." if simulated else
+              f"Results computed on the recording {html.escape(str(params.get('DATA')))}.")
+    status = ("" if ok else '<p class="failbanner">THIS RUN FAILED: the reports below are '
+              'incomplete; see the failed notebook.</p>')
+    if params.get("QUICK"):
+        status += ('<p class="failbanner" style="border-color:#d08a00;background:#fff4e5">QUICK '
+                   'MODE: small data, few folds and runs (a smoke test of the whole study); '
+                   'the claims below are indicative only. The full run: make reproduce.</p>')
+    return banner, status
+
+
+PAPER_FIG_CAPTION = ("Every number the paper reports (Table 2, the waiter days, the transfer "
+                     "to the information robot) against this run's value, with our 95% "
+                     "bootstrap intervals; on the dashed identity line the two agree.")
+
+
+def build_index(out_dir: Path | str, result: RunResult | None = None,
+                run: dict | None = None) -> Path:
+    """Write ``index.html`` (links, headline numbers, claims table) and ``claims.json``."""
+    out_dir = Path(out_dir)
+    heads = read_headlines(out_dir)
+    if result is not None:  # only the headlines of this run count
+        heads = {k: v for k, v in heads.items() if v.get("run_id") == result.run_id}
+    plain = {k: v.get("headline", {}) for k, v in heads.items()}
+    claims = evaluate_claims(plain)
+    numbers = paper_numbers(plain)
+    rclaims, real = real_claims(plain)
+    run = run or {"run_id": "?", "version": package_version(), "commit": git_commit(),
+                  "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")}
+    params = result.params if result else next(
+        ({k: v for k, v in h.get("params", {}).items() if k in ("DATA", "SEED", "QUICK")}
+         for h in heads.values()), {})
+    ok = result.ok if result else True
+    (out_dir / "claims.json").write_text(json.dumps(_jsonable(
+        {"run_id": run["run_id"], "params": params, "complete": ok, "claims": claims,
+         "verdicts": verdict_counts(claims), "paper_numbers": numbers,
+         "real_claims": rclaims}), indent=1))
+    rows = _report_rows(heads, result)
+    crow = [_claim_row(c, heads) for c in claims]
+    # the paper beside us: every number it reports against this run's
+    pfig = plots.paper_vs_ours_figure(plain)
+    paper_fig = "" if pfig is None else ('<h2 id="paper-vs-ours">The paper beside this run</h2>'
+                                         + plots.figure_html(pfig, PAPER_FIG_CAPTION, 1))
+    counts = verdict_counts(claims)
+    disagree = _disagreement_html(claims, numbers)
+    banner, status = _banners(params, ok)
+    timing = f"{result.seconds:.0f} s" if result else "?"
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>intent: study reports</title>
+<meta name="intent-commit" content="{html.escape(run['commit'])}">
+<style>
+{INDEX_CSS}</style></head><body>
+<h1>Self-supervised prediction of the intention to interact: reproduction reports</h1>
+<p>Abbate, Giusti, Schmuck, Celiktutan, Paolillo (2023), re-run by the <code>intent</code> package.</p>
+<div class="banner"><b>{banner}</b><br>
+Parameters: {', '.join(f'<code>{k}={html.escape(repr(v))}</code>' for k, v in params.items())};
+package intent {html.escape(run['version'])}, git commit <code>{html.escape(run['commit'])}</code>;
+run {html.escape(run['date'])} (id <code>{html.escape(run['run_id'])}</code>), {timing} in total.
+{_models_html(run.get('models')).replace('<li>', '<br>').replace('</li>', '')}</div>
+<p class="failbanner" id="commit-warning" style="border-color:#d08a00;background:#fff4e5">
+Rendered from git commit <code>{html.escape(run['commit'])}</code>. This page is static: if the
+code has changed since (<code>python -m intent.report --check</code> compares this commit with
+your checkout and lists the changed files; <code>git rev-parse --short HEAD</code> shows yours),
+these reports are older than the code: run <code>make reproduce</code>.</p>
+{status}
+<h2>Claims of the paper, checked on this run</h2>
+<p id="verdict-counts">{len(claims)} claims: {', '.join(f'<b>{n}</b> {html.escape(v)}'
+                                                     for v, n in counts.items())}.
+A claim <b>holds</b> only if its rule holds on this study's numbers <i>and fails on every
+control</i> (random scores, time since the sequence began, distance alone: numbers that could
+have produced the result by accident, computed from the same samples and folds); when a
+control passes too, the claim is <b>not informative</b>. "About X" is two-sided. Every value
+is read from the headline JSON that the notebooks write in their last cell
+(<a href="claims.json">claims.json</a> holds this table); the paper's values come from
+<code>intent.study.paper</code>, the rules and tolerances from
+<code>intent.study.claims</code>.</p>
+<table id="claims"><tr><th>#</th><th>claim of the paper</th><th>measured in this run</th>
+<th>paper</th><th>difference; paper in our 95% CI</th><th>controls (rule on each)</th>
+<th>verdict</th><th>rule</th><th>report</th></tr>
+{''.join(crow)}
+</table>
+{paper_fig}
+{_real_claims_html(rclaims, real, heads)}
+{disagree}
+<h2>Reports</h2>
+<table id="reports"><tr><th>report</th><th>headline numbers</th><th>data files</th>
+<th>size, runtime, cache</th></tr>
+{''.join(rows)}
+</table>
+</body></html>
+"""
+    tmp = out_dir / "index.html.tmp"
+    tmp.write_text(page)
+    os.replace(tmp, out_dir / "index.html")
+    return out_dir / "index.html"

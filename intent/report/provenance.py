@@ -1,0 +1,149 @@
+"""Where a report comes from: the commit it was rendered from and whether the code changed
+since (:func:`staleness`), the models it used (:func:`model_provenance`), and the header lines
+that say so."""
+from __future__ import annotations
+
+import html
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from ..config import QUICK_MODEL_PARAMS, REPORTS_DIR, ROOT, git_head
+from ..features import FEATURE_SETS
+from ..models import _make_net, make_model, n_parameters
+from ..study import paper
+
+
+#: the code a report depends on: a change here since the render commit makes reports stale
+REPORT_CODE_PATHS = ("intent", "notebooks", "environment/requirements.txt")
+
+
+def rendered_commit(out_dir: Path | str = REPORTS_DIR) -> str | None:
+    """The commit the reports in ``out_dir`` were rendered from, as recorded in their
+    ``index.html`` (``<meta name="intent-commit">``; ``+dirty`` kept), None without one."""
+    try:
+        page = (Path(out_dir) / "index.html").read_text()
+    except FileNotFoundError:
+        return None
+    m = (re.search(r'<meta name="intent-commit" content="([^"]*)"', page)
+         or re.search(r"git commit <code>([^<]*)</code>", page))   # indexes before the meta tag
+    return html.unescape(m.group(1)) if m else None
+
+
+def staleness(out_dir: Path | str = REPORTS_DIR) -> dict:
+    """Are the reports in ``out_dir`` older than the code? ``rendered`` (commit of the index),
+    ``head`` (current HEAD), ``dirty_render`` (rendered from a modified tree), ``changed``
+    (files of :data:`REPORT_CODE_PATHS` that differ between the render commit and the working
+    tree: ``git diff --name-only``), ``stale`` (True when anything changed, the render was dirty
+    or the commit is unknown) and ``message`` (what to do)."""
+    rendered = rendered_commit(out_dir)
+    head = git_head()
+    out = {"rendered": rendered, "head": head, "dirty_render": False, "changed": [],
+           "stale": True}
+    if rendered is None:
+        out["message"] = (f"{Path(out_dir) / 'index.html'} records no render commit: "
+                          f"re-render with make reproduce")
+        return out
+    commit = rendered.split("+")[0]
+    out["dirty_render"] = rendered.endswith("+dirty")
+    try:
+        diff = subprocess.run(["git", "diff", "--name-only", commit, "--", *REPORT_CODE_PATHS],
+                              cwd=ROOT, text=True, capture_output=True, timeout=30, check=True)
+        out["changed"] = [f for f in diff.stdout.splitlines() if f.strip()]
+    except Exception as e:
+        out["message"] = f"cannot compare render commit {commit} with the code: {e}"
+        return out
+    out["stale"] = bool(out["changed"]) or out["dirty_render"]
+    if out["stale"]:
+        what = (f"{len(out['changed'])} code file(s) changed since" if out["changed"]
+                else "rendered from a modified working tree at")
+        out["message"] = (f"the reports in {out_dir} are older than the code: {what} their "
+                          f"render commit {rendered} (HEAD {head}): run make reproduce")
+    else:
+        out["message"] = (f"the reports in {out_dir} were rendered from {rendered}; the code "
+                          f"(intent/, notebooks/, requirements) is unchanged since (HEAD {head})")
+    return out
+
+
+def model_provenance(quick: bool = False, seed: int = 0,
+                     feature_sets: tuple = ("f1", "f5", "f6")) -> dict:
+    """The MLP and LSTM this run uses beside the paper's (sec. 3.3): the hyperparameters read
+    off the estimators of :func:`intent.models.make_model` (with :data:`QUICK_MODEL_PARAMS` in
+    quick mode) and their trainable parameters counted on built models, per feature set:
+    the MLP fitted briefly on random rows of that width (``coefs_`` + ``intercepts_``), the
+    LSTM's torch module (:func:`intent.models.n_parameters`)."""
+    def params(name):
+        return (QUICK_MODEL_PARAMS.get(name) or {}) if quick else {}
+
+    mlp = make_model("mlp", seed=seed, **params("mlp"))
+    lstm = make_model("lstm", seed=seed, **params("lstm"))
+    mp = mlp.estimator.get_params()
+    lp = lstm.get_params()
+    rng = np.random.default_rng(seed)
+    counts = {"mlp": {}, "lstm": {}}
+    for fs in feature_sets:
+        k = len(FEATURE_SETS[fs].columns)
+        X = rng.normal(size=(300, k))
+        y = (X[:, 0] + rng.normal(size=300) > 0).astype(int)
+        fitted = make_model("mlp", seed=seed, max_iter=2).fit(X, y)
+        clf = fitted.pipeline_.named_steps["clf"]
+        counts["mlp"][fs] = int(sum(c.size for c in clf.coefs_)
+                                + sum(b.size for b in clf.intercepts_))
+        counts["lstm"][fs] = n_parameters(_make_net(k, lp["hidden_size"], lp["num_layers"]))
+    sizes = mp["hidden_layer_sizes"]
+    return {
+        "mlp": {"ours": f"{len(sizes)} hidden layers x {'/'.join(map(str, sizes))} "
+                        f"{mp['activation']} units; {mp['solver']} lr {mp['learning_rate_init']:g}, batch "
+                        f"{mp['batch_size']}, stops after {mp['n_iter_no_change']} epochs "
+                        f"without a gain on {mp['validation_fraction']:.0%} validation rows "
+                        f"(bound {mp['max_iter']})",
+                "paper": "2 hidden layers x 30 sigmoid units",
+                "parameters": counts["mlp"]},
+        "lstm": {"ours": f"{lp['num_layers']} LSTM layers x {lp['hidden_size']} units + linear "
+                         f"read-out; Adam (intent.models) lr {lp['lr']:g}, batch {lp['batch_size']} sequences, "
+                         f"stops after {lp['patience']} epochs without a gain on "
+                         f"{lp['val_fraction']:.0%} validation sequences (bound "
+                         f"{lp['max_epochs']})",
+                 "paper": "2 LSTM cells x 10-d hidden state",
+                 "parameters": counts["lstm"]},
+        "paper_parameters": paper.MODEL_PARAMETERS_APPROX,
+    }
+
+
+def _models_html(models: dict | None) -> str:
+    if not models:
+        return ""
+    rows = []
+    for key, label in (("mlp", "MLP"), ("lstm", "LSTM")):
+        m = models.get(key) or {}
+        n = ", ".join(f"{v} on {fs}" for fs, v in (m.get("parameters") or {}).items())
+        rows.append(f"<b>{label}</b>: {html.escape(m.get('ours', '?'))}; {html.escape(n)} "
+                    f"trainable parameters (paper: {html.escape(m.get('paper', '?'))}, about "
+                    f"{models.get('paper_parameters')})")
+    return "<li>models: " + "<br>".join(rows) + "</li>"
+
+
+def _cache_text(headline: dict | None, seconds: float | None) -> str:
+    c = (headline or {}).get("cache") or {}
+    run_s = f"rendered in {seconds:.0f} s" if seconds is not None else ""
+    if not c:
+        return run_s
+    fits = c.get("fits_cached", 0) + c.get("fits_run", 0)
+    # counted: the fits of intent.evaluate (not the online predictor's fit_cached retraining)
+    if fits == 0:
+        how = "no cross-validation fits"
+    elif c.get("fits_run", 0) == 0:
+        how = (f"<b>all {fits} cross-validation fits loaded from the cache</b> (.cache/, "
+               f"results of an earlier run)")
+    elif c.get("fits_cached", 0) == 0:
+        how = f"all {fits} cross-validation fits run now"
+    else:
+        how = (f"{c['fits_cached']} of {fits} cross-validation fits loaded from the cache, "
+               f"{c['fits_run']} run now")
+    data = c.get("data_cached", 0) + c.get("data_built", 0)
+    dtxt = (f"; data: {c.get('data_cached', 0)} of {data} data sets from the cache"
+            if data else "")
+    return f"{run_s}; {how}{dtxt}"
+

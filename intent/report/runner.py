@@ -1,0 +1,391 @@
+"""Run the study's notebooks headlessly and publish them as self-contained HTML reports.
+
+Command line (called by ``make reproduce``)::
+
+    python -m intent.report --data coffee --seed 0 [--quick] [--out reports] [--only 02 03]
+
+runs every ``notebooks/NN-topic.ipynb`` in order with papermill (kernel ``python3``), injects the
+parameters ``DATA`` / ``SEED`` / ``QUICK``, and exports each executed notebook to
+``reports/NN-topic.html`` (figures embedded as PNG, code cells hidden, a header stating what the
+data are, the parameters, the seed, the package version / git commit and the run date).  Every
+notebook's last cell writes its headline numbers to ``reports/NN-topic.json``
+(:meth:`intent.study.Run.finish`); from those :func:`build_index` computes the claims table of
+``reports/index.html`` (see :mod:`intent.study.claims`, the list of the paper's claims and the rule that
+decides whether each holds).
+
+Failure policy: a cell error stops the run with the notebook and the cell named, exit status 1.
+Nothing that looks complete is left behind: reports are written to a temporary name and renamed
+on success; on failure the failed notebook's report and JSON are removed (its executed notebook is
+kept as ``NN-topic.FAILED.html`` for diagnosis), so are those of the notebooks not run, and the
+index page states the run failed.
+
+The notebooks' side (``start`` ... ``finish``) is :mod:`intent.study.run`; the landing page is
+:mod:`intent.report.index`, the command line :mod:`intent.report.__main__`.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import html
+import json
+import os
+import re
+import time
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import nbformat
+
+from ..config import (CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit, is_scenario,
+                      package_version)
+from ..progress import progress_enabled
+from ..study import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, describe_data
+from .index import INTERACTIVE_NOTEBOOKS, build_index
+from .provenance import _cache_text, _models_html, model_provenance
+
+
+#: where quick runs go (git-ignored: a .gitignore is written into it)
+QUICK_REPORTS_DIR = REPORTS_DIR / "quick"
+#: each HTML report must stay below this size
+MAX_REPORT_BYTES = 5 * 1024 * 1024
+#: cell timeout for papermill (s): generous, a stuck cell still ends the run
+CELL_TIMEOUT_S = 3600
+
+def notebooks(nb_dir: Path = NOTEBOOKS_DIR) -> list[Path]:
+    """The study's notebooks, ``NN-topic.ipynb``, in order (without
+    :data:`INTERACTIVE_NOTEBOOKS`)."""
+    return sorted(p for p in Path(nb_dir).glob("[0-9][0-9]-*.ipynb")
+                  if not p.name.endswith(".FAILED.ipynb")
+                  and p.stem not in INTERACTIVE_NOTEBOOKS)
+
+
+class NotebookFailed(RuntimeError):
+    def __init__(self, notebook: str, cell: int | None, message: str):
+        self.notebook, self.cell = notebook, cell
+        super().__init__(message)
+
+
+@dataclass
+class NotebookResult:
+    name: str
+    ok: bool
+    seconds: float
+    html: Path | None = None
+    json: Path | None = None
+    html_bytes: int = 0
+    error: str = ""
+    warnings: list = field(default_factory=list)
+
+
+@dataclass
+class RunResult:
+    run_id: str
+    params: dict
+    out_dir: Path
+    results: list = field(default_factory=list)
+    started: str = ""
+    seconds: float = 0.0
+    not_run: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return all(r.ok for r in self.results) and not self.not_run
+
+
+def _header_html(name: str, params: dict, headline: dict | None, run: dict,
+                 seconds: float | None = None) -> str:
+    """The header every report starts with."""
+    sources = (headline or {}).get("sources") or []
+    data = params.get("DATA", "coffee")
+    lines = []
+    if sources:
+        for s in sources:
+            kind = "SIMULATED" if s.get("simulated") else "RECORDED"
+            src = str(s.get("source") or s["spec"])
+            if src.upper().startswith(kind):
+                src = src[len(kind):].strip()
+            lines.append(f"<b>{kind}</b> data: {html.escape(src)}"
+                         f" &mdash; {s.get('n_sequences')} sequences ({s.get('n_positive')} "
+                         f"interacting), {s.get('n_samples')} samples at {s.get('rate_hz'):g} Hz; "
+                         f"labels: {html.escape(str(s.get('labeller')))}")
+    else:
+        lines.append(html.escape(describe_data(data)))
+    simulated = all(s.get("simulated") for s in sources) if sources else is_scenario(data)
+    banner = ("These results are computed on SIMULATED data (intent.simulate), not on the "
+              "paper's recordings." if simulated else
+              "These results are computed on RECORDINGS of people (not simulated).")
+    nb_params = (headline or {}).get("params") or {}
+    shown = {**nb_params, **params}
+    ptxt = ", ".join(f"<code>{html.escape(k)}={html.escape(repr(v))}</code>"
+                     for k, v in shown.items())
+    settings = (headline or {}).get("settings") or {}
+    if settings:
+        ptxt += "; protocol: " + ", ".join(f"<code>{html.escape(k)}={html.escape(repr(v))}</code>"
+                                           for k, v in settings.items())
+    color = "#fff4e5" if simulated else "#e8f4ff"
+    notes = "".join(f"<li>{html.escape(n)}</li>" for n in (headline or {}).get("notes") or [])
+    return f"""<div class="intent-header" style="border:2px solid #d08a00;background:{color};
+padding:0.6em 1em;margin:0.5em 0 1em 0;font-family:sans-serif;font-size:0.95em">
+<div style="font-size:1.1em;font-weight:bold">{html.escape(name)} &mdash; {banner}</div>
+<ul style="margin:0.3em 0">{''.join(f'<li>{l}</li>' for l in lines)}
+<li>parameters: {ptxt}; seed <b>{html.escape(str(params.get('SEED')))}</b>;
+quick mode: <b>{'yes' if params.get('QUICK') else 'no'}</b></li>
+<li>package intent {html.escape(run['version'])}, git commit <code>{html.escape(run['commit'])}</code>,
+run {html.escape(run['date'])} (run id <code>{html.escape(run['run_id'])}</code>);
+{_cache_text(headline, seconds)}</li>{_models_html(run.get('models'))}{notes}
+</ul>
+<div><a href="index.html">&larr; all reports and the claims table</a></div></div>"""
+
+
+def _source_cell_number(nb_path: Path, source: str) -> int | None:
+    """1-based position, in the committed notebook, of the cell with this source."""
+    nb = nbformat.read(str(nb_path), as_version=4)
+    for i, c in enumerate(nb.cells, start=1):
+        if c.source.strip() == (source or "").strip():
+            return i
+    return None
+
+
+#: the lab template without what it would fetch from a CDN: require.js (no widget or JS output
+#: in the reports needs it), MathJax (no notebook uses LaTeX), mermaid (no diagrams) and the
+#: ipywidgets embedder (widgets are not exported: 09-explore is for JupyterLab)
+OFFLINE_TEMPLATE = """{%- extends 'index.html.j2' -%}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
+{%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
+{%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+{% block jupyter_widgets %}{% endblock jupyter_widgets %}
+"""
+
+
+def offline_exporter():
+    """nbconvert's ``HTMLExporter`` (lab template) whose pages reference no external URL:
+    figures are embedded as data URIs, the CSS is inlined, and the template blocks that load
+    require.js, MathJax, mermaid and the widget embedder from a CDN are emptied
+    (:data:`OFFLINE_TEMPLATE`). Math in markdown would then show as its TeX source."""
+    from jinja2 import DictLoader
+    from nbconvert import HTMLExporter
+
+    return HTMLExporter(template_name="lab", template_file="intent_offline.html.j2",
+                        extra_loaders=[DictLoader({"intent_offline.html.j2": OFFLINE_TEMPLATE})],
+                        embed_images=True)
+
+
+def external_urls(page: str) -> list[str]:
+    """The external URLs a page would fetch: ``http(s)://`` or protocol-relative ``//`` in a
+    ``src``/``href`` attribute, a CSS ``url(...)`` or ``@import`` (links inside CSS comments
+    and plain text are not requests)."""
+    page = re.sub(r"/\*.*?\*/", "", page, flags=re.S)   # CSS comments
+    pats = (r"""\b(?:src|href)\s*=\s*["']?\s*((?:https?:)?//[^"'\s>]+)""",
+            r"""url\(\s*["']?\s*((?:https?:)?//[^"')\s]+)""",
+            r"""@import\s+["']((?:https?:)?//[^"']+)""",
+            r"""\bimport\s*\(?\s*["']((?:https?:)?//[^"']+)""")
+    out = []
+    for pat in pats:
+        out += re.findall(pat, page, flags=re.I)
+    return sorted(set(out))
+
+
+def _export_html(nb, header: str) -> str:
+    """Executed notebook -> self-contained HTML without code input, figures embedded."""
+    nb = nbformat.from_dict(nb)
+    warnings = []
+    for c in nb.cells:
+        if c.cell_type == "code":
+            keep = []
+            for o in c.get("outputs", []):
+                if o.get("output_type") == "stream" and o.get("name") == "stderr":
+                    warnings.append(o.get("text", ""))
+                    continue
+                keep.append(o)
+            c["outputs"] = keep
+    nb.cells.insert(0, nbformat.v4.new_markdown_cell(header))
+    exporter = offline_exporter()
+    exporter.exclude_input = True
+    exporter.exclude_input_prompt = True
+    exporter.exclude_output_prompt = True
+    body, _ = exporter.from_notebook_node(nb)
+    return body, warnings
+
+
+def _table_files(out_dir: Path, name: str) -> list[Path]:
+    """The CSV tables of report ``name`` (:meth:`Run.table`)."""
+    return sorted((Path(out_dir) / name).glob("table-*.csv"))
+
+
+def _remove(*paths: Path) -> None:
+    for p in paths:
+        try:
+            p.unlink()
+        except FileNotFoundError:
+            pass
+
+
+#: papermill's tqdm bar over the cells of each notebook (the fit grid is cells of 02-06): set
+#: by `run_all` from the runner's own terminal before the kernels' environment is set.
+_CELL_PROGRESS = False
+
+
+def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
+                 timeout: int = CELL_TIMEOUT_S) -> NotebookResult:
+    """Execute one notebook and export it; raises nothing, returns the result."""
+    import papermill as pm
+    from papermill.exceptions import PapermillExecutionError
+
+    name = nb_path.stem
+    html_path, json_path = out_dir / f"{name}.html", out_dir / f"{name}.json"
+    failed_html = out_dir / f"{name}.FAILED.html"
+    work = CACHE_DIR / "report-work" / hashlib.sha1(str(out_dir.resolve()).encode()).hexdigest()[:8]
+    work.mkdir(parents=True, exist_ok=True)
+    executed = work / f"{name}.ipynb"
+    # stale outputs of this notebook never survive a new attempt
+    _remove(json_path, failed_html, executed, *_table_files(out_dir, name))
+    t0 = time.perf_counter()
+    try:
+        pm.execute_notebook(str(nb_path), str(executed), parameters=params, kernel_name="python3",
+                            progress_bar=_CELL_PROGRESS, cwd=str(nb_path.parent),
+                            request_save_on_cell_execute=False, execution_timeout=timeout,
+                            # the kernel's own log (e.g. ipykernel's TCP notice) off the console
+                            extra_arguments=["--IPKernelApp.log_level=CRITICAL"])
+        error = None
+    except PapermillExecutionError as e:
+        cell = _source_cell_number(nb_path, e.source)
+        first = (e.source or "").strip().splitlines()[:1]
+        error = (f"notebook {nb_path.name} failed in cell {cell if cell else '?'}"
+                 f" ({first[0][:80] if first else ''!r}): {e.ename}: {e.evalue}")
+        err_cell = cell
+    except Exception as e:  # kernel died, timeout, bad notebook...
+        error = f"notebook {nb_path.name} could not be executed: {type(e).__name__}: {e}"
+        err_cell = None
+    seconds = time.perf_counter() - t0
+    headline = None
+    if error is None:
+        try:
+            headline = json.loads(json_path.read_text())
+            if headline.get("run_id") != run["run_id"]:
+                error = (f"notebook {nb_path.name}: its last cell did not write the headline "
+                         f"JSON of this run ({json_path.name} has run id "
+                         f"{headline.get('run_id')!r}); end it with run.finish(...)")
+        except FileNotFoundError:
+            error = (f"notebook {nb_path.name} ran but wrote no headline JSON {json_path.name}: "
+                     f"its last cell must call run.finish(...)")
+        err_cell = None
+    if error is not None:
+        _remove(html_path, json_path, *_table_files(out_dir, name))
+        if executed.exists():  # keep the executed notebook, clearly marked, for diagnosis
+            try:
+                nb = nbformat.read(str(executed), as_version=4)
+                body, _ = _export_html(nb, f'<div style="background:#fdd;border:3px solid red;'
+                                           f'padding:1em;font-size:1.2em"><b>FAILED</b>: '
+                                           f'{html.escape(error)}</div>')
+                failed_html.write_text(body)
+            except Exception:
+                pass
+        return NotebookResult(name, False, seconds, error=error)
+    nb = nbformat.read(str(executed), as_version=4)
+    body, warnings = _export_html(nb, _header_html(name, params, headline, run, seconds))
+    size = len(body.encode())
+    if size > MAX_REPORT_BYTES:
+        _remove(html_path, json_path)
+        return NotebookResult(name, False, seconds, error=(
+            f"report {name}.html would be {size / 1e6:.1f} MB, over the 5 MB limit: lower the "
+            f"figure dpi or plot fewer points"))
+    tmp = html_path.with_suffix(".html.tmp")
+    tmp.write_text(body)
+    os.replace(tmp, html_path)
+    return NotebookResult(name, True, seconds, html=html_path, json=json_path, html_bytes=size,
+                          warnings=[w for w in warnings if w.strip()])
+
+
+def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
+            out_dir: Path | str = REPORTS_DIR, only: list[str] | None = None,
+            nb_dir: Path | str = NOTEBOOKS_DIR, keep_going: bool = False,
+            extra_params: dict | None = None, echo=print) -> RunResult:
+    """Run the notebooks in order, export them, then write ``index.html``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if out_dir.resolve() == QUICK_REPORTS_DIR.resolve():
+        (out_dir / ".gitignore").write_text("# quick-mode reports are not committed\n*\n")
+    if not is_scenario(data):  # the kernels run in notebooks/: pass recordings by absolute path
+        path = Path(str(data)).expanduser()
+        if not path.exists():
+            raise SystemExit(f"DATA={data!r} is neither a simulator scenario ({', '.join(SCENARIOS)})"
+                             f" nor an existing recording file (.parquet, .csv, Kinect .json)")
+        data = str(path.resolve())
+    params = {"DATA": str(data), "SEED": int(seed), "QUICK": bool(quick), **(extra_params or {})}
+    run_id = _dt.datetime.now().strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:6]
+    run = {"run_id": run_id, "version": package_version(), "commit": git_commit(),
+           "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+           "models": model_provenance(bool(quick), int(seed))}
+    # the kernels inherit this environment (set for the run only, restored afterwards)
+    kernel_env = {ENV_OUT: str(out_dir.resolve()), ENV_RUN_ID: run_id, ENV_HEADLESS: "1",
+                  "TQDM_DISABLE": "1",  # no progress bars in executed notebooks
+                  # inline figures (MPLBACKEND=Agg would silently drop them)
+                  "MPLBACKEND": "module://matplotlib_inline.backend_inline",
+                  "PYTHONWARNINGS": os.environ.get("PYTHONWARNINGS",
+                                                   "ignore::DeprecationWarning")}
+    global _CELL_PROGRESS
+    _CELL_PROGRESS = progress_enabled()   # terminal only: not CI, not redirected, not papermill
+    saved = {k: os.environ.get(k) for k in kernel_env}
+    os.environ.update(kernel_env)
+    try:
+        return _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo) -> RunResult:
+    nbs = notebooks(Path(nb_dir))
+    if only:
+        nbs = [p for p in nbs if any(p.stem == o or p.stem.startswith(o) for o in only)]
+    if not nbs:
+        raise SystemExit(f"no notebooks NN-*.ipynb found in {nb_dir}")
+    result = RunResult(run_id=run_id, params=params, out_dir=out_dir,
+                       started=run["date"])
+    _remove(out_dir / "index.html")  # no index of a previous run while this one is under way
+    t0 = time.perf_counter()
+    try:
+        _run_loop(nbs, out_dir, params, run, result, keep_going, echo)
+    except BaseException:  # interrupted (Ctrl-C, kill): the index says the run is incomplete
+        done = {r.name for r in result.results}
+        for nb in nbs:
+            if nb.stem not in done and nb.stem not in result.not_run:
+                result.not_run.append(nb.stem)
+                _remove(out_dir / f"{nb.stem}.html", out_dir / f"{nb.stem}.json",
+                        *_table_files(out_dir, nb.stem))
+        result.seconds = time.perf_counter() - t0
+        build_index(out_dir, result, run)
+        raise
+    result.seconds = time.perf_counter() - t0
+    build_index(out_dir, result, run)
+    return result
+
+
+def _run_loop(nbs, out_dir, params, run, result, keep_going, echo):
+    failed = False
+    for i, nb in enumerate(nbs, start=1):
+        if failed and not keep_going:
+            result.not_run.append(nb.stem)
+            _remove(out_dir / f"{nb.stem}.html", out_dir / f"{nb.stem}.json",
+                    *_table_files(out_dir, nb.stem))
+            continue
+        if echo is print:
+            echo(f"[{i}/{len(nbs)}] {nb.name} ...", flush=True)
+        r = run_notebook(nb, out_dir, params, run)
+        result.results.append(r)
+        if echo is print:
+            echo(f"[{i}/{len(nbs)}] {nb.stem}: {'ok' if r.ok else 'FAILED'} in {r.seconds:.1f} s"
+                 + (f", {r.html_bytes / 1e6:.2f} MB" if r.ok else ""))
+            for w in r.warnings:
+                echo("    stderr: " + " | ".join(w.strip().splitlines()[-2:])[:300])
+            if not r.ok:
+                echo("    " + r.error)
+        failed = failed or not r.ok
+
+
+# --------------------------------------------------------------------------------------------
+# the landing page

@@ -1,0 +1,40 @@
+"""The study: what the notebooks call, one call per figure or table.
+
+``run``          :func:`start` / :class:`Run`: a notebook's parameters, data, protocol sizes, models,
+                 tables and headline JSON
+``data``         :class:`StudyData` (an :class:`intent.dataset.Dataset` with its spec, truth and
+                 events) and :func:`load_data` (cached on disk)
+``headlines``    results -> the plain dict a notebook's last cell writes
+``experiments``  the controls beside every result, label quality, sensitivity, robot studies
+``claims``       the paper's claims checked on the headlines (and on controls)
+``paper``        every number the paper reports
+``plots``        figures and tables by topic
+``realdata``     the position-only study on real pedestrian recordings (report 08)
+``explore``      the operating-point explorer (notebook 09, JupyterLab)
+
+In a notebook::
+
+    from intent import study
+    run = study.start("02-feature-ablation", globals())
+    data = run.load(DATA)
+"""
+from __future__ import annotations
+
+from .data import (StudyData, load_data, describe_data, resolve_n_sequences, cache_stats)
+from .experiments import (operating_point, sequence_block, control_predictions, sequence_study,
+                          controls_sequence_table, grouping_comparison, velocity_tests,
+                          ssl_controls, label_quality, label_quality_table, length_cue,
+                          NEAR_MACHINE_WORLD, CLOSE_SWITCH_RATE_HZ, label_noise_sensitivity,
+                          robot_study, robot_controls_table)
+from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
+                        headline_sequence, headline_sequence_level, headline_ssl, headline_robot)
+from .run import (Run, start, ENV_OUT, ENV_RUN_ID, ENV_HEADLESS)
+
+__all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "cache_stats", "Run",
+           "start", "ENV_OUT", "ENV_RUN_ID", "ENV_HEADLESS", "headline_data", "headline_labeling",
+           "headline_ablation", "headline_per_bin", "headline_sequence", "headline_sequence_level",
+           "headline_ssl", "headline_robot", "operating_point", "sequence_block",
+           "control_predictions", "sequence_study", "controls_sequence_table",
+           "grouping_comparison", "velocity_tests", "ssl_controls", "label_quality",
+           "label_quality_table", "length_cue", "NEAR_MACHINE_WORLD", "CLOSE_SWITCH_RATE_HZ",
+           "label_noise_sensitivity", "robot_study", "robot_controls_table"]

@@ -1,0 +1,41 @@
+"""Figures and tables of the study's notebooks, one function per figure or table (no computation
+that the evaluation functions do not already provide), by topic:
+
+``figures``        style, numbered figures with captions and alt text, colours
+``data``           00-data and 01-labeling: the data, the self-labels against the truth
+``ablation``       02 and 03: the feature ablation, the distance bins, the training curves
+``sequence``       04 (and 06's transfer): thresholded sequence metrics, calibration
+``ssl``            05 and 06: the self-supervised days, the waiter days
+``paper_vs_ours``  the landing page's figure: every number of the paper beside this run's
+
+Every figure function returns the :class:`matplotlib.figure.Figure` (shown inline by the
+notebook) and accepts ``None`` where a recording lacks what it needs, drawing a short note
+instead of failing. PNG at modest dpi keeps each HTML report well under 5 MB.
+"""
+from __future__ import annotations
+
+from .figures import (LABEL_NAMES, FIG_DPI, OKABE_ITO, METRIC_LABELS, model_label,
+                      MOVING_SPEED_M_S, setup, describe_figure, figure_html, figure)
+from .data import (walking_comparison, data_summary, compare_sizes, per_day_table, trajectory_map,
+                   distributions, example_sequences, true_intents, labeling_timeline, label_report,
+                   label_agreement, label_agreement_summary)
+from .ablation import (MODEL_ORDER, ENGAGEMENT_SET, positive_rate, auroc_table, pooled_bars,
+                       controls_table, per_bin_grid, per_bin_counts, per_bin_auroc_table,
+                       best_vs_paper_choice, training_curves, stopping_table)
+from .sequence import (paper_transfer_point, sequence_level, operating_points,
+                       cross_fitted_calibration, reliability)
+from .ssl import (ssl_boxplots, ssl_table, ssl_day_counts, ssl_controls_table, velocity_table,
+                  waiter_curve, waiter_table)
+from .paper_vs_ours import (paper_vs_ours_figure, side_by_side)
+
+__all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label",
+           "MOVING_SPEED_M_S", "setup", "describe_figure", "figure_html", "figure",
+           "walking_comparison", "data_summary", "compare_sizes", "per_day_table",
+           "trajectory_map", "distributions", "example_sequences", "true_intents",
+           "labeling_timeline", "label_report", "label_agreement", "label_agreement_summary",
+           "MODEL_ORDER", "ENGAGEMENT_SET", "positive_rate", "auroc_table", "pooled_bars",
+           "controls_table", "per_bin_grid", "per_bin_counts", "per_bin_auroc_table",
+           "best_vs_paper_choice", "training_curves", "stopping_table", "paper_transfer_point",
+           "sequence_level", "operating_points", "cross_fitted_calibration", "reliability",
+           "ssl_boxplots", "ssl_table", "ssl_day_counts", "ssl_controls_table", "velocity_table",
+           "waiter_curve", "waiter_table", "paper_vs_ours_figure", "side_by_side"]
