@@ -22,7 +22,7 @@ import pandas as pd
 from .online import (IntentionPredictor, ReactionPolicy, busy_window, engagement_summary,
                      engagement_table, replay, ssl_over_days)
 from .models.operating import DEFAULT_RULE, calibrate_and_choose, validation_split
-from .plots import OKABE_ITO
+from .study.plots import OKABE_ITO
 
 __all__ = ["train_deployment_model", "scene", "plot_timeline", "info_traces", "ssl_runs",
            "ssl_spread", "QUICK_CAPS", "settings", "split_days", "ssl_labeller", "ssl_tracks",
@@ -459,7 +459,7 @@ def load(spec: str, *, seed: int = 0, n_sequences: int | None = None):
     seed and size already, so report 07 loads it instead of simulating it again. Returns a
     `intent.dataset.Dataset`."""
     from .dataset import Dataset
-    from .report import load_data
+    from .study.data import load_data
 
     sd = load_data(spec, seed=seed, n_sequences=n_sequences)
     return Dataset(str(spec), sd.labelled, sd.tracks, sd.simulated, sd.simulation)
