@@ -242,6 +242,117 @@ class Tracked:
     report: dict
 
 
+def _frame_clock(traj: Trajectories, day, start_frame, n_days: int, noise: TrackerNoise, rng):
+    """Per row its day's frame, the day, and the frame's global index; per frame the timestamp
+    jitter (s) and whether the tracker dropped it."""
+    dt = traj.dt
+    frame = start_frame[traj.agent] + traj.step.astype(np.int64)
+    d = day[traj.agent]
+    n_frames = np.zeros(n_days, np.int64)
+    np.maximum.at(n_frames, d, frame + 1)
+    off = np.r_[0, np.cumsum(n_frames)[:-1]]
+    g = off[d] + frame
+    total = int(n_frames.sum())
+    on = noise.enabled
+    jit = (np.clip(rng.normal(0, noise.timestamp_jitter_s, total), -0.4 * dt, 0.4 * dt)
+           if on else np.zeros(total))
+    drop_frame = (rng.random(total) < noise.frame_drop_prob) if on else np.zeros(total, bool)
+    return frame, d, g, jit, drop_frame
+
+
+def _hazards(traj: Trajectories, g, visible, row_end, rng_true, sensor: Sensor,
+             noise: TrackerNoise, rng):
+    """Rows lost to dropouts and long losses, id switches and torso flips (all growing with
+    range and occlusion); returns (drop, loss, switch, flip, n_losses, n_occluded_rows)."""
+    dt = traj.dt
+    n_rows = len(traj.agent)
+    rf = ((rng_true / noise.range_ref_m) ** 2 if noise.range_effects else np.ones(n_rows))
+    occ = (occluded(g, traj.x, traj.y, sensor, visible, noise.occlusion_width_m)
+           if noise.occlusion_effects else np.zeros(n_rows, bool))
+    drop = _mark(n_rows, *_row_intervals(rng, np.full(n_rows, noise.dropout_rate_hz),
+                                         row_end, *noise.dropout_s, dt))
+    loss_h = noise.loss_rate_hz * rf + noise.occlusion_loss_rate_hz * occ
+    ls, le = _row_intervals(rng, loss_h, row_end, *noise.loss_s, dt)
+    loss = _mark(n_rows, ls, le)
+    sw_h = noise.id_switch_rate_hz * rf + noise.occlusion_switch_rate_hz * occ
+    switch = rng.random(n_rows) < sw_h * dt
+    if noise.close_switch_rate_hz > 0:
+        close = rng_true < noise.close_range_m
+        switch |= close & (rng.random(n_rows) < noise.close_switch_rate_hz * dt)
+    # a long loss ends with a new id
+    switch[np.minimum(le, row_end[ls] - 1)] = True
+    flip_h = noise.flip_rate_hz * rf * np.where(occ, noise.occlusion_flip_factor, 1.0)
+    flip_all = _mark(n_rows, *_row_intervals(rng, flip_h, row_end, *noise.flip_s, dt))
+    return drop, loss, switch, flip_all, int(len(ls)), int((occ & visible).sum())
+
+
+def _position_noise(x, y, r_k, dt: float, noise: TrackerNoise, rng) -> int:
+    """Correlated position noise growing with range (m) and short position jumps, added to
+    ``x``, ``y`` in place; returns the number of jumps."""
+    m = len(x)
+    sig = noise.pos_sigma_m + noise.pos_sigma_per_m * r_k
+    x += _ar1(rng, m, 1.0, noise.pos_corr) * sig
+    y += _ar1(rng, m, 1.0, noise.pos_corr) * sig
+    js = np.flatnonzero(rng.random(m) < noise.jump_rate_hz * dt)
+    if len(js):
+        ln = rng.integers(1, 4, len(js))
+        mag = rng.uniform(noise.jump_min_m, noise.jump_max_m, len(js))
+        ang = rng.uniform(-np.pi, np.pi, len(js))
+        idx = np.concatenate([js + i for i in range(3)])
+        use = np.concatenate([ln > i for i in range(3)])
+        jx, jy = np.tile(mag * np.cos(ang), 3), np.tile(mag * np.sin(ang), 3)
+        ok = use & (idx < m)
+        np.add.at(x, idx[ok], jx[ok])
+        np.add.at(y, idx[ok], jy[ok])
+    return int(len(js))
+
+
+def _yaw_noise(torso, head, x, y, r_k, ag, n_agents: int, sensor: Sensor,
+               noise: TrackerNoise, rng):
+    """The partial head turn (per person gain and offset), yaw noise growing with range, and
+    the poorly observed head of a face turned away from the sensor; returns (torso, head),
+    radians, unwrapped."""
+    m = len(torso)
+    if noise.partial_head_turn:
+        # the head makes only part of the gaze shift, with a habitual offset (per person)
+        gain = rng.uniform(*noise.head_gain, n_agents)
+        offset = rng.normal(0, noise.head_offset_sd_rad, n_agents)
+        head = torso + gain[ag] * wrap_angle(head - torso) + offset[ag]
+    torso = torso + _ar1(rng, m, 1.0, noise.yaw_corr) * (
+        noise.torso_yaw_sigma_rad + noise.torso_yaw_sigma_per_m * r_k)
+    # the face points away from the sensor: head orientation is poorly observed
+    to_sensor = np.arctan2(sensor.y_m - y, sensor.x_m - x)
+    away = np.abs(wrap_angle(head - to_sensor)) > np.pi / 2
+    head = head + _ar1(rng, m, 1.0, noise.yaw_corr) * (
+        noise.head_yaw_sigma_rad + noise.head_yaw_sigma_per_m * r_k) + np.where(
+        away, _ar1(rng, m, noise.head_back_sigma_rad, noise.yaw_corr), 0.0)
+    return torso, head
+
+
+def _kept_rows(traj: Trajectories, visible, switch, drop, loss, dropped_frame,
+               single_take: bool):
+    """The rows the tracker reports and their track ids (a new id at every reappearance and
+    switch; ids by first appearance, tracks contiguous)."""
+    a, n_steps = traj.agent, traj.n_steps
+    row0 = np.r_[0, np.cumsum(n_steps)[:-1]]
+    first = np.zeros(len(a), bool)
+    first[row0[n_steps > 0]] = True
+    prev_vis = np.r_[False, visible[:-1]] & ~first
+    new_track = (visible & ~prev_vis) | switch
+    run = np.cumsum(new_track)
+    keep = visible & ~drop & ~loss & ~dropped_frame
+    if single_take:
+        vis_idx = np.flatnonzero(visible)
+        first_run = np.full(len(n_steps), -1, np.int64)
+        ua, ui = np.unique(a[vis_idx], return_index=True)
+        first_run[ua] = run[vis_idx[ui]]
+        keep &= run == first_run[a]
+    rows = np.flatnonzero(keep)
+    run_k = run[rows]
+    track_id = np.cumsum(np.r_[0, np.diff(run_k) != 0]).astype(np.int64)
+    return rows, track_id
+
+
 def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
           day_t0: np.ndarray, sensor: Sensor, noise: TrackerNoise,
           rng: np.random.Generator, single_take: bool = False) -> Tracked:
@@ -255,67 +366,21 @@ def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
     n_rows = len(a)
     n_steps = traj.n_steps
     row0 = np.r_[0, np.cumsum(n_steps)[:-1]]
-    frame = start_frame[a] + traj.step.astype(np.int64)
-    d = day[a]
-    # Frame clock per day: nominal time + jitter; dropped frames.
-    n_days = len(day_t0)
-    n_frames = np.zeros(n_days, np.int64)
-    np.maximum.at(n_frames, d, frame + 1)
-    off = np.r_[0, np.cumsum(n_frames)[:-1]]
-    g = off[d] + frame
-    total = int(n_frames.sum())
-    on = noise.enabled
-    jit = (np.clip(rng.normal(0, noise.timestamp_jitter_s, total), -0.4 * dt, 0.4 * dt)
-           if on else np.zeros(total))
-    drop_frame = (rng.random(total) < noise.frame_drop_prob) if on else np.zeros(total, bool)
+    frame, d, g, jit, drop_frame = _frame_clock(traj, day, start_frame, len(day_t0), noise,
+                                                rng)
     visible = sensor.visible(traj.x, traj.y)
     row_end = (row0 + n_steps)[a]
     rng_true = np.hypot(traj.x - sensor.x_m, traj.y - sensor.y_m).astype(np.float64)
+    on = noise.enabled
     if on:
-        rf = ((rng_true / noise.range_ref_m) ** 2 if noise.range_effects
-              else np.ones(n_rows))
-        occ = (occluded(g, traj.x, traj.y, sensor, visible, noise.occlusion_width_m)
-               if noise.occlusion_effects else np.zeros(n_rows, bool))
-        drop = _mark(n_rows, *_row_intervals(rng, np.full(n_rows, noise.dropout_rate_hz),
-                                             row_end, *noise.dropout_s, dt))
-        loss_h = noise.loss_rate_hz * rf + noise.occlusion_loss_rate_hz * occ
-        ls, le = _row_intervals(rng, loss_h, row_end, *noise.loss_s, dt)
-        loss = _mark(n_rows, ls, le)
-        sw_h = noise.id_switch_rate_hz * rf + noise.occlusion_switch_rate_hz * occ
-        switch = rng.random(n_rows) < sw_h * dt
-        if noise.close_switch_rate_hz > 0:
-            close = rng_true < noise.close_range_m
-            switch |= close & (rng.random(n_rows) < noise.close_switch_rate_hz * dt)
-        # a long loss ends with a new id
-        switch[np.minimum(le, row_end[ls] - 1)] = True
-        flip_h = noise.flip_rate_hz * rf * np.where(occ, noise.occlusion_flip_factor, 1.0)
-        flip_all = _mark(n_rows, *_row_intervals(rng, flip_h, row_end, *noise.flip_s, dt))
-        n_loss, n_occ = int(len(ls)), int((occ & visible).sum())
-        del rf, loss_h, sw_h, flip_h
+        drop, loss, switch, flip_all, n_loss, n_occ = _hazards(
+            traj, g, visible, row_end, rng_true, sensor, noise, rng)
     else:
         drop = loss = switch = flip_all = np.zeros(n_rows, bool)
-    first = np.zeros(n_rows, bool)
-    first[row0[n_steps > 0]] = True
-    prev_vis = np.r_[False, visible[:-1]] & ~first
-    new_track = (visible & ~prev_vis) | switch
-    run = np.cumsum(new_track)
-    keep = visible & ~drop & ~loss & ~drop_frame[g]
     n_dropout_rows = int((drop & visible).sum())
+    rows, track_id = _kept_rows(traj, visible, switch, drop, loss, drop_frame[g], single_take)
     del drop, loss
-    if single_take:
-        vis_idx = np.flatnonzero(visible)
-        first_run = np.full(len(n_steps), -1, np.int64)
-        ua, ui = np.unique(a[vis_idx], return_index=True)
-        first_run[ua] = run[vis_idx[ui]]
-        keep &= run == first_run[a]
-    rows = np.flatnonzero(keep)
-    del keep
     t = day_t0[d[rows]] + frame[rows] * dt + jit[g[rows]]
-    del frame, g
-    # run is non-decreasing along the rows: ids by first appearance, tracks contiguous
-    run_k = run[rows]
-    track_id = np.cumsum(np.r_[0, np.diff(run_k) != 0]).astype(np.int64)
-    del run, run_k
     f64 = np.float64
     x, y = traj.x[rows].astype(f64), traj.y[rows].astype(f64)
     torso, head = traj.torso[rows].astype(f64), traj.head[rows].astype(f64)
@@ -324,38 +389,12 @@ def track(traj: Trajectories, *, day: np.ndarray, start_frame: np.ndarray,
               "rows_kept": int(m), "tracks": int(track_id.max() + 1) if m else 0}
     if on and m:
         r_k = rng_true[rows] if noise.range_effects else np.full(m, noise.range_ref_m)
-        sig = noise.pos_sigma_m + noise.pos_sigma_per_m * r_k
-        x += _ar1(rng, m, 1.0, noise.pos_corr) * sig
-        y += _ar1(rng, m, 1.0, noise.pos_corr) * sig
-        js = np.flatnonzero(rng.random(m) < noise.jump_rate_hz * dt)
-        if len(js):
-            ln = rng.integers(1, 4, len(js))
-            mag = rng.uniform(noise.jump_min_m, noise.jump_max_m, len(js))
-            ang = rng.uniform(-np.pi, np.pi, len(js))
-            idx = np.concatenate([js + i for i in range(3)])
-            use = np.concatenate([ln > i for i in range(3)])
-            jx, jy = np.tile(mag * np.cos(ang), 3), np.tile(mag * np.sin(ang), 3)
-            ok = use & (idx < m)
-            np.add.at(x, idx[ok], jx[ok])
-            np.add.at(y, idx[ok], jy[ok])
-        if noise.partial_head_turn:
-            # the head makes only part of the gaze shift, with a habitual offset (per person)
-            n_ag = len(n_steps)
-            gain = rng.uniform(*noise.head_gain, n_ag)
-            offset = rng.normal(0, noise.head_offset_sd_rad, n_ag)
-            ag = a[rows]
-            head = torso + gain[ag] * wrap_angle(head - torso) + offset[ag]
-        torso = torso + _ar1(rng, m, 1.0, noise.yaw_corr) * (
-            noise.torso_yaw_sigma_rad + noise.torso_yaw_sigma_per_m * r_k)
-        # the face points away from the sensor: head orientation is poorly observed
-        to_sensor = np.arctan2(sensor.y_m - y, sensor.x_m - x)
-        away = np.abs(wrap_angle(head - to_sensor)) > np.pi / 2
-        head = head + _ar1(rng, m, 1.0, noise.yaw_corr) * (
-            noise.head_yaw_sigma_rad + noise.head_yaw_sigma_per_m * r_k) + np.where(
-            away, _ar1(rng, m, noise.head_back_sigma_rad, noise.yaw_corr), 0.0)
+        n_jumps = _position_noise(x, y, r_k, dt, noise, rng)
+        torso, head = _yaw_noise(torso, head, x, y, r_k, a[rows], len(n_steps), sensor,
+                                 noise, rng)
         flip = flip_all[rows]
         torso = torso + np.where(flip, np.pi, 0.0)
-        report.update(position_jumps=int(len(js)), torso_flip_rows=int(flip.sum()),
+        report.update(position_jumps=n_jumps, torso_flip_rows=int(flip.sum()),
                       id_switches=int(switch.sum()), long_losses=n_loss,
                       dropout_rows=n_dropout_rows, occluded_rows=n_occ)
     return Tracked(rows, track_id, t, x, y, wrap_angle(torso), wrap_angle(head), report)
