@@ -73,7 +73,7 @@ def _f(x, nd=3):
 
 def lstm_throughput(data, feature_set="f5", seed=0) -> dict:
     """One LSTM fit on 80% of the sequences, one thread: samples (time steps) per second."""
-    des = ev._Design.of(data, feature_set)
+    des = ev.runner.Design.of(data, feature_set)
     folds = ev.fold_assignment(data, 5, seed)
     tr = np.flatnonzero(folds.reindex(des.g).to_numpy() != 0)
     m = make_model("lstm", seed=seed, n_threads=1)

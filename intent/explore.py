@@ -178,7 +178,7 @@ def explorer(preds: dict, sequences: pd.DataFrame, *, config=("lstm", "f5")):
     from IPython.display import display
 
     pred = preds[tuple(config)]
-    d = pred.loc[ev._scored(pred), "d"].to_numpy(float)
+    d = pred.loc[ev.metrics.scored_mask(pred), "d"].to_numpy(float)
     curve = ev.sequence_metrics(pred, sequences).curve
     thr = w.FloatSlider(value=0.5, min=0.0, max=1.0, step=0.005, readout_format=".3f",
                         description="threshold", continuous_update=False)

@@ -112,7 +112,7 @@ def _ablation_table():
     pred = _pred()
     rows = []
     for m, fs in (("lc", "f1"), ("lstm", "f1"), ("engagement", "f5"), ("engagement", "f6")):
-        rows += evaluate._metrics_rows(m, fs, pred, None, 100, 0, evaluate.PAPER_BINS)
+        rows += evaluate.experiments.metrics_rows(m, fs, pred, None, 100, 0, evaluate.PAPER_BINS)
     return pd.DataFrame(rows), pred
 
 

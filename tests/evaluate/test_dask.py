@@ -7,6 +7,8 @@ import pytest
 from intent import evaluate as ev
 from intent.simulate import simulate
 from intent.dataset import label_simulation
+from intent.evaluate.runner import dask_client
+from intent.models import make_model
 
 distributed = pytest.importorskip("distributed")
 
@@ -38,14 +40,14 @@ def _oof(data, model, n_jobs=2):
 
 
 def test_dask_cluster_gives_the_local_out_of_fold_predictions(data, cluster, monkeypatch):
-    lstm = ev._models.make_model("lstm", seed=0, **LSTM_SMALL)
-    mlp = ev._models.make_model("mlp", seed=0, max_train_samples=1500)
+    lstm = make_model("lstm", seed=0, **LSTM_SMALL)
+    mlp = make_model("mlp", seed=0, max_train_samples=1500)
     monkeypatch.delenv(ev.ENV_DASK_SCHEDULER, raising=False)
     assert ev.dask_scheduler() is None
     local = {name: _oof(data, m) for name, m in (("lstm", lstm), ("mlp", mlp))}
     monkeypatch.setenv(ev.ENV_DASK_SCHEDULER, cluster.scheduler_address)
     assert ev.dask_scheduler() == cluster.scheduler_address
-    client = ev._dask_client(cluster.scheduler_address)
+    client = dask_client(cluster.scheduler_address)
     with distributed.get_task_stream(client=client) as stream:
         remote = {name: _oof(data, m) for name, m in (("lstm", lstm), ("mlp", mlp))}
     assert len(stream.data) >= 6, "the 2 x 3 fits did not run on the cluster"
@@ -61,6 +63,6 @@ def test_dask_cluster_gives_the_local_out_of_fold_predictions(data, cluster, mon
 
 def test_unreachable_scheduler_is_a_clear_error(data, monkeypatch):
     monkeypatch.setenv(ev.ENV_DASK_SCHEDULER, "127.0.0.1:9")
-    lc = ev._models.make_model("lc", seed=0)
+    lc = make_model("lc", seed=0)
     with pytest.raises(RuntimeError, match="DASK_SCHEDULER"):
         _oof(data, lc)

@@ -1,0 +1,49 @@
+"""The paper's evaluation protocol (sec. 4), as functions on :class:`intent.LabelledData`.
+
+``runner``
+    folds (:func:`fold_assignment`: 5 evenly sized, non-overlapping groups of *sequences*, or
+    of persons where the data know them), :func:`cross_val_predict_sequences` (out-of-fold
+    probability of every sample), :func:`fit_predict`, the on-disk cache of the fits and the
+    parallel (local or Dask) fit pool.
+``metrics``
+    the predictions frame (:func:`predictions_frame`); sample level (sec. 4.1.1):
+    :func:`pooled_auroc` (Table 2), :data:`PAPER_BINS` and :func:`per_bin_auroc` (Fig. 3),
+    :func:`average_precision`; sequence level (sec. 4.1.2): :func:`sequence_metrics` --
+    irreversible decision at the first threshold crossing: TPR, FPR, precision, advance time
+    (s) and distance (m), sequence ROC/AUROC.
+``bootstrap``
+    :func:`bootstrap_ci` (95% percentile intervals resampling persons, or sequences),
+    :func:`bootstrap_bins`, :func:`paired_bootstrap_test`.
+``experiments``
+    :func:`run_feature_ablation` (the whole 4.1.1 grid and the :data:`CONTROLS` as a tidy,
+    cached DataFrame), :func:`ssl_days` (sec. 4.1.3: 10 contiguous "days", model for day k
+    trained on days < k, 20 runs), :func:`waiter_days` (4.2.1) and :func:`transfer` (4.2.2).
+
+A *predictions frame* is a DataFrame with one row per sample: ``sequence_id, t`` (s), ``d``
+(m, distance to the robot), ``interacts`` (0/1 label), ``scored``, ``proba`` (P(interacts))
+and, for cross-validated predictions, ``fold``. Metric functions take it.
+"""
+from __future__ import annotations
+
+from .bootstrap import bootstrap_bins, bootstrap_ci, paired_bootstrap_test, resampling_units
+from .experiments import (CONTROL_SET, CONTROLS, TransferResult, ablation_predictions,
+                          ablation_table, best_configuration, day_groups,
+                          run_feature_ablation, ssl_days, ssl_summary, transfer, waiter_days)
+from .metrics import (BIN_LABELS, DEFAULT_THRESHOLDS, PAPER_BINS, SequenceMetrics, auroc,
+                      average_precision, mean_bin_auroc, per_bin_auroc, pooled_auroc,
+                      predictions_frame, sequence_metrics, sequence_table)
+from .runner import (ENV_DASK_SCHEDULER, FOLD_GROUPINGS, cache_stats, clear_cache,
+                     cross_val_predict_sequences, dask_scheduler, default_n_jobs, fit_predict,
+                     fold_assignment, resolve_grouping)
+
+__all__ = [
+    "PAPER_BINS", "BIN_LABELS", "DEFAULT_THRESHOLDS", "default_n_jobs", "dask_scheduler",
+    "ENV_DASK_SCHEDULER", "fold_assignment",
+    "cross_val_predict_sequences", "predictions_frame", "auroc", "pooled_auroc",
+    "average_precision", "per_bin_auroc", "mean_bin_auroc", "sequence_table",
+    "SequenceMetrics", "sequence_metrics", "day_groups", "ssl_days", "ssl_summary",
+    "waiter_days", "TransferResult", "transfer", "bootstrap_ci", "bootstrap_bins",
+    "paired_bootstrap_test", "ablation_predictions", "run_feature_ablation", "ablation_table",
+    "best_configuration", "CONTROLS", "CONTROL_SET", "FOLD_GROUPINGS", "resolve_grouping",
+    "resampling_units", "fit_predict", "clear_cache", "cache_stats",
+]

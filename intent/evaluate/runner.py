@@ -1,0 +1,406 @@
+"""Cross-validation machinery: folds, cached and parallel fits (paper, sec. 4.1.1).
+
+:func:`cross_val_predict_sequences` -- out-of-fold probability of every sample, 5 evenly sized,
+non-overlapping groups of *sequences* (:func:`fold_assignment`; by person where the data know
+who is who); :func:`fit_predict` -- train on one data set, predict another.
+
+Fitted results are cached on disk (joblib.Memory under ``intent.config.CACHE_DIR``), keyed by
+the feature matrix, labels, sequence ids, the training/test rows, the estimator's parameters
+and the source of ``intent/models.py``, so re-rendering a report does not retrain. The fits
+run in parallel worker processes (:func:`default_n_jobs`), or on a Dask cluster named by
+``$DASK_SCHEDULER``.
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import inspect
+import logging
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import joblib
+import numpy as np
+import pandas as pd
+from sklearn.base import clone
+from sklearn.model_selection import StratifiedGroupKFold
+
+from .. import models as _models
+from ..config import CACHE_DIR
+from ..features import feature_matrix
+from .metrics import predictions_frame, scored_mask
+
+log = logging.getLogger("intent")
+
+# =============================================================================================
+# infrastructure: jobs, cache
+# =============================================================================================
+
+def default_n_jobs() -> int:
+    """Parallel fits: ``$INTENT_N_JOBS`` if set, else min(2, cores). Every fit runs torch and
+    the BLAS on one thread (the LSTM's ``n_threads=1``; joblib's worker processes limit
+    BLAS/OpenMP to cores // n_jobs), so n_jobs workers use n_jobs cores."""
+    env = os.environ.get("INTENT_N_JOBS")
+    if env:
+        return max(1, int(env))
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+#: environment variable naming a Dask scheduler (``host:port``); when set, the fit grid runs
+#: on that cluster through joblib's ``dask`` backend instead of local worker processes
+ENV_DASK_SCHEDULER = "DASK_SCHEDULER"
+_DASK_CLIENTS: dict = {}
+
+
+def dask_scheduler() -> str | None:
+    """The Dask scheduler address of ``$DASK_SCHEDULER`` (``host:port`` or
+    ``tcp://host:port``), or None: fits run locally."""
+    addr = (os.environ.get(ENV_DASK_SCHEDULER) or "").strip()
+    return addr or None
+
+
+def dask_client(address: str):
+    """A ``distributed.Client`` connected to ``address`` (one per address and process)."""
+    if address not in _DASK_CLIENTS or _DASK_CLIENTS[address].status != "running":
+        try:
+            from distributed import Client
+        except ImportError as e:  # pragma: no cover - pinned in requirements.txt
+            raise RuntimeError(f"{ENV_DASK_SCHEDULER}={address} is set but the 'distributed' "
+                               "package is missing: pip install -r "
+                               "environment/requirements.txt") from e
+        try:
+            _DASK_CLIENTS[address] = Client(address, timeout="20s", set_as_default=False)
+        except OSError as e:
+            raise RuntimeError(f"cannot reach the Dask scheduler {address} named by "
+                               f"${ENV_DASK_SCHEDULER}: {e}; start one (dask scheduler) or "
+                               "unset the variable to run locally") from e
+    return _DASK_CLIENTS[address]
+
+
+@functools.lru_cache(maxsize=1)
+def _models_source_hash() -> str:
+    """Hash of the source of intent/models.py as imported (part of every cache key: a change
+    to the models retrains)."""
+    src = Path(_models.__file__).read_bytes()
+    return hashlib.sha1(src).hexdigest()[:12]
+
+
+def _memory(cache) -> joblib.Memory | None:
+    if cache is False or cache is None:
+        return None
+    location = Path(CACHE_DIR if cache is True else cache) / "evaluate"
+    return joblib.Memory(location, verbose=0)
+
+
+def clear_cache(cache=True) -> None:
+    """Delete the cached fits (``CACHE_DIR/evaluate``, or the directory ``cache``)."""
+    mem = _memory(cache)
+    if mem is not None:
+        mem.clear(warn=False)
+
+
+def _resolve_model(model, seed: int):
+    if isinstance(model, str):
+        return _models.make_model(model, seed=seed)
+    return clone(model)
+
+
+def _model_name(model) -> str:
+    if isinstance(model, str):
+        return model.lower()
+    return type(model).__name__
+
+
+def fit_predict_task(key: str, estimator, X, y, g, w, train_rows, test_rows):
+    """Fit a clone of ``estimator`` on ``train_rows`` (weights ``w``: 0 = history, out of the
+    loss) and return (P(interacts) on ``test_rows``, info). ``key`` identifies the inputs for
+    the cache. ``info`` holds the timings, sizes and the training record of
+    :func:`intent.models.fit_history` (``history, epochs, best_epoch, stopped_epoch,
+    epoch_limit, hit_cap``)."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    m = clone(estimator)
+    Xtr, ytr, gtr, wtr = X[train_rows], y[train_rows], g[train_rows], w[train_rows]
+    if len(np.unique(ytr[wtr > 0])) < 2:
+        # Training days with one class only (a tiny data set): no model can be learned, so
+        # the robot has none yet -- the constant score of day 0 (AUROC 0.5), counted in info.
+        log.warning("training data hold one class only (%d samples): constant score 0.5",
+                    len(ytr))
+        p = np.full(len(test_rows), 0.5, dtype=np.float32)
+        info = dict(fit_seconds=0.0, predict_seconds=0.0, cpu_seconds=0.0,
+                    n_train=int(len(train_rows)), n_test=int(len(test_rows)),
+                    n_train_steps=0, one_class=True, **_models.fit_history(m))
+        return p, info
+    _fit_weighted(m, Xtr, ytr, gtr, wtr)
+    t1 = time.perf_counter()
+    p = m.predict_proba(X[test_rows], groups=g[test_rows])[:, 1]
+    t2, c2 = time.perf_counter(), time.process_time()
+    info = dict(fit_seconds=t1 - t0, predict_seconds=t2 - t1, cpu_seconds=c2 - c0,
+                n_train=int(len(train_rows)),
+                n_test=int(len(test_rows)),
+                n_train_steps=int(getattr(m, "n_train_samples_", len(train_rows))),
+                # per-epoch (epoch, train_loss, val_loss), epochs run, stopping epoch and
+                # whether the epoch bound ended the fit (models.fit_history)
+                **_models.fit_history(m))
+    # float32 halves the cache on disk; probabilities need no more than 7 digits
+    return np.asarray(p, dtype=np.float32), info
+
+
+def _fit_weighted(m, X, y, g, w):
+    """``m.fit`` with history rows (weight 0) out of the loss: passed as ``sample_weight`` to
+    estimators that take it; dropped for per-sample estimators that do not."""
+    if np.all(w > 0):
+        return m.fit(X, y, groups=g)
+    if "sample_weight" in inspect.signature(m.fit).parameters:
+        return m.fit(X, y, groups=g, sample_weight=w)
+    if getattr(m, "is_sequence_model", False):
+        raise TypeError(f"{type(m).__name__}.fit takes no sample_weight, so it cannot leave the "
+                        "history samples out of its loss; add the argument, or label with "
+                        "early_positive='drop'")
+    keep = w > 0
+    return m.fit(X[keep], y[keep], groups=g[keep])
+
+
+_CACHED = {}
+#: fits of this process found in the cache / run (looked up before running; see cache_stats)
+_CACHE_STATS = {"fits_cached": 0, "fits_run": 0}
+
+
+def cache_stats() -> dict:
+    """``{"fits_cached": n, "fits_run": m}``: the cross-validation fits this process took
+    from the on-disk cache and those it ran, since it started (a report re-rendered from a
+    warm cache shows ``fits_run == 0``)."""
+    return dict(_CACHE_STATS)
+
+
+def _task_fn(cache):
+    mem = _memory(cache)
+    if mem is None:
+        return fit_predict_task
+    loc = str(mem.location)
+    if loc not in _CACHED:
+        _CACHED[loc] = mem.cache(fit_predict_task,
+                                 ignore=["estimator", "X", "y", "g", "w", "train_rows",
+                                         "test_rows"])
+    return _CACHED[loc]
+
+
+def _hash(*objs) -> str:
+    return joblib.hash(objs)
+
+
+@dataclass
+class Design:
+    """Feature matrix, labels, sequence ids and loss weights (1 = scored, 0 = history) of a
+    data set for one feature set."""
+
+    X: np.ndarray
+    y: np.ndarray
+    g: np.ndarray
+    w: np.ndarray
+    key: str
+
+    @classmethod
+    def of(cls, data, feature_set: str):
+        s = data.samples
+        X = feature_matrix(s, feature_set)
+        y = s["interacts"].to_numpy(dtype=np.int64)
+        g = s["sequence_id"].to_numpy()
+        w = scored_mask(s).astype(np.float64)
+        return cls(X, y, g, w, _hash(X, y, g, w))
+
+    def rows(self, sequence_ids) -> np.ndarray:
+        return np.flatnonzero(np.isin(self.g, np.asarray(sequence_ids)))
+
+
+def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"):
+    """Run (estimator, design, train_rows, test_rows) tasks, cached and in parallel."""
+    fn = _task_fn(cache)
+    src = _models_source_hash()
+    calls = []
+    for est, des, tr, te in tasks:
+        key = _hash(src, type(est).__name__, est.get_params(deep=True), des.key, tr, te)
+        calls.append((key, est, des.X, des.y, des.g, des.w, tr, te))
+    hits = sum(bool(fn.check_call_in_cache(*c)) for c in calls) if fn is not fit_predict_task \
+        else 0
+    _CACHE_STATS["fits_cached"] += hits
+    _CACHE_STATS["fits_run"] += len(calls) - hits
+    n_jobs = default_n_jobs() if n_jobs is None else int(n_jobs)
+    scheduler = dask_scheduler()
+    t0 = time.perf_counter()
+    if scheduler is None and (n_jobs <= 1 or len(calls) <= 1):
+        out = [fn(*c) for c in calls]
+    else:
+        # sequence models first, largest training sets first: the long tasks go first so
+        # the workers finish together
+        order = sorted(range(len(calls)),
+                       key=lambda i: (not getattr(calls[i][1], "is_sequence_model", False),
+                                      -len(calls[i][6])))
+        jobs = (joblib.delayed(fn)(*calls[i]) for i in order)
+        if scheduler is not None:
+            # every fit is a task on the cluster (the large arrays are scattered once); each
+            # fit is seeded and single-threaded, so the numbers equal a local run's. The
+            # cache is the workers' (same CACHE_DIR path: shared with a local cluster).
+            client = dask_client(scheduler)
+            with joblib.parallel_config(backend="dask", client=client):
+                res = joblib.Parallel(n_jobs=-1)(jobs)
+        else:
+            res = joblib.Parallel(n_jobs=n_jobs, max_nbytes="1M")(jobs)
+        out = [None] * len(calls)
+        for i, r in zip(order, res):
+            out[i] = r
+    log.debug("%d %s in %.1f s%s", len(calls), what, time.perf_counter() - t0,
+              f" on {scheduler}" if scheduler else "")
+    return out
+
+
+def fit_predict(model, train, test, feature_set: str, *, seed: int = 0, cache=True):
+    """Fit ``model`` on LabelledData ``train`` and return the predictions frame on ``test``.
+
+    Parameters
+    ----------
+    model : a name for :func:`intent.make_model` or an unfitted estimator.
+    train, test : :class:`intent.LabelledData`.
+    feature_set : ``f1`` ... ``f6``.
+    """
+    est = _resolve_model(model, seed)
+    dtr, dte = Design.of(train, feature_set), Design.of(test, feature_set)
+    both = Design(np.vstack([dtr.X, dte.X]), np.r_[dtr.y, dte.y],
+                   np.r_[_tag(dtr.g, "a"), _tag(dte.g, "b")], np.r_[dtr.w, dte.w],
+                   _hash(dtr.key, dte.key))
+    tr = np.arange(len(dtr.y))
+    te = np.arange(len(dtr.y), len(both.y))
+    (p, info), = _run_tasks([(est, both, tr, te)], cache, 1)
+    pred = predictions_frame(test, p)
+    pred.attrs.update(model=_model_name(model), feature_set=feature_set, fit=info)
+    return pred
+
+
+def _tag(g, prefix):
+    """Distinct group ids for two data sets stacked together (their sequence ids may
+    coincide): integer ids of the second set ("b") are shifted to negatives."""
+    g = np.asarray(g)
+    if np.issubdtype(g.dtype, np.integer):
+        return g.astype(np.int64) if prefix == "a" else -1 - g.astype(np.int64)
+    return np.array([f"{prefix}{v}" for v in g], dtype=object)
+
+
+# =============================================================================================
+# folds and cross-validated predictions
+# =============================================================================================
+
+#: how folds are formed: ``sequence`` (the paper's protocol), ``person`` (no person in two
+#: folds; needs a ``person`` column), ``auto`` (person when the data know who is who and hold at
+#: least as many persons as folds, else sequence)
+FOLD_GROUPINGS = ("auto", "person", "sequence")
+
+
+def resolve_grouping(data, n_folds: int = 5, by: str = "auto") -> str:
+    """``person`` or ``sequence``: what :func:`fold_assignment` groups by for ``by``."""
+    if by not in FOLD_GROUPINGS:
+        raise ValueError(f"by={by!r}; valid: {', '.join(FOLD_GROUPINGS)}")
+    seqs = getattr(data, "sequences", data)
+    has = "person" in seqs.columns and seqs["person"].notna().all()
+    if by == "person" and not has:
+        raise ValueError("folds by person need a 'person' column in the sequences (the "
+                         "simulator's person_id, or a 'person' column in the recording); use "
+                         "by='sequence' for the paper's folds")
+    if by == "auto":
+        return "person" if has and seqs["person"].nunique() >= n_folds else "sequence"
+    return by
+
+
+def fold_assignment(data, n_folds: int = 5, seed: int = 0, by: str = "auto") -> pd.Series:
+    """Sequence -> fold (0..n_folds-1).
+
+    ``by="sequence"`` (the paper): evenly sized, non-overlapping groups of sequences -- the
+    sequences are shuffled (seeded) within each class and dealt round-robin, so the folds differ
+    in size by at most one sequence and hold the same share of positive sequences.
+    ``by="person"``: every person's sequences fall in one fold (scikit-learn's
+    ``StratifiedGroupKFold``, shuffled with ``seed``, balancing the share of positive
+    sequences). ``by="auto"`` (default): :func:`resolve_grouping`.
+
+    Parameters
+    ----------
+    data : LabelledData (or its ``sequences`` table with ``sequence_id``, ``label`` and, for
+        person folds, ``person``).
+    """
+    seqs = getattr(data, "sequences", data)
+    if n_folds < 2:
+        raise ValueError("n_folds must be >= 2")
+    if len(seqs) < n_folds:
+        raise ValueError(f"{len(seqs)} sequences cannot fill {n_folds} folds")
+    if resolve_grouping(seqs, n_folds, by) == "person":
+        if seqs["person"].nunique() < n_folds:
+            raise ValueError(f"{seqs['person'].nunique()} persons cannot fill {n_folds} folds")
+        ids = seqs["sequence_id"].to_numpy()
+        cv = StratifiedGroupKFold(n_splits=n_folds, shuffle=True, random_state=seed)
+        fold = np.empty(len(ids), dtype=int)
+        for k, (_, te) in enumerate(cv.split(ids, seqs["label"].to_numpy(),
+                                             seqs["person"].astype(str).to_numpy())):
+            fold[te] = k
+        return pd.Series(fold, index=pd.Index(ids, name="sequence_id"),
+                         name="fold").sort_index()
+    rng = np.random.default_rng(seed)
+    ids = seqs["sequence_id"].to_numpy()
+    lab = seqs["label"].to_numpy()
+    order = np.concatenate([rng.permutation(ids[lab == c]) for c in (1, 0)])
+    fold = np.empty(len(order), dtype=int)
+    fold[:] = np.arange(len(order)) % n_folds
+    # randomise which fold gets the extra sequence of each class
+    fold = rng.permutation(n_folds)[fold]
+    return pd.Series(fold, index=pd.Index(order, name="sequence_id"), name="fold").sort_index()
+
+
+def _cv_tasks(model, data, feature_set, n_folds, seed, design=None, by="auto"):
+    est = _resolve_model(model, seed)
+    des = design or Design.of(data, feature_set)
+    folds = fold_assignment(data, n_folds, seed, by)
+    row_fold = folds.reindex(des.g).to_numpy()
+    tasks = []
+    for k in range(n_folds):
+        te = np.flatnonzero(row_fold == k)
+        tr = np.flatnonzero(row_fold != k)
+        tasks.append((est, des, tr, te))
+    return tasks, row_fold
+
+
+def _assemble(tasks, results, n):
+    p = np.full(n, np.nan)
+    infos = []
+    for (_, _, _, te), (pk, info) in zip(tasks, results):
+        p[te] = pk
+        infos.append(info)
+    return p, infos
+
+
+def cross_val_predict_sequences(model, data, feature_set: str, *, n_folds: int = 5,
+                                seed: int = 0, n_jobs: int | None = None,
+                                cache=True, by: str = "auto") -> pd.DataFrame:
+    """Out-of-fold P(interacts) of every sample (paper, sec. 4.1.1).
+
+    The sequences are split into ``n_folds`` evenly sized, non-overlapping groups
+    (:func:`fold_assignment`); the samples of each group are scored by a model trained on the
+    sequences of the other groups. Works for static and sequence models alike.
+
+    Parameters
+    ----------
+    model : a name for :func:`intent.make_model` (seeded with ``seed``) or an unfitted
+        estimator.
+    data : :class:`intent.LabelledData`.
+    feature_set : ``f1`` ... ``f6`` (:func:`intent.feature_matrix`).
+    n_jobs : parallel fits (default :func:`default_n_jobs`).
+    cache : True (``CACHE_DIR``), False, or a directory.
+    by : fold grouping, ``auto`` / ``person`` / ``sequence`` (:func:`fold_assignment`).
+
+    Returns the predictions frame (row order of ``data.samples``) with a ``fold`` column;
+    ``attrs`` hold ``model``, ``feature_set``, ``grouping`` and per-fold fit ``infos``.
+    """
+    tasks, row_fold = _cv_tasks(model, data, feature_set, n_folds, seed, by=by)
+    res = _run_tasks(tasks, cache, n_jobs)
+    p, infos = _assemble(tasks, res, len(row_fold))
+    pred = predictions_frame(data, p, row_fold)
+    pred.attrs.update(model=_model_name(model), feature_set=feature_set, infos=infos,
+                      grouping=resolve_grouping(data, n_folds, by))
+    return pred
