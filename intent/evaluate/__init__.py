@@ -22,28 +22,47 @@
 A *predictions frame* is a DataFrame with one row per sample: ``sequence_id, t`` (s), ``d``
 (m, distance to the robot), ``interacts`` (0/1 label), ``scored``, ``proba`` (P(interacts))
 and, for cross-validated predictions, ``fold``. Metric functions take it.
+
+The names below are imported from their module on first use, so that a caller needing only
+the metrics (the online runtime: ``from intent.evaluate.metrics import pooled_auroc``) does
+not load the fit machinery (joblib, the models).
 """
 from __future__ import annotations
 
-from .bootstrap import bootstrap_bins, bootstrap_ci, paired_bootstrap_test, resampling_units
-from .experiments import (CONTROL_SET, CONTROLS, TransferResult, ablation_predictions,
-                          ablation_table, best_configuration, day_groups,
-                          run_feature_ablation, ssl_days, ssl_summary, transfer, waiter_days)
-from .metrics import (BIN_LABELS, DEFAULT_THRESHOLDS, PAPER_BINS, SequenceMetrics, auroc,
-                      average_precision, mean_bin_auroc, per_bin_auroc, pooled_auroc,
-                      predictions_frame, sequence_metrics, sequence_table)
-from .runner import (ENV_DASK_SCHEDULER, FOLD_GROUPINGS, cache_stats, clear_cache,
-                     cross_val_predict_sequences, dask_scheduler, default_n_jobs, fit_predict,
-                     fold_assignment, resolve_grouping)
+import importlib
 
-__all__ = [
-    "PAPER_BINS", "BIN_LABELS", "DEFAULT_THRESHOLDS", "default_n_jobs", "dask_scheduler",
-    "ENV_DASK_SCHEDULER", "fold_assignment",
-    "cross_val_predict_sequences", "predictions_frame", "auroc", "pooled_auroc",
-    "average_precision", "per_bin_auroc", "mean_bin_auroc", "sequence_table",
-    "SequenceMetrics", "sequence_metrics", "day_groups", "ssl_days", "ssl_summary",
-    "waiter_days", "TransferResult", "transfer", "bootstrap_ci", "bootstrap_bins",
-    "paired_bootstrap_test", "ablation_predictions", "run_feature_ablation", "ablation_table",
-    "best_configuration", "CONTROLS", "CONTROL_SET", "FOLD_GROUPINGS", "resolve_grouping",
-    "resampling_units", "fit_predict", "clear_cache", "cache_stats",
-]
+#: public name -> the module of this package that defines it
+_PUBLIC: dict[str, str] = {
+    **dict.fromkeys(("PAPER_BINS", "BIN_LABELS", "DEFAULT_THRESHOLDS", "predictions_frame",
+                     "auroc", "pooled_auroc", "average_precision", "per_bin_auroc",
+                     "mean_bin_auroc", "sequence_table", "SequenceMetrics",
+                     "sequence_metrics"), "metrics"),
+    **dict.fromkeys(("default_n_jobs", "dask_scheduler", "ENV_DASK_SCHEDULER",
+                     "fold_assignment", "FOLD_GROUPINGS", "resolve_grouping",
+                     "cross_val_predict_sequences", "fit_predict", "clear_cache",
+                     "cache_stats"), "runner"),
+    **dict.fromkeys(("bootstrap_ci", "bootstrap_bins", "paired_bootstrap_test",
+                     "resampling_units"), "bootstrap"),
+    **dict.fromkeys(("day_groups", "ssl_days", "ssl_summary", "waiter_days",
+                     "TransferResult", "transfer", "ablation_predictions",
+                     "run_feature_ablation", "ablation_table", "best_configuration",
+                     "CONTROLS", "CONTROL_SET"), "experiments"),
+}
+_MODULES = ("runner", "metrics", "bootstrap", "experiments")
+
+__all__ = list(_PUBLIC)
+
+
+def __getattr__(name):
+    if name in _MODULES:
+        return importlib.import_module(f".{name}", __name__)
+    module = _PUBLIC.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_PUBLIC) | set(_MODULES))

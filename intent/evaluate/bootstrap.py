@@ -127,11 +127,38 @@ class _Bootstrapper:
         if self.metric in ("average_precision", "sequence_ap"):
             return self.rankers[0].ap(W)
         if self.metric == "mean_bin_auroc":
-            v = np.vstack([r.auc(W) for r in self.rankers])         # (bins, B)
-            ok = np.isfinite(v)
-            with np.errstate(invalid="ignore"):
-                return np.where(ok.any(0), np.nansum(v, 0) / np.maximum(ok.sum(0), 1), np.nan)
+            return _mean_over_bins(self.bin_aurocs(W))
         return self.rankers[0].auc(W)
+
+    def bin_aurocs(self, W) -> np.ndarray:
+        """(bins, B) AUROC within each distance bin per replicate (metric ``mean_bin_auroc``)."""
+        return np.vstack([r.auc(W) for r in self.rankers])
+
+
+def _mean_over_bins(v: np.ndarray) -> np.ndarray:
+    """Per replicate (column of the (bins, B) AUROCs ``v``), the mean over the bins with a
+    finite AUROC; NaN where no bin has one."""
+    ok = np.isfinite(v)
+    with np.errstate(invalid="ignore"):
+        return np.where(ok.any(0), np.nansum(v, 0) / np.maximum(ok.sum(0), 1), np.nan)
+
+
+def _percentile_bounds(reps: np.ndarray, level: float) -> tuple[float, float]:
+    """(low, high) percentile interval of the finite replicates at coverage ``level``; NaN
+    bounds when no replicate is finite."""
+    reps = reps[np.isfinite(reps)]
+    a = (1 - level) / 2
+    if not len(reps):
+        return np.nan, np.nan
+    lo, hi = np.quantile(reps, [a, 1 - a])
+    return float(lo), float(hi)
+
+
+def _interval(estimate, bounds, level, n_boot, n_units, pred, by) -> dict:
+    """The interval dict of :func:`bootstrap_ci` (``n_sequences`` = ``n_units``, the old name)."""
+    unit = "person" if by != "sequence" and "person" in pred.columns else "sequence"
+    return dict(estimate=estimate, low=bounds[0], high=bounds[1], level=level, n_boot=n_boot,
+                n_sequences=n_units, n_units=n_units, unit=unit)
 
 
 def _replicate_weights(n_seq: int, n_boot: int, seed: int, chunk: int = 100):
@@ -190,12 +217,7 @@ def bootstrap_ci(pred: pd.DataFrame, metric: str = "pooled_auroc", *, n_boot: in
     est = _exact_metric(pred, metric, bins, score)
     reps = (np.concatenate([b(W) for W in _replicate_weights(n_seq, n_boot, seed)])
             if n_boot else np.array([]))
-    a = (1 - level) / 2
-    reps = reps[np.isfinite(reps)]
-    lo, hi = (np.quantile(reps, [a, 1 - a]) if len(reps) else (np.nan, np.nan))
-    unit = "person" if by != "sequence" and "person" in pred.columns else "sequence"
-    return dict(estimate=est, low=float(lo), high=float(hi), level=level, n_boot=n_boot,
-                n_sequences=n_seq, n_units=n_seq, unit=unit)
+    return _interval(est, _percentile_bounds(reps, level), level, n_boot, n_seq, pred, by)
 
 
 def bootstrap_bins(pred: pd.DataFrame, *, n_boot: int = 1000, level: float = 0.95,
@@ -211,25 +233,16 @@ def bootstrap_bins(pred: pd.DataFrame, *, n_boot: int = 1000, level: float = 0.9
     n_seq = len(b.seq_index)
     per, mean = [], []
     for W in (_replicate_weights(n_seq, n_boot, seed) if n_boot else ()):
-        v = np.vstack([r.auc(W) for r in b.rankers])                  # (bins, B)
-        ok = np.isfinite(v)
-        with np.errstate(invalid="ignore"):
-            mean.append(np.where(ok.any(0), np.nansum(v, 0) / np.maximum(ok.sum(0), 1), np.nan))
+        v = b.bin_aurocs(W)
+        mean.append(_mean_over_bins(v))
         per.append(v)
-    a = (1 - level) / 2
-
-    def bounds(reps):
-        reps = reps[np.isfinite(reps)]
-        return (tuple(float(x) for x in np.quantile(reps, [a, 1 - a])) if len(reps)
-                else (np.nan, np.nan))
-
     per = np.hstack(per) if per else np.empty((len(bins), 0))
-    lo, hi = bounds(np.concatenate(mean) if mean else np.array([]))
-    unit = "person" if by != "sequence" and "person" in pred.columns else "sequence"
-    return {"mean": dict(estimate=_exact_metric(pred, "mean_bin_auroc", bins, score), low=lo,
-                         high=hi, level=level, n_boot=n_boot, n_sequences=n_seq, n_units=n_seq,
-                         unit=unit),
-            "bins": [dict(zip(("low", "high"), bounds(per[i]))) for i in range(len(bins))]}
+    mean = np.concatenate(mean) if mean else np.array([])
+    est = _exact_metric(pred, "mean_bin_auroc", bins, score)
+    return {"mean": _interval(est, _percentile_bounds(mean, level), level, n_boot, n_seq,
+                              pred, by),
+            "bins": [dict(zip(("low", "high"), _percentile_bounds(per[i], level)))
+                     for i in range(len(bins))]}
 
 
 def paired_bootstrap_test(pred_a: pd.DataFrame, pred_b: pd.DataFrame,

@@ -135,8 +135,8 @@ def run_feature_ablation(data, models: Sequence = ("lc", "rf", "mlp", "lstm", "e
     n_neg, n_sequences`` (``n_sequences``: sequences with a scored sample in the bin, for
     ``bin_auroc`` and ``mean_bin_auroc``; the bins' intervals come from the replicates of the
     mean's, :func:`bootstrap_bins`). The :data:`CONTROLS` (``controls=True``) are rows with
-    ``feature_set == "control"``. Folds group by ``by`` (:func:`fold_assignment`); intervals resample persons
-    where the data know them. Fits and the metric table are cached on disk. With
+    ``feature_set == "control"``. Folds group by ``by`` (:func:`fold_assignment`); intervals
+    resample persons where the data know them. Fits and the metric table are cached on disk. With
     ``return_predictions`` the result is ``(table, predictions dict)``.
     """
     preds = ablation_predictions(data, models, feature_sets, n_folds=n_folds, seed=seed,

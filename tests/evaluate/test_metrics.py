@@ -1,6 +1,11 @@
 """Tests of intent.evaluate.metrics with hand-computed answers."""
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -8,6 +13,8 @@ import pytest
 from intent.evaluate import per_bin_auroc, pooled_auroc, predictions_frame, sequence_metrics
 
 from .synthetic import labelled_data
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 # ------------------------------------------------------------------------- per-bin metrics
@@ -118,3 +125,20 @@ def test_advance_before_entering_1_m():
     assert c.loc[0.5, "advance_time_s"] == 3.0 and c.loc[0.5, "advance_before_entry_s"] == 1.0
     assert c.loc[0.5, "share_before_entry"] == 1.0
     assert c.loc[0.85, "advance_before_entry_s"] == -1.0 and c.loc[0.85, "share_before_entry"] == 0
+
+
+def test_metrics_load_without_the_fit_machinery():
+    """The online runtime imports the metrics only: neither the models nor the fit runner."""
+    code = ("import sys, intent.evaluate.metrics as m; "
+            "print(sorted(k for k in ('intent.models', 'intent.evaluate.runner', "
+            "'intent.evaluate.experiments', 'sklearn.ensemble') if k in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout
+    assert out.strip() == "[]"
+    # the package's public names still resolve, each from its module
+    from intent import evaluate as ev
+    assert ev.pooled_auroc is ev.metrics.pooled_auroc and ev.ssl_days.__module__ == \
+        "intent.evaluate.experiments"
+    assert all(getattr(ev, name) is not None for name in ev.__all__)
+    with pytest.raises(AttributeError, match="no_such_metric"):
+        ev.no_such_metric
