@@ -222,7 +222,8 @@ class Run:
                    "finished": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
                    "version": package_version(), "commit": git_commit(),
                    "seconds": round(time.perf_counter() - self.t0, 1),
-                   "cache": cache_stats(), "tables": self.tables,
+                   "cache": cache_stats(), "fits": evaluate.fit_census(),
+                   "tables": self.tables,
                    "headline": _jsonable(headline)}
         self.out_dir.mkdir(parents=True, exist_ok=True)
         tmp = self.json_path.with_suffix(".json.tmp")

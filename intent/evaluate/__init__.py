@@ -1,0 +1,68 @@
+"""The paper's evaluation protocol (sec. 4), as functions on :class:`intent.LabelledData`.
+
+``runner``
+    folds (:func:`fold_assignment`: 5 evenly sized, non-overlapping groups of *sequences*, or
+    of persons where the data know them), :func:`cross_val_predict_sequences` (out-of-fold
+    probability of every sample), :func:`fit_predict`, the on-disk cache of the fits and the
+    parallel (local or Dask) fit pool.
+``metrics``
+    the predictions frame (:func:`predictions_frame`); sample level (sec. 4.1.1):
+    :func:`pooled_auroc` (Table 2), :data:`PAPER_BINS` and :func:`per_bin_auroc` (Fig. 3),
+    :func:`average_precision`; sequence level (sec. 4.1.2): :func:`sequence_metrics` --
+    irreversible decision at the first threshold crossing: TPR, FPR, precision, advance time
+    (s) and distance (m), sequence ROC/AUROC.
+``bootstrap``
+    :func:`bootstrap_ci` (95% percentile intervals resampling persons, or sequences),
+    :func:`bootstrap_bins`, :func:`paired_bootstrap_test`.
+``experiments``
+    :func:`run_feature_ablation` (the whole 4.1.1 grid and the :data:`CONTROLS` as a tidy,
+    cached DataFrame), :func:`ssl_days` (sec. 4.1.3: 10 contiguous "days", model for day k
+    trained on days < k, 20 runs), :func:`waiter_days` (4.2.1) and :func:`transfer` (4.2.2).
+
+A *predictions frame* is a DataFrame with one row per sample: ``sequence_id, t`` (s), ``d``
+(m, distance to the robot), ``interacts`` (0/1 label), ``scored``, ``proba`` (P(interacts))
+and, for cross-validated predictions, ``fold``. Metric functions take it.
+
+The names below are imported from their module on first use, so that a caller needing only
+the metrics (the online runtime: ``from intent.evaluate.metrics import pooled_auroc``) does
+not load the fit machinery (joblib, the models).
+"""
+from __future__ import annotations
+
+import importlib
+
+#: public name -> the module of this package that defines it
+_PUBLIC: dict[str, str] = {
+    **dict.fromkeys(("PAPER_BINS", "BIN_LABELS", "DEFAULT_THRESHOLDS", "predictions_frame",
+                     "auroc", "pooled_auroc", "average_precision", "per_bin_auroc",
+                     "mean_bin_auroc", "sequence_table", "SequenceMetrics",
+                     "sequence_metrics"), "metrics"),
+    **dict.fromkeys(("default_n_jobs", "dask_scheduler", "ENV_DASK_SCHEDULER",
+                     "fold_assignment", "FOLD_GROUPINGS", "resolve_grouping",
+                     "cross_val_predict_sequences", "fit_predict", "clear_cache",
+                     "cache_stats", "fit_census"), "runner"),
+    **dict.fromkeys(("bootstrap_ci", "bootstrap_bins", "paired_bootstrap_test",
+                     "resampling_units"), "bootstrap"),
+    **dict.fromkeys(("day_groups", "ssl_days", "ssl_summary", "waiter_days",
+                     "TransferResult", "transfer", "ablation_predictions",
+                     "run_feature_ablation", "ablation_table", "best_configuration",
+                     "CONTROLS", "CONTROL_SET"), "experiments"),
+}
+_MODULES = ("runner", "metrics", "bootstrap", "experiments")
+
+__all__ = list(_PUBLIC)
+
+
+def __getattr__(name):
+    if name in _MODULES:
+        return importlib.import_module(f".{name}", __name__)
+    module = _PUBLIC.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_PUBLIC) | set(_MODULES))
