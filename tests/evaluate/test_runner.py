@@ -131,3 +131,23 @@ def test_training_days_with_one_class_give_the_constant_score():
     p, info = fit_predict_task("k", intent.make_model("lc"), X, y, g, np.ones(20),
                                 np.arange(10), np.arange(10, 20))
     assert info["one_class"] and np.all(p == 0.5)
+
+
+def test_fit_census_counts_fits_cache_hits_and_epochs(tmp_path):
+    from intent.evaluate import runner
+
+    runner._FIT_LOG.clear()
+    data = labelled_data(n_seq=30)
+    lstm = make_model("lstm", seed=0, max_epochs=3, patience=1, min_updates=0)
+    for _ in range(2):          # cold, then the same fits from the cache
+        cross_val_predict_sequences(lstm, data, "f5", n_folds=3, seed=0, n_jobs=1,
+                                    cache=tmp_path)
+    cross_val_predict_sequences("lc", data, "f5", n_folds=3, seed=0, n_jobs=1, cache=tmp_path)
+    rows = {r["model"]: r for r in runner.fit_census()}
+    assert rows["LSTMClassifier"]["fits"] == 6 and rows["LSTMClassifier"]["from_cache"] == 3
+    assert 1 <= rows["LSTMClassifier"]["epochs_max"] <= 3
+    assert rows["LSTMClassifier"]["fit_seconds"] > 0
+    assert rows["StaticClassifier"]["fits"] == 3 and rows["StaticClassifier"]["from_cache"] == 0
+    assert rows["StaticClassifier"]["epochs_median"] is None
+    assert rows["StaticClassifier"]["at_epoch_bound"] == 0
+    runner._FIT_LOG.clear()
