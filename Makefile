@@ -36,8 +36,11 @@ reproduce: setup ## run every notebook on the embedded simulated data into repor
 test: setup ## run the test suite
 	$(PY) -m pytest -q tests
 
-lab: setup ## open the notebooks in JupyterLab
-	$(VENV)/bin/jupyter lab --notebook-dir=notebooks
+# environment/jupyter/labconfig: JupyterLab opens the notebooks' .py files (jupytext percent
+# scripts) as notebooks by default (jupytext's "Jupytext Notebook" viewer)
+lab: setup ## open the notebooks (notebooks/NN-topic.py, jupytext scripts) in JupyterLab
+	JUPYTER_CONFIG_PATH="$(CURDIR)/environment/jupyter$${JUPYTER_CONFIG_PATH:+:$$JUPYTER_CONFIG_PATH}" \
+	  $(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results/
 	@mkdir -p benchmarks/results

@@ -4,9 +4,9 @@ Command line (called by ``make reproduce``)::
 
     python -m intent.report --data coffee --seed 0 [--quick] [--out reports] [--only 02 03]
 
-runs every ``notebooks/NN-topic.ipynb`` in order with papermill (kernel ``python3``), injects the
-parameters ``DATA`` / ``SEED`` / ``QUICK``, and exports each executed notebook to
-``reports/NN-topic.html`` (figures embedded as PNG, code cells hidden, a header stating what the
+runs every ``notebooks/NN-topic.py`` (a jupytext percent script) in order with papermill (kernel
+``python3``), injects the parameters ``DATA`` / ``SEED`` / ``QUICK``, and exports each executed
+notebook to ``reports/NN-topic.html`` (figures embedded as PNG, code cells hidden, a header stating what the
 data are, the parameters, the seed, the package version / git commit and the run date).  Every
 notebook's last cell writes its headline numbers to ``reports/NN-topic.json``
 (:meth:`Run.finish`); from those :func:`build_index` computes the claims table of
@@ -400,6 +400,21 @@ QUICK_SETTINGS = {"n_folds": 2, "n_boot": 0, "n_boot_seq": 50, "n_days": 6, "n_r
 #: quick mode only: a lighter training schedule (the LSTM stops after 3 epochs without a
 #: validation-loss gain instead of 6; the MLP after 3 instead of 5)
 QUICK_MODEL_PARAMS = {"lstm": {"patience": 3}, "mlp": {"n_iter_no_change": 3}}
+
+
+def protocol_sizes(quick: bool, **sizes):
+    """The protocol sizes a notebook runs with: ``sizes`` maps settings of
+    :func:`_full_settings` (``n_folds=N_FOLDS``, ``n_days=N_DAYS``...) to the values of the
+    notebook's parameters cell, which shows the full defaults. In quick mode a value still at its
+    full default becomes the quick size (:data:`QUICK_SETTINGS`); any other value is kept. Returns
+    the values in the order given (one value alone, not a tuple)."""
+    full = _full_settings()
+    unknown = sorted(set(sizes) - set(full))
+    if unknown:
+        raise KeyError(f"protocol_sizes: no protocol setting {unknown}; the settings are "
+                       f"{sorted(full)}")
+    values = tuple(QUICK_SETTINGS[k] if quick and v == full[k] else v for k, v in sizes.items())
+    return values[0] if len(values) == 1 else values
 
 
 # --------------------------------------------------------------------------------------------
@@ -898,11 +913,18 @@ INTERACTIVE_NOTEBOOKS = ("09-explore",)
 
 
 def notebooks(nb_dir: Path = NOTEBOOKS_DIR) -> list[Path]:
-    """The study's notebooks, ``NN-topic.ipynb``, in order (without
+    """The study's notebooks, ``NN-topic.py`` (jupytext percent scripts), in order (without
     :data:`INTERACTIVE_NOTEBOOKS`)."""
-    return sorted(p for p in Path(nb_dir).glob("[0-9][0-9]-*.ipynb")
-                  if not p.name.endswith(".FAILED.ipynb")
-                  and p.stem not in INTERACTIVE_NOTEBOOKS)
+    return sorted(p for p in Path(nb_dir).glob("[0-9][0-9]-*.py")
+                  if p.stem not in INTERACTIVE_NOTEBOOKS)
+
+
+def read_notebook(nb_path: Path):
+    """The notebook of a jupytext percent script ``NN-topic.py`` (``# %%`` cells), as the
+    nbformat notebook that papermill executes."""
+    import jupytext
+
+    return jupytext.read(str(nb_path))
 
 
 class NotebookFailed(RuntimeError):
@@ -985,10 +1007,7 @@ run {html.escape(run['date'])} (run id <code>{html.escape(run['run_id'])}</code>
 
 def _source_cell_number(nb_path: Path, source: str) -> int | None:
     """1-based position, in the committed notebook, of the cell with this source."""
-    import nbformat
-
-    nb = nbformat.read(str(nb_path), as_version=4)
-    for i, c in enumerate(nb.cells, start=1):
+    for i, c in enumerate(read_notebook(nb_path).cells, start=1):
         if c.source.strip() == (source or "").strip():
             return i
     return None
@@ -1094,7 +1113,8 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
     _remove(json_path, failed_html, executed, *_table_files(out_dir, name))
     t0 = time.perf_counter()
     try:
-        pm.execute_notebook(str(nb_path), str(executed), parameters=params, kernel_name="python3",
+        pm.execute_notebook(read_notebook(nb_path), str(executed), parameters=params,
+                            kernel_name="python3", language="python",
                             progress_bar=_CELL_PROGRESS, cwd=str(nb_path.parent),
                             request_save_on_cell_execute=False, execution_timeout=timeout,
                             # the kernel's own log (e.g. ipykernel's TCP notice) off the console
@@ -1197,7 +1217,7 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo)
     if only:
         nbs = [p for p in nbs if any(p.stem == o or p.stem.startswith(o) for o in only)]
     if not nbs:
-        raise SystemExit(f"no notebooks NN-*.ipynb found in {nb_dir}")
+        raise SystemExit(f"no notebooks NN-*.py found in {nb_dir}")
     result = RunResult(run_id=run_id, params=params, out_dir=out_dir,
                        started=run["date"])
     _remove(out_dir / "index.html")  # no index of a previous run while this one is under way
@@ -1452,7 +1472,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
         rows.append(f'<tr id="explorer"><td>{name} (interactive)</td><td>Not exported: sliders '
                     f'for the decision threshold and the distance bins redraw precision, recall, '
                     f'advance time and the per-bin AUROC grid from the cached predictions. Open '
-                    f'it with <code>make lab</code>, then <code>{name}.ipynb</code>, and run all '
+                    f'it with <code>make lab</code>, then <code>{name}.py</code>, and run all '
                     f'cells.</td><td></td><td></td></tr>')
     crow = [_claim_row(c, heads) for c in claims]
     from . import plots  # the paper beside us: every number it reports against this run's

@@ -1,16 +1,17 @@
 """Every notebook, executed with papermill in quick mode through ``intent.report`` (as
 ``make reproduce QUICK=1`` does), into a temporary reports directory: each HTML report exists,
 holds figures and tables, has no error output, the headline JSON and the claims table were
-computed; the index page is rendered in headless Chromium and its links resolve."""
+computed; the index page is rendered in headless Chromium and its links resolve. The notebook
+sources (jupytext percent scripts ``notebooks/NN-topic.py``) show their defaults as literals."""
 from __future__ import annotations
 
+import ast
 import json
 import re
 import subprocess
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
-import nbformat
 import pytest
 
 from intent import claims, report
@@ -20,8 +21,9 @@ from conftest import chromium, page_requests
 
 pytestmark = pytest.mark.slow
 NOTEBOOKS = [p.stem for p in report.notebooks()]
-#: the notebooks this study's generator writes (07-deployment belongs to the online predictor)
-GENERATED = ("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc",
+#: the study's notebooks whose every figure is numbered and captioned by plots.figure
+#: (07-deployment belongs to the online predictor)
+STUDY = ("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc",
              "04-sequence-level", "05-ssl-days", "06-robot-scenarios", "08-real-recordings")
 #: the notebooks on recordings of real people, whatever DATA is
 REAL = ("08-real-recordings",)
@@ -38,11 +40,14 @@ def quick_run(tmp_path_factory):
     return res, out
 
 
-def test_notebooks_committed_without_outputs_and_with_parameters_tag():
-    for name in NOTEBOOKS + list(report.INTERACTIVE_NOTEBOOKS):
-        nb = nbformat.read(str(NOTEBOOKS_DIR / f"{name}.ipynb"), as_version=4)
-        code = [c for c in nb.cells if c.cell_type == "code"]
-        assert all(not c.get("outputs") for c in code), f"{name}: commit it without outputs"
+def _sources():
+    return {p.stem: report.read_notebook(p) for p in sorted(NOTEBOOKS_DIR.glob("[0-9][0-9]-*.py"))}
+
+
+def test_notebooks_have_a_parameters_cell():
+    sources = _sources()
+    assert set(NOTEBOOKS) | set(report.INTERACTIVE_NOTEBOOKS) == set(sources)
+    for name, nb in sources.items():
         tagged = [i for i, c in enumerate(nb.cells) if "parameters" in c.metadata.get("tags", [])]
         assert tagged == [1], f"{name}: cell 2 must be the one tagged 'parameters'"
         params = nb.cells[1].source
@@ -50,18 +55,72 @@ def test_notebooks_committed_without_outputs_and_with_parameters_tag():
             assert re.search(rf"^{p}\s*=", params, re.M), f"{name}: parameter {p} missing"
 
 
-def test_generated_notebooks_are_current(tmp_path):
-    """The committed notebooks are what notebooks/generate.py writes."""
-    import importlib.util
+def parameter_problems(source: str) -> list[str]:
+    """What keeps a parameters cell from showing plain defaults: each statement must assign a
+    literal (number, string, list, None...) to one UPPER_CASE name."""
+    problems = []
+    for node in ast.parse(source).body:
+        target = node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 \
+            else None
+        if not (isinstance(target, ast.Name) and target.id.isupper()):
+            problems.append(f"line {node.lineno}: not NAME = literal")
+            continue
+        try:
+            ast.literal_eval(node.value)
+        except ValueError:
+            problems.append(f"line {node.lineno}: {target.id} is not a literal "
+                            f"({ast.unparse(node.value)})")
+    return problems
 
-    spec = importlib.util.spec_from_file_location("nbgen", NOTEBOOKS_DIR / "generate.py")
-    gen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(gen)
-    for p in gen.write_all(tmp_path):
-        committed = nbformat.read(str(NOTEBOOKS_DIR / p.name), as_version=4)
-        fresh = nbformat.read(str(p), as_version=4)
-        assert [c.source for c in committed.cells] == [c.source for c in fresh.cells], \
-            f"{p.name} differs from notebooks/generate.py: re-run it"
+
+def parameter_values(source: str) -> dict:
+    return {n.targets[0].id: ast.literal_eval(n.value) for n in ast.parse(source).body}
+
+
+def protocol_sizes_calls(source: str) -> dict:
+    """``report.protocol_sizes(QUICK, n_folds=N_FOLDS, ...)`` in a cell -> {setting: name}."""
+    return {kw.arg: kw.value.id for node in ast.walk(ast.parse(source))
+            if isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "protocol_sizes"
+            for kw in node.keywords}
+
+
+def test_parameter_check_flags_computed_defaults():
+    assert parameter_problems('N_FOLDS = 5\nMODELS = ["lc", "rf"]\nPLACES = None') == []
+    assert parameter_problems("N_DAYS = paper.SSL_N_DAYS") == \
+        ["line 1: N_DAYS is not a literal (paper.SSL_N_DAYS)"]
+    assert parameter_problems("N_FOLDS = 2 if QUICK else 5\nimport intent") == \
+        ["line 1: N_FOLDS is not a literal (2 if QUICK else 5)", "line 2: not NAME = literal"]
+
+
+def test_parameters_are_literals_and_the_protocol_defaults():
+    """Every parameter is a literal; those the next cell passes to report.protocol_sizes are
+    the full run's protocol sizes, and quick mode turns them into exactly QUICK_SETTINGS."""
+    full = report._full_settings()
+    sized = set()
+    for name, nb in _sources().items():
+        params = nb.cells[1].source
+        assert parameter_problems(params) == [], (name, parameter_problems(params))
+        values = parameter_values(params)
+        calls = protocol_sizes_calls(nb.cells[2].source)
+        for setting, param in calls.items():
+            assert values[param] == full[setting], f"{name}: {param} = {values[param]!r}"
+        if calls:
+            sizes = {k: values[p] for k, p in calls.items()}
+            quick = report.protocol_sizes(True, **sizes)
+            assert list(quick if len(sizes) > 1 else [quick]) == \
+                [report.QUICK_SETTINGS[k] for k in sizes]
+            sized |= set(calls)
+    assert {"n_folds", "n_boot", "n_boot_seq", "n_days", "n_runs", "waiter_days",
+            "sensitivity_sequences"} == sized
+
+
+def test_protocol_sizes():
+    assert report.protocol_sizes(False, n_days=10, n_runs=20) == (10, 20)
+    assert report.protocol_sizes(True, n_days=10, n_runs=20) == (6, 1)
+    assert report.protocol_sizes(True, n_folds=3) == 3          # set by hand: kept
+    assert report.protocol_sizes(True, n_boot=200) == 0
+    with pytest.raises(KeyError, match="n_fold.*the settings are"):
+        report.protocol_sizes(False, n_fold=5)
 
 
 def test_every_notebook_ran(quick_run):
@@ -69,7 +128,7 @@ def test_every_notebook_ran(quick_run):
     failed = [r.error for r in res.results if not r.ok]
     assert not failed, "\n".join(failed)
     assert [r.name for r in res.results] == NOTEBOOKS
-    assert set(GENERATED) <= set(NOTEBOOKS)
+    assert set(STUDY) <= set(NOTEBOOKS)
 
 
 @pytest.mark.parametrize("name", NOTEBOOKS)
@@ -82,7 +141,7 @@ def test_report_html(quick_run, name):
     n_fig = html.count('class="jp-RenderedImage') + html.count('<figure class="intent-figure"')
     n_tab = html.count("<table")
     assert n_fig >= 1, f"{name}: no figure in the report"
-    if name in GENERATED:
+    if name in STUDY:
         assert n_tab >= 1, f"{name}: no table in the report"
         # every figure numbered, captioned and described (plots.figure), none left bare
         nums = [int(n) for n in re.findall(r"<figcaption><b>Figure (\d+)\.</b>", html)]
@@ -195,7 +254,7 @@ def test_tables_as_csv_beside_each_report(quick_run):
         html = (out / f"{name}.html").read_text()
         head = json.loads((out / f"{name}.json").read_text())
         files = [t["file"] for t in head["tables"]]
-        if name in GENERATED:
+        if name in STUDY:
             assert files, f"{name}: no table written as CSV"
         for f in files:
             assert (out / f).stat().st_size > 0 and f'href="{f}"' in html, f
@@ -232,8 +291,9 @@ def test_explorer_notebook_runs(quick_run, tmp_path):
     saved = {k: os.environ.get(k) for k in env}
     os.environ.update(env)
     try:
-        pm.execute_notebook(str(NOTEBOOKS_DIR / f"{name}.ipynb"), str(tmp_path / "x.ipynb"),
-                            parameters={"QUICK": True}, kernel_name="python3",
+        pm.execute_notebook(report.read_notebook(NOTEBOOKS_DIR / f"{name}.py"),
+                            str(tmp_path / "x.ipynb"), parameters={"QUICK": True},
+                            kernel_name="python3", language="python",
                             cwd=str(NOTEBOOKS_DIR), progress_bar=False)
     finally:
         for k, v in saved.items():

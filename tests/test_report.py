@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 
+import jupytext
 import nbformat
 import pytest
 
@@ -29,7 +30,7 @@ def _nb(path, body: list[str], finish: bool = True, name: str | None = None):
     nb = nbformat.v4.new_notebook(cells=cells)
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
                                  "language": "python"}
-    nbformat.write(nb, str(path))
+    jupytext.write(nb, str(path))  # a jupytext percent script, as notebooks/NN-topic.py
 
 
 FIGURE = "fig, ax = plt.subplots(); ax.plot([0, 1], [0, 1]); secret_code_marker = 1"
@@ -44,9 +45,9 @@ def two_notebook_run(tmp_path_factory):
     """One notebook that works, one whose 6th cell raises; a stale report of the second."""
     d = tmp_path_factory.mktemp("nbs")
     out = tmp_path_factory.mktemp("out")
-    _nb(d / "00-good.ipynb", [FIGURE, TABLE, NAMED_TABLE])
-    _nb(d / "01-bad.ipynb", [TABLE, "raise ValueError('boom in a cell')"])
-    _nb(d / "02-after.ipynb", [TABLE])
+    _nb(d / "00-good.py", [FIGURE, TABLE, NAMED_TABLE])
+    _nb(d / "01-bad.py", [TABLE, "raise ValueError('boom in a cell')"])
+    _nb(d / "02-after.py", [TABLE])
     (out / "01-bad.html").write_text("<html>stale report of an earlier run</html>")
     (out / "02-after.html").write_text("<html>stale</html>")
     res = report.run_all("coffee", 3, True, out_dir=out, nb_dir=d, echo=None)
@@ -187,7 +188,7 @@ def test_failure_names_notebook_and_cell(two_notebook_run):
     res, out = two_notebook_run
     bad = res.results[1]
     assert not res.ok and not bad.ok
-    assert "01-bad.ipynb" in bad.error and "cell 6" in bad.error
+    assert "01-bad.py" in bad.error and "cell 6" in bad.error
     assert "ValueError" in bad.error and "boom in a cell" in bad.error
 
 
@@ -207,7 +208,7 @@ def test_failure_leaves_no_complete_looking_report(two_notebook_run):
 def test_missing_finish_is_an_error(tmp_path):
     d, out = tmp_path / "nbs", tmp_path / "out"
     d.mkdir()
-    _nb(d / "00-nofinish.ipynb", [TABLE], finish=False)
+    _nb(d / "00-nofinish.py", [TABLE], finish=False)
     res = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None)
     assert not res.ok and "run.finish" in res.results[0].error
     assert not (out / "00-nofinish.html").exists()
@@ -216,12 +217,12 @@ def test_missing_finish_is_an_error(tmp_path):
 def test_cli_exit_status(tmp_path):
     d, out = tmp_path / "nbs", tmp_path / "out"
     d.mkdir()
-    _nb(d / "00-bad.ipynb", ["1 / 0"])
+    _nb(d / "00-bad.py", ["1 / 0"])
     p = subprocess.run([sys.executable, "-m", "intent.report", "--data", "coffee", "--quick",
                         "--out", str(out), "--notebooks", str(d)], capture_output=True, text=True,
                        timeout=300)
     assert p.returncode == 1
-    assert "00-bad.ipynb" in p.stderr and "ZeroDivisionError" in p.stderr
+    assert "00-bad.py" in p.stderr and "ZeroDivisionError" in p.stderr
 
 
 def test_recording_header(tmp_path):

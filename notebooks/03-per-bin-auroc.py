@@ -1,0 +1,103 @@
+# ---
+# jupyter:
+#   jupytext:
+#     notebook_metadata_filter: kernelspec,-jupytext.text_representation.jupytext_version
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#   kernelspec:
+#     display_name: Python 3 (intent .venv)
+#     language: python
+#     name: python3
+# ---
+
+# %%
+import intent
+from intent import evaluate, paper, plots, report, study
+
+# %% tags=["parameters"]
+DATA = "coffee"  # simulator scenario coffee / waiter / info, or the path of a recording
+SEED = 0
+QUICK = False  # small data and few runs: make reproduce QUICK 1, and the tests
+N_SEQUENCES = None  # None: the scenario's full size (smaller in quick mode), or all of a recording
+MODELS = ["lc", "rf", "mlp", "lstm", "engagement"]
+FEATURE_SETS = ["f1", "f2", "f3", "f4", "f5", "f6"]
+N_FOLDS = 5  # the paper's 5 folds (fewer in quick mode)
+N_BOOT = 200  # bootstrap replicates over sequences for the 95 percent intervals (none in quick mode)
+
+# %%
+N_FOLDS, N_BOOT = report.protocol_sizes(QUICK, n_folds=N_FOLDS, n_boot=N_BOOT)
+run = report.start("03-per-bin-auroc", globals())
+
+# %% [markdown]
+# # Intention independent of distance: AUROC within distance bins
+#
+# The pooled AUROC rewards knowing the distance. The paper's Fig. 3 therefore scores each model
+# within seven distance bins (d < 0.75, 0.75-1, 1-1.25, 1.25-2, 2-2.5, 2.5-3, >= 3 m), where
+# distance alone is no longer informative, and averages the bins. The same cross-validated
+# predictions as in `02-feature-ablation` (read from the cache), plus the engagement heuristic.
+
+# %%
+data = run.load(DATA, n_sequences=N_SEQUENCES)
+feature_sets = run.feature_sets(data, FEATURE_SETS)
+n_folds = run.setting("n_folds", N_FOLDS)
+table, preds = run.ablation(data, MODELS, feature_sets, n_folds=n_folds,
+                            n_boot=run.setting("n_boot", N_BOOT), return_predictions=True)
+
+# %%
+plots.figure(plots.per_bin_grid(table), "AUROC within each distance bin (columns) and their mean, per model (rows) and feature set (colours), with 95% intervals where computed; dotted: chance.")
+
+# %% [markdown]
+# The paper gives Fig. 3 only as a graphic, without its numbers: the comparison with it is
+# qualitative (the statements below), not number by number.
+#
+# ## Counts and intervals per bin
+# Scored samples, positives and sequences in each bin (the paper chose its bins for about equal
+# counts), then the AUROC of every model and feature set in every bin with its 95% bootstrap
+# interval (persons resampled where known; the bins' intervals come from the replicates of the
+# mean's). Quick mode computes no intervals.
+
+# %%
+plots.per_bin_counts(table)
+
+# %%
+plots.per_bin_auroc_table(table)
+
+# %% [markdown]
+# The paper observes: f1 alone is near chance within a bin for the static models (LC, RF, MLP);
+# richer features are better for every model; the LSTM beats chance even on f1, because it sees
+# how the distance changes; with rich features close range is harder than far range (people
+# mingle near the machine). The claims table on the index page checks each on these numbers.
+
+# %%
+plots.auroc_table(table, "mean_bin_auroc")
+
+# %% [markdown]
+# ## Controls, within the bins
+# Random scores, time since the sequence began and the closest approach so far, scored within
+# the same bins: a claim that also holds for one of them is not informative.
+
+# %%
+plots.controls_table(table)
+
+# %% [markdown]
+# ## Does the LSTM benefit from explicit velocity?
+# The paper: the LSTM "does not benefit" from f6's velocity (it infers motion from the positions).
+# A paired bootstrap of f6 - f5; the MLP, which has no history, is the positive control: for it
+# the velocity is new information.
+
+# %%
+vt = study.velocity_tests(preds, n_boot=run.setting("n_boot_seq"), seed=SEED)
+plots.velocity_table(vt)
+
+# %% [markdown]
+# ## The best configuration against the paper's choice (beyond the paper)
+# A paired bootstrap over sequences: is the best model / feature set of this run really better
+# than the LSTM on f5 that the paper carries forward?
+
+# %%
+plots.best_vs_paper_choice(table, preds, n_boot=run.setting("n_boot_seq"), seed=SEED)
+
+# %%
+run.finish(report.headline_per_bin(table, vt))

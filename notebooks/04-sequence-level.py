@@ -1,0 +1,92 @@
+# ---
+# jupyter:
+#   jupytext:
+#     notebook_metadata_filter: kernelspec,-jupytext.text_representation.jupytext_version
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#   kernelspec:
+#     display_name: Python 3 (intent .venv)
+#     language: python
+#     name: python3
+# ---
+
+# %%
+import intent
+from intent import evaluate, paper, plots, report, study
+
+# %% tags=["parameters"]
+DATA = "coffee"  # simulator scenario coffee / waiter / info, or the path of a recording
+SEED = 0
+QUICK = False  # small data and few runs: make reproduce QUICK 1, and the tests
+N_SEQUENCES = None  # None: the scenario's full size (smaller in quick mode), or all of a recording
+MODEL = "lstm"  # the paper's choice for the sequence-level experiments
+FEATURE_SET = "f5"
+N_FOLDS = 5  # the paper's 5 folds (fewer in quick mode)
+N_BOOT = 1000  # bootstrap replicates of the sequence-level intervals and tests (fewer in quick mode)
+
+# %%
+N_FOLDS, N_BOOT = report.protocol_sizes(QUICK, n_folds=N_FOLDS, n_boot_seq=N_BOOT)
+run = report.start("04-sequence-level", globals())
+
+# %% [markdown]
+# # Sequence level: an irreversible decision, as early as possible
+#
+# In deployment the robot decides once per person: it reacts the first time the probability
+# exceeds a threshold. The paper (sec. 4.1.2, Fig. 4) scores this decision per sequence for the
+# LSTM on f5: recall, precision and the advance time (from the decision to the interaction)
+# against the threshold, and the sequence ROC. The out-of-fold predictions are those of the
+# ablation (cached).
+
+# %%
+data = run.load(DATA, n_sequences=N_SEQUENCES)
+feature_set = run.feature_set(data, FEATURE_SET)
+pred, sm, seq, controls = study.sequence_study(
+    data.labelled, run.model(MODEL), feature_set, n_folds=run.setting("n_folds", N_FOLDS),
+    seed=SEED, n_boot=run.setting("n_boot_seq", N_BOOT))
+
+# %%
+plots.figure(plots.sequence_level(sm, title=f"{MODEL.upper()} on {feature_set}, cross-validated", controls=controls,
+    mark_threshold=paper.TRANSFER_THRESHOLD, mark_label=f"paper's robot threshold {paper.TRANSFER_THRESHOLD:g} (sec. 4.2.2)"),
+    "Sequence level: ROC with the controls (left); recall, precision and the mean advance time against the threshold, the paper's robot threshold 0.86 marked (middle); distance at the decision (right).")
+
+# %% [markdown]
+# The paper gives Fig. 4 only as a graphic (no numbers for the coffee data beyond "well above
+# 0.5"): the comparison with it is qualitative. Its only numbers at sequence level are those of
+# the transfer to the information robot (report 06), where they are drawn on the plot.
+
+# %% [markdown]
+# The paper reports a sequence AUROC "well above 0.5" and an advance time that shrinks as the
+# threshold rises (the decision comes later, when the person is closer). Two cautions the
+# controls make visible. The sequence score is the maximum over a sequence, so its chance level
+# is not 0.5 when interacting and passing sequences differ in length: random scores (dotted)
+# reach it too. And with the distance heuristic the interaction is the *end* of a 5 s stay
+# within 1 m, so the advance to the interaction includes that stay; the advance before the
+# person first enters 1 m (dash-dot) is what a robot gains before the person is at the machine.
+# The model and the controls at their operating threshold (the highest with sequence recall
+# >= 0.95, chosen on these predictions):
+
+# %%
+study.controls_sequence_table(seq)
+
+# %% [markdown]
+# The model's operating points:
+
+# %%
+plots.operating_points(sm, {"paper's robot threshold": paper.TRANSFER_THRESHOLD})
+
+# %% [markdown]
+# ## Do the probabilities mean what they say?
+# A threshold such as the paper's 0.86 is only portable if a probability of 0.86 means that about
+# 86 % of such samples belong to people who interact. The reliability diagram of the
+# cross-validated probabilities, raw and after an isotonic calibration fitted on the *other*
+# folds (what `python -m intent train` does on its validation sequences), with the Brier score
+# (mean squared error of the probability; lower is better):
+
+# %%
+plots.figure(plots.reliability({f"{MODEL.upper()} {feature_set}, raw": pred, "isotonic, cross-fitted": plots.cross_fitted_calibration(pred)}),
+    "Reliability of the cross-validated probabilities, raw and isotonic-calibrated on the other folds, with samples per bin (below).")
+
+# %%
+run.finish(report.headline_sequence_level(sm, study=seq))

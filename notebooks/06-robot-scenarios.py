@@ -1,0 +1,107 @@
+# ---
+# jupyter:
+#   jupytext:
+#     notebook_metadata_filter: kernelspec,-jupytext.text_representation.jupytext_version
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#   kernelspec:
+#     display_name: Python 3 (intent .venv)
+#     language: python
+#     name: python3
+# ---
+
+# %%
+import intent
+from intent import evaluate, paper, plots, report, study
+
+# %% tags=["parameters"]
+DATA = "coffee"  # simulator scenario coffee / waiter / info, or the path of a recording
+SEED = 0
+QUICK = False  # small data and few runs: make reproduce QUICK 1, and the tests
+N_SEQUENCES = None  # None: the scenario's full size (smaller in quick mode), or all of a recording
+WAITER = "waiter"  # scenario name or recording of the waiter robot
+INFO = "info"  # scenario name or recording of the information robot
+MODEL = "lstm"
+FEATURE_SET = "f5"
+WAITER_DAYS = 3  # the paper's 3 days
+N_BOOT = 1000  # bootstrap replicates of the sequence-level intervals (fewer in quick mode)
+
+# %%
+WAITER_DAYS, N_BOOT = report.protocol_sizes(QUICK, waiter_days=WAITER_DAYS, n_boot_seq=N_BOOT)
+run = report.start("06-robot-scenarios", globals())
+
+# %% [markdown]
+# # The robots: a waiter that learns in 3 days, and a transfer
+#
+# Two robot scenarios of the paper (sec. 4.2). The waiter robot offers chocolate; its 200
+# sequences (fewer in quick mode) are split into 3 days, and each day a model is trained by
+# cross-validation over the days available (paper: AUROC 0.500, 0.871, 0.927, 0.944 on days
+# 0-3). The model trained on all
+# waiter data then runs, untouched, on the information robot's 72 sequences with other people in
+# another place (paper: sequence AUROC about 0.99; at threshold 0.86 recall 1, precision about
+# 0.90 and a mean advance of more than 3 s). This notebook uses its own `WAITER` and `INFO`
+# parameters, not `DATA`.
+
+# %%
+waiter = run.load(WAITER)
+info = run.load(INFO)
+feature_set = run.feature_set(waiter, FEATURE_SET)
+rs = study.robot_study(waiter, info, run.model(MODEL), feature_set,
+                       n_days=run.setting("waiter_days", WAITER_DAYS), seed=SEED,
+                       n_boot=run.setting("n_boot_seq", N_BOOT),
+                       threshold=paper.TRANSFER_THRESHOLD)
+days, tr = rs["days"], rs["transfer"]
+
+# %%
+plots.figure(plots.waiter_curve(days), "Waiter robot: AUROC of the model of each day (this run) and the paper's four values (crosses).")
+
+# %%
+plots.waiter_table(days)
+
+# %% [markdown]
+# ## Transfer: waiter model on the information robot
+# Trained on every waiter sequence, tested on every info-robot sequence (no retraining).
+
+# %%
+plots.figure(plots.sequence_level(tr.sequence, title="Waiter model on the information robot",
+                                  mark_threshold=paper.TRANSFER_THRESHOLD,
+                                  mark_label=f"paper's threshold {paper.TRANSFER_THRESHOLD:g}",
+                                  paper_auroc=paper.TRANSFER_SEQUENCE_AUROC,
+                                  paper_point=plots.paper_transfer_point()),
+             "Transfer to the information robot: sequence ROC with the paper's operating point "
+             "(star), recall, precision and advance time against the threshold with the paper's "
+             "values at 0.86 (stars, triangle: more than 3 s), distance at the decision.")
+
+# %%
+plots.operating_points(tr.sequence, {"paper's threshold": paper.TRANSFER_THRESHOLD})
+
+# %% [markdown]
+# ## Is distance enough? The model beside the LSTM on distance alone and the controls
+# The paper recorded "difficult sequences in which people approach the robot just to pass by it",
+# where "the use of only distance-based features would not be sufficient". Sequence AUROC on the
+# waiter's last day (cross-validated over the days) and on the transfer, for the model, the same
+# LSTM on f1, and the controls; advance at each operating threshold (the highest with recall
+# >= 0.95).
+
+# %%
+study.robot_controls_table(rs)
+
+# %% [markdown]
+# ## Does 0.86 mean the same on another robot?
+# Reliability of the waiter model's probabilities on the information robot (raw: nothing of the
+# info robot is used to calibrate), with the Brier score. Compare with the coffee model's diagram
+# in report 04: where the curves differ, one threshold cannot mean the same in both scenarios,
+# which is why `python -m intent train` chooses and stores a threshold per model.
+
+# %%
+plots.figure(plots.reliability({"waiter model on the info robot, raw": tr.predictions}),
+    "Reliability of the waiter model's raw probabilities on the information robot, with samples per bin (below).")
+
+# %% [markdown]
+# The claims table on the index page compares the transfer AUROC, the precision where recall
+# reaches 1 and the advance time there with the paper's, each beside these controls.
+
+# %%
+run.finish(report.headline_robot(days, tr, study=rs))
