@@ -4,9 +4,9 @@ Command line (called by ``make reproduce``)::
 
     python -m intent.report --data coffee --seed 0 [--quick] [--out reports] [--only 02 03]
 
-runs every ``notebooks/NN-topic.py`` (a jupytext percent script) in order with papermill (kernel
-``python3``), injects the parameters ``DATA`` / ``SEED`` / ``QUICK``, and exports each executed
-notebook to ``reports/NN-topic.html`` (figures embedded as PNG, code cells hidden, a header stating what the
+runs every ``notebooks/NN-topic.py`` in order with papermill (kernel ``python3``), injects the
+parameters ``DATA`` / ``SEED`` / ``QUICK``, and exports each executed notebook to
+``reports/NN-topic.html`` (figures embedded as PNG, code cells hidden, a header stating what the
 data are, the parameters, the seed, the package version / git commit and the run date).  Every
 notebook's last cell writes its headline numbers to ``reports/NN-topic.json``
 (:meth:`Run.finish`); from those :func:`build_index` computes the claims table of
