@@ -62,6 +62,21 @@ QUICK_MODEL_PARAMS = {"lstm": {"patience": 3}, "mlp": {"n_iter_no_change": 3}}
 QUICK_N_SEQUENCES = {"coffee": 100, "waiter": 120, "info": 72}
 
 
+def protocol_sizes(quick: bool, **sizes):
+    """The protocol sizes a notebook runs with: ``sizes`` maps settings of
+    :data:`FULL_SETTINGS` (``n_folds=N_FOLDS``, ``n_days=N_DAYS``...) to the values of the
+    notebook's parameters cell, which shows the full defaults. In quick mode a value still at
+    its full default becomes the quick size (:data:`QUICK_SETTINGS`); any other value is kept.
+    Returns the values in the order given (one value alone, not a tuple)."""
+    unknown = sorted(set(sizes) - set(FULL_SETTINGS))
+    if unknown:
+        raise KeyError(f"protocol_sizes: no protocol setting {unknown}; the settings are "
+                       f"{sorted(FULL_SETTINGS)}")
+    values = tuple(QUICK_SETTINGS[k] if quick and v == FULL_SETTINGS[k] else v
+                   for k, v in sizes.items())
+    return values[0] if len(values) == 1 else values
+
+
 def package_version() -> str:
     """The installed version of the ``intent`` distribution ("unknown" when not installed)."""
     try:
@@ -107,5 +122,5 @@ def git_commit() -> str:
 
 
 __all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "BENCH_DIR", "SHARED_DATA_DIR",
-           "FULL_SETTINGS", "QUICK_SETTINGS", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
+           "FULL_SETTINGS", "QUICK_SETTINGS", "protocol_sizes", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
            "package_version", "source_hash", "git_head", "git_commit"]

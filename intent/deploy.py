@@ -455,7 +455,7 @@ def operating_point_table(bundle) -> pd.DataFrame:
 
 
 def load(spec: str, *, seed: int = 0, n_sequences: int | None = None):
-    """`intent.dataset.load_dataset` through the reports' disk cache (`report.load_data`):
+    """`intent.dataset.load_dataset` through the reports' disk cache (`intent.study.data.load_data`):
     the full run's reports 00-06 have simulated and labelled the same scenario with the same
     seed and size already, so report 07 loads it instead of simulating it again. Returns a
     `intent.dataset.Dataset`."""

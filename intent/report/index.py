@@ -215,7 +215,7 @@ def _report_rows(heads: dict, result: RunResult | None) -> list[str]:
         rows.append(f'<tr id="explorer"><td>{name} (interactive)</td><td>Not exported: sliders '
                     f'for the decision threshold and the distance bins redraw precision, recall, '
                     f'advance time and the per-bin AUROC grid from the cached predictions. Open '
-                    f'it with <code>make lab</code>, then <code>{name}.ipynb</code>, and run all '
+                    f'it with <code>make lab</code>, then <code>{name}.py</code>, and run all '
                     f'cells.</td><td></td><td></td></tr>')
     return rows
 

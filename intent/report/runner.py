@@ -4,7 +4,7 @@ Command line (called by ``make reproduce``)::
 
     python -m intent.report --data coffee --seed 0 [--quick] [--out reports] [--only 02 03]
 
-runs every ``notebooks/NN-topic.ipynb`` in order with papermill (kernel ``python3``), injects the
+runs every ``notebooks/NN-topic.py`` (jupytext percent scripts) in order with papermill (kernel ``python3``), injects the
 parameters ``DATA`` / ``SEED`` / ``QUICK``, and exports each executed notebook to
 ``reports/NN-topic.html`` (figures embedded as PNG, code cells hidden, a header stating what the
 data are, the parameters, the seed, the package version / git commit and the run date).  Every
@@ -35,6 +35,7 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import jupytext
 import nbformat
 
 from ..config import (CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit, is_scenario,
@@ -53,11 +54,16 @@ MAX_REPORT_BYTES = 5 * 1024 * 1024
 CELL_TIMEOUT_S = 3600
 
 def notebooks(nb_dir: Path = NOTEBOOKS_DIR) -> list[Path]:
-    """The study's notebooks, ``NN-topic.ipynb``, in order (without
+    """The study's notebooks, ``NN-topic.py`` (jupytext percent scripts), in order (without
     :data:`INTERACTIVE_NOTEBOOKS`)."""
-    return sorted(p for p in Path(nb_dir).glob("[0-9][0-9]-*.ipynb")
-                  if not p.name.endswith(".FAILED.ipynb")
-                  and p.stem not in INTERACTIVE_NOTEBOOKS)
+    return sorted(p for p in Path(nb_dir).glob("[0-9][0-9]-*.py")
+                  if p.stem not in INTERACTIVE_NOTEBOOKS)
+
+
+def read_notebook(nb_path: Path):
+    """The notebook of a jupytext percent script ``NN-topic.py`` (``# %%`` cells), as the
+    nbformat notebook that papermill executes."""
+    return jupytext.read(str(nb_path))
 
 
 class NotebookFailed(RuntimeError):
@@ -140,8 +146,7 @@ run {html.escape(run['date'])} (run id <code>{html.escape(run['run_id'])}</code>
 
 def _source_cell_number(nb_path: Path, source: str) -> int | None:
     """1-based position, in the committed notebook, of the cell with this source."""
-    nb = nbformat.read(str(nb_path), as_version=4)
-    for i, c in enumerate(nb.cells, start=1):
+    for i, c in enumerate(read_notebook(nb_path).cells, start=1):
         if c.source.strip() == (source or "").strip():
             return i
     return None
@@ -242,7 +247,8 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
     _remove(json_path, failed_html, executed, *_table_files(out_dir, name))
     t0 = time.perf_counter()
     try:
-        pm.execute_notebook(str(nb_path), str(executed), parameters=params, kernel_name="python3",
+        pm.execute_notebook(read_notebook(nb_path), str(executed), parameters=params,
+                            kernel_name="python3", language="python",
                             progress_bar=_CELL_PROGRESS, cwd=str(nb_path.parent),
                             request_save_on_cell_execute=False, execution_timeout=timeout,
                             # the kernel's own log (e.g. ipykernel's TCP notice) off the console
@@ -343,7 +349,7 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo)
     if only:
         nbs = [p for p in nbs if any(p.stem == o or p.stem.startswith(o) for o in only)]
     if not nbs:
-        raise SystemExit(f"no notebooks NN-*.ipynb found in {nb_dir}")
+        raise SystemExit(f"no notebooks NN-*.py found in {nb_dir}")
     result = RunResult(run_id=run_id, params=params, out_dir=out_dir,
                        started=run["date"])
     _remove(out_dir / "index.html")  # no index of a previous run while this one is under way

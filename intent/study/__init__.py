@@ -28,6 +28,7 @@ from .experiments import (operating_point, sequence_block, control_predictions, 
                           robot_study, robot_controls_table)
 from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
                         headline_sequence, headline_sequence_level, headline_ssl, headline_robot)
+from ..config import protocol_sizes
 from .run import (Run, start, ENV_OUT, ENV_RUN_ID, ENV_HEADLESS)
 
 __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "cache_stats", "Run",
@@ -37,4 +38,4 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "control_predictions", "sequence_study", "controls_sequence_table",
            "grouping_comparison", "velocity_tests", "ssl_controls", "label_quality",
            "label_quality_table", "length_cue", "NEAR_MACHINE_WORLD", "CLOSE_SWITCH_RATE_HZ",
-           "label_noise_sensitivity", "robot_study", "robot_controls_table"]
+           "label_noise_sensitivity", "robot_study", "robot_controls_table", "protocol_sizes"]
