@@ -45,6 +45,8 @@ lab: setup ## open the notebooks (notebooks/NN-topic.py, jupytext scripts) in Ju
 bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results/
 	@mkdir -p benchmarks/results
 	@set -e; for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b; done
+	@# where the committed make reproduce run spent its time (read off its reports, no fitting)
+	@if ls reports/[0-9][0-9]-*.json >/dev/null 2>&1; then echo "== benchmarks/census.py"; $(PY) benchmarks/census.py; fi
 
 clean: ## remove caches and quick-mode reports (keeps .venv and the committed full reports)
 	rm -rf .cache .pytest_cache reports/quick benchmarks/results/*.tmp

@@ -1,0 +1,68 @@
+"""Where a `make reproduce` run spent its time: per report its wall time and, per protocol step
+and model, the fits it asked for (from the cache or run), epochs per fit, fits that ended at
+their epoch bound, and the fit / CPU seconds those fits took when they ran (recorded with each
+fit, so a re-render from a warm cache still shows what a cold run costs).
+
+Reads the reports' JSON files (``reports/`` by default; ``--reports reports/quick`` for the quick
+run) and writes ``benchmarks/results/reproduce_<full|quick>.json``; prints a table. No fitting
+happens here. Usage: ``python benchmarks/census.py [--reports DIR]``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from intent.config import BENCH_DIR, REPORTS_DIR  # noqa: E402
+
+
+def census(reports: Path) -> dict:
+    """The per-report and per-step records of the run in ``reports``."""
+    per_report, steps = [], []
+    for f in sorted(reports.glob("[0-9][0-9]-*.json")):
+        d = json.loads(f.read_text())
+        fits = d.get("fits") or []
+        per_report.append(dict(report=d["notebook"], wall_seconds=d.get("seconds"),
+                               fits=sum(r["fits"] for r in fits),
+                               fits_from_cache=sum(r["from_cache"] for r in fits),
+                               fit_cpu_seconds=round(sum(r["cpu_seconds"] for r in fits), 1)))
+        steps += [dict(report=d["notebook"], **r) for r in fits]
+    quick = any(json.loads(f.read_text())["params"].get("QUICK")
+                for f in reports.glob("[0-9][0-9]-*.json"))
+    epoch_fits = [s for s in steps if s["epochs_median"] is not None]
+    n_epoch_fits = sum(s["fits"] for s in epoch_fits)
+    return dict(reports_dir=str(reports), quick=quick,
+                wall_seconds_total=round(sum(r["wall_seconds"] or 0 for r in per_report), 1),
+                fit_cpu_seconds_total=round(sum(r["fit_cpu_seconds"] for r in per_report), 1),
+                fits_total=sum(r["fits"] for r in per_report),
+                fits_trained_by_epochs=n_epoch_fits,
+                fits_at_epoch_bound=sum(s["at_epoch_bound"] for s in epoch_fits),
+                per_report=per_report, steps=steps)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--reports", default=str(REPORTS_DIR))
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args(argv)
+    res = census(Path(args.reports))
+    if not res["per_report"]:
+        raise SystemExit(f"{args.reports}: no report JSON files (run make reproduce first)")
+    out = Path(args.out or BENCH_DIR / f"reproduce_{'quick' if res['quick'] else 'full'}.json")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(res, indent=1))
+    print(f"{'report':24s} {'wall s':>8s} {'fits':>6s} {'cached':>7s} {'fit CPU s':>10s}")
+    for r in res["per_report"]:
+        print(f"{r['report']:24s} {r['wall_seconds'] or 0:8.1f} {r['fits']:6d} "
+              f"{r['fits_from_cache']:7d} {r['fit_cpu_seconds']:10.1f}")
+    print(f"total wall {res['wall_seconds_total']} s, fit CPU {res['fit_cpu_seconds_total']} s, "
+          f"{res['fits_at_epoch_bound']}/{res['fits_trained_by_epochs']} epoch-trained fits at "
+          f"their bound -> {out}")
+
+
+if __name__ == "__main__":
+    main()
