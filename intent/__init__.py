@@ -41,7 +41,7 @@ _LAZY: dict[str, str] = {
     "sequence_slices": "models",
     "n_parameters": "models",
     "read_ros4hri_bag": "rosbag",
-    "ros4hri_engagement_table": "rosbag",
+    "ros4hri_engagement_table": "study.ros4hri",
     "PAPER_BINS": "evaluate",
     "BIN_LABELS": "evaluate",
     "DEFAULT_THRESHOLDS": "evaluate",

@@ -403,24 +403,24 @@ def ros4hri_comparison(bundle) -> tuple[pd.Series, pd.DataFrame]:
     keeps the first and says so in the load report (its log warning is silenced here)."""
     import logging
 
-    from . import rosbag
+    from .study import ros4hri
 
     lg = logging.getLogger("intent")
     old = lg.level
     lg.setLevel(logging.ERROR)
     try:
-        base = rosbag.ros4hri_engagement_table()
-        model_tab = rosbag.ros4hri_model_table(bundle)
+        base = ros4hri.ros4hri_engagement_table()
+        model_tab = ros4hri.ros4hri_model_table(bundle)
     finally:
         lg.setLevel(old)
     tab = base[["bag", "person_id", "expected", "mean_score"]].merge(
         model_tab[["bag", "person_id", "mean_proba", "max_proba"]], on=["bag", "person_id"])
     auc = pd.Series({
-        "engagement baseline (mean score)": rosbag.ros4hri_ranking_auroc(base, "mean_score"),
+        "engagement baseline (mean score)": ros4hri.ros4hri_ranking_auroc(base, "mean_score"),
         "info-trained LSTM f5 (mean probability)":
-            rosbag.ros4hri_ranking_auroc(model_tab, "mean_proba"),
+            ros4hri.ros4hri_ranking_auroc(model_tab, "mean_proba"),
         "info-trained LSTM f5 (max probability)":
-            rosbag.ros4hri_ranking_auroc(model_tab, "max_proba")},
+            ros4hri.ros4hri_ranking_auroc(model_tab, "max_proba")},
         name=f"AUROC, ENGAGED above DISENGAGED ({len(tab)} persons)")
     return auc, tab
 

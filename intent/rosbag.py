@@ -32,14 +32,13 @@ from __future__ import annotations
 import json
 import logging
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from .config import SHARED_DATA_DIR
-from .schema import TrackTableError, validate_tracks, wrap_angle
+from .schema import validate_tracks, wrap_angle
+from .tf_tree import RosbagError, StaticTransform, _Link, _matrix, _TfTree, planar_pose
 
 log = logging.getLogger("intent")
 
@@ -53,168 +52,11 @@ ROS4HRI_ENGAGEMENT_DIR = SHARED_DATA_DIR / "ros4hri_engagement"
 #: has no meaningful yaw: the sample is dropped and counted.
 MIN_HORIZONTAL_AXIS = 0.2
 
-
-class RosbagError(TrackTableError):
-    """A ROS 2 bag cannot be turned into a track table; the message names the bag and the fix."""
-
-
-@dataclass(frozen=True)
-class StaticTransform:
-    """A fixed transform ``parent -> child`` (as on ``/tf_static``).
-
-    translation_m : (x, y, z) of the child origin in the parent frame, metres.
-    rotation_xyzw : unit quaternion (x, y, z, w) of the child axes in the parent frame.
-    """
-
-    parent: str
-    child: str
-    translation_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rotation_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
-
-    def matrix(self) -> np.ndarray:
-        return _matrix(self.translation_m, self.rotation_xyzw)
-
-
 #: What the ROS4HRI ``hri_engagement`` test published (see the module docstring).
 DEFAULT_TRANSFORMS: tuple[StaticTransform, ...] = (
     StaticTransform("camera_link", "camera_color_optical_frame", (0.0, 0.0, 0.0),
                     (-0.5, 0.5, -0.5, 0.5)),
 )
-
-
-def _matrix(t, q) -> np.ndarray:
-    """4x4 homogeneous transform from a translation (m) and a quaternion (x, y, z, w)."""
-    x, y, z, w = (float(v) for v in q)
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    if not n > 0:
-        raise ValueError(f"zero quaternion {q}")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    m = np.eye(4)
-    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-    m[:3, 3] = [float(v) for v in t]
-    return m
-
-
-def _inverse(m: np.ndarray) -> np.ndarray:
-    out = np.eye(4)
-    out[:3, :3] = m[:3, :3].T
-    out[:3, 3] = -m[:3, :3].T @ m[:3, 3]
-    return out
-
-
-def planar_pose(m: np.ndarray) -> tuple[float, float, float, float]:
-    """``(x, y, yaw, horizontal)`` of a frame given as a 4x4 transform in a z-up frame:
-    origin projected on the floor (m), direction of its x axis in the floor plane (rad, CCW
-    from +x) and the length of that axis' horizontal part (1 = level, 0 = vertical)."""
-    ax = m[:3, 0]
-    return float(m[0, 3]), float(m[1, 3]), math.atan2(ax[1], ax[0]), math.hypot(ax[0], ax[1])
-
-
-class _Link:
-    """One tf edge parent -> child: static (one matrix) or dynamic (stamped matrices)."""
-
-    def __init__(self, parent: str, static: np.ndarray | None = None, origin: str = "/tf"):
-        self.parent = parent
-        self.origin = origin                    # "/tf", "/tf_static" or "default"
-        self.static = static
-        self.stamps: list[float] = []
-        self.mats: list[np.ndarray] = []
-
-    def finish(self):
-        if self.static is None:
-            order = np.argsort(self.stamps, kind="stable")
-            self.stamps = np.asarray(self.stamps, dtype=float)[order]
-            self.mats = [self.mats[i] for i in order]
-
-    def at(self, t: float, max_gap_s: float) -> np.ndarray | None:
-        """The transform at time ``t`` (s): nearest dynamic sample, None if it is farther
-        than ``max_gap_s``."""
-        if self.static is not None:
-            return self.static
-        i = int(np.searchsorted(self.stamps, t))
-        best = None
-        for j in (i - 1, i):
-            if 0 <= j < len(self.stamps) and (best is None or abs(self.stamps[j] - t)
-                                              < abs(self.stamps[best] - t)):
-                best = j
-        if best is None or abs(self.stamps[best] - t) > max_gap_s:
-            return None
-        return self.mats[best]
-
-
-class _TfTree:
-    """The tf tree of a bag: each child frame with one parent link."""
-
-    def __init__(self, bag: str):
-        self.bag = bag
-        self.links: dict[str, _Link] = {}
-        self.conflicts: dict[str, list[str]] = {}
-
-    def add(self, parent: str, child: str, stamp: float, m: np.ndarray, static: bool):
-        link = self.links.get(child)
-        if link is not None and link.parent != parent:
-            # tf allows one parent per frame; keep the static one (the sensor's calibration),
-            # else the first seen, and report the other.
-            if static and link.origin != "/tf_static":
-                self.conflicts.setdefault(child, []).append(link.parent)
-                link = None
-                self.links.pop(child)
-            else:
-                if parent not in self.conflicts.setdefault(child, []):
-                    self.conflicts[child].append(parent)
-                return
-        if link is None:
-            link = _Link(parent, m if static else None, "/tf_static" if static else "/tf")
-            self.links[child] = link
-        if not static:
-            link.stamps.append(stamp)
-            link.mats.append(m)
-
-    def frames(self) -> set[str]:
-        return set(self.links) | {lk.parent for lk in self.links.values()}
-
-    def chain(self, frame: str) -> list[str]:
-        """``frame``, its parent, ..., the root."""
-        out = [frame]
-        while out[-1] in self.links:
-            nxt = self.links[out[-1]].parent
-            if nxt in out:
-                raise RosbagError(f"{self.bag}: the tf tree has a loop through {out + [nxt]}; "
-                                  "a frame must have one parent. Fix the recording's tf.")
-            out.append(nxt)
-        return out
-
-    def _to_ancestor(self, chain: list[str], ancestor: str, t: float,
-                     max_gap_s: float) -> np.ndarray | None:
-        """``ancestor_T_chain[0]`` at time t, None where a dynamic link has no sample near t."""
-        out = np.eye(4)
-        for f in chain[:chain.index(ancestor)]:
-            m = self.links[f].at(t, max_gap_s)
-            if m is None:
-                return None
-            out = m @ out
-        return out
-
-    def lookup(self, target: str, source: str, t: float, max_gap_s: float) -> np.ndarray | None:
-        """``target_T_source`` at time t (None where a dynamic link has no sample near t)."""
-        up_s, up_t = self.chain(source), self.chain(target)
-        common = next((f for f in up_s if f in up_t), None)
-        if common is None:
-            raise RosbagError(self._not_connected(target, source))
-        root_s = self._to_ancestor(up_s, common, t, max_gap_s)
-        root_t = self._to_ancestor(up_t, common, t, max_gap_s)
-        if root_s is None or root_t is None:
-            return None
-        return _inverse(root_t) @ root_s
-
-    def _not_connected(self, target: str, source: str) -> str:
-        return (f"{self.bag}: frame '{target}' is not connected to '{source}' by /tf or "
-                f"/tf_static (chain of '{source}': {' <- '.join(self.chain(source))}; of "
-                f"'{target}': {' <- '.join(self.chain(target))}). Pass the missing link as "
-                "transforms=[intent.rosbag.StaticTransform(parent, child, translation_m, "
-                "rotation_xyzw)] or choose a frame of the same tree.")
 
 
 def _bag_dir(path) -> Path:
@@ -314,11 +156,40 @@ def read_ros4hri_bag(path, frame: str = "camera_link", *,
     bag = _bag_dir(path)
     info = _check_metadata(bag)
     t0 = info["starting_time"]["nanoseconds_since_epoch"] * 1e-9
-    from rosbags.highlevel import AnyReaderError
     tree = _TfTree(str(bag))
+    report: dict = {"bag": bag.name, "frame": frame}
+    face_claims, body_claims = _read_tf_and_ids(bag, tree)
+    faces = _complete_tree(tree, bag, frame, transforms, report)
+    face_owner = _owner(face_claims, "faces_claimed_by_several_persons", report)
+    body_owner = _owner(body_claims, "bodies_claimed_by_several_persons", report)
+    person_body = {}
+    for body_id, person in body_owner.items():
+        if f"body_{body_id}" in tree.links:
+            person_body.setdefault(person, f"body_{body_id}")
+    rows = _face_rows(tree, faces, frame, face_owner, person_body, max_tf_gap_s, t0, report)
+    if not rows:
+        raise RosbagError(f"{bag}: every face sample was dropped ({report}); check the tf "
+                          f"links to '{frame}' are recorded, or raise max_tf_gap_s.")
+    report["body_frames_without_face"] = sorted(
+        set(f for f in tree.links if f.startswith("body_")) - set(person_body.values()))
+    out = _track_table(rows, bag, torso_from_head, report)
+    out.attrs["t0_unix_s"] = t0
+    dropped = report["rows_tf_gap_dropped"] + report["rows_face_axis_vertical_dropped"]
+    if dropped:
+        log.warning("%s: dropped %d of %d face samples (%d: no tf link within %g s, %d: face "
+                    "axis near vertical)", bag, dropped, report["face_samples"],
+                    report["rows_tf_gap_dropped"], max_tf_gap_s,
+                    report["rows_face_axis_vertical_dropped"])
+    return out
+
+
+def _read_tf_and_ids(bag: Path, tree: "_TfTree") -> tuple[dict, dict]:
+    """Every /tf and /tf_static transform into ``tree``; per face (body) id the persons that
+    claim it on ``/humans/persons/<id>/face_id`` (``body_id``), with message counts."""
+    from rosbags.highlevel import AnyReaderError
+
     face_claims: dict[str, dict[str, int]] = {}
     body_claims: dict[str, dict[str, int]] = {}
-    report: dict = {"bag": bag.name, "frame": frame}
     try:
         with _open_reader(bag) as reader:
             topics = {c.topic: c for c in reader.connections}
@@ -348,6 +219,12 @@ def read_ros4hri_bag(path, frame: str = "camera_link", *,
     except AnyReaderError as exc:
         raise RosbagError(f"{bag}: the rosbags reader cannot read this bag: {exc}. Check the "
                           "storage files listed in metadata.yaml are complete.") from exc
+    return face_claims, body_claims
+
+
+def _complete_tree(tree: "_TfTree", bag: Path, frame: str, transforms, report: dict) -> list:
+    """Finish the tf links, add the default transforms where a child has no parent, check the
+    target frame; returns the face frames (``face_<id>``)."""
     for lk in tree.links.values():
         lk.finish()
     faces = sorted(f for f in tree.links if f.startswith("face_"))
@@ -372,12 +249,15 @@ def read_ros4hri_bag(path, frame: str = "camera_link", *,
                                          for c, p in tree.conflicts.items()}
         log.warning("%s: frames with two parents in tf (kept the first listed): %s", bag,
                     report["tf_parent_conflicts"])
-    face_owner = _owner(face_claims, "faces_claimed_by_several_persons", report)
-    body_owner = _owner(body_claims, "bodies_claimed_by_several_persons", report)
-    person_body = {}
-    for body_id, person in body_owner.items():
-        if f"body_{body_id}" in tree.links:
-            person_body.setdefault(person, f"body_{body_id}")
+    return faces
+
+
+def _face_rows(tree: "_TfTree", faces: list, frame: str, face_owner: dict, person_body: dict,
+               max_tf_gap_s: float, t0: float, report: dict) -> list[tuple]:
+    """One row per usable face sample: (track, t s, x m, y m, torso yaw, head yaw rad,
+    person); the position and torso from the person's body frame where it is level. Samples
+    without a tf link within ``max_tf_gap_s`` or with a near-vertical face axis are counted
+    in ``report`` and dropped."""
     report.update(face_frames=len(faces), face_samples=0, rows_tf_gap_dropped=0,
                   rows_face_axis_vertical_dropped=0, rows_with_body=0, rows_same_time_dropped=0,
                   faces_anonymous=0, tf_chains={})
@@ -407,9 +287,12 @@ def read_ros4hri_bag(path, frame: str = "camera_link", *,
                         x, y, torso = bx, by, byaw
                         report["rows_with_body"] += 1
             rows.append((person or face, stamp - t0, x, y, torso, head, person))
-    if not rows:
-        raise RosbagError(f"{bag}: every face sample was dropped ({report}); check the tf "
-                          f"links to '{frame}' are recorded, or raise max_tf_gap_s.")
+    return rows
+
+
+def _track_table(rows: list, bag: Path, torso_from_head: bool, report: dict) -> pd.DataFrame:
+    """The validated track table of the face rows (one sample per person and instant: the
+    first face's; counted), with the load report in ``attrs``."""
     df = pd.DataFrame(rows, columns=["track_id", "t", "x", "y", "torso_yaw", "head_yaw",
                                      "person_id"])
     if torso_from_head:
@@ -421,18 +304,9 @@ def read_ros4hri_bag(path, frame: str = "camera_link", *,
     same_t = df.duplicated(subset=["track_id", "t"], keep="first")
     report["rows_same_time_dropped"] = int(same_t.sum())
     df = df.loc[~same_t]
-    report["body_frames_without_face"] = sorted(
-        set(f for f in tree.links if f.startswith("body_")) - set(person_body.values()))
     out = validate_tracks(df, source=str(bag))
     out["head_yaw"] = wrap_angle(out["head_yaw"].to_numpy())
     out.attrs["load_report"] = {**report, **out.attrs["load_report"]}
-    out.attrs["t0_unix_s"] = t0
-    dropped = report["rows_tf_gap_dropped"] + report["rows_face_axis_vertical_dropped"]
-    if dropped:
-        log.warning("%s: dropped %d of %d face samples (%d: no tf link within %g s, %d: face "
-                    "axis near vertical)", bag, dropped, report["face_samples"],
-                    report["rows_tf_gap_dropped"], max_tf_gap_s,
-                    report["rows_face_axis_vertical_dropped"])
     return out
 
 
@@ -469,91 +343,6 @@ def ros4hri_expected_levels(data_dir=ROS4HRI_ENGAGEMENT_DIR) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def ros4hri_engagement_table(data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "camera_link", *,
-                             max_distance_m: float = 4.0,
-                             field_of_view_deg: float = 60.0) -> pd.DataFrame:
-    """Per bag and person: the ROS4HRI expected level beside our engagement baseline.
-
-    Reads every bag folder of ``data_dir`` with :func:`read_ros4hri_bag` and scores every
-    sample with :func:`intent.models.engagement_score` (Webb-Lemaignan visual social
-    engagement, from x, y, head_yaw). Columns: ``bag, person_id, expected_level, expected``
-    (from ``list_of_bags.json``; NaN/"" for a person it does not list), ``mean_score,
-    max_score, final_score`` (mean over the last second), ``n_frames``, ``duration_s``,
-    ``mean_distance_m``.
-    """
-    from .models import engagement_score
-    data_dir = Path(data_dir)
-    expected = ros4hri_expected_levels(data_dir).set_index(["bag", "person_id"])
-    rows = []
-    for bag in sorted(p for p in data_dir.iterdir() if is_ros2_bag(p)):
-        df = read_ros4hri_bag(bag, frame)
-        df["score"] = engagement_score(df["x"], df["y"], df["head_yaw"],
-                                       max_distance_m=max_distance_m,
-                                       field_of_view_rad=math.radians(field_of_view_deg))
-        for tid, g in df.groupby("track_id", sort=True):
-            key = (bag.name, g["person_id"].iloc[0])
-            exp = expected.loc[key] if key in expected.index else None
-            last = g[g["t"] >= g["t"].max() - 1.0]
-            rows.append({
-                "bag": bag.name, "person_id": key[1] or tid,
-                "expected_level": exp["expected_level"] if exp is not None else np.nan,
-                "expected": exp["expected"] if exp is not None else "",
-                "mean_score": float(g["score"].mean()), "max_score": float(g["score"].max()),
-                "final_score": float(last["score"].mean()), "n_frames": int(len(g)),
-                "duration_s": float(g["t"].max() - g["t"].min()),
-                "mean_distance_m": float(np.hypot(g["x"], g["y"]).mean()),
-            })
-    return pd.DataFrame(rows)
-
-
-def ros4hri_model_table(model, data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "camera_link",
-                        ) -> pd.DataFrame:
-    """Per bag and person: the ROS4HRI expected level beside a TRAINED model's probabilities.
-
-    ``model`` is a `ModelBundle` or model file. Every bag is read with
-    :func:`read_ros4hri_bag` (``torso_from_head=True`` when the model's features need a torso
-    yaw, since these bags hold no body frames) and replayed frame by frame through
-    `intent.online.IntentionPredictor` (its sequences, its calibration). Columns: ``bag,
-    person_id, expected_level, expected, mean_proba, max_proba, final_proba`` (mean over the
-    last second), ``n_steps`` (model steps; 0 when the person never came within the social
-    radius: then the probabilities are NaN, counted, never dropped).
-    """
-    from .models.bundle import load_model
-    from .online import IntentionPredictor, replay
-
-    bundle = model if hasattr(model, "feature_set") else load_model(model)
-    data_dir = Path(data_dir)
-    expected = ros4hri_expected_levels(data_dir).set_index(["bag", "person_id"])
-    rows = []
-    for bag in sorted(p for p in data_dir.iterdir() if is_ros2_bag(p)):
-        df = read_ros4hri_bag(bag, frame, torso_from_head="torso_yaw" in bundle.needs)
-        bundle.check_data(df, source=f"bag {bag.name}")
-        frames, _ = replay(df, IntentionPredictor(bundle))
-        for tid, g in df.groupby("track_id", sort=True):
-            key = (bag.name, g["person_id"].iloc[0])
-            exp = expected.loc[key] if key in expected.index else None
-            f = frames[frames["track_id"].astype(str) == str(tid)]
-            last = f[f["t"] >= f["t"].max() - 1.0] if len(f) else f
-            rows.append({
-                "bag": bag.name, "person_id": key[1] or tid,
-                "expected_level": exp["expected_level"] if exp is not None else np.nan,
-                "expected": exp["expected"] if exp is not None else "",
-                "mean_proba": float(f["probability"].mean()) if len(f) else np.nan,
-                "max_proba": float(f["probability"].max()) if len(f) else np.nan,
-                "final_proba": float(last["probability"].mean()) if len(f) else np.nan,
-                "n_steps": int(len(f)),
-            })
-    return pd.DataFrame(rows)
-
-
-def ros4hri_ranking_auroc(table: pd.DataFrame, score: str = "mean_score") -> float:
-    """AUROC of ``score`` ranking ENGAGED (level 3) above DISENGAGED (level 1) persons of
-    :func:`ros4hri_engagement_table` (persons with another or no expected level left out)."""
-    from .evaluate import auroc
-    t = table[table["expected_level"].isin([1, 3])]
-    return auroc((t["expected_level"] == 3).astype(int), t[score])
-
-
 __all__ = ["RosbagError", "StaticTransform", "DEFAULT_TRANSFORMS", "read_ros4hri_bag",
-           "is_ros2_bag", "planar_pose", "ros4hri_expected_levels", "ros4hri_engagement_table",
-           "ros4hri_ranking_auroc", "ros4hri_model_table", "ENGAGEMENT_LEVELS", "ROS4HRI_ENGAGEMENT_DIR"]
+           "is_ros2_bag", "planar_pose", "ros4hri_expected_levels", "ENGAGEMENT_LEVELS",
+           "ROS4HRI_ENGAGEMENT_DIR"]

@@ -159,6 +159,21 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.Data
         positions that look like millimetres (|x| or |y| > 50); yaw that looks like degrees
         (|yaw| > 2 pi); the same timestamp twice within a track with different values.
     """
+    _check_columns(df, source)
+    df = df.copy()
+    report = {"rows_in": int(len(df))}
+    _coerce_numeric(df, source)
+    _check_units(df, source)
+    df = _drop_nan_positions(df, source, report)
+    df = _sort_and_dedupe(df, source, report)
+    df = df.reset_index(drop=True)
+    report["rows_out"] = int(len(df))
+    report["tracks"] = int(df["track_id"].nunique())
+    df.attrs["load_report"] = report
+    return df
+
+
+def _check_columns(df, source: str) -> None:
     if df is None or len(df) == 0:
         raise TrackTableError(f"{source}: the track table is empty (no rows). "
                               "Check the file holds data and the right separator/format.")
@@ -168,8 +183,11 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.Data
             f"{source}: missing required column(s) {missing}; found {list(df.columns)}. "
             f"A track table needs {list(REQUIRED_COLUMNS)} (t in s, x/y in m, robot frame) and "
             f"optionally {list(YAW_COLUMNS)} (rad); rename your columns to these names.")
-    df = df.copy()
-    report = {"rows_in": int(len(df))}
+
+
+def _coerce_numeric(df: pd.DataFrame, source: str) -> None:
+    """Numeric columns to float in place; a non-numeric value, an empty id or a NaN time is
+    an error naming its first row."""
     for col in NUMERIC_COLUMNS:
         if col not in df.columns:
             continue
@@ -190,6 +208,11 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.Data
         row = _first_bad_row(df["t"].isna().to_numpy(), df.index)
         raise TrackTableError(f"{source}: column 't' is NaN at row {row}; every frame needs "
                               "a timestamp in seconds.")
+
+
+def _check_units(df: pd.DataFrame, source: str) -> None:
+    """Positions in metres and yaws in radians (wrapped in place), else an error naming the
+    first row and the conversion."""
     for col in ("x", "y"):
         big = (df[col].abs() > MAX_ABS_POSITION_M).to_numpy()
         if big.any():
@@ -208,7 +231,10 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.Data
                     f"({df.loc[row, col]:g}): angles look like degrees. The track table is in "
                     f"radians: apply numpy.deg2rad to {col}.")
             df[col] = wrap_angle(df[col].to_numpy())
-    # NaN positions: dropped and counted (a tracker may emit empty detections).
+
+
+def _drop_nan_positions(df: pd.DataFrame, source: str, report: dict) -> pd.DataFrame:
+    """NaN positions: dropped and counted (a tracker may emit empty detections)."""
     nan_pos = df["x"].isna() | df["y"].isna()
     report["rows_nan_position_dropped"] = int(nan_pos.sum())
     if nan_pos.any():
@@ -217,7 +243,12 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.Data
         df = df.loc[~nan_pos]
         if len(df) == 0:
             raise TrackTableError(f"{source}: every row has NaN x or y; nothing to load.")
-    # Sort by (track, time), counting rows that were out of order.
+    return df
+
+
+def _sort_and_dedupe(df: pd.DataFrame, source: str, report: dict) -> pd.DataFrame:
+    """Sort by (track, time), counting rows that were out of order; drop exact duplicate rows
+    (counted); two different rows of a track at one time are an error."""
     order = np.lexsort((df["t"].to_numpy(), pd.factorize(df["track_id"])[0]))
     report["rows_resorted"] = int((order != np.arange(len(order))).sum())
     if report["rows_resorted"]:
@@ -236,10 +267,6 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.Data
             f"{source}: track {df.loc[row, 'track_id']!r} has two different rows at the same "
             f"time t={df.loc[row, 't']:g} s (row {row}). Each track needs one row per "
             "timestamp: remove the duplicate frames or give the two people different ids.")
-    df = df.reset_index(drop=True)
-    report["rows_out"] = int(len(df))
-    report["tracks"] = int(df["track_id"].nunique())
-    df.attrs["load_report"] = report
     return df
 
 

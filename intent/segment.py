@@ -34,6 +34,41 @@ def uniform_grid(t_start: float, t_end: float, rate_hz: float) -> np.ndarray:
     return t_start + np.arange(n) / rate_hz
 
 
+def _track_pieces(tr: dict, track_id, yaws: list, passthrough: list, report: dict, *,
+                  social_radius_m: float, max_gap_s: float, rate_hz: float,
+                  min_duration_s: float) -> list[dict]:
+    """The sequences of one track (columns ``tr``, time ordered): its runs inside the social
+    space split at gaps longer than ``max_gap_s`` (s), resampled to ``rate_hz``; short runs
+    and the rows outside are counted in ``report``."""
+    t, x, y = tr["t"], tr["x"], tr["y"]
+    inside = np.hypot(x, y) <= social_radius_m
+    report["rows_outside_social_space"] += int((~inside).sum())
+    idx = np.flatnonzero(inside)
+    if len(idx) == 0:
+        return []
+    cut = np.flatnonzero(np.diff(t[idx]) > max_gap_s) + 1
+    report["sequences_split_by_gap"] += len(cut)
+    pieces = []
+    for run in np.split(idx, cut):
+        ts = t[run]
+        if ts[-1] - ts[0] < min_duration_s:
+            report["sequences_dropped_short"] += 1
+            report["samples_dropped_short"] += len(run)
+            continue
+        # Samples outside the social space inside a bridged gap are not used.
+        tg = uniform_grid(ts[0], ts[-1], rate_hz)
+        piece = {"track_id": np.repeat(track_id, len(tg)), "t": tg,
+                 "x": np.interp(tg, ts, x[run]), "y": np.interp(tg, ts, y[run])}
+        for c in yaws:
+            piece[c] = _interp_angle(tg, ts, tr[c][run])
+        if yaws and np.isnan(piece[yaws[0]]).all():
+            report["sequences_without_yaw"] += 1
+        for c in passthrough:
+            piece[c] = np.repeat(tr[c][run[0]], len(tg))
+        pieces.append(piece)
+    return pieces
+
+
 def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RADIUS_M,
             max_gap_s: float = DEFAULT_MAX_GAP_S, rate_hz: float = DEFAULT_RATE_HZ,
             min_duration_s: float = 0.5) -> pd.DataFrame:
@@ -72,37 +107,12 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
     pieces = []
     tid_codes, tid_values = pd.factorize(df["track_id"])
     bounds = np.flatnonzero(np.diff(tid_codes)) + 1
-    starts = np.r_[0, bounds]
-    ends = np.r_[bounds, len(df)]
-    t_all, x_all, y_all = (df[c].to_numpy() for c in ("t", "x", "y"))
-    yaw_all = {c: df[c].to_numpy() for c in yaws}
-    pass_all = {c: df[c].to_numpy() for c in passthrough}
-    for s0, s1 in zip(starts, ends):
-        t, x, y = t_all[s0:s1], x_all[s0:s1], y_all[s0:s1]
-        inside = np.hypot(x, y) <= social_radius_m
-        report["rows_outside_social_space"] += int((~inside).sum())
-        idx = np.flatnonzero(inside)
-        if len(idx) == 0:
-            continue
-        cut = np.flatnonzero(np.diff(t[idx]) > max_gap_s) + 1
-        report["sequences_split_by_gap"] += len(cut)
-        for run in np.split(idx, cut):
-            ts = t[run]
-            if ts[-1] - ts[0] < min_duration_s:
-                report["sequences_dropped_short"] += 1
-                report["samples_dropped_short"] += len(run)
-                continue
-            # Samples outside the social space inside a bridged gap are not used.
-            tg = uniform_grid(ts[0], ts[-1], rate_hz)
-            piece = {"track_id": np.repeat(tid_values[tid_codes[s0]], len(tg)), "t": tg,
-                     "x": np.interp(tg, ts, x[run]), "y": np.interp(tg, ts, y[run])}
-            for c in yaws:
-                piece[c] = _interp_angle(tg, ts, yaw_all[c][s0:s1][run])
-            if yaws and np.isnan(piece[yaws[0]]).all():
-                report["sequences_without_yaw"] += 1
-            for c in passthrough:
-                piece[c] = np.repeat(pass_all[c][s0 + run[0]], len(tg))
-            pieces.append(piece)
+    cols = {c: df[c].to_numpy() for c in ("t", "x", "y", *yaws, *passthrough)}
+    for s0, s1 in zip(np.r_[0, bounds], np.r_[bounds, len(df)]):
+        pieces += _track_pieces({c: v[s0:s1] for c, v in cols.items()},
+                                tid_values[tid_codes[s0]], yaws, passthrough, report,
+                                social_radius_m=social_radius_m, max_gap_s=max_gap_s,
+                                rate_hz=rate_hz, min_duration_s=min_duration_s)
     if not pieces:
         raise ValueError(
             f"segment: no track comes within social_radius_m={social_radius_m} m of the robot "

@@ -14,8 +14,8 @@ from scipy.stats import mannwhitneyu
 
 import intent
 from intent.rosbag import (DEFAULT_TRANSFORMS, RosbagError, StaticTransform, read_ros4hri_bag,
-                           ros4hri_engagement_table, ros4hri_expected_levels,
-                           ros4hri_ranking_auroc)
+                           ros4hri_expected_levels)
+from intent.study.ros4hri import ros4hri_engagement_table, ros4hri_ranking_auroc
 from intent.schema import wrap_angle
 
 T0_NS = 1_000_000_000_000_000_000
@@ -276,7 +276,7 @@ def test_trained_model_ranks_engaged_above_disengaged(tmp_path):
     the 20 persons (baseline engagement score: 0.76); the maximum probability ranks at chance
     (0.50): the model is confident on everyone at some point."""
     from intent.__main__ import main
-    from intent.rosbag import ros4hri_model_table
+    from intent.study.ros4hri import ros4hri_model_table
 
     out = tmp_path / "info.pt"
     assert main(["train", "info", "--features", "f5", "--out", str(out)]) == 0
