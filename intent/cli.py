@@ -33,8 +33,8 @@ from .features import FEATURE_SETS, feature_matrix
 from .models import MODEL_NAMES, fit_on, make_model
 from .models.bundle import (FeatureMismatchError, ModelBundle, ModelFileError, load_model,
                             save_model)
-from .models.operating import (OperatingRule, calibrate_and_choose, choose_operating_point,
-                               parse_rule, validation_split)
+from .evaluate.operating import (OperatingRule, calibrate_and_choose, choose_operating_point,
+                                 parse_rule, validation_split)
 from .online import (IntentionPredictor, OnlineInputError, ReactionPolicy, engagement_summary,
                      replay)
 from .progress import bar, progress_enabled

@@ -21,7 +21,7 @@ import pandas as pd
 
 from .online import (IntentionPredictor, ReactionPolicy, busy_window, engagement_summary,
                      engagement_table, replay, ssl_over_days)
-from .models.operating import DEFAULT_RULE, calibrate_and_choose, validation_split
+from .evaluate.operating import DEFAULT_RULE, calibrate_and_choose, validation_split
 from .study.plots import OKABE_ITO
 
 __all__ = ["train_deployment_model", "scene", "plot_timeline", "info_traces", "ssl_runs",

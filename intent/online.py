@@ -391,7 +391,7 @@ class IntentionPredictor:
     velocity_tau_s : time constant of the causal velocity filter (s), feature set f6.
     dtype : float type of the LSTM arithmetic (float32 like torch, or float64).
     capacity : initial number of track slots (grows as needed).
-    calibrated : apply the model file's calibration (`intent.models.operating`) to every probability,
+    calibrated : apply the model file's calibration (`intent.models.calibration`) to every probability,
         as `ModelBundle.predict_proba` does (default True; no effect without one).
     threshold : the engagement threshold this predictor's probabilities are meant for; None
         (default) takes the model file's operating point (else the paper's 0.86). See
@@ -422,7 +422,7 @@ class IntentionPredictor:
                  dtype: Any = np.float32, capacity: int = 64, calibrated: bool = True,
                  threshold: float | None = None):
         from .models.bundle import ModelBundle, load_model
-        from .models.operating import PAPER_THRESHOLD
+        from .models.calibration import PAPER_THRESHOLD
 
         if isinstance(model, (str, os.PathLike)):
             model = load_model(model, feature_set=feature_set)
@@ -953,7 +953,7 @@ class ReactionPolicy:
                  min_hold_s: float = 1.0, switch_margin_m: float = 0.25,
                  release_dwell_s: float = 1.0, irreversible: bool = False, inclusive: bool | None = None,
                  model: Any = None, verbose: bool = False):
-        from .models.operating import PAPER_THRESHOLD
+        from .models.calibration import PAPER_THRESHOLD
 
         if model is not None and hasattr(model, "threshold_source"):   # an IntentionPredictor
             threshold, source = ((float(threshold), "given by the caller")

@@ -20,7 +20,10 @@ def _package_imports(path: Path) -> set[str]:
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom) and node.level:
             base = parts[: len(parts) - node.level + (1 if path.name == "__init__.py" else 0)]
-            out.add(".".join(base + ([node.module] if node.module else [])))
+            if node.module:
+                out.add(".".join(base + [node.module]))
+            else:                       # from .. import models: the names are modules
+                out.update(".".join(base + [a.name]) for a in node.names)
         elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("intent"):
             out.add(node.module)
         elif isinstance(node, ast.Import):
@@ -54,3 +57,83 @@ def test_the_rule_catches_an_upstream_import(tmp_path):
     assert "intent.config" in found and "intent.schema" in found
     assert _violations([fake], ("intent.schema",)) == [
         "intent/segment.py imports intent.config"]
+
+
+# ----------------------------------------------------------------------------- stage order
+#: the pipeline's stages in order (issue 12: "no module reaches back upstream"): a module may
+#: import only modules of a lower rank (or of its own sub-package)
+STAGE_RANK = {
+    "config": 0, "schema": 0, "progress": 0,
+    "tf_tree": 1, "simulate": 1, "rosbag": 2, "load": 3, "pedestrians": 4, "segment": 4,
+    "label": 5, "places": 6, "dataset": 6, "features": 6,
+    "models": 7, "evaluate": 8, "online": 9, "study": 10, "deploy": 11,
+    "report": 12, "cli": 12, "__main__": 13, "": 14,          # "": intent/__init__.py
+}
+
+
+def _stage(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def _upstream_imports(files) -> list[str]:
+    bad = []
+    for f in files:
+        rel = f.relative_to(PKG.parent).with_suffix("")
+        me = ".".join(rel.parts[:-1] if rel.parts[-1] == "__init__" else rel.parts)
+        for mod in sorted(_package_imports(f)):
+            a, b = _stage(me), _stage(mod)
+            if a != b and STAGE_RANK[b] >= STAGE_RANK[a]:
+                bad.append(f"{f.relative_to(PKG.parent)} ({a}) imports {mod} ({b})")
+    return bad
+
+
+def test_every_stage_imports_only_earlier_stages():
+    files = sorted(PKG.rglob("*.py"))
+    stages = {_stage(".".join(f.relative_to(PKG.parent).with_suffix("").parts)) for f in files}
+    stages = {s if s != "__init__" else "" for s in stages}
+    assert stages <= set(STAGE_RANK), f"new stage(s) without a rank: {stages - set(STAGE_RANK)}"
+    assert _upstream_imports(files) == []
+
+
+def test_the_stage_rule_catches_a_reach_back(tmp_path, monkeypatch):
+    # models importing the evaluation protocol is reported (must be able to fail)
+    monkeypatch.setitem(STAGE_RANK, "evaluate", 6)
+    bad = _upstream_imports(sorted((PKG / "evaluate").glob("*.py")))
+    assert any("imports intent.models" in b for b in bad)
+
+
+# ----------------------------------------------------------------------------- budgets
+MAX_MODULE_LINES = 500
+MAX_FUNCTION_LINES = 80
+
+
+def _over_budget(files) -> list[str]:
+    out = []
+    for f in files:
+        src = f.read_text()
+        if src.count("\n") > MAX_MODULE_LINES:
+            out.append(f"{f.relative_to(PKG.parent)}: {src.count(chr(10))} lines")
+        for node in ast.walk(ast.parse(src)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_FUNCTION_LINES:
+                    out.append(f"{f.relative_to(PKG.parent)}:{node.lineno} {node.name}: {n} lines")
+    return out
+
+
+def test_modules_and_functions_within_budget():
+    assert _over_budget(sorted(PKG.rglob("*.py"))) == []
+
+
+def test_the_budget_rule_can_fail(tmp_path):
+    long = tmp_path / "intent" / "long.py"
+    long.parent.mkdir()
+    long.write_text("def f():\n" + "    x = 1\n" * 90 + "\n" * 420)
+    global PKG
+    old, PKG = PKG, tmp_path / "intent"
+    try:
+        found = _over_budget([long])
+    finally:
+        PKG = old
+    assert found == ["intent/long.py: 511 lines", "intent/long.py:1 f: 91 lines"]

@@ -48,7 +48,7 @@ _PUBLIC: dict[str, str] = {
                      "run_feature_ablation", "ablation_table", "best_configuration",
                      "CONTROLS", "CONTROL_SET"), "experiments"),
 }
-_MODULES = ("runner", "metrics", "bootstrap", "experiments")
+_MODULES = ("runner", "metrics", "bootstrap", "experiments", "operating")
 
 __all__ = list(_PUBLIC)
 

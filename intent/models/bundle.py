@@ -39,7 +39,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..features import FEATURE_SETS, feature_matrix
-from .operating import PAPER_THRESHOLD, Calibration
+from .calibration import PAPER_THRESHOLD, Calibration
 
 __all__ = [
     "MAGIC", "FORMAT_VERSION", "ModelFileError", "FeatureMismatchError", "ModelBundle",
@@ -139,7 +139,7 @@ class ModelBundle:
     social_radius_m, max_gap_s : segmentation parameters (m, s) of its training data.
     metadata : everything else (model name, params, scaler, training summary, metrics, versions;
         ``calibration`` and ``operating_point`` when chosen at training time, see
-        `intent.models.operating`).
+        `intent.models.calibration`, `intent.evaluate.operating`).
     """
 
     estimator: Any
@@ -201,7 +201,7 @@ class ModelBundle:
 
     @property
     def calibration(self):
-        """The `intent.models.operating.Calibration` stored in the model file (None: raw
+        """The `intent.models.calibration.Calibration` stored in the model file (None: raw
         probabilities)."""
         return Calibration.from_dict(self.metadata.get("calibration"))
 

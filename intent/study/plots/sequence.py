@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 
 from .. import paper
-from ...models.operating import brier_score, fit_calibration, reliability_table
+from ...models.calibration import brier_score, fit_calibration, reliability_table
 from .figures import C_CHANCE, C_NEG, C_PAPER, C_POS, OKABE_ITO, _plt
 
 # ------------------------------------------------------------------------------------------
@@ -148,7 +148,7 @@ def operating_points(sm, thresholds) -> pd.DataFrame:
 
 def cross_fitted_calibration(pred: pd.DataFrame, method: str = "isotonic") -> pd.DataFrame:
     """``pred`` with ``proba`` calibrated fold by fold: each fold's probabilities mapped by a
-    calibration (`intent.models.operating.fit_calibration`) fitted on the other folds' predictions, so
+    calibration (`intent.models.calibration.fit_calibration`) fitted on the other folds' predictions, so
     no sample is calibrated on itself. Needs a ``fold`` column (out-of-fold predictions)."""
     out = pred.copy()
     for f in np.unique(pred["fold"]):

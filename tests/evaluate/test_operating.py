@@ -1,4 +1,4 @@
-"""Operating point and calibration chosen at training time (intent.models.operating), stored in the
+"""Operating point and calibration chosen at training time (intent.models.calibration, intent.evaluate.operating), stored in the
 model file and used by the batch predictor, the online predictor and the reaction policy."""
 from __future__ import annotations
 
@@ -12,8 +12,9 @@ import intent
 from intent.models.bundle import ModelBundle, load_model, save_model
 from intent.models import make_model
 from intent.online import IntentionPredictor, ReactionPolicy, engagement_summary, replay
-from intent.models.operating import (Calibration, OperatingRule, brier_score, choose_operating_point,
-                              fit_calibration, parse_rule, reliability_table, validation_split)
+from intent.evaluate.operating import (OperatingRule, choose_operating_point, parse_rule,
+                                       validation_split)
+from intent.models.calibration import Calibration, brier_score, fit_calibration, reliability_table
 
 
 def toy(max_p: dict, pos: set):
