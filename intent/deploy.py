@@ -307,11 +307,12 @@ def crowded_waiter(seed: int = 0, n_sequences: int = 60,
     ``walk_every_s`` seconds (one day), so up to three walkers are in the social space at
     once; seeded with ``seed + 1000`` (people a model trained on ``seed`` never saw).
     Returns ``(data, tracks)`` (labelled by the chocolate seen taken)."""
+    from .dataset import label_simulation
     from .simulate import WaiterWorld, simulate
 
     sim = simulate("waiter", seed=int(seed) + 1000, n_sequences=int(n_sequences),
                    world=WaiterWorld(walk_every_s=float(walk_every_s), n_days=1))
-    return sim.label(), sim.tracks
+    return label_simulation(sim), sim.tracks
 
 
 def _at(frames: pd.DataFrame, t: float) -> pd.DataFrame:
