@@ -4,30 +4,42 @@
   training data, calibrate and choose the threshold on held-out training sequences.
 * :func:`scene` -- replay a window chosen to contain interactions (`busy_window`) through the
   predictor and the reaction policy; the events scored against the true interactions.
-* :func:`plot_timeline` -- who is attended, when and why: per-person probability over time,
-  the threshold, engagement spans and the true interaction times (paper Fig. 6).
 * :func:`info_traces` -- probability over time of an interacting and a passing participant
   (paper Fig. 8).
-* :func:`ssl_runs` -- the online self-supervised loop repeated over several seeds (spread).
+* :func:`ssl_over_days` / :func:`ssl_runs` -- the online self-supervised loop over the days of
+  a recording (a study protocol around `intent.online.SelfSupervisedCollector`), repeated
+  over several seeds (spread).
+
+The figures are in :mod:`intent.deploy_plots`.
 
 Colours are Okabe-Ito (colour-blind safe); axes in metres and seconds.
 """
 from __future__ import annotations
 
-from typing import Any, Mapping
+import os
+import logging
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
-from .online import (IntentionPredictor, ReactionPolicy, busy_window, engagement_summary,
-                     engagement_table, replay, ssl_over_days)
+from . import rosbag
+from .dataset import Dataset, label_simulation
+from .evaluate import default_n_jobs
+from .label import label_by_events
+from .models import fit_on, make_model
+from .models.bundle import ModelBundle
+from .online import (IntentionPredictor, ReactionPolicy, SelfSupervisedCollector, SequenceStore,
+                     busy_window, engagement_summary, engagement_table, replay)
 from .models.operating import DEFAULT_RULE, calibrate_and_choose, validation_split
 from .plots import OKABE_ITO
+from .simulate import WaiterWorld, simulate
 
-__all__ = ["train_deployment_model", "scene", "plot_timeline", "info_traces", "ssl_runs",
+__all__ = ["train_deployment_model", "scene", "info_traces", "ssl_runs", "ssl_over_days",
            "ssl_spread", "QUICK_CAPS", "settings", "split_days", "ssl_labeller", "ssl_tracks",
            "headline", "crowded_waiter", "attention_table", "choose_crowded_engagement",
-           "crowded_scene", "ros4hri_comparison", "plot_ssl_spread", "CROWDED_WALK_EVERY_S",
+           "crowded_scene", "ros4hri_comparison", "CROWDED_WALK_EVERY_S",
            "operating_point_table", "load"]
 
 
@@ -36,16 +48,9 @@ def train_deployment_model(data, *, model: str = "lstm", feature_set: str = "f5"
                            calibration: str | None = "isotonic", **params):
     """A `ModelBundle` fitted on ``1 - validation`` of ``data`` (by person), calibrated and
     with its threshold chosen on the rest, as ``python -m intent train``."""
-    from .features import feature_matrix
-    from .models.bundle import ModelBundle
-    from .models import make_model
-
     fit_ids, val_ids, _ = validation_split(data, validation, seed=seed)
     fit, val = data.subset(fit_ids), data.subset(val_ids)
-    est = make_model(model, seed=seed, **params)
-    est.fit(feature_matrix(fit.samples, feature_set), fit.samples["interacts"].to_numpy(),
-            groups=fit.samples["sequence_id"].to_numpy(),
-            sample_weight=fit.samples["scored"].to_numpy(float))
+    est = fit_on(make_model(model, seed=seed, **params), fit, feature_set)
     bundle = ModelBundle(est, feature_set, data.rate_hz, metadata={"model_name": model})
     calibrate_and_choose(bundle, val, rule, calibration)
     return bundle
@@ -82,53 +87,6 @@ def scene(bundle, tracks: pd.DataFrame, data, *, length_s: float = 30.0,
     return {"window": window, "frames": frames, "events": events, "policy": policy,
             "table": table, "summary": summary, "note": note,
             "t0": t0, "t1": t1}
-
-
-def plot_timeline(sc: dict, *, title: str = "", max_people: int = 8):
-    """Who is attended, when and why: probability over time of the people of a `scene` (the
-    ``max_people`` with the highest peak), the threshold, the engaged spans (thick bar at the
-    top, coloured as the person) and each true interaction (triangle)."""
-    import matplotlib.pyplot as plt
-
-    fr, ev, pol, t0 = sc["frames"], sc["events"], sc["policy"], sc["t0"]
-    peak = fr.groupby("track_id")["probability"].max().sort_values(ascending=False)
-    ids = list(peak.index[:max_people])
-    colour = {tid: OKABE_ITO[i % len(OKABE_ITO)] for i, tid in enumerate(ids)}
-    fig, ax = plt.subplots(figsize=(8, 3.6))
-    for tid in ids:
-        g = fr[fr["track_id"] == tid]
-        ax.plot(g["t"] - t0, g["probability"], color=colour[tid], lw=1.4, label=f"person {tid}")
-    ax.axhline(pol.threshold, color="k", ls="--", lw=1)
-    ax.text(0.0, pol.threshold + 0.01, f"threshold {pol.threshold:.2f}", fontsize=7,
-            va="bottom")
-    # engaged spans
-    start = {}
-    t_end = fr["t"].max() if len(fr) else t0
-    for e in ev.itertuples(index=False):
-        if e.kind == "engage":
-            start[e.track_id] = e.t
-        elif e.track_id in start:
-            a = start.pop(e.track_id)
-            ax.plot([a - t0, e.t - t0], [1.04, 1.04], lw=6, solid_capstyle="butt",
-                    color=colour.get(e.track_id, "0.4"))
-    for tid, a in start.items():
-        ax.plot([a - t0, t_end - t0], [1.04, 1.04], lw=6, solid_capstyle="butt",
-                color=colour.get(tid, "0.4"))
-    tab = sc["table"]
-    pos = tab[np.isfinite(tab["t_interaction"])]
-    for r in pos.itertuples(index=False):
-        if sc["t0"] <= r.t_interaction <= sc["t1"]:
-            ax.plot(r.t_interaction - t0, -0.05, marker="^", ms=9,
-                    color=colour.get(r.track_id, "0.4"), clip_on=False)
-    ax.set_ylim(-0.08, 1.09)
-    ax.set_xlim(0, sc["t1"] - t0)
-    ax.set_xlabel("time in the window (s)")
-    ax.set_ylabel("P(interact)")
-    ax.set_title(title or "Who is attended: bar = engaged, triangle = true interaction",
-                 fontsize=9)
-    ax.legend(fontsize=7, ncol=4, loc="lower left", bbox_to_anchor=(0, 1.08), frameon=False)
-    fig.tight_layout()
-    return fig
 
 
 def info_traces(bundle, data, tracks: pd.DataFrame, *, seed: int = 0):
@@ -182,6 +140,95 @@ def ssl_runs(tracks: pd.DataFrame, store_root, *, seeds=(0, 1, 2), **kw) -> pd.D
     (the labelling does not depend on the model), each seed retrains into its own folder.
     The spread over runs is what a single curve hides."""
     return ssl_over_days(tracks, store_root, seeds=list(seeds), **kw)
+
+
+def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_column: str = "day",
+                  feature_set: str = "f5", model: str = "lstm", seed: int = 0,
+                  model_params: Mapping[str, Any] | None = None,
+                  labeller: Any = "distance", min_sequences: int = 10,
+                  seeds: Sequence[int] | None = None, n_jobs: int | None = None
+                  ) -> pd.DataFrame:
+    """The online self-supervised loop over the days of a recording.
+
+    Day by day: the day's tracks go into a `SelfSupervisedCollector` (segmented, self-labelled
+    and appended to the crash-safe store with `ingest_batch`: the labelling of the end of each
+    track on the robot, applied to the whole day at once, one record a day);
+    at the end of the day `retrain` trains a new version from scratch on everything stored,
+    and scores the previous version on that day's sequences (prospective: those people were
+    never seen by it). Returns one row per day: ``day, version, n_sequences`` (stored),
+    ``auroc_on_day`` and ``mean_bin_auroc_on_day`` of the model that was deployed during the
+    day (0.5 / NaN on the first day: no model, the robot does not react).
+
+    ``seeds``: run the loop once per model seed (column ``run`` = the seed). The
+    self-labelling does not depend on the model, so the runs share one store: the day's
+    tracks are labelled and stored once, and each seed's collector retrains on it into its
+    own ``models-seed<S>`` folder, the seeds' retrains of a day in ``n_jobs`` threads
+    (default `intent.evaluate.default_n_jobs`; fits are seeded and thread-safe, so the
+    numbers are those of separate runs).
+    """
+    multi = seeds is not None
+    seeds = [int(seed)] if seeds is None else [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("ssl_over_days: seeds is empty; give at least one model seed")
+    kw = dict(model=model, feature_set=feature_set, model_params=model_params,
+              min_sequences=min_sequences)
+    cols = [SelfSupervisedCollector(store_dir, labeller, seed=s,
+                                    models_subdir=f"models-seed{s}" if multi else "models",
+                                    **kw) for s in seeds]
+    writer = cols[0]
+    if n_jobs is None:
+        n_jobs = default_n_jobs()
+    n_jobs = max(1, min(int(n_jobs), len(cols)))
+
+    rows = []
+    try:
+        for day in sorted(tracks[day_column].unique()):
+            writer.ingest_batch(tracks[tracks[day_column] == day])
+            deployed = [c.version for c in cols]
+            if n_jobs > 1:
+                with ThreadPoolExecutor(n_jobs) as pool:
+                    results = list(pool.map(_retrain_or_error, cols))
+            else:
+                results = [_retrain_or_error(c) for c in cols]
+            rows.extend(_ssl_day_row(day, col, dep, res, multi)
+                        for col, dep, res in zip(cols, deployed, results))
+    finally:
+        SequenceStore.forget(writer.root)
+    out = pd.DataFrame(rows)
+    if multi:
+        out = out.sort_values(["run", "day"], kind="stable").reset_index(drop=True)
+    return out
+
+
+def _retrain_or_error(col):
+    """``col.retrain()``, or the ValueError saying there is not enough data yet (the loop
+    keeps collecting)."""
+    try:
+        return col.retrain()
+    except ValueError as exc:
+        return exc
+
+
+def _ssl_day_row(day, col, deployed: int, res, multi: bool) -> dict:
+    """The row of `ssl_over_days` for one collector at the end of ``day``: the version
+    deployed during the day, the new one and the deployed one's AUROC on the day's people
+    (0.5 / NaN on the first day: no model), or the note why no version was trained."""
+    row = {"day": day, "deployed_version": deployed}
+    if isinstance(res, ValueError):
+        data = col.data()
+        row.update(version=col.version,
+                   n_sequences=len(data.sequences) if data is not None else 0,
+                   note=str(res))
+    else:
+        m = res.metrics
+        row.update(version=res.version, n_sequences=res.n_sequences,
+                   auroc_on_day=m.get("prev_pooled_auroc", 0.5 if deployed == 0 else np.nan),
+                   mean_bin_auroc_on_day=m.get("prev_mean_bin_auroc",
+                                               0.5 if deployed == 0 else np.nan),
+                   fit_seconds=m.get("fit_seconds"))
+    if multi:
+        row["run"] = col.seed
+    return row
 
 
 def ssl_spread(runs: pd.DataFrame, metric: str = "mean_bin_auroc_on_day") -> pd.DataFrame:
@@ -243,7 +290,6 @@ def ssl_labeller(ds):
     `SelfSupervisedCollector` takes as ``labeller``."""
     if ds.name == "coffee" or not ds.simulated:
         return "distance"
-    from .label import label_by_events
 
     events = ds.simulation.events
 
@@ -307,9 +353,6 @@ def crowded_waiter(seed: int = 0, n_sequences: int = 60,
     ``walk_every_s`` seconds (one day), so up to three walkers are in the social space at
     once; seeded with ``seed + 1000`` (people a model trained on ``seed`` never saw).
     Returns ``(data, tracks)`` (labelled by the chocolate seen taken)."""
-    from .dataset import label_simulation
-    from .simulate import WaiterWorld, simulate
-
     sim = simulate("waiter", seed=int(seed) + 1000, n_sequences=int(n_sequences),
                    world=WaiterWorld(walk_every_s=float(walk_every_s), n_days=1))
     return label_simulation(sim), sim.tracks
@@ -401,10 +444,6 @@ def ros4hri_comparison(bundle) -> tuple[pd.Series, pd.DataFrame]:
     probability) and the per-person table ``bag, person_id, expected, mean_score,
     mean_proba, max_proba``. The two-person bags' tf gives one frame two parents: the reader
     keeps the first and says so in the load report (its log warning is silenced here)."""
-    import logging
-
-    from . import rosbag
-
     lg = logging.getLogger("intent")
     old = lg.level
     lg.setLevel(logging.ERROR)
@@ -425,29 +464,6 @@ def ros4hri_comparison(bundle) -> tuple[pd.Series, pd.DataFrame]:
     return auc, tab
 
 
-def plot_ssl_spread(spread: pd.DataFrame):
-    """The online loop's median mean per-bin AUROC per day with the min-max band over runs
-    (`ssl_spread`). Returns ``(figure, sentence)``: the sentence gives the widest spread over
-    runs on a day (a day-to-day change smaller than it is not evidence of learning)."""
-    import matplotlib.pyplot as plt
-
-    n = int(spread["runs"].max())
-    fig, ax = plt.subplots(figsize=(5, 3))
-    ax.fill_between(spread["day"], spread["min"], spread["max"], color=OKABE_ITO[5],
-                    alpha=0.4, label=f"min-max over {n} runs")
-    ax.plot(spread["day"], spread["median"], "o-", color=OKABE_ITO[0],
-            label="median mean per-bin AUROC")
-    ax.axhline(0.5, color="0.6", ls=":")
-    ax.set_xlabel("day (model version deployed = all earlier days)")
-    ax.set_ylabel("AUROC on that day")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    width = (float((spread["max"] - spread["min"]).iloc[1:].max()) if len(spread) > 1
-             else float("nan"))
-    return fig, (f"widest spread over {n} runs on a day: {width:.3f} AUROC; a day-to-day "
-                 "change smaller than this is not evidence of learning or forgetting")
-
-
 def operating_point_table(bundle) -> pd.DataFrame:
     """The operating point stored in ``bundle`` at training time (threshold, rule and the
     validation precision, recall, false-positive rate, advance time) as a one-column table."""
@@ -459,7 +475,6 @@ def load(spec: str, *, seed: int = 0, n_sequences: int | None = None):
     the full run's reports 00-06 have simulated and labelled the same scenario with the same
     seed and size already, so report 07 loads it instead of simulating it again. Returns a
     `intent.dataset.Dataset`."""
-    from .dataset import Dataset
     from .report import load_data
 
     sd = load_data(spec, seed=seed, n_sequences=n_sequences)

@@ -66,7 +66,7 @@ def test_ssl_runs_share_the_store_and_match_a_single_run(tmp_path, coffee):
     n_rec = len(list((tmp_path / "shared" / "sequences").glob("*.seq")))
     assert 0 < n_rec <= runs["n_sequences"].iloc[2]       # one record a track, written once
     # seed 1 alone in its own store gives the same numbers
-    from intent.online import ssl_over_days
+    from intent.deploy import ssl_over_days
 
     alone = ssl_over_days(tracks, tmp_path / "alone", seed=1, **kw)
     r1 = runs[runs["run"] == 1].reset_index(drop=True)

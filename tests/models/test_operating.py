@@ -90,7 +90,7 @@ def test_validation_split_keeps_persons_whole():
 
 
 def test_stored_calibration_and_threshold_used_batch_and_online(tmp_path):
-    from test_online import scene            # same synthetic scene as the online tests
+    from online.scenes import scene          # same synthetic scene as the online tests
 
     tracks = scene()
     seg = intent.segment(tracks)
