@@ -7,6 +7,7 @@ that the evaluation functions do not already provide), by topic:
 ``sequence``       04 (and 06's transfer): thresholded sequence metrics, calibration
 ``ssl``            05 and 06: the self-supervised days, the waiter days
 ``paper_vs_ours``  the landing page's figure: every number of the paper beside this run's
+``scenes``         07: the replayed scenes (floor plans, who is attended), the SSL loop's spread
 
 Every figure function returns the :class:`matplotlib.figure.Figure` (shown inline by the
 notebook) and accepts ``None`` where a recording lacks what it needs, drawing a short note
@@ -27,6 +28,7 @@ from .sequence import (paper_transfer_point, sequence_level, operating_points,
 from .ssl import (ssl_boxplots, ssl_table, ssl_day_counts, ssl_controls_table, velocity_table,
                   waiter_curve, waiter_table)
 from .paper_vs_ours import (paper_vs_ours_figure, side_by_side)
+from .scenes import plot_filmstrip, plot_timeline, plot_ssl_spread
 
 __all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label",
            "MOVING_SPEED_M_S", "setup", "describe_figure", "figure_html", "figure",
@@ -38,4 +40,5 @@ __all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label"
            "best_vs_paper_choice", "training_curves", "stopping_table", "paper_transfer_point",
            "sequence_level", "operating_points", "cross_fitted_calibration", "reliability",
            "ssl_boxplots", "ssl_table", "ssl_day_counts", "ssl_controls_table", "velocity_table",
-           "waiter_curve", "waiter_table", "paper_vs_ours_figure", "side_by_side"]
+           "waiter_curve", "waiter_table", "paper_vs_ours_figure", "side_by_side",
+           "plot_filmstrip", "plot_timeline", "plot_ssl_spread"]
