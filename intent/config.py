@@ -7,6 +7,7 @@ from __future__ import annotations
 import hashlib
 import os
 import subprocess
+from importlib.metadata import version
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -80,8 +81,6 @@ def protocol_sizes(quick: bool, **sizes):
 def package_version() -> str:
     """The installed version of the ``intent`` distribution ("unknown" when not installed)."""
     try:
-        from importlib.metadata import version
-
         return version("intent")
     except Exception:  # pragma: no cover - not installed (running from a source tree)
         return "unknown"

@@ -21,6 +21,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .config import SHARED_DATA_DIR
+from .load import read_ucy
+
 STEP_S = 0.4                  # the real data's annotation period (2.5 Hz), s
 #: real data sets: name -> (obsmat path relative to SHARED_DATA_DIR, fps of the frame numbers)
 REAL_SETS = {"UCY zara01": ("ucy_zara/zara01/obsmat.txt", 25.0),
@@ -92,9 +95,6 @@ def load_real(root: Path | None = None) -> dict:
     """The real pedestrian track tables found under ``root`` (default
     :data:`intent.config.SHARED_DATA_DIR`): name -> track table; sets that are absent are left
     out (an empty dict when none is there)."""
-    from .load import read_ucy
-    from .config import SHARED_DATA_DIR
-
     root = Path(root) if root is not None else SHARED_DATA_DIR
     out = {}
     for name, (rel, fps) in REAL_SETS.items():

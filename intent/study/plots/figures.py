@@ -3,6 +3,10 @@ captions and alt text (:func:`figure`, :func:`figure_html`, :func:`describe_figu
 shared colours. Figures are PNG at modest dpi, so each HTML report stays well under 5 MB."""
 from __future__ import annotations
 
+import base64
+import html as _html
+import io
+
 import numpy as np
 import pandas as pd
 
@@ -127,10 +131,6 @@ def figure_html(fig, caption: str, number: int, alt: str | None = None) -> str:
     """``fig`` as a self-contained HTML ``<figure>``: the PNG embedded as base64 (no external
     URL), ``alt`` text (``alt``, else the caption and :func:`describe_figure`) and the caption
     line "Figure N. caption"."""
-    import base64
-    import html as _html
-    import io
-
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=FIG_DPI, bbox_inches="tight")
     b64 = base64.b64encode(buf.getvalue()).decode("ascii")
