@@ -59,13 +59,15 @@ deployment.attention_table(sc["frames"], sc["events"], sc["policy"].threshold)
 # The floor plan at six moments (robot = black square at the origin, dotted circle = the 4 m social space, dashed = 1 m; x forward, y left, metres). Colour = P(interact) (cividis), star = a person who truly interacts, orange ring = the person attended, tick = head direction; people inside 4 m carry a number, and the panel's key lists number, id and probability.
 
 # %%
-plots.plot_filmstrip(sc["frames"], sc["window"], sc["events"], n_panels=6, interacting=sc["table"].loc[sc["table"]["label"] == 1, "track_id"]);
+plots.figure(plots.plot_filmstrip(sc["frames"], sc["window"], sc["events"], n_panels=6, interacting=sc["table"].loc[sc["table"]["label"] == 1, "track_id"]),
+             "The replayed coffee scene at six moments: floor plan in metres, colour = P(interact), star = a person who truly interacts, ring = the person attended.")
 
 # %% [markdown]
 # Who is attended and when: probability over time of the people with the highest peaks, the threshold (dashed), the engaged spans (bar at the top) and the true interactions (triangles).
 
 # %%
-plots.plot_timeline(sc, title="Coffee machine: who is attended, when (bar) and the true interactions (triangles)");
+plots.figure(plots.plot_timeline(sc, title="Coffee machine: who is attended, when (bar) and the true interactions (triangles)"),
+             "Coffee machine: probability over time of the people with the highest peaks, the threshold, the engaged spans and the true interactions.")
 
 # %% [markdown]
 # ## The waiter robot among several people (paper Fig. 6)
@@ -84,7 +86,8 @@ wsc["attention"]
 # The same window over time: each walker's probability, the threshold, who is attended (bar) and the true interactions (triangles).
 
 # %%
-plots.plot_timeline(wsc, title="Crowded waiter: who is attended, when (bar) and the true interactions (triangles)");
+plots.figure(plots.plot_timeline(wsc, title="Crowded waiter: who is attended, when (bar) and the true interactions (triangles)"),
+             "Crowded waiter (paper Fig. 6): each walker's probability over time, the threshold, who is attended and the true interactions.")
 
 # %% [markdown]
 # ## An interacting and a passing participant at the information robot (paper Fig. 8)
@@ -94,6 +97,7 @@ plots.plot_timeline(wsc, title="Crowded waiter: who is attended, when (bar) and 
 # %%
 ids = deployment.load("info", seed=SEED)
 fig, traces = deployment.info_traces(wbundle, ids.data, ids.tracks, seed=SEED)
+plots.figure(fig, "Information robot (paper Fig. 8): probability over time of an interacting and a passing participant, the waiter model untouched.")
 traces
 
 # %% [markdown]
@@ -121,6 +125,7 @@ spread
 
 # %%
 fig, width = plots.plot_ssl_spread(spread)
+plots.figure(fig, "The online self-supervised loop: median mean per-bin AUROC per day and its min-max band over runs.")
 print(width)
 
 # %%

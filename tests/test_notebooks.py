@@ -23,9 +23,9 @@ from conftest import chromium, page_requests
 pytestmark = pytest.mark.slow
 NOTEBOOKS = [p.stem for p in report.notebooks()]
 #: the study's notebooks whose every figure is numbered and captioned by plots.figure
-#: (07-deployment belongs to the online predictor)
 STUDY = ("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc",
-             "04-sequence-level", "05-ssl-days", "06-robot-scenarios", "08-real-recordings")
+         "04-sequence-level", "05-ssl-days", "06-robot-scenarios", "07-deployment",
+         "08-real-recordings")
 #: the notebooks on recordings of real people, whatever DATA is
 REAL = ("08-real-recordings",)
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
@@ -272,7 +272,16 @@ def test_reports_make_no_request_offline(quick_run, tmp_path):
     res, out = quick_run
     for name in NOTEBOOKS:
         dom, urls = page_requests(exe, out / f"{name}.html", tmp_path)
-        assert "jp-RenderedImage" in dom and urls == [], (name, urls)
+        assert urls == [], (name, urls)
+        # as rendered by the browser: numbered captions with real alt text, a CSV link under
+        # every table, never nbconvert's placeholder alt
+        assert '<figcaption><b>Figure 1.</b>' in dom, name
+        alts = re.findall(r'<img[^>]* alt="([^"]*)"', dom)
+        assert alts and all(a.startswith("Figure ") for a in alts), (name, alts[:3])
+        assert "No description has been provided" not in dom, name
+        n_tables = len(re.findall(r"<table", dom))
+        n_csv = len(re.findall(r'href="[^"]*table-\d\d[^"]*\.csv"', dom))
+        assert n_csv >= 1 if n_tables else n_csv == 0, (name, n_tables, n_csv)
     dom, urls = page_requests(exe, out / "index.html", tmp_path)
     assert urls == [] and 'id="commit-warning"' in dom
 
