@@ -20,6 +20,13 @@ sys.path.insert(0, str(ROOT))
 from intent.config import BENCH_DIR, REPORTS_DIR  # noqa: E402
 
 
+def _run_share(row: dict) -> float:
+    """CPU seconds of the fits of ``row`` that ran in this run (not read from the cache): exact
+    when none or all came from the cache, else pro rata (a row sums fits of one step and
+    model)."""
+    return row["cpu_seconds"] * (row["fits"] - row["from_cache"]) / row["fits"] if row["fits"] else 0.0
+
+
 def census(reports: Path) -> dict:
     """The per-report and per-step records of the run in ``reports``."""
     per_report, steps = [], []
@@ -29,7 +36,8 @@ def census(reports: Path) -> dict:
         per_report.append(dict(report=d["notebook"], wall_seconds=d.get("seconds"),
                                fits=sum(r["fits"] for r in fits),
                                fits_from_cache=sum(r["from_cache"] for r in fits),
-                               fit_cpu_seconds=round(sum(r["cpu_seconds"] for r in fits), 1)))
+                               fit_cpu_seconds=round(sum(r["cpu_seconds"] for r in fits), 1),
+                               fit_cpu_seconds_run=round(sum(_run_share(r) for r in fits), 1)))
         steps += [dict(report=d["notebook"], **r) for r in fits]
     quick = any(json.loads(f.read_text())["params"].get("QUICK")
                 for f in reports.glob("[0-9][0-9]-*.json"))
@@ -38,6 +46,9 @@ def census(reports: Path) -> dict:
     return dict(reports_dir=str(reports), quick=quick,
                 wall_seconds_total=round(sum(r["wall_seconds"] or 0 for r in per_report), 1),
                 fit_cpu_seconds_total=round(sum(r["fit_cpu_seconds"] for r in per_report), 1),
+                # what this run's own fitting cost (fits read from the cache excluded): the
+                # fitting a cold run needs, apart from report 07's online retrains
+                fit_cpu_seconds_run=round(sum(r["fit_cpu_seconds_run"] for r in per_report), 1),
                 fits_total=sum(r["fits"] for r in per_report),
                 fits_trained_by_epochs=n_epoch_fits,
                 fits_at_epoch_bound=sum(s["at_epoch_bound"] for s in epoch_fits),
@@ -55,11 +66,14 @@ def main(argv=None):
     out = Path(args.out or BENCH_DIR / f"reproduce_{'quick' if res['quick'] else 'full'}.json")
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(res, indent=1))
-    print(f"{'report':24s} {'wall s':>8s} {'fits':>6s} {'cached':>7s} {'fit CPU s':>10s}")
+    print(f"{'report':24s} {'wall s':>8s} {'fits':>6s} {'cached':>7s} {'fit CPU s':>10s} "
+          f"{'run now':>8s}")
     for r in res["per_report"]:
         print(f"{r['report']:24s} {r['wall_seconds'] or 0:8.1f} {r['fits']:6d} "
-              f"{r['fits_from_cache']:7d} {r['fit_cpu_seconds']:10.1f}")
-    print(f"total wall {res['wall_seconds_total']} s, fit CPU {res['fit_cpu_seconds_total']} s, "
+              f"{r['fits_from_cache']:7d} {r['fit_cpu_seconds']:10.1f} "
+              f"{r['fit_cpu_seconds_run']:8.1f}")
+    print(f"total wall {res['wall_seconds_total']} s, fit CPU of the fits run "
+          f"{res['fit_cpu_seconds_run']} s (all fits asked: {res['fit_cpu_seconds_total']} s), "
           f"{res['fits_at_epoch_bound']}/{res['fits_trained_by_epochs']} epoch-trained fits at "
           f"their bound -> {out}")
 

@@ -33,6 +33,7 @@ def test_census_totals_and_epoch_bound(tmp_path):
     assert res["fits_trained_by_epochs"] == 60 and res["fits_at_epoch_bound"] == 1
     assert [r["fits_from_cache"] for r in res["per_report"]] == [0, 30]
     assert res["fit_cpu_seconds_total"] == 2100.0 and res["quick"] is False
+    assert res["fit_cpu_seconds_run"] == 1200.0          # 03's fits came from the cache
     out = tmp_path / "out.json"
     census.main(["--reports", str(tmp_path), "--out", str(out)])
     assert json.loads(out.read_text())["fits_total"] == 120
