@@ -286,28 +286,31 @@ def test_reports_make_no_request_offline(quick_run, tmp_path):
     assert urls == [] and 'id="commit-warning"' in dom
 
 
-def test_explorer_notebook_runs(quick_run, tmp_path):
+def test_explorer_notebook_runs(quick_run, tmp_path, monkeypatch):
     """09-explore (JupyterLab only, not in the reports) runs headless on the quick run's cached
-    predictions; its widget-free numbers are intent.explore's."""
-    import papermill as pm
+    predictions; its widget-free numbers are intent.explore's. Its code cells are executed in
+    this process, in order, with QUICK = True injected after the parameters cell as papermill
+    does: the widgets are built (no frontend shows them), and there is no kernel whose
+    message exchange with a headless client could stall (it did, intermittently, under
+    papermill: the kernel idle, the client waiting)."""
+    import matplotlib
 
+    matplotlib.use("Agg")
     res, out = quick_run
     name = report.INTERACTIVE_NOTEBOOKS[0]
     assert name not in NOTEBOOKS and f"{name}.html" not in {p.name for p in out.iterdir()}
     assert 'id="explorer"' in (out / "index.html").read_text()
-    import os
-
-    env = {study.ENV_OUT: str(tmp_path), study.ENV_HEADLESS: "1"}
-    saved = {k: os.environ.get(k) for k in env}
-    os.environ.update(env)
-    try:
-        pm.execute_notebook(report.read_notebook(NOTEBOOKS_DIR / f"{name}.py"),
-                            str(tmp_path / "x.ipynb"), parameters={"QUICK": True},
-                            kernel_name="python3", language="python",
-                            cwd=str(NOTEBOOKS_DIR), progress_bar=False)
-    finally:
-        for k, v in saved.items():
-            os.environ.pop(k) if v is None else os.environ.__setitem__(k, v)
+    monkeypatch.setenv(study.ENV_OUT, str(tmp_path))
+    monkeypatch.setenv(study.ENV_HEADLESS, "1")
+    monkeypatch.chdir(NOTEBOOKS_DIR)
+    nb = report.read_notebook(NOTEBOOKS_DIR / f"{name}.py")
+    ns: dict = {"__name__": "__main__"}
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        exec(compile(cell.source, f"{name}.py", "exec"), ns)
+        if "parameters" in cell.metadata.get("tags", []):
+            ns["QUICK"] = True
     head = json.loads((tmp_path / f"{name}.json").read_text())
     assert head["cache"]["fits_run"] == 0 and head["cache"]["fits_cached"] > 0
     s = head["headline"]["summary"]
