@@ -303,6 +303,13 @@ def test_explorer_notebook_runs(quick_run, tmp_path, monkeypatch):
     monkeypatch.setenv(study.ENV_OUT, str(tmp_path))
     monkeypatch.setenv(study.ENV_HEADLESS, "1")
     monkeypatch.chdir(NOTEBOOKS_DIR)
+    # the cache counters are per process: count this notebook's fits only, not earlier tests'
+    from intent.evaluate import runner
+    from intent.study import data as study_data
+
+    for counters in (runner._CACHE_STATS, study_data._DATA_STATS):
+        for k in list(counters):
+            monkeypatch.setitem(counters, k, 0)
     nb = report.read_notebook(NOTEBOOKS_DIR / f"{name}.py")
     ns: dict = {"__name__": "__main__"}
     for cell in nb.cells:
