@@ -13,25 +13,35 @@ import intent
 PKG = Path(intent.__file__).resolve().parent
 
 
-def _package_imports(path: Path) -> set[str]:
-    """Modules of the package that ``path`` imports (absolute names, e.g. ``intent.segment``)."""
+def _imports_with_names(path: Path):
+    """``(module, imported names or None)`` of every import statement of ``path`` (relative
+    imports resolved to absolute names)."""
     rel = path.relative_to(PKG.parent).with_suffix("")
     parts = list(rel.parts)
     if parts[-1] == "__init__":
         parts = parts[:-1]
-    out = set()
     for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom) and node.level:
-            base = parts[: len(parts) - node.level + (1 if path.name == "__init__.py" else 0)]
-            if node.module:
-                out.add(".".join(base + [node.module]))
-            else:                       # from .. import models: the names are modules
-                out.update(".".join(base + [a.name]) for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("intent"):
-            out.add(node.module)
+        if isinstance(node, ast.ImportFrom):
+            names = [a.name for a in node.names]
+            if node.level:
+                base = parts[: len(parts) - node.level + (1 if path.name == "__init__.py" else 0)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+                if not node.module:                      # from . import x: modules x
+                    for n in names:
+                        yield f"{mod}.{n}", None
+                    continue
+            else:
+                mod = node.module or ""
+            yield mod, names
         elif isinstance(node, ast.Import):
-            out.update(a.name for a in node.names if a.name.startswith("intent"))
-    return out
+            for a in node.names:
+                yield a.name, None
+
+
+def _package_imports(path: Path) -> set[str]:
+    """Modules of the package that ``path`` imports (absolute names, e.g. ``intent.segment``)."""
+    return {mod for mod, _ in _imports_with_names(path)
+            if mod == "intent" or mod.startswith("intent.")}
 
 
 def _violations(files, allowed_prefixes):
@@ -148,31 +158,6 @@ RUNTIME_FORBIDDEN = ("matplotlib", "intent.evaluate", "intent.report", "intent.p
                      "intent.study")
 METRIC_NAMES = {"auroc", "pooled_auroc", "average_precision", "per_bin_auroc", "mean_bin_auroc",
                 "predictions_frame", "PAPER_BINS"}
-
-
-def _imports_with_names(path: Path):
-    """``(module, imported names or None)`` of every import statement of ``path`` (relative
-    imports resolved to absolute names)."""
-    rel = path.relative_to(PKG.parent).with_suffix("")
-    parts = list(rel.parts)
-    if parts[-1] == "__init__":
-        parts = parts[:-1]
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom):
-            names = [a.name for a in node.names]
-            if node.level:
-                base = parts[: len(parts) - node.level + (1 if path.name == "__init__.py" else 0)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-                if not node.module:                      # from . import x: modules x
-                    for n in names:
-                        yield f"{mod}.{n}", None
-                    continue
-            else:
-                mod = node.module or ""
-            yield mod, names
-        elif isinstance(node, ast.Import):
-            for a in node.names:
-                yield a.name, None
 
 
 def _runtime_violations(files):
