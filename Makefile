@@ -6,6 +6,9 @@ SHELL := /bin/bash
 VENV    := .venv
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
+# every command that computes runs under the pinned arithmetic (intent.arithmetic: the same
+# floating-point bits on any x86-64 machine with AVX2); INTENT_ARITHMETIC=native turns it off
+PINNED  := $(PY) -m intent.arithmetic --
 REQS    := environment/requirements.txt
 QUICK   ?= 0
 DATA    ?= coffee
@@ -18,7 +21,7 @@ DASK_SCHEDULER ?=
 help: ## list the targets
 	@grep -hE '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  make %-10s %s\n", $$1, $$2}'
 	@echo "  variables: QUICK=1 (small data, few runs), DATA=coffee|waiter|info|path/to/recording, SEED=0,"
-	@echo "             DASK_SCHEDULER=host:port (fit on a Dask cluster)"
+	@echo "             DASK_SCHEDULER=host:port (fit on a Dask cluster), FULL=1 (make bench: cold full runs)"
 
 $(STAMP): $(REQS)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -31,20 +34,23 @@ $(STAMP): $(REQS)
 setup: $(STAMP) ## build .venv from environment/requirements.txt (idempotent) and register its python3 kernel
 
 reproduce: setup ## run every notebook on the embedded simulated data into reports/*.html (QUICK=1 for a <= 2 min run)
-	$(if $(DASK_SCHEDULER),DASK_SCHEDULER="$(DASK_SCHEDULER)" ,)$(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,)
+	$(if $(DASK_SCHEDULER),DASK_SCHEDULER="$(DASK_SCHEDULER)" ,)$(PINNED) $(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,)
 
 test: setup ## run the test suite
-	$(PY) -m pytest -q tests
+	$(PINNED) $(PY) -m pytest -q tests
 
 # environment/jupyter/labconfig: JupyterLab opens the notebooks' .py files (jupytext percent
 # scripts) as notebooks by default (jupytext's "Jupytext Notebook" viewer)
 lab: setup ## open the notebooks (notebooks/NN-topic.py, jupytext scripts) in JupyterLab
 	JUPYTER_CONFIG_PATH="$(CURDIR)/environment/jupyter$${JUPYTER_CONFIG_PATH:+:$$JUPYTER_CONFIG_PATH}" \
-	  $(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,)
+	  $(PINNED) $(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results/
 	@mkdir -p benchmarks/results
-	@set -e; for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b; done
+	@# FULL=1: bench_arithmetic.py also times two cold full runs, pinned and native (~45 min)
+	@set -e; for b in benchmarks/bench_*.py; do echo "== $$b"; extra=""; \
+	  if [ "$$b" = benchmarks/bench_arithmetic.py ] && [ -n "$(filter 1 true yes,$(FULL))" ]; then extra=--full; fi; \
+	  $(PINNED) $(PY) $$b $$extra; done
 	@# where the committed make reproduce run spent its time (read off its reports, no fitting)
 	@if ls reports/[0-9][0-9]-*.json >/dev/null 2>&1; then echo "== benchmarks/census.py"; $(PY) benchmarks/census.py; fi
 

@@ -13,6 +13,13 @@ from __future__ import annotations
 
 import importlib
 
+# First, before numpy and torch load: pin the arithmetic (the kernels and thread counts that
+# decide the floating-point bits), so that a seed gives the same numbers on any x86-64 machine
+# with AVX2 ($INTENT_ARITHMETIC=native turns it off; see intent.arithmetic).
+from . import arithmetic as _arithmetic
+
+_arithmetic.pin()
+
 from .features import (FEATURE_SETS, VELOCITY_TAU_S, FeatureSet, VelocityFilter, add_velocity,
                        available_feature_sets, causal_velocity, distance, feature_matrix,
                        get_feature_set)

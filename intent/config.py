@@ -13,7 +13,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS_DIR = ROOT / "notebooks"
 REPORTS_DIR = ROOT / "reports"
-CACHE_DIR = ROOT / ".cache"
+#: fitted models, simulated data and executed notebooks; ``$INTENT_CACHE_DIR`` moves it (the
+#: benchmark of a cold run points it at an empty directory)
+CACHE_DIR = Path(os.environ.get("INTENT_CACHE_DIR") or ROOT / ".cache")
 BENCH_DIR = ROOT / "benchmarks" / "results"
 
 

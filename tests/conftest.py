@@ -1,6 +1,10 @@
 """Shared test helpers: hand-built tracks with known answers."""
 from __future__ import annotations
 
+# intent first: it pins the arithmetic (intent.arithmetic) before numpy and torch load, so that
+# a bare `pytest` computes with the same kernels as `make test` (which launches it pinned)
+import intent  # noqa: F401  isort:skip
+
 import numpy as np
 import pandas as pd
 import pytest

@@ -76,7 +76,7 @@ def test_the_rule_catches_an_upstream_import(tmp_path):
 #: the pipeline's stages in order (issue 12: "no module reaches back upstream"): a module may
 #: import only modules of a lower rank (or of its own sub-package)
 STAGE_RANK = {
-    "config": 0, "schema": 0, "progress": 0,
+    "config": 0, "schema": 0, "progress": 0, "arithmetic": 0,
     "tf_tree": 1, "simulate": 1, "rosbag": 2, "load": 3, "pedestrians": 4, "segment": 4,
     "label": 5, "places": 6, "dataset": 6, "features": 6,
     "models": 7, "evaluate": 8, "online": 9, "study": 10,

@@ -27,6 +27,7 @@ from sklearn.base import clone
 from sklearn.model_selection import StratifiedGroupKFold
 
 from .. import models as _models
+from .. import arithmetic
 from ..config import CACHE_DIR
 from ..features import feature_matrix
 from ..progress import bar
@@ -76,6 +77,9 @@ def dask_client(address: str):
             raise RuntimeError(f"cannot reach the Dask scheduler {address} named by "
                                f"${ENV_DASK_SCHEDULER}: {e}; start one (dask scheduler) or "
                                "unset the variable to run locally") from e
+        # every worker must compute with this run's kernels (intent.arithmetic), or its fits
+        # would give other numbers than a local run's
+        arithmetic.check_workers(_DASK_CLIENTS[address])
     return _DASK_CLIENTS[address]
 
 

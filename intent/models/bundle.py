@@ -38,6 +38,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from .. import arithmetic
 from ..features import FEATURE_SETS, feature_matrix
 from .calibration import PAPER_THRESHOLD, Calibration
 
@@ -399,6 +400,8 @@ def save_model(
             "scaler": _scaler_summary(estimator),
             "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "versions": package_versions(),
+            # the kernels it was fitted with (intent.arithmetic): pinned, or this machine's own
+            "arithmetic": arithmetic.describe(),
             "payload_sha256": hashlib.sha256(payload).hexdigest(),
             "payload_bytes": len(payload),
         }

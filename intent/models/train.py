@@ -20,6 +20,7 @@ import joblib
 import numpy as np
 from sklearn.base import clone
 
+from .. import arithmetic
 from ..config import CACHE_DIR
 from ..features import feature_matrix
 
@@ -58,9 +59,10 @@ def fit_on(estimator, data, feature_set: str, *, cache=False):
 
 def source_hash() -> str:
     """Hash (12 hex digits) of the sources of the :mod:`intent.models` package, every
-    ``*.py`` file in name order: part of the key of every cached fit, so that a change anywhere
-    in the models retrains."""
-    h = hashlib.sha1()
+    ``*.py`` file in name order, and of the arithmetic (:func:`intent.arithmetic.fingerprint`):
+    part of the key of every cached fit, so that a change anywhere in the models, or a fit
+    under other kernels (native mode), retrains."""
+    h = hashlib.sha1(arithmetic.fingerprint().encode())
     for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
         h.update(path.name.encode())
         h.update(b"\0")

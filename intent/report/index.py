@@ -282,6 +282,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
 Parameters: {', '.join(f'<code>{k}={html.escape(repr(v))}</code>' for k, v in params.items())};
 package intent {html.escape(run['version'])}, git commit <code>{html.escape(run['commit'])}</code>;
 run {html.escape(run['date'])} (id <code>{html.escape(run['run_id'])}</code>), {timing} in total.
+{('<br>' + html.escape(run['arithmetic'])) if run.get('arithmetic') else ''}
 {_models_html(run.get('models')).replace('<li>', '<br>').replace('</li>', '')}</div>
 <p class="failbanner" id="commit-warning" style="border-color:#d08a00;background:#fff4e5">
 Rendered from git commit <code>{html.escape(run['commit'])}</code>. This page is static: if the

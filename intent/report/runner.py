@@ -38,6 +38,7 @@ from pathlib import Path
 import jupytext
 import nbformat
 
+from .. import arithmetic
 from ..config import (CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit, is_scenario,
                       package_version)
 from ..progress import progress_enabled
@@ -139,9 +140,18 @@ padding:0.6em 1em;margin:0.5em 0 1em 0;font-family:sans-serif;font-size:0.95em">
 quick mode: <b>{'yes' if params.get('QUICK') else 'no'}</b></li>
 <li>package intent {html.escape(run['version'])}, git commit <code>{html.escape(run['commit'])}</code>,
 run {html.escape(run['date'])} (run id <code>{html.escape(run['run_id'])}</code>);
-{_cache_text(headline, seconds)}</li>{_models_html(run.get('models'))}{notes}
+{_cache_text(headline, seconds)}</li>{_arithmetic_html(headline)}{_models_html(run.get('models'))}{notes}
 </ul>
 <div><a href="index.html">&larr; all reports and the claims table</a></div></div>"""
+
+
+def _arithmetic_html(headline: dict | None) -> str:
+    """The header line of the arithmetic the notebook's kernel computed with (the status its
+    last cell recorded, :func:`intent.arithmetic.status`)."""
+    st = (headline or {}).get("arithmetic")
+    if not st:
+        return ""
+    return f"<li>{html.escape(arithmetic.describe(st))}</li>"
 
 
 def _source_cell_number(nb_path: Path, source: str) -> int | None:
@@ -322,9 +332,15 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     run_id = _dt.datetime.now().strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:6]
     run = {"run_id": run_id, "version": package_version(), "commit": git_commit(),
            "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
-           "models": model_provenance(bool(quick), int(seed))}
+           "models": model_provenance(bool(quick), int(seed)),
+           # the kernels of this run (intent.arithmetic; each report's header: its kernel's)
+           "arithmetic": arithmetic.describe()}
     # the kernels inherit this environment (set for the run only, restored afterwards)
-    kernel_env = {ENV_OUT: str(out_dir.resolve()), ENV_RUN_ID: run_id, ENV_HEADLESS: "1",
+    # the pinned arithmetic first (intent.arithmetic; nothing in native mode): every kernel and
+    # the workers it starts compute with the same kernels and thread counts
+    kernel_env = {**{k: v for k, v in arithmetic.pinned_environment().items()
+                     if k in arithmetic.PINNED_ENV},
+                  ENV_OUT: str(out_dir.resolve()), ENV_RUN_ID: run_id, ENV_HEADLESS: "1",
                   "TQDM_DISABLE": "1",  # no progress bars in executed notebooks
                   # inline figures (MPLBACKEND=Agg would silently drop them)
                   "MPLBACKEND": "module://matplotlib_inline.backend_inline",

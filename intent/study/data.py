@@ -9,7 +9,7 @@ from typing import Any
 
 from joblib import Memory
 
-from .. import evaluate
+from .. import arithmetic, evaluate
 from ..config import (CACHE_DIR, QUICK_N_SEQUENCES, SCENARIOS, is_scenario, source_hash)
 from ..dataset import Dataset, load_dataset
 from ..segment import segment
@@ -32,10 +32,12 @@ _CODE_FILES = ("dataset.py", "segment.py", "label.py", "schema.py", "load.py", "
 
 
 def _code_hash() -> str:
-    """Hash of the modules that determine the data (the simulator package included), so the
-    on-disk cache follows code changes."""
+    """Hash of the modules that determine the data (the simulator package included) and of the
+    arithmetic (:func:`intent.arithmetic.fingerprint`), so the on-disk cache follows code
+    changes and native runs do not share pinned runs' data."""
     pkg = Path(__file__).resolve().parents[1]
-    return source_hash([pkg / n for n in _CODE_FILES] + sorted((pkg / "simulate").glob("*.py")))
+    files = source_hash([pkg / n for n in _CODE_FILES] + sorted((pkg / "simulate").glob("*.py")))
+    return files + "-" + hashlib.sha1(arithmetic.fingerprint().encode()).hexdigest()[:8]
 
 
 def _file_hash(path: Path) -> str:

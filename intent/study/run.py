@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 from pandas.io.formats.style import Styler
 
-from .. import evaluate
+from .. import arithmetic, evaluate
 from ..config import (CACHE_DIR, FULL_SETTINGS, QUICK_MODEL_PARAMS, QUICK_SETTINGS, git_commit,
                       package_version)
 from ..features import available_feature_sets
@@ -224,6 +224,8 @@ class Run:
                    "seconds": round(time.perf_counter() - self.t0, 1),
                    "cache": cache_stats(), "fits": evaluate.fit_census(),
                    "tables": self.tables,
+                   # the kernels this notebook's numbers were computed with (intent.arithmetic)
+                   "arithmetic": arithmetic.status(),
                    "headline": _jsonable(headline)}
         self.out_dir.mkdir(parents=True, exist_ok=True)
         tmp = self.json_path.with_suffix(".json.tmp")

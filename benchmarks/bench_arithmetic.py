@@ -1,0 +1,210 @@
+"""Benchmark: what the pinned arithmetic (intent.arithmetic) costs, pinned against native.
+
+1. **LSTM training throughput** (always): one LSTM fit on 80% of the quick coffee data (100
+   sequences, f5, one thread), in a fresh child process per run (the kernels are chosen when
+   torch loads), pinned and native (``INTENT_ARITHMETIC=native``) alternately, ``--repeats``
+   times each: training samples (time steps) per second of epoch time, and the MLP's fit time on
+   the same rows. The two modes' fits follow other rounding, so their epoch counts may differ:
+   throughput is per sample-step, not per fit.
+2. **The cold full run** (``--full``, about 45 minutes on this 2-core machine; ``make bench
+   FULL=1``): ``python -m intent.report`` (every notebook, full protocol) from an empty cache
+   (``$INTENT_CACHE_DIR`` a new temporary directory), pinned, then native: wall seconds of each,
+   and how far the native run's headline numbers are from the pinned run's (leaves that differ,
+   the largest difference, claim verdicts that change). ``--pinned-out DIR`` writes the pinned
+   run's reports to DIR (``reports``: the committed re-render is that run) instead of a temporary
+   directory.
+
+Without ``--full`` the previous full-run figures in the results file are kept, marked with the
+commit and date they were measured at. Results: ``benchmarks/results/arithmetic.json``.
+Usage: ``python benchmarks/bench_arithmetic.py [--repeats 3] [--full [--pinned-out reports]]``.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from intent import arithmetic  # noqa: E402
+from intent.config import BENCH_DIR, git_commit  # noqa: E402
+
+OUT = BENCH_DIR / "arithmetic.json"
+
+#: the child of part 1: prints one JSON line
+FIT_CHILD = r"""
+import json, time
+import intent
+import numpy as np
+from intent import arithmetic, evaluate as ev
+from intent.study.data import load_data
+from intent.models import make_model
+data = load_data("coffee", seed=0, n_sequences=100).labelled
+des = ev.runner.Design.of(data, "f5")
+folds = ev.fold_assignment(data, 5, 0)
+tr = np.flatnonzero(folds.reindex(des.g).to_numpy() != 0)
+m = make_model("lstm", seed=0, n_threads=1)
+t0 = time.perf_counter(); m.fit(des.X[tr], des.y[tr], groups=des.g[tr]); fit_s = time.perf_counter() - t0
+epochs = len(m.history_); train_s = sum(h["seconds"] for h in m.history_)
+mlp = make_model("mlp", seed=0)
+t1 = time.perf_counter(); mlp.fit(des.X[tr], des.y[tr], groups=des.g[tr]); mlp_s = time.perf_counter() - t1
+print(json.dumps(dict(samples_per_second=m.n_train_samples_ * epochs / train_s, epochs=epochs,
+                      train_samples=int(m.n_train_samples_), lstm_fit_seconds=fit_s,
+                      mlp_fit_seconds=mlp_s, mlp_iterations=int(getattr(mlp, "n_iter_", 0) or 0),
+                      arithmetic=arithmetic.describe())))
+"""
+
+
+def _env(mode: str, **extra) -> dict:
+    env = {k: v for k, v in os.environ.items() if k not in arithmetic.PINNED_ENV}
+    env.pop(arithmetic.ENV_MODE, None)
+    if mode == "native":
+        env[arithmetic.ENV_MODE] = "native"
+    env.update(extra)
+    return arithmetic.pinned_environment(env)
+
+
+def lstm_throughput(repeats: int) -> dict:
+    """Part 1: per mode, the runs and their medians."""
+    runs = {"pinned": [], "native": []}
+    # warm the simulated-data cache first, so that no timed child simulates
+    for mode in runs:
+        subprocess.run([sys.executable, "-c", "import intent; from intent.study.data import "
+                        "load_data; load_data('coffee', seed=0, n_sequences=100)"],
+                       env=_env(mode), check=True)
+    for i in range(repeats):
+        for mode in (("pinned", "native") if i % 2 == 0 else ("native", "pinned")):
+            out = subprocess.run([sys.executable, "-c", FIT_CHILD], env=_env(mode), check=True,
+                                 capture_output=True, text=True).stdout
+            r = json.loads(out.strip().splitlines()[-1])
+            runs[mode].append(r)
+            print(f"  {mode:6s} LSTM {r['samples_per_second']:8.0f} samples/s "
+                  f"({r['epochs']} epochs), MLP fit {r['mlp_fit_seconds']:.2f} s", flush=True)
+    med = {m: {k: statistics.median(r[k] for r in rs)
+               for k in ("samples_per_second", "lstm_fit_seconds", "mlp_fit_seconds")}
+           for m, rs in runs.items()}
+    return {"repeats": repeats, "median": med,
+            "pinned_over_native_samples_per_second": round(
+                med["pinned"]["samples_per_second"] / med["native"]["samples_per_second"], 3),
+            "pinned_over_native_mlp_fit_seconds": round(
+                med["pinned"]["mlp_fit_seconds"] / med["native"]["mlp_fit_seconds"], 3),
+            "runs": runs}
+
+
+# --------------------------------------------------------------------------------------------
+# part 2: the cold full run
+# --------------------------------------------------------------------------------------------
+
+def _leaves(obj, prefix=""):
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _leaves(v, f"{prefix}/{k}")
+    elif isinstance(obj, list):
+        for i, v in enumerate(obj):
+            yield from _leaves(v, f"{prefix}[{i}]")
+    else:
+        yield prefix, obj
+
+
+def compare_runs(a_dir: Path, b_dir: Path) -> dict:
+    """Headline leaves of every report and the claims' verdicts of run ``b`` against ``a``."""
+    per_report, n_all, n_diff = {}, 0, 0
+    for fa in sorted(Path(a_dir).glob("[0-9][0-9]-*.json")):
+        fb = Path(b_dir) / fa.name
+        if not fb.exists():
+            per_report[fa.stem] = {"missing_in_b": True}
+            continue
+        la = dict(_leaves(json.loads(fa.read_text())["headline"]))
+        lb = dict(_leaves(json.loads(fb.read_text())["headline"]))
+        diff, largest = [], (0.0, None)
+        for k in sorted(set(la) | set(lb)):
+            va, vb = la.get(k), lb.get(k)
+            if va == vb or (isinstance(va, float) and isinstance(vb, float)
+                            and math.isnan(va) and math.isnan(vb)):
+                continue
+            diff.append(k)
+            if isinstance(va, (int, float)) and isinstance(vb, (int, float)) \
+                    and not isinstance(va, bool) and math.isfinite(va) and math.isfinite(vb):
+                if abs(vb - va) > largest[0]:
+                    largest = (abs(vb - va), k)
+        per_report[fa.stem] = {"leaves": len(set(la) | set(lb)), "differ": len(diff),
+                               "largest_abs_difference": largest[0], "largest_at": largest[1]}
+        n_all += len(set(la) | set(lb))
+        n_diff += len(diff)
+    verdicts = {}
+    ca, cb = Path(a_dir) / "claims.json", Path(b_dir) / "claims.json"
+    if ca.exists() and cb.exists():
+        va = {c["id"]: c["verdict"] for c in json.loads(ca.read_text())["claims"]}
+        vb = {c["id"]: c["verdict"] for c in json.loads(cb.read_text())["claims"]}
+        verdicts = {"claims": len(va),
+                    "changed": {i: [va[i], vb.get(i)] for i in va if va[i] != vb.get(i)}}
+    return {"leaves": n_all, "differ": n_diff, "per_report": per_report, "verdicts": verdicts}
+
+
+def cold_run(mode: str, out_dir: Path) -> dict:
+    """``python -m intent.report`` (full) from an empty cache; its wall time."""
+    with tempfile.TemporaryDirectory(prefix=f"intent-cold-{mode}-") as cache:
+        env = _env(mode, INTENT_CACHE_DIR=cache)
+        print(f"== cold full run, {mode}: reports to {out_dir}", flush=True)
+        t0 = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "intent.report", "--data", "coffee",
+                               "--seed", "0", "--out", str(out_dir)], env=env, cwd=ROOT)
+        seconds = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise SystemExit(f"the cold {mode} run failed (exit {proc.returncode}); see above")
+    return {"wall_seconds": round(seconds, 1), "out_dir": str(out_dir)}
+
+
+def full_runs(pinned_out: Path | None) -> dict:
+    with tempfile.TemporaryDirectory(prefix="intent-bench-reports-") as tmp:
+        p_out = Path(pinned_out) if pinned_out else Path(tmp) / "pinned"
+        n_out = Path(tmp) / "native"
+        pinned = cold_run("pinned", p_out)
+        native = cold_run("native", n_out)
+        moved = compare_runs(p_out, n_out)
+    return {"pinned": pinned, "native": native,
+            "pinned_over_native_wall": round(pinned["wall_seconds"] / native["wall_seconds"], 3),
+            "native_against_pinned": moved,
+            "commit": git_commit(),
+            "date": _dt.datetime.now().astimezone().isoformat(timespec="seconds")}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--full", action="store_true", help="also the two cold full runs (~45 min)")
+    ap.add_argument("--pinned-out", type=Path, default=None,
+                    help="write the pinned full run's reports here (default: a temporary dir)")
+    args = ap.parse_args(argv)
+    previous = json.loads(OUT.read_text()) if OUT.exists() else {}
+    print("== LSTM throughput, pinned against native", flush=True)
+    result = {"machine": arithmetic.machine(), "pinned_env": arithmetic.PINNED_ENV,
+              "commit": git_commit(),
+              "date": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
+              "lstm_throughput": lstm_throughput(args.repeats)}
+    result["cold_full_run"] = full_runs(args.pinned_out) if args.full else \
+        previous.get("cold_full_run", {"note": "not measured yet: make bench FULL=1"})
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(json.dumps(result, indent=1) + "\n")
+    thr = result["lstm_throughput"]
+    print(f"LSTM samples/s pinned / native = {thr['pinned_over_native_samples_per_second']}, "
+          f"MLP fit s pinned / native = {thr['pinned_over_native_mlp_fit_seconds']}")
+    full = result["cold_full_run"]
+    if "pinned" in full:
+        print(f"cold full run: pinned {full['pinned']['wall_seconds']} s, native "
+              f"{full['native']['wall_seconds']} s (measured at {full['commit']}, {full['date']})")
+    print(f"wrote {OUT}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

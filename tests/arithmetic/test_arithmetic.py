@@ -1,0 +1,122 @@
+"""intent.arithmetic's parts: the mode, the pinned environment, the late-pin warning, what the
+status reads off the libraries, the Dask workers' check and the cache keys."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from intent import arithmetic
+from intent.models import source_hash
+
+
+def test_mode_reads_the_variable_and_refuses_a_typo():
+    assert arithmetic.mode({}) == "pinned"
+    assert arithmetic.mode({"INTENT_ARITHMETIC": "native"}) == "native"
+    with pytest.raises(ValueError, match="INTENT_ARITHMETIC='nativ'.*'pinned'.*'native'"):
+        arithmetic.mode({"INTENT_ARITHMETIC": "nativ"})
+
+
+def test_pinned_environment_overrides_the_inherited_kernels_and_native_keeps_them():
+    base = {"ATEN_CPU_CAPABILITY": "default", "OMP_NUM_THREADS": "8", "HOME": "/h"}
+    env = arithmetic.pinned_environment(base)
+    assert env["ATEN_CPU_CAPABILITY"] == "avx2" and env["OMP_NUM_THREADS"] == "1"
+    assert env["MKL_CBWR"] == "COMPATIBLE" and env["HOME"] == "/h"
+    native = arithmetic.pinned_environment({**base, "INTENT_ARITHMETIC": "native"})
+    assert native["ATEN_CPU_CAPABILITY"] == "default" and "MKL_CBWR" not in native
+
+
+def test_pin_after_numpy_loaded_warns_and_names_the_fix(monkeypatch):
+    monkeypatch.setenv("OPENBLAS_CORETYPE", "SkylakeX")      # numpy is loaded in this process
+    with pytest.warns(RuntimeWarning, match=r"numpy.*loaded before intent.*intent\.arithmetic"):
+        late = arithmetic.pin()
+    assert "numpy" in late
+    assert arithmetic.pin() == []   # already pinned: nothing to say
+
+
+def test_status_sees_a_setting_that_is_not_pinned(monkeypatch):
+    st = arithmetic.status()
+    assert st["mode"] == "pinned" and st["settings"] == arithmetic.PINNED_ENV
+    monkeypatch.setenv("MKL_CBWR", "AUTO")
+    st = arithmetic.status()
+    assert not st["in_effect"] and not st["reproducible"]
+    assert any("MKL_CBWR='AUTO'" in p for p in st["problems"])
+    assert "NOT in effect" in arithmetic.describe(st)
+
+
+def test_status_reads_the_kernels_off_the_loaded_libraries():
+    """In a fresh process pinned from the start, torch, OpenBLAS and numpy report the pinned
+    kernels; the same process started with native mode reports the machine's own."""
+    code = ("import intent, torch, json; from intent import arithmetic; "
+            "torch.zeros(3).sigmoid(); print(json.dumps(arithmetic.status()))")
+    import json
+    pinned = json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True,
+                                       text=True, check=True).stdout)
+    assert pinned["in_effect"], pinned["problems"]
+    assert pinned["effective"]["torch_capability"] == "AVX2"
+    assert pinned["effective"]["openblas"] == ["Haswell"]
+    env = {k: v for k, v in __import__("os").environ.items() if k not in arithmetic.PINNED_ENV}
+    env["INTENT_ARITHMETIC"] = "native"
+    native = json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True,
+                                       text=True, check=True, env=env).stdout)
+    assert native["mode"] == "native" and not native["reproducible"]
+    if arithmetic.machine_capability() == "AVX512":
+        assert native["effective"]["torch_capability"] == "AVX512"
+
+
+@pytest.mark.parametrize("flags, want", [
+    ({"sse2", "avx", "avx2", "fma", "avx512f", "avx512bw", "avx512vl", "avx512dq"}, "AVX512"),
+    ({"sse2", "avx", "avx2", "fma", "avx512f"}, "AVX2"),       # AVX-512 F alone: not enough
+    ({"sse2", "avx", "avx2", "fma"}, "AVX2"),
+    ({"sse2", "sse4_2", "avx"}, "DEFAULT"),
+])
+def test_machine_capability_follows_torchs_rule(flags, want):
+    if arithmetic.machine_capability() == "unknown":
+        pytest.skip("not Linux on x86-64: no CPU flags to read")
+    assert arithmetic.machine_capability(flags) == want
+
+
+class _FakeClient:
+    def __init__(self, statuses):
+        self.statuses = statuses
+
+    def run(self, fn):
+        return self.statuses
+
+
+def test_check_workers_refuses_unpinned_workers_and_names_them():
+    good = arithmetic.status()
+    bad = {**good, "mode": "native", "in_effect": False, "problems": []}
+    assert set(arithmetic.check_workers(_FakeClient({"tcp://a:1": good}))) == {"tcp://a:1"}
+    with pytest.raises(RuntimeError, match=r"1 of 2 Dask worker.*tcp://b:2: mode native.*"
+                                           r"python -m intent.arithmetic -- dask worker"):
+        arithmetic.check_workers(_FakeClient({"tcp://a:1": good, "tcp://b:2": bad}))
+
+
+def test_native_fits_do_not_share_the_pinned_cache(monkeypatch):
+    pinned = source_hash()
+    monkeypatch.setenv("INTENT_ARITHMETIC", "native")
+    assert source_hash() != pinned
+    assert arithmetic.fingerprint().startswith("native:")
+
+
+def test_launcher_runs_a_command_under_the_pinned_environment():
+    out = subprocess.run([sys.executable, "-m", "intent.arithmetic", "--", sys.executable, "-c",
+                          "import os; print(os.environ['ATEN_CPU_CAPABILITY'], "
+                          "os.environ['OPENBLAS_NUM_THREADS'])"],
+                         capture_output=True, text=True, check=True,
+                         env={"PATH": "/usr/bin:/bin", "ATEN_CPU_CAPABILITY": "default"})
+    assert out.stdout.split() == ["avx2", "1"]
+    bad = subprocess.run([sys.executable, "-m", "intent.arithmetic", "--", "no-such-command-x"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 127 and "command not found: no-such-command-x" in bad.stderr
+
+
+def test_every_report_header_names_the_kernels_and_the_machine():
+    from intent.report.runner import _arithmetic_html
+
+    line = _arithmetic_html({"arithmetic": arithmetic.status()})
+    assert "arithmetic pinned (torch avx2, oneDNN AVX2, MKL_CBWR=COMPATIBLE" in line
+    assert f"its own capability {arithmetic.machine_capability()}" in line
+    assert _arithmetic_html({}) == ""   # a report of an older run: no line, not a guess
