@@ -65,8 +65,9 @@ print(json.dumps(dict(samples_per_second=m.n_train_samples_ * epochs / train_s, 
 
 
 def _env(mode: str, **extra) -> dict:
-    env = {k: v for k, v in os.environ.items() if k not in arithmetic.PINNED_ENV}
+    env = {k: v for k, v in os.environ.items() if k not in arithmetic.PINNED_VARIABLES}
     env.pop(arithmetic.ENV_MODE, None)
+    env.pop("DASK_SCHEDULER", None)          # the benchmark measures this machine
     if mode == "native":
         env[arithmetic.ENV_MODE] = "native"
     env.update(extra)
@@ -118,10 +119,11 @@ def _leaves(obj, prefix=""):
 def compare_runs(a_dir: Path, b_dir: Path) -> dict:
     """Headline leaves of every report and the claims' verdicts of run ``b`` against ``a``."""
     per_report, n_all, n_diff = {}, 0, 0
-    for fa in sorted(Path(a_dir).glob("[0-9][0-9]-*.json")):
-        fb = Path(b_dir) / fa.name
-        if not fb.exists():
-            per_report[fa.stem] = {"missing_in_b": True}
+    names = sorted({f.name for d in (a_dir, b_dir) for f in Path(d).glob("[0-9][0-9]-*.json")})
+    for name in names:
+        fa, fb = Path(a_dir) / name, Path(b_dir) / name
+        if not (fa.exists() and fb.exists()):
+            per_report[Path(name).stem] = {"only_in": "a" if fa.exists() else "b"}
             continue
         la = dict(_leaves(json.loads(fa.read_text())["headline"]))
         lb = dict(_leaves(json.loads(fb.read_text())["headline"]))
@@ -187,7 +189,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     previous = json.loads(OUT.read_text()) if OUT.exists() else {}
     print("== LSTM throughput, pinned against native", flush=True)
-    result = {"machine": arithmetic.machine(), "pinned_env": arithmetic.PINNED_ENV,
+    result = {"machine": arithmetic.machine(), "pinned_env": arithmetic.pinned_settings(),
+              "native_means": "INTENT_ARITHMETIC=native: every library's own kernels and "
+                              "thread counts (OpenBLAS and OpenMP on all cores; the LSTM "
+                              "keeps its own one torch thread)",
               "commit": git_commit(),
               "date": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
               "lstm_throughput": lstm_throughput(args.repeats)}

@@ -6,8 +6,8 @@ LSTM) and MKL (torch's matrix products) pick theirs, OpenBLAS (numpy's and scipy
 products, hence scikit-learn's MLP) picks a core type, numpy dispatches its own loops (``exp``
 and ``log`` have AVX-512 versions), and every threaded library splits its sums by the number of
 threads. Each choice changes the rounding, so the same seed gives other LSTM numbers on another
-machine. :data:`PINNED_ENV` fixes every one of these choices through the environment variables
-the libraries read when they load:
+machine. :func:`pinned_settings` (:data:`PINNED_ENV` and numpy's variable) fixes every one of these
+choices through the environment variables the libraries read when they load:
 
 ========================  ==============  ==================================================
 variable                  pinned to       what it fixes
@@ -21,9 +21,10 @@ variable                  pinned to       what it fixes
                                           its automatic dispatch elsewhere (AMD): the SSE2
                                           branch gives the same bits on Intel and AMD
 ``OPENBLAS_CORETYPE``     ``Haswell``     OpenBLAS's kernels (AVX2; SkylakeX, Zen... differ)
-``NPY_DISABLE_CPU_FEATURES``  ``X86_V4``  numpy's AVX-512 loops (the AVX2 ones are kept);
-                          ``AVX512_ICL``  features a machine lacks are ignored
-                          ``AVX512_SPR``
+``NPY_DISABLE_CPU_FEATURES``  ``X86_V4``  numpy's AVX-512 loops (the AVX2 ones are kept):
+                          ...             the AVX-512 targets this CPU has (X86_V4,
+                                          AVX512_ICL, AVX512_SPR), none on a CPU without
+                                          AVX-512 (numpy warns about naming one it lacks)
 ``OMP_NUM_THREADS``,      ``1``           the thread count of OpenMP, MKL and OpenBLAS:
 ``MKL_NUM_THREADS``,                      every process computes on one thread (the study's
 ``OPENBLAS_NUM_THREADS``                  parallelism is by processes, one fit each)
@@ -53,6 +54,7 @@ and other architectures (aarch64 has other kernels altogether).
 """
 from __future__ import annotations
 
+import functools
 import os
 import platform
 import sys
@@ -62,21 +64,37 @@ from pathlib import Path
 #: the environment variable that turns the pin off (value ``native``)
 ENV_MODE = "INTENT_ARITHMETIC"
 
-#: the pinned settings (see the module docstring for what each fixes)
+#: the pinned settings that are the same on every machine (see the module docstring); numpy's
+#: is machine-dependent (:func:`pinned_settings`)
 PINNED_ENV: dict[str, str] = {
     "ATEN_CPU_CAPABILITY": "avx2",
     "ONEDNN_MAX_CPU_ISA": "AVX2",
     "DNNL_MAX_CPU_ISA": "AVX2",
     "MKL_CBWR": "COMPATIBLE",
     "OPENBLAS_CORETYPE": "Haswell",
-    "NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR",
     "OMP_NUM_THREADS": "1",
     "MKL_NUM_THREADS": "1",
     "OPENBLAS_NUM_THREADS": "1",
 }
+#: numpy's variable: the dispatch targets it must not use
+ENV_NUMPY = "NPY_DISABLE_CPU_FEATURES"
+#: numpy 2.x's AVX-512 dispatch targets and the Linux CPU flags each needs: only those the CPU
+#: has may be named (numpy warns at every import about a feature the machine lacks)
+NUMPY_AVX512_TARGETS = (
+    ("X86_V4", frozenset({"avx512f", "avx512cd", "avx512vl", "avx512bw", "avx512dq"})),
+    ("AVX512_ICL", frozenset({"avx512f", "avx512vbmi", "avx512_vbmi2", "avx512_vnni",
+                              "avx512_bitalg", "avx512_vpopcntdq", "avx512ifma"})),
+    ("AVX512_SPR", frozenset({"avx512f", "avx512_fp16"})),
+)
+#: every variable the pin sets (or, for numpy on a machine without AVX-512, removes)
+PINNED_VARIABLES = (*PINNED_ENV, ENV_NUMPY)
 
 #: libraries that read the variables when they load: pinning after them is too late
 _LOAD_TIME_MODULES = ("numpy", "torch", "scipy", "sklearn")
+
+#: what :func:`pin` found in this process: the variables it changed (their values before) and
+#: the libraries that had loaded already (their kernels stay the old settings')
+_PIN_STATE: dict = {"changed": {}, "late": []}
 
 
 def mode(environ=None) -> str:
@@ -90,27 +108,51 @@ def mode(environ=None) -> str:
                      f"x86-64 machine with AVX2) or 'native' (each library's own choice)")
 
 
+def numpy_disabled_features(flags=None) -> str:
+    """The value of ``NPY_DISABLE_CPU_FEATURES`` for a CPU with these flags (default: this
+    machine's): its AVX-512 targets that the CPU has, so that numpy runs its AVX2 loops; ""
+    on a CPU without AVX-512 (numpy then has no AVX-512 loop to leave out)."""
+    flags = _cpu_flags() if flags is None else set(flags)
+    return " ".join(name for name, need in NUMPY_AVX512_TARGETS if need <= flags)
+
+
+def pinned_settings(flags=None) -> dict[str, str | None]:
+    """Every pinned variable and its value on this machine (None: the variable is removed)."""
+    return {**PINNED_ENV, ENV_NUMPY: numpy_disabled_features(flags) or None}
+
+
+def _apply(env, settings: dict) -> None:
+    for k, v in settings.items():
+        if v is None:
+            env.pop(k, None)
+        else:
+            env[k] = v
+
+
 def pinned_environment(base=None) -> dict[str, str]:
-    """A copy of ``base`` (default ``os.environ``) with :data:`PINNED_ENV` applied over it, or
-    unchanged in native mode: the environment to give a child process."""
+    """A copy of ``base`` (default ``os.environ``) with :func:`pinned_settings` applied over
+    it, or unchanged in native mode: the environment to give a child process."""
     env = dict(os.environ if base is None else base)
     if mode(env) == "pinned":
-        env.update(PINNED_ENV)
+        _apply(env, pinned_settings())
     return env
 
 
 def pin() -> list[str]:
-    """Apply :data:`PINNED_ENV` to ``os.environ`` (nothing in native mode). Returns the
-    libraries that had already loaded with other settings, which the pin cannot reach (a
-    warning names them and the fix)."""
+    """Apply :func:`pinned_settings` to ``os.environ`` (nothing in native mode). Returns the
+    libraries that had already loaded with other settings, which the pin cannot reach: a
+    warning names them and the fix, and :func:`status` reports them as a problem."""
     if mode() != "pinned":
         return []
-    differing = {k: os.environ.get(k) for k, v in PINNED_ENV.items() if os.environ.get(k) != v}
-    os.environ.update(PINNED_ENV)
-    late = [m for m in _LOAD_TIME_MODULES if m in sys.modules] if differing else []
+    settings = pinned_settings()
+    changed = {k: os.environ.get(k) for k, v in settings.items() if os.environ.get(k) != v}
+    _apply(os.environ, settings)
+    late = [m for m in _LOAD_TIME_MODULES if m in sys.modules] if changed else []
+    _PIN_STATE["changed"].update(changed)
+    _PIN_STATE["late"] = sorted(set(_PIN_STATE["late"]) | set(late))
     if late:
         warnings.warn(
-            f"intent pins the arithmetic ({', '.join(sorted(differing))}) but "
+            f"intent pins the arithmetic ({', '.join(sorted(changed))}) but "
             f"{', '.join(late)} loaded before intent: their kernels stay the machine's own, so "
             f"the numbers may differ from the committed reports'. Import intent first, or run "
             f"through `python -m intent.arithmetic -- <command>`", RuntimeWarning, stacklevel=3)
@@ -121,17 +163,19 @@ def pin() -> list[str]:
 # what the machine has and what is in effect
 # --------------------------------------------------------------------------------------------
 
-def _cpu_flags() -> set[str]:
+@functools.lru_cache(maxsize=1)
+def _cpu_flags() -> frozenset[str]:
     try:
         text = Path("/proc/cpuinfo").read_text()
     except OSError:
-        return set()
+        return frozenset()
     for line in text.splitlines():
         if line.startswith("flags"):
-            return set(line.split(":", 1)[1].split())
-    return set()
+            return frozenset(line.split(":", 1)[1].split())
+    return frozenset()
 
 
+@functools.lru_cache(maxsize=1)
 def _cpu_model() -> str:
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -171,8 +215,10 @@ def _effective() -> dict:
         out["torch_capability"] = torch.backends.cpu.get_cpu_capability()
     if "numpy" in sys.modules:
         try:
-            from numpy._core._multiarray_umath import __cpu_features__ as feats
-            out["numpy_avx512"] = bool(feats.get("X86_V4") or feats.get("AVX512_SKX"))
+            from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+            # an AVX-512 dispatch target numpy will use (X86_V4, AVX512_ICL, AVX512_SPR...)
+            out["numpy_avx512"] = any(__cpu_features__.get(t) for t in __cpu_dispatch__
+                                      if t == "X86_V4" or t.startswith("AVX512"))
         except ImportError:   # pragma: no cover - another numpy layout
             pass
         try:
@@ -187,19 +233,25 @@ def _effective() -> dict:
 
 
 def status() -> dict:
-    """The arithmetic of this process: ``mode``, the ``settings`` (the variables of
-    :data:`PINNED_ENV` as set now), the ``machine`` (:func:`machine`), what the loaded
-    libraries report (``effective``), ``in_effect`` (False when a loaded library reports other
-    kernels than the pinned ones) and ``reproducible`` (pinned, in effect and the machine has
-    AVX2: the numbers equal those of any such machine)."""
+    """The arithmetic of this process: ``mode``, the ``settings`` (every pinned variable as set
+    now), the ``machine`` (:func:`machine`), what the loaded libraries report (``effective``),
+    the ``problems`` (a variable that is not pinned, a library that loaded before the pin or
+    reports other kernels), ``in_effect`` (pinned without problems), ``reproducible`` (in
+    effect on a machine with AVX2: the numbers equal those of any such machine), in native mode
+    the pinned values the process ``inherited`` anyway, and the cache ``fingerprint``."""
     env = os.environ
-    settings = {k: env.get(k) for k in PINNED_ENV}
+    settings = {k: env.get(k) for k in PINNED_VARIABLES}
     eff = _effective()
     m = mode()
-    problems = []
+    problems, inherited = [], []
     if m == "pinned":
-        problems += [f"{k}={settings[k]!r} (pinned: {v!r})" for k, v in PINNED_ENV.items()
-                     if settings[k] != v]
+        want = pinned_settings()
+        problems += [f"{k}={settings[k]!r} (pinned: {want[k]!r})" for k in PINNED_VARIABLES
+                     if settings[k] != want[k]]
+        if _PIN_STATE["late"]:
+            problems.append(f"{', '.join(_PIN_STATE['late'])} loaded before the pin, with "
+                            + ", ".join(f"{k}={v!r}" for k, v in
+                                        sorted(_PIN_STATE["changed"].items())))
         if eff.get("torch_capability") not in (None, "AVX2"):
             problems.append(f"torch runs {eff['torch_capability']} kernels")
         if any(a not in ("Haswell", "None") for a in eff.get("openblas", [])):
@@ -208,21 +260,38 @@ def status() -> dict:
             problems.append("numpy runs its AVX-512 loops")
         if eff.get("max_threads", 1) > 1:
             problems.append(f"a library computes on {eff['max_threads']} threads")
+    else:
+        inherited = [f"{k}={v}" for k, v in PINNED_ENV.items() if settings[k] == v]
     mach = machine()
     has_avx2 = mach["capability"] in ("AVX2", "AVX512")
-    return {"mode": m, "settings": settings, "machine": mach, "effective": eff,
-            "in_effect": m == "pinned" and not problems, "problems": problems,
-            "reproducible": m == "pinned" and not problems and has_avx2}
+    st = {"mode": m, "settings": settings, "machine": mach, "effective": eff,
+          "in_effect": m == "pinned" and not problems, "problems": problems,
+          "reproducible": m == "pinned" and not problems and has_avx2, "inherited": inherited}
+    st["fingerprint"] = _fingerprint(st)
+    return st
+
+
+#: numpy's setting in its machine-independent form (every AVX-512 target of numpy off), for the
+#: fingerprint of a pinned process
+_CANONICAL_NUMPY = "X86_V4 AVX512_ICL AVX512_SPR"
+
+
+def _fingerprint(st: dict) -> str:
+    if st["reproducible"]:
+        # the same on every machine: caches are shared by all AVX2 machines
+        canonical = {**PINNED_ENV, ENV_NUMPY: _CANONICAL_NUMPY}
+        return "pinned:" + ",".join(f"{k}={v}" for k, v in sorted(canonical.items()))
+    mach = st["machine"]
+    env = ",".join(f"{k}={v}" for k, v in sorted(st["settings"].items()) if v is not None)
+    return f"{st['mode']}:{mach['cpu']}:{mach['capability']}:{env}"
 
 
 def fingerprint() -> str:
-    """What the cached results of this process depend on, for the cache keys: the pinned
-    settings (the same on every machine, so caches are shared by all AVX2 machines), or in
-    native mode the machine's CPU and capability."""
-    if mode() == "pinned":
-        return "pinned:" + ",".join(f"{k}={v}" for k, v in sorted(PINNED_ENV.items()))
-    mach = machine()
-    return f"native:{mach['cpu']}:{mach['capability']}"
+    """What the cached results of this process depend on, for the cache keys: when the pin is
+    in effect on an AVX2 machine, the pinned settings (the same on every such machine, so caches
+    are shared); otherwise (native mode, a late pin, no AVX2) this machine's CPU, capability and
+    settings, so that its results are cached apart."""
+    return status()["fingerprint"]
 
 
 def describe(st: dict | None = None) -> str:
@@ -231,12 +300,16 @@ def describe(st: dict | None = None) -> str:
     mach = st["machine"]
     where = f"machine: {mach['cpu']}, its own capability {mach['capability']}"
     if st["mode"] != "pinned":
+        inh = st.get("inherited")
         return (f"arithmetic NATIVE (${ENV_MODE}=native): each library chose the kernels of "
-                f"this machine, so the numbers are this machine's only; {where}")
+                f"this machine, so the numbers are this machine's only"
+                + (f" (settings inherited from the environment: {', '.join(inh)})" if inh else "")
+                + f"; {where}")
     kernels = (f"torch {st['settings']['ATEN_CPU_CAPABILITY']}, oneDNN "
                f"{st['settings']['ONEDNN_MAX_CPU_ISA']}, MKL_CBWR={st['settings']['MKL_CBWR']}, "
-               f"OpenBLAS {st['settings']['OPENBLAS_CORETYPE']}, numpy without "
-               f"{st['settings']['NPY_DISABLE_CPU_FEATURES']}, 1 thread per process")
+               f"OpenBLAS {st['settings']['OPENBLAS_CORETYPE']}, numpy "
+               + (f"without {st['settings'][ENV_NUMPY]}" if st['settings'].get(ENV_NUMPY)
+                  else "with no AVX-512 loop to leave out") + ", 1 thread per process")
     if st["reproducible"]:
         verdict = "the same bits on any x86-64 machine with AVX2"
     elif st["problems"]:
@@ -248,19 +321,22 @@ def describe(st: dict | None = None) -> str:
 
 def check_workers(client) -> dict:
     """The :func:`status` of every worker of a ``distributed.Client``; raises RuntimeError
-    naming the workers whose arithmetic differs from this process's mode or is not in effect,
-    with the command that starts a pinned worker."""
+    naming the workers whose arithmetic differs from this process's (another mode, a pin not in
+    effect, other kernels: another :func:`fingerprint`), with the command that starts a pinned
+    worker. Their fits would give other numbers and be cached under this process's keys."""
     statuses = client.run(status)
-    want = mode()
+    here = status()
     bad = {w: s for w, s in statuses.items()
-           if s["mode"] != want or (want == "pinned" and not s["in_effect"])}
+           if s["fingerprint"] != here["fingerprint"] or s["in_effect"] != here["in_effect"]}
     if bad:
-        lines = "; ".join(f"{w}: mode {s['mode']}" + (f", {', '.join(s['problems'])}"
-                                                       if s["problems"] else "")
+        lines = "; ".join(f"{w}: mode {s['mode']}, machine capability "
+                          f"{s['machine']['capability']}"
+                          + (f", {', '.join(s['problems'])}" if s["problems"] else "")
                           for w, s in sorted(bad.items()))
         raise RuntimeError(
-            f"{len(bad)} of {len(statuses)} Dask worker(s) do not run the {want} arithmetic of "
-            f"this run ({lines}): their fits would give other numbers. Start each worker with "
-            f"`python -m intent.arithmetic -- dask worker <scheduler>` (or set ${ENV_MODE} "
+            f"{len(bad)} of {len(statuses)} Dask worker(s) do not compute with the arithmetic "
+            f"of this run ({here['mode']}, {'in effect' if here['in_effect'] else 'not in effect'}"
+            f"; {lines}): their fits would give other numbers. Start each worker with "
+            f"`python -m intent.arithmetic -- dask worker <scheduler>` (and set ${ENV_MODE} "
             f"alike on both sides)")
     return statuses

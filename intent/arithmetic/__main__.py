@@ -11,7 +11,7 @@ import json
 import os
 import sys
 
-from . import PINNED_ENV, describe, pinned_environment, status
+from . import describe, pinned_environment, pinned_settings, status
 
 
 def main(argv=None) -> int:
@@ -29,9 +29,12 @@ def main(argv=None) -> int:
         except FileNotFoundError:
             print(f"intent.arithmetic: command not found: {cmd[0]}", file=sys.stderr)
             return 127
+        except OSError as e:   # not executable, a directory...
+            print(f"intent.arithmetic: cannot run {cmd[0]}: {e}", file=sys.stderr)
+            return 126
     if argv[:1] == ["--env"]:
-        for k, v in PINNED_ENV.items():
-            print(f"export {k}='{v}'")
+        for k, v in pinned_settings().items():
+            print(f"export {k}='{v}'" if v is not None else f"unset {k}")
         return 0
     if argv:
         print("usage: python -m intent.arithmetic [--env | -- COMMAND ...]", file=sys.stderr)

@@ -77,9 +77,6 @@ def dask_client(address: str):
             raise RuntimeError(f"cannot reach the Dask scheduler {address} named by "
                                f"${ENV_DASK_SCHEDULER}: {e}; start one (dask scheduler) or "
                                "unset the variable to run locally") from e
-        # every worker must compute with this run's kernels (intent.arithmetic), or its fits
-        # would give other numbers than a local run's
-        arithmetic.check_workers(_DASK_CLIENTS[address])
     return _DASK_CLIENTS[address]
 
 
@@ -291,6 +288,9 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
             # fit is seeded and single-threaded, so the numbers equal a local run's. The
             # cache is the workers' (same CACHE_DIR path: shared with a local cluster).
             client = dask_client(scheduler)
+            # every worker (those that joined since too) must compute with this run's
+            # kernels (intent.arithmetic), or its fits would give other numbers
+            arithmetic.check_workers(client)
             with joblib.parallel_config(backend="dask", client=client):
                 res = joblib.Parallel(n_jobs=-1)(jobs)
         else:

@@ -339,7 +339,7 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     # the pinned arithmetic first (intent.arithmetic; nothing in native mode): every kernel and
     # the workers it starts compute with the same kernels and thread counts
     kernel_env = {**{k: v for k, v in arithmetic.pinned_environment().items()
-                     if k in arithmetic.PINNED_ENV},
+                     if k in arithmetic.PINNED_VARIABLES},
                   ENV_OUT: str(out_dir.resolve()), ENV_RUN_ID: run_id, ENV_HEADLESS: "1",
                   "TQDM_DISABLE": "1",  # no progress bars in executed notebooks
                   # inline figures (MPLBACKEND=Agg would silently drop them)

@@ -27,17 +27,38 @@ def test_pinned_environment_overrides_the_inherited_kernels_and_native_keeps_the
     assert native["ATEN_CPU_CAPABILITY"] == "default" and "MKL_CBWR" not in native
 
 
-def test_pin_after_numpy_loaded_warns_and_names_the_fix(monkeypatch):
+def test_pin_after_numpy_loaded_warns_names_the_fix_and_is_a_problem(monkeypatch):
+    monkeypatch.setattr(arithmetic, "_PIN_STATE", {"changed": {}, "late": []})
+    assert arithmetic.status()["in_effect"]
     monkeypatch.setenv("OPENBLAS_CORETYPE", "SkylakeX")      # numpy is loaded in this process
     with pytest.warns(RuntimeWarning, match=r"numpy.*loaded before intent.*intent\.arithmetic"):
         late = arithmetic.pin()
     assert "numpy" in late
-    assert arithmetic.pin() == []   # already pinned: nothing to say
+    st = arithmetic.status()   # the variables are pinned now, but numpy loaded before
+    assert not st["in_effect"] and not st["reproducible"]
+    assert any("loaded before the pin, with OPENBLAS_CORETYPE='SkylakeX'" in p
+               for p in st["problems"])
+    assert st["fingerprint"] != arithmetic._fingerprint({**st, "reproducible": True})
+
+
+def test_numpy_is_told_only_the_avx512_targets_the_cpu_has():
+    skylake = {"avx2", "fma", "avx512f", "avx512cd", "avx512vl", "avx512bw", "avx512dq"}
+    icelake = skylake | {"avx512vbmi", "avx512_vbmi2", "avx512_vnni", "avx512_bitalg",
+                         "avx512_vpopcntdq", "avx512ifma"}
+    assert arithmetic.numpy_disabled_features({"avx2", "fma"}) == ""
+    assert arithmetic.numpy_disabled_features(skylake) == "X86_V4"
+    assert arithmetic.numpy_disabled_features(icelake) == "X86_V4 AVX512_ICL"
+    assert arithmetic.numpy_disabled_features(icelake | {"avx512_fp16"}) == \
+        "X86_V4 AVX512_ICL AVX512_SPR"
+    # without AVX-512 the variable is removed, not set to a list numpy would warn about
+    env = arithmetic.pinned_environment({"NPY_DISABLE_CPU_FEATURES": "X86_V4"})
+    if arithmetic.numpy_disabled_features() == "":
+        assert "NPY_DISABLE_CPU_FEATURES" not in env
 
 
 def test_status_sees_a_setting_that_is_not_pinned(monkeypatch):
     st = arithmetic.status()
-    assert st["mode"] == "pinned" and st["settings"] == arithmetic.PINNED_ENV
+    assert st["mode"] == "pinned" and st["settings"] == arithmetic.pinned_settings()
     monkeypatch.setenv("MKL_CBWR", "AUTO")
     st = arithmetic.status()
     assert not st["in_effect"] and not st["reproducible"]
@@ -56,13 +77,22 @@ def test_status_reads_the_kernels_off_the_loaded_libraries():
     assert pinned["in_effect"], pinned["problems"]
     assert pinned["effective"]["torch_capability"] == "AVX2"
     assert pinned["effective"]["openblas"] == ["Haswell"]
-    env = {k: v for k, v in __import__("os").environ.items() if k not in arithmetic.PINNED_ENV}
+    env = {k: v for k, v in __import__("os").environ.items()
+           if k not in arithmetic.PINNED_VARIABLES}
     env["INTENT_ARITHMETIC"] = "native"
     native = json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True,
                                        text=True, check=True, env=env).stdout)
-    assert native["mode"] == "native" and not native["reproducible"]
-    if arithmetic.machine_capability() == "AVX512":
-        assert native["effective"]["torch_capability"] == "AVX512"
+    assert native["mode"] == "native" and native["inherited"] == []
+    assert native["effective"]["torch_capability"] == arithmetic.machine_capability()
+    assert native["fingerprint"].startswith("native:") and native["fingerprint"] != \
+        pinned["fingerprint"]
+    # native over an inherited pinned value: computed pinned, and it says so
+    env["ATEN_CPU_CAPABILITY"] = "avx2"
+    mixed = json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True,
+                                      text=True, check=True, env=env).stdout)
+    assert mixed["inherited"] == ["ATEN_CPU_CAPABILITY=avx2"]
+    assert "inherited from the environment: ATEN_CPU_CAPABILITY=avx2" in \
+        arithmetic.describe(mixed)
 
 
 @pytest.mark.parametrize("flags, want", [
@@ -85,13 +115,18 @@ class _FakeClient:
         return self.statuses
 
 
-def test_check_workers_refuses_unpinned_workers_and_names_them():
+def test_check_workers_refuses_workers_with_other_arithmetic_and_names_them():
     good = arithmetic.status()
-    bad = {**good, "mode": "native", "in_effect": False, "problems": []}
+    native = {**good, "mode": "native", "in_effect": False, "problems": [],
+              "fingerprint": "native:cpu:AVX512:"}
+    late = {**good, "in_effect": False, "problems": ["numpy loaded before the pin"],
+            "fingerprint": "pinned-late"}
     assert set(arithmetic.check_workers(_FakeClient({"tcp://a:1": good}))) == {"tcp://a:1"}
     with pytest.raises(RuntimeError, match=r"1 of 2 Dask worker.*tcp://b:2: mode native.*"
                                            r"python -m intent.arithmetic -- dask worker"):
-        arithmetic.check_workers(_FakeClient({"tcp://a:1": good, "tcp://b:2": bad}))
+        arithmetic.check_workers(_FakeClient({"tcp://a:1": good, "tcp://b:2": native}))
+    with pytest.raises(RuntimeError, match=r"tcp://c:3: mode pinned.*numpy loaded before"):
+        arithmetic.check_workers(_FakeClient({"tcp://c:3": late}))
 
 
 def test_native_fits_do_not_share_the_pinned_cache(monkeypatch):
@@ -111,6 +146,9 @@ def test_launcher_runs_a_command_under_the_pinned_environment():
     bad = subprocess.run([sys.executable, "-m", "intent.arithmetic", "--", "no-such-command-x"],
                          capture_output=True, text=True)
     assert bad.returncode == 127 and "command not found: no-such-command-x" in bad.stderr
+    denied = subprocess.run([sys.executable, "-m", "intent.arithmetic", "--", "/etc"],
+                            capture_output=True, text=True)
+    assert denied.returncode == 126 and "cannot run /etc" in denied.stderr
 
 
 def test_every_report_header_names_the_kernels_and_the_machine():
