@@ -196,10 +196,14 @@ def main(argv=None) -> int:
               "commit": git_commit(),
               "date": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
               "lstm_throughput": lstm_throughput(args.repeats)}
-    result["cold_full_run"] = full_runs(args.pinned_out) if args.full else \
-        previous.get("cold_full_run", {"note": "not measured yet: make bench FULL=1"})
+    result["cold_full_run"] = previous.get("cold_full_run",
+                                           {"note": "not measured yet: make bench FULL=1"})
     OUT.parent.mkdir(parents=True, exist_ok=True)
+    # part 1 is written before the full runs start: an interrupted full run keeps it
     OUT.write_text(json.dumps(result, indent=1) + "\n")
+    if args.full:
+        result["cold_full_run"] = full_runs(args.pinned_out)
+        OUT.write_text(json.dumps(result, indent=1) + "\n")
     thr = result["lstm_throughput"]
     print(f"LSTM samples/s pinned / native = {thr['pinned_over_native_samples_per_second']}, "
           f"MLP fit s pinned / native = {thr['pinned_over_native_mlp_fit_seconds']}")
