@@ -52,13 +52,29 @@ FEATURE_SETS: dict[str, FeatureSet] = {
 }
 
 
-#: Cues used alone as controls (not the paper's): a claim that also holds for a model on one
-#: of these alone is not informative. ``c_time``: time since the sequence's first sample (s);
-#: ``c_closest``: the smallest distance to the robot so far in the sequence (m), i.e. the
-#: closest approach up to now.
+#: "near the robot" for the presence cues: within this distance (m), the radius of the paper's
+#: interaction rule (1 m for 5 s)
+NEAR_RADIUS_M = 1.0
+#: "standing still" for the presence cues: causal speed below this (m/s), the stop speed of
+#: :func:`intent.pedestrians.walking_stats`
+STILL_SPEED_MPS = 0.2
+
+#: Cues used alone as controls (not the paper's): a claim that also holds for a score on one
+#: of these alone is not informative. All are causal (the past of the sequence only).
+#: ``c_time``: time since the sequence's first sample (s); ``c_closest``: the smallest distance
+#: to the robot so far in the sequence (m), i.e. the closest approach up to now; ``c_dwell``:
+#: the time spent within :data:`NEAR_RADIUS_M` so far (s); ``c_still``: the time spent within
+#: :data:`NEAR_RADIUS_M` and slower than :data:`STILL_SPEED_MPS` so far (s). The last two know
+#: only "already there": on the paper's coffee protocol, whose interaction is the end of a 5 s
+#: stay within 1 m, they see the stay itself.
 CONTROL_FEATURE_SETS: dict[str, FeatureSet] = {
     "c_time": FeatureSet("c_time", ("t_since_start",), (), "time since the sequence began"),
     "c_closest": FeatureSet("c_closest", ("d_min_so_far",), (), "closest approach so far"),
+    "c_dwell": FeatureSet("c_dwell", ("dwell_so_far",), (),
+                          f"time within {NEAR_RADIUS_M:g} m so far"),
+    "c_still": FeatureSet("c_still", ("still_near_so_far",), (),
+                          f"time standing still (< {STILL_SPEED_MPS:g} m/s) within "
+                          f"{NEAR_RADIUS_M:g} m so far"),
 }
 
 
@@ -169,10 +185,32 @@ def _column(samples: pd.DataFrame, col: str) -> np.ndarray:
         return t - _per_sequence(samples, t, "min")
     if col == "d_min_so_far":
         return _per_sequence(samples, distance(samples), "cummin")
+    if col in ("dwell_so_far", "still_near_so_far"):
+        return time_near_so_far(samples, still=col == "still_near_so_far")
     if col in ("x", "y", "torso_yaw", "head_yaw", "vx", "vy"):
         return samples[col].to_numpy(float)
     base, fn = col.split("_", 1)[1], np.sin if col.startswith("sin_") else np.cos
     return fn(samples[base].to_numpy(float))
+
+
+def time_near_so_far(samples: pd.DataFrame, *, radius_m: float = NEAR_RADIUS_M,
+                     still: bool = False, still_mps: float = STILL_SPEED_MPS) -> np.ndarray:
+    """Per sample, the seconds its sequence has spent within ``radius_m`` of the robot up to and
+    including this sample (causal). Sample k counts the interval from sample k-1 to k when it
+    is within ``radius_m`` (and, with ``still``, its causal speed is below ``still_mps`` m/s);
+    a sequence's first sample counts 0 s. Needs ``sequence_id, t, x, y`` in time order within
+    each sequence."""
+    if "sequence_id" not in samples.columns:
+        raise ValueError("control cues need the sequence_id column (run intent.segment first)")
+    sid = samples["sequence_id"].to_numpy()
+    t = samples["t"].to_numpy(float)
+    first = np.r_[True, sid[1:] != sid[:-1]]
+    dt = np.where(first, 0.0, np.diff(t, prepend=t[0]))
+    near = distance(samples) < radius_m
+    if still:
+        v = samples if {"vx", "vy"} <= set(samples.columns) else add_velocity(samples)
+        near &= np.hypot(v["vx"].to_numpy(float), v["vy"].to_numpy(float)) < still_mps
+    return _per_sequence(samples, np.where(near, dt, 0.0), "cumsum")
 
 
 def feature_matrix(samples: pd.DataFrame, name: str) -> np.ndarray:
@@ -201,6 +239,7 @@ def feature_matrix(samples: pd.DataFrame, name: str) -> np.ndarray:
     return X
 
 
-__all__ = ["FEATURE_SETS", "CONTROL_FEATURE_SETS", "FeatureSet", "get_feature_set", "available_feature_sets",
+__all__ = ["FEATURE_SETS", "CONTROL_FEATURE_SETS", "NEAR_RADIUS_M", "STILL_SPEED_MPS",
+           "time_near_so_far", "FeatureSet", "get_feature_set", "available_feature_sets",
            "feature_matrix", "distance", "causal_velocity", "VelocityFilter", "add_velocity",
            "VELOCITY_TAU_S"]

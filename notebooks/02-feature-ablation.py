@@ -42,8 +42,11 @@ run = study.start("02-feature-ablation", globals())
 # simulator does), the folds here group by person instead, so that no person is in both, and the
 # 95% bootstrap intervals resample persons; the paper's sequence folds are compared below.
 # Beyond the paper: the training-free engagement heuristic (Webb-Lemaignan visual social
-# engagement, on f5's pose) as a baseline, and three controls (random scores; time since the
-# sequence began, alone; the closest approach so far, alone) scored by the same protocol.
+# engagement, on f5's pose) as a baseline, and six controls scored by the same protocol: random
+# scores; time since the sequence began, alone (its sign learnt, and `elapsed` with a fixed
+# positive sign); the closest approach so far; and two that know only "already there": the time
+# spent within 1 m so far (`dwell_so_far`) and the time spent standing still within 1 m so far
+# (`still_near`).
 
 # %%
 data = run.load(DATA, n_sequences=N_SEQUENCES)

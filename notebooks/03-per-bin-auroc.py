@@ -76,8 +76,10 @@ plots.auroc_table(table, "mean_bin_auroc")
 
 # %% [markdown]
 # ## Controls, within the bins
-# Random scores, time since the sequence began and the closest approach so far, scored within
-# the same bins: a claim that also holds for one of them is not informative.
+# Random scores, time since the sequence began (learnt sign; `elapsed` with a fixed sign), the
+# closest approach so far, and the presence cues (time within 1 m so far, time standing still
+# within 1 m so far), scored within the same bins: a claim that also holds for one of them is not
+# informative.
 
 # %%
 plots.controls_table(table)
@@ -86,7 +88,9 @@ plots.controls_table(table)
 # ## Does the LSTM benefit from explicit velocity?
 # The paper: the LSTM "does not benefit" from f6's velocity (it infers motion from the positions).
 # A paired bootstrap of f6 - f5; the MLP, which has no history, is the positive control: for it
-# the velocity is new information.
+# the velocity is new information. "Does not benefit" is read as an equivalence: two one-sided
+# tests that the difference lies within +/-0.02 AUROC (the 90% interval inside the margin);
+# both intervals are shown, so a reader can apply another margin.
 
 # %%
 vt = study.velocity_tests(preds, n_boot=run.setting("n_boot_seq"), seed=SEED)

@@ -26,6 +26,8 @@ MODEL = "lstm"  # the paper's choice for the sequence-level experiments
 FEATURE_SET = "f5"
 N_FOLDS = 5  # the paper's 5 folds (fewer in quick mode)
 N_BOOT = 1000  # bootstrap replicates of the sequence-level intervals and tests (fewer in quick mode)
+COMPARE_MODELS = ["lc", "rf", "mlp", "lstm", "engagement"]  # the grid of report 02, for the best configuration
+COMPARE_FEATURE_SETS = ["f1", "f2", "f3", "f4", "f5", "f6"]
 
 # %%
 N_FOLDS, N_BOOT = study.protocol_sizes(QUICK, n_folds=N_FOLDS, n_boot_seq=N_BOOT)
@@ -43,9 +45,12 @@ run = study.start("04-sequence-level", globals())
 # %%
 data = run.load(DATA, n_sequences=N_SEQUENCES)
 feature_set = run.feature_set(data, FEATURE_SET)
+grid = run.predictions(data, COMPARE_MODELS, run.feature_sets(data, COMPARE_FEATURE_SETS), n_folds=run.setting("n_folds", N_FOLDS))
+best = study.best_of(grid)
 pred, sm, seq, controls = study.sequence_study(
     data.labelled, run.model(MODEL), feature_set, n_folds=run.setting("n_folds", N_FOLDS),
-    seed=SEED, n_boot=run.setting("n_boot_seq", N_BOOT))
+    seed=SEED, n_boot=run.setting("n_boot_seq", N_BOOT), label=f"{MODEL}_{feature_set}",
+    extra={f"best_{best[0]}_{best[1]}": grid[best], f"{MODEL}_f1": grid[(MODEL, "f1")]})
 
 # %%
 plots.figure(plots.sequence_level(sm, title=f"{MODEL.upper()} on {feature_set}, cross-validated", controls=controls,
@@ -65,6 +70,11 @@ plots.figure(plots.sequence_level(sm, title=f"{MODEL.upper()} on {feature_set}, 
 # reach it too. And with the distance heuristic the interaction is the *end* of a 5 s stay
 # within 1 m, so the advance to the interaction includes that stay; the advance before the
 # person first enters 1 m (dash-dot) is what a robot gains before the person is at the machine.
+# The presence controls make that blind spot a number: the time spent within 1 m so far
+# (`dwell_so_far`) and standing still there (`still_near`) learn nothing of intention, yet they see
+# the stay. `elapsed` (the time since the sequence began, fixed sign; its sequence maximum is the
+# duration) is the length cue. The learnt-sign time control is listed but refused at sequence
+# level: its learnt slope is negative, so every sequence's maximum is its first sample's score.
 # The model and the controls at their operating threshold (the highest with sequence recall
 # >= 0.95, chosen on these predictions):
 
@@ -88,6 +98,31 @@ plots.operating_points(sm, {"paper's robot threshold": paper.TRANSFER_THRESHOLD}
 # %%
 plots.figure(plots.reliability({f"{MODEL.upper()} {feature_set}, raw": pred, "isotonic, cross-fitted": plots.cross_fitted_calibration(pred)}),
     "Reliability of the cross-validated probabilities, raw and isotonic-calibrated on the other folds, with samples per bin (below).")
+
+# %% [markdown]
+# ## Anticipation: what the robot knows before the person arrives
+# The paper's protocol above scores the whole sequence, and its coffee interaction is the end of
+# the 5 s stay within 1 m: the last seconds of every positive are the person already at the
+# machine. The anticipation view keeps only what comes before the person's **arrival** (the first
+# sample within 1 m): a positive counts as detected only if the threshold is crossed before it; a
+# negative is scored up to its own first entry within 1 m (the whole sequence if it never comes
+# that close); sequences with no sample before arrival are left out and counted. On this view the
+# presence controls (time within 1 m so far, standing still there) are zero by construction. The
+# paper's model, the best configuration of report 02 (by mean per-bin AUROC), the same model on
+# distance alone and the controls, on the paper's protocol and at 0 and 3 s before arrival
+# (recall at each one's operating threshold above):
+
+# %%
+study.anticipation_table(seq)
+
+# %% [markdown]
+# The lead-time curve: the same readings when the decision must come at least h = 0, 1, 2, 3, 5 s
+# before arrival, with the positives left at each h (a positive needs more than h s of track
+# before it arrives; hollow points have fewer than 10 positives and decide nothing).
+
+# %%
+plots.figure(plots.lead_time(seq["lead_time"], title="Coffee: decisions before arrival within 1 m"),
+    "Lead-time curve: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before the person first enters 1 m; hollow points: fewer than 10 positives.")
 
 # %%
 run.finish(study.headline_sequence_level(sm, study=seq))

@@ -67,9 +67,10 @@ plots.ssl_table(tab)
 
 # %% [markdown]
 # ## Controls: the same protocol on scores that learn nothing of intention
-# Random scores, and time since the sequence began (a logistic regression on it, retrained every
-# day like the model). A curve of theirs that also "improves" would make the model's curve
-# uninformative.
+# Random scores, time since the sequence began (a logistic regression on it, retrained every
+# day like the model), and the presence cues (time within 1 m so far, time standing still within
+# 1 m so far; only their scale is refitted). A curve of theirs that also "improves" would make
+# the model's curve uninformative.
 
 # %%
 ctl = study.ssl_controls(data.labelled, n_days=run.setting("n_days", N_DAYS), n_runs=run.setting("n_runs", N_RUNS), seed=SEED)

@@ -84,10 +84,41 @@ plots.operating_points(tr.sequence, {"paper's threshold": paper.TRANSFER_THRESHO
 # where "the use of only distance-based features would not be sufficient". Sequence AUROC on the
 # waiter's last day (cross-validated over the days) and on the transfer, for the model, the same
 # LSTM on f1, and the controls; advance at each operating threshold (the highest with recall
-# >= 0.95).
+# >= 0.95). The presence cues (time within 1 m so far, time standing still within 1 m so far) are
+# distance-only scores too, and `elapsed` (the time since the track began, fixed sign) is the
+# length cue; the learnt-sign time control cannot rank sequences (its maximum is every
+# sequence's first sample's score) and is shown but refused by the claims.
 
 # %%
 study.robot_controls_table(rs)
+
+# %% [markdown]
+# ## Anticipation: decisions before the person arrives
+# Robot sequences start at the 4 m social radius, so a decision well before arrival has only the
+# approach to go on. As in report 04, only the samples before the person's first entry within 1 m
+# count (for an info-robot toucher the touch if it comes first); a negative is scored up to its
+# own first entry, the whole track if it never comes that close; sequences with no sample before
+# arrival are left out and counted, and the presence controls are zero there by construction.
+# Waiter (last day, cross-validated over the days) and transfer, on the paper's protocol and at
+# 0 and 3 s before arrival:
+
+# %%
+study.anticipation_table(rs, scenario="waiter")
+
+# %%
+study.anticipation_table(rs, scenario="transfer")
+
+# %% [markdown]
+# The lead-time curves (hollow points: fewer than 10 positives, no verdict; few robot tracks
+# start more than 5 s before arrival):
+
+# %%
+plots.figure(plots.lead_time(rs["lead_time"], scenario="waiter", title="Waiter robot: decisions before arrival within 1 m"),
+    "Waiter robot, last day: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before arrival within 1 m.")
+
+# %%
+plots.figure(plots.lead_time(rs["lead_time"], scenario="transfer", title="Transfer to the info robot: decisions before arrival within 1 m"),
+    "Transfer to the information robot: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before arrival within 1 m.")
 
 # %% [markdown]
 # ## Does 0.86 mean the same on another robot?

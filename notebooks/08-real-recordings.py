@@ -79,8 +79,10 @@ realdata.auroc_tables(studies, "mean_bin_auroc")
 
 # %% [markdown]
 # ## Controls
-# Random scores, time since the sequence began and the closest approach so far, by the same
-# protocol: a result that a control also reaches could have come by accident.
+# Random scores, time since the sequence began (learnt sign; `elapsed` with a fixed sign), the
+# closest approach so far and the presence cues (time within 1 m so far, time standing still
+# within 1 m so far), by the same protocol: a result that a control also reaches could have come
+# by accident.
 
 # %%
 realdata.controls_tables(studies)

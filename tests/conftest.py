@@ -46,7 +46,7 @@ def claim_headlines() -> dict:
 
     from intent.study import paper
 
-    f5 = [0.60, 0.62, 0.70, 0.75, 0.80, 0.85, 0.86]
+    f5 = [0.65, 0.67, 0.70, 0.75, 0.80, 0.85, 0.86]
     grid = {}
     for m in paper.PAPER_MODELS:
         lift = 0.02 if m == "lstm" else 0.0
@@ -55,6 +55,9 @@ def claim_headlines() -> dict:
                    "f6": [v + 0.01 + lift for v in f5]}
     grid["random"] = {"control": [0.5] * 7}
     grid["time_since_start"] = {"control": [0.52] * 7}
+    # the presence controls: sharp below 1 m, blind beyond (every bin near chance on average)
+    grid["dwell_so_far"] = {"control": [0.56, 0.55, 0.5, 0.5, 0.5, 0.5, 0.5]}
+    grid["still_near"] = {"control": [0.55, 0.54, 0.5, 0.5, 0.5, 0.5, 0.5]}
     mean = {m: {f: sum(v) / 7 for f, v in row.items()} for m, row in grid.items()}
     mean["lstm"]["f1"] = 0.62
     mean_ci = {m: {f: [v - 0.04, v + 0.04] for f, v in row.items()} for m, row in mean.items()}
@@ -62,9 +65,11 @@ def claim_headlines() -> dict:
     pooled_ci = {m: {f: [paper.TABLE2_POOLED_AUROC[m][f] - 0.02,
                          paper.TABLE2_POOLED_AUROC[m][f] + 0.02] for f in row}
                  for m, row in pooled.items()}
-    pooled.update(random={"control": 0.5}, time_since_start={"control": 0.6})
+    pooled.update(random={"control": 0.5}, time_since_start={"control": 0.6},
+                  dwell_so_far={"control": 0.7}, still_near={"control": 0.68})
     pooled_ci.update(random={"control": [0.48, 0.52]},
-                     time_since_start={"control": [0.57, 0.63]})
+                     time_since_start={"control": [0.57, 0.63]},
+                     dwell_so_far={"control": [0.67, 0.73]}, still_near={"control": [0.65, 0.71]})
 
     def seq(auroc, advance, ci=None, curve=(8.0, 6.0, 2.0), at=None):
         return {"auroc": auroc, "sequence_auroc": auroc, "auroc_ci": ci,
@@ -78,7 +83,9 @@ def claim_headlines() -> dict:
     flat = (5.0, 5.5, 6.0)
     robot_seq = {"lstm_f5": seq(0.95, 4.0), "lstm_f1": seq(0.80, 2.5),
                  "closest_approach": seq(0.75, 2.0), "random": seq(0.5, 2.5, curve=flat),
-                 "time_since_start": seq(0.55, 2.0, curve=flat)}
+                 "time_since_start": seq(0.55, 2.0, curve=flat),
+                 "elapsed": seq(0.6, 2.0, curve=flat), "dwell_so_far": seq(0.78, 1.0),
+                 "still_near": seq(0.76, 0.8)}
     t_ctl = {"lstm_f1": seq(0.80, 2.5, at={"tpr": 0.9, "precision": 0.7,
                                            "advance_time_s": 2.0}),
              "random": seq(0.5, 2.9, curve=flat, at={"tpr": 1.0, "precision": 0.5,
@@ -86,7 +93,13 @@ def claim_headlines() -> dict:
              "closest_approach": seq(0.7, 2.0, at={"tpr": 1.0, "precision": 0.6,
                                                    "advance_time_s": 1.5}),
              "time_since_start": seq(0.55, 2.0, curve=flat, at={"tpr": 0.8, "precision": 0.5,
-                                                                "advance_time_s": 1.0})}
+                                                                "advance_time_s": 1.0}),
+             "elapsed": seq(0.62, 2.0, curve=flat, at={"tpr": 0.9, "precision": 0.55,
+                                                       "advance_time_s": 1.0}),
+             "dwell_so_far": seq(0.8, 1.0, curve=flat, at={"tpr": 0.6, "precision": 0.7,
+                                                           "advance_time_s": 0.5}),
+             "still_near": seq(0.79, 0.8, curve=flat, at={"tpr": 0.5, "precision": 0.7,
+                                                          "advance_time_s": 0.4})}
     return {
         "01-labeling": {"label_quality": {
             "heuristic": {"precision": 0.9, "recall": 0.95, "n_positive": 400},
@@ -96,21 +109,34 @@ def claim_headlines() -> dict:
         "03-per-bin-auroc": {
             "per_bin_mean": mean, "per_bin_mean_ci": mean_ci, "per_bin_auroc": grid,
             "velocity_test": {"lstm": {"difference": 0.005, "low": -0.01, "high": 0.02,
-                                       "p_value": 0.4},
+                                       "p_value": 0.4, "n_boot": 1000,
+                                       "equivalence": {"margin": 0.02, "low": -0.007,
+                                                       "high": 0.017, "p": 0.02, "level": 0.9,
+                                                       "equivalent": True}},
                               "mlp": {"difference": 0.05, "low": 0.03, "high": 0.07,
-                                      "p_value": 0.0005}}},
+                                      "p_value": 0.0005, "n_boot": 1000,
+                                      "equivalence": {"margin": 0.02, "low": 0.034,
+                                                      "high": 0.066, "p": 1.0, "level": 0.9,
+                                                      "equivalent": False}}}},
         "04-sequence-level": {
             "sequence_auroc": 0.8, "sequence_auroc_ci": [0.75, 0.85],
             "thresholds": [0.1, 0.5, 0.9], "mean_advance_s": [8.0, 6.0, 2.0],
             "operating": seq(0.8, 4.0)["operating"],
             "controls": {"random": seq(0.5, 2.0, [0.45, 0.55], flat),
-                         "time_since_start": seq(0.5, 2.0, [0.44, 0.56], flat)}},
+                         "time_since_start": seq(0.5, 2.0, [0.44, 0.56], flat),
+                         "elapsed": seq(0.52, 2.0, [0.45, 0.58], flat),
+                         "closest_approach": seq(0.53, 2.0, [0.46, 0.6], flat),
+                         "dwell_so_far": seq(0.51, 2.5, [0.44, 0.58], flat),
+                         "still_near": seq(0.5, 2.5, [0.43, 0.57], flat)}},
         "05-ssl-days": {"days": list(range(10)),
-                        "median_by_day": [0.5, 0.6, 0.66, 0.7, 0.72, 0.73, 0.735, 0.74, 0.745,
-                                          0.75],
+                        # steep to day 4, then reduced returns: a knee at 4 x 340 sequences
+                        "median_by_day": [0.5, 0.62, 0.66, 0.70, 0.74, 0.745, 0.75, 0.755,
+                                          0.76, 0.765],
                         "n_train_sequences": [0] + [340 * k for k in range(1, 10)],
                         "controls": {"random": {"median_by_day": [0.5] * 10},
-                                     "time_since_start": {"median_by_day": [0.5] + [0.52] * 9}}},
+                                     "time_since_start": {"median_by_day": [0.5] + [0.52] * 9},
+                                     "dwell_so_far": {"median_by_day": [0.5] + [0.51] * 9},
+                                     "still_near": {"median_by_day": [0.5] * 10}}},
         "06-robot-scenarios": {
             "waiter_auroc_by_day": {"0": 0.5, "1": 0.86, "2": 0.93, "3": 0.95},
             "waiter_auroc_ci_by_day": {"1": [0.8, 0.9], "2": [0.9, 0.96], "3": [0.92, 0.97]},

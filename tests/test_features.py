@@ -83,3 +83,47 @@ def test_nan_features_are_refused_naming_the_sequence(samples):
     s.loc[s.index[3], "head_yaw"] = np.nan
     with pytest.raises(ValueError, match=r"1 samples have NaN.*sequences \[0\]"):
         intent.feature_matrix(s, "f5")
+
+
+def _stay_table():
+    """One sequence at 10 Hz: 1 s walking in from 2 m, 2 s standing at 0.5 m, 1 s walking at
+    0.9 m (within 1 m but moving at 0.4 m/s), then 1 s away at 1.5 m."""
+    t = np.arange(50) / 10.0
+    x = np.r_[np.linspace(2.0, 1.1, 10), np.full(20, 0.5), 0.5 + 0.04 * np.arange(1, 11),
+              np.full(10, 1.5)]
+    return pd.DataFrame({"sequence_id": 0, "t": t, "x": x, "y": 0.0})
+
+
+def test_time_near_so_far_counts_the_seconds_within_1_m_causally():
+    s = _stay_table()
+    dwell = intent.features.time_near_so_far(s)
+    assert dwell[9] == 0.0                              # still at 1.1 m
+    assert dwell[10] == pytest.approx(0.1)              # the first sample within 1 m
+    assert dwell[29] == pytest.approx(2.0)              # after the 2 s stay
+    assert dwell[39] == pytest.approx(3.0)              # walking within 1 m counts too
+    assert dwell[-1] == pytest.approx(3.0)              # and it never decreases
+    assert np.all(np.diff(dwell) >= 0)
+    # causal: the past does not change when the future is cut off
+    np.testing.assert_array_equal(intent.features.time_near_so_far(s.iloc[:25]), dwell[:25])
+
+
+def test_still_near_counts_only_slow_samples_within_1_m():
+    s = _stay_table()
+    still = intent.features.time_near_so_far(s, still=True)
+    dwell = intent.features.time_near_so_far(s)
+    assert still[-1] < dwell[-1]
+    # the 1 s walk at 0.4 m/s within 1 m is not "standing still" once the velocity has risen
+    assert still[39] - still[31] < 0.5
+    assert 0.5 < still[29] < 2.0                        # the stay, once the filter has slowed
+    np.testing.assert_allclose(intent.feature_matrix(s.assign(**{"torso_yaw": 0.0}),
+                                                     "c_still")[:, 0], still)
+    np.testing.assert_allclose(intent.feature_matrix(s, "c_dwell")[:, 0], dwell)
+
+
+def test_time_near_so_far_restarts_with_every_sequence():
+    a, b = _stay_table(), _stay_table().assign(sequence_id=1, t=lambda d: d["t"] + 100.0)
+    both = pd.concat([a, b], ignore_index=True)
+    d = intent.features.time_near_so_far(both)
+    np.testing.assert_allclose(d[50:], d[:50])
+    with pytest.raises(ValueError, match="sequence_id"):
+        intent.features.time_near_so_far(a.drop(columns="sequence_id"))

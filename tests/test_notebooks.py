@@ -14,7 +14,7 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
-from intent import config, report, study
+from intent import config, evaluate, features, report, study
 from intent.config import NOTEBOOKS_DIR
 from intent.study import claims
 
@@ -196,14 +196,33 @@ def test_claims_table_computed(quick_run):
     assert rows["10"]["measured"] == heads["06-robot-scenarios"]["transfer_auroc"]
     lstm_f1 = heads["03-per-bin-auroc"]["per_bin_mean"]["lstm"]["f1"]
     assert rows["3"]["measured"] == lstm_f1
-    # controls are what they say: random scores are at chance on the samples; time since the
-    # sequence began carries no length cue at the sample level once positives start at their
-    # real start (it stays a control, it is not what the claims measure)
+    # controls are what they say: random scores are at chance on the samples; at sequence level
+    # `elapsed` is the length cue (its sequence AUROC is that of the sequences' durations, read
+    # off the data here) and `dwell_so_far` the presence cue (that of each sequence's time within
+    # 1 m); the claims read them, and never the learnt-sign time control, which 04 lists with
+    # its reason when its sequence scores cannot rank sequences
     pooled = heads["02-feature-ablation"]["pooled_auroc"]
     assert abs(pooled["random"]["control"] - 0.5) < 0.03
     assert abs(heads["03-per-bin-auroc"]["per_bin_mean"]["random"]["control"] - 0.5) < 0.05
     ctl = heads["04-sequence-level"]["controls"]
-    assert set(ctl) == {"random", "time_since_start", "closest_approach"}
+    assert set(ctl) == set(evaluate.CONTROLS)
+    import numpy as np
+    from sklearn.metrics import roc_auc_score
+    src = json.loads((out / "04-sequence-level.json").read_text())["sources"][0]
+    lab = study.load_data(src["spec"], seed=src["seed"],
+                          n_sequences=src["n_sequences_requested"]).labelled
+    s = lab.samples
+    y = lab.sequences.set_index("sequence_id")["label"]
+    dur = s.groupby("sequence_id")["t"].max() - s.groupby("sequence_id")["t"].min()
+    near = s.assign(w=features.time_near_so_far(s)).groupby("sequence_id")["w"].max()
+    for name, cue in (("elapsed", dur), ("dwell_so_far", near)):
+        p = (cue / (cue + 10.0)).astype(np.float32)
+        assert ctl[name]["auroc"] == pytest.approx(roc_auc_score(y.reindex(p.index), p)), name
+    for cid in ("6", "7"):
+        names = [x["name"] for x in rows[cid]["controls"]]
+        assert "time_since_start" not in names and {"elapsed", "dwell_so_far"} <= set(names)
+    why = ctl["time_since_start"]["degenerate"]
+    assert why is None or "sequence scores" in why
     # self-labels: simulated data carry ground truth, so the quality claim is evaluated
     q = heads["01-labeling"]["label_quality"]["heuristic"]
     assert 0 < q["precision"] <= 1 and 0 < q["recall"] <= 1

@@ -14,6 +14,16 @@
 ``bootstrap``
     :func:`bootstrap_ci` (95% percentile intervals resampling persons, or sequences),
     :func:`bootstrap_bins`, :func:`paired_bootstrap_test`.
+``controls``
+    :data:`CONTROLS`, the scores that could produce a result by accident (random, time since
+    start, elapsed, closest approach, time within 1 m so far, time standing still within 1 m
+    so far), which of them each level of claim uses, :class:`CueScore` (a fixed-sign cue) and
+    :func:`sequence_score_degeneracy` (a control that cannot rank sequences is refused).
+``anticipation``
+    the anticipation view: only the samples before the person's arrival within 1 m
+    (:func:`anticipation_view`), the decisions made there (:func:`view_reading`) and the
+    lead-time curve (:func:`lead_time_curve`: sequence AUROC and recall when decisions must
+    come at least h = 0, 1, 2, 3, 5 s before arrival).
 ``experiments``
     :func:`run_feature_ablation` (the whole 4.1.1 grid and the :data:`CONTROLS` as a tidy,
     cached DataFrame), :func:`ssl_days` (sec. 4.1.3: 10 contiguous "days", model for day k
@@ -45,10 +55,16 @@ _PUBLIC: dict[str, str] = {
                      "resampling_units"), "bootstrap"),
     **dict.fromkeys(("day_groups", "ssl_days", "ssl_summary", "waiter_days",
                      "TransferResult", "transfer", "ablation_predictions",
-                     "run_feature_ablation", "ablation_table", "best_configuration",
-                     "CONTROLS", "CONTROL_SET"), "experiments"),
+                     "run_feature_ablation", "ablation_table", "best_configuration"),
+                   "experiments"),
+    **dict.fromkeys(("CONTROLS", "CONTROL_SET", "SAMPLE_CONTROLS", "SEQUENCE_CONTROLS",
+                     "DISTANCE_ONLY_CONTROLS", "CueScore", "sequence_score_degeneracy"),
+                    "controls"),
+    **dict.fromkeys(("arrival_times", "anticipation_view", "view_reading", "lead_time_curve",
+                     "LEAD_TIMES_S"), "anticipation"),
 }
-_MODULES = ("runner", "metrics", "bootstrap", "experiments", "operating")
+_MODULES = ("runner", "metrics", "bootstrap", "experiments", "operating", "controls",
+            "anticipation")
 
 __all__ = list(_PUBLIC)
 

@@ -248,7 +248,8 @@ def bootstrap_bins(pred: pd.DataFrame, *, n_boot: int = 1000, level: float = 0.9
 def paired_bootstrap_test(pred_a: pd.DataFrame, pred_b: pd.DataFrame,
                           metric: str = "mean_bin_auroc", *, n_boot: int = 1000,
                           level: float = 0.95, seed: int = 0, bins=PAPER_BINS,
-                          score: str = "proba", by: str = "auto") -> dict:
+                          score: str = "proba", by: str = "auto",
+                          equivalence_margin: float | None = None) -> dict:
     """Paired bootstrap of metric(a) - metric(b) over the same resampled persons (or
     sequences, see :func:`bootstrap_ci`).
 
@@ -256,6 +257,12 @@ def paired_bootstrap_test(pred_a: pd.DataFrame, pred_b: pd.DataFrame,
     predictions on one data set). Returns ``dict(estimate_a, estimate_b, difference, low,
     high, p_value, n_boot)``; ``p_value`` is the two-sided bootstrap p of "no difference"
     (twice the smaller tail share of the replicate differences beyond 0).
+
+    With ``equivalence_margin`` m (in the metric's units) it also returns ``equivalence``, two
+    one-sided tests (TOST) of "the difference lies within (-m, +m)": ``p_lower`` (share of
+    replicate differences <= -m), ``p_upper`` (share >= +m), ``p`` (the larger), and the
+    ``1 - 2 (1 - level)/2`` = 90% interval (``low``, ``high``) for a 95% level: equivalence at
+    level 5% holds iff that interval lies inside (-m, +m), i.e. ``p < 0.05``.
     """
     ids_a, ids_b = np.unique(pred_a["sequence_id"]), np.unique(pred_b["sequence_id"])
     if len(ids_a) != len(ids_b) or np.any(ids_a != ids_b):
@@ -270,5 +277,16 @@ def paired_bootstrap_test(pred_a: pd.DataFrame, pred_b: pd.DataFrame,
     a = (1 - level) / 2
     lo, hi = np.quantile(diffs, [a, 1 - a])
     p = min(1.0, 2 * min(np.mean(diffs <= 0), np.mean(diffs >= 0)))
-    return dict(estimate_a=ea, estimate_b=eb, difference=ea - eb, low=float(lo),
-                high=float(hi), p_value=float(p), level=level, n_boot=n_boot)
+    out = dict(estimate_a=ea, estimate_b=eb, difference=ea - eb, low=float(lo),
+               high=float(hi), p_value=float(p), level=level, n_boot=n_boot)
+    if equivalence_margin is not None:
+        m = float(equivalence_margin)
+        if not m > 0:
+            raise ValueError(f"equivalence_margin must be > 0; got {equivalence_margin!r}")
+        a2 = 1 - level                      # each one-sided test at 1 - level
+        lo2, hi2 = np.quantile(diffs, [a2, 1 - a2])
+        pl, pu = float(np.mean(diffs <= -m)), float(np.mean(diffs >= m))
+        out["equivalence"] = dict(margin=m, p_lower=pl, p_upper=pu, p=max(pl, pu),
+                                  low=float(lo2), high=float(hi2), level=1 - 2 * a2,
+                                  equivalent=bool(max(pl, pu) < a2))
+    return out

@@ -18,6 +18,7 @@ import pandas as pd
 
 from ..features import get_feature_set
 from .bootstrap import bootstrap_bins, bootstrap_ci
+from .controls import CONTROL_SET, CONTROLS
 from .metrics import (PAPER_BINS, SequenceMetrics, average_precision, mean_bin_auroc,
                       per_bin_auroc, pooled_auroc, predictions_frame, scored_mask,
                       sequence_metrics)
@@ -35,18 +36,6 @@ def _compatible(model, feature_set: str) -> bool:
     return True
 
 
-#: The controls every claim is checked against (name -> (model, feature set)), evaluated by
-#: the same protocol as the study's models: uniformly random scores; time since the sequence
-#: began, alone (logistic regression, so its sign is learnt out of fold); the closest approach
-#: so far (minus the minimum distance so far), alone. The same model family on f1 is the
-#: "distance alone" control of each model (in the ablation grid itself).
-CONTROLS: dict[str, tuple[str, str]] = {
-    "random": ("random", "f1"),
-    "time_since_start": ("lc", "c_time"),
-    "closest_approach": ("lc", "c_closest"),
-}
-#: the feature-set label of the controls' rows in the ablation table
-CONTROL_SET = "control"
 
 
 def ablation_predictions(data, models: Sequence = ("lc", "rf", "mlp", "lstm"),

@@ -88,6 +88,21 @@ def _models_source_hash() -> str:
     return _models.source_hash()
 
 
+@functools.lru_cache(maxsize=None)
+def _estimator_source_hash(cls) -> str | None:
+    """Hash of the source file defining ``cls`` when it lies outside :mod:`intent.models`
+    (whose sources :func:`_models_source_hash` covers), e.g. the controls'
+    :class:`intent.evaluate.controls.CueScore` or a user's estimator; ``None`` inside it."""
+    module = getattr(cls, "__module__", "") or ""
+    if module == "intent.models" or module.startswith("intent.models."):
+        return None
+    try:
+        path = inspect.getsourcefile(cls)
+        return joblib.hash(Path(path).read_bytes()) if path else module
+    except (TypeError, OSError):
+        return module
+
+
 def _memory(cache) -> joblib.Memory | None:
     if cache is False or cache is None:
         return None
@@ -261,7 +276,9 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
     src = _models_source_hash()
     calls = []
     for est, des, tr, te in tasks:
-        key = _hash(src, type(est).__name__, est.get_params(deep=True), des.key, tr, te)
+        parts = (src, type(est).__name__, est.get_params(deep=True), des.key, tr, te)
+        outside = _estimator_source_hash(type(est))
+        key = _hash(*parts, outside) if outside is not None else _hash(*parts)
         calls.append((key, est, des.X, des.y, des.g, des.w, tr, te))
     cached = ([bool(fn.check_call_in_cache(*c)) for c in calls] if fn is not fit_predict_task
               else [False] * len(calls))

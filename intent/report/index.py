@@ -36,6 +36,11 @@ tr.fail td { background: #fde; }
 """
 
 
+#: version of claims.json: 2 added this field and each claim's ``refused_controls`` (controls
+#: that cannot rank sequences, refused by name; the claim is then not available)
+CLAIMS_SCHEMA_VERSION = 2
+
+
 def read_headlines(out_dir: Path | str = REPORTS_DIR) -> dict[str, dict]:
     out = {}
     for p in sorted(Path(out_dir).glob("[0-9][0-9]-*.json")):
@@ -258,9 +263,9 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
          for h in heads.values()), {})
     ok = result.ok if result else True
     (out_dir / "claims.json").write_text(json.dumps(_jsonable(
-        {"run_id": run["run_id"], "params": params, "complete": ok, "claims": claims,
-         "verdicts": verdict_counts(claims), "paper_numbers": numbers,
-         "real_claims": rclaims}), indent=1))
+        {"schema_version": CLAIMS_SCHEMA_VERSION, "run_id": run["run_id"], "params": params,
+         "complete": ok, "claims": claims, "verdicts": verdict_counts(claims),
+         "paper_numbers": numbers, "real_claims": rclaims}), indent=1))
     rows = _report_rows(heads, result)
     crow = [_claim_row(c, heads) for c in claims]
     # the paper beside us: every number it reports against this run's

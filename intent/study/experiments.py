@@ -16,7 +16,7 @@ from .. import evaluate as ev
 from ..dataset import attach_person, label_simulation
 from ..label import label_by_distance, label_by_events
 from ..simulate import CoffeeWorld, TrackerNoise, simulate
-from .claims import OPERATING_RECALL
+from .claims import EQUIVALENCE_MARGIN, OPERATING_RECALL
 
 
 
@@ -33,8 +33,11 @@ def operating_point(sm: ev.SequenceMetrics, recall: float = OPERATING_RECALL) ->
 def sequence_block(pred: pd.DataFrame, sequences: pd.DataFrame, *, n_boot: int, seed: int,
                    threshold: float | None = None) -> tuple[ev.SequenceMetrics, dict]:
     """Sequence metrics of ``pred`` and their headline dict: ``auroc, auroc_ci, operating``,
-    the curve at every 0.05 (``thresholds, mean_advance_s, recall, precision``) and, with
-    ``threshold``, ``at_threshold`` (the curve at that exact threshold)."""
+    the curve at every 0.05 (``thresholds, mean_advance_s, recall, precision``),
+    ``recall1`` (the curve at the highest grid threshold with recall 1), ``degenerate`` (why
+    the sequence scores cannot rank sequences, or None:
+    :func:`intent.evaluate.controls.sequence_score_degeneracy`) and, with ``threshold``,
+    ``at_threshold`` (the curve at that exact threshold)."""
     sm = ev.sequence_metrics(pred, sequences)
     ci = ev.bootstrap_ci(pred, "sequence_auroc", n_boot=n_boot, seed=seed) if n_boot else None
     g = sm.grid(0.05)
@@ -43,7 +46,11 @@ def sequence_block(pred: pd.DataFrame, sequences: pd.DataFrame, *, n_boot: int, 
            "operating": operating_point(sm),
            "thresholds": g["threshold"].tolist(),
            "mean_advance_s": g["advance_time_s"].tolist(),
-           "recall": g["tpr"].tolist(), "precision": g["precision"].tolist()}
+           "recall": g["tpr"].tolist(), "precision": g["precision"].tolist(),
+           "degenerate": ev.controls.sequence_score_degeneracy(pred),
+           # the highest grid threshold where recall first reaches 1, and the curve there
+           "recall1": ({"threshold": float(sm.recall1_threshold), **sm.recall1}
+                       if sm.recall1 else None)}
     out["sequence_auroc_ci"] = out["auroc_ci"]
     if threshold is not None:
         out["at_threshold"] = ev.sequence_metrics(pred, sequences, [threshold]).curve.iloc[0] \
@@ -57,19 +64,73 @@ def control_predictions(data, *, n_folds: int, seed: int, by: str = "auto") -> d
             for name, (m, fs) in ev.CONTROLS.items()}
 
 
-def sequence_study(data, model, feature_set: str, *, n_folds: int, seed: int, n_boot: int):
+#: the controls that know only "already there": zero before arrival by construction, so on the
+#: anticipation view they are shown as such, not as failing controls
+PRESENCE_CONTROLS = ("dwell_so_far", "still_near")
+
+
+def anticipation_study(preds: dict, sequences: pd.DataFrame, thresholds: dict) -> dict:
+    """The anticipation view (:mod:`intent.evaluate.anticipation`) of every configuration of
+    ``preds`` (name -> predictions frame): ``anticipation`` (name -> the view's reading at
+    lead 0: sequence AUROC, recall at its ``thresholds`` entry, counts) and ``lead_time`` (the
+    records of :func:`intent.evaluate.lead_time_curve`). The presence controls carry
+    ``zero_by_construction``: before arrival their cue is 0, so they rank nothing there."""
+    lead = ev.lead_time_curve(preds, sequences, thresholds=thresholds)
+    for r in lead:
+        r["zero_by_construction"] = r["config"] in PRESENCE_CONTROLS
+    at0 = {r["config"]: r for r in lead if r["lead_s"] == 0}
+    return {"anticipation": at0, "lead_time": lead,
+            "anticipation_rule": ("arrival = the first sample within 1 m (for a positive at the "
+                                  "latest its interaction); a sequence is scored on its samples "
+                                  "before arrival - h (a negative that never comes within 1 m on "
+                                  "all of them); sequences with no such sample are left out and "
+                                  "counted; recall at each configuration's operating threshold")}
+
+
+def _sequence_level_configs(preds: dict) -> dict:
+    """``preds`` without the controls refused at sequence level (those not in
+    :data:`intent.evaluate.controls.SEQUENCE_CONTROLS`, e.g. the learnt-sign time)."""
+    return {n: p for n, p in preds.items() if n not in ev.CONTROLS or n in ev.SEQUENCE_CONTROLS}
+
+
+def best_of(preds: dict) -> tuple:
+    """The key of ``preds`` ((model, feature set) -> predictions) with the highest mean
+    per-bin AUROC, the study's "best configuration" (as :func:`intent.evaluate.best_configuration`
+    picks it from the ablation table)."""
+    scores = {k: ev.mean_bin_auroc(p) for k, p in preds.items()}
+    scores = {k: v for k, v in scores.items() if np.isfinite(v)}
+    return max(scores, key=scores.get)
+
+
+def sequence_study(data, model, feature_set: str, *, n_folds: int, seed: int, n_boot: int,
+                   label: str | None = None, extra: dict | None = None):
     """The sequence-level experiment (sec. 4.1.2) for ``model`` on ``feature_set`` and for the
-    controls, on the same folds. Returns ``(pred, sm, headline, control_metrics)``:
-    ``headline['controls']`` holds the controls' sequence blocks (random, time since start,
-    closest approach) and ``control_metrics`` their :class:`intent.evaluate.SequenceMetrics`
-    (for the ROC plot)."""
+    controls, on the same folds, and the anticipation view of each (``label``: the model's
+    name there, default ``<model>_<feature set>``; ``extra``: name -> more predictions frames
+    shown beside it, e.g. the best configuration and the model on distance alone). Returns
+    ``(pred, sm, headline, control_metrics)``:
+    ``headline['controls']`` holds the sequence blocks of every
+    :data:`intent.evaluate.CONTROLS` and ``control_metrics`` their :class:`intent.evaluate.SequenceMetrics`
+    (for the ROC plot: the sequence-level controls,
+    :data:`intent.evaluate.controls.SEQUENCE_CONTROLS`)."""
     pred = ev.cross_val_predict_sequences(model, data, feature_set, n_folds=n_folds, seed=seed)
     sm, h = sequence_block(pred, data.sequences, n_boot=n_boot, seed=seed)
+    cpreds = control_predictions(data, n_folds=n_folds, seed=seed)
     blocks = {name: sequence_block(p, data.sequences, n_boot=n_boot, seed=seed)
-              for name, p in control_predictions(data, n_folds=n_folds, seed=seed).items()}
+              for name, p in cpreds.items()}
     h["controls"] = {name: b[1] for name, b in blocks.items()}
     h["grouping"] = pred.attrs.get("grouping")
-    return pred, sm, h, {name: b[0] for name, b in blocks.items()}
+    label = label or f"{pred.attrs.get('model', 'model')}_{feature_set}"
+    views = {label: pred, **(extra or {}),
+             **{n: cpreds[n] for n in ev.SEQUENCE_CONTROLS if n in cpreds}}
+    ops = {label: h["operating"], **{n: b[1]["operating"] for n, b in blocks.items()}}
+    for name, p in (extra or {}).items():
+        h.setdefault("extra", {})[name] = sequence_block(p, data.sequences, n_boot=0,
+                                                         seed=seed)[1]
+        ops[name] = h["extra"][name]["operating"]
+    thresholds = {n: (o or {}).get("threshold") for n, o in ops.items()}
+    h.update(anticipation_study(views, data.sequences, thresholds), model_label=label)
+    return pred, sm, h, {name: blocks[name][0] for name in ev.SEQUENCE_CONTROLS if name in blocks}
 
 
 def controls_sequence_table(headline: dict) -> pd.DataFrame:
@@ -85,8 +146,45 @@ def controls_sequence_table(headline: dict) -> pd.DataFrame:
                      "operating threshold": op.get("threshold"), "recall": op.get("tpr"),
                      "precision": op.get("precision"), "advance (s)": op.get("advance_time_s"),
                      "advance before entering 1 m (s)": op.get("advance_before_entry_s"),
-                     "share decided before entering 1 m": op.get("share_before_entry")}
+                     "share decided before entering 1 m": op.get("share_before_entry"),
+                     "distance at the decision (m)": op.get("advance_distance_m"),
+                     "refused at sequence level": h.get("degenerate") or ""}
     return pd.DataFrame(out).T.map(lambda v: round(v, 3) if isinstance(v, float) else v)
+
+
+def anticipation_table(headline: dict, leads=(0.0, 3.0), *,
+                       scenario: str | None = None) -> pd.DataFrame:
+    """The anticipation view beside the paper's protocol, one row per configuration: the
+    paper's sequence AUROC and recall at the operating threshold, then the view's at each of
+    ``leads`` (s before arrival) with its positives; presence controls marked as zero by
+    construction. ``headline``: :func:`sequence_study`'s (04), or :func:`robot_study`'s with
+    ``scenario`` ``"waiter"`` or ``"transfer"`` (06)."""
+    if scenario is None:
+        paper_view = {headline.get("model_label", "model"): headline,
+                      **(headline.get("extra") or {}), **(headline.get("controls") or {})}
+    else:
+        paper_view = headline[f"{scenario}_sequence"]
+    recs = {(r["config"], r["lead_s"]): r for r in headline.get("lead_time") or []
+            if scenario is None or r.get("scenario") == scenario}
+    rows = {}
+    for name, h in paper_view.items():
+        op = h.get("operating") or {}
+        row = {"paper's protocol: sequence AUROC": h.get("auroc"),
+               "recall at the operating threshold": op.get("tpr"),
+               "operating threshold": op.get("threshold")}
+        for lead in leads:
+            r = recs.get((name, float(lead)))
+            if r is None:
+                continue
+            tag = f"{lead:g} s before arrival"
+            note = " (zero by construction)" if r.get("zero_by_construction") else \
+                ("" if r["enough"] else f" (only {r['n_positive']} positives)")
+            row[f"{tag}: sequence AUROC"] = r["auroc"]
+            row[f"{tag}: recall"] = r["recall"]
+            row[f"{tag}: positives (left out)"] = \
+                f"{r['n_positive']} ({r['n_positive_left_out']}){note}"
+        rows[name.replace("_", " ")] = row
+    return pd.DataFrame(rows).T.map(lambda v: round(v, 3) if isinstance(v, float) else v)
 
 
 def grouping_comparison(data, configs, *, n_folds: int, seed: int) -> pd.DataFrame:
@@ -112,24 +210,26 @@ def grouping_comparison(data, configs, *, n_folds: int, seed: int) -> pd.DataFra
     return pd.DataFrame(rows).set_index("configuration").round(3)
 
 
-def velocity_tests(preds: dict, *, n_boot: int, seed: int) -> dict:
+def velocity_tests(preds: dict, *, n_boot: int, seed: int,
+                   equivalence_margin: float = EQUIVALENCE_MARGIN) -> dict:
     """Paired bootstraps of f6 - f5 (mean per-bin AUROC) for the LSTM (the paper: no benefit)
-    and for the MLP (the positive control: without history, velocity is new information)."""
+    and for the MLP (the positive control: without history, velocity is new information),
+    with the two one-sided tests of equivalence within ``equivalence_margin`` (AUROC)."""
     out = {}
     for m in ("lstm", "mlp"):
         if (m, "f6") in preds and (m, "f5") in preds:
             out[m] = ev.paired_bootstrap_test(preds[(m, "f6")], preds[(m, "f5")],
                                               "mean_bin_auroc", n_boot=max(n_boot, 50),
-                                              seed=seed)
+                                              seed=seed, equivalence_margin=equivalence_margin)
     return out
 
 
 def ssl_controls(data, *, n_days: int, n_runs: int, seed: int, bins=ev.PAPER_BINS) -> dict:
     """The SSL-over-days protocol (:func:`intent.evaluate.ssl_days`, distance ``bins`` in
-    metres) on the random and the time-since-start controls: ``{name: {median_by_day,
-    table}}``."""
+    metres) on the sample-level controls (:data:`intent.evaluate.controls.SAMPLE_CONTROLS`):
+    ``{name: {median_by_day, table}}``."""
     out = {}
-    for name in ("random", "time_since_start"):
+    for name in ev.controls.SAMPLE_CONTROLS:
         m, fs = ev.CONTROLS[name]
         tab = ev.ssl_days(data, m, fs, n_days=n_days, n_runs=n_runs, seed=seed, bins=bins)
         out[name] = {"median_by_day": ev.ssl_summary(tab)["median"].tolist(), "table": tab}
@@ -259,15 +359,18 @@ def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int
     :func:`intent.evaluate.transfer` for the same set. Returns a dict with ``days`` (the
     model's waiter table), ``transfer`` (its TransferResult) and the headline blocks
     ``waiter_controls``, ``waiter_sequence``, ``waiter_auroc_ci_by_day``,
-    ``transfer_controls``, ``transfer_sequence``.
+    ``transfer_controls``, ``transfer_sequence``, and the anticipation view of every
+    configuration (:func:`anticipation_study`) on the waiter's last day and on the transfer:
+    ``anticipation`` (``{"waiter": ..., "transfer": ...}``) and ``lead_time`` (records with
+    ``scenario``).
     """
     configs = {"lstm_f5": (model, feature_set), "lstm_f1": (model, "f1"), **ev.CONTROLS}
-    w, wseq, wci, tr, tseq = {}, {}, {}, {}, {}
+    w, wseq, wci, tr, tseq, wpred = {}, {}, {}, {}, {}, {}
     for name, (m, fs) in configs.items():
         days, preds = ev.waiter_days(waiter.labelled, m, fs, n_days=n_days, seed=seed,
                                      return_predictions=True)
         w[name] = days
-        last = preds[max(preds)]
+        last = wpred[name] = preds[max(preds)]
         wseq[name] = sequence_block(last, waiter.labelled.sequences, n_boot=0, seed=seed)[1]
         if name == "lstm_f5" and n_boot:
             for d, p in preds.items():
@@ -280,7 +383,17 @@ def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int
                                     threshold=threshold)[1]
     by_day = {name: {int(r.day): float(r.pooled_auroc) for r in t.itertuples()}
               for name, t in w.items()}
-    return {"days": w["lstm_f5"], "transfer": tr["lstm_f5"],
+    ant = {where: anticipation_study(
+        preds, data.labelled.sequences,
+        {n: (blocks[n]["operating"] or {}).get("threshold") for n in preds})
+        for where, preds, data, blocks in (
+            ("waiter", _sequence_level_configs(wpred), waiter, wseq),
+            ("transfer", _sequence_level_configs({n: t.predictions for n, t in tr.items()}),
+             info, tseq))}
+    return {"anticipation": {k: a["anticipation"] for k, a in ant.items()},
+            "lead_time": [{**r, "scenario": k} for k, a in ant.items() for r in a["lead_time"]],
+            "anticipation_rule": ant["waiter"]["anticipation_rule"],
+            "days": w["lstm_f5"], "transfer": tr["lstm_f5"],
             "waiter_controls": {k: v for k, v in by_day.items() if k != "lstm_f5"},
             "waiter_sequence": wseq, "waiter_auroc_ci_by_day": wci,
             "transfer_controls": {k: v for k, v in tseq.items() if k != "lstm_f5"},
@@ -301,10 +414,17 @@ def robot_controls_table(study: dict) -> pd.DataFrame:
                       "transfer recall at 0.86": (ts.get("at_threshold") or {}).get("tpr"),
                       "transfer precision at 0.86": (ts.get("at_threshold") or {}).get(
                           "precision")}
-    return pd.DataFrame(rows).T.astype(float).round(3)
+    out = pd.DataFrame(rows).T.astype(float).round(3)
+    refused = {name: "; ".join(f"{where}: {b['degenerate']}" for where, b in (
+        ("waiter", study["waiter_sequence"][name]), ("transfer", study["transfer_sequence"][name]))
+        if b.get("degenerate")) for name in rows}
+    if any(refused.values()):
+        out["refused at sequence level"] = pd.Series(refused)
+    return out
 
 
 __all__ = ["operating_point", "sequence_block", "control_predictions", "sequence_study",
+           "anticipation_study", "anticipation_table", "best_of", "PRESENCE_CONTROLS",
            "controls_sequence_table", "grouping_comparison", "velocity_tests", "ssl_controls",
            "length_cue", "label_noise_sensitivity",
            "label_quality", "label_quality_table", "robot_study", "robot_controls_table",

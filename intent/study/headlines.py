@@ -145,6 +145,10 @@ def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = Non
         h["controls"] = study.get("controls") or {}
         h["operating"] = study.get("operating") or {}
         h["grouping"] = study.get("grouping")
+        # the anticipation view beside the paper's protocol (intent.evaluate.anticipation)
+        for k in ("model_label", "extra", "anticipation", "lead_time", "anticipation_rule"):
+            if k in study:
+                h[k] = study[k]
     h["summary"] = {"sequence AUROC": sm.auroc,
                     "recall 1 at threshold": sm.recall1_threshold,
                     "precision there": h["precision_at_recall1"],
@@ -184,7 +188,8 @@ def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
     h["transfer_at_threshold"] = transfer_result.at_threshold
     h["transfer_auroc_ci"] = h.get("transfer_sequence_auroc_ci")
     for k in ("waiter_controls", "waiter_sequence", "waiter_auroc_ci_by_day",
-              "transfer_controls", "transfer_sequence", "transfer_operating"):
+              "transfer_controls", "transfer_sequence", "transfer_operating",
+              "anticipation", "lead_time", "anticipation_rule"):
         if study and k in study:
             h[k] = study[k]
     last = max(w)

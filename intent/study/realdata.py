@@ -8,7 +8,7 @@ baseline (which needs head yaw) are not available. Everything else is the simula
 protocol, called through the same functions:
 
 * the ablation (:func:`intent.evaluate.run_feature_ablation`, LC, RF, MLP, LSTM on f1 and f3,
-  with the controls random / time since start / closest approach), pooled and per distance
+  with the controls of intent.evaluate.CONTROLS), pooled and per distance
   bin, with bootstrap intervals; the bins are the paper's seven unless one of them lacks a
   class on the place's scored samples, then neighbouring bins are merged (:func:`adapt_bins`);
 * the sequence level (:func:`intent.study.sequence_study`, the LSTM on f3);

@@ -162,8 +162,7 @@ class Run:
         """:func:`intent.evaluate.run_feature_ablation` with :meth:`model` for each name; the
         table and the predictions are keyed by the names given. ``bins``: distance bins in
         metres (default the paper's seven)."""
-        resolved = [self.model(m) for m in models]
-        rename = {type(r).__name__: m for m, r in zip(models, resolved) if not isinstance(r, str)}
+        resolved, rename = self._resolved(models)
         out = evaluate.run_feature_ablation(data.labelled, resolved, feature_sets,
                                             n_folds=n_folds, seed=int(self.params.get("SEED", 0)),
                                             n_boot=n_boot, return_predictions=True,
@@ -173,6 +172,23 @@ class Run:
             table = table.assign(model=table["model"].replace(rename))
             preds = {(rename.get(m, m), f): p for (m, f), p in preds.items()}
         return (table, preds) if return_predictions else table
+
+    def _resolved(self, models: list) -> tuple[list, dict]:
+        """:meth:`model` of each name, and the estimators' class names -> the names given."""
+        resolved = [self.model(m) for m in models]
+        return resolved, {type(r).__name__: m for m, r in zip(models, resolved)
+                          if not isinstance(r, str)}
+
+    def predictions(self, data: StudyData, models: list, feature_sets: list, *,
+                    n_folds: int) -> dict:
+        """Out-of-fold predictions of every (model, feature set) of the ablation grid, keyed by
+        the names given (:func:`intent.evaluate.ablation_predictions`, the same cached fits as
+        :meth:`ablation`; no metrics)."""
+        resolved, rename = self._resolved(models)
+        preds = evaluate.ablation_predictions(data.labelled, resolved, feature_sets,
+                                              n_folds=n_folds,
+                                              seed=int(self.params.get("SEED", 0)))
+        return {(rename.get(m, m), f): p for (m, f), p in preds.items()}
 
     def feature_sets(self, data: StudyData, wanted: list) -> list:
         """The feature sets of ``wanted`` the data support (a note names those dropped)."""

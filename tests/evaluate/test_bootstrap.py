@@ -48,6 +48,17 @@ def test_bootstrap_ci_brackets_estimate_and_paired_test():
     t = paired_bootstrap_test(a, b, "pooled_auroc", n_boot=200)
     assert t["low"] <= t["difference"] <= t["high"]
     assert t["estimate_a"] == pytest.approx(pooled_auroc(a))
+    # equivalence (two one-sided tests): a model against itself is equivalent within any
+    # margin; against another whose AUROC differs by more than the margin it is not
+    eq = paired_bootstrap_test(a, a, "pooled_auroc", n_boot=50, equivalence_margin=0.02)
+    assert eq["equivalence"]["equivalent"] and eq["equivalence"]["p"] == 0.0
+    far = paired_bootstrap_test(a, b, "pooled_auroc", n_boot=200,
+                                equivalence_margin=abs(t["difference"]) / 4)
+    e = far["equivalence"]
+    assert not e["equivalent"] and e["level"] == pytest.approx(0.90)
+    assert e["low"] >= t["low"] and e["high"] <= t["high"]      # the 90% interval is inside
+    with pytest.raises(ValueError, match="equivalence_margin"):
+        paired_bootstrap_test(a, a, n_boot=10, equivalence_margin=0)
 
 def test_bootstrap_resamples_persons_when_known():
     rng = np.random.default_rng(0)

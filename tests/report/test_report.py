@@ -253,6 +253,8 @@ def test_index_from_headlines(tmp_path):
     assert "<td>waiter day 1 AUROC</td><td>0.871</td><td>0.700</td>" in sec
     out = json.loads((tmp_path / "claims.json").read_text())
     assert {c["verdict"] for c in out["claims"]} == {"holds", "fails", "not informative"}
+    assert out["schema_version"] == report.index.CLAIMS_SCHEMA_VERSION >= 2
+    assert all(c["refused_controls"] == [] for c in out["claims"])
     assert 'href="claims.json"' in page
 
 

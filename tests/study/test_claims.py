@@ -49,14 +49,25 @@ def test_every_claim_holds_when_its_rule_holds_and_every_control_fails():
     # an LSTM on distance alone also reaches the paper's waiter days
     ("9", ("06-robot-scenarios", "waiter_controls", "lstm_f1"),
      {"0": 0.5, "1": 0.86, "2": 0.92, "3": 0.94}),
-    # a static model on f1 beats chance too: the LSTM's win is not evidence of history
-    ("3", ("03-per-bin-auroc", "per_bin_mean_ci", "lc", "f1"), [0.55, 0.60]),
     # the positive control is near chance too: the rule cannot tell
     ("1", ("03-per-bin-auroc", "per_bin_mean", "lc", "f5"), 0.52),
-    ("13", ("03-per-bin-auroc", "velocity_test", "mlp", "low"), -0.01),
+    # the positive control is "equivalent" too: the test has no power to see a gain
+    ("13", ("03-per-bin-auroc", "velocity_test", "mlp", "equivalence"),
+     {"margin": 0.02, "low": -0.015, "high": 0.012, "p": 0.03, "level": 0.9}),
     ("15", ("01-labeling", "label_quality", "reach_1m"), {"precision": 0.9, "recall": 0.95}),
     ("12", ("06-robot-scenarios", "transfer_controls", "random", "at_threshold",
             "advance_time_s"), 6.0),
+    # "already there": time within 1 m so far ranks the transferred sequences as well
+    ("10", ("06-robot-scenarios", "transfer_controls", "dwell_so_far", "auroc"), 0.99),
+    ("6", ("04-sequence-level", "controls", "still_near", "sequence_auroc_ci"), [0.9, 0.99]),
+    ("6", ("04-sequence-level", "controls", "closest_approach", "sequence_auroc_ci"),
+     [0.97, 1.0]),
+    # presence alone, in place of the rich sets, beats f1 and f3 by the margin in every model
+    ("2b", ("03-per-bin-auroc", "per_bin_mean", "dwell_so_far", "control"), 0.9),
+    # the length cue: the sequence's duration alone
+    ("6", ("04-sequence-level", "controls", "elapsed", "sequence_auroc_ci"), [0.6, 0.7]),
+    ("16b", ("06-robot-scenarios", "transfer_sequence", "elapsed", "auroc"), 0.99),
+    ("16a", ("06-robot-scenarios", "waiter_sequence", "random", "auroc"), 0.9),
 ])
 def test_a_passing_control_makes_the_claim_not_informative(cid, path, value):
     assert _verdicts(claim_headlines())[cid]["verdict"] == "holds"
@@ -77,16 +88,80 @@ def test_a_passing_control_makes_the_claim_not_informative(cid, path, value):
     ("8", ("05-ssl-days", "median_by_day"), [0.5, 0.7, 0.701, 0.702, 0.703, 0.704, 0.705,
                                              0.706, 0.707, 0.71]),
     ("12", ("06-robot-scenarios", "transfer_at_threshold", "advance_time_s"), 2.0),
-    ("13", ("03-per-bin-auroc", "velocity_test", "lstm", "low"), 0.01),
+    # an interval wider than the margin: no equivalence shown (a low-powered test does not pass)
+    ("13", ("03-per-bin-auroc", "velocity_test", "lstm", "equivalence", "high"), 0.025),
+    ("13", ("03-per-bin-auroc", "velocity_test", "lstm", "equivalence", "low"), -0.03),
+    # the LSTM on f1 beats chance, but no more than a static model on f1: no history shown
+    ("3", ("03-per-bin-auroc", "per_bin_mean", "rf", "f1"), 0.6),
+    # one margin for every "better than": a rich set ahead by 0.03 is not ahead
+    ("2b", ("03-per-bin-auroc", "per_bin_mean", "mlp", "f4"), 0.55 + 0.03),
+    ("2", ("03-per-bin-auroc", "per_bin_auroc", "mlp", "f4"),
+     [0.64, 0.66, 0.69, 0.74, 0.79, 0.84, 0.58]),
     ("14", ("03-per-bin-auroc", "per_bin_auroc", "mlp", "f5"), [0.95] * 7),
     ("15", ("01-labeling", "label_quality", "heuristic"), {"precision": 0.46, "recall": 0.98}),
     ("16a", ("06-robot-scenarios", "waiter_sequence", "lstm_f1", "auroc"), 0.93),
+    # a rule on presence alone is a distance-only score: it beats the model
+    ("16b", ("06-robot-scenarios", "transfer_sequence", "dwell_so_far", "auroc"), 0.99),
+    ("16b", ("06-robot-scenarios", "transfer_sequence", "still_near", "auroc"), 0.95),
+    ("16a", ("06-robot-scenarios", "waiter_sequence", "closest_approach", "auroc"), 0.92),
     ("17", ("06-robot-scenarios", "transfer_operating", "advance_time_s"), 2.0),
 ])
 def test_the_rule_fails_on_the_studys_numbers(cid, path, value):
     c = _verdicts(_set(claim_headlines(), path, value))[cid]
     assert c["verdict"] == "fails", (c["measured_text"], c["rule"])
     assert c["holds"] is False
+
+
+def test_sequence_claims_read_the_presence_and_length_controls_not_the_learnt_time():
+    rows = _verdicts(claim_headlines())
+    for cid in ("6", "7"):
+        names = [x["name"] for x in rows[cid]["controls"]]
+        assert names == ["random", "elapsed", "closest_approach", "dwell_so_far",
+                         "still_near"], (cid, names)
+    for cid in ("10", "11", "12"):
+        names = [x["name"] for x in rows[cid]["controls"]]
+        assert names == ["lstm_f1", "random", "elapsed", "closest_approach", "dwell_so_far",
+                         "still_near"], (cid, names)
+    assert [x["name"] for x in rows["17"]["controls"]] == \
+        ["random", "elapsed", "closest_approach", "dwell_so_far", "still_near"]
+    assert "dwell_so_far" in rows["16b"]["rule"] and "still near" in rows["16b"]["measured_text"]
+    # the sample-level claims read the presence controls beside the learnt-sign time
+    assert [x["name"] for x in rows["5"]["controls"]] == \
+        ["random", "time_since_start", "dwell_so_far", "still_near"]
+
+
+def test_claim_17_is_not_informative_when_presence_alone_decides_3_s_ahead_everywhere():
+    h = claim_headlines()
+    for nb, key in (("04-sequence-level", "controls"), ("06-robot-scenarios", "waiter_sequence"),
+                    ("06-robot-scenarios", "transfer_controls")):
+        h[nb][key]["dwell_so_far"]["operating"]["advance_time_s"] = 4.5
+    c = _verdicts(h)["17"]
+    assert c["verdict"] == "not informative" and "dwell_so_far" in c["why"]
+    h["04-sequence-level"]["controls"]["dwell_so_far"]["operating"]["advance_time_s"] = 2.9
+    assert _verdicts(h)["17"]["verdict"] == "holds"
+
+
+@pytest.mark.parametrize("cid, path", [
+    ("6", ("04-sequence-level", "controls", "elapsed")),
+    ("10", ("06-robot-scenarios", "transfer_controls", "elapsed")),
+    ("16b", ("06-robot-scenarios", "transfer_sequence", "dwell_so_far")),
+    ("17", ("06-robot-scenarios", "transfer_controls", "random")),
+])
+def test_a_control_that_cannot_rank_sequences_is_refused_by_name(cid, path):
+    h = claim_headlines()
+    block = h
+    for k in path:
+        block = block[k]
+    block["degenerate"] = "its 72 sequence scores are all equal (0.5)"
+    c = _verdicts(h)[cid]
+    assert c["verdict"] == "not available" and c["holds"] is None
+    assert c["why"].startswith("refused control ") and "72 sequence scores" in c["why"]
+    assert path[-1] in c["why"] and c["refused_controls"]
+    assert path[-1] not in [x["name"] for x in c["controls"]]
+    # a degenerate control the claim does not read changes nothing
+    h = claim_headlines()
+    h["04-sequence-level"]["controls"]["time_since_start"]["degenerate"] = "one value per fold"
+    assert _verdicts(h)["6"]["verdict"] == "holds"
 
 
 def test_about_is_two_sided_and_reports_difference_and_ci():
@@ -130,7 +205,43 @@ def test_ssl_knee_is_found_where_the_curve_bends():
     assert c["measured"] == 4 * 340 and c["verdict"] == "holds"
     late = [0.5, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6, 0.75, 0.75]     # bends at day 8
     c = _verdicts(_set(claim_headlines(), ("05-ssl-days", "median_by_day"), late))["8b"]
-    assert c["measured"] == 8 * 340 and c["verdict"] == "fails"
+    assert c["measured"] == 7 * 340 and c["verdict"] == "fails"
+
+
+@pytest.mark.parametrize("curve", ["log", "1-1/k", "1-exp(-k/2)", "k^0.3", "line"])
+def test_ssl_knee_rule_fails_on_smooth_curves_and_a_line(curve):
+    import math
+    f = {"log": math.log, "1-1/k": lambda k: 1 - 1 / k, "1-exp(-k/2)": lambda k: 1 - math.exp(-k / 2),
+         "k^0.3": lambda k: k ** 0.3, "line": lambda k: k}[curve]
+    raw = [f(k) for k in range(1, 10)]
+    # scaled to a gain of 0.2 above day 1's 0.6, as an SSL curve would be
+    med = [0.5] + [0.6 + 0.2 * (v - raw[0]) / (raw[-1] - raw[0]) for v in raw]
+    c = _verdicts(_set(claim_headlines(), ("05-ssl-days", "median_by_day"), med))["8b"]
+    assert c["verdict"] == "fails", (curve, c["measured_text"])
+    # the old rule (the first day reaching 75% of the gain, within 50% of 1500) held for the
+    # four smooth curves: the day they reach it lies within 750-2250 sequences
+    if curve != "line":
+        day = next(k for k, v in enumerate(med) if k and v >= 0.6 + 0.75 * 0.2)
+        assert 750 <= 340 * day <= 2250
+
+
+def test_ssl_knee_rule_holds_on_noisy_bends_near_1500_sequences():
+    import numpy as np
+    rng = np.random.default_rng(0)
+    for knee in (4, 5):
+        k = np.arange(1, 10)
+        med = 0.6 + 0.04 * np.minimum(k, knee) + 0.004 * np.maximum(k - knee, 0)
+        med = [0.5] + (med + rng.normal(0, 0.002, 9)).tolist()
+        c = _verdicts(_set(claim_headlines(), ("05-ssl-days", "median_by_day"), med))["8b"]
+        assert c["verdict"] == "holds" and c["measured"] == knee * 340, c["measured_text"]
+
+
+def test_claim_3_needs_the_lstm_ahead_of_the_static_models_and_of_the_presence_cue():
+    h = claim_headlines()
+    h["03-per-bin-auroc"]["per_bin_mean"]["dwell_so_far"]["control"] = 0.62
+    h["03-per-bin-auroc"]["per_bin_mean_ci"]["dwell_so_far"]["control"] = [0.6, 0.64]
+    c = _verdicts(h)["3"]
+    assert c["verdict"] == "not informative" and "dwell_so_far" in c["why"]
 
 
 def test_verdict_counts_and_paper_numbers():
@@ -197,3 +308,27 @@ def test_side_by_side_pairs_each_place_with_the_simulated_verdict():
     none = claims.side_by_side({}, {"door": real_headlines()})
     assert {r["simulated"]["verdict"] for r in none} == {"not available"}
     assert all(r["places"]["door"]["verdict"] == "holds" for r in none)
+
+
+def test_claim_11_decides_at_the_papers_threshold_and_shows_the_recall_1_reading_beside():
+    h = claim_headlines()
+    h["06-robot-scenarios"]["transfer_sequence"]["lstm_f5"]["recall1"] = {
+        "threshold": 0.975, "tpr": 1.0, "precision": 0.947, "advance_time_s": 1.2}
+    c = _verdicts(h)["11"]
+    assert c["verdict"] == "holds" and "not deciding: at 0.975" in c["measured_text"]
+    assert "precision 0.947" in c["measured_text"]
+    # a recall-1 reading at the paper's precision does not rescue a miss at 0.86
+    h["06-robot-scenarios"]["transfer_at_threshold"]["precision"] = 0.65
+    assert _verdicts(h)["11"]["verdict"] == "fails"
+
+
+def test_claim_17_says_where_a_scenario_cannot_reach_3_s_at_all():
+    h = claim_headlines()
+    c = _verdicts(h)["17"]
+    assert "at most 8.00 s at threshold 0" in c["measured_text"]
+    assert "cannot reach" not in c["measured_text"]
+    h["06-robot-scenarios"]["waiter_sequence"]["lstm_f5"]["mean_advance_s"] = [2.8, 2.0, 1.0]
+    h["06-robot-scenarios"]["waiter_sequence"]["lstm_f5"]["operating"]["advance_time_s"] = 2.5
+    c = _verdicts(h)["17"]
+    assert c["verdict"] == "fails"
+    assert "waiter 2.50 s" in c["measured_text"] and "cannot reach 3 s at all" in c["measured_text"]

@@ -9,12 +9,22 @@ on every *control* named with it -- numbers computed from the same samples and f
 that could have produced the result by accident:
 
 * "better than chance" claims: uniformly random scores (``random``);
-* claims on per-bin or sequence metrics: also time since the sequence began, alone
-  (``time_since_start``);
-* "needs more than distance" claims: the same model family on f1, and at sequence level the
-  closest approach so far (``closest_approach``);
+* sample-level claims (pooled, per-bin, per-day AUROCs): also time since the sequence began,
+  alone (``time_since_start``, its sign learnt), and the presence cues that know only "already
+  there": the time within 1 m so far (``dwell_so_far``) and the time standing still within 1 m
+  so far (``still_near``) (:data:`intent.evaluate.controls.SAMPLE_CONTROLS`);
+* sequence-level claims: random, ``elapsed`` (time since the sequence began with a fixed
+  positive sign: its sequence maximum is the duration, the length cue), the closest approach so
+  far (``closest_approach``) and the two presence cues
+  (:data:`intent.evaluate.controls.SEQUENCE_CONTROLS`); on the robots also the LSTM on f1;
+* "needs more than distance" claims: the same model family on f1 and, at sequence level, every
+  distance-only rule (closest approach, the presence cues);
 * "near chance" claims: a positive control (a rich-feature model) that must *not* be near
   chance.
+
+A control that cannot pass is no control: one whose sequence scores are all equal, or take one
+value per fold (:func:`intent.evaluate.controls.sequence_score_degeneracy`), is refused by name
+and the claim is ``not available`` until it is mended.
 
 Verdicts: ``holds`` (the rule holds on the study's numbers and fails on every control),
 ``not informative`` (it holds, but so does a control: the data cannot tell), ``fails`` (the rule
@@ -28,7 +38,8 @@ rule.
 """
 from __future__ import annotations
 
-from .base import (CHANCE_TOL, ABOUT_TOL, MARGIN, SSL_MIN_GAIN, SSL_KNEE_SHARE, KNEE_REL_TOL,
+from .base import (CHANCE_TOL, ABOUT_TOL, MARGIN, SSL_MIN_GAIN, SSL_KNEE_MAX_RESIDUAL,
+                   SSL_KNEE_MAX_SLOPE_RATIO, KNEE_REL_TOL, EQUIVALENCE_MARGIN,
                    LABEL_MIN_PRECISION, LABEL_MIN_RECALL, TABLE2_MIN_SHARE_IN_CI, OPERATING_RECALL,
                    STATIC_MODELS, DISTANCE_SETS, RICH_SETS, POOR_SETS, NEAR_BINS, FAR_BINS,
                    CONTROL, VERDICTS, HEADLINE_KEYS, format_p)
@@ -44,7 +55,8 @@ from .table import (CLAIMS, REAL_CLAIMS, EXPLANATIONS, evaluate_claims, paper_nu
 
 __all__ = ["CLAIMS", "REAL_CLAIMS", "EXPLANATIONS", "evaluate_claims", "paper_numbers",
            "side_by_side", "verdict_counts", "CHANCE_TOL", "ABOUT_TOL", "MARGIN", "SSL_MIN_GAIN",
-           "SSL_KNEE_SHARE", "KNEE_REL_TOL", "LABEL_MIN_PRECISION", "LABEL_MIN_RECALL",
+           "SSL_KNEE_MAX_RESIDUAL", "SSL_KNEE_MAX_SLOPE_RATIO", "KNEE_REL_TOL",
+           "EQUIVALENCE_MARGIN", "LABEL_MIN_PRECISION", "LABEL_MIN_RECALL",
            "TABLE2_MIN_SHARE_IN_CI", "OPERATING_RECALL", "STATIC_MODELS", "DISTANCE_SETS",
            "RICH_SETS", "POOR_SETS", "NEAR_BINS", "FAR_BINS", "CONTROL", "VERDICTS",
            "HEADLINE_KEYS", "format_p", "c_static_distance_chance",

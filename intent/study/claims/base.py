@@ -4,19 +4,28 @@ from __future__ import annotations
 
 import math
 
+from ...evaluate.controls import DISTANCE_ONLY_CONTROLS, SAMPLE_CONTROLS, SEQUENCE_CONTROLS
+
 
 #: "close to 0.5" / "near chance": |AUROC - 0.5| at most this
 CHANCE_TOL = 0.05
 #: "about <paper value>": |measured - paper| at most this (AUROC, precision)
 ABOUT_TOL = 0.05
-#: "better than" / "harder than": the difference of AUROCs at least this
+#: "better than" / "harder than": the difference of AUROCs at least this, for every such claim
+#: (2, 2b, 3, 4, 16a, 16b, 18a, 18b)
 MARGIN = 0.05
 #: "improves over the days": last day's median above day 1's by at least this
 SSL_MIN_GAIN = 0.02
-#: the SSL knee: the day where the median first reaches this share of its total gain
-SSL_KNEE_SHARE = 0.75
+#: the SSL knee: the breakpoint of the best two-segment (hinge) fit of the median curve over
+#: days 1..last; "a knee" needs the hinge to leave at most this share of a straight line's
+#: squared error (a smooth concave curve such as log(k) leaves 8-9%: no knee) ...
+SSL_KNEE_MAX_RESIDUAL = 0.05
+#: ... and the slope after the knee at most this share of the slope before ("reduced returns")
+SSL_KNEE_MAX_SLOPE_RATIO = 1 / 3
 #: "about 1500 sequences": relative tolerance on the knee
 KNEE_REL_TOL = 0.5
+#: "does not benefit" (claim 13): equivalence margin of the two one-sided tests, AUROC
+EQUIVALENCE_MARGIN = 0.02
 #: self-labels "very effective": precision and recall against the simulator's truth
 LABEL_MIN_PRECISION = 0.85
 LABEL_MIN_RECALL = 0.90
@@ -32,7 +41,8 @@ POOR_SETS = ("f1", "f3")
 #: bins counted as close range (d < 1 m) and far range (d >= 2.5 m), indices into the 7 bins
 NEAR_BINS = (0, 1)
 FAR_BINS = (5, 6)
-#: the controls' rows in the ablation grids (intent.evaluate.CONTROLS)
+#: the controls' rows in the ablation grids (intent.evaluate.CONTROLS); the controls of each
+#: level of claim are intent.evaluate.controls.SAMPLE_CONTROLS and SEQUENCE_CONTROLS
 CONTROL = "control"
 VERDICTS = ("holds", "not informative", "fails", "not available")
 
@@ -103,10 +113,17 @@ class _Claim:
                     "paper_text": paper_text, "paper_value": paper_value,
                     "measured": None, "measured_text": "not measured", "ci": None,
                     "difference": None, "paper_in_ci": None, "rule": rule,
-                    "tolerance": tolerance, "controls": [], "verdict": "not available",
-                    "holds": None, "why": ""}
+                    "tolerance": tolerance, "controls": [], "refused_controls": [],
+                    "verdict": "not available", "holds": None, "why": ""}
 
-    def control(self, name: str, measured, rule_holds, text: str = "") -> None:
+    def control(self, name: str, measured, rule_holds, text: str = "", *,
+                degenerate: str | None = None) -> None:
+        """Add a control's reading. ``degenerate`` (why its scores cannot rank sequences, e.g.
+        all equal) refuses the control: a control that cannot pass is no control, so the
+        claim is not judged (``not available``, naming it) until the control is mended."""
+        if degenerate:
+            self.row["refused_controls"].append({"name": name, "why": str(degenerate)})
+            return
         self.row["controls"].append({"name": name, "measured": measured,
                                      "rule_holds": None if rule_holds is None
                                      else bool(rule_holds), "text": text})
@@ -120,7 +137,12 @@ class _Claim:
             if r["ci"] is not None:
                 r["paper_in_ci"] = bool(r["ci"][0] <= pv <= r["ci"][1])
         ctl = [c for c in r["controls"] if c["rule_holds"] is not None]
-        if holds is None:
+        if r["refused_controls"]:
+            r["verdict"] = "not available"
+            r["why"] = "refused control " + "; ".join(
+                f"{c['name']}: {c['why']}" for c in r["refused_controls"]) + \
+                " (a control that cannot pass is no control: mend or replace it)"
+        elif holds is None:
             r["verdict"], r["why"] = "not available", why or "a number the rule needs is missing"
         elif not holds:
             r["verdict"] = "fails"

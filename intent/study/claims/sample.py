@@ -5,8 +5,9 @@ from __future__ import annotations
 from typing import Callable
 
 from .. import paper
-from .base import (CHANCE_TOL, CONTROL, DISTANCE_SETS, FAR_BINS, LABEL_MIN_PRECISION,
-                   LABEL_MIN_RECALL, MARGIN, NEAR_BINS, POOR_SETS, RICH_SETS, STATIC_MODELS,
+from .base import (CHANCE_TOL, CONTROL, EQUIVALENCE_MARGIN, DISTANCE_SETS, FAR_BINS, LABEL_MIN_PRECISION,
+                   LABEL_MIN_RECALL, MARGIN, NEAR_BINS, POOR_SETS, RICH_SETS, SAMPLE_CONTROLS,
+                   STATIC_MODELS,
                    TABLE2_MIN_SHARE_IN_CI, _Claim, _above_chance, _ci, _ci_text, _f, _get, _mean,
                    _median, _num, _p)
 
@@ -55,7 +56,7 @@ def _position_adds(c: _Claim, heads, models) -> dict:
     f3 = {m: _num((pm.get(m) or {}).get("f3")) for m in models}
     if None in f1.values() or None in f3.values():
         return c.missing()
-    for name in ("random", "time_since_start"):
+    for name in SAMPLE_CONTROLS:
         cv = _num((pm.get(name) or {}).get(CONTROL))
         if cv is not None:
             gain = min(cv - f1[m] for m in models)
@@ -84,8 +85,8 @@ def c_position_adds_every_model(heads):
 
 
 def _richer_rule(grid_rich: dict, grid_poor: dict):
-    """For every model: each rich value beats every poor value by > 0. Returns (smallest
-    margin, cells passing, cells) over the keys both grids hold, or None."""
+    """For every model: each rich value beats every poor value by at least MARGIN. Returns
+    (smallest margin, cells passing, cells) over the keys both grids hold, or None."""
     margins = []
     for m, rich in grid_rich.items():
         poor = grid_poor.get(m)
@@ -99,7 +100,7 @@ def _richer_rule(grid_rich: dict, grid_poor: dict):
             margins.append(min(r) - max(p))
     if not margins:
         return None
-    return min(margins), sum(m > 0 for m in margins), len(margins)
+    return min(margins), sum(m >= MARGIN for m in margins), len(margins)
 
 
 def _rich_poor(source: Callable[[str, str], list | None], models, subst=None):
@@ -114,12 +115,12 @@ def _rich_poor(source: Callable[[str, str], list | None], models, subst=None):
 
 def _richer(c: _Claim, src):
     """The richer-features rule on ``src(model, feature set) -> list of AUROCs``, with random
-    scores and time since start in place of f4-f6 as controls. Returns (smallest margin,
+    scores, time since start and the presence cues in place of f4-f6 as controls. Returns (smallest margin,
     cells passing, cells), rich, poor -- or None when a model lacks a number."""
     rich, poor = _rich_poor(src, paper.PAPER_MODELS)
     if len(rich) < len(paper.PAPER_MODELS):
         return None
-    for name in ("random", "time_since_start"):
+    for name in SAMPLE_CONTROLS:
         sub = src(name, CONTROL)
         if sub is not None:
             r2 = _richer_rule(*_rich_poor(src, paper.PAPER_MODELS, sub))
@@ -132,8 +133,8 @@ def c_richer_features_per_bin(heads):
     nb = "03-per-bin-auroc"
     c = _Claim("2", "Richer features yield better results, consistently over all the models "
                "and distances", nb, "richer features better, all models and distances (Fig. 3)",
-               "in every model x distance bin, each of f4, f5, f6 beats both f1 and f3",
-               kind="better than")
+               f"in every model x distance bin, each of f4, f5, f6 beats both f1 and f3 by at "
+               f"least {MARGIN}", tolerance=MARGIN, kind="better than")
     pb = _get(heads, nb, "per_bin_auroc") or {}
     got = _richer(c, lambda m, f: (pb.get(m) or {}).get(f))
     if got is None:
@@ -147,8 +148,8 @@ def c_richer_features_mean(heads):
     nb = "03-per-bin-auroc"
     c = _Claim("2b", "Richer features yield better results for every model (mean over the "
                "distance bins)", nb, "richer features better (Fig. 3)",
-               "for every model, each of f4, f5, f6 beats both f1 and f3 (mean per-bin AUROC)",
-               kind="better than")
+               f"for every model, each of f4, f5, f6 beats both f1 and f3 by at least {MARGIN} "
+               "(mean per-bin AUROC)", tolerance=MARGIN, kind="better than")
     pm = _get(heads, nb, "per_bin_mean") or {}
     got = _richer(c, lambda m, f: (None if _num((pm.get(m) or {}).get(f)) is None
                                    else [_num((pm.get(m) or {}).get(f))]))
@@ -165,25 +166,29 @@ def c_lstm_f1(heads):
     c = _Claim("3", "The LSTM beats chance on distance alone (f1), through its history", nb,
                "significantly better than chance (Fig. 3)",
                "LSTM f1 mean per-bin AUROC: 95% bootstrap CI above 0.5 (without a CI: above "
-               f"0.5 + {CHANCE_TOL})", paper_value=None, kind="better than chance")
+               f"0.5 + {CHANCE_TOL}), and above the best static model on f1 (no history) by at "
+               f"least {MARGIN}", tolerance=MARGIN, paper_value=None, kind="better than chance")
     pm, pci = _get(heads, nb, "per_bin_mean") or {}, _get(heads, nb, "per_bin_mean_ci") or {}
     v = _num((pm.get("lstm") or {}).get("f1"))
-    if v is None:
+    st = [(m, _num((pm.get(m) or {}).get("f1"))) for m in STATIC_MODELS]
+    st = [(m, x) for m, x in st if x is not None]
+    if v is None or not st:
         return c.missing()
-    for name in ("random", "time_since_start"):
+    m_best, x_best = max(st, key=lambda t: t[1])
+
+    def rule(val, ci):
+        above = _above_chance(val, ci)
+        return None if above is None else bool(above and val - x_best >= MARGIN)
+
+    for name in SAMPLE_CONTROLS:
         cv = _num((pm.get(name) or {}).get(CONTROL))
         if cv is not None:
             cci = (pci.get(name) or {}).get(CONTROL)
-            c.control(name, cv, _above_chance(cv, cci), _ci_text(cv, cci))
-    st = [(m, _num((pm.get(m) or {}).get("f1"))) for m in STATIC_MODELS]
-    st = [(m, x) for m, x in st if x is not None]
-    if st:
-        m, x = max(st, key=lambda t: t[1])
-        cci = (pci.get(m) or {}).get("f1")
-        c.control(f"no history: the best static model on f1 ({m.upper()})", x,
-                  _above_chance(x, cci), _ci_text(x, cci))
+            c.control(f"{name} in place of LSTM f1", cv, rule(cv, cci),
+                      f"{_ci_text(cv, cci)}; {cv - x_best:+.3f} over {m_best.upper()} f1")
     ci = (pci.get("lstm") or {}).get("f1")
-    return c.done(v, _ci_text(v, ci), _above_chance(v, ci), ci=ci)
+    return c.done(v, f"{_ci_text(v, ci)}; {v - x_best:+.3f} over the best static model on f1 "
+                  f"({m_best.upper()} {x_best:.3f})", rule(v, ci), ci=ci)
 
 
 def _near_far(bins):
@@ -208,7 +213,7 @@ def c_close_harder(heads):
     gap, near, far = _near_far(avg)
     if gap is None:
         return c.missing()
-    for name in ("random", "time_since_start"):
+    for name in SAMPLE_CONTROLS:
         cb = (pb.get(name) or {}).get(CONTROL)
         if isinstance(cb, list) and len(cb) == 7:
             g2, n2, f2 = _near_far(cb)
@@ -232,7 +237,7 @@ def c_pooled(heads):
     vals = [v for v in vals if v is not None]
     if not vals:
         return c.missing()
-    for name in ("random", "time_since_start"):
+    for name in SAMPLE_CONTROLS:
         cv = _num((pa.get(name) or {}).get(CONTROL))
         if cv is not None:
             c.control(name, cv, cv > paper.HEADLINE_AUROC_MIN, _f(cv))
@@ -279,21 +284,32 @@ def c_velocity(heads):
     c = _Claim("13", "The LSTM does not benefit from explicit velocity (f6 vs f5)", nb,
                "the LSTM does not benefit from the explicit velocity: it infers it from the "
                "positions (sec. 4.1.1)",
-               "paired bootstrap of LSTM f6 - f5 mean per-bin AUROC: the 95% interval reaches "
-               "0 or below (no significant gain)", kind="no difference")
+               f"equivalence of LSTM f6 and f5 (mean per-bin AUROC) within +/-{EQUIVALENCE_MARGIN}"
+               ": two one-sided paired-bootstrap tests at 5% (the 90% interval of f6 - f5 inside "
+               "the margin); the 95% interval is shown beside it", tolerance=EQUIVALENCE_MARGIN,
+               kind="no difference")
     vt = _get(heads, nb, "velocity_test") or {}
-    lt = vt.get("lstm") or {}
-    d, lo = _num(lt.get("difference")), _num(lt.get("low"))
-    if d is None or lo is None:
-        return c.missing()
-    mt = vt.get("mlp") or {}
-    md, mlo = _num(mt.get("difference")), _num(mt.get("low"))
-    if md is not None and mlo is not None:
-        c.control("positive control: MLP f6 - f5 (no history, velocity is new information)",
-                  md, mlo <= 0, f"{md:+.3f} (95% CI {mlo:+.3f} to {_f(_num(mt.get('high')))})")
-    return c.done(d, f"{d:+.3f} (95% CI {lo:+.3f} to {_f(_num(lt.get('high')))}, "
-                  f"p {_p(lt.get('p_value'), lt.get('n_boot'))})", lo <= 0, ci=[lo, lt.get("high")])
 
+    def reading(t):
+        eq = (t or {}).get("equivalence") or {}
+        d, lo, hi = _num((t or {}).get("difference")), _num(eq.get("low")), _num(eq.get("high"))
+        if d is None or lo is None or hi is None or _num(eq.get("margin")) is None:
+            return None
+        m = float(eq["margin"])
+        text = (f"{d:+.3f} ({eq.get('level', 0.9):.0%} CI {lo:+.3f} to {hi:+.3f}, TOST p "
+                f"{_p(eq.get('p'), t.get('n_boot'))}; 95% CI {_f(_num(t.get('low')))} to "
+                f"{_f(_num(t.get('high')))})")
+        return d, -m < lo and hi < m, text
+
+    got = reading(vt.get("lstm"))
+    if got is None:
+        return c.missing("needs the paired bootstrap with its equivalence test")
+    mc = reading(vt.get("mlp"))
+    if mc is not None:
+        c.control("positive control: MLP f6 - f5 (no history, velocity is new information)",
+                  mc[0], mc[1], mc[2])
+    lt = vt["lstm"]
+    return c.done(got[0], got[2], got[1], ci=[lt.get("low"), lt.get("high")])
 
 
 def c_lstm_far(heads):
@@ -313,7 +329,7 @@ def c_lstm_far(heads):
     if v is None or None in others.values():
         return c.missing()
     best = max(others.values())
-    for name in ("random", "time_since_start"):
+    for name in SAMPLE_CONTROLS:
         cv = far((pb.get(name) or {}).get(CONTROL))
         if cv is not None:
             c.control(f"{name} in place of LSTM f5", cv, cv >= best, _f(cv))

@@ -2,8 +2,19 @@
 from __future__ import annotations
 
 from .. import paper
-from .base import (ABOUT_TOL, CHANCE_TOL, KNEE_REL_TOL, MARGIN, OPERATING_RECALL, SSL_KNEE_SHARE,
+from .base import (ABOUT_TOL, CHANCE_TOL, DISTANCE_ONLY_CONTROLS, KNEE_REL_TOL, MARGIN,
+                   OPERATING_RECALL, SAMPLE_CONTROLS, SEQUENCE_CONTROLS, SSL_KNEE_MAX_RESIDUAL,
+                   SSL_KNEE_MAX_SLOPE_RATIO,
                    SSL_MIN_GAIN, _Claim, _above_chance, _ci_text, _f, _get, _num)
+
+
+def _sequence_controls(blocks: dict | None, *, with_lstm_f1: bool = True):
+    """(name, block) of the sequence-level controls present in ``blocks`` (a headline dict of
+    sequence blocks by name): the LSTM on distance alone (``lstm_f1``, in the robot blocks)
+    unless ``with_lstm_f1`` is False, then SEQUENCE_CONTROLS in their order."""
+    blocks = blocks or {}
+    names = (("lstm_f1",) if with_lstm_f1 else ()) + SEQUENCE_CONTROLS
+    return [(n, blocks[n]) for n in names if isinstance(blocks.get(n), dict)]
 
 # sequence level: 04
 # ------------------------------------------------------------------------------------------
@@ -18,12 +29,11 @@ def c_sequence_auroc(heads):
     v = _num(_get(heads, nb, "sequence_auroc"))
     if v is None:
         return c.missing()
-    for name in ("random", "time_since_start"):
-        x = _get(heads, nb, "controls", name) or {}
+    for name, x in _sequence_controls(_get(heads, nb, "controls")):
         cv = _num(x.get("sequence_auroc"))
         if cv is not None:
             c.control(name, cv, _above_chance(cv, x.get("sequence_auroc_ci")),
-                      _ci_text(cv, x.get("sequence_auroc_ci")))
+                      _ci_text(cv, x.get("sequence_auroc_ci")), degenerate=x.get("degenerate"))
     ci = _get(heads, nb, "sequence_auroc_ci")
     return c.done(v, _ci_text(v, ci), _above_chance(v, ci), ci=ci)
 
@@ -49,11 +59,11 @@ def c_advance_decreases(heads):
     got = _rho(_get(heads, nb, "thresholds"), _get(heads, nb, "mean_advance_s"))
     if got is None:
         return c.missing()
-    for name in ("random", "time_since_start"):
-        x = _get(heads, nb, "controls", name) or {}
+    for name, x in _sequence_controls(_get(heads, nb, "controls")):
         g2 = _rho(x.get("thresholds"), x.get("mean_advance_s"))
         if g2 is not None:
-            c.control(name, g2[0], g2[0] < 0, f"rho = {g2[0]:+.2f}")
+            c.control(name, g2[0], g2[0] < 0, f"rho = {g2[0]:+.2f}",
+                      degenerate=x.get("degenerate"))
     rho, pairs = got
     return c.done(rho, f"rho = {rho:+.2f}; advance {pairs[0][1]:.1f} s at threshold "
                   f"{pairs[0][0]:.2f} -> {pairs[-1][1]:.1f} s at {pairs[-1][0]:.2f}", rho < 0)
@@ -88,7 +98,7 @@ def c_ssl(heads):
     got = _ssl_rule(_get(heads, nb, "days"), _get(heads, nb, "median_by_day"))
     if got is None:
         return c.missing(f"needs more than {steep} days")
-    for name in ("random", "time_since_start"):
+    for name in SAMPLE_CONTROLS:
         x = _get(heads, nb, "controls", name) or {}
         g2 = _ssl_rule(_get(heads, nb, "days"), x.get("median_by_day"))
         if g2 is not None:
@@ -99,19 +109,56 @@ def c_ssl(heads):
                   f"{last} {m[last]:.3f}; gain/day {early:+.3f} then {late:+.3f}", ok)
 
 
-def _knee(days, med, ntrain):
-    if not all(isinstance(v, list) for v in (days, med, ntrain)) or len(med) < 3:
+def hinge_knee(days, med, ntrain) -> dict | None:
+    """The knee of an SSL curve: the best continuous two-segment (hinge) least-squares fit of
+    the median AUROC against the training sequences over days 1..last, its breakpoint at one
+    of the interior days. Returns ``day, n_train`` (the breakpoint), ``slope_before,
+    slope_after`` (AUROC per 1000 sequences), ``residual_share`` (the hinge's squared error over
+    a straight line's), ``gain`` (last day - day 1) -- or None with fewer than 4 days after
+    day 0 or a missing number."""
+    import numpy as np
+
+    if not all(isinstance(v, list) for v in (days, med, ntrain)) or \
+            not len(days) == len(med) == len(ntrain):
         return None
-    m = [_num(v) for v in med]
-    if None in m[1:]:
+    pts = [(int(d), _num(n), _num(m)) for d, n, m in zip(days, ntrain, med) if int(d) >= 1]
+    if len(pts) < 4 or any(n is None or m is None for _, n, m in pts):
         return None
-    gain = m[-1] - m[1]
-    if gain < SSL_MIN_GAIN:
+    d = np.array([p[0] for p in pts])
+    x = np.array([p[1] for p in pts]) / 1000.0
+    y = np.array([p[2] for p in pts])
+    line = np.polyfit(x, y, 1)
+    sse_line = float(((np.polyval(line, x) - y) ** 2).sum())
+    best = None
+    for b in range(1, len(x) - 1):
+        X = np.column_stack([np.ones_like(x), np.minimum(x, x[b]), np.maximum(x - x[b], 0.0)])
+        coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+        sse = float(((X @ coef - y) ** 2).sum())
+        if best is None or sse < best[0]:
+            best = (sse, b, coef)
+    sse, b, coef = best
+    return {"day": int(d[b]), "n_train": float(x[b] * 1000.0), "slope_before": float(coef[1]),
+            "slope_after": float(coef[2]), "gain": float(y[-1] - y[0]),
+            "residual_share": sse / sse_line if sse_line > 0 else 0.0}
+
+
+def knee_rule(k: dict | None, p: float = paper.SSL_STEEP_SEQUENCES):
+    """The 8b rule on :func:`hinge_knee`: the curve gains at least SSL_MIN_GAIN, rises before
+    the knee, the slope after it is at most SSL_KNEE_MAX_SLOPE_RATIO of the slope before, the
+    hinge leaves at most SSL_KNEE_MAX_RESIDUAL of a line's squared error (a bend, not a smooth
+    curve), and the knee lies within KNEE_REL_TOL of ``p`` sequences. None without a curve."""
+    if k is None:
         return None
-    for k in range(1, len(m)):
-        if m[k] >= m[1] + SSL_KNEE_SHARE * gain:
-            return int(days[k]), _num(ntrain[k])
-    return None
+    return (k["gain"] >= SSL_MIN_GAIN and k["slope_before"] > 0
+            and k["slope_after"] <= SSL_KNEE_MAX_SLOPE_RATIO * k["slope_before"]
+            and k["residual_share"] <= SSL_KNEE_MAX_RESIDUAL
+            and abs(k["n_train"] - p) <= KNEE_REL_TOL * p)
+
+
+def _knee_text(k: dict) -> str:
+    return (f"hinge at day {k['day']} ({k['n_train']:.0f} training sequences); slope "
+            f"{k['slope_before']:+.3f} then {k['slope_after']:+.3f} per 1000 sequences; the hinge "
+            f"leaves {k['residual_share']:.1%} of a line's squared error; gain {k['gain']:+.3f}")
 
 
 def c_ssl_knee(heads):
@@ -120,27 +167,26 @@ def c_ssl_knee(heads):
     c = _Claim("8b", "The self-supervised curve bends at about 1500 training sequences", nb,
                f"steep increase in the first {paper.SSL_STEEP_DAYS} days (about {p} "
                "sequences) (Fig. 5)",
-               f"training sequences at the first day whose median reaches "
-               f"{SSL_KNEE_SHARE:.0%} of the total gain, within {KNEE_REL_TOL:.0%} of {p} "
-               f"(a curve gaining less than {SSL_MIN_GAIN} has no knee)",
+               f"the best two-segment fit of the median AUROC against the training sequences "
+               f"(days 1..last) bends within {KNEE_REL_TOL:.0%} of {p} sequences: gain >= "
+               f"{SSL_MIN_GAIN}, slope after <= {SSL_KNEE_MAX_SLOPE_RATIO:.2g} x slope before, "
+               f"and the hinge leaves <= {SSL_KNEE_MAX_RESIDUAL:.0%} of a straight line's "
+               "squared error (a smooth curve such as log(k) has no knee)",
                tolerance=KNEE_REL_TOL * p, paper_value=p, kind="about")
     days, med = _get(heads, nb, "days"), _get(heads, nb, "median_by_day")
     nt = _get(heads, nb, "n_train_sequences")
     if not isinstance(med, list):
         return c.missing()
-    for name in ("random", "time_since_start"):
+    for name in SAMPLE_CONTROLS:
         x = _get(heads, nb, "controls", name) or {}
         if isinstance(x.get("median_by_day"), list):
-            k2 = _knee(days, x["median_by_day"], nt)
-            c.control(name, None if k2 is None else k2[1],
-                      k2 is not None and abs(k2[1] - p) <= KNEE_REL_TOL * p,
-                      "no knee" if k2 is None else f"day {k2[0]}, {k2[1]:.0f} sequences")
-    k = _knee(days, med, nt)
+            k2 = hinge_knee(days, x["median_by_day"], nt)
+            c.control(name, None if k2 is None else k2["n_train"], bool(knee_rule(k2, p)),
+                      "no curve" if k2 is None else _knee_text(k2))
+    k = hinge_knee(days, med, nt)
     if k is None:
-        return c.done(None, "no knee (the curve gains less than "
-                      f"{SSL_MIN_GAIN})", False)
-    return c.done(k[1], f"day {k[0]}: {k[1]:.0f} training sequences",
-                  abs(k[1] - p) <= KNEE_REL_TOL * p)
+        return c.missing("needs at least 4 days after day 0")
+    return c.done(k["n_train"], _knee_text(k), knee_rule(k, p))
 
 
 # ------------------------------------------------------------------------------------------
@@ -192,10 +238,10 @@ def c_transfer_auroc(heads):
     v = _num(_get(heads, nb, "transfer_auroc"))
     if v is None:
         return c.missing()
-    for name, x in (_get(heads, nb, "transfer_controls") or {}).items():
+    for name, x in _sequence_controls(_get(heads, nb, "transfer_controls")):
         cv = _num(x.get("auroc"))
         if cv is not None:
-            c.control(name, cv, _about(cv, p), _f(cv))
+            c.control(name, cv, _about(cv, p), _f(cv), degenerate=x.get("degenerate"))
     ci = _get(heads, nb, "transfer_auroc_ci")
     return c.done(v, _ci_text(v, ci), _about(v, p), ci=ci)
 
@@ -218,13 +264,19 @@ def c_transfer_recall(heads):
     got = _recall_precision_rule(_get(heads, nb, "transfer_at_threshold"))
     if got is None:
         return c.missing()
-    for name, x in (_get(heads, nb, "transfer_controls") or {}).items():
+    for name, x in _sequence_controls(_get(heads, nb, "transfer_controls")):
         g2 = _recall_precision_rule(x.get("at_threshold"))
         if g2 is not None:
-            c.control(name, g2[2], g2[0], f"recall {g2[1]:.3f}, precision {_f(g2[2])}")
+            c.control(name, g2[2], g2[0], f"recall {g2[1]:.3f}, precision {_f(g2[2])}",
+                      degenerate=x.get("degenerate"))
     ok, rec, pr = got
+    r1 = _get(heads, nb, "transfer_sequence", "lstm_f5", "recall1") or {}
+    beside = "" if _num(r1.get("threshold")) is None else (
+        f"; not deciding: at {_num(r1['threshold']):.3f}, the highest threshold with recall 1 "
+        f"(the paper's recall; the 0.86 depends on the calibration), precision "
+        f"{_f(_num(r1.get('precision')))}, advance {_f(_num(r1.get('advance_time_s')), 2)} s")
     return c.done(pr, f"recall {rec:.3f}, precision {_f(pr)} at {th}" + (
-        "" if pr is not None else " (no sequence crosses the threshold)"), ok)
+        "" if pr is not None else " (no sequence crosses the threshold)") + beside, ok)
 
 
 def c_transfer_advance(heads):
@@ -237,9 +289,10 @@ def c_transfer_advance(heads):
     adv = _num((_get(heads, nb, "transfer_at_threshold") or {}).get("advance_time_s"))
     if adv is None:
         return c.missing()
-    for name, x in (_get(heads, nb, "transfer_controls") or {}).items():
+    for name, x in _sequence_controls(_get(heads, nb, "transfer_controls")):
         a2 = _num((x.get("at_threshold") or {}).get("advance_time_s"))
-        c.control(name, a2, None if a2 is None else a2 > p, f"{_f(a2, 2)} s")
+        c.control(name, a2, None if a2 is None else a2 > p, f"{_f(a2, 2)} s",
+                  degenerate=x.get("degenerate"))
     at = _get(heads, nb, "transfer_at_threshold") or {}
     return c.done(adv, f"{adv:.2f} s; {_f(_num(at.get('advance_before_entry_s')), 2)} s before "
                   f"entering 1 m ({_f(_num(at.get('share_before_entry')), 2)} of true positives "
@@ -257,25 +310,34 @@ def _c_distance_not_enough(heads, cid, where, key):
     nb = "06-robot-scenarios"
     c = _Claim(cid, f"{where}: distance-only features are not sufficient (sequence level)", nb,
                "the use of only distance-based features would not be sufficient (sec. 4.2)",
-               f"sequence AUROC of LSTM f5 above the best distance-only score (LSTM f1, the "
-               f"closest approach so far) by at least {MARGIN}", tolerance=MARGIN,
-               kind="needs more than distance")
+               f"sequence AUROC of LSTM f5 above the best distance-only score (LSTM f1, and the "
+               f"rules {', '.join(DISTANCE_ONLY_CONTROLS)}) by at least {MARGIN}",
+               tolerance=MARGIN, kind="needs more than distance")
     block = _get(heads, nb, key) or {}
     f5 = _num((block.get("lstm_f5") or block.get("model") or {}).get("auroc"))
-    dist = [_num((block.get(n) or {}).get("auroc")) for n in ("lstm_f1", "closest_approach")]
-    got = _distance_rule(f5, dist)
+    names = ("lstm_f1", *DISTANCE_ONLY_CONTROLS)
+    dist = {n: _num((block.get(n) or {}).get("auroc")) for n in names}
+    refused = {n: (block.get(n) or {}).get("degenerate") for n in DISTANCE_ONLY_CONTROLS}
+    for n, why in refused.items():
+        if why:
+            c.control(f"{n} (a distance-only score)", dist[n], None, degenerate=why)
+    usable = [v for n, v in dist.items() if not refused.get(n)]
+    got = _distance_rule(f5, usable)
     if got is None:
         return c.missing()
-    for name in ("random", "time_since_start"):
-        cv = _num((block.get(name) or {}).get("auroc"))
-        g2 = _distance_rule(cv, dist)
+    for name in ("random", "elapsed"):
+        x = block.get(name) or {}
+        cv = _num(x.get("auroc"))
+        g2 = _distance_rule(cv, usable)
         if g2 is not None:
-            c.control(f"{name} in place of LSTM f5", cv, g2[0], f"{_f(cv)} ({g2[1]:+.3f})")
+            c.control(f"{name} in place of LSTM f5", cv, g2[0], f"{_f(cv)} ({g2[1]:+.3f})",
+                      degenerate=x.get("degenerate"))
     adv = {n: _num(((block.get(n) or {}).get("operating") or {}).get("advance_time_s"))
            for n in ("lstm_f5", "lstm_f1")}
-    return c.done(got[1], f"LSTM f5 {f5:.3f}; LSTM f1 {_f(dist[0])}; closest approach "
-                  f"{_f(dist[1])}; advance at the operating threshold: f5 {_f(adv['lstm_f5'], 2)}"
-                  f" s, f1 {_f(adv['lstm_f1'], 2)} s", got[0])
+    return c.done(got[1], f"LSTM f5 {f5:.3f}; " + "; ".join(
+        f"{n.replace('_', ' ')} {_f(v)}" for n, v in dist.items()) +
+        f"; advance at the operating threshold: f5 {_f(adv['lstm_f5'], 2)} s, f1 "
+        f"{_f(adv['lstm_f1'], 2)} s", got[0])
 
 
 def c_waiter_distance(heads):
@@ -300,16 +362,36 @@ def c_advance_everywhere(heads):
     adv = {k: _num((v or {}).get("advance_time_s")) for k, v in srcs.items()}
     if any(v is None for v in adv.values()):
         return c.missing("needs the coffee, waiter and info sequence-level results")
-    ctl = {"coffee": _get(heads, "04-sequence-level", "controls", "random", "operating"),
-           "waiter": _get(heads, "06-robot-scenarios", "waiter_sequence", "random", "operating"),
-           "info": _get(heads, "06-robot-scenarios", "transfer_controls", "random", "operating")}
-    cadv = {k: _num((v or {}).get("advance_time_s")) for k, v in ctl.items()}
-    if all(v is not None for v in cadv.values()):
-        c.control("random", min(cadv.values()),
-                  all(v > paper.HEADLINE_MIN_ADVANCE_S for v in cadv.values()),
-                  ", ".join(f"{k} {v:.2f} s" for k, v in cadv.items()))
+    where = {"coffee": ("04-sequence-level", "controls"),
+             "waiter": ("06-robot-scenarios", "waiter_sequence"),
+             "info": ("06-robot-scenarios", "transfer_controls")}
+    for name in SEQUENCE_CONTROLS:
+        blocks = {k: _get(heads, nb_, key, name) or {} for k, (nb_, key) in where.items()}
+        cadv = {k: _num((b.get("operating") or {}).get("advance_time_s"))
+                for k, b in blocks.items()}
+        if all(v is not None for v in cadv.values()):
+            why = "; ".join(f"{k}: {b['degenerate']}" for k, b in blocks.items()
+                            if b.get("degenerate"))
+            c.control(name, min(cadv.values()),
+                      all(v > paper.HEADLINE_MIN_ADVANCE_S for v in cadv.values()),
+                      ", ".join(f"{k} {v:.2f} s" for k, v in cadv.items()),
+                      degenerate=why or None)
     ent = {k: _num((v or {}).get("advance_before_entry_s")) for k, v in srcs.items()}
-    return c.done(min(adv.values()), "; ".join(
-        f"{k} {adv[k]:.2f} s ({_f(ent[k], 2)} s before entering 1 m)" for k in adv),
-        all(v > paper.HEADLINE_MIN_ADVANCE_S for v in adv.values()))
+    # the most a scenario allows: the mean advance at the lowest threshold (every sequence
+    # decided at its first sample); where it is <= 3 s no model can reach 3 s there
+    curves = {"coffee": _get(heads, "04-sequence-level"),
+              "waiter": _get(heads, "06-robot-scenarios", "waiter_sequence", "lstm_f5"),
+              "info": _get(heads, "06-robot-scenarios", "transfer_sequence", "lstm_f5")}
+    reach = {k: _num(((v or {}).get("mean_advance_s") or [None])[0]) for k, v in curves.items()}
+
+    def part(k):
+        r = reach[k]
+        cap = "" if r is None else (f", at most {r:.2f} s at threshold 0" + (
+            f": this scenario cannot reach {paper.HEADLINE_MIN_ADVANCE_S:g} s at all (its "
+            "sequences begin too close to the interaction)"
+            if r <= paper.HEADLINE_MIN_ADVANCE_S else ""))
+        return f"{k} {adv[k]:.2f} s ({_f(ent[k], 2)} s before entering 1 m{cap})"
+
+    return c.done(min(adv.values()), "; ".join(part(k) for k in adv),
+                  all(v > paper.HEADLINE_MIN_ADVANCE_S for v in adv.values()))
 

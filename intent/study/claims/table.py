@@ -114,10 +114,14 @@ EXPLANATIONS: dict[str, str] = {
          "gradient, or its bins were balanced for it.",
     "2": "Per bin, the linear model (LC) cannot turn position and orientation into a better score "
          "at every distance (its f4-f6 fall below f1/f3 in some bins, mostly the closest ones); "
-         "the bin-mean version of the claim (2b) can still hold.",
-    "3": "The static models on f1 also beat chance within the bins (see claim 1), so the LSTM's "
-         "win on f1 is not evidence that it uses the history; time since the sequence began also "
-         "beats chance within the bins.",
+         "every cell must be ahead by the margin (0.05) that every 'better than' claim uses.",
+    "2b": "Every cell must be ahead by the margin (0.05) that every 'better than' claim uses: "
+          "the linear model (LC) gains little from position and orientation over distance "
+          "alone, so its weakest cell falls short of it.",
+    "3": "The rule compares the LSTM on f1 with the best static model on f1, so only its "
+         "history can make the difference; a control that beats the static models by as much "
+         "(time since the sequence began, or the time spent within 1 m so far, which knows the "
+         "stay) makes it not informative.",
     "4": "Time since the sequence began alone also scores higher far away than close by, so the "
          "near/far gap is partly a matter of who is where when, not of the features.",
     "5": "The simulated world is harder at the sample level than the paper's recordings, or "
@@ -128,29 +132,36 @@ EXPLANATIONS: dict[str, str] = {
           "listed below.",
     "6": "The sequence score is the maximum over a sequence; when interacting and passing "
          "sequences differ in length, random scores reach a sequence AUROC above 0.5 too, so "
-         "'well above 0.5' says nothing by itself; compare with the random control's value.",
+         "'well above 0.5' says nothing by itself; and on the paper's coffee protocol the "
+         "interaction is the end of a 5 s stay within 1 m, so the closest approach and the time "
+         "spent within 1 m so far rank the sequences almost perfectly without learning anything.",
     "7": "A later first crossing for a higher threshold makes the mean advance fall for any "
          "score, random scores included: the claim is close to a tautology.",
     "8": "Depends on the day-to-day learning curve of the LSTM; see report 05 for the medians "
          "and the controls' flat curves.",
-    "8b": "The knee is read from the median curve (first day reaching 75% of the total gain); a "
-          "flat or late curve has no knee near 1500 sequences.",
+    "8b": "The knee is the breakpoint of the best two-segment fit of the median curve; a curve "
+          "that rises smoothly with diminishing returns (as log(k) does) is not bent anywhere in "
+          "particular: the two segments leave more than 5% of a straight line's squared error, "
+          "and such a curve has no knee at 1500 sequences or elsewhere.",
     "9": "Where an LSTM on distance alone reaches the paper's waiter days too, the simulated "
          "waiter scenario is solvable from distance; the paper says it is not. Where the day "
          "values differ, the waiter simulator's difficulty is the cause to look at first "
          "(WaiterWorld: difficult passers, take distance).",
-    "10": "If distance alone (LSTM f1, closest approach) transfers as well, the simulated info "
-          "robot is separable by how close people come; the paper's claim that orientation and "
-          "gaze carry the transfer cannot be tested on such data.",
+    "10": "If distance alone (LSTM f1, closest approach, the time spent within 1 m or standing "
+          "still there so far) ranks the info sequences as well, the simulated info robot is "
+          "separable by how close people come and whether they stop there; the paper's claim "
+          "that orientation and gaze carry the transfer cannot be tested on such data.",
     "11": "Precision at the paper's threshold depends on the calibration of the waiter model on "
           "the info data: the same threshold does not mean the same probability in two "
           "scenarios (see the reliability diagrams of reports 04 and 06).",
     "12": "Random scores cross any threshold early in long sequences, so their mean advance over "
           "true positives is large too: advance alone, without precision, is not evidence; see "
           "the advance before entering 1 m.",
-    "13": "Here the LSTM gains from f6's velocity; candidate causes: the 10 Hz resampling and the "
-          "causal low-pass velocity (the network would have to learn the same filter from "
-          "positions), and a training budget that may leave it short of inferring velocity.",
+    "13": "'Does not benefit' is tested as an equivalence within +/-0.02 AUROC; here the LSTM's "
+          "f6 - f5 interval lies above the margin, a gain from the velocity; candidate causes: "
+          "the 10 Hz resampling and the causal low-pass velocity (the network would have to learn "
+          "the same filter from positions), and a training budget that may leave it short of "
+          "inferring velocity.",
     "14": "Another model scores higher than the LSTM in the far bins in this simulator (see the "
           "measured values); the paper's ranking there is not reproduced.",
     "15": "Coffee self-labels: people who linger near the machine without using it (minglers, "
@@ -158,7 +169,9 @@ EXPLANATIONS: dict[str, str] = {
           "(simulator: CoffeeWorld.mingle_d, chat_min_d, companion_d, TrackerNoise switches).",
     "16a": "The waiter simulator's passers and takers differ in how close they come: distance "
            "alone separates them (WaiterWorld.take_d, the difficult passers' distance).",
-    "16b": "As 16a, for the info robot's corridor (InfoWorld).",
+    "16b": "As 16a, for the info robot's corridor (InfoWorld): the simulated touchers stop in "
+           "front of the robot before they touch it and the passers do not, so the time standing "
+           "still within 1 m so far, a distance-only rule, ranks them as well as the model.",
     "17": "With the distance heuristic the interaction is the end of a 5 s stay within 1 m, so "
           "coffee advances include that stay; in the robot scenarios the operating threshold "
           "(recall >= 0.95) is reached late when positives are few. Random scores cross early "

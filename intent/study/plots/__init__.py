@@ -4,7 +4,7 @@ that the evaluation functions do not already provide), by topic:
 ``figures``        style, numbered figures with captions and alt text, colours
 ``data``           00-data and 01-labeling: the data, the self-labels against the truth
 ``ablation``       02 and 03: the feature ablation, the distance bins, the training curves
-``sequence``       04 (and 06's transfer): thresholded sequence metrics, calibration
+``sequence``       04 (and 06's transfer): thresholded sequence metrics, the lead-time curve, calibration
 ``ssl``            05 and 06: the self-supervised days, the waiter days
 ``paper_vs_ours``  the landing page's figure: every number of the paper beside this run's
 ``scenes``         07: the replayed scenes (floor plans, who is attended), the SSL loop's spread
@@ -24,7 +24,7 @@ from .ablation import (MODEL_ORDER, ENGAGEMENT_SET, positive_rate, auroc_table, 
                        controls_table, per_bin_grid, per_bin_counts, per_bin_auroc_table,
                        best_vs_paper_choice, training_curves, stopping_table)
 from .sequence import (paper_transfer_point, sequence_level, operating_points,
-                       cross_fitted_calibration, reliability)
+                       cross_fitted_calibration, reliability, lead_time)
 from .ssl import (ssl_boxplots, ssl_table, ssl_day_counts, ssl_controls_table, velocity_table,
                   waiter_curve, waiter_table)
 from .paper_vs_ours import (paper_vs_ours_figure, side_by_side)
@@ -39,6 +39,6 @@ __all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label"
            "controls_table", "per_bin_grid", "per_bin_counts", "per_bin_auroc_table",
            "best_vs_paper_choice", "training_curves", "stopping_table", "paper_transfer_point",
            "sequence_level", "operating_points", "cross_fitted_calibration", "reliability",
-           "ssl_boxplots", "ssl_table", "ssl_day_counts", "ssl_controls_table", "velocity_table",
+           "lead_time", "ssl_boxplots", "ssl_table", "ssl_day_counts", "ssl_controls_table", "velocity_table",
            "waiter_curve", "waiter_table", "paper_vs_ours_figure", "side_by_side",
            "plot_filmstrip", "plot_timeline", "plot_ssl_spread"]

@@ -14,7 +14,8 @@ from .figures import C_CHANCE, C_NEG, C_PAPER, C_POS, OKABE_ITO, _plt
 # ------------------------------------------------------------------------------------------
 #: line styles of the controls on the sequence ROC
 _CONTROL_STYLE = {"random": ("#777777", ":"), "time_since_start": ("#ccbb44", "-."),
-                  "closest_approach": ("#66ccee", "--")}
+                  "elapsed": ("#ccbb44", "-."), "closest_approach": ("#66ccee", "--"),
+                  "dwell_so_far": ("#ee6677", "--"), "still_near": ("#aa3377", (0, (3, 1, 1, 1)))}
 
 
 def paper_transfer_point() -> dict:
@@ -187,3 +188,53 @@ def reliability(preds: dict, *, n_bins: int = 10, title: str = ""):
     return fig
 
 
+
+
+def lead_time(records: list[dict], *, title: str = "", scenario: str | None = None):
+    """The lead-time curve (:func:`intent.evaluate.lead_time_curve`): sequence AUROC (left)
+    and recall at each configuration's operating threshold (right) when the decision must come
+    at least h s before the person's arrival within 1 m, one line per configuration; hollow
+    markers: fewer than 10 positives (no verdict). Presence controls (zero before arrival by
+    construction) are left out and named in the legend title. ``scenario`` keeps the records
+    of one scenario (06)."""
+    plt = _plt()
+    recs = [r for r in records if scenario is None or r.get("scenario") == scenario]
+    shown = [r for r in recs if not r.get("zero_by_construction")]
+    zero = sorted({r["config"] for r in recs if r.get("zero_by_construction")})
+    configs = list(dict.fromkeys(r["config"] for r in shown))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for i, name in enumerate(configs):
+        rs = sorted((r for r in shown if r["config"] == name), key=lambda r: r["lead_s"])
+        col, ls = _CONTROL_STYLE.get(name, (OKABE_ITO[i % len(OKABE_ITO)], "-"))
+        lw = 1.3 if name in _CONTROL_STYLE else 2.2
+        for ax, key in zip(axes, ("auroc", "recall")):
+            xs = [r["lead_s"] for r in rs if r[key] is not None]
+            ys = [r[key] for r in rs if r[key] is not None]
+            ax.plot(xs, ys, color=col, ls=ls, lw=lw,
+                    label=f"{name.replace('_', ' ')}" if key == "auroc" else None)
+            for r in rs:
+                if r[key] is not None:
+                    ax.plot([r["lead_s"]], [r[key]], "o", ms=5, color=col,
+                            mfc=col if r["enough"] else "white")
+    leads = sorted({r["lead_s"] for r in recs})
+    for ax, lab in zip(axes, ("sequence AUROC before arrival - h", "recall at the operating "
+                                                                    "threshold")):
+        ax.set_xlabel("h: the decision at least h s before arrival within 1 m")
+        ax.set_ylabel(lab)
+        ax.set_xticks(leads)
+        ax.set_ylim(-0.02, 1.02)
+    axes[0].axhline(0.5, color=C_CHANCE, ls=":", lw=1)
+    counts = {r["lead_s"]: r["n_positive"] for r in recs if r["config"] == configs[0]} \
+        if configs else {}
+    axes[1].set_title("positives per h: " + ", ".join(f"{h:g} s: {n}"
+                                                     for h, n in sorted(counts.items())),
+                      fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(4, max(1, len(labels))), fontsize=7,
+               title=("not drawn, zero before arrival by construction: "
+                      + ", ".join(z.replace("_", " ") for z in zero)) if zero else None,
+               title_fontsize=7, frameon=False)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout(rect=(0, 0.07 + 0.035 * ((len(labels) + 3) // 4), 1, 1))
+    return fig

@@ -92,6 +92,12 @@ def velocity_table(tests: dict) -> pd.DataFrame:
             "difference": round(t["difference"], 3),
             "95% CI": f"[{t['low']:+.3f}, {t['high']:+.3f}]",
             "bootstrap p": format_p(t["p_value"], t["n_boot"]), "replicates": t["n_boot"]}
+        eq = t.get("equivalence")
+        if eq:
+            rows[next(reversed(rows))].update({
+                f"{eq['level']:.0%} CI": f"[{eq['low']:+.3f}, {eq['high']:+.3f}]",
+                f"equivalent within +/-{eq['margin']:g} (TOST p)":
+                    f"{'yes' if eq['equivalent'] else 'no'} ({format_p(eq['p'], t['n_boot'])})"})
     return pd.DataFrame(rows).T if rows else pd.DataFrame({"note": ["f5 and f6 not both run"]})
 
 
