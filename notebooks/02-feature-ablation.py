@@ -75,6 +75,16 @@ plots.figure(plots.pooled_bars(table), "Pooled sample-level AUROC per model and 
 plots.controls_table(table)
 
 # %% [markdown]
+# ## Before the person arrives (beyond the paper)
+# The same models and controls scored only on the samples before the person first comes within
+# 1 m (both classes; arrival as in report 04): what a robot could know before someone stands at
+# the machine. The presence controls are zero there by construction and are left out.
+
+# %%
+view_table = study.anticipation_ablation(preds, data.labelled, n_boot=run.setting("n_boot", N_BOOT), seed=SEED)
+plots.auroc_table(view_table, "pooled_auroc")
+
+# %% [markdown]
 # ## Folds by person against the paper's folds by sequence
 # How much the grouping changes the numbers (the same seed and fold count; a change means the
 # models had learnt something about the persons themselves).
@@ -104,4 +114,4 @@ plots.figure(plots.training_curves(preds), "Validation (solid) and training (das
 plots.stopping_table(preds)
 
 # %%
-run.finish(study.headline_ablation(table))
+run.finish(study.headline_ablation(table, view_table))

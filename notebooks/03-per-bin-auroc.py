@@ -97,6 +97,21 @@ vt = study.velocity_tests(preds, n_boot=run.setting("n_boot_seq"), seed=SEED)
 plots.velocity_table(vt)
 
 # %% [markdown]
+# ## Before the person arrives (beyond the paper)
+# The same bins scored only on the samples before the person first comes within 1 m (both
+# classes; arrival as in report 04): the bins below 1 m are empty there, so the claims that live
+# in them have no reading before arrival. The presence controls are zero there by construction
+# and are left out; the velocity test is repeated on these samples.
+
+# %%
+view_table = study.anticipation_ablation(preds, data.labelled, n_boot=run.setting("n_boot", N_BOOT), seed=SEED)
+plots.figure(plots.per_bin_grid(view_table), "Before arrival within 1 m: AUROC within each distance bin and their mean, per model and feature set, with 95% intervals where computed (the bins below 1 m are empty).")
+
+# %%
+view_vt = study.velocity_tests(evaluate.anticipation_predictions(preds, data.labelled.sequences), n_boot=run.setting("n_boot_seq"), seed=SEED)
+plots.velocity_table(view_vt)
+
+# %% [markdown]
 # ## The best configuration against the paper's choice (beyond the paper)
 # A paired bootstrap over sequences: is the best model / feature set of this run really better
 # than the LSTM on f5 that the paper carries forward?
@@ -105,4 +120,4 @@ plots.velocity_table(vt)
 plots.best_vs_paper_choice(table, preds, n_boot=run.setting("n_boot_seq"), seed=SEED)
 
 # %%
-run.finish(study.headline_per_bin(table, vt))
+run.finish(study.headline_per_bin(table, vt, view_table, view_vt))

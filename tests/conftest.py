@@ -100,7 +100,21 @@ def claim_headlines() -> dict:
                                                            "advance_time_s": 0.5}),
              "still_near": seq(0.79, 0.8, curve=flat, at={"tpr": 0.5, "precision": 0.7,
                                                           "advance_time_s": 0.4})}
-    return {
+    def lead(config, auroc3, scenario=None, n3=30):
+        base = {"config": config, "recall": 0.7, "fpr": 0.2, "threshold": 0.5,
+                "n_negative": 200, "n_negative_left_out": 0, "zero_by_construction": False,
+                **({"scenario": scenario} if scenario else {})}
+        return [{**base, "lead_s": 0.0, "auroc": auroc3 + 0.05, "n_positive": 60,
+                 "n_positive_left_out": 0, "enough": True},
+                {**base, "lead_s": 3.0, "auroc": auroc3, "n_positive": n3,
+                 "n_positive_left_out": 60 - n3, "enough": n3 >= 10}]
+
+    def leads(scenario=None):
+        return [r for cfg, a in (("lstm_f5", 0.8), ("lstm_f1", 0.6), ("random", 0.5),
+                                 ("elapsed", 0.55), ("closest_approach", 0.65))
+                for r in lead(cfg, a, scenario)]
+
+    heads = {
         "01-labeling": {"label_quality": {
             "heuristic": {"precision": 0.9, "recall": 0.95, "n_positive": 400},
             "reach_1m": {"precision": 0.6, "recall": 0.99, "n_positive": 700},
@@ -149,8 +163,27 @@ def claim_headlines() -> dict:
                                       "share_before_entry": 0.7},
             "transfer_operating": seq(0.98, 4.0)["operating"],
             "transfer_controls": t_ctl,
-            "transfer_sequence": {"lstm_f5": seq(0.98, 4.0), **copy.deepcopy(t_ctl)}},
+            "transfer_sequence": {"lstm_f5": seq(0.98, 4.0), **copy.deepcopy(t_ctl)},
+            "lead_time": leads("waiter") + leads("transfer")},
     }
+    heads["04-sequence-level"].update(model_label="lstm_f5", lead_time=leads())
+    # the anticipation view: the same numbers (every claim holds there too), without the
+    # presence controls, which are zero before arrival by construction
+    presence = ("dwell_so_far", "still_near")
+    for nb in ("02-feature-ablation", "03-per-bin-auroc", "04-sequence-level",
+               "06-robot-scenarios"):
+        view = copy.deepcopy({k: v for k, v in heads[nb].items() if k != "lead_time"})
+
+        def drop(d):
+            if isinstance(d, dict):
+                for k in presence:
+                    d.pop(k, None)
+                for v in d.values():
+                    drop(v)
+        drop(view)
+        view["zero_by_construction"] = list(presence)
+        heads[nb]["anticipation_view"] = view
+    return heads
 
 
 def real_headlines(f1=0.55, f3=0.70, static_f1=0.50, static_f3=0.65, random=0.50, time=0.52):

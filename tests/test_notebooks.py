@@ -191,6 +191,17 @@ def test_claims_table_computed(quick_run):
             assert c["measured"] is not None, c
         if c["verdict"] != "not available":
             assert c["measured_text"] not in ("", "not measured"), c
+    # every claim is judged twice; the reading before arrival reads the notebooks' view blocks
+    assert table["schema_version"] >= 3 and set(table["verdicts_anticipation"]) >= {"none"}
+    for c in rows.values():
+        assert "anticipation" in c and (c["anticipation"] is not None or c["anticipation_why"])
+    view04 = heads["04-sequence-level"]["anticipation_view"]
+    assert rows["6"]["anticipation"]["measured"] == view04["sequence_auroc"]
+    assert rows["10"]["anticipation"]["measured"] == \
+        heads["06-robot-scenarios"]["anticipation_view"]["transfer_auroc"]
+    assert view04["zero_by_construction"] == ["dwell_so_far", "still_near"]
+    assert "dwell_so_far" not in view04["controls"] and "lstm_f1" in view04["controls"]
+    assert {"19a", "19b", "19c"} <= set(rows)
     # the claims read the very numbers the notebooks wrote
     assert rows["6"]["measured"] == heads["04-sequence-level"]["sequence_auroc"]
     assert rows["10"]["measured"] == heads["06-robot-scenarios"]["transfer_auroc"]

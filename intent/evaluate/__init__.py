@@ -58,10 +58,11 @@ _PUBLIC: dict[str, str] = {
                      "run_feature_ablation", "ablation_table", "best_configuration"),
                    "experiments"),
     **dict.fromkeys(("CONTROLS", "CONTROL_SET", "SAMPLE_CONTROLS", "SEQUENCE_CONTROLS",
-                     "DISTANCE_ONLY_CONTROLS", "CueScore", "sequence_score_degeneracy"),
+                     "DISTANCE_ONLY_CONTROLS", "PRESENCE_CONTROLS", "CueScore", "sequence_score_degeneracy"),
                     "controls"),
     **dict.fromkeys(("arrival_times", "anticipation_view", "view_reading", "lead_time_curve",
-                     "LEAD_TIMES_S"), "anticipation"),
+                     "LEAD_TIMES_S", "anticipation_predictions", "anticipation_metrics"),
+                    "anticipation"),
 }
 _MODULES = ("runner", "metrics", "bootstrap", "experiments", "operating", "controls",
             "anticipation")

@@ -100,6 +100,9 @@ SAMPLE_CONTROLS = ("random", "time_since_start", "dwell_so_far", "still_near")
 SEQUENCE_CONTROLS = ("random", "elapsed", "closest_approach", "dwell_so_far", "still_near")
 #: the distance-only scores of the "needs more than distance" claims, beside the model on f1
 DISTANCE_ONLY_CONTROLS = ("closest_approach", "dwell_so_far", "still_near")
+#: the controls that know only "already there": zero before arrival by construction, so on the
+#: anticipation view (intent.evaluate.anticipation) they are shown as such, not as failing
+PRESENCE_CONTROLS = ("dwell_so_far", "still_near")
 
 
 def sequence_score_degeneracy(pred: pd.DataFrame, score: str = "proba") -> str | None:
@@ -123,4 +126,4 @@ def sequence_score_degeneracy(pred: pd.DataFrame, score: str = "proba") -> str |
 
 
 __all__ = ["CueScore", "CONTROLS", "CONTROL_SET", "SAMPLE_CONTROLS", "SEQUENCE_CONTROLS",
-           "DISTANCE_ONLY_CONTROLS", "sequence_score_degeneracy"]
+           "DISTANCE_ONLY_CONTROLS", "PRESENCE_CONTROLS", "sequence_score_degeneracy"]

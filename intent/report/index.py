@@ -37,8 +37,10 @@ tr.fail td { background: #fde; }
 
 
 #: version of claims.json: 2 added this field and each claim's ``refused_controls`` (controls
-#: that cannot rank sequences, refused by name; the claim is then not available)
-CLAIMS_SCHEMA_VERSION = 2
+#: that cannot rank sequences, refused by name; the claim is then not available); 3 each
+#: claim's ``anticipation`` (the same fields on the view before arrival, or None and
+#: ``anticipation_why``) and ``verdicts_anticipation``
+CLAIMS_SCHEMA_VERSION = 3
 
 
 def read_headlines(out_dir: Path | str = REPORTS_DIR) -> dict[str, dict]:
@@ -83,19 +85,59 @@ def _claim_row(c: dict, heads: dict) -> str:
     if c.get("ci"):
         dtxt += (f"; CI {c['ci'][0]:.3f}-{c['ci'][1]:.3f}: paper "
                  + ("inside" if inside else "outside"))
-    ctl = "<br>".join(
-        f"{html.escape(x['name'])}: {html.escape(x.get('text') or _fmt(x.get('measured')))} "
-        f"&rarr; rule {'holds' if x['rule_holds'] else 'fails'}"
-        for x in c.get("controls", []) if x.get("rule_holds") is not None) or "none computed"
     v = c.get("verdict", "not available")
     why = f'<br><span class="meta">{html.escape(c["why"])}</span>' if c.get("why") else ""
     return (f'<tr><td>{html.escape(str(c["id"]))}</td><td>{html.escape(c["claim"])}</td>'
             f'<td>{html.escape(c["measured_text"])}</td>'
             f'<td>{html.escape(c["paper_text"])}</td><td class="meta">{html.escape(dtxt)}</td>'
-            f'<td class="meta">{ctl}</td><td class="{_VERDICT_CLASS.get(v, "na")}">'
-            f'{html.escape(v)}{why}</td><td class="meta">{html.escape(c["rule"])}</td>'
-            f'<td>{link}</td></tr>')
+            f'<td class="meta">{_controls_text(c)}</td><td class="{_VERDICT_CLASS.get(v, "na")}">'
+            f'{html.escape(v)}{why}</td>{_anticipation_cells(c)}'
+            f'<td class="meta">{html.escape(c["rule"])}</td><td>{link}</td></tr>')
 
+
+def _controls_text(c: dict) -> str:
+    return "<br>".join(
+        f"{html.escape(x['name'])}: {html.escape(x.get('text') or _fmt(x.get('measured')))} "
+        f"&rarr; rule {'holds' if x['rule_holds'] else 'fails'}"
+        for x in c.get("controls", []) if x.get("rule_holds") is not None) or "none computed"
+
+
+def _anticipation_cells(c: dict) -> str:
+    """The claim's reading on the anticipation view: measured and controls, then its verdict
+    (or why it has none)."""
+    a = c.get("anticipation")
+    if not a:
+        return (f'<td class="meta" colspan="2">no reading before arrival: '
+                f'{html.escape(c.get("anticipation_why") or "not computed")}</td>')
+    v = a.get("verdict", "not available")
+    zero = ", ".join(a.get("zero_by_construction") or [])
+    why = f'<br><span class="meta">{html.escape(a["why"])}</span>' if a.get("why") else ""
+    return (f'<td class="meta">{html.escape(a.get("measured_text") or "")}<br>controls: '
+            f'{_controls_text(a)}' + (f"<br>zero before arrival by construction: "
+                                      f"{html.escape(zero)}" if zero else "") +
+            f'</td><td class="{_VERDICT_CLASS.get(v, "na")}">{html.escape(v)}{why}</td>')
+
+
+
+def _claims_intro(claims: list[dict], counts: dict) -> str:
+    """The paragraph above the claims table: the verdicts on both views and how to read them."""
+    paper_counts = ", ".join(f"<b>{n}</b> {html.escape(v)}" for v, n in counts.items())
+    view_counts = ", ".join(
+        f'<b>{n}</b> {html.escape(v if v != "none" else "without such a reading")}'
+        for v, n in verdict_counts(claims, anticipation=True).items() if n)
+    return f"""<p id="verdict-counts">{len(claims)} claims: {paper_counts}; judged again on the
+samples before the person's arrival within 1 m (the anticipation view, report 04):
+{view_counts}.
+A claim <b>holds</b> only if its rule holds on this study's numbers <i>and fails on every
+control</i> (random scores, time since the sequence began, distance alone, the closest approach,
+the time spent within 1 m or standing still there so far: numbers that could have produced the
+result by accident, computed from the same samples and folds); when a control passes too, the
+claim is <b>not informative</b>. Before arrival the presence controls are zero by construction
+and are named, not counted. "About X" is two-sided. Every value
+is read from the headline JSON that the notebooks write in their last cell
+(<a href="claims.json">claims.json</a> holds this table); the paper's values come from
+<code>intent.study.paper</code>, the rules and tolerances from
+<code>intent.study.claims</code>.</p>"""
 
 def _disagreement_html(claims: list[dict], numbers: list[dict]) -> str:
     """The index section "Where this study disagrees with the paper": every claim that fails or
@@ -265,6 +307,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     (out_dir / "claims.json").write_text(json.dumps(_jsonable(
         {"schema_version": CLAIMS_SCHEMA_VERSION, "run_id": run["run_id"], "params": params,
          "complete": ok, "claims": claims, "verdicts": verdict_counts(claims),
+         "verdicts_anticipation": verdict_counts(claims, anticipation=True),
          "paper_numbers": numbers, "real_claims": rclaims}), indent=1))
     rows = _report_rows(heads, result)
     crow = [_claim_row(c, heads) for c in claims]
@@ -296,19 +339,11 @@ your checkout and lists the changed files; <code>git rev-parse --short HEAD</cod
 these reports are older than the code: run <code>make reproduce</code>.</p>
 {status}
 <h2>Claims of the paper, checked on this run</h2>
-<p id="verdict-counts">{len(claims)} claims: {', '.join(f'<b>{n}</b> {html.escape(v)}'
-                                                     for v, n in counts.items())}.
-A claim <b>holds</b> only if its rule holds on this study's numbers <i>and fails on every
-control</i> (random scores, time since the sequence began, distance alone: numbers that could
-have produced the result by accident, computed from the same samples and folds); when a
-control passes too, the claim is <b>not informative</b>. "About X" is two-sided. Every value
-is read from the headline JSON that the notebooks write in their last cell
-(<a href="claims.json">claims.json</a> holds this table); the paper's values come from
-<code>intent.study.paper</code>, the rules and tolerances from
-<code>intent.study.claims</code>.</p>
+{_claims_intro(claims, counts)}
 <table id="claims"><tr><th>#</th><th>claim of the paper</th><th>measured in this run</th>
 <th>paper</th><th>difference; paper in our 95% CI</th><th>controls (rule on each)</th>
-<th>verdict</th><th>rule</th><th>report</th></tr>
+<th>verdict</th><th>before arrival: measured, controls</th><th>verdict before arrival</th>
+<th>rule</th><th>report</th></tr>
 {''.join(crow)}
 </table>
 {paper_fig}

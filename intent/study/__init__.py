@@ -26,7 +26,8 @@ from .experiments import (operating_point, sequence_block, control_predictions, 
                           ssl_controls, label_quality, label_quality_table, length_cue,
                           NEAR_MACHINE_WORLD, CLOSE_SWITCH_RATE_HZ, label_noise_sensitivity,
                           robot_study, robot_controls_table, anticipation_study,
-                          anticipation_table, best_of, PRESENCE_CONTROLS)
+                          anticipation_table, best_of, PRESENCE_CONTROLS, anticipation_ablation,
+                          view_blocks)
 from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
                         headline_sequence, headline_sequence_level, headline_ssl, headline_robot)
 from ..config import protocol_sizes
@@ -40,4 +41,5 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "grouping_comparison", "velocity_tests", "ssl_controls", "label_quality",
            "label_quality_table", "length_cue", "NEAR_MACHINE_WORLD", "CLOSE_SWITCH_RATE_HZ",
            "label_noise_sensitivity", "robot_study", "robot_controls_table", "protocol_sizes",
-           "anticipation_study", "anticipation_table", "best_of", "PRESENCE_CONTROLS"]
+           "anticipation_study", "anticipation_table", "best_of", "PRESENCE_CONTROLS",
+           "anticipation_ablation", "view_blocks"]

@@ -64,9 +64,8 @@ def control_predictions(data, *, n_folds: int, seed: int, by: str = "auto") -> d
             for name, (m, fs) in ev.CONTROLS.items()}
 
 
-#: the controls that know only "already there": zero before arrival by construction, so on the
-#: anticipation view they are shown as such, not as failing controls
-PRESENCE_CONTROLS = ("dwell_so_far", "still_near")
+#: the controls that know only "already there" (zero before arrival by construction)
+PRESENCE_CONTROLS = ev.controls.PRESENCE_CONTROLS
 
 
 def anticipation_study(preds: dict, sequences: pd.DataFrame, thresholds: dict) -> dict:
@@ -91,6 +90,32 @@ def _sequence_level_configs(preds: dict) -> dict:
     """``preds`` without the controls refused at sequence level (those not in
     :data:`intent.evaluate.controls.SEQUENCE_CONTROLS`, e.g. the learnt-sign time)."""
     return {n: p for n, p in preds.items() if n not in ev.CONTROLS or n in ev.SEQUENCE_CONTROLS}
+
+
+def anticipation_ablation(preds: dict, data, *, n_boot: int, seed: int, bins=None):
+    """The ablation table (:func:`intent.evaluate.run_feature_ablation`'s columns) on the
+    anticipation view: every (model, feature set) of ``preds`` scored only on the samples
+    before the person's arrival within 1 m, both classes; the presence controls left out (zero
+    there by construction). ``data``: the LabelledData of ``preds``; ``bins`` in metres."""
+    return ev.anticipation_metrics(preds, data, n_boot=n_boot, seed=seed, bins=bins,
+                                   exclude=PRESENCE_CONTROLS)
+
+
+def view_blocks(preds: dict, sequences: pd.DataFrame, *, n_boot: int = 0, seed: int = 0,
+                lead_s: float = 0.0, threshold: float | None = None) -> dict:
+    """:func:`sequence_block` of every predictions frame of ``preds`` (name -> frame) cut to its
+    anticipation view at ``lead_s`` (s before arrival): the same fields (AUROC of the view's
+    maxima, operating point, the curve; ``advance_before_entry_s`` is the advance to arrival),
+    the view's counts, ``n_boot`` replicates for the first name only. The presence controls
+    are left out (zero before arrival by construction)."""
+    out = {}
+    for i, (name, p) in enumerate(preds.items()):
+        if name in PRESENCE_CONTROLS:
+            continue
+        view, counts = ev.anticipation_view(p, sequences, lead_s=lead_s)
+        out[name] = {**sequence_block(view, sequences, n_boot=n_boot if i == 0 else 0, seed=seed,
+                                      threshold=threshold)[1], **counts}
+    return out
 
 
 def best_of(preds: dict) -> tuple:
@@ -130,6 +155,14 @@ def sequence_study(data, model, feature_set: str, *, n_folds: int, seed: int, n_
         ops[name] = h["extra"][name]["operating"]
     thresholds = {n: (o or {}).get("threshold") for n, o in ops.items()}
     h.update(anticipation_study(views, data.sequences, thresholds), model_label=label)
+    # the same headline on the anticipation view (the claims judge each claim on both)
+    vb = view_blocks(views, data.sequences, n_boot=n_boot, seed=seed)
+    mv = vb.pop(label)
+    h["anticipation_view"] = {
+        **mv, "controls": {n: b for n, b in vb.items() if n not in (extra or {}) or
+                           n.endswith("_f1")},
+        "model_label": label, "zero_by_construction": list(PRESENCE_CONTROLS),
+        "view": "anticipation"}
     return pred, sm, h, {name: blocks[name][0] for name in ev.SEQUENCE_CONTROLS if name in blocks}
 
 
@@ -349,6 +382,31 @@ def label_noise_sensitivity(data, *, seed: int, n_sequences: int, n_folds: int,
         lambda v: round(v, 3) if isinstance(v, float) else v)
 
 
+def _robot_view(wdays, wpred, tpred, waiter, info, *, n_boot, seed, threshold) -> dict:
+    """The headline blocks of :func:`robot_study` on the anticipation view (same keys)."""
+    wseq = view_blocks(_sequence_level_configs(wpred), waiter.labelled.sequences)
+    tseq = view_blocks(_sequence_level_configs(tpred), info.labelled.sequences, n_boot=n_boot,
+                       seed=seed, threshold=threshold)
+    by_day, ci = {}, {}
+    for name, preds in wdays.items():
+        if name in PRESENCE_CONTROLS:
+            continue
+        views = ev.anticipation_predictions(preds, waiter.labelled.sequences)
+        by_day[name] = {int(d): float(ev.pooled_auroc(v)) for d, v in views.items()}
+        if name == "lstm_f5" and n_boot:
+            for d, v in views.items():
+                c = ev.bootstrap_ci(v, "pooled_auroc", n_boot=n_boot, seed=seed)
+                ci[str(d)] = [c["low"], c["high"]]
+    m = tseq["lstm_f5"]
+    return {"waiter_auroc_by_day": by_day.get("lstm_f5", {}),
+            "waiter_controls": {k: v for k, v in by_day.items() if k != "lstm_f5"},
+            "waiter_auroc_ci_by_day": ci, "waiter_sequence": wseq, "transfer_sequence": tseq,
+            "transfer_controls": {k: v for k, v in tseq.items() if k != "lstm_f5"},
+            "transfer_auroc": m["auroc"], "transfer_auroc_ci": m["auroc_ci"],
+            "transfer_operating": m["operating"], "transfer_at_threshold": m.get("at_threshold"),
+            "zero_by_construction": list(PRESENCE_CONTROLS), "view": "anticipation"}
+
+
 def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int,
                 n_boot: int, threshold: float) -> dict:
     """The robot experiments (sec. 4.2) with their controls.
@@ -365,11 +423,12 @@ def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int
     ``scenario``).
     """
     configs = {"lstm_f5": (model, feature_set), "lstm_f1": (model, "f1"), **ev.CONTROLS}
-    w, wseq, wci, tr, tseq, wpred = {}, {}, {}, {}, {}, {}
+    w, wseq, wci, tr, tseq, wpred, wdays = {}, {}, {}, {}, {}, {}, {}
     for name, (m, fs) in configs.items():
         days, preds = ev.waiter_days(waiter.labelled, m, fs, n_days=n_days, seed=seed,
                                      return_predictions=True)
         w[name] = days
+        wdays[name] = preds
         last = wpred[name] = preds[max(preds)]
         wseq[name] = sequence_block(last, waiter.labelled.sequences, n_boot=0, seed=seed)[1]
         if name == "lstm_f5" and n_boot:
@@ -390,7 +449,10 @@ def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int
             ("waiter", _sequence_level_configs(wpred), waiter, wseq),
             ("transfer", _sequence_level_configs({n: t.predictions for n, t in tr.items()}),
              info, tseq))}
-    return {"anticipation": {k: a["anticipation"] for k, a in ant.items()},
+    view = _robot_view(wdays, wpred, {n: t.predictions for n, t in tr.items()}, waiter, info,
+                       n_boot=n_boot, seed=seed, threshold=threshold)
+    return {"anticipation_view": view,
+            "anticipation": {k: a["anticipation"] for k, a in ant.items()},
             "lead_time": [{**r, "scenario": k} for k, a in ant.items() for r in a["lead_time"]],
             "anticipation_rule": ant["waiter"]["anticipation_rule"],
             "days": w["lstm_f5"], "transfer": tr["lstm_f5"],

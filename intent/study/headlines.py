@@ -67,8 +67,23 @@ def _grid_ci(table, metric) -> dict:
     return {m: {fs: [lo[m][fs], hi[m][fs]] for fs in lo[m]} for m in lo}
 
 
-def headline_ablation(table) -> dict:
-    """Headline of 02-feature-ablation from :func:`intent.evaluate.run_feature_ablation`."""
+def _with_view(h: dict, view: dict | None) -> dict:
+    if view is not None:
+        view.pop("summary", None)
+        h["anticipation_view"] = {**view, "zero_by_construction": list(evaluate.PRESENCE_CONTROLS),
+                                  "view": "anticipation"}
+    return h
+
+
+def headline_ablation(table, view_table=None) -> dict:
+    """Headline of 02-feature-ablation from :func:`intent.evaluate.run_feature_ablation`; with
+    ``view_table`` (:func:`intent.study.anticipation_ablation`) the same keys on the
+    anticipation view under ``anticipation_view``."""
+    h = _headline_ablation(table)
+    return _with_view(h, None if view_table is None else _headline_ablation(view_table))
+
+
+def _headline_ablation(table) -> dict:
     pooled = _grid(table, "pooled_auroc")
     m, f = paper.PAPER_CHOICE
     vals = [v for row in pooled.values() for v in row.values() if v is not None]
@@ -80,9 +95,17 @@ def headline_ablation(table) -> dict:
                                                       for v in r.values())}}
 
 
-def headline_per_bin(table, velocity_test: dict | None = None) -> dict:
+def headline_per_bin(table, velocity_test: dict | None = None, view_table=None,
+                     view_velocity_test: dict | None = None) -> dict:
     """Headline of 03-per-bin-auroc from :func:`intent.evaluate.run_feature_ablation` (and
-    :func:`intent.study.velocity_tests`)."""
+    :func:`intent.study.velocity_tests`); with ``view_table`` the same keys on the
+    anticipation view under ``anticipation_view`` (the bins below 1 m empty there)."""
+    h = _headline_per_bin(table, velocity_test)
+    return _with_view(h, None if view_table is None
+                      else _headline_per_bin(view_table, view_velocity_test))
+
+
+def _headline_per_bin(table, velocity_test: dict | None = None) -> dict:
     t = table[table["metric"] == "bin_auroc"]
     # the table's bins in order: the paper's seven, or those a recording's range needed
     labels = list(dict.fromkeys(t["bin"])) or list(evaluate.BIN_LABELS)
@@ -91,7 +114,7 @@ def headline_per_bin(table, velocity_test: dict | None = None) -> dict:
         per_bin[mdl] = {}
         for fs in dict.fromkeys(t.loc[t["model"] == mdl, "feature_set"]):
             rows = t[(t["model"] == mdl) & (t["feature_set"] == fs)].set_index("bin")
-            per_bin[mdl][fs] = [float(rows["value"].get(b)) if b in rows.index else None
+            per_bin[mdl][fs] = [_finite(rows["value"].get(b)) if b in rows.index else None
                                 for b in labels]
     mean = _grid(table, "mean_bin_auroc")
     best = evaluate.best_configuration(table, "mean_bin_auroc")
@@ -103,6 +126,11 @@ def headline_per_bin(table, velocity_test: dict | None = None) -> dict:
                         "best configuration": f"{best[0].upper()} {best[1]} "
                                               f"({(mean.get(best[0]) or {}).get(best[1]):.3f})",
                         "LC on f1 (near 0.5 expected)": (mean.get("lc") or {}).get("f1")}}
+
+
+def _finite(v):
+    v = float(v)
+    return v if v == v else None          # an empty bin (NaN) is "no value"
 
 
 def _curve_points(sm, step: float = 0.05) -> dict:
@@ -146,7 +174,8 @@ def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = Non
         h["operating"] = study.get("operating") or {}
         h["grouping"] = study.get("grouping")
         # the anticipation view beside the paper's protocol (intent.evaluate.anticipation)
-        for k in ("model_label", "extra", "anticipation", "lead_time", "anticipation_rule"):
+        for k in ("model_label", "extra", "anticipation", "lead_time", "anticipation_rule",
+                  "anticipation_view"):
             if k in study:
                 h[k] = study[k]
     h["summary"] = {"sequence AUROC": sm.auroc,
@@ -189,7 +218,7 @@ def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
     h["transfer_auroc_ci"] = h.get("transfer_sequence_auroc_ci")
     for k in ("waiter_controls", "waiter_sequence", "waiter_auroc_ci_by_day",
               "transfer_controls", "transfer_sequence", "transfer_operating",
-              "anticipation", "lead_time", "anticipation_rule"):
+              "anticipation", "lead_time", "anticipation_rule", "anticipation_view"):
         if study and k in study:
             h[k] = study[k]
     last = max(w)

@@ -360,7 +360,8 @@ def claims_table(studies) -> pd.DataFrame:
         return empty
     rows = {}
     for name, s in studies.items():
-        for c in _claims.evaluate_claims(s.headlines(), _claims.REAL_CLAIMS):
+        for c in _claims.evaluate_claims(s.headlines(), _claims.REAL_CLAIMS,
+                                         anticipation=False):
             ctl = "; ".join(f"{x['name']}: {x.get('text') or x.get('measured')} -> rule "
                             f"{'holds' if x['rule_holds'] else 'fails'}"
                             for x in c["controls"] if x.get("rule_holds") is not None)
@@ -380,7 +381,7 @@ def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
     places, summary = {}, {}
     for name, s in studies.items():
         heads = s.headlines()
-        rows = _claims.evaluate_claims(heads, _claims.REAL_CLAIMS)
+        rows = _claims.evaluate_claims(heads, _claims.REAL_CLAIMS, anticipation=False)
         pm = heads["03-per-bin-auroc"]["per_bin_mean"]
         places[name] = {
             "counts": s.counts, "bins": [list(b) for b in s.bins], "bins_note": s.bins_note,

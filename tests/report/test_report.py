@@ -244,16 +244,23 @@ def test_index_from_headlines(tmp_path):
         (tmp_path / f"{nb}.json").write_text(json.dumps({"run_id": "x", "headline": h}))
     page = report.build_index(tmp_path).read_text()
     n = len(claims.CLAIMS)
-    assert 'id="claims"' in page and page.count('class="yes"') == n - 2
+    out = json.loads((tmp_path / "claims.json").read_text())
+    # the claims are judged twice: the perturbed numbers are of the paper's protocol, so the
+    # readings before arrival all hold, and the claims without one say so
+    ant = out["verdicts_anticipation"]
+    assert ant["holds"] == n - ant["none"] and ant["none"] == sum(
+        c["anticipation"] is None for c in out["claims"]) >= 4
+    assert 'id="claims"' in page and page.count('class="yes"') == n - 2 + ant["holds"]
     assert page.count('class="ni"') == 1 and page.count('class="no"') == 1
     assert f"{n} claims: <b>{n - 2}</b> holds, <b>1</b> not informative, <b>1</b> fails" in page
+    assert page.count("no reading before arrival: ") == ant["none"]
+    assert f"<b>{ant['holds']}</b> holds" in page[page.index('id="verdict-counts"'):]
     assert str(paper.TRANSFER_SEQUENCE_AUROC) in page
     sec = page[page.index('id="disagreement"'):]
     assert "Claim 9</b>, fails" in sec and "Claim 10</b>, not informative" in sec
     assert "<td>waiter day 1 AUROC</td><td>0.871</td><td>0.700</td>" in sec
-    out = json.loads((tmp_path / "claims.json").read_text())
     assert {c["verdict"] for c in out["claims"]} == {"holds", "fails", "not informative"}
-    assert out["schema_version"] == report.index.CLAIMS_SCHEMA_VERSION >= 2
+    assert out["schema_version"] == report.index.CLAIMS_SCHEMA_VERSION >= 3
     assert all(c["refused_controls"] == [] for c in out["claims"])
     assert 'href="claims.json"' in page
 

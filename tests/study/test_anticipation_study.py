@@ -49,3 +49,34 @@ def test_the_table_and_the_figure_render(seq):
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "lc f5" in labels and "dwell so far" not in labels
     assert "dwell so far" in fig.legends[0].get_title().get_text()
+
+
+def test_the_headline_on_the_view_is_shaped_like_the_headline(seq):
+    v = seq["anticipation_view"]
+    assert v["view"] == "anticipation" and v["model_label"] == "lc_f5"
+    for key in ("sequence_auroc", "operating", "thresholds", "mean_advance_s", "controls",
+                "n_positive", "n_positive_left_out"):
+        assert key in v, key
+    assert set(v["controls"]) == {"lc_f1", "random", "elapsed", "closest_approach"}
+    assert v["zero_by_construction"] == ["dwell_so_far", "still_near"]
+    # the view's AUROC is the lead-0 reading of the lead-time curve
+    r0 = next(r for r in seq["lead_time"] if r["config"] == "lc_f5" and r["lead_s"] == 0)
+    assert v["sequence_auroc"] == pytest.approx(r0["auroc"])
+    assert v["n_positive"] == r0["n_positive"]
+
+
+def test_the_ablation_before_arrival_has_no_samples_below_1_m():
+    data = labelled_data(n_seq=60, seed=2, kind="approach")
+    preds = ev.ablation_predictions(data, ["lc"], ["f1", "f3"], n_folds=3, seed=0,
+                                    controls=True, cache=False)
+    t = study.anticipation_ablation(preds, data, n_boot=0, seed=0)
+    assert set(t["model"]) == {"lc", "random", "time_since_start", "elapsed",
+                               "closest_approach"}             # presence controls left out
+    bins = t[(t.metric == "bin_auroc") & (t.model == "lc") & (t.feature_set == "f1")]
+    assert (bins.loc[bins["bin"].isin(["<0.75", "0.75-1"]), "n_samples"] == 0).all()
+    assert (bins.loc[~bins["bin"].isin(["<0.75", "0.75-1"]), "n_samples"] > 0).any()
+    # fewer scored samples than the paper's protocol: those at and after arrival are gone
+    full = ev.experiments.metrics_rows("lc", "f1", preds[("lc", "f1")], data.sequences, 0, 0,
+                                       ev.PAPER_BINS)
+    pooled = t[(t.metric == "pooled_auroc") & (t.model == "lc") & (t.feature_set == "f1")]
+    assert int(pooled["n_samples"].iloc[0]) < full[0]["n_samples"]

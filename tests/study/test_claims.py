@@ -332,3 +332,67 @@ def test_claim_17_says_where_a_scenario_cannot_reach_3_s_at_all():
     c = _verdicts(h)["17"]
     assert c["verdict"] == "fails"
     assert "waiter 2.50 s" in c["measured_text"] and "cannot reach 3 s at all" in c["measured_text"]
+
+
+# --------------------------------------------------------------------- the anticipation view
+
+def _lead(h, nb, config, scenario=None, lead=3.0):
+    return next(r for r in h[nb]["lead_time"] if r["config"] == config and r["lead_s"] == lead
+                and (scenario is None or r.get("scenario") == scenario))
+
+
+def test_every_claim_is_judged_twice_and_the_view_moves_only_its_own_verdict():
+    h = claim_headlines()
+    h["06-robot-scenarios"]["anticipation_view"]["transfer_auroc"] = 0.85
+    c = _verdicts(h)["10"]
+    assert c["verdict"] == "holds" and c["anticipation"]["verdict"] == "fails"
+    assert c["anticipation"]["measured"] == 0.85 and c["measured"] == 0.98
+    # the presence controls are zero before arrival: named, not counted as failing controls
+    assert c["anticipation"]["zero_by_construction"] == ["dwell_so_far", "still_near"]
+    names = [x["name"] for x in c["anticipation"]["controls"]]
+    assert "dwell_so_far" not in names and "elapsed" in names
+    # and a control that passes only on the view makes only that reading not informative
+    h = claim_headlines()
+    h["04-sequence-level"]["anticipation_view"]["controls"]["closest_approach"][
+        "sequence_auroc_ci"] = [0.7, 0.8]
+    c = _verdicts(h)["6"]
+    assert c["verdict"] == "holds" and c["anticipation"]["verdict"] == "not informative"
+
+
+def test_a_claim_without_a_reading_before_arrival_says_why():
+    rows = _verdicts(claim_headlines())
+    for cid in ("4", "5b", "15"):
+        assert rows[cid]["anticipation"] is None and rows[cid]["anticipation_why"]
+    assert "below 1 m" in rows["4"]["anticipation_why"]
+    h = claim_headlines()
+    del h["03-per-bin-auroc"]["anticipation_view"]
+    c = _verdicts(h)["3"]
+    assert c["anticipation"] is None and "03-per-bin-auroc" in c["anticipation_why"]
+    counts = claims.verdict_counts(list(_verdicts(h).values()), anticipation=True)
+    assert counts["none"] >= 4 and sum(counts.values()) == len(_verdicts(h))
+
+
+def test_detected_3_s_before_arrival_needs_positives_that_far_out():
+    h = claim_headlines()
+    for r in h["06-robot-scenarios"]["lead_time"]:
+        if r["scenario"] == "waiter" and r["lead_s"] == 3.0:
+            r.update(n_positive=4, n_positive_left_out=56, enough=False)
+    c = _verdicts(h)["19b"]
+    assert c["verdict"] == "not available" and "only 4 positive sequences" in c["why"]
+    assert "not the model" in c["why"]
+    assert _verdicts(h)["19c"]["verdict"] == "holds"            # the info robot is untouched
+
+
+@pytest.mark.parametrize("config, auroc, verdict", [
+    ("closest_approach", 0.77, "fails"),     # distance alone within the margin of the model
+    ("lstm_f1", 0.79, "fails"),
+    ("lstm_f5", 0.62, "fails"),
+    ("elapsed", 0.71, "not informative"),    # the length cue alone beats the other cues too
+])
+def test_detected_3_s_before_arrival_beats_every_control_by_the_margin(config, auroc, verdict):
+    h = claim_headlines()
+    _lead(h, "04-sequence-level", config)["auroc"] = auroc
+    c = _verdicts(h)["19a"]
+    assert c["verdict"] == verdict, c["measured_text"]
+    assert c["anticipation"] is None and "defined on the anticipation view" in \
+        c["anticipation_why"]

@@ -49,14 +49,17 @@ VERDICTS = ("holds", "not informative", "fails", "not available")
 #: notebook -> headline keys the claims read
 HEADLINE_KEYS = {
     "01-labeling": ("label_quality",),
-    "02-feature-ablation": ("pooled_auroc", "pooled_auroc_ci"),
-    "03-per-bin-auroc": ("per_bin_mean", "per_bin_mean_ci", "per_bin_auroc", "velocity_test"),
+    "02-feature-ablation": ("pooled_auroc", "pooled_auroc_ci", "anticipation_view"),
+    "03-per-bin-auroc": ("per_bin_mean", "per_bin_mean_ci", "per_bin_auroc", "velocity_test",
+                         "anticipation_view"),
     "04-sequence-level": ("sequence_auroc", "sequence_auroc_ci", "thresholds", "mean_advance_s",
-                          "operating", "controls"),
+                          "operating", "controls", "lead_time", "model_label",
+                          "anticipation_view"),
     "05-ssl-days": ("days", "median_by_day", "n_train_sequences", "controls"),
     "06-robot-scenarios": ("waiter_auroc_by_day", "waiter_auroc_ci_by_day", "waiter_controls",
                            "waiter_sequence", "transfer_auroc", "transfer_auroc_ci",
-                           "transfer_at_threshold", "transfer_operating", "transfer_controls"),
+                           "transfer_at_threshold", "transfer_operating", "transfer_controls",
+                           "lead_time", "anticipation_view"),
 }
 
 

@@ -286,17 +286,25 @@ def c_transfer_advance(heads):
                f"> {p:g} s at threshold {th}",
                f"mean advance time over true positives at threshold {th} above {p:g} s",
                paper_value=p, kind="better than")
-    adv = _num((_get(heads, nb, "transfer_at_threshold") or {}).get("advance_time_s"))
+    key = _advance_key(heads, nb)
+    adv = _num((_get(heads, nb, "transfer_at_threshold") or {}).get(key))
     if adv is None:
         return c.missing()
     for name, x in _sequence_controls(_get(heads, nb, "transfer_controls")):
-        a2 = _num((x.get("at_threshold") or {}).get("advance_time_s"))
+        a2 = _num((x.get("at_threshold") or {}).get(key))
         c.control(name, a2, None if a2 is None else a2 > p, f"{_f(a2, 2)} s",
                   degenerate=x.get("degenerate"))
     at = _get(heads, nb, "transfer_at_threshold") or {}
     return c.done(adv, f"{adv:.2f} s; {_f(_num(at.get('advance_before_entry_s')), 2)} s before "
                   f"entering 1 m ({_f(_num(at.get('share_before_entry')), 2)} of true positives "
                   "decided before)", adv > p)
+
+
+def _advance_key(heads, nb) -> str:
+    """The advance a rule reads: to the interaction (the paper's), or on the anticipation view
+    (a headline marked ``view: anticipation``) to the person's arrival within 1 m."""
+    return "advance_before_entry_s" if _get(heads, nb, "view") == "anticipation" \
+        else "advance_time_s"
 
 
 def _distance_rule(s_auc, dist_aucs):
@@ -335,7 +343,7 @@ def _c_distance_not_enough(heads, cid, where, key):
     adv = {n: _num(((block.get(n) or {}).get("operating") or {}).get("advance_time_s"))
            for n in ("lstm_f5", "lstm_f1")}
     return c.done(got[1], f"LSTM f5 {f5:.3f}; " + "; ".join(
-        f"{n.replace('_', ' ')} {_f(v)}" for n, v in dist.items()) +
+        f"{n.replace('_', ' ')} {_f(v)}" for n, v in dist.items() if n in block) +
         f"; advance at the operating threshold: f5 {_f(adv['lstm_f5'], 2)} s, f1 "
         f"{_f(adv['lstm_f1'], 2)} s", got[0])
 
@@ -359,7 +367,8 @@ def c_advance_everywhere(heads):
     srcs = {"coffee": _get(heads, "04-sequence-level", "operating"),
             "waiter": _get(heads, "06-robot-scenarios", "waiter_sequence", "lstm_f5", "operating"),
             "info": _get(heads, "06-robot-scenarios", "transfer_operating")}
-    adv = {k: _num((v or {}).get("advance_time_s")) for k, v in srcs.items()}
+    key = _advance_key(heads, "04-sequence-level")
+    adv = {k: _num((v or {}).get(key)) for k, v in srcs.items()}
     if any(v is None for v in adv.values()):
         return c.missing("needs the coffee, waiter and info sequence-level results")
     where = {"coffee": ("04-sequence-level", "controls"),
@@ -367,8 +376,7 @@ def c_advance_everywhere(heads):
              "info": ("06-robot-scenarios", "transfer_controls")}
     for name in SEQUENCE_CONTROLS:
         blocks = {k: _get(heads, nb_, key, name) or {} for k, (nb_, key) in where.items()}
-        cadv = {k: _num((b.get("operating") or {}).get("advance_time_s"))
-                for k, b in blocks.items()}
+        cadv = {k: _num((b.get("operating") or {}).get(key)) for k, b in blocks.items()}
         if all(v is not None for v in cadv.values()):
             why = "; ".join(f"{k}: {b['degenerate']}" for k, b in blocks.items()
                             if b.get("degenerate"))
@@ -395,3 +403,81 @@ def c_advance_everywhere(heads):
     return c.done(min(adv.values()), "; ".join(part(k) for k in adv),
                   all(v > paper.HEADLINE_MIN_ADVANCE_S for v in adv.values()))
 
+
+
+# ------------------------------------------------------------------------------------------
+# beyond the paper's protocol: the headline read before arrival (04, 06)
+# ------------------------------------------------------------------------------------------
+
+#: the lead of the new claims: "detected more than 3 s in advance", before arrival
+THREE_S = 3.0
+#: fewer positives with that much track before arrival: no verdict
+MIN_LEAD_POSITIVES = 10
+#: the scores the model must beat at 3 s before arrival: the chance-like controls and the
+#: distance-only ones (the presence cues are zero before arrival by construction)
+_CHANCE_LIKE = ("random", "elapsed")
+_DISTANCE_LIKE = ("closest_approach", "lstm_f1")
+
+
+def _lead_records(heads, nb, scenario, lead):
+    recs = _get(heads, nb, "lead_time") or []
+    return {r.get("config"): r for r in recs if isinstance(r, dict)
+            and _num(r.get("lead_s")) == lead and (scenario is None or r.get("scenario") == scenario)}
+
+
+def _c_ahead_of_arrival(heads, cid, where, nb, scenario, model_key):
+    c = _Claim(cid, f"{where}: the interaction is detected more than {THREE_S:g} s before the "
+               "person arrives (anticipation view)", nb,
+               "detected more than 3 s in advance (abstract, sec. 4.3), read as decided at least "
+               "3 s before the person first comes within 1 m",
+               f"on the samples at least {THREE_S:g} s before arrival within 1 m (positives with "
+               f"such samples: at least {MIN_LEAD_POSITIVES}), the model's sequence AUROC above "
+               "each of random, elapsed, the closest approach and the model on distance alone by "
+               f"at least {MARGIN}", tolerance=MARGIN, kind="better than")
+    recs = _lead_records(heads, nb, scenario, THREE_S)
+    label = model_key if scenario else (_get(heads, nb, "model_label") or model_key)
+    m = recs.get(label)
+    if m is None:
+        return c.missing("needs the lead-time records of the model")
+    n_pos = int(_num(m.get("n_positive")) or 0)
+    if n_pos < MIN_LEAD_POSITIVES:
+        return c.missing(
+            f"only {n_pos} positive sequences have samples more than {THREE_S:g} s before they "
+            f"arrive ({int(_num(m.get('n_positive_left_out')) or 0)} left out): the tracker's "
+            "reach (the sequences start where the sensor first sees the person), not the model, "
+            "decides this")
+    aucs = {n: _num((recs.get(n) or {}).get("auroc")) for n in (*_CHANCE_LIKE, *_DISTANCE_LIKE)}
+    if any(v is None for v in aucs.values()) or _num(m.get("auroc")) is None:
+        return c.missing("needs every control's AUROC at 3 s before arrival")
+    v = _num(m["auroc"])
+
+    def beats(x, others):
+        return x - max(others) >= MARGIN, x - max(others)
+
+    ok, gap = beats(v, aucs.values())
+    for n in _CHANCE_LIKE:
+        rest = [a for k, a in aucs.items() if k != n]
+        h2, g2 = beats(aucs[n], rest)
+        c.control(f"{n} in place of the model", aucs[n], h2, f"{aucs[n]:.3f} ({g2:+.3f})")
+    return c.done(gap, f"AUROC {v:.3f} at {THREE_S:g} s before arrival ({n_pos} positives, "
+                  f"{int(_num(m.get('n_positive_left_out')) or 0)} left out); " + "; ".join(
+                      f"{k.replace('_', ' ')} {a:.3f}" for k, a in aucs.items()) +
+                  f"; recall at the operating threshold {_f(_num(m.get('recall')))}", ok)
+
+
+def c_coffee_ahead(heads):
+    return _c_ahead_of_arrival(heads, "19a", "Coffee", "04-sequence-level", None, "lstm_f5")
+
+
+def c_waiter_ahead(heads):
+    return _c_ahead_of_arrival(heads, "19b", "Waiter robot", "06-robot-scenarios", "waiter",
+                               "lstm_f5")
+
+
+def c_info_ahead(heads):
+    return _c_ahead_of_arrival(heads, "19c", "Info robot (transfer)", "06-robot-scenarios",
+                               "transfer", "lstm_f5")
+
+
+for _fn in (c_coffee_ahead, c_waiter_ahead, c_info_ahead):
+    _fn.on_anticipation_view = True

@@ -13,14 +13,16 @@ from .sample import (c_static_distance_chance, c_static_distance_chance_position
                      c_velocity, c_lstm_far, c_labels)
 from .sequence import (c_sequence_auroc, c_advance_decreases, c_ssl, c_ssl_knee, c_waiter,
                        c_transfer_auroc, c_transfer_recall, c_transfer_advance, c_waiter_distance,
-                       c_info_distance, c_advance_everywhere)
+                       c_info_distance, c_advance_everywhere, c_coffee_ahead, c_waiter_ahead,
+                       c_info_ahead)
 
 
 CLAIMS = (c_static_distance_chance, c_richer_features_per_bin, c_richer_features_mean,
           c_lstm_f1, c_close_harder, c_pooled, c_table2_cells, c_sequence_auroc,
           c_advance_decreases, c_ssl, c_ssl_knee, c_waiter, c_transfer_auroc,
           c_transfer_recall, c_transfer_advance, c_velocity, c_lstm_far, c_labels,
-          c_waiter_distance, c_info_distance, c_advance_everywhere)
+          c_waiter_distance, c_info_distance, c_advance_everywhere, c_coffee_ahead,
+          c_waiter_ahead, c_info_ahead)
 
 
 #: The paper's position-only claims, for recordings of real people without orientation
@@ -30,16 +32,71 @@ REAL_CLAIMS = (c_static_distance_chance_positions, c_lstm_f1, c_position_adds_ls
                c_position_adds_every_model, c_advance_decreases, c_ssl)
 
 
-def evaluate_claims(headlines: dict[str, dict[str, Any]], claims=CLAIMS) -> list[dict]:
+#: the key of each notebook's headline that holds its numbers on the anticipation view, shaped
+#: like the headline itself (intent.evaluate.anticipation: only samples before arrival within 1 m)
+ANTICIPATION_KEY = "anticipation_view"
+#: claims with no reading on the anticipation view, and why
+NO_ANTICIPATION: dict[str, str] = {
+    "4": "it compares the bins below 1 m with the far bins, and before arrival the bins below 1 m "
+         "are empty",
+    "5b": "it compares our intervals with the paper's Table 2, whose values are of the paper's "
+          "protocol",
+    "8": "the self-supervised days score every sample of each day; their reading before arrival "
+         "is not computed yet",
+    "8b": "the self-supervised days score every sample of each day; their reading before "
+          "arrival is not computed yet",
+    "15": "the self-labels are the same on both views: the view changes what is scored, not the "
+          "labels",
+}
+#: the fields of a claim's row that its anticipation reading repeats
+ANTICIPATION_FIELDS = ("measured", "measured_text", "ci", "difference", "paper_in_ci", "rule",
+                       "controls", "refused_controls", "verdict", "holds", "why")
+
+
+def anticipation_headlines(headlines: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Each notebook's headline on the anticipation view (its :data:`ANTICIPATION_KEY` block);
+    notebooks without one are left out, so the claims that read them are not available."""
+    return {nb: h[ANTICIPATION_KEY] for nb, h in (headlines or {}).items()
+            if isinstance(h, dict) and isinstance(h.get(ANTICIPATION_KEY), dict)}
+
+
+def _judge(fn, headlines) -> dict:
+    try:
+        return fn(headlines)
+    except Exception as e:  # a malformed headline must not hide the other claims
+        return _Claim("?", fn.__name__, "", "", "").done(
+            None, f"error: {type(e).__name__}: {e}", None, why="error")
+
+
+def _anticipation_reading(fn, row: dict, view: dict) -> tuple[dict | None, str]:
+    cid = str(row["id"])
+    if cid in NO_ANTICIPATION:
+        return None, NO_ANTICIPATION[cid]
+    if getattr(fn, "on_anticipation_view", False):
+        return None, "the claim is defined on the anticipation view: its verdict is that reading"
+    nb = row.get("notebook") or ""
+    if nb not in view:
+        return None, f"{nb or 'its notebook'} wrote no reading on the anticipation view"
+    a = _judge(fn, view)
+    out = {k: a.get(k) for k in ANTICIPATION_FIELDS}
+    out["zero_by_construction"] = list(view[nb].get("zero_by_construction") or [])
+    return out, ""
+
+
+def evaluate_claims(headlines: dict[str, dict[str, Any]], claims=CLAIMS, *,
+                    anticipation: bool = True) -> list[dict]:
     """``headlines``: notebook name -> its headline dict. Returns one row per claim of
-    ``claims`` (default :data:`CLAIMS`; the fields of ``reports/claims.json``)."""
+    ``claims`` (default :data:`CLAIMS`; the fields of ``reports/claims.json``). With
+    ``anticipation`` each row gains ``anticipation``: the same rule on the notebooks' readings
+    before arrival (:func:`anticipation_headlines`; the fields of :data:`ANTICIPATION_FIELDS`
+    and ``zero_by_construction``, the presence controls that are zero there and so not
+    counted), or None and ``anticipation_why``."""
+    view = anticipation_headlines(headlines) if anticipation else {}
     out = []
     for fn in claims:
-        try:
-            row = fn(headlines)
-        except Exception as e:  # a malformed headline must not hide the other claims
-            row = _Claim("?", fn.__name__, "", "", "").done(
-                None, f"error: {type(e).__name__}: {e}", None, why="error")
+        row = _judge(fn, headlines)
+        if anticipation:
+            row["anticipation"], row["anticipation_why"] = _anticipation_reading(fn, row, view)
         out.append(row)
     return out
 
@@ -57,8 +114,9 @@ def side_by_side(simulated: dict[str, dict], real: dict[str, dict[str, dict]]) -
     """
     sim_fns = [c_static_distance_chance if fn is c_static_distance_chance_positions else fn
                for fn in REAL_CLAIMS]
-    sim = evaluate_claims(simulated, sim_fns)
-    per_place = {name: evaluate_claims(h, REAL_CLAIMS) for name, h in real.items()}
+    sim = evaluate_claims(simulated, sim_fns, anticipation=False)
+    per_place = {name: evaluate_claims(h, REAL_CLAIMS, anticipation=False)
+                 for name, h in real.items()}
     rows = []
     for i, s_row in enumerate(sim):
         places = {name: r[i] for name, r in per_place.items()}
@@ -68,9 +126,13 @@ def side_by_side(simulated: dict[str, dict], real: dict[str, dict[str, dict]]) -
     return rows
 
 
-def verdict_counts(rows: list[dict]) -> dict[str, int]:
-    """Number of claims per verdict, in the order of :data:`VERDICTS`."""
-    return {v: sum(r.get("verdict") == v for r in rows) for v in VERDICTS}
+def verdict_counts(rows: list[dict], *, anticipation: bool = False) -> dict[str, int]:
+    """Number of claims per verdict, in the order of :data:`VERDICTS`; with ``anticipation``
+    the verdicts of their anticipation readings (claims without one counted as "none")."""
+    if not anticipation:
+        return {v: sum(r.get("verdict") == v for r in rows) for v in VERDICTS}
+    got = [(r.get("anticipation") or {}).get("verdict", "none") for r in rows]
+    return {v: got.count(v) for v in (*VERDICTS, "none")}
 
 
 def paper_numbers(headlines: dict[str, dict[str, Any]]) -> list[dict]:
