@@ -396,3 +396,13 @@ def test_detected_3_s_before_arrival_beats_every_control_by_the_margin(config, a
     assert c["verdict"] == verdict, c["measured_text"]
     assert c["anticipation"] is None and "defined on the anticipation view" in \
         c["anticipation_why"]
+
+
+def test_detected_3_s_before_arrival_must_beat_chance_too():
+    """Controls below 0.5 (a length cue pointing the other way) do not lift a model near chance."""
+    h = claim_headlines()
+    for cfg, a in (("lstm_f5", 0.54), ("random", 0.25), ("elapsed", 0.18),
+                   ("closest_approach", 0.17), ("lstm_f1", 0.29)):
+        _lead(h, "04-sequence-level", cfg)["auroc"] = a
+    c = _verdicts(h)["19a"]
+    assert c["verdict"] == "fails" and c["measured"] == pytest.approx(0.04)

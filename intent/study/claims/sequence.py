@@ -432,8 +432,8 @@ def _c_ahead_of_arrival(heads, cid, where, nb, scenario, model_key):
                "3 s before the person first comes within 1 m",
                f"on the samples at least {THREE_S:g} s before arrival within 1 m (positives with "
                f"such samples: at least {MIN_LEAD_POSITIVES}), the model's sequence AUROC above "
-               "each of random, elapsed, the closest approach and the model on distance alone by "
-               f"at least {MARGIN}", tolerance=MARGIN, kind="better than")
+               "chance (0.5) and each of random, elapsed, the closest approach and the model on "
+               f"distance alone by at least {MARGIN}", tolerance=MARGIN, kind="better than")
     recs = _lead_records(heads, nb, scenario, THREE_S)
     label = model_key if scenario else (_get(heads, nb, "model_label") or model_key)
     m = recs.get(label)
@@ -452,7 +452,10 @@ def _c_ahead_of_arrival(heads, cid, where, nb, scenario, model_key):
     v = _num(m["auroc"])
 
     def beats(x, others):
-        return x - max(others) >= MARGIN, x - max(others)
+        # chance is one of the scores to beat: controls below 0.5 (a length cue that points
+        # the other way) must not make a model near chance look ahead
+        top = max([0.5, *others])
+        return x - top >= MARGIN, x - top
 
     ok, gap = beats(v, aucs.values())
     for n in _CHANCE_LIKE:
