@@ -25,7 +25,7 @@ from .features import (FEATURE_SETS, VELOCITY_TAU_S, FeatureSet, VelocityFilter,
                        get_feature_set)
 from .config import SCENARIOS
 from .dataset import Dataset, label_simulation, load_dataset
-from .label import LabelledData, label_by_distance, label_by_events
+from .label import LabelledData, anchor_window, label_by_distance, label_by_events
 from .load import read_kinect_json, read_tracks, read_ucy, write_tracks
 from .schema import (COLUMN_UNITS, KINECT_JOINTS, REQUIRED_COLUMNS, YAW_COLUMNS, SensorPose,
                      TrackTableError, validate_tracks, wrap_angle)
@@ -109,7 +109,7 @@ def __dir__():
 __all__ = [
     "FEATURE_SETS", "VELOCITY_TAU_S", "FeatureSet", "VelocityFilter", "add_velocity",
     "available_feature_sets", "causal_velocity", "distance", "feature_matrix",
-    "get_feature_set", "LabelledData", "label_by_distance", "label_by_events",
+    "get_feature_set", "LabelledData", "label_by_distance", "label_by_events", "anchor_window",
     "KINECT_JOINTS", "SensorPose", "read_kinect_json", "read_tracks", "read_ucy",
     "write_tracks", "COLUMN_UNITS", "REQUIRED_COLUMNS", "YAW_COLUMNS", "TrackTableError",
     "validate_tracks", "wrap_angle", "segment", "Dataset", "load_dataset", "label_simulation", "SCENARIOS",

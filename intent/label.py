@@ -20,6 +20,18 @@ earlier than the window ("early" samples) are handled by ``early_positive``:
 * ``"drop"``: dropped (one reading of the paper: every kept sample carries the sequence's label).
 * ``"negative"``: kept with label 0 and scored (the other reading of the paper).
 
+Where the positive window ends is ``anchor`` (the event itself is always the labeller's, so
+labels stay free):
+
+* ``"interaction"`` (default, the paper's): the window is the ``window_s`` before the
+  interaction. With the distance heuristic that is the end of the 5 s stay, so half of every
+  positive window is the person already standing at the robot: a model trained on it learns to
+  recognise arrival as much as to anticipate it.
+* ``"arrival"``: the window is the ``window_s`` before the person's **arrival**, the first
+  sample within 1 m (at the latest the interaction); the samples from arrival to the
+  interaction are kept as history (``scored`` False: they train nothing). A positive that
+  starts within 1 m has no window (counted). :func:`anchor_window` re-anchors labelled data.
+
 Every sample carries ``scored`` (bool): True where it counts in the loss and the metrics.
 Everything dropped is counted in ``LabelledData.report``.
 """
@@ -98,25 +110,66 @@ def _early_mode(early_positive: str, drop_early_positive: bool | None) -> str:
     return early_positive
 
 
+#: where the 10 s positive window of a positive sequence ends (module docstring)
+WINDOW_ANCHORS = ("interaction", "arrival")
+
+
+def _check_anchor(anchor: str) -> None:
+    if anchor not in WINDOW_ANCHORS:
+        raise ValueError(f"anchor={anchor!r}; valid: {', '.join(WINDOW_ANCHORS)} (where the "
+                         "positive window ends: at the interaction, the paper's, or at the "
+                         "person's arrival within radius_m)")
+
+
+def _window(seqs: pd.DataFrame, ti: np.ndarray, *, window_s: float, early_positive: str,
+            anchor: str, radius_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """``(keep, interacts, scored, counts)`` per sample of ``seqs`` (sorted by sequence and
+    time) given each sample's sequence interaction time ``ti`` (s, NaN: none): the samples
+    after the interaction are dropped; the window ``window_s`` before the anchor is positive;
+    with ``anchor="arrival"`` the window ends at the first sample within ``radius_m`` (at the
+    latest the interaction) and the samples from arrival to the interaction are kept unscored
+    (they do not train the model)."""
+    sid, t = seqs["sequence_id"].to_numpy(), seqs["t"].to_numpy()
+    positive_seq = np.isfinite(ti)
+    after = positive_seq & (t > ti + 1e-9)
+    end, at_robot, counts = ti, np.zeros_like(after), {}
+    if anchor == "arrival":
+        near = positive_seq & ~after & (np.hypot(seqs["x"].to_numpy(),
+                                                 seqs["y"].to_numpy()) <= radius_m)
+        first = pd.Series(np.where(near, t, np.inf)).groupby(sid).transform("min").to_numpy()
+        end = np.where(positive_seq, np.fmin(first, ti), np.nan)
+        at_robot = positive_seq & ~after & (t >= end - 1e-9)
+        pos_ids = np.unique(sid[positive_seq])
+        with_window = np.unique(sid[positive_seq & ~after & ~at_robot])
+        counts = {"window_anchor": "arrival", "arrival_radius_m": float(radius_m),
+                  "samples_after_arrival_kept_unscored": int(at_robot.sum()),
+                  "positive_sequences_arriving_at_start": int(len(pos_ids) - len(with_window))}
+    in_window = positive_seq & ~after & ~at_robot & (t > end - window_s + 1e-9)
+    early = positive_seq & ~after & ~at_robot & ~in_window
+    keep = ~after & ~(early if early_positive == "drop" else np.zeros_like(early))
+    counts["samples_after_interaction_dropped"] = int(after.sum())
+    counts["early_positive"] = early_positive
+    counts[{"drop": "samples_early_positive_dropped",
+            "negative": "samples_early_positive_kept_as_0",
+            "history": "samples_early_positive_kept_as_history"}[early_positive]] = int(early.sum())
+    scored = (~early if early_positive == "history" else np.ones_like(early)) & ~at_robot
+    return keep, in_window, scored, counts
+
+
 def _finish(seqs: pd.DataFrame, t_int: dict, *, window_s: float, early_positive: str,
-            report: dict, source: str) -> LabelledData:
+            report: dict, source: str, anchor: str = "interaction",
+            radius_m: float = 1.0) -> LabelledData:
     """Truncate positive sequences at the interaction, label, build the sequence table."""
     sid = seqs["sequence_id"].to_numpy()
     t = seqs["t"].to_numpy()
     ti = np.array([t_int.get(s, np.nan) for s in sid])
-    positive_seq = np.isfinite(ti)
-    after = positive_seq & (t > ti + 1e-9)
-    in_window = positive_seq & ~after & (t > ti - window_s + 1e-9)
-    early = positive_seq & ~after & ~in_window
-    keep = ~after & ~(early if early_positive == "drop" else np.zeros_like(early))
-    report["samples_after_interaction_dropped"] = int(after.sum())
-    report["early_positive"] = early_positive
-    report[{"drop": "samples_early_positive_dropped",
-            "negative": "samples_early_positive_kept_as_0",
-            "history": "samples_early_positive_kept_as_history"}[early_positive]] = int(early.sum())
+    keep, in_window, scored, counts = _window(seqs, ti, window_s=window_s,
+                                              early_positive=early_positive, anchor=anchor,
+                                              radius_m=radius_m)
+    report.update(counts)
     samples = seqs.loc[keep].copy()
     samples["interacts"] = in_window[keep].astype(int)
-    samples["scored"] = ~early[keep] if early_positive == "history" else True
+    samples["scored"] = scored[keep]
     samples = samples.reset_index(drop=True)
     samples.attrs = {}
     passthrough = [c for c in samples.columns if c not in
@@ -150,7 +203,7 @@ def _base_report(seqs: pd.DataFrame) -> dict:
 
 def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: float = 5.0,
                       window_s: float = 10.0, early_positive: str = "history",
-                      drop_early_positive: bool | None = None,
+                      drop_early_positive: bool | None = None, anchor: str = "interaction",
                       source: str = "") -> LabelledData:
     """Label sequences with the paper's distance heuristic (1 m / 5 s / 10 s).
 
@@ -163,8 +216,12 @@ def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: flo
     early_positive : ``"history"`` (default), ``"drop"`` or ``"negative"``: what happens to
         the samples of a positive sequence before the window (module docstring).
     drop_early_positive : older spelling: True = ``"drop"``, False = ``"negative"``.
+    anchor : ``"interaction"`` (the paper's: the window ends at the end of the stay) or
+        ``"arrival"`` (it ends when the person first comes within ``radius_m``; module
+        docstring).
     """
     _check_seqs(seqs)
+    _check_anchor(anchor)
     if not (radius_m > 0 and dwell_s > 0 and window_s > 0):
         raise ValueError("radius_m, dwell_s and window_s must be positive (m, s, s)")
     sid = seqs["sequence_id"].to_numpy()
@@ -184,13 +241,13 @@ def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: flo
     report["labeller"] = f"distance (radius {radius_m} m, dwell {dwell_s} s, window {window_s} s)"
     return _finish(seqs, t_int, window_s=window_s,
                    early_positive=_early_mode(early_positive, drop_early_positive),
-                   report=report, source=source)
+                   report=report, source=source, anchor=anchor, radius_m=radius_m)
 
 
 def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float = 10.0,
                     max_delay_s: float = 1.0, early_positive: str = "history",
-                    drop_early_positive: bool | None = None,
-                    source: str = "") -> LabelledData:
+                    drop_early_positive: bool | None = None, anchor: str = "interaction",
+                    arrival_radius_m: float = 1.0, source: str = "") -> LabelledData:
     """Label sequences with interaction moments from another signal.
 
     Parameters
@@ -201,12 +258,15 @@ def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float
     window_s : samples within this many seconds before the event are positive.
     max_delay_s : an event up to this many seconds after its track's sequence ended still
         belongs to it (the tracker often loses a person who is touching the robot).
-    early_positive, drop_early_positive : as in :func:`label_by_distance`.
+    early_positive, drop_early_positive, anchor : as in :func:`label_by_distance`; with
+        ``anchor="arrival"`` the window ends at the first sample within ``arrival_radius_m``
+        (metres) before the event.
 
     Each sequence takes the first event of its track between its start and its end plus
     ``max_delay_s``; events that match no sequence are counted in the report.
     """
     _check_seqs(seqs)
+    _check_anchor(anchor)
     for c in ("track_id", "t"):
         if c not in events.columns:
             raise ValueError(f"events need columns 'track_id' and 't' (s); '{c}' is missing")
@@ -228,8 +288,38 @@ def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float
                  len(ev))
     return _finish(seqs, t_int, window_s=window_s,
                    early_positive=_early_mode(early_positive, drop_early_positive),
-                   report=report, source=source)
+                   report=report, source=source, anchor=anchor, radius_m=arrival_radius_m)
+
+
+def anchor_window(data: LabelledData, anchor: str = "arrival", *, window_s: float = 10.0,
+                  radius_m: float = 1.0) -> LabelledData:
+    """``data`` with its positive windows re-anchored: the same sequences, samples and
+    interaction times (the event is still the labeller's), only ``interacts`` and ``scored``
+    recomputed as :func:`label_by_distance` would with ``anchor`` (``"arrival"``: the
+    ``window_s`` window ends at the person's first sample within ``radius_m``; the samples
+    from there to the interaction are kept unscored). Needs every sample up to the
+    interaction, i.e. data labelled with ``early_positive="history"`` (the default) or
+    ``"negative"``; with ``"drop"`` the early samples are gone and a ValueError says so."""
+    _check_anchor(anchor)
+    mode = data.report.get("early_positive", "history")
+    if mode == "drop":
+        raise ValueError("anchor_window needs the samples before the positive window, which "
+                         "early_positive='drop' removed; label with early_positive='history' "
+                         "(the default)")
+    smp = data.samples
+    ti = smp["sequence_id"].map(data.sequences.set_index("sequence_id")["t_interaction"]) \
+        .to_numpy(float)
+    keep, in_window, scored, counts = _window(smp, ti, window_s=window_s, early_positive=mode,
+                                              anchor=anchor, radius_m=radius_m)
+    samples = smp.copy()
+    samples["interacts"] = in_window.astype(int)
+    samples["scored"] = scored
+    report = {**data.report, **counts, "positive_samples": int(in_window.sum()),
+              "scored_samples": int(scored.sum())}
+    source = data.source + ("" if anchor == "interaction" else
+                            f"; positive window ending at arrival within {radius_m:g} m")
+    return LabelledData(samples, data.sequences.copy(), report, data.rate_hz, source)
 
 
 __all__ = ["LabelledData", "label_by_distance", "label_by_events", "SEQUENCE_COLUMNS",
-           "EARLY_POSITIVE_MODES"]
+           "EARLY_POSITIVE_MODES", "WINDOW_ANCHORS", "anchor_window"]

@@ -198,3 +198,51 @@ def test_wrap_angle_keeps_float_precision_and_scalars():
     assert wrap_angle([0, 4]).dtype == np.float64   # ints and lists become float64
     assert np.isscalar(wrap_angle(4.0)) and abs(wrap_angle(4.0) - (4.0 - 2 * np.pi)) < 1e-12
     assert wrap_angle(np.pi) == np.pi and wrap_angle(-np.pi) == np.pi   # (-pi, pi]
+
+
+def test_window_anchored_at_arrival_ends_where_the_person_first_comes_within_1_m():
+    """The walker enters 1 m at (7 - 1) / 1.2 = 5 s and the interaction is 5 s later: with the
+    window at arrival, the positives are the 10 s before 5 s, the stay trains nothing, and the
+    event (the sequence's label and interaction time) is the paper's."""
+    seqs = intent.segment(walker(speed=1.2, x0=7.0, x_stop=0.5, stand_s=6.0), rate_hz=10.0)
+    paper = intent.label_by_distance(seqs)
+    ahead = intent.label_by_distance(seqs, anchor="arrival")
+    t_arrive = (7.0 - 1.0) / 1.2
+    s = ahead.samples
+    pos = s[s["interacts"] == 1]
+    assert pos["t"].max() < t_arrive and pos["t"].max() == pytest.approx(t_arrive, abs=0.11)
+    stay = s["t"] >= t_arrive - 1e-9
+    assert not s.loc[stay, "scored"].any() and (s.loc[stay, "interacts"] == 0).all()
+    assert ahead.report["samples_after_arrival_kept_unscored"] == int(stay.sum()) == \
+        pytest.approx(5.0 * 10, abs=1.5)
+    pd.testing.assert_frame_equal(ahead.sequences, paper.sequences)       # the same event
+    assert len(s) == len(paper.samples)
+    # re-anchoring labelled data gives the same labels as labelling with the option
+    again = intent.anchor_window(paper, "arrival")
+    assert (again.samples["interacts"] == s["interacts"]).all()
+    assert (again.samples["scored"] == s["scored"]).all()
+    # the paper's anchoring is the default and anchor_window("interaction") leaves it as is
+    same = intent.anchor_window(paper, "interaction")
+    assert (same.samples["interacts"] == paper.samples["interacts"]).all()
+    with pytest.raises(ValueError, match="anchor="):
+        intent.label_by_distance(seqs, anchor="entry")
+    with pytest.raises(ValueError, match="early_positive='drop' removed"):
+        intent.anchor_window(intent.label_by_distance(seqs, early_positive="drop"))
+
+
+def test_window_at_arrival_for_event_labels_and_a_person_who_starts_at_the_robot():
+    # a toucher who walks in to 0.5 m and touches 1.5 s after arriving; one who is already
+    # within 1 m when first seen has no sample before arrival: positive, but no window
+    tracks = pd.concat([walker(track_id=1, x0=5.0, x_stop=0.5, stand_s=3.0),
+                        walker(track_id=2, x0=0.9, x_stop=0.5, speed=0.2, stand_s=3.0)])
+    seqs = intent.segment(tracks)
+    t_touch = {1: (5.0 - 1.0) / 1.2 + 1.5, 2: 3.0}
+    events = pd.DataFrame({"track_id": [1, 2], "t": [t_touch[1], t_touch[2]]})
+    data = intent.label_by_events(seqs, events, anchor="arrival")
+    s = data.samples
+    one = s[s["track_id"] == 1]
+    assert one.loc[one["interacts"] == 1, "t"].max() < (5.0 - 1.0) / 1.2
+    assert (s.loc[s["track_id"] == 2, "interacts"] == 0).all()
+    assert not s.loc[s["track_id"] == 2, "scored"].any()
+    assert data.report["positive_sequences_arriving_at_start"] == 1
+    assert data.sequences["label"].tolist() == [1, 1]
