@@ -138,10 +138,16 @@ def test_train_stores_operating_point_and_replay_uses_it(trained, capsys):
     assert op["n_sequences"] == meta["metrics"]["validation_sequences"] == 6
     assert meta["metrics"]["fit_sequences"] == 24
     assert cal["method"] == "isotonic" and cal["brier_after"] <= cal["brier_before"]
+    # in arrival terms: the share is of all the validation interactions
+    assert op["share_decided_before_arrival"] == pytest.approx(
+        op["n_decided_before_arrival"] / op["n_positive"])
+    lo, hi = op["distance_at_decision_range_m"]
+    assert lo <= op["median_distance_at_decision_m"] <= hi <= 4.0 + 1e-9
     capsys.readouterr()
     assert main(["replay", "waiter", "--n-sequences", "12", "--seed", "3", "--model",
                  str(out)]) == 0
     text = capsys.readouterr().out
+    assert "in arrival terms:" in text and "engaged before the person came within 1 m" in text
     assert f"threshold: {op['threshold']:.3f} from model file: highest threshold" in text
     assert "probabilities calibrated (isotonic)" in text
     assert "precision" in text and "recall" in text
@@ -182,3 +188,40 @@ def test_progress_only_in_a_terminal(monkeypatch):
     monkeypatch.setenv("TQDM_DISABLE", "1")               # the report's notebook kernels
     assert not progress_enabled(Tty())
     assert bar(range(3)).disable                         # pytest: stderr is no terminal
+
+
+def test_train_prints_the_decision_in_arrival_terms(tmp_path, capsys):
+    """The lines a robot's operator reads: how many validation interactions the stored
+    threshold decides before the person arrives within 1 m, and at what distance."""
+    out = tmp_path / "m.pt"
+    assert main(["train", "coffee", "--n-sequences", "120", "--model", "lc", "--features",
+                 "f3", "--holdout", "0.25", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    op = read_metadata(out)["operating_point"]
+    line = next(ln for ln in text.splitlines() if ln.strip().startswith("in arrival terms"))
+    assert f"{op['n_decided_before_arrival']} of {op['n_positive']} interactions" in line
+    assert f"median distance at the decision {op['median_distance_at_decision_m']:.2f} m" in line
+    metrics = read_metadata(out)["metrics"]
+    assert 0.0 <= metrics["holdout_share_decided_before_arrival"] <= 1.0
+    assert sum("in arrival terms" in ln for ln in text.splitlines()) == 2   # validation, hold-out
+
+
+def test_train_with_the_window_at_arrival(tmp_path, capsys):
+    out = tmp_path / "m.pt"
+    assert main(["train", "coffee", "--n-sequences", "120", "--model", "lc", "--features",
+                 "f3", "--window-anchor", "arrival", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "positive window ending at arrival within 1 m" in text
+    meta = read_metadata(out)
+    assert meta["window_anchor"] == "arrival"
+    paper = tmp_path / "paper.pt"
+    assert main(["train", "coffee", "--n-sequences", "120", "--model", "lc", "--features",
+                 "f3", "--out", str(paper)]) == 0
+    ref = read_metadata(paper)
+    assert ref["window_anchor"] == "interaction"
+    # fewer positive training samples than with the paper's window (the stay is left out),
+    # the same sequences and interactions
+    assert meta["training_data"]["n_positive_samples"] < ref["training_data"]["n_positive_samples"]
+    assert meta["training_data"]["n_sequences"] == ref["training_data"]["n_sequences"]
+    with pytest.raises(SystemExit):
+        main(["train", "coffee", "--out", str(out), "--window-anchor", "entry"])

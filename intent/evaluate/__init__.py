@@ -61,7 +61,8 @@ _PUBLIC: dict[str, str] = {
                      "DISTANCE_ONLY_CONTROLS", "PRESENCE_CONTROLS", "CueScore", "sequence_score_degeneracy"),
                     "controls"),
     **dict.fromkeys(("arrival_times", "anticipation_view", "view_reading", "lead_time_curve",
-                     "LEAD_TIMES_S", "anticipation_predictions", "anticipation_metrics"),
+                     "LEAD_TIMES_S", "anticipation_predictions", "anticipation_metrics",
+                     "arrival_decisions"),
                     "anticipation"),
 }
 _MODULES = ("runner", "metrics", "bootstrap", "experiments", "operating", "controls",

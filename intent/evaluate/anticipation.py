@@ -58,18 +58,20 @@ def arrival_times(pred: pd.DataFrame, sequences: pd.DataFrame | None = None, *,
 
 
 def anticipation_view(pred: pd.DataFrame, sequences: pd.DataFrame | None = None, *,
-                      lead_s: float = 0.0, radius_m: float = ARRIVAL_RADIUS_M
-                      ) -> tuple[pd.DataFrame, dict]:
+                      lead_s: float = 0.0, radius_m: float = ARRIVAL_RADIUS_M,
+                      _known: tuple | None = None) -> tuple[pd.DataFrame, dict]:
     """The samples of ``pred`` before arrival - ``lead_s`` (see the module docstring), and
     the counts: ``n_positive, n_negative`` (in the view), ``n_positive_left_out,
-    n_negative_left_out`` (no sample there), ``n_samples``, ``lead_s``, ``radius_m``."""
+    n_negative_left_out`` (no sample there), ``n_samples``, ``lead_s``, ``radius_m``.
+    ``_known``: ``(arrival per sample, labels)`` already computed for ``pred`` (the lead-time
+    curve cuts one frame at several leads)."""
     if lead_s < 0:
         raise ValueError(f"lead_s must be >= 0 s; got {lead_s!r}")
-    arr = arrival_times(pred, sequences, radius_m=radius_m)
-    cut = arr.reindex(pred["sequence_id"].to_numpy()).to_numpy(float) - float(lead_s)
+    arr_rows, lab = _known if _known is not None else _arrival_and_labels(pred, sequences,
+                                                                          radius_m)
+    cut = arr_rows - float(lead_s)
     keep = ~(pred["t"].to_numpy(float) >= cut)          # NaN cut (never arrives): keep all
     view = pred.loc[keep]
-    lab = _labels(pred, sequences)
     kept = pd.Index(np.unique(view["sequence_id"]))
     counts = {"lead_s": float(lead_s), "radius_m": float(radius_m),
               "n_positive": int(lab.reindex(kept).eq(1).sum()),
@@ -85,14 +87,22 @@ def _labels(pred: pd.DataFrame, sequences: pd.DataFrame | None) -> pd.Series:
     return tab.set_index("sequence_id")["label"]
 
 
+def _arrival_and_labels(pred, sequences, radius_m: float) -> tuple[np.ndarray, pd.Series]:
+    """Each sample's sequence arrival time (s, NaN: never) and the sequences' labels."""
+    arr = arrival_times(pred, sequences, radius_m=radius_m)
+    return arr.reindex(pred["sequence_id"].to_numpy()).to_numpy(float), _labels(pred, sequences)
+
+
 def view_reading(pred: pd.DataFrame, sequences: pd.DataFrame | None = None, *,
                  lead_s: float = 0.0, threshold: float | None = None,
-                 radius_m: float = ARRIVAL_RADIUS_M, min_positive: int = MIN_POSITIVES) -> dict:
+                 radius_m: float = ARRIVAL_RADIUS_M, min_positive: int = MIN_POSITIVES,
+                 _known: tuple | None = None) -> dict:
     """One point of the view: ``auroc`` (sequence AUROC of the view's maxima; None without
     both classes), ``recall`` and ``fpr`` at ``threshold`` (a sequence is positive when its
     view's maximum exceeds it; None without a threshold), ``enough`` (at least
     ``min_positive`` positives) and the counts of :func:`anticipation_view`."""
-    view, counts = anticipation_view(pred, sequences, lead_s=lead_s, radius_m=radius_m)
+    view, counts = anticipation_view(pred, sequences, lead_s=lead_s, radius_m=radius_m,
+                                     _known=_known)
     out = {**counts, "auroc": None, "recall": None, "fpr": None, "threshold": threshold,
            "enough": counts["n_positive"] >= min_positive}
     if not len(view):
@@ -120,11 +130,48 @@ def lead_time_curve(preds: dict, sequences: pd.DataFrame | None = None, *,
     rows = []
     for name, pred in preds.items():
         th = (thresholds or {}).get(name)
+        known = _arrival_and_labels(pred, sequences, radius_m)
         for h in leads:
             r = view_reading(pred, sequences, lead_s=float(h), threshold=th, radius_m=radius_m,
-                             min_positive=min_positive)
+                             min_positive=min_positive, _known=known)
             rows.append({"config": name, **r})
     return rows
+
+
+def arrival_decisions(pred: pd.DataFrame, sequences: pd.DataFrame | None, threshold: float,
+                      *, score: str = "proba", radius_m: float = ARRIVAL_RADIUS_M) -> dict:
+    """Where the robot's decisions at ``threshold`` fall against each interacting person's
+    arrival (the paper's irreversible decision: the first sample with ``score`` >
+    ``threshold``), over the interactions (positive sequences) of ``pred``.
+
+    Returns JSON-able values (None where undefined): ``n_interactions``, ``n_decided`` (the
+    threshold is crossed at all), ``n_decided_before_arrival`` (crossed at t < arrival),
+    ``share_decided_before_arrival`` (of *all* interactions, so a robot that decides late or
+    never scores low), ``median_distance_at_decision_m`` and ``distance_at_decision_range_m``
+    ([min, max], metres, over the decided interactions) and ``median_advance_before_arrival_s``
+    (arrival - decision over the decided, seconds; negative: decided after arriving)."""
+    lab = _labels(pred, sequences)
+    p = pred[pred["sequence_id"].isin(lab.index[lab == 1])]
+    n = int((lab == 1).sum())
+    out = {"threshold": float(threshold), "radius_m": float(radius_m), "n_interactions": n,
+           "n_decided": 0, "n_decided_before_arrival": 0,
+           "share_decided_before_arrival": None, "median_distance_at_decision_m": None,
+           "distance_at_decision_range_m": None, "median_advance_before_arrival_s": None}
+    if not n:
+        return out
+    arr = arrival_times(p, sequences, radius_m=radius_m)
+    over = p[p[score].to_numpy(float) > threshold].sort_values(["sequence_id", "t"])
+    first = over.groupby("sequence_id", sort=True).head(1)
+    d = (first["d"] if "d" in first else np.hypot(first["x"], first["y"])).to_numpy(float)
+    ahead = arr.reindex(first["sequence_id"].to_numpy()).to_numpy(float) - first["t"].to_numpy()
+    before = int(np.sum(ahead > 0))
+    out.update(n_decided=int(len(first)), n_decided_before_arrival=before,
+               share_decided_before_arrival=before / n)
+    if len(first):
+        out.update(median_distance_at_decision_m=float(np.median(d)),
+                   distance_at_decision_range_m=[float(d.min()), float(d.max())],
+                   median_advance_before_arrival_s=float(np.median(ahead)))
+    return out
 
 
 def anticipation_predictions(preds: dict, sequences: pd.DataFrame | None = None, *,

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ..models.calibration import finite_or_none, fit_calibration
+from .anticipation import arrival_decisions
 from .metrics import predictions_frame, sequence_metrics
 
 
@@ -99,7 +100,11 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
     positive once its probability exceeds the threshold) on its 0.005 grid. Returns a JSON-able
     dict: ``threshold, rule, rule_kind, rule_value, target_met`` (False when no threshold meets
     a precision target: then the threshold of highest precision is taken), ``precision, recall,
-    fpr, advance_time_s, advance_before_entry_s, n_sequences, n_positive, sequence_auroc``.
+    fpr, advance_time_s, advance_before_entry_s, n_sequences, n_positive, sequence_auroc`` and,
+    in arrival terms (:func:`intent.evaluate.anticipation.arrival_decisions`: arrival = the first
+    sample within 1 m), ``n_decided_before_arrival, share_decided_before_arrival`` (of all
+    interactions), ``median_distance_at_decision_m, distance_at_decision_range_m`` (metres) and
+    ``median_advance_before_arrival_s`` (seconds; negative: decided after arriving).
     """
 
     rule = parse_rule(rule) if isinstance(rule, str) else rule
@@ -132,6 +137,8 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
         "advance_before_entry_s": finite_or_none(row["advance_before_entry_s"]),
         "n_sequences": int(len(tab)), "n_positive": int(np.nansum(tab.to_numpy())),
         "sequence_auroc": finite_or_none(sm.auroc),
+        **{k: v for k, v in arrival_decisions(pred, sequences, thr, score=score).items()
+           if k not in ("threshold", "radius_m", "n_interactions", "n_decided")},
     }
 
 

@@ -79,8 +79,8 @@ def replay(tracks: pd.DataFrame, predictor: IntentionPredictor,
 
 
 def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
-                     tol_s: float = 0.5, *, earlier: pd.DataFrame | None = None
-                     ) -> pd.DataFrame:
+                     tol_s: float = 0.5, *, earlier: pd.DataFrame | None = None,
+                     arrival: pd.Series | None = None) -> pd.DataFrame:
     """Per sequence of ``sequences`` (a `LabelledData.sequences`): was it engaged, when, and
     was that before the interaction.
 
@@ -98,6 +98,7 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
     seqs = sequences
     eng = events[events["kind"] == "engage"] if len(events) else events
     first = np.full(len(seqs), np.nan)
+    d_first = np.full(len(seqs), np.nan)
     count = np.zeros(len(seqs), dtype=int)
     by_track: dict = {}
     for i, (tid, a, b) in enumerate(zip(seqs["track_id"].astype(str), seqs["t_start"],
@@ -110,8 +111,10 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
         for tid, ti in zip(hist["track_id"].astype(str), hist["t_interaction"].to_numpy(float)):
             if np.isfinite(ti):
                 done.setdefault(tid, []).append(ti)
-    for tid, t in zip(eng["track_id"].astype(str) if len(eng) else [],
-                      eng["t"].to_numpy(float) if len(eng) else []):
+    dist = (eng["distance_m"].to_numpy(float) if len(eng) and "distance_m" in eng
+            else np.full(len(eng), np.nan))
+    for tid, t, d in zip(eng["track_id"].astype(str) if len(eng) else [],
+                         eng["t"].to_numpy(float) if len(eng) else [], dist):
         hit = [i for a, b, i in by_track.get(tid, []) if a <= t <= b]
         if not hit:
             unmatched += 1
@@ -122,7 +125,8 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
             continue
         i = hit[0]
         count[i] += 1
-        first[i] = t if not np.isfinite(first[i]) else min(first[i], t)
+        if not np.isfinite(first[i]) or t < first[i]:
+            first[i], d_first[i] = t, d
     t_int = (seqs["t_interaction"].to_numpy(float) if "t_interaction" in seqs
              else np.full(len(seqs), np.nan))
     out = pd.DataFrame({
@@ -133,13 +137,19 @@ def engagement_table(events: pd.DataFrame, sequences: pd.DataFrame,
         "in_advance": (count > 0) & np.isfinite(t_int) & (first <= t_int + 1e-9),
         "advance_s": t_int - first,
     })
+    if arrival is not None:
+        t_arr = arrival.reindex(out["sequence_id"].to_numpy()).to_numpy(float)
+        out["t_arrival"] = t_arr
+        out["before_arrival"] = out["engaged"].to_numpy() & (first < t_arr)
+        out["d_first_engage"] = d_first
     out.attrs["unmatched_engagements"] = unmatched
     out.attrs["unmatched_after_interaction"] = after
     return out
 
 
 def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame, *,
-                       earlier: pd.DataFrame | None = None) -> dict:
+                       earlier: pd.DataFrame | None = None,
+                       arrival: pd.Series | None = None) -> dict:
     """The robot's engagements scored against the true interactions of a recording.
 
     From :func:`engagement_table`: ``n_engagements`` (engage events), ``engaged_sequences``,
@@ -147,13 +157,26 @@ def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame, *,
     share of the engaged sequences), ``interactions``, ``anticipated`` (interactions engaged at
     or before their start), ``recall`` (anticipated / interactions), ``late`` (engaged only
     after the interaction started), ``mean_advance_s`` (over the anticipated), and
-    ``unmatched_engagements``. Precision/recall are NaN when undefined.
+    ``unmatched_engagements``. Precision/recall are NaN when undefined. With ``arrival``
+    (:func:`engagement_table`), in arrival terms: ``before_arrival`` (interactions first
+    engaged before the person came within 1 m), ``share_before_arrival`` (of all
+    interactions), ``median_distance_m`` and ``distance_range_m`` (at the first engagement of
+    the anticipated interactions, metres; NaN / None without any).
     """
-    tab = engagement_table(events, sequences, earlier=earlier)
+    tab = engagement_table(events, sequences, earlier=earlier, arrival=arrival)
     eng = tab[tab["engaged"]]
     pos = tab[tab["label"] == 1]
     n_eng_pos = int((eng["label"] == 1).sum())
     ant = pos[pos["in_advance"]]
+    extra = {}
+    if arrival is not None:
+        d = ant["d_first_engage"].to_numpy(float)
+        d = d[np.isfinite(d)]
+        extra = {"before_arrival": int(pos["before_arrival"].sum()),
+                 "share_before_arrival": (float(pos["before_arrival"].mean()) if len(pos)
+                                          else float("nan")),
+                 "median_distance_m": float(np.median(d)) if len(d) else float("nan"),
+                 "distance_range_m": [float(d.min()), float(d.max())] if len(d) else None}
     return {
         "n_engagements": int(tab["n_engagements"].sum() + tab.attrs["unmatched_engagements"]),
         "engaged_sequences": int(len(eng)), "engaged_interacting": n_eng_pos,
@@ -164,6 +187,7 @@ def engagement_summary(events: pd.DataFrame, sequences: pd.DataFrame, *,
         "mean_advance_s": float(ant["advance_s"].mean()) if len(ant) else float("nan"),
         "unmatched_engagements": int(tab.attrs["unmatched_engagements"]),
         "engaged_after_interaction": int(tab.attrs["unmatched_after_interaction"]),
+        **extra,
     }
 
 

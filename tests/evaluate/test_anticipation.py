@@ -85,3 +85,25 @@ def test_points_with_few_positives_are_marked():
     pred, seqs = _data(rows)
     r = an.view_reading(pred, seqs, threshold=0.3)
     assert r["n_positive"] == 4 and r["enough"] is False and r["auroc"] == 1.0
+
+
+def test_arrival_decisions_count_the_interactions_decided_before_arrival():
+    # 0: arrives at 3.0 s, crosses 0.5 at 2.0 s (1 s before, at 3 - 20 * 1.9 / 29 m);
+    # 1: arrives at 3.0 s, crosses only at 4.0 s (after arriving, at 0.5 m);
+    # 2: never crosses; 3: a negative crossing (not an interaction)
+    p0 = np.where(np.arange(80) >= 20, 0.9, 0.1)
+    p1 = np.where(np.arange(80) >= 40, 0.9, 0.1)
+    pred, seqs = _data([_seq(0, _approach(30, 50), p0, 1), _seq(1, _approach(30, 50), p1, 1),
+                        _seq(2, _approach(30, 50), np.full(80, 0.1), 1),
+                        _seq(3, np.full(40, 2.5), np.full(40, 0.9), 0)])
+    r = an.arrival_decisions(pred, seqs, 0.5)
+    assert (r["n_interactions"], r["n_decided"], r["n_decided_before_arrival"]) == (3, 2, 1)
+    assert r["share_decided_before_arrival"] == pytest.approx(1 / 3)    # of all interactions
+    d0 = 3.0 - 20 * 1.9 / 29
+    assert r["median_distance_at_decision_m"] == pytest.approx((d0 + 0.5) / 2)
+    assert r["distance_at_decision_range_m"] == pytest.approx([0.5, d0])
+    assert r["median_advance_before_arrival_s"] == pytest.approx((1.0 - 1.0) / 2)
+    # above every score: nothing decided, no distance
+    none = an.arrival_decisions(pred, seqs, 0.95)
+    assert none["n_decided"] == 0 and none["share_decided_before_arrival"] == 0.0
+    assert none["median_distance_at_decision_m"] is None
