@@ -124,5 +124,32 @@ study.anticipation_table(seq)
 plots.figure(plots.lead_time(seq["lead_time"], title="Coffee: decisions before arrival within 1 m"),
     "Lead-time curve: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before the person first enters 1 m; hollow points: fewer than 10 positives.")
 
+# %% [markdown]
+# ## Beyond the paper: labels that teach anticipation
+# The paper's positive window is the 10 s before the interaction, which here is the end of the
+# 5 s stay within 1 m: half of it is the person already at the machine, so the model is taught
+# to recognise arrival as much as to foresee it. The alternative anchoring ends the same 10 s
+# window at **arrival** (the first sample within 1 m); the interaction is still the self-labeller's
+# 1 m / 5 s event, so the labels stay free, and the samples after arrival train nothing. The same
+# model, the same model on distance alone and the controls, trained under each anchoring on the
+# same folds, are all scored against the paper's labels: on the paper's protocol, in arrival terms
+# at the operating threshold chosen as above (the share of all interactions decided before the
+# person came within 1 m, the distance and the time to arrival at the decision) and on the
+# anticipation view. The controls that learn nothing (random, `elapsed`, the presence cues) score
+# the same under both and appear once:
+
 # %%
-run.finish(study.headline_sequence_level(sm, study=seq))
+anchoring = study.anchoring_comparison(data.labelled, study.anchoring_configs(run.model(MODEL), feature_set, name=MODEL),
+    n_folds=run.setting("n_folds", N_FOLDS), seed=SEED)
+study.anchoring_table(anchoring)
+
+# %% [markdown]
+# The lead-time curves of both anchorings (the paper's window: "interaction"; the window ending at
+# arrival: "arrival"):
+
+# %%
+plots.figure(plots.lead_time(anchoring["lead_time"], title="Coffee: the positive window at the interaction or at arrival"),
+    "Lead-time curve of each configuration trained with the paper's window (interaction) and with the window ending at arrival: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before arrival within 1 m.")
+
+# %%
+run.finish(study.headline_sequence_level(sm, study=seq, anchoring=anchoring))

@@ -69,12 +69,23 @@ plots.ssl_table(tab)
 # ## Controls: the same protocol on scores that learn nothing of intention
 # Random scores, time since the sequence began (a logistic regression on it, retrained every
 # day like the model), and the presence cues (time within 1 m so far, time standing still within
-# 1 m so far; only their scale is refitted). A curve of theirs that also "improves" would make
+# 1 m so far; fixed cues, nothing is refitted). A curve of theirs that also "improves" would make
 # the model's curve uninformative.
 
 # %%
 ctl = study.ssl_controls(data.labelled, n_days=run.setting("n_days", N_DAYS), n_runs=run.setting("n_runs", N_RUNS), seed=SEED)
 plots.ssl_controls_table(tab, ctl)
+
+# %% [markdown]
+# ## Before arrival
+# The same runs scored only on the samples before each person's arrival within 1 m (the
+# anticipation view of report 04; the bins below 1 m are empty there, so the mean runs over the
+# bins beyond 1 m). The presence cues are zero there by construction and left out. Does
+# self-supervision teach the robot to foresee, or only to recognise someone already at the
+# machine? Median per day:
+
+# %%
+plots.ssl_controls_table(tab, ctl, view="anticipation")
 
 # %%
 run.finish(study.headline_ssl(tab, ctl))

@@ -135,5 +135,22 @@ plots.figure(plots.reliability({"waiter model on the info robot, raw": tr.predic
 # The claims table on the index page compares the transfer AUROC, the precision where recall
 # reaches 1 and the advance time there with the paper's, each beside these controls.
 
+# %% [markdown]
+# ## Beyond the paper: the positive window ending at arrival
+# As in report 04, the waiter model trained with the paper's window (the 10 s before the event)
+# and with the window ending at the person's first entry within 1 m before the event (the event
+# still the robot's own signal), applied untouched to the information robot, both scored against
+# the info robot's labels, on the paper's protocol and before arrival (the controls that learn
+# nothing appear once):
+
 # %%
-run.finish(study.headline_robot(days, tr, study=rs))
+anchoring = study.anchoring_comparison(waiter.labelled, study.anchoring_configs(run.model(MODEL), feature_set, name=MODEL),
+    n_folds=0, seed=SEED, test=info.labelled)
+study.anchoring_table(anchoring)
+
+# %%
+plots.figure(plots.lead_time(anchoring["lead_time"], title="Transfer to the info robot: the window at the event or at arrival"),
+    "Transfer to the information robot, each configuration trained on the waiter with the paper's window (interaction) and with the window ending at arrival: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before arrival.")
+
+# %%
+run.finish(study.headline_robot(days, tr, study=rs, anchoring=anchoring))

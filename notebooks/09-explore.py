@@ -25,6 +25,7 @@ N_SEQUENCES = None
 MODELS = ["lc", "rf", "mlp", "lstm"]
 FEATURE_SETS = ["f1", "f3", "f5"]
 CONFIG = ("lstm", "f5")  # the model whose decision the threshold sets
+LEAD_S = 3.0  # anticipation view: the decision at least this many seconds before arrival within 1 m
 N_FOLDS = 5  # the paper's 5 folds (fewer in quick mode)
 
 # %%
@@ -34,7 +35,7 @@ run = study.start("09-explore", globals())
 # %% [markdown]
 # # Explore: pick an operating point for your robot
 #
-# Interactive, for JupyterLab only (`make lab`, then open this notebook and run all cells); `make reproduce` does not run or export it. The sliders set the decision threshold and the distance bins; the figure redraws precision, recall and the mean advance time of the irreversible decision (report 04) and the AUROC within each bin for every model and feature set (report 03). The predictions are the cross-validated ones of report 02, read from the cache when the same `DATA`, `SEED`, `QUICK` and protocol were rendered before (otherwise they are fitted now, which takes as long as report 02). The logic is `intent.explore.explore`, callable without widgets.
+# Interactive, for JupyterLab only (`make lab`, then open this notebook and run all cells); `make reproduce` does not run or export it. The sliders set the decision threshold, the view (the paper's protocol, or **anticipation**: only what comes at least `lead` seconds before the person first enters 1 m, as in reports 04 and 06) and the distance bins; the figure redraws precision, recall and the mean advance time of the irreversible decision (report 04) and the AUROC within each bin for every model and feature set (report 03). The predictions are the cross-validated ones of report 02, read from the cache when the same `DATA`, `SEED`, `QUICK` and protocol were rendered before (otherwise they are fitted now, which takes as long as report 02). The logic is `intent.explore.explore`, callable without widgets.
 
 # %%
 data = run.load(DATA, n_sequences=N_SEQUENCES)
@@ -53,7 +54,16 @@ explore.explorer(preds, data.labelled.sequences, config=CONFIG)
 res = explore.explore(preds, data.labelled.sequences, config=CONFIG, threshold=0.86)
 res.grid.round(3)
 
+# %% [markdown]
+# The same threshold on the anticipation view: the decision must come at least `LEAD_S` seconds before the person's arrival within 1 m (the bins below 1 m are empty there), with the positives kept and left out:
+
+# %%
+ahead = explore.explore(preds, data.labelled.sequences, config=CONFIG, threshold=0.86, view="anticipation", lead_s=LEAD_S)
+explore.decision_table(res, ahead)
+
 # %%
 run.finish({"summary": {"threshold": res.threshold, "recall": res.at["tpr"],
                         "precision": res.at["precision"],
-                        "advance_s": res.at["advance_time_s"]}})
+                        "advance_s": res.at["advance_time_s"],
+                        "share_decided_before_arrival": res.at["share_decided_before_arrival"],
+                        f"recall {LEAD_S:g} s before arrival": ahead.at["tpr"]}})

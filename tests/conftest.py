@@ -171,7 +171,7 @@ def claim_headlines() -> dict:
     # presence controls, which are zero before arrival by construction
     presence = ("dwell_so_far", "still_near")
     for nb in ("02-feature-ablation", "03-per-bin-auroc", "04-sequence-level",
-               "06-robot-scenarios"):
+               "05-ssl-days", "06-robot-scenarios"):
         view = copy.deepcopy({k: v for k, v in heads[nb].items() if k != "lead_time"})
 
         def drop(d):

@@ -190,7 +190,10 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
     every run that needs it (same data, same seed: the same model).
 
     Returns one row per run and day: ``run, day, group, n_train_sequences,
-    n_test_sequences, mean_bin_auroc, pooled_auroc``.
+    n_test_sequences, mean_bin_auroc, pooled_auroc`` and the same two AUROCs on the
+    anticipation view (``mean_bin_auroc_before_arrival, pooled_auroc_before_arrival``: only the
+    samples before each person's arrival within 1 m, :func:`intent.evaluate.anticipation_view`;
+    the bins below 1 m are empty there).
     """
     groups = day_groups(data, n_days)
     est = _resolve_model(model, seed)
@@ -215,6 +218,7 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
         full[te] = p
         p_all[s] = full
     base = predictions_frame(data, np.full(len(des.y), 0.5))
+    before = _before_arrival_mask(base, data.sequences)
     n_seq_group = groups.value_counts().sort_index()
     rows = []
     cache_scores: dict[tuple, tuple] = {}
@@ -231,19 +235,38 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
                 if ck not in cache_scores:
                     pred = base[mask].copy()
                     pred["proba"] = p_all[s][mask]
-                    cache_scores[ck] = (mean_bin_auroc(pred, bins), pooled_auroc(pred))
+                    cache_scores[ck] = _day_scores(pred, before[mask], bins)
                 train_seq = int(sum(n_seq_group[list(s)]))
             if k == 0:
-                mb, pa = mean_bin_auroc(pred, bins), pooled_auroc(pred)
+                mb, pa, mbv, pav = _day_scores(pred, before[mask], bins)
             else:
-                mb, pa = cache_scores[ck]
+                mb, pa, mbv, pav = cache_scores[ck]
             rows.append(dict(run=r, day=k, group=test_group, n_train_sequences=train_seq,
                              n_test_sequences=int(n_seq_group[test_group]),
-                             mean_bin_auroc=mb, pooled_auroc=pa))
+                             mean_bin_auroc=mb, pooled_auroc=pa,
+                             mean_bin_auroc_before_arrival=mbv,
+                             pooled_auroc_before_arrival=pav))
     out = pd.DataFrame(rows)
     out.attrs.update(model=_model_name(model), feature_set=feature_set, n_fits=len(tasks),
                      infos=[info for _, info in results])
     return out
+
+
+def _before_arrival_mask(pred: pd.DataFrame, sequences: pd.DataFrame) -> np.ndarray:
+    """True for the samples of ``pred`` on the anticipation view at lead 0 (before arrival)."""
+    from .anticipation import arrival_times
+
+    arr = arrival_times(pred, sequences)
+    cut = arr.reindex(pred["sequence_id"].to_numpy()).to_numpy(float)
+    return ~(pred["t"].to_numpy(float) >= cut)
+
+
+def _day_scores(pred: pd.DataFrame, before: np.ndarray, bins) -> tuple:
+    """Mean per-bin and pooled AUROC of a day's predictions, on all of them and before
+    arrival."""
+    view = pred[before]
+    return (mean_bin_auroc(pred, bins), pooled_auroc(pred), mean_bin_auroc(view, bins),
+            pooled_auroc(view))
 
 
 def ssl_summary(table: pd.DataFrame, metric: str = "mean_bin_auroc") -> pd.DataFrame:

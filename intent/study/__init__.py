@@ -10,6 +10,7 @@
 ``paper``        every number the paper reports
 ``plots``        figures and tables by topic
 ``realdata``     the position-only study on real pedestrian recordings (report 08)
+``anchoring``    the positive window ending at arrival against the paper's (both views)
 ``explore``      the operating-point explorer (notebook 09, JupyterLab)
 
 In a notebook::
@@ -28,6 +29,7 @@ from .experiments import (operating_point, sequence_block, control_predictions, 
                           robot_study, robot_controls_table, anticipation_study,
                           anticipation_table, best_of, PRESENCE_CONTROLS, anticipation_ablation,
                           view_blocks)
+from .anchoring import anchoring_comparison, anchoring_configs, anchoring_table
 from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
                         headline_sequence, headline_sequence_level, headline_ssl, headline_robot)
 from ..config import protocol_sizes
@@ -42,4 +44,5 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "label_quality_table", "length_cue", "NEAR_MACHINE_WORLD", "CLOSE_SWITCH_RATE_HZ",
            "label_noise_sensitivity", "robot_study", "robot_controls_table", "protocol_sizes",
            "anticipation_study", "anticipation_table", "best_of", "PRESENCE_CONTROLS",
-           "anticipation_ablation", "view_blocks"]
+           "anticipation_ablation", "view_blocks", "anchoring_comparison", "anchoring_configs",
+           "anchoring_table"]

@@ -64,6 +64,9 @@ def control_predictions(data, *, n_folds: int, seed: int, by: str = "auto") -> d
             for name, (m, fs) in ev.CONTROLS.items()}
 
 
+#: the SSL days' metric on the anticipation view (a column of intent.evaluate.ssl_days)
+VIEW_METRIC = "mean_bin_auroc_before_arrival"
+
 #: the controls that know only "already there" (zero before arrival by construction)
 PRESENCE_CONTROLS = ev.controls.PRESENCE_CONTROLS
 
@@ -260,12 +263,15 @@ def velocity_tests(preds: dict, *, n_boot: int, seed: int,
 def ssl_controls(data, *, n_days: int, n_runs: int, seed: int, bins=ev.PAPER_BINS) -> dict:
     """The SSL-over-days protocol (:func:`intent.evaluate.ssl_days`, distance ``bins`` in
     metres) on the sample-level controls (:data:`intent.evaluate.controls.SAMPLE_CONTROLS`):
-    ``{name: {median_by_day, table}}``."""
+    ``{name: {median_by_day, median_by_day_before_arrival, table}}`` (the second on the
+    anticipation view)."""
     out = {}
     for name in ev.controls.SAMPLE_CONTROLS:
         m, fs = ev.CONTROLS[name]
         tab = ev.ssl_days(data, m, fs, n_days=n_days, n_runs=n_runs, seed=seed, bins=bins)
-        out[name] = {"median_by_day": ev.ssl_summary(tab)["median"].tolist(), "table": tab}
+        out[name] = {"median_by_day": ev.ssl_summary(tab)["median"].tolist(),
+                     "median_by_day_before_arrival": ev.ssl_summary(
+                         tab, VIEW_METRIC)["median"].tolist(), "table": tab}
     return out
 
 

@@ -79,7 +79,12 @@ class Exploration:
     ``bins``: the [lo, hi) bins (metres); ``per_bin``: one row per model, feature set and bin
     with ``n_samples, n_pos, n_neg, n_sequences, auroc`` (:func:`intent.evaluate.per_bin_auroc`,
     last bin ``mean``); ``grid``: its AUROCs, rows (model, feature set), columns the bins and
-    ``mean``."""
+    ``mean``; ``view``: ``"paper"`` (the paper's protocol) or ``"anticipation"`` (only the
+    samples at least ``lead_s`` s before each person's arrival within 1 m,
+    :func:`intent.evaluate.anticipation_view`; ``counts``: its positives and negatives kept
+    and left out). ``at`` also holds, in arrival terms on the whole track,
+    ``share_decided_before_arrival`` and ``median_distance_at_decision_m``
+    (:func:`intent.evaluate.arrival_decisions`)."""
 
     config: tuple
     threshold: float
@@ -88,20 +93,34 @@ class Exploration:
     curve: pd.DataFrame
     per_bin: pd.DataFrame
     grid: pd.DataFrame
+    view: str = "paper"
+    lead_s: float = 0.0
+    counts: dict | None = None
+
+
+#: the views of the explorer: the paper's protocol, and decisions before arrival within 1 m
+VIEWS = ("paper", "anticipation")
 
 
 def explore(preds: dict, sequences: pd.DataFrame, *, config=("lstm", "f5"),
-            threshold: float = 0.5, edges_m=PAPER_BIN_EDGES_M, curve=None) -> Exploration:
+            threshold: float = 0.5, edges_m=PAPER_BIN_EDGES_M, curve=None, view: str = "paper",
+            lead_s: float = 0.0) -> Exploration:
     """Precision, recall and advance time of ``config``'s irreversible decision at
     ``threshold``, and the per-bin AUROC of every prediction in ``preds`` for the bins with
-    inner edges ``edges_m`` (metres).
+    inner edges ``edges_m`` (metres), on the paper's protocol (``view="paper"``) or on the
+    anticipation view: decisions at least ``lead_s`` seconds before arrival within 1 m
+    (``view="anticipation"``; the bins below 1 m are then empty).
 
     ``preds``: ``{(model, feature_set): predictions frame}`` (:meth:`intent.study.Run.ablation`
     with ``return_predictions=True``, or :func:`intent.evaluate.ablation_predictions`);
     ``sequences``: the labelled data's sequence table. ``curve``: the config's
     :func:`intent.evaluate.sequence_metrics` curve when already computed (it does not depend
-    on the threshold or the bins)."""
+    on the threshold or the bins; it does depend on the view and the lead)."""
     config = tuple(config)
+    if view not in VIEWS:
+        raise ValueError(f"view={view!r}; valid: {', '.join(VIEWS)}")
+    if not (np.isfinite(lead_s) and lead_s >= 0):
+        raise ValueError(f"lead_s={lead_s!r}: seconds before arrival, >= 0")
     if config not in preds:
         raise KeyError(f"config {config} not among the predictions; available: "
                        f"{', '.join(f'{m}/{f}' for m, f in preds)}")
@@ -109,8 +128,16 @@ def explore(preds: dict, sequences: pd.DataFrame, *, config=("lstm", "f5"),
     if not 0.0 <= threshold <= 1.0:
         raise ValueError(f"threshold={threshold}: a probability in [0, 1]")
     bins = bins_from_edges(edges_m)
+    whole = preds[config]
+    counts = None
+    if view == "anticipation":
+        counts = ev.anticipation_view(whole, sequences, lead_s=lead_s)[1]
+        preds = ev.anticipation_predictions(preds, sequences, lead_s=lead_s)
     pred = preds[config]
     at = ev.sequence_metrics(pred, sequences, [threshold]).curve.iloc[0].to_dict()
+    arr = ev.arrival_decisions(whole, sequences, threshold)
+    at.update({k: arr[k] for k in ("share_decided_before_arrival",
+                                   "median_distance_at_decision_m")})
     if curve is None:
         curve = ev.sequence_metrics(pred, sequences).curve
     rows = []
@@ -125,7 +152,8 @@ def explore(preds: dict, sequences: pd.DataFrame, *, config=("lstm", "f5"),
                                aggfunc="first", dropna=False)
     grid = grid.reindex(columns=order).reindex(list(preds))
     grid.columns.name = "bin (m)"
-    return Exploration(config, threshold, bins, at, curve, per_bin, grid)
+    return Exploration(config, threshold, bins, at, curve, per_bin, grid, view, float(lead_s),
+                       counts)
 
 
 def explore_figure(res: Exploration):
@@ -151,8 +179,9 @@ def explore_figure(res: Exploration):
     h2, l2 = ax.get_legend_handles_labels()
     a1.legend(h1 + h2, l1 + l2, loc="lower left", fontsize=8)
     at = res.at
-    a1.set_title(f"{res.config[0].upper()} {res.config[1]} at {res.threshold:.3f}: recall "
-                 f"{at['tpr']:.2f}, precision {at['precision']:.2f}, advance "
+    where = "" if res.view == "paper" else f"; {res.lead_s:g} s before arrival"
+    a1.set_title(f"{res.config[0].upper()} {res.config[1]} at {res.threshold:.3f}{where}: "
+                 f"recall {at['tpr']:.2f}, precision {at['precision']:.2f}, advance "
                  f"{at['advance_time_s']:.1f} s", fontsize=9)
     g = res.grid
     im = a2.imshow(g.to_numpy(float), vmin=0.5, vmax=1.0, cmap="viridis", aspect="auto")
@@ -180,30 +209,57 @@ def explorer(preds: dict, sequences: pd.DataFrame, *, config=("lstm", "f5")):
 
     pred = preds[tuple(config)]
     d = pred.loc[ev.metrics.scored_mask(pred), "d"].to_numpy(float)
-    curve = ev.sequence_metrics(pred, sequences).curve
+    curves: dict = {}          # (view, lead s) -> the config's curve
     thr = w.FloatSlider(value=0.5, min=0.0, max=1.0, step=0.005, readout_format=".3f",
                         description="threshold", continuous_update=False)
     mode = w.ToggleButtons(options=BIN_MODES, value="paper", description="bins")
     n_bins = w.IntSlider(value=7, min=2, max=12, description="number", continuous_update=False)
     max_m = w.FloatSlider(value=3.0, min=0.5, max=8.0, step=0.25, description="last edge (m)",
                           continuous_update=False)
+    view = w.ToggleButtons(options=VIEWS, value="paper", description="view")
+    lead = w.FloatSlider(value=0.0, min=0.0, max=5.0, step=0.5, description="lead (s)",
+                         continuous_update=False,
+                         tooltip="anticipation view: decide at least this long before arrival")
     out = w.Output()
 
     def redraw(*_):
         with out:
             out.clear_output(wait=True)
             edges = bin_edges(d, mode.value, n_bins.value, max_m.value)
+            key = (view.value, lead.value if view.value == "anticipation" else 0.0)
             res = explore(preds, sequences, config=config, threshold=thr.value, edges_m=edges,
-                          curve=curve)
+                          curve=curves.get(key), view=key[0], lead_s=key[1])
+            curves[key] = res.curve
+            if res.counts is not None:
+                print(f"before arrival - {res.lead_s:g} s: {res.counts['n_positive']} positives "
+                      f"({res.counts['n_positive_left_out']} left out, no sample that early), "
+                      f"{res.counts['n_negative']} negatives")
             display(explore_figure(res))
             plt.close("all")
             display(pd.DataFrame([res.at]).round(3))
 
-    for s in (thr, mode, n_bins, max_m):
+    for s in (thr, mode, n_bins, max_m, view, lead):
         s.observe(redraw, names="value")
     redraw()
-    return w.VBox([thr, mode, w.HBox([n_bins, max_m]), out])
+    return w.VBox([w.HBox([thr, lead]), view, mode, w.HBox([n_bins, max_m]), out])
 
 
-__all__ = ["BIN_MODES", "bins_from_edges", "bin_edges", "Exploration", "explore",
+def decision_table(*results: Exploration) -> pd.DataFrame:
+    """The decision of each :func:`explore` result side by side: view and lead (s), recall,
+    precision, advance (s), the share of interactions decided before arrival, the median
+    distance at the decision (m) and the view's positives (kept, left out)."""
+    rows = {}
+    for r in results:
+        name = "paper's protocol" if r.view == "paper" else f"{r.lead_s:g} s before arrival"
+        c = r.counts or {}
+        rows[name] = {"threshold": r.threshold, "recall": r.at["tpr"],
+                      "precision": r.at["precision"], "advance (s)": r.at["advance_time_s"],
+                      "share decided before arrival": r.at["share_decided_before_arrival"],
+                      "median distance at decision (m)": r.at["median_distance_at_decision_m"],
+                      "positives (left out)": (f"{c['n_positive']} ({c['n_positive_left_out']})"
+                                               if c else "all")}
+    return pd.DataFrame(rows).T.map(lambda v: round(v, 3) if isinstance(v, float) else v)
+
+
+__all__ = ["BIN_MODES", "decision_table", "VIEWS", "bins_from_edges", "bin_edges", "Exploration", "explore",
            "explore_figure", "explorer"]

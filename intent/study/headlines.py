@@ -163,9 +163,12 @@ def headline_sequence(sm, ci: dict | None = None, prefix: str = "") -> dict:
     return h
 
 
-def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = None) -> dict:
+def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = None,
+                            anchoring: dict | None = None) -> dict:
     """Headline of 04-sequence-level; ``study`` is the headline of
-    :func:`intent.study.sequence_study` (controls, operating point)."""
+    :func:`intent.study.sequence_study` (controls, operating point); ``anchoring`` that of
+    :func:`intent.study.anchoring_comparison`."""
+    study = {**(study or {}), **({"anchoring": anchoring} if anchoring else {})}
     if ci is None and study and study.get("auroc_ci"):
         ci = {"low": study["auroc_ci"][0], "high": study["auroc_ci"][1]}
     h = headline_sequence(sm, ci)
@@ -175,7 +178,7 @@ def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = Non
         h["grouping"] = study.get("grouping")
         # the anticipation view beside the paper's protocol (intent.evaluate.anticipation)
         for k in ("model_label", "extra", "anticipation", "lead_time", "anticipation_rule",
-                  "anticipation_view"):
+                  "anticipation_view", "anchoring"):
             if k in study:
                 h[k] = study[k]
     h["summary"] = {"sequence AUROC": sm.auroc,
@@ -195,6 +198,18 @@ def headline_ssl(tab, controls: dict | None = None) -> dict:
          "model": tab.attrs.get("model"), "feature_set": tab.attrs.get("feature_set"),
          "controls": {k: {"median_by_day": v["median_by_day"]}
                       for k, v in (controls or {}).items()}}
+    if "mean_bin_auroc_before_arrival" in tab:
+        from .experiments import PRESENCE_CONTROLS, VIEW_METRIC
+        v = evaluate.ssl_summary(tab, VIEW_METRIC)
+        h["anticipation_view"] = {
+            "days": h["days"], "median_by_day": v["median"].tolist(),
+            "q1_by_day": v["q1"].tolist(), "q3_by_day": v["q3"].tolist(),
+            "n_train_sequences": h["n_train_sequences"], "n_runs": h["n_runs"],
+            "controls": {k: {"median_by_day": c["median_by_day_before_arrival"]}
+                         for k, c in (controls or {}).items()
+                         if k not in PRESENCE_CONTROLS and "median_by_day_before_arrival" in c},
+            "zero_by_construction": list(PRESENCE_CONTROLS), "view": "anticipation",
+            "metric": VIEW_METRIC}
     med = h["median_by_day"]
     h["summary"] = {"median AUROC day 1": med[1] if len(med) > 1 else None,
                     f"median AUROC day {h['days'][-1]}": med[-1], "runs": h["n_runs"]}
@@ -202,10 +217,12 @@ def headline_ssl(tab, controls: dict | None = None) -> dict:
 
 
 def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
-                   study: dict | None = None) -> dict:
+                   study: dict | None = None, anchoring: dict | None = None) -> dict:
     """Headline of 06-robot-scenarios from :func:`intent.evaluate.waiter_days` and
     :func:`intent.evaluate.transfer` (and the control blocks of
-    :func:`intent.study.robot_study`)."""
+    :func:`intent.study.robot_study`; ``anchoring``: the transfer's
+    :func:`intent.study.anchoring_comparison`)."""
+    study = {**(study or {}), **({"anchoring": anchoring} if anchoring else {})}
     if ci is None and study and study.get("transfer_auroc_ci"):
         ci = {"low": study["transfer_auroc_ci"][0], "high": study["transfer_auroc_ci"][1]}
     w = {int(r.day): float(r.pooled_auroc) for r in waiter_table.itertuples()}
@@ -218,7 +235,8 @@ def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
     h["transfer_auroc_ci"] = h.get("transfer_sequence_auroc_ci")
     for k in ("waiter_controls", "waiter_sequence", "waiter_auroc_ci_by_day",
               "transfer_controls", "transfer_sequence", "transfer_operating",
-              "anticipation", "lead_time", "anticipation_rule", "anticipation_view"):
+              "anticipation", "lead_time", "anticipation_rule", "anticipation_view",
+              "anchoring"):
         if study and k in study:
             h[k] = study[k]
     last = max(w)

@@ -61,6 +61,22 @@ def test_ssl_days_one_row_per_run_and_day():
     pd.testing.assert_frame_equal(t, t2)
 
 
+def test_ssl_days_scores_each_day_before_arrival_too():
+    """A presence cue (time within 1 m so far) is zero before every arrival: on the view its
+    AUROC is chance on every day, whatever it scores on the paper's protocol; the view's
+    columns of a model are filled on every day (day 0: no model, chance)."""
+    from intent.evaluate import CONTROLS
+
+    data = labelled_data(n_seq=60, seed=7)
+    m, fs = CONTROLS["dwell_so_far"]
+    t = ssl_days(data, m, fs, n_days=3, n_runs=2, seed=0, n_jobs=1, cache=False)
+    assert np.allclose(t["pooled_auroc_before_arrival"], 0.5)
+    assert (t.loc[t.day > 0, "pooled_auroc"] > 0.5).all()
+    lc = ssl_days(data, "lc", "f5", n_days=3, n_runs=2, seed=0, n_jobs=1, cache=False)
+    assert (lc.loc[lc.day == 0, "mean_bin_auroc_before_arrival"] == 0.5).all()
+    assert lc["pooled_auroc_before_arrival"].between(0, 1).all()
+
+
 def test_waiter_days_and_transfer():
     waiter = labelled_data(n_seq=45, seed=8)
     info = labelled_data(n_seq=24, seed=9)

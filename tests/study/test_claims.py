@@ -359,6 +359,22 @@ def test_every_claim_is_judged_twice_and_the_view_moves_only_its_own_verdict():
     assert c["verdict"] == "holds" and c["anticipation"]["verdict"] == "not informative"
 
 
+def test_the_ssl_curve_is_judged_before_arrival_too():
+    h = claim_headlines()
+    flat = [0.5, 0.55, 0.56, 0.57, 0.58, 0.585, 0.59, 0.595, 0.6, 0.6]
+    h["05-ssl-days"]["anticipation_view"]["median_by_day"] = flat   # learns little before arrival
+    rows = _verdicts(h)
+    assert rows["8"]["verdict"] == "holds" and rows["8"]["anticipation"]["verdict"] == "holds"
+    assert rows["8b"]["verdict"] == "holds"
+    # the same curve shape but a straight line before arrival: no knee there
+    h["05-ssl-days"]["anticipation_view"]["median_by_day"] = [0.5] + [
+        0.5 + 0.03 * k for k in range(1, 10)]
+    rows = _verdicts(h)
+    assert rows["8b"]["verdict"] == "holds" and rows["8b"]["anticipation"]["verdict"] == "fails"
+    names = [x["name"] for x in rows["8"]["anticipation"]["controls"]]
+    assert "dwell_so_far" not in names and "random" in names
+
+
 def test_a_claim_without_a_reading_before_arrival_says_why():
     rows = _verdicts(claim_headlines())
     for cid in ("4", "5b", "15"):

@@ -85,3 +85,31 @@ def test_bin_edges():
     assert ex.bin_edges(d, "equal counts", 4) == (2.75, 4.5, 6.25)
     assert ex.bin_edges(d, "equal width", 4, max_m=3.0) == (1.0, 2.0, 3.0)
     assert ex.bin_edges(d, "paper") == (0.75, 1.0, 1.25, 2.0, 2.5, 3.0)
+
+
+def test_anticipation_view_judges_only_decisions_before_arrival():
+    preds, seqs = _preds()
+    for cfg in preds:            # sequence 1 arrives within 1 m at t = 6 s (d 0.8 m)
+        p = preds[cfg]
+        p.loc[(p["sequence_id"] == 1) & (p["t"] == 6.0), "d"] = 0.8
+    # at 0.75 sequence 1 crosses at 6 s, exactly on arrival: a TP of the paper's protocol,
+    # nothing before arrival (its samples before 6 s reach 0.6)
+    paper = ex.explore(preds, seqs, threshold=0.75, edges_m=(2.5,))
+    ahead = ex.explore(preds, seqs, threshold=0.75, edges_m=(2.5,), view="anticipation")
+    assert paper.at["tp"] == 1 and ahead.at["tp"] == 0
+    assert paper.at["share_decided_before_arrival"] == 0.0
+    # at 0.5 both interactions are decided before arriving (1 at 4 s < 6 s, 2 at 6 s < 10 s)
+    r = ex.explore(preds, seqs, threshold=0.5, edges_m=(2.5,), view="anticipation")
+    assert r.at["tp"] == 2 and r.at["share_decided_before_arrival"] == 1.0
+    # 3 s ahead: 1 keeps t < 3 s (max 0.4), 2 keeps t < 7 s (0.55): one of two
+    r3 = ex.explore(preds, seqs, threshold=0.5, edges_m=(2.5,), view="anticipation",
+                    lead_s=3.0)
+    assert r3.at["tp"] == 1 and r3.at["tpr"] == 0.5
+    assert r3.counts["n_positive"] == 2 and r3.counts["n_positive_left_out"] == 0
+    tab = ex.decision_table(paper, r3)
+    assert list(tab.index) == ["paper's protocol", "3 s before arrival"]
+    assert tab.loc["3 s before arrival", "positives (left out)"] == "2 (0)"
+    with pytest.raises(ValueError, match="view="):
+        ex.explore(preds, seqs, view="ahead")
+    with pytest.raises(ValueError, match="lead_s"):
+        ex.explore(preds, seqs, view="anticipation", lead_s=-1.0)

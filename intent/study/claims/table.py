@@ -41,10 +41,6 @@ NO_ANTICIPATION: dict[str, str] = {
          "are empty",
     "5b": "it compares our intervals with the paper's Table 2, whose values are of the paper's "
           "protocol",
-    "8": "the self-supervised days score every sample of each day; their reading before arrival "
-         "is not computed yet",
-    "8b": "the self-supervised days score every sample of each day; their reading before "
-          "arrival is not computed yet",
     "15": "the self-labels are the same on both views: the view changes what is scored, not the "
           "labels",
 }
