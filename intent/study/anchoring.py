@@ -146,8 +146,8 @@ def anchoring_table(result: dict, leads=TABLE_LEADS_S) -> pd.DataFrame:
             tag = f"{lead:g} s before arrival"
             row[f"{tag}: sequence AUROC"] = v["auroc"]
             row[f"{tag}: recall"] = v["recall"]
-            row[f"{tag}: positives"] = v["n_positive"] if v["enough"] else \
-                f"{v['n_positive']} (too few)"
+            row[f"{tag}: positives"] = f"{v['n_positive']}" + ("" if v["enough"] else
+                                                                 " (too few)")
         out[key.replace("_", " ")] = row
     return pd.DataFrame(out).T.map(lambda v: round(v, 3) if isinstance(v, float) else v)
 

@@ -203,10 +203,15 @@ def lead_time(records: list[dict], *, title: str = "", scenario: str | None = No
     zero = sorted({r["config"] for r in recs if r.get("zero_by_construction")})
     configs = list(dict.fromkeys(r["config"] for r in shown))
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
-    for i, name in enumerate(configs):
+    # "<config> (arrival)" (intent.study.anchoring): the colour of its config, dashed
+    bases = list(dict.fromkeys(n.split(" (")[0] for n in configs))
+    for name in configs:
         rs = sorted((r for r in shown if r["config"] == name), key=lambda r: r["lead_s"])
-        col, ls = _CONTROL_STYLE.get(name, (OKABE_ITO[i % len(OKABE_ITO)], "-"))
-        lw = 1.3 if name in _CONTROL_STYLE else 2.2
+        base = name.split(" (")[0]
+        col, ls = _CONTROL_STYLE.get(name, _CONTROL_STYLE.get(base, (
+            OKABE_ITO[bases.index(base) % len(OKABE_ITO)], "-")))
+        ls = "--" if name.endswith("(arrival)") else ls
+        lw = 1.3 if base in _CONTROL_STYLE else 2.2
         for ax, key in zip(axes, ("auroc", "recall")):
             xs = [r["lead_s"] for r in rs if r[key] is not None]
             ys = [r[key] for r in rs if r[key] is not None]
