@@ -69,17 +69,15 @@ def _closest_auroc(data) -> float:
 
 
 @pytest.mark.parametrize("name", ["waiter", "info"])
-def test_distance_alone_does_not_solve_the_robot_scenarios(name, waiter, info):
-    """The paper's difficult sequences: the closest approach separates takers / touchers from
-    passers with AUROC <= 0.90 (it was 1.000 when passers never came within 1 m)."""
-    sim, data = {"waiter": waiter, "info": info}[name]
-    auc = _closest_auroc(data)
-    assert 0.6 < auc <= 0.90
-    # ... and without the difficult passers it would (the rule must be able to fail)
-    world = (WaiterWorld(difficult_pass_fraction=0.0) if name == "waiter"
-             else InfoWorld(pass_near_fraction=0.0))
-    easy = label_simulation(simulate(name, seed=0, world=world))
-    assert _closest_auroc(easy) > 0.97
+def test_difficult_passers_make_the_closest_approach_less_telling(name):
+    """The parameter does what it says: the more of the walks past come as close as an
+    interacting person, the lower the closest approach's AUROC. (No test pins that AUROC to
+    a target: that would make a claim's outcome a requirement; report 00 lists the range.)"""
+    field = "difficult_pass_fraction" if name == "waiter" else "pass_near_fraction"
+    cls = WaiterWorld if name == "waiter" else InfoWorld
+    auc = {f: _closest_auroc(label_simulation(simulate(name, seed=0, world=cls(**{field: f}))))
+           for f in (0.0, 0.8)}
+    assert auc[0.0] > auc[0.8] + 0.05
 
 
 def test_info_counts(info):
@@ -109,9 +107,10 @@ def test_coffee_counts_days_and_labels(coffee):
     day_t = sim.tracks.groupby("day")["t"].agg(["min", "max"])
     assert (day_t["min"].to_numpy()[1:] > day_t["max"].to_numpy()[:-1]).all()
     assert 0.1 < seq["label"].mean() < 0.35
-    # the self-labels agree with what people intended (paper: "very effective as a proxy")
+    # the self-labels are compared with what people intended (their precision is a claim's
+    # statistic, reported, never required); the world holds hard cases, so not all agree
     agree = sim.agreement(data)
-    assert 0.85 < agree["agreement"] < 1.0
+    assert agree["agreement"] < 1.0
     assert agree["label_rate_by_true_intent"]["pass"] == 0.0
     assert agree["label_rate_by_true_intent"]["linger"] < 0.05
     assert set(sim.truth["true_intent"]) >= {"interact", "pass", "linger", "other-target",
@@ -305,27 +304,28 @@ def _precision_recall(sim, data):
     return tp / (tp + fp), tp / (tp + fn)
 
 
-def test_coffee_self_labels_precise_and_hours(coffee_full):
-    """Default settings, tracker artefacts on: the 1 m / 5 s heuristic is a good proxy
-    (precision was 0.46 with minglers standing inside 1 m), and the data set is as long as
-    the paper's (more than 12 h over its 3422 sequences)."""
+def test_coffee_default_size_and_hours(coffee_full):
+    """Default settings, tracker artefacts on: as many sequences as the paper's data set and
+    as long (more than 12 h over its 3422 sequences). The self-labels' precision is claim 15's
+    statistic: measured in report 01 and over the family of worlds, not required here."""
     sim, data = coffee_full
     assert sim.noise.enabled and sim.report["id_switches"] > 0
-    precision, recall = _precision_recall(sim, data)
-    assert precision >= 0.85 and recall >= 0.90
     seq = data.sequences
     assert abs(len(seq) - 3422) <= 10
     assert (seq["t_end"] - seq["t_start"]).sum() / 3600.0 > 12.0
 
 
 def test_coffee_minglers_near_the_machine_spoil_the_labels():
-    """The rule above can fail: minglers standing inside 1 m (the old world) give false
-    positives."""
+    """The mechanism behind claim 15: minglers, chatters and companions standing inside 1 m
+    give the heuristic false positives, so its precision drops against the default world's
+    (the same seed and size)."""
     near = CoffeeWorld(mingle_d=(0.65, 1.5), mingle_brush_fraction=0.0, chat_min_d=0.75,
                        companion_d=(0.75, 1.3))
-    sim = simulate("coffee", seed=0, n_sequences=600, world=near)
-    precision, _ = _precision_recall(sim, label_simulation(sim))
-    assert precision < 0.8
+    prec = {}
+    for name, world in (("default", CoffeeWorld()), ("near", near)):
+        sim = simulate("coffee", seed=0, n_sequences=600, world=world)
+        prec[name], _ = _precision_recall(sim, label_simulation(sim))
+    assert prec["near"] < prec["default"] - 0.1
 
 
 def _noise_sd_by_range(noise, col="x"):
