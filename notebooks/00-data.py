@@ -86,5 +86,20 @@ walk_table
 # %%
 walk_params
 
+# %% [markdown]
+# ## The simulator's assumptions, each a range with a source
+#
+# Every verdict on simulated data is a statement about the world the simulator draws, and some of
+# its parameters were set with a claim in view (the coffee non-users were moved beyond 1.1 m of
+# the machine until the self-labels were 85 % precise; the robots' difficult passers were added
+# until the closest approach alone no longer separated the classes). Each parameter a claim can
+# depend on: the value used here, a plausible range, where the range comes from (a quotation of
+# the paper, a statistic of the real recordings computed now, a sensor evaluation marked
+# unchecked where quoted from memory, or our judgement, said so) and the claims its value was set
+# with in view. The table describes the simulator whatever `DATA` is (`intent.simulate.assumptions`).
+
+# %%
+study.assumptions_table()
+
 # %%
 run.finish(study.headline_data(data))

@@ -11,6 +11,7 @@
 ``plots``        figures and tables by topic
 ``realdata``     the position-only study on real pedestrian recordings (report 08)
 ``anchoring``    the positive window ending at arrival against the paper's (both views)
+``worlds``       the simulator's assumptions as ranges with sources (report 00)
 ``explore``      the operating-point explorer (notebook 09, JupyterLab)
 
 In a notebook::
@@ -30,6 +31,7 @@ from .experiments import (operating_point, sequence_block, control_predictions, 
                           anticipation_table, best_of, PRESENCE_CONTROLS, anticipation_ablation,
                           view_blocks)
 from .anchoring import anchoring_comparison, anchoring_configs, anchoring_table
+from .worlds import assumptions_table, recording_statistics
 from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
                         headline_sequence, headline_sequence_level, headline_ssl, headline_robot)
 from ..config import protocol_sizes
@@ -45,4 +47,4 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "label_noise_sensitivity", "robot_study", "robot_controls_table", "protocol_sizes",
            "anticipation_study", "anticipation_table", "best_of", "PRESENCE_CONTROLS",
            "anticipation_ablation", "view_blocks", "anchoring_comparison", "anchoring_configs",
-           "anchoring_table"]
+           "anchoring_table", "assumptions_table", "recording_statistics"]

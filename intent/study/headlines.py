@@ -19,6 +19,9 @@ def headline_data(data: StudyData) -> dict:
          "hours": float(dur.sum() / 3600.0), "median_duration_s": float(np.median(dur))
          if len(dur) else None, "n_days": data.n_days, "simulated": data.simulated,
          "has_head_yaw": data.has_head_yaw, "has_truth": data.has_truth}
+    if data.simulated:
+        from .worlds import assumptions_headline
+        h["assumptions"] = assumptions_headline()
     h["summary"] = {"sequences": h["n_sequences"], "interacting": h["n_positive"],
                     "tracked hours": round(h["hours"], 2)}
     return h
