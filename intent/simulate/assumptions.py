@@ -23,6 +23,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 
+import numpy as np
+import pandas as pd
+
 from ._coffee_world import CoffeeWorld
 from ._robots import InfoWorld, WaiterWorld
 from ._tracker import TrackerNoise
@@ -213,10 +216,39 @@ def check_defaults() -> list[str]:
             for a in ASSUMPTIONS if abs(_value_of(worlds[a.world], a) - a.default) > 1e-12]
 
 
+def family_design(n_worlds: int, seed: int = 0, names=None) -> pd.DataFrame:
+    """A space-filling design of ``n_worlds`` worlds over the ranges of the assumptions
+    ``names`` (default all of :data:`ASSUMPTIONS`): a Latin hypercube (each range cut into
+    ``n_worlds`` equal strata, every stratum used once per assumption) with its coordinates
+    permuted to lower the centred discrepancy (``scipy.stats.qmc.LatinHypercube``,
+    ``optimization="random-cd"``), seeded. One row per world (``world`` 1..n; 0 is the default
+    world, not in the design), one column per assumption in its unit, and ``sim_seed`` and
+    ``train_seed`` (each world draws its people and trains its models with its own seeds)."""
+    from scipy.stats import qmc
+
+    if int(n_worlds) != n_worlds or n_worlds < 2:
+        raise ValueError(f"family_design: n_worlds must be an integer >= 2; got {n_worlds!r}")
+    chosen = [BY_NAME[n] if n in BY_NAME else None for n in (names or BY_NAME)]
+    if None in chosen:
+        bad = [n for n, a in zip(names, chosen) if a is None]
+        raise ValueError(f"family_design: no simulator assumption {bad}; known: "
+                         f"{', '.join(BY_NAME)}")
+    u = qmc.LatinHypercube(d=len(chosen), optimization="random-cd",
+                           rng=np.random.default_rng(seed)).random(int(n_worlds))
+    lo = np.array([a.low for a in chosen])
+    hi = np.array([a.high for a in chosen])
+    out = pd.DataFrame(qmc.scale(u, lo, hi) if np.all(hi > lo) else lo + u * (hi - lo),
+                       columns=[a.name for a in chosen])
+    out.insert(0, "world", np.arange(1, int(n_worlds) + 1))
+    out["sim_seed"] = 1000 * (int(seed) + 1) + out["world"]
+    out["train_seed"] = out["sim_seed"]
+    return out.set_index("world")
+
+
 def field_names(world: str) -> tuple[str, ...]:
     """The dataclass fields of a world kind (for error messages and tests)."""
     return tuple(f.name for f in fields(WORLDS[world]))
 
 
 __all__ = ["Assumption", "ASSUMPTIONS", "BY_NAME", "SOURCE_KINDS", "WORLDS", "default_worlds",
-           "worlds_with", "check_defaults", "field_names"]
+           "worlds_with", "check_defaults", "field_names", "family_design"]

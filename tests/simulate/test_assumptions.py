@@ -3,6 +3,7 @@ the registry matches the simulator, and each parameter does what it says."""
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from intent.dataset import label_simulation
@@ -69,3 +70,27 @@ def test_the_non_users_standing_distance_follows_its_setting():
     near = asm.worlds_with({**quiet, "coffee_mingler_min_d": 0.6,
                             "coffee_chatter_min_d": 0.7})["coffee"]
     assert _non_user_samples_within_1m(near) > 2 * _non_user_samples_within_1m(default)
+
+
+def test_the_family_design_fills_every_range_once_per_stratum():
+    n = 8
+    d = asm.family_design(n, seed=0)
+    assert list(d.index) == list(range(1, n + 1))
+    for a in asm.ASSUMPTIONS:
+        v = d[a.name].to_numpy()
+        assert ((v >= a.low) & (v <= a.high)).all(), a.name
+        # a Latin hypercube: each of the n equal strata of the range holds one world
+        strata = np.floor((v - a.low) / (a.high - a.low) * n).clip(0, n - 1)
+        assert sorted(strata) == list(range(n)), a.name
+    assert d["sim_seed"].is_unique and (d["train_seed"] == d["sim_seed"]).all()
+    pd.testing.assert_frame_equal(d, asm.family_design(n, seed=0))           # seeded
+    assert not np.allclose(d.iloc[:, 0], asm.family_design(n, seed=1).iloc[:, 0])
+    # each designed world is a valid set of worlds
+    w = asm.worlds_with(d.drop(columns=["sim_seed", "train_seed"]).iloc[0].to_dict())
+    assert w["coffee"].mingle_d[0] == pytest.approx(d.iloc[0]["coffee_mingler_min_d"])
+    few = asm.family_design(2, seed=0, names=["tracker_flip_rate"])
+    assert list(few.columns) == ["tracker_flip_rate", "sim_seed", "train_seed"]
+    with pytest.raises(ValueError, match=">= 2"):
+        asm.family_design(1)
+    with pytest.raises(ValueError, match="no simulator assumption"):
+        asm.family_design(4, names=["nope"])
