@@ -1,6 +1,7 @@
 """The simulator's worlds: its uncertain assumptions as ranges with sources
 (:mod:`intent.simulate.assumptions`), shown in report 00 beside the statistics of the real
-recordings that bear on them."""
+recordings that bear on them; and what a family of worlds says of a claim: how often it holds
+(:func:`verdicts_over_worlds`) and which assumption decides its statistic (:func:`decided_by`)."""
 from __future__ import annotations
 
 import numpy as np
@@ -57,4 +58,66 @@ def assumptions_headline() -> list[dict]:
              "source_kind": a.source_kind, "in_view": list(a.in_view)} for a in ASSUMPTIONS]
 
 
-__all__ = ["recording_statistics", "assumptions_table", "assumptions_headline"]
+#: the verdicts a claim can take in one world (intent.study.claims)
+WORLD_VERDICTS = ("holds", "not informative", "fails", "not available")
+
+
+def verdicts_over_worlds(verdicts) -> dict:
+    """``{"n", "holds", "not informative", "fails", "not available"}``: how many of the
+    worlds' verdicts (one per world, as the claims table writes them) fall in each; a verdict
+    outside :data:`WORLD_VERDICTS` is a ValueError naming it."""
+    verdicts = list(verdicts)
+    bad = sorted({v for v in verdicts if v not in WORLD_VERDICTS})
+    if bad:
+        raise ValueError(f"verdicts_over_worlds: unknown verdict(s) {bad}; valid: "
+                         f"{', '.join(WORLD_VERDICTS)}")
+    return {"n": len(verdicts), **{k: sum(v == k for v in verdicts) for k in WORLD_VERDICTS}}
+
+
+def _spearman_columns(X: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Spearman's rho of ``y`` with each column of ``X`` (NaN for a constant column)."""
+    from scipy.stats import rankdata       # here: scipy.stats is slow to import
+
+    rx = np.apply_along_axis(rankdata, 0, X)
+    ry = rankdata(y)
+    rx = rx - rx.mean(axis=0)
+    ry = ry - ry.mean()
+    den = np.sqrt((rx ** 2).sum(axis=0) * (ry ** 2).sum())
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, rx.T @ ry / den, np.nan)
+
+
+def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int = 0,
+               alpha: float = 0.05):
+    """The assumption whose values best predict a claim's statistic across worlds.
+
+    ``design``: one row per world, one column per swept assumption (the output of
+    :func:`intent.simulate.assumptions.family_design` without its seed columns);
+    ``statistic``: the claim's measured value in each world (same order; NaN where the claim
+    was not available: those worlds are left out). The candidate is the column with the
+    largest |Spearman rho|; its p-value is that of the maximum over *all* columns under
+    ``n_perm`` permutations of the statistic across worlds (so it is corrected for the number
+    of assumptions swept). Returns ``[name, rho, p]`` when p < ``alpha``, else ``"none"``
+    (also with fewer than 4 worlds or a constant statistic)."""
+    y = np.asarray(statistic, dtype=float)
+    if len(y) != len(design):
+        raise ValueError(f"decided_by: {len(y)} statistics for {len(design)} worlds")
+    ok = np.isfinite(y)
+    X = design.to_numpy(dtype=float)[ok]
+    y = y[ok]
+    if len(y) < 4 or np.ptp(y) == 0:
+        return "none"
+    rho = _spearman_columns(X, y)
+    if not np.isfinite(rho).any():
+        return "none"
+    best = int(np.nanargmax(np.abs(rho)))
+    top = abs(rho[best])
+    rng = np.random.default_rng(seed)
+    null = np.array([np.nanmax(np.abs(_spearman_columns(X, rng.permutation(y))))
+                     for _ in range(int(n_perm))])
+    p = float((1 + np.sum(null >= top - 1e-12)) / (1 + len(null)))
+    return [str(design.columns[best]), float(rho[best]), p] if p < alpha else "none"
+
+
+__all__ = ["recording_statistics", "assumptions_table", "assumptions_headline",
+           "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by"]

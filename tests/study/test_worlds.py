@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from intent.simulate.assumptions import ASSUMPTIONS
 from intent.study import worlds
@@ -26,3 +27,39 @@ def test_the_table_shows_the_recordings_statistic_beside_its_assumption():
     # without recordings the statistic is said to be absent, not invented
     empty = worlds.assumptions_table({})
     assert empty.loc["coffee_walking_speed", "real recordings"] == "recordings absent"
+
+
+def _design(n=12, seed=0):
+    from intent.simulate.assumptions import family_design
+    return family_design(n, seed=seed).drop(columns=["sim_seed", "train_seed"])
+
+
+def test_decided_by_finds_the_parameter_a_statistic_follows():
+    d = _design()
+    rng = np.random.default_rng(1)
+    stat = 0.9 - 0.3 * (d["coffee_mingler_min_d"] - 0.6) + rng.normal(0, 0.01, len(d))
+    name, rho, p = worlds.decided_by(d, stat, n_perm=500)
+    assert name == "coffee_mingler_min_d" and rho < -0.9 and p < 0.01
+    # worlds where the claim was not available are left out, not counted as zeros
+    stat2 = stat.copy()
+    stat2.iloc[:2] = np.nan
+    assert worlds.decided_by(d, stat2, n_perm=500)[0] == "coffee_mingler_min_d"
+
+
+def test_decided_by_says_none_when_no_parameter_beats_the_null():
+    d = _design()
+    noise = np.random.default_rng(3).normal(size=len(d))
+    # with 20 parameters swept, the best |rho| of pure noise is large by chance: the
+    # permutation p-value of the maximum is not small
+    assert worlds.decided_by(d, noise, n_perm=500) == "none"
+    assert worlds.decided_by(d, np.full(len(d), 0.7)) == "none"        # constant
+    assert worlds.decided_by(d.iloc[:3], [0.1, 0.2, 0.3]) == "none"     # too few worlds
+    with pytest.raises(ValueError, match="12 worlds"):
+        worlds.decided_by(d, [0.1, 0.2])
+
+
+def test_verdicts_over_worlds_counts_each_kind():
+    got = worlds.verdicts_over_worlds(["holds", "fails", "holds", "not available"])
+    assert got == {"n": 4, "holds": 2, "not informative": 0, "fails": 1, "not available": 1}
+    with pytest.raises(ValueError, match="unknown verdict"):
+        worlds.verdicts_over_worlds(["holds", "maybe"])
