@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from ..evaluate import mean_bin_auroc, pooled_auroc, predictions_frame
+from ..evaluate import ARRIVAL_FIGURES, mean_bin_auroc, pooled_auroc, predictions_frame
 from ..evaluate.operating import (OperatingRule, calibrate_and_choose, choose_operating_point,
                                   parse_rule, validation_split)
 from ..features import feature_matrix
@@ -99,14 +99,8 @@ def _holdout_metrics(args, bundle, test) -> dict:
     if op is not None:
         at = choose_operating_point(pred, test.sequences, OperatingRule("fixed", op["threshold"]))
         metrics.update({f"holdout_{k}": at[k] for k in
-                        ("precision", "recall", "fpr", "advance_time_s", *ARRIVAL_KEYS)})
+                        ("precision", "recall", "fpr", "advance_time_s", *ARRIVAL_FIGURES)})
     return metrics
-
-
-#: the operating point's figures in arrival terms (:func:`intent.evaluate.arrival_decisions`)
-ARRIVAL_KEYS = ("n_decided_before_arrival", "share_decided_before_arrival",
-                "median_distance_at_decision_m", "distance_at_decision_range_m",
-                "median_advance_before_arrival_s")
 
 
 def _arrival_line(fig: dict, n_interactions, indent: str = "  ") -> str:
@@ -143,7 +137,7 @@ def _print_train_summary(args, op, metrics, test) -> None:
               + (f"; at the threshold: precision {_f(metrics['holdout_precision'])}, recall "
                  f"{_f(metrics['holdout_recall'])}" if "holdout_recall" in metrics else ""))
         if "holdout_share_decided_before_arrival" in metrics:
-            print(_arrival_line({k: metrics[f"holdout_{k}"] for k in ARRIVAL_KEYS},
+            print(_arrival_line({k: metrics[f"holdout_{k}"] for k in ARRIVAL_FIGURES},
                                 int(test.sequences["label"].sum())))
 
 

@@ -62,7 +62,7 @@ _PUBLIC: dict[str, str] = {
                     "controls"),
     **dict.fromkeys(("arrival_times", "anticipation_view", "view_reading", "lead_time_curve",
                      "LEAD_TIMES_S", "anticipation_predictions", "anticipation_metrics",
-                     "arrival_decisions"),
+                     "arrival_decisions", "before_arrival", "ARRIVAL_FIGURES"),
                     "anticipation"),
 }
 _MODULES = ("runner", "metrics", "bootstrap", "experiments", "operating", "controls",

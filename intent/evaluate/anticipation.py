@@ -37,6 +37,10 @@ LEAD_TIMES_S = (0.0, 1.0, 2.0, 3.0, 5.0)
 MIN_POSITIVES = 10
 #: arrival = the first sample within this distance of the robot, metres
 ARRIVAL_RADIUS_M = 1.0
+#: the figures of :func:`arrival_decisions` an operating point stores beside its threshold
+ARRIVAL_FIGURES = ("n_decided_before_arrival", "share_decided_before_arrival",
+                   "median_distance_at_decision_m", "distance_at_decision_range_m",
+                   "median_advance_before_arrival_s")
 
 
 def arrival_times(pred: pd.DataFrame, sequences: pd.DataFrame | None = None, *,
@@ -69,9 +73,7 @@ def anticipation_view(pred: pd.DataFrame, sequences: pd.DataFrame | None = None,
         raise ValueError(f"lead_s must be >= 0 s; got {lead_s!r}")
     arr_rows, lab = _known if _known is not None else _arrival_and_labels(pred, sequences,
                                                                           radius_m)
-    cut = arr_rows - float(lead_s)
-    keep = ~(pred["t"].to_numpy(float) >= cut)          # NaN cut (never arrives): keep all
-    view = pred.loc[keep]
+    view = pred.loc[_before(pred, arr_rows, lead_s)]
     kept = pd.Index(np.unique(view["sequence_id"]))
     counts = {"lead_s": float(lead_s), "radius_m": float(radius_m),
               "n_positive": int(lab.reindex(kept).eq(1).sum()),
@@ -85,6 +87,20 @@ def anticipation_view(pred: pd.DataFrame, sequences: pd.DataFrame | None = None,
 def _labels(pred: pd.DataFrame, sequences: pd.DataFrame | None) -> pd.Series:
     tab = sequence_table(pred, sequences)
     return tab.set_index("sequence_id")["label"]
+
+
+def _before(pred: pd.DataFrame, arrival_per_sample: np.ndarray, lead_s: float) -> np.ndarray:
+    """True for the samples of ``pred`` before their sequence's arrival - ``lead_s`` (s); a
+    sequence that never arrives (NaN) keeps every sample."""
+    return ~(pred["t"].to_numpy(float) >= arrival_per_sample - float(lead_s))
+
+
+def before_arrival(pred: pd.DataFrame, sequences: pd.DataFrame | None = None, *,
+                   lead_s: float = 0.0, radius_m: float = ARRIVAL_RADIUS_M) -> np.ndarray:
+    """The boolean mask of :func:`anticipation_view` over the rows of ``pred``: the samples
+    before arrival - ``lead_s`` (s)."""
+    arr = arrival_times(pred, sequences, radius_m=radius_m)
+    return _before(pred, arr.reindex(pred["sequence_id"].to_numpy()).to_numpy(float), lead_s)
 
 
 def _arrival_and_labels(pred, sequences, radius_m: float) -> tuple[np.ndarray, pd.Series]:

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..features import get_feature_set
+from .anticipation import before_arrival
 from .bootstrap import bootstrap_bins, bootstrap_ci
 from .controls import CONTROL_SET, CONTROLS
 from .metrics import (PAPER_BINS, SequenceMetrics, average_precision, mean_bin_auroc,
@@ -218,7 +219,7 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
         full[te] = p
         p_all[s] = full
     base = predictions_frame(data, np.full(len(des.y), 0.5))
-    before = _before_arrival_mask(base, data.sequences)
+    before = before_arrival(base, data.sequences)
     n_seq_group = groups.value_counts().sort_index()
     rows = []
     cache_scores: dict[tuple, tuple] = {}
@@ -250,15 +251,6 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
     out.attrs.update(model=_model_name(model), feature_set=feature_set, n_fits=len(tasks),
                      infos=[info for _, info in results])
     return out
-
-
-def _before_arrival_mask(pred: pd.DataFrame, sequences: pd.DataFrame) -> np.ndarray:
-    """True for the samples of ``pred`` on the anticipation view at lead 0 (before arrival)."""
-    from .anticipation import arrival_times
-
-    arr = arrival_times(pred, sequences)
-    cut = arr.reindex(pred["sequence_id"].to_numpy()).to_numpy(float)
-    return ~(pred["t"].to_numpy(float) >= cut)
 
 
 def _day_scores(pred: pd.DataFrame, before: np.ndarray, bins) -> tuple:

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ..models.calibration import finite_or_none, fit_calibration
-from .anticipation import arrival_decisions
+from .anticipation import ARRIVAL_FIGURES, arrival_decisions
 from .metrics import predictions_frame, sequence_metrics
 
 
@@ -129,6 +129,7 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
                 row = c.iloc[int(np.nanargmax(c["precision"].to_numpy(float)))]
         thr = float(row["threshold"])
     tab = sequences.set_index("sequence_id")["label"].reindex(pred["sequence_id"].unique())
+    arr = arrival_decisions(pred, sequences, thr, score=score)
     return {
         "threshold": thr, "rule": str(rule), "rule_kind": rule.kind,
         "rule_value": float(rule.value), "target_met": bool(met),
@@ -137,8 +138,7 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
         "advance_before_entry_s": finite_or_none(row["advance_before_entry_s"]),
         "n_sequences": int(len(tab)), "n_positive": int(np.nansum(tab.to_numpy())),
         "sequence_auroc": finite_or_none(sm.auroc),
-        **{k: v for k, v in arrival_decisions(pred, sequences, thr, score=score).items()
-           if k not in ("threshold", "radius_m", "n_interactions", "n_decided")},
+        **{k: arr[k] for k in ARRIVAL_FIGURES},
     }
 
 

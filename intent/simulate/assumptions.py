@@ -228,17 +228,17 @@ def family_design(n_worlds: int, seed: int = 0, names=None) -> pd.DataFrame:
 
     if int(n_worlds) != n_worlds or n_worlds < 2:
         raise ValueError(f"family_design: n_worlds must be an integer >= 2; got {n_worlds!r}")
-    chosen = [BY_NAME[n] if n in BY_NAME else None for n in (names or BY_NAME)]
-    if None in chosen:
-        bad = [n for n, a in zip(names, chosen) if a is None]
+    names = list(names or BY_NAME)
+    bad = [n for n in names if n not in BY_NAME]
+    if bad:
         raise ValueError(f"family_design: no simulator assumption {bad}; known: "
                          f"{', '.join(BY_NAME)}")
+    chosen = [BY_NAME[n] for n in names]
     u = qmc.LatinHypercube(d=len(chosen), optimization="random-cd",
                            rng=np.random.default_rng(seed)).random(int(n_worlds))
     lo = np.array([a.low for a in chosen])
     hi = np.array([a.high for a in chosen])
-    out = pd.DataFrame(qmc.scale(u, lo, hi) if np.all(hi > lo) else lo + u * (hi - lo),
-                       columns=[a.name for a in chosen])
+    out = pd.DataFrame(lo + u * (hi - lo), columns=names)
     out.insert(0, "world", np.arange(1, int(n_worlds) + 1))
     out["sim_seed"] = 1000 * (int(seed) + 1) + out["world"]
     out["train_seed"] = out["sim_seed"]
