@@ -26,7 +26,7 @@ from .label import LabelledData, label_by_distance, label_by_events
 from .load import read_tracks
 from .schema import SensorPose
 from .segment import segment
-from .simulate import simulate
+from .simulate import scenario_noise, simulate
 
 
 
@@ -95,15 +95,26 @@ def label_simulation(sim, rate_hz: float = DEFAULT_RATE_HZ, **kw) -> LabelledDat
 
 def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
                  rate_hz: float = DEFAULT_RATE_HZ, sensor_pose: SensorPose | None = None,
-                 **label_kw) -> Dataset:
+                 worlds: dict | None = None, **label_kw) -> Dataset:
     """Resolve ``data`` (a scenario name or a recording path) to a :class:`Dataset`.
 
     Scenarios are simulated with ``seed`` and ``n_sequences`` (None = the paper's size) and
     labelled by their own signal; recordings are read, segmented at ``rate_hz`` and labelled by
     events (when a ``.events.csv`` sidecar exists) or by the distance heuristic.
+    ``worlds``: scenarios only, the simulated world (``{"coffee": CoffeeWorld, "waiter": ...,
+    "info": ..., "tracker": TrackerNoise}``, as :func:`intent.simulate.assumptions.worlds_with`
+    builds it; default the simulator's defaults); the robots' tracker follows
+    :func:`intent.simulate.scenario_noise`.
     """
+    if worlds is not None and not is_scenario(data):
+        raise ValueError(f"worlds= sets a simulated world; {data!r} is a recording, not one of "
+                         f"the scenarios ({', '.join(SCENARIOS)})")
     if is_scenario(data):
-        sim = simulate(str(data), seed=seed, n_sequences=n_sequences)
+        world = noise = None
+        if worlds is not None:
+            world = worlds.get(str(data))
+            noise = scenario_noise(str(data), worlds.get("tracker"))
+        sim = simulate(str(data), seed=seed, n_sequences=n_sequences, world=world, noise=noise)
         labelled = attach_person(label_simulation(sim, rate_hz=rate_hz, **label_kw),
                                  sim.truth.set_index("track_id")["person_id"])
         return Dataset(str(data), labelled, sim.tracks, True, sim)

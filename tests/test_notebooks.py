@@ -12,6 +12,7 @@ import subprocess
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
+import pandas as pd
 import pytest
 
 from intent import config, evaluate, features, report, study
@@ -25,7 +26,7 @@ NOTEBOOKS = [p.stem for p in report.notebooks()]
 #: the study's notebooks whose every figure is numbered and captioned by plots.figure
 STUDY = ("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc",
          "04-sequence-level", "05-ssl-days", "06-robot-scenarios", "07-deployment",
-         "08-real-recordings")
+         "08-real-recordings", "10-worlds")
 #: the notebooks on recordings of real people, whatever DATA is
 REAL = ("08-real-recordings",)
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
@@ -113,6 +114,50 @@ def test_parameters_are_literals_and_the_protocol_defaults():
             sized |= set(calls)
     assert {"n_folds", "n_boot", "n_boot_seq", "n_days", "n_runs", "waiter_days",
             "sensitivity_sequences"} == sized
+
+
+def test_worlds_notebook_shows_the_family_protocol_defaults():
+    """Report 10's parameters are the full family protocol's sizes (quick mode turns them into
+    the quick family's, see study.family_protocol)."""
+    values = parameter_values(_sources()["10-worlds"].cells[1].source)
+    full = study.FAMILY_PROTOCOL[False]
+    assert (values["N_WORLDS"], values["COFFEE_SEQUENCES"], values["N_FOLDS"],
+            values["N_BOOT"], values["N_BOOT_SEQ"]) == \
+        (full.n_worlds, full.coffee_sequences, full.n_folds, full.n_boot, full.n_boot_seq)
+    assert study.family_protocol(True, n_worlds=values["N_WORLDS"], n_folds=values["N_FOLDS"],
+                                 coffee_sequences=values["COFFEE_SEQUENCES"],
+                                 n_boot=values["N_BOOT"], n_boot_seq=values["N_BOOT_SEQ"]) == \
+        study.FAMILY_PROTOCOL[True]
+
+
+def test_worlds_report_counts_every_claim_over_its_worlds(quick_run):
+    """Report 10 judged every claim in each world of the quick family, on both views; the
+    counts reach claims.json and the index; its fits are in the run's census."""
+    res, out = quick_run
+    table = json.loads((out / "claims.json").read_text())
+    assert table["schema_version"] >= 4
+    head = json.loads((out / "10-worlds.json").read_text())
+    h = head["headline"]
+    n = study.FAMILY_PROTOCOL[True].n_worlds
+    assert h["n_worlds"] == n and len(h["design"]) == n
+    assert [w["world"] for w in h["worlds"]] == list(range(1, n + 1))   # no world 0 in quick
+    rows = {c["id"]: c for c in table["claims"]}
+    assert set(h["claims"]) == set(rows)
+    for cid, c in rows.items():
+        w = c["worlds"]
+        assert w["n"] == n and sum(w[k] for k in ("holds", "not informative", "fails",
+                                                  "not available")) == n, cid
+        assert w["decided_by"] == "none"          # 2 worlds cannot decide anything
+        if c["anticipation"] is not None:
+            assert c["anticipation"]["worlds"]["n"] == n, cid
+    for cid in study.NOT_IN_FAMILY:
+        assert rows[cid]["worlds"]["not available"] == n and rows[cid]["worlds_not_computed"]
+    index = (out / "index.html").read_text()
+    assert index.count(f"of {n} worlds") >= len(rows) and 'id="worlds-paragraph"' in index
+    steps = {f["step"] for f in head["fits"]}
+    assert {"family ablation fits", "family waiter fits"} <= steps
+    spread = pd.DataFrame(h["spread"])
+    assert set(spread["seed"]) == {0, 1} and len(spread) == 2 * len(study.SPREAD_CONFIGS)
 
 
 def test_protocol_sizes():

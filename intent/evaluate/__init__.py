@@ -50,7 +50,7 @@ _PUBLIC: dict[str, str] = {
     **dict.fromkeys(("default_n_jobs", "dask_scheduler", "ENV_DASK_SCHEDULER",
                      "fold_assignment", "FOLD_GROUPINGS", "resolve_grouping",
                      "cross_val_predict_sequences", "fit_predict", "clear_cache",
-                     "cache_stats", "fit_census"), "runner"),
+                     "cache_stats", "fit_census", "fit_records", "merge_fit_records"), "runner"),
     **dict.fromkeys(("bootstrap_ci", "bootstrap_bins", "paired_bootstrap_test",
                      "resampling_units"), "bootstrap"),
     **dict.fromkeys(("day_groups", "ssl_days", "ssl_summary", "waiter_days",

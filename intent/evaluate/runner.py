@@ -118,12 +118,19 @@ def clear_cache(cache=True) -> None:
 
 
 def _resolve_model(model, seed: int):
+    """A model as the protocol takes it: a name (``make_model(name, seed=seed)``), an
+    estimator (cloned), or a ``(name, estimator)`` pair (the estimator, cloned, reported under
+    the name: two estimators of one class, e.g. an RF and an MLP with their own settings)."""
+    if isinstance(model, tuple):
+        model = model[1]
     if isinstance(model, str):
         return _models.make_model(model, seed=seed)
     return clone(model)
 
 
 def _model_name(model) -> str:
+    if isinstance(model, tuple):
+        return str(model[0])
     if isinstance(model, str):
         return model.lower()
     return type(model).__name__
@@ -204,6 +211,24 @@ def _log_fits(what: str, calls: list, cached: list, results: list) -> None:
             fit_seconds=float(info.get("fit_seconds", 0.0)),
             cpu_seconds=float(info.get("cpu_seconds", 0.0)),
             steps=int(info.get("n_train_steps", 0)) * int(info.get("epochs") or 1)))
+
+
+def fit_records() -> list[dict]:
+    """A copy of this process's fit records (one per fit asked for; see :func:`fit_census`),
+    e.g. for a worker process to hand back to the process that reports."""
+    return [dict(r) for r in _FIT_LOG]
+
+
+def merge_fit_records(records: list[dict], *, step_prefix: str = "",
+                      cache_counts: dict | None = None) -> None:
+    """Add fit records of another process (:func:`fit_records`) to this process's census,
+    their step named ``step_prefix + step``; ``cache_counts`` (that process's
+    :func:`cache_stats`) is added to this process's cache counters."""
+    for r in records:
+        _FIT_LOG.append({**r, "what": step_prefix + str(r["what"])})
+    for k, v in (cache_counts or {}).items():
+        if k in _CACHE_STATS:
+            _CACHE_STATS[k] += int(v)
 
 
 def fit_census() -> list[dict]:

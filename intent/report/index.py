@@ -13,6 +13,7 @@ from ..config import REPORTS_DIR, git_commit, is_scenario, package_version
 from ..study import plots
 from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_by_side,
                             verdict_counts)
+from ..study.family import attach_worlds, worlds_text
 from ..study.run import _jsonable
 from .provenance import _cache_text, _models_html
 
@@ -39,8 +40,12 @@ tr.fail td { background: #fde; }
 #: version of claims.json: 2 added this field and each claim's ``refused_controls`` (controls
 #: that cannot rank sequences, refused by name; the claim is then not available); 3 each
 #: claim's ``anticipation`` (the same fields on the view before arrival, or None and
-#: ``anticipation_why``) and ``verdicts_anticipation``
-CLAIMS_SCHEMA_VERSION = 3
+#: ``anticipation_why``) and ``verdicts_anticipation``; 4 each claim's ``worlds`` (its counts
+#: over the family of simulated worlds of report 10, at the top level for the paper's view and
+#: inside ``anticipation`` for the view before arrival; None without that report)
+CLAIMS_SCHEMA_VERSION = 4
+#: the notebook whose headline holds the claims over the family of worlds
+WORLDS_NOTEBOOK = "10-worlds"
 
 
 def read_headlines(out_dir: Path | str = REPORTS_DIR) -> dict[str, dict]:
@@ -87,12 +92,22 @@ def _claim_row(c: dict, heads: dict) -> str:
                  + ("inside" if inside else "outside"))
     v = c.get("verdict", "not available")
     why = f'<br><span class="meta">{html.escape(c["why"])}</span>' if c.get("why") else ""
+    why += _worlds_html(c.get("worlds"), c.get("worlds_not_computed"))
     return (f'<tr><td>{html.escape(str(c["id"]))}</td><td>{html.escape(c["claim"])}</td>'
             f'<td>{html.escape(c["measured_text"])}</td>'
             f'<td>{html.escape(c["paper_text"])}</td><td class="meta">{html.escape(dtxt)}</td>'
             f'<td class="meta">{_controls_text(c)}</td><td class="{_VERDICT_CLASS.get(v, "na")}">'
             f'{html.escape(v)}{why}</td>{_anticipation_cells(c)}'
             f'<td class="meta">{html.escape(c["rule"])}</td><td>{link}</td></tr>')
+
+
+def _worlds_html(w: dict | None, not_computed: str | None = None) -> str:
+    """The verdict cell's line on the family of worlds (report 10)."""
+    if not_computed:
+        return f'<br><span class="meta worlds">worlds: not computed ({html.escape(not_computed)})</span>'
+    if not w:
+        return ""
+    return f'<br><span class="meta worlds">{html.escape(worlds_text(w))}</span>'
 
 
 def _controls_text(c: dict) -> str:
@@ -112,6 +127,7 @@ def _anticipation_cells(c: dict) -> str:
     v = a.get("verdict", "not available")
     zero = ", ".join(a.get("zero_by_construction") or [])
     why = f'<br><span class="meta">{html.escape(a["why"])}</span>' if a.get("why") else ""
+    why += _worlds_html(a.get("worlds"))
     return (f'<td class="meta">{html.escape(a.get("measured_text") or "")}<br>controls: '
             f'{_controls_text(a)}' + (f"<br>zero before arrival by construction: "
                                       f"{html.escape(zero)}" if zero else "") +
@@ -137,7 +153,30 @@ and are named, not counted. "About X" is two-sided. Every value
 is read from the headline JSON that the notebooks write in their last cell
 (<a href="claims.json">claims.json</a> holds this table); the paper's values come from
 <code>intent.study.paper</code>, the rules and tolerances from
-<code>intent.study.claims</code>.</p>"""
+<code>intent.study.claims</code>.</p>
+{_worlds_paragraph(claims)}"""
+
+
+def _worlds_paragraph(claims: list[dict]) -> str:
+    """What a verdict on simulated data does and does not tell about the paper, and how to read
+    "holds in k of N worlds" (report 10)."""
+    n = next((c["worlds"]["n"] for c in claims if c.get("worlds")), None)
+    family = (f'Under each verdict, "holds in k of N worlds" (<a href="{WORLDS_NOTEBOOK}.html">'
+              f"report 10</a>, N = {n}) judges the claim again in worlds drawn over the plausible "
+              "range of every simulator assumption a claim can depend on (report 00 lists them, "
+              "each with its source and the claims it was set with in view), at a reduced "
+              "protocol with its own simulation and training seeds; "
+              "\"decided by\" names the assumption whose value predicts the claim's statistic "
+              "across the worlds beyond what permuting the worlds gives."
+              if n else "Report 10 (the claims over a family of simulated worlds) did not run.")
+    return f"""<p id="worlds-paragraph"><b>What a verdict on simulated data tells.</b> Every
+verdict here is measured in the simulator's default world, one world we designed; some of its
+parameters were set with a verdict in view. {family} A verdict that holds in the default world
+and in most worlds of the family is robust to what we do not know about the paper's scene,
+within those ranges; one that changes across the family is a property of our assumptions, not
+of the paper's method, and the deciding assumption says which fact about the real scene would
+settle it. Neither tells whether the paper's result holds on the paper's recordings: only real
+recordings can (the real-data table below).</p>"""
 
 def _disagreement_html(claims: list[dict], numbers: list[dict]) -> str:
     """The index section "Where this study disagrees with the paper": every claim that fails or
@@ -295,7 +334,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     if result is not None:  # only the headlines of this run count
         heads = {k: v for k, v in heads.items() if v.get("run_id") == result.run_id}
     plain = {k: v.get("headline", {}) for k, v in heads.items()}
-    claims = evaluate_claims(plain)
+    claims = attach_worlds(evaluate_claims(plain), plain.get(WORLDS_NOTEBOOK))
     numbers = paper_numbers(plain)
     rclaims, real = real_claims(plain)
     run = run or {"run_id": "?", "version": package_version(), "commit": git_commit(),

@@ -39,7 +39,9 @@ from ._tracker import Sensor, TrackerNoise, frame_time, track
 DEFAULT_N = {"coffee": 3422, "waiter": 200, "info": 72}
 #: the tracker of the robot scenarios (controlled recordings of one walk at a time): no long
 #: losses or ID switches, so that each walk is one sequence, as in the paper's 200 / 72.
-ROBOT_NOISE = TrackerNoise(loss_rate_hz=0.0, id_switch_rate_hz=0.0, close_switch_rate_hz=0.0)
+#: the tracker artefacts the robots' scenes do not have (one actor, participants walking alone)
+ROBOT_OFF = ("loss_rate_hz", "id_switch_rate_hz", "close_switch_rate_hz")
+ROBOT_NOISE = TrackerNoise(**dict.fromkeys(ROBOT_OFF, 0.0))
 _MIN_SEQ_S = 0.5          # intent.segment's default min_duration_s
 _DAY_S = 86400.0
 
@@ -388,6 +390,19 @@ def _info(n, seed, rate_hz, world: InfoWorld, noise):
 _WORLDS = {"coffee": CoffeeWorld, "waiter": WaiterWorld, "info": InfoWorld}
 
 
+def scenario_noise(scenario: str, tracker: TrackerNoise | None = None) -> TrackerNoise:
+    """The tracker of ``scenario`` in a world whose tracker is ``tracker`` (default
+    ``TrackerNoise()``): the coffee room uses it as it is; the robots (one actor, participants
+    walking alone: sec. 4.2) keep the artefacts :data:`ROBOT_OFF` switched off (long losses,
+    ID switches, close switches) and take every other field (range noise, torso flips...)."""
+    tracker = TrackerNoise() if tracker is None else tracker
+    if not isinstance(tracker, TrackerNoise):
+        raise ValueError(f"tracker must be an intent.simulate.TrackerNoise, got {type(tracker)}")
+    if scenario == "coffee":
+        return tracker
+    return dataclasses.replace(tracker, **dict.fromkeys(ROBOT_OFF, 0.0))
+
+
 def simulate(scenario: str = "coffee", *, seed: int = 0, n_sequences: int | None = None,
              rate_hz: float = 30.0, world=None, noise: TrackerNoise | None = None) -> Simulation:
     """Simulate one of the paper's scenarios as a tracker would have recorded it.
@@ -421,7 +436,7 @@ def simulate(scenario: str = "coffee", *, seed: int = 0, n_sequences: int | None
         raise ValueError(f"scenario {scenario!r} needs world={wcls.__name__}(...), "
                          f"got {type(world).__name__}")
     if noise is None:
-        noise = TrackerNoise() if scenario == "coffee" else ROBOT_NOISE
+        noise = scenario_noise(scenario)
     elif not isinstance(noise, TrackerNoise):
         raise ValueError(f"noise must be an intent.simulate.TrackerNoise, got {type(noise)}")
     fn = {"coffee": _coffee, "waiter": _waiter, "info": _info}[scenario]
@@ -429,4 +444,4 @@ def simulate(scenario: str = "coffee", *, seed: int = 0, n_sequences: int | None
 
 
 __all__ = ["simulate", "Simulation", "write_kinect_json", "CoffeeWorld", "WaiterWorld",
-           "InfoWorld", "TrackerNoise", "Sensor", "SCENARIOS", "DEFAULT_N", "ROBOT_NOISE"]
+           "InfoWorld", "TrackerNoise", "Sensor", "SCENARIOS", "DEFAULT_N", "ROBOT_NOISE", "scenario_noise"]

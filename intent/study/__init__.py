@@ -12,6 +12,7 @@
 ``realdata``     the position-only study on real pedestrian recordings (report 08)
 ``anchoring``    the positive window ending at arrival against the paper's (both views)
 ``worlds``       the simulator's assumptions as ranges with sources (report 00)
+``family``       every claim over a family of simulated worlds, the training-seed spread (10)
 ``explore``      the operating-point explorer (notebook 09, JupyterLab)
 
 In a notebook::
@@ -32,6 +33,11 @@ from .experiments import (operating_point, sequence_block, control_predictions, 
                           view_blocks)
 from .anchoring import anchoring_comparison, anchoring_configs, anchoring_table
 from .worlds import assumptions_table, recording_statistics
+from .family import (FamilyProtocol, FAMILY_PROTOCOL, NOT_IN_FAMILY, FAMILY_FIGURES,
+                     family_protocol, family_protocol_table, family_study, claims_over_worlds,
+                     readings_table, world_table, over_worlds_table, main_run_claims,
+                     main_run_values, headline_worlds, attach_worlds, worlds_text)
+from .seeds import SPREAD_CONFIGS, training_seed_spread, spread_summary
 from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
                         headline_sequence, headline_sequence_level, headline_ssl, headline_robot)
 from ..config import protocol_sizes
@@ -47,4 +53,9 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "label_noise_sensitivity", "robot_study", "robot_controls_table", "protocol_sizes",
            "anticipation_study", "anticipation_table", "best_of", "PRESENCE_CONTROLS",
            "anticipation_ablation", "view_blocks", "anchoring_comparison", "anchoring_configs",
-           "anchoring_table", "assumptions_table", "recording_statistics"]
+           "anchoring_table", "assumptions_table", "recording_statistics", "FamilyProtocol",
+           "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "FAMILY_FIGURES", "family_protocol",
+           "family_protocol_table", "family_study", "claims_over_worlds", "readings_table",
+           "world_table", "over_worlds_table", "main_run_claims", "main_run_values",
+           "training_seed_spread", "spread_summary", "headline_worlds", "SPREAD_CONFIGS",
+           "attach_worlds", "worlds_text"]

@@ -118,6 +118,11 @@ def _load_dataset(spec: str, seed: int, n_sequences, rate_hz: float, key: str):
     return load_dataset(spec, seed=seed, n_sequences=n_sequences, rate_hz=rate_hz)
 
 
+def _load_world_dataset(spec: str, seed: int, n_sequences, rate_hz: float, key: str, worlds):
+    # a function of its own, so the default world's cache entries stay what they were
+    return load_dataset(spec, seed=seed, n_sequences=n_sequences, rate_hz=rate_hz, worlds=worlds)
+
+
 def resolve_n_sequences(spec: str, n_sequences: int | None, quick: bool) -> int | None:
     """``n_sequences`` if given, else the quick-mode size (quick) or the scenario's default."""
     if n_sequences is not None:
@@ -126,11 +131,13 @@ def resolve_n_sequences(spec: str, n_sequences: int | None, quick: bool) -> int 
 
 
 def load_data(spec: str, *, seed: int = 0, n_sequences: int | None = None,
-              rate_hz: float = 10.0, cache: bool = True) -> StudyData:
+              rate_hz: float = 10.0, cache: bool = True, worlds: dict | None = None) -> StudyData:
     """The simulated scenario ``spec`` (``coffee``, ``waiter``, ``info``) labelled by its own
     signal, or a recording (see :func:`intent.dataset.load_dataset`: ``.parquet``/``.csv``
     track table or Kinect ``.json``, optional ``.events.csv`` / ``.sensor.json`` sidecars).
-    Cached on disk, keyed by the arguments, the recording's files and the data modules' code."""
+    ``worlds``: a simulated world other than the default (scenarios only; see
+    :func:`intent.dataset.load_dataset`). Cached on disk, keyed by the arguments (the world's
+    every field included), the recording's files and the data modules' code."""
     if is_scenario(spec):
         key = _code_hash()
     else:
@@ -140,8 +147,12 @@ def load_data(spec: str, *, seed: int = 0, n_sequences: int | None = None,
                 f"DATA={spec!r} is neither a simulator scenario {SCENARIOS} nor an existing file")
         spec = str(path.resolve())
         key = _code_hash() + _file_hash(path)
-    fn = _memory().cache(_load_dataset) if cache else _load_dataset
-    args = (str(spec), int(seed), n_sequences, float(rate_hz), key)
+    load, args = _load_dataset, (str(spec), int(seed), n_sequences, float(rate_hz), key)
+    if worlds is not None:
+        if not is_scenario(spec):
+            raise ValueError(f"worlds= sets a simulated world; DATA={spec!r} is a recording")
+        load, args = _load_world_dataset, args + (dict(worlds),)
+    fn = _memory().cache(load) if cache else load
     hit = bool(cache) and fn.check_call_in_cache(*args)
     _DATA_STATS["data_cached" if hit else "data_built"] += 1
     ds = fn(*args)

@@ -74,17 +74,21 @@ def verdicts_over_worlds(verdicts) -> dict:
     return {"n": len(verdicts), **{k: sum(v == k for v in verdicts) for k in WORLD_VERDICTS}}
 
 
-def _spearman_columns(X: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Spearman's rho of ``y`` with each column of ``X`` (NaN for a constant column)."""
+def _centred_ranks(a: np.ndarray) -> np.ndarray:
     from scipy.stats import rankdata       # here: scipy.stats is slow to import
 
-    rx = np.apply_along_axis(rankdata, 0, X)
-    ry = rankdata(y)
-    rx = rx - rx.mean(axis=0)
-    ry = ry - ry.mean()
-    den = np.sqrt((rx ** 2).sum(axis=0) * (ry ** 2).sum())
+    r = rankdata(a, axis=0)
+    return r - r.mean(axis=0)
+
+
+def _spearman_columns(rx: np.ndarray, ry: np.ndarray) -> np.ndarray:
+    """Spearman's rho of each row of ``ry`` (centred ranks of a statistic, one row per
+    permutation, or one vector) with each column of ``rx`` (centred ranks of the design); NaN
+    for a constant column."""
+    ry = np.atleast_2d(ry)
+    den = np.sqrt(np.outer((ry ** 2).sum(axis=1), (rx ** 2).sum(axis=0)))
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, rx.T @ ry / den, np.nan)
+        return np.where(den > 0, ry @ rx / den, np.nan)
 
 
 def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int = 0,
@@ -107,14 +111,16 @@ def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int
     y = y[ok]
     if len(y) < 4 or np.ptp(y) == 0:
         return "none"
-    rho = _spearman_columns(X, y)
+    rx, ry = _centred_ranks(X), _centred_ranks(y)
+    rho = _spearman_columns(rx, ry)[0]
     if not np.isfinite(rho).any():
         return "none"
     best = int(np.nanargmax(np.abs(rho)))
     top = abs(rho[best])
+    # permuting the statistic permutes its ranks: the design's ranks are computed once
     rng = np.random.default_rng(seed)
-    null = np.array([np.nanmax(np.abs(_spearman_columns(X, rng.permutation(y))))
-                     for _ in range(int(n_perm))])
+    perms = np.array([rng.permutation(ry) for _ in range(int(n_perm))])
+    null = np.nanmax(np.abs(_spearman_columns(rx, perms)), axis=1)
     p = float((1 + np.sum(null >= top - 1e-12)) / (1 + len(null)))
     return [str(design.columns[best]), float(rho[best]), p] if p < alpha else "none"
 

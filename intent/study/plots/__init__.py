@@ -8,6 +8,8 @@ that the evaluation functions do not already provide), by topic:
 ``ssl``            05 and 06: the self-supervised days, the waiter days
 ``paper_vs_ours``  the landing page's figure: every number of the paper beside this run's
 ``scenes``         07: the replayed scenes (floor plans, who is attended), the SSL loop's spread
+``worlds``         10: the claims over a family of simulated worlds, the training-seed spread
+                   (``plots.worlds.claims_over_worlds`` ...)
 
 Every figure function returns the :class:`matplotlib.figure.Figure` (shown inline by the
 notebook) and accepts ``None`` where a recording lacks what it needs, drawing a short note
@@ -29,6 +31,7 @@ from .ssl import (ssl_boxplots, ssl_table, ssl_day_counts, ssl_controls_table, v
                   waiter_curve, waiter_table)
 from .paper_vs_ours import (paper_vs_ours_figure, side_by_side)
 from .scenes import plot_filmstrip, plot_timeline, plot_ssl_spread
+from . import worlds
 
 __all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label",
            "MOVING_SPEED_M_S", "setup", "describe_figure", "figure_html", "figure",
@@ -41,4 +44,4 @@ __all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label"
            "sequence_level", "operating_points", "cross_fitted_calibration", "reliability",
            "lead_time", "ssl_boxplots", "ssl_table", "ssl_day_counts", "ssl_controls_table", "velocity_table",
            "waiter_curve", "waiter_table", "paper_vs_ours_figure", "side_by_side",
-           "plot_filmstrip", "plot_timeline", "plot_ssl_spread"]
+           "plot_filmstrip", "plot_timeline", "plot_ssl_spread", "worlds"]

@@ -1,0 +1,487 @@
+"""The study over a family of simulated worlds (report 10): every claim judged again in N worlds
+drawn over the simulator's assumption ranges (:func:`intent.simulate.assumptions.family_design`),
+each world run through a reduced protocol (:class:`FamilyProtocol`) with its own simulation and
+training seeds, on both views (the paper's protocol and the anticipation view).
+
+What a world runs, in the order of the notebooks: the coffee data, its self-labels against the
+simulator's truth (01); the ablation grid of every model and feature set with its intervals and
+its anticipation view (02, 03, the velocity tests); the sequence-level study of the LSTM on f5
+with its controls (04); the waiter days and the transfer to the info robot (06). It does not run
+the SSL days (05: twenty shuffled runs of ten daily retrains per world do not fit the budget),
+so claims 8 and 8b are ``not available`` in every world (:data:`NOT_IN_FAMILY`). Each world's
+headlines have the shape of the notebooks', so the same claim rules judge them
+(:func:`intent.study.claims.evaluate_claims`).
+
+Worlds run side by side in worker processes (``n_jobs``, default
+:func:`intent.evaluate.default_n_jobs`), each fitting serially, so both cores stay busy through
+the simulation and the bootstraps as well as the fits; every fit is cached on disk like the
+notebooks' and counted in the report's census (:func:`intent.evaluate.merge_fit_records`).
+"""
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+import pandas as pd
+
+from .. import evaluate
+from ..config import QUICK_MODEL_PARAMS
+from ..models import make_model
+from ..simulate.assumptions import BY_NAME, family_design, worlds_with
+from . import paper
+from .claims import evaluate_claims
+from .data import load_data
+from .experiments import (anticipation_ablation, best_of, label_quality, robot_study,
+                          sequence_study, velocity_tests)
+from .headlines import (headline_ablation, headline_labeling, headline_per_bin, headline_robot,
+                        headline_sequence_level)
+from .run import _jsonable
+from .seeds import _fits_of, _spread_task, spread_summary
+from .worlds import decided_by, verdicts_over_worlds
+
+
+@dataclass(frozen=True)
+class FamilyProtocol:
+    """The sizes every world of the family runs with (smaller than the main run's: a world
+    cannot afford its 1,700 CPU-seconds). Sequences: None keeps the scenario's paper size."""
+
+    n_worlds: int
+    coffee_sequences: int
+    waiter_sequences: int | None
+    info_sequences: int | None
+    n_folds: int
+    n_boot: int            # replicates of the ablation's intervals (per model and feature set)
+    n_boot_seq: int        # replicates of the sequence-level intervals and paired tests
+    waiter_days: int
+    models: tuple = ("lc", "rf", "mlp", "lstm", "engagement")
+    feature_sets: tuple = paper.PAPER_FEATURE_SETS
+    reference_world: bool = True   # also run world 0 (the defaults) at these sizes
+    static_max_train_samples: int | None = 15_000   # RF / MLP training rows (main run: 40,000)
+
+
+#: the family's sizes in the full run and in quick mode (``make reproduce QUICK=1``)
+FAMILY_PROTOCOL = {
+    False: FamilyProtocol(n_worlds=8, coffee_sequences=400, waiter_sequences=None,
+                          info_sequences=None, n_folds=2, n_boot=50, n_boot_seq=100,
+                          waiter_days=3),
+    # quick mode exercises every step on tiny worlds: two models and three feature sets, so
+    # the claims that need the other models or f2 - f4 are not available there
+    True: FamilyProtocol(n_worlds=2, coffee_sequences=40, waiter_sequences=30,
+                         info_sequences=12, n_folds=2, n_boot=10, n_boot_seq=20,
+                         waiter_days=3, models=("lc", "lstm", "engagement"),
+                         feature_sets=("f1", "f5", "f6"), reference_world=False),
+}
+
+#: claims the reduced protocol cannot compute, and why
+NOT_IN_FAMILY = {
+    "8": "the SSL days (report 05: 20 shuffled runs of 10 daily retrains, 143 fits) are not run "
+         "in the worlds: they alone cost half of the main run",
+    "8b": "the SSL days (report 05) are not run in the worlds",
+}
+
+#: notebook of a claim -> the group report 10 shows it in
+CLAIM_GROUPS = {"01-labeling": "self-labels", "02-feature-ablation": "sample level",
+                "03-per-bin-auroc": "sample level", "04-sequence-level": "sequence level",
+                "05-ssl-days": "SSL days", "06-robot-scenarios": "robots"}
+
+
+#: report 10's figures: one per group of claims, with its caption
+FAMILY_FIGURES = tuple(
+    (g, f"Claims on {what}: in how many worlds each holds (green), is not informative (orange), "
+        "fails (vermillion) or is not available (grey), on the paper's protocol (left) and "
+        "before arrival within 1 m (right); beside each bar the main run's verdict.")
+    for g, what in (("self-labels", "the self-labels (report 01)"),
+                    ("sample level", "the samples (reports 02 and 03)"),
+                    ("sequence level", "the coffee sequences (report 04)"),
+                    ("robots", "the robots (report 06)"),
+                    ("SSL days", "the SSL days (report 05; not run in the worlds)")))
+
+
+def family_protocol(quick: bool, **sizes) -> FamilyProtocol:
+    """The family's protocol: :data:`FAMILY_PROTOCOL` of the full run with ``sizes`` (fields of
+    :class:`FamilyProtocol`, as the notebook's parameters give them) replaced; in quick mode a
+    value still at its full default becomes the quick one (as
+    :func:`intent.config.protocol_sizes` does). None keeps the mode's value."""
+    full, mode = FAMILY_PROTOCOL[False], FAMILY_PROTOCOL[bool(quick)]
+    unknown = sorted(set(sizes) - set(asdict(full)))
+    if unknown:
+        raise KeyError(f"family_protocol: no field {unknown}; the fields are "
+                       f"{sorted(asdict(full))}")
+    got = {}
+    for k, v in sizes.items():
+        v = tuple(v) if isinstance(v, list) else v
+        if v is not None and not (quick and v == getattr(full, k)):
+            got[k] = v
+    return replace(mode, **got)
+
+
+def family_protocol_table(protocol: FamilyProtocol) -> pd.DataFrame:
+    """The sizes of a world beside the main run's (:data:`intent.config.FULL_SETTINGS`)."""
+    from ..config import FULL_SETTINGS
+    from ..simulate import DEFAULT_N
+
+    p = protocol
+    rows = [("worlds", p.n_worlds, "one (the default)"),
+            ("reference world 0 at these sizes", p.reference_world, "-"),
+            ("coffee sequences", p.coffee_sequences, DEFAULT_N["coffee"]),
+            ("waiter sequences", p.waiter_sequences or DEFAULT_N["waiter"], DEFAULT_N["waiter"]),
+            ("info sequences", p.info_sequences or DEFAULT_N["info"], DEFAULT_N["info"]),
+            ("folds", p.n_folds, FULL_SETTINGS["n_folds"]),
+            ("ablation bootstrap replicates", p.n_boot, FULL_SETTINGS["n_boot"]),
+            ("sequence-level bootstrap replicates", p.n_boot_seq, FULL_SETTINGS["n_boot_seq"]),
+            ("waiter days", p.waiter_days, FULL_SETTINGS["waiter_days"]),
+            ("models", ", ".join(p.models), "lc, rf, mlp, lstm, engagement"),
+            ("feature sets", ", ".join(p.feature_sets), ", ".join(paper.PAPER_FEATURE_SETS)),
+            ("SSL days", "not run", f"{FULL_SETTINGS['n_runs']} runs x "
+                                    f"{FULL_SETTINGS['n_days']} days")]
+    return pd.DataFrame(rows, columns=["setting", "each world", "main run"]).set_index("setting")
+
+
+#: quick mode only: the worlds' schedule, lighter than the quick run's (no stretch of the
+#: LSTM's schedule on the tiny training sets, which would multiply its epochs): quick mode
+#: exercises the family's code, its numbers are not read
+FAMILY_QUICK_MODEL_PARAMS = {**QUICK_MODEL_PARAMS,
+                             "lstm": {**QUICK_MODEL_PARAMS.get("lstm", {}), "min_updates": 0}}
+
+
+def _model(name: str, quick: bool, seed: int, static_rows: int | None = None):
+    """The model of a world: its name (the default estimator, seeded by the protocol's seed);
+    the RF and MLP on at most ``static_rows`` training samples, as a ``(name, estimator)``
+    pair; in quick mode the family's quick schedule (:data:`FAMILY_QUICK_MODEL_PARAMS`)."""
+    params = dict(FAMILY_QUICK_MODEL_PARAMS.get(name) or {}) if quick else {}
+    if static_rows and name in ("rf", "mlp"):
+        params["max_train_samples"] = int(static_rows)
+    return (name, make_model(name, seed=seed, **params)) if params else name
+
+
+def world_headlines(worlds: dict, *, sim_seed: int, train_seed: int,
+                    protocol: FamilyProtocol, quick: bool = False) -> dict[str, dict]:
+    """The headlines of notebooks 01, 02, 03, 04 and 06 for one world (``worlds``: as
+    :func:`intent.simulate.assumptions.worlds_with` returns), at the sizes of ``protocol``,
+    the people drawn with ``sim_seed`` and the folds, models and bootstraps seeded with
+    ``train_seed``; as plain JSON, the shape the notebooks write."""
+    p, seed = protocol, int(train_seed)
+    load = dict(seed=int(sim_seed), worlds=worlds)
+    coffee = load_data("coffee", n_sequences=p.coffee_sequences, **load)
+    waiter = load_data("waiter", n_sequences=p.waiter_sequences, **load)
+    info = load_data("info", n_sequences=p.info_sequences, **load)
+    models = [_model(m, quick, seed, p.static_max_train_samples) for m in p.models]
+    table, preds = evaluate.run_feature_ablation(
+        coffee.labelled, models, list(p.feature_sets), n_folds=p.n_folds, seed=seed,
+        n_boot=p.n_boot, return_predictions=True)
+    view_table = anticipation_ablation(preds, coffee.labelled, n_boot=p.n_boot, seed=seed)
+    vt = velocity_tests(preds, n_boot=p.n_boot_seq, seed=seed)
+    view_vt = velocity_tests(evaluate.anticipation_predictions(preds, coffee.labelled.sequences),
+                             n_boot=p.n_boot_seq, seed=seed)
+    grid = {k: v for k, v in preds.items() if k[0] in p.models and k[1] in p.feature_sets}
+    best = best_of(grid)
+    lstm = _model("lstm", quick, seed)
+    _, sm, seq, _ = sequence_study(
+        coffee.labelled, lstm, "f5", n_folds=p.n_folds, seed=seed, n_boot=p.n_boot_seq,
+        label="lstm_f5", extra={f"best_{best[0]}_{best[1]}": grid[best],
+                                "lstm_f1": grid[("lstm", "f1")]})
+    rs = robot_study(waiter, info, lstm, "f5", n_days=p.waiter_days, seed=seed,
+                     n_boot=p.n_boot_seq, threshold=paper.TRANSFER_THRESHOLD)
+    heads = {"01-labeling": headline_labeling(coffee, label_quality(coffee, seed=seed)),
+             "02-feature-ablation": headline_ablation(table, view_table),
+             "03-per-bin-auroc": headline_per_bin(table, vt, view_table, view_vt),
+             "04-sequence-level": headline_sequence_level(sm, study=seq),
+             "06-robot-scenarios": headline_robot(rs["days"], rs["transfer"], study=rs)}
+    return _jsonable(heads)
+
+
+def _statistic(v) -> float:
+    """A claim's measured value as a number for :func:`intent.study.worlds.decided_by` (NaN
+    when it is not one number)."""
+    if isinstance(v, (bool, np.bool_)):
+        return float(v)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+    return x if np.isfinite(x) else float("nan")
+
+
+def claim_readings(headlines: dict[str, dict]) -> list[dict]:
+    """One record per claim and view judged on one world's ``headlines``: ``id, claim,
+    notebook, view`` ("paper" or "anticipation"), ``verdict``, ``statistic`` (the measured
+    value as a number, NaN when not one) and ``measured_text``; a claim without an
+    anticipation reading has no record for that view."""
+    out = []
+    for row in evaluate_claims(headlines):
+        views = [("paper", row), ("anticipation", row.get("anticipation"))]
+        for view, r in views:
+            if not r:
+                continue
+            verdict = r.get("verdict", "not available")
+            why = r.get("why") or ""
+            if str(row["id"]) in NOT_IN_FAMILY:
+                verdict, why = "not available", NOT_IN_FAMILY[str(row["id"])]
+            out.append({"id": str(row["id"]), "claim": row["claim"],
+                        "notebook": row.get("notebook") or "", "view": view,
+                        "verdict": verdict, "statistic": _statistic(r.get("measured")),
+                        "measured_text": r.get("measured_text") or "", "why": why})
+    return out
+
+
+def _key_numbers(heads: dict) -> dict:
+    """A few numbers of a world, shown beside its verdicts (report 10's world table)."""
+    def get(nb, *keys):
+        v = heads.get(nb, {})
+        for k in keys:
+            v = v.get(k) if isinstance(v, dict) else None
+        return _statistic(v)
+
+    return {"coffee sequences": get("01-labeling", "n_sequences"),
+            "coffee positives": get("01-labeling", "n_positive"),
+            "self-label precision": get("01-labeling", "label_quality", "heuristic", "precision"),
+            "LSTM f5 mean per-bin AUROC": get("03-per-bin-auroc", "per_bin_mean", "lstm", "f5"),
+            "LSTM f5 sequence AUROC": get("04-sequence-level", "sequence_auroc"),
+            "transfer sequence AUROC": get("06-robot-scenarios", "transfer_auroc")}
+
+
+def run_world(values: dict, *, world: int, sim_seed: int, train_seed: int,
+              protocol: FamilyProtocol, quick: bool = False, n_jobs: int | None = None) -> dict:
+    """One world of the family: ``values`` (assumption name -> value; empty: the default
+    world) through :func:`world_headlines`, judged by :func:`claim_readings`. Returns
+    ``world, values, sim_seed, train_seed, readings, numbers, seconds, cpu_seconds`` and, for
+    the census of the reporting process, ``fit_records`` and ``cache_counts`` of its fits.
+    ``n_jobs``: parallel fits inside the world (None: as the caller's process decides)."""
+    if n_jobs is not None:
+        os.environ["INTENT_N_JOBS"] = str(int(n_jobs))
+    t0, c0 = time.perf_counter(), time.process_time()
+    heads, records, counts = _fits_of(lambda: world_headlines(
+        worlds_with(values), sim_seed=sim_seed, train_seed=train_seed, protocol=protocol,
+        quick=quick))
+    return {"world": int(world), "values": {k: float(v) for k, v in values.items()},
+            "sim_seed": int(sim_seed), "train_seed": int(train_seed),
+            "readings": claim_readings(heads), "numbers": _key_numbers(heads),
+            "seconds": round(time.perf_counter() - t0, 1),
+            "cpu_seconds": round(time.process_time() - c0, 1),
+            "fit_records": records, "cache_counts": counts}
+
+
+def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False,
+                 n_jobs: int | None = None, spread: dict | None = None) -> dict:
+    """The family: world 0 (the default world at the family's sizes, as the reference of the
+    reduced protocol; when ``protocol.reference_world``) and the ``protocol.n_worlds`` worlds of
+    :func:`intent.simulate.assumptions.family_design` (seeded with ``seed``), run side by side
+    in ``n_jobs`` worker processes (default :func:`intent.evaluate.default_n_jobs`), each fitting
+    serially; ``spread`` (the keyword arguments of :func:`training_seed_spread`, its data named
+    by ``spec`` and ``n_sequences``) adds the training-seed spread's fits to the same pool, one
+    task per seed, so no core idles while the last world runs. The workers' fits join this
+    process's census (steps named "family ..."). Returns ``design`` (DataFrame, one row per
+    world 1..N), ``worlds`` (the records of :func:`run_world`, world 0 first, without their fit
+    records), ``spread`` (DataFrame, empty without ``spread``), ``protocol``, ``seconds``."""
+    import joblib
+
+    design = family_design(protocol.n_worlds, seed=seed)
+    swept = [c for c in design.columns if c in BY_NAME]
+    base = 1000 * (int(seed) + 1)
+    worlds = [(0, {}, base, base)] * bool(protocol.reference_world) + [
+        (int(w), {c: float(r[c]) for c in swept}, int(r["sim_seed"]), int(r["train_seed"]))
+        for w, r in design.iterrows()]
+    spread = dict(spread or {})
+    seeds = [int(s) for s in spread.pop("seeds", ())]
+    # the spread's tasks first: each is one seed's fits at the main run's size, the longest
+    tasks = [(_spread_task, dict(spread, seed=s, quick=quick)) for s in seeds] + [
+        (run_world, dict(values=v, world=w, sim_seed=s, train_seed=t, protocol=protocol,
+                         quick=quick)) for w, v, s, t in worlds]
+    n_jobs = evaluate.default_n_jobs() if n_jobs is None else int(n_jobs)
+    t0 = time.perf_counter()
+    if n_jobs <= 1:
+        res = [fn(**kw) for fn, kw in tasks]
+    else:
+        res = joblib.Parallel(n_jobs=n_jobs, backend="loky")(
+            joblib.delayed(fn)(**kw, n_jobs=1) for fn, kw in tasks)
+        for r in res:
+            evaluate.merge_fit_records(r["fit_records"], step_prefix="family ",
+                                       cache_counts=r["cache_counts"])
+    out = [{k: v for k, v in r.items() if k not in ("fit_records", "cache_counts")}
+           for r in res]
+    rows = [row for r in out[:len(seeds)] for row in r["rows"]]
+    return {"design": design, "worlds": out[len(seeds):], "protocol": asdict(protocol),
+            "spread": pd.DataFrame(rows), "seconds": round(time.perf_counter() - t0, 1)}
+
+
+def readings_table(family: dict) -> pd.DataFrame:
+    """Every claim's reading in every world: one row per (world, claim, view)."""
+    rows = [{"world": w["world"], **r} for w in family["worlds"] for r in w["readings"]]
+    return pd.DataFrame(rows)
+
+
+def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0) -> dict:
+    """Per claim: ``{"claim", "group", "worlds": {"n", "holds", "not informative", "fails",
+    "not available", "decided_by"}, "default_world": verdict of world 0, "anticipation":
+    {"worlds": ..., "default_world": ...} or None}`` over the worlds 1..N of ``family``
+    (:func:`family_study`); ``decided_by``: :func:`intent.study.worlds.decided_by` of the
+    claim's statistic across the worlds; ``not_computed``: why, for :data:`NOT_IN_FAMILY`."""
+    tab = readings_table(family)
+    design = family["design"][[c for c in family["design"].columns if c in BY_NAME]]
+    out = {}
+    for cid, g in tab.groupby("id", sort=False):
+        entry = {"claim": g["claim"].iloc[0], "group": CLAIM_GROUPS.get(g["notebook"].iloc[0], "")}
+        for view in ("paper", "anticipation"):
+            v = g[g["view"] == view].set_index("world")
+            fam = v.drop(index=0, errors="ignore").reindex(design.index)
+            if v.empty:
+                block = None
+            else:
+                counts = verdicts_over_worlds(fam["verdict"].fillna("not available"))
+                counts["decided_by"] = decided_by(design, fam["statistic"].to_numpy(float),
+                                                  n_perm=n_perm, seed=seed)
+                block = {"worlds": counts,
+                         "default_world": v["verdict"].get(0, "not available")}
+            if view == "paper":
+                entry.update(block or {})
+            else:
+                entry["anticipation"] = block
+        if cid in NOT_IN_FAMILY:
+            entry["not_computed"] = NOT_IN_FAMILY[cid]
+        out[str(cid)] = entry
+    return out
+
+
+def world_table(family: dict) -> pd.DataFrame:
+    """One row per world (0 = the default world): its swept values (blank for world 0), seeds,
+    key numbers, verdict counts on both views and its run time."""
+    rows = []
+    for w in family["worlds"]:
+        rd = pd.DataFrame(w["readings"])
+        row = {"world": w["world"], "sim seed": w["sim_seed"], "train seed": w["train_seed"],
+               **w["numbers"]}
+        for view in ("paper", "anticipation"):
+            vv = rd[rd["view"] == view]["verdict"].value_counts()
+            row[f"holds ({view})"] = int(vv.get("holds", 0))
+            row[f"fails ({view})"] = int(vv.get("fails", 0))
+        row["seconds"] = w["seconds"]
+        rows.append({**row, **w["values"]})
+    return pd.DataFrame(rows).set_index("world")
+
+
+def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
+    """Report 10's main table: per claim, the verdict of the main run (``main``: claim id ->
+    its claims.json row, when the study's other notebooks ran), of world 0, and the counts over
+    the N worlds with what decides them, for both views."""
+    rows = []
+    for cid, e in summary.items():
+        m = (main or {}).get(cid) or {}
+        r = {"claim": cid, "group": e["group"], "what": e["claim"],
+             "main run": m.get("verdict", "not run"),
+             "world 0": e.get("default_world", "")}
+        for view, block in (("paper", e), ("before arrival", e.get("anticipation"))):
+            w = (block or {}).get("worlds")
+            r[f"{view}: holds / NI / fails / NA of N"] = (
+                "no reading" if not w else
+                f"{w['holds']} / {w['not informative']} / {w['fails']} / {w['not available']} "
+                f"of {w['n']}")
+            d = (w or {}).get("decided_by", "none")
+            r[f"{view}: decided by"] = ("none" if d == "none" else
+                                        f"{d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f})")
+        r["main run before arrival"] = ((m.get("anticipation") or {}).get("verdict")
+                                        or ("no reading" if m else "not run"))
+        rows.append(r)
+    return pd.DataFrame(rows).set_index("claim")
+
+
+def _main_headlines(run) -> dict[str, dict]:
+    """The headlines the study's other notebooks wrote in this run (same run id, same
+    directory): notebook name -> headline; empty when they have not run."""
+    import json
+
+    out = {}
+    for f in sorted(Path(run.out_dir).glob("[0-9][0-9]-*.json")):
+        try:
+            d = json.loads(f.read_text())
+        except (OSError, ValueError):
+            continue
+        if d.get("run_id") == run.run_id and d.get("notebook") != run.name:
+            out[d["notebook"]] = d.get("headline") or {}
+    return out
+
+
+def main_run_claims(run) -> dict[str, dict]:
+    """The claims of this run's notebooks 01-06 (claim id -> its claims.json row), the main
+    run beside the worlds; empty when those notebooks have not run (report 10 alone)."""
+    heads = _main_headlines(run)
+    if not any(nb in heads for nb in CLAIM_GROUPS):
+        return {}
+    return {str(r["id"]): r for r in evaluate_claims(heads)}
+
+
+def main_run_values(run) -> dict[str, float]:
+    """The main run's mean per-bin AUROC of each configuration (``"model_fs"`` -> value; report
+    03's headline), for the training-seed spread's figure."""
+    pm = (_main_headlines(run).get("03-per-bin-auroc") or {}).get("per_bin_mean") or {}
+    return {f"{m}_{f}": v for m, d in pm.items() if isinstance(d, dict)
+            for f, v in d.items() if isinstance(v, (int, float))}
+
+
+def headline_worlds(family: dict, summary: dict, spread: pd.DataFrame | None = None) -> dict:
+    """Headline of 10-worlds: per claim its counts over the worlds (``claims``, what the index
+    and claims.json show), the design, the worlds' numbers, the protocol, the training-seed
+    spread and the family's run time."""
+    tab = world_table(family)
+    held = [c for c, e in summary.items() if e["worlds"]["holds"] == e["worlds"]["n"]]
+    decided = sorted({c for c, e in summary.items()
+                      for b in (e, e.get("anticipation") or {})
+                      if (b.get("worlds") or {}).get("decided_by", "none") != "none"})
+    h = {"claims": summary, "protocol": family["protocol"],
+         "design": family["design"].reset_index().to_dict(orient="records"),
+         "worlds": tab.reset_index().to_dict(orient="records"),
+         "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"],
+         "n_worlds": int(len(family["design"]))}
+    if spread is not None and len(spread):
+        h["spread"] = spread.to_dict(orient="records")
+        ss = spread_summary(spread).reset_index()
+        h["spread_summary"] = ss.to_dict(orient="records")
+        mb = ss[ss["metric"] == "mean_bin_auroc"]
+        h["spread_mean_bin_auroc_max_range"] = float(mb["range"].max()) if len(mb) else None
+    h["summary"] = {"worlds": h["n_worlds"],
+                    "claims holding in every world": ", ".join(held) or "none",
+                    "claims decided by one assumption": ", ".join(decided) or "none",
+                    "family run time (s)": family["seconds"]}
+    if h.get("spread_mean_bin_auroc_max_range") is not None:
+        h["summary"]["largest training-seed range, mean per-bin AUROC"] = \
+            h["spread_mean_bin_auroc_max_range"]
+    return h
+
+
+def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict]:
+    """The claims table (:func:`intent.study.claims.evaluate_claims`) with each row's counts
+    over the worlds of report 10 (``worlds_headline``: its headline, None when it did not run):
+    ``row["worlds"]`` for the paper's view and ``row["anticipation"]["worlds"]`` for the view
+    before arrival (``{"n", "holds", "not informative", "fails", "not available",
+    "decided_by"}``), None where the family has no reading; ``row["worlds_not_computed"]``
+    says why for the claims the reduced protocol does not compute. Changes ``claims`` in place
+    and returns it."""
+    summary = (worlds_headline or {}).get("claims") or {}
+    for row in claims:
+        e = summary.get(str(row["id"])) or {}
+        row["worlds"] = e.get("worlds")
+        if e.get("not_computed"):
+            row["worlds_not_computed"] = e["not_computed"]
+        if isinstance(row.get("anticipation"), dict):
+            row["anticipation"]["worlds"] = (e.get("anticipation") or {}).get("worlds")
+    return claims
+
+
+def worlds_text(w: dict | None) -> str:
+    """One line for a verdict cell: "holds in k of N worlds (not informative m, fails f, not
+    available a); decided by X (rho, p)", or "" without a family."""
+    if not w:
+        return ""
+    rest = ", ".join(f"{k} {w[k]}" for k in ("not informative", "fails", "not available")
+                     if w.get(k))
+    d = w.get("decided_by", "none")
+    by = "" if d == "none" else f"; decided by {d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f})"
+    return f"holds in {w['holds']} of {w['n']} worlds" + (f" ({rest})" if rest else "") + by
+
+
+__all__ = ["attach_worlds", "worlds_text", "FamilyProtocol", "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "CLAIM_GROUPS",
+           "FAMILY_FIGURES", "family_protocol", "family_protocol_table", "main_run_claims",
+           "main_run_values", "headline_worlds", "world_headlines", "claim_readings", "run_world", "family_study",
+           "readings_table", "claims_over_worlds", "world_table", "over_worlds_table"]

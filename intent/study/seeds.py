@@ -1,0 +1,78 @@
+"""How far a training seed moves the main configurations (report 10): the same data and folds,
+only the training seed changed, so a reader can tell a difference between configurations from
+noise."""
+from __future__ import annotations
+
+import os
+
+import pandas as pd
+
+from .. import evaluate
+from ..config import QUICK_MODEL_PARAMS
+from ..models import make_model
+from .data import load_data
+
+
+#: the configurations whose training-seed spread the default world states (report 10)
+SPREAD_CONFIGS = (("lstm", "f5"), ("lstm", "f6"), ("mlp", "f5"), ("mlp", "f6"))
+
+
+def _fits_of(fn):
+    """Run ``fn()`` and return its result with the fit records and cache counts it added to
+    this process (for a worker to hand back to the reporting process)."""
+    n0, s0 = len(evaluate.fit_records()), evaluate.cache_stats()
+    out = fn()
+    s1 = evaluate.cache_stats()
+    return out, evaluate.fit_records()[n0:], {k: s1[k] - s0.get(k, 0) for k in s1}
+
+
+def training_seed_spread(data, *, seeds=(0, 1, 2), configs=SPREAD_CONFIGS, n_folds: int = 5,
+                         fold_seed: int = 0, quick: bool = False) -> pd.DataFrame:
+    """How much the main configurations move when only the training seed changes: each
+    (model, feature set) of ``configs`` trained with each of ``seeds`` (weights, shuffling and
+    validation split; the folds fixed by ``fold_seed``, so seed ``fold_seed`` is the main run's
+    fit, read from the cache) on ``data`` (a :class:`StudyData`, the main run's coffee data; in
+    ``quick`` mode with the quick schedule). One row per configuration and seed: the mean
+    per-bin, pooled and sequence AUROC."""
+    rows = []
+    for s in seeds:
+        for m in dict.fromkeys(m for m, _ in configs):     # one call per model: the keys
+            est = make_model(m, seed=int(s),                # name its class, not its name
+                             **(QUICK_MODEL_PARAMS.get(m, {}) if quick else {}))
+            sets = [f for m2, f in configs if m2 == m]
+            preds = evaluate.ablation_predictions(data.labelled, [est], sets, n_folds=n_folds,
+                                                  seed=fold_seed)
+            for (_, fs), pred in preds.items():
+                sm = evaluate.sequence_metrics(pred, data.labelled.sequences)
+                rows.append({"model": m, "feature_set": fs, "seed": int(s),
+                             "mean_bin_auroc": evaluate.mean_bin_auroc(pred),
+                             "pooled_auroc": evaluate.pooled_auroc(pred),
+                             "sequence_auroc": sm.auroc})
+    return pd.DataFrame(rows)
+
+
+def _spread_task(*, spec: str, n_sequences: int | None, seed: int, n_folds: int,
+                 fold_seed: int, data_seed: int | None = None, quick: bool = False,
+                 n_jobs: int | None = None) -> dict:
+    """One training seed of :func:`training_seed_spread` in a worker: the data ``spec`` (read
+    from the disk cache the notebooks filled) and its rows, with the fits' records."""
+    if n_jobs is not None:
+        os.environ["INTENT_N_JOBS"] = str(int(n_jobs))
+    data = load_data(spec, seed=int(fold_seed if data_seed is None else data_seed),
+                     n_sequences=n_sequences)
+    spread, records, counts = _fits_of(lambda: training_seed_spread(
+        data, seeds=(seed,), n_folds=n_folds, fold_seed=fold_seed, quick=quick))
+    return {"rows": spread.to_dict(orient="records"), "fit_records": records,
+            "cache_counts": counts}
+
+
+def spread_summary(spread: pd.DataFrame) -> pd.DataFrame:
+    """Per configuration and metric of :func:`training_seed_spread`: the mean, the standard
+    deviation and the range (max - min) over the training seeds."""
+    long = spread.melt(id_vars=["model", "feature_set", "seed"], var_name="metric")
+    g = long.groupby(["model", "feature_set", "metric"], sort=False)["value"]
+    return pd.DataFrame({"seeds": g.size(), "mean": g.mean(), "sd": g.std(ddof=1),
+                         "range": g.max() - g.min()})
+
+
+__all__ = ["SPREAD_CONFIGS", "training_seed_spread", "spread_summary"]

@@ -1,0 +1,114 @@
+# ---
+# jupyter:
+#   jupytext:
+#     notebook_metadata_filter: kernelspec,-jupytext.text_representation.jupytext_version
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#       format_version: '1.3'
+#   kernelspec:
+#     display_name: Python 3 (intent .venv)
+#     language: python
+#     name: python3
+# ---
+
+# %%
+import intent
+from intent import study
+from intent.study import plots
+
+# %% tags=["parameters"]
+DATA = "coffee"  # the main run's data, for the training-seed spread (a scenario or a recording)
+SEED = 0
+QUICK = False  # small data and few runs: make reproduce QUICK 1, and the tests
+N_WORLDS = 8  # worlds drawn over the assumption ranges (2 in quick mode)
+COFFEE_SEQUENCES = 250  # coffee sequences per world (40 in quick mode)
+N_FOLDS = 2  # folds per world (the main run: 5)
+N_BOOT = 40  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
+N_BOOT_SEQ = 100  # replicates of a world's sequence-level intervals and tests (20 in quick mode)
+SPREAD_SEEDS = [0, 1, 2]  # training seeds of the default world's spread (seed 0 is the main run's fit)
+
+# %%
+protocol = study.family_protocol(QUICK, n_worlds=N_WORLDS, coffee_sequences=COFFEE_SEQUENCES,
+                                 n_folds=N_FOLDS, n_boot=N_BOOT, n_boot_seq=N_BOOT_SEQ)
+SPREAD_SEEDS = SPREAD_SEEDS[:2] if QUICK else SPREAD_SEEDS
+run = study.start("10-worlds", globals())
+
+# %% [markdown]
+# # Every claim over a family of simulated worlds
+#
+# Every verdict on simulated data is a statement about one world that we designed, and some of
+# the simulator's parameters were set with a verdict in view (report 00 lists them: the coffee
+# non-users kept beyond about 1.1 m, the robots' difficult passers). Here the same claims are
+# judged again in a family of worlds drawn over the plausible range of every such assumption
+# (a Latin hypercube over the 20 assumptions of report 00), each world with its own simulation
+# and training seeds, on both views: the paper's protocol and the samples before arrival within
+# 1 m. A claim that holds in the default world but fails in most others is a property of our
+# tuning, not of the paper's method; a claim decided by one assumption says which fact about the
+# real scene would settle it.
+#
+# Each world runs a reduced protocol (its sizes are in the table below): fewer coffee
+# sequences and folds than the main run, so its models are weaker and its intervals wider.
+# World 0 is the default world at the same reduced sizes: the reference that separates what the
+# reduced protocol changes from what the world changes. The SSL days (claims 8 and 8b) are not
+# run in the worlds.
+
+# %%
+study.family_protocol_table(protocol)
+
+# %%
+data = run.load(DATA)
+family = study.family_study(protocol, seed=SEED, quick=QUICK, spread=dict(
+    spec=DATA, n_sequences=study.resolve_n_sequences(DATA, None, QUICK), seeds=SPREAD_SEEDS,
+    n_folds=run.setting("n_folds"), fold_seed=SEED))
+summary = study.claims_over_worlds(family, seed=SEED)
+main = study.main_run_claims(run)
+
+# %% [markdown]
+# ## The worlds
+# One row per world: the values drawn for each assumption (blank: world 0, the defaults), the
+# seeds, a few of its numbers, how many claims hold and fail on each view, and its run time.
+
+# %%
+study.world_table(family)
+
+# %% [markdown]
+# ## Per claim: the main run, world 0, and how often it holds over the worlds
+# "holds / NI / fails / NA of N": the number of worlds in which the claim holds, is not
+# informative (a control passes too), fails, or cannot be judged. "Decided by": the assumption
+# whose value best predicts the claim's statistic across the worlds (Spearman's rank
+# correlation), named only when its p-value under permutations of the worlds (corrected for
+# the number of assumptions swept) is below 0.05.
+
+# %%
+study.over_worlds_table(summary, main)
+
+# %%
+for group, caption in study.FAMILY_FIGURES:
+    plots.figure(plots.worlds.claims_over_worlds(summary, group, main), caption)
+
+# %% [markdown]
+# ## What decides a claim
+# For each claim (and view) whose statistic one assumption decides, the statistic in each
+# world against that assumption's value, coloured by the world's verdict.
+
+# %%
+plots.figure(plots.worlds.decided_by(study.readings_table(family), family["design"], summary),
+             "The claims' statistics across the worlds against the assumption that decides them (rank correlation and permutation p-value in each title), coloured by the world's verdict.")
+
+# %% [markdown]
+# ## How far a training seed moves the main configurations
+# The main run's data (report 00), its folds, and only the training seed changed (weights,
+# shuffling and validation split): a difference between two configurations smaller than this
+# spread is not a difference. Seed 0 is the main run's own fit (read from the cache).
+
+# %%
+spread = family["spread"]
+study.spread_summary(spread)
+
+# %%
+plots.figure(plots.worlds.seed_spread(spread, study.main_run_values(run)),
+             "Mean AUROC within the distance bins (left) and sequence AUROC (right) of the main configurations for each training seed; crosses: the main run's value in report 03.")
+
+# %%
+run.finish(study.headline_worlds(family, summary, spread))

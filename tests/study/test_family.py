@@ -1,0 +1,214 @@
+"""intent.study.family and intent.study.seeds: the family of simulated worlds (report 10) and
+the training-seed spread -- their mechanisms on hand-made inputs; no claim's verdict is
+asserted (the notebook tests run the family itself, quick)."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from intent import evaluate
+from intent.dataset import load_dataset
+from intent.simulate import ROBOT_NOISE, TrackerNoise, scenario_noise
+from intent.simulate.assumptions import family_design, worlds_with
+from intent.study import family, seeds
+from intent.study.data import load_data
+
+
+def test_family_protocol_quick_replaces_only_the_full_defaults():
+    full, quick = family.FAMILY_PROTOCOL[False], family.FAMILY_PROTOCOL[True]
+    assert family.family_protocol(False) == full
+    # the notebook's literals are the full defaults: quick mode turns them into its own sizes
+    assert family.family_protocol(True, n_worlds=full.n_worlds, n_folds=full.n_folds) == quick
+    # a value set by hand is kept in either mode
+    assert family.family_protocol(True, n_worlds=5).n_worlds == 5
+    assert family.family_protocol(False, coffee_sequences=120).coffee_sequences == 120
+    assert family.family_protocol(False, models=["lc"]).models == ("lc",)
+    with pytest.raises(KeyError, match="n_world.*the fields are"):
+        family.family_protocol(False, n_world=3)
+
+
+def test_robots_keep_their_switched_off_artefacts_and_take_the_rest():
+    t = TrackerNoise(pos_sigma_per_m=0.011, flip_rate_hz=0.04, id_switch_rate_hz=0.009,
+                     close_switch_rate_hz=0.03)
+    assert scenario_noise("coffee", t) == t
+    for robot in ("waiter", "info"):
+        n = scenario_noise(robot, t)
+        assert n.pos_sigma_per_m == 0.011 and n.flip_rate_hz == 0.04
+        assert n.id_switch_rate_hz == n.loss_rate_hz == n.close_switch_rate_hz == 0.0
+        assert scenario_noise(robot) == ROBOT_NOISE     # the default is the robots' tracker
+    with pytest.raises(ValueError, match="TrackerNoise"):
+        scenario_noise("waiter", {"pos_sigma_per_m": 0.01})
+
+
+def test_a_world_changes_the_simulated_data_and_refuses_a_recording(tmp_path):
+    slow = worlds_with({"coffee_walking_speed": 1.1})
+    fast = worlds_with({"coffee_walking_speed": 1.45})
+    a = load_dataset("coffee", seed=3, n_sequences=40, worlds=slow)
+    b = load_dataset("coffee", seed=3, n_sequences=40, worlds=fast)
+    default = load_dataset("coffee", seed=3, n_sequences=40)
+    same = load_dataset("coffee", seed=3, n_sequences=40, worlds=worlds_with({}))
+    pd.testing.assert_frame_equal(default.tracks, same.tracks)   # the default world is default
+    assert not a.tracks[["x", "y"]].equals(b.tracks[["x", "y"]])
+    csv = tmp_path / "rec.csv"
+    pd.DataFrame({"track_id": [1, 1], "t": [0.0, 0.1], "x": [2.0, 2.0], "y": [0.0, 0.0]}).to_csv(
+        csv, index=False)
+    with pytest.raises(ValueError, match="worlds= sets a simulated world.*recording"):
+        load_dataset(str(csv), worlds=slow)
+
+
+def test_load_data_keys_the_cache_by_the_world(tmp_path, monkeypatch):
+    monkeypatch.setattr("intent.study.data.CACHE_DIR", tmp_path)
+    w = worlds_with({"coffee_stay_min": 8.0})
+    a = load_data("waiter", seed=1, n_sequences=20, worlds=w)
+    b = load_data("waiter", seed=1, n_sequences=20, worlds=worlds_with(
+        {"waiter_take_delay": 1.2}))
+    again = load_data("waiter", seed=1, n_sequences=20, worlds=w)
+    pd.testing.assert_frame_equal(a.labelled.samples, again.labelled.samples)
+    # the take delay moves the interaction, so the positive sequences end elsewhere
+    assert not a.labelled.samples.equals(b.labelled.samples)
+
+
+def test_a_named_estimator_keeps_its_name_in_the_grid(tmp_path, monkeypatch):
+    """Two estimators of one class (an RF and an MLP with their own settings) as (name,
+    estimator) pairs: each keeps its own key, where bare estimators would share their class's."""
+    from intent.models import make_model
+    monkeypatch.setattr("intent.study.data.CACHE_DIR", tmp_path)
+    lab = load_data("coffee", seed=2, n_sequences=40).labelled
+    models = [("lc", make_model("lc", seed=0)),
+              ("rf", make_model("rf", seed=0, max_train_samples=2000))]
+    preds = evaluate.ablation_predictions(lab, models, ["f1"], n_folds=2, seed=0, cache=False)
+    assert set(preds) == {("lc", "f1"), ("rf", "f1")}
+    assert not np.allclose(preds[("lc", "f1")]["proba"], preds[("rf", "f1")]["proba"])
+
+
+def test_worker_fit_records_join_the_census():
+    before = len(evaluate.fit_records())
+    rec = dict(what="ablation fits", model="LSTMClassifier", cached=False, epochs=12,
+               hit_cap=False, fit_seconds=2.0, cpu_seconds=2.5, steps=100)
+    s0 = evaluate.cache_stats()
+    evaluate.merge_fit_records([rec, {**rec, "cached": True}], step_prefix="family ",
+                               cache_counts={"fits_run": 1, "fits_cached": 1})
+    assert len(evaluate.fit_records()) == before + 2
+    row = next(r for r in evaluate.fit_census() if r["step"] == "family ablation fits")
+    assert row["fits"] >= 2 and row["from_cache"] >= 1 and row["cpu_seconds"] >= 5.0
+    s1 = evaluate.cache_stats()
+    assert s1["fits_run"] == s0["fits_run"] + 1 and s1["fits_cached"] == s0["fits_cached"] + 1
+
+
+def _fake_family(n=10, statistic=None, verdicts=None):
+    """A family of ``n`` worlds with made-up readings: claim "A" on both views, claim "8" (not
+    run in the worlds) on the paper's view only."""
+    design = family_design(n, seed=0)
+    rng = np.random.default_rng(0)
+    stat = statistic(design) if statistic else rng.normal(size=n)
+    verdicts = verdicts or ["holds"] * (n // 2) + ["fails"] * (n - n // 2)
+    worlds = [{"world": 0, "values": {}, "sim_seed": 1000, "train_seed": 1000, "seconds": 1.0,
+               "numbers": {}, "readings": [
+                   dict(id="A", claim="a claim", notebook="03-per-bin-auroc", view=v,
+                        verdict="fails", statistic=0.0, measured_text="", why="")
+                   for v in ("paper", "anticipation")]}]
+    for i, w in enumerate(design.index):
+        rd = [dict(id="A", claim="a claim", notebook="03-per-bin-auroc", view="paper",
+                   verdict=verdicts[i], statistic=float(stat[i]), measured_text="", why=""),
+              dict(id="A", claim="a claim", notebook="03-per-bin-auroc", view="anticipation",
+                   verdict="not informative", statistic=float(rng.normal()),
+                   measured_text="", why=""),
+              dict(id="8", claim="ssl", notebook="05-ssl-days", view="paper",
+                   verdict="not available", statistic=float("nan"), measured_text="",
+                   why=family.NOT_IN_FAMILY["8"])]
+        worlds.append({"world": int(w), "values": {}, "sim_seed": 1, "train_seed": 1,
+                       "seconds": 1.0, "numbers": {}, "readings": rd})
+    return {"design": design, "worlds": worlds, "protocol": {}, "seconds": 1.0,
+            "spread": pd.DataFrame()}
+
+
+def test_claims_over_worlds_counts_and_names_what_decides_a_claim():
+    fam = _fake_family(statistic=lambda d: 2.0 * d["coffee_brush_fraction"].to_numpy())
+    s = family.claims_over_worlds(fam, n_perm=500)
+    a = s["A"]
+    assert a["group"] == "sample level" and a["default_world"] == "fails"
+    assert {k: a["worlds"][k] for k in ("n", "holds", "fails", "not informative",
+                                         "not available")} == \
+        {"n": 10, "holds": 5, "fails": 5, "not informative": 0, "not available": 0}
+    name, rho, p = a["worlds"]["decided_by"]
+    assert name == "coffee_brush_fraction" and rho == pytest.approx(1.0) and p < 0.05
+    # the view before arrival has its own counts; its statistic is noise: nothing decides it
+    assert a["anticipation"]["worlds"]["not informative"] == 10
+    assert a["anticipation"]["worlds"]["decided_by"] == "none"
+    assert s["8"]["worlds"]["not available"] == 10 and s["8"]["not_computed"]
+    assert s["8"]["anticipation"] is None
+    # world 0 is the reference, not one of the N
+    assert a["worlds"]["n"] == len(fam["design"])
+
+
+def test_claims_over_worlds_says_none_for_noise():
+    s = family.claims_over_worlds(_fake_family(), n_perm=500)
+    assert s["A"]["worlds"]["decided_by"] == "none"
+
+
+def test_attach_worlds_puts_the_counts_on_both_views_of_claims_json():
+    s = family.claims_over_worlds(_fake_family(), n_perm=200)
+    rows = [{"id": "A", "anticipation": {"verdict": "fails"}},
+            {"id": "8", "anticipation": None}, {"id": "Z", "anticipation": None}]
+    family.attach_worlds(rows, {"claims": s})
+    assert rows[0]["worlds"]["n"] == 10 and rows[0]["anticipation"]["worlds"]["n"] == 10
+    assert rows[1]["worlds_not_computed"].startswith("the SSL days")
+    assert rows[2]["worlds"] is None           # a claim the family did not read
+    family.attach_worlds(rows, None)           # report 10 did not run
+    assert rows[0]["worlds"] is None and rows[0]["anticipation"]["worlds"] is None
+
+
+def test_worlds_text():
+    w = {"n": 8, "holds": 3, "not informative": 1, "fails": 4, "not available": 0,
+         "decided_by": ["coffee_mingler_min_d", -0.81, 0.004]}
+    assert family.worlds_text(w) == ("holds in 3 of 8 worlds (not informative 1, fails 4); "
+                                     "decided by coffee_mingler_min_d (rho -0.81, p 0.004)")
+    assert family.worlds_text({**w, "decided_by": "none"}).endswith("fails 4)")
+    assert family.worlds_text(None) == ""
+
+
+def test_claim_readings_mark_what_the_family_does_not_run():
+    rows = family.claim_readings({})            # no headline: every claim not available
+    ids = {r["id"] for r in rows}
+    assert {"8", "8b", "1", "15"} <= ids
+    ssl = [r for r in rows if r["id"] in family.NOT_IN_FAMILY]
+    assert ssl and all(r["verdict"] == "not available" and "SSL" in r["why"] for r in ssl)
+    assert all(np.isnan(r["statistic"]) for r in rows)
+
+
+def test_statistic_is_a_number_or_nan():
+    assert family._statistic(0.7) == 0.7 and family._statistic(True) == 1.0
+    assert np.isnan(family._statistic(None)) and np.isnan(family._statistic([1, 2]))
+    assert np.isnan(family._statistic(float("inf")))
+
+
+def test_training_seed_spread_moves_a_seeded_model_and_not_a_deterministic_one(tmp_path,
+                                                                                monkeypatch):
+    monkeypatch.setattr("intent.study.data.CACHE_DIR", tmp_path)
+    data = load_data("coffee", seed=2, n_sequences=60)
+    sp = seeds.training_seed_spread(data, seeds=(0, 1), configs=(("lc", "f1"), ("rf", "f1")),
+                                    n_folds=2, fold_seed=0)
+    assert len(sp) == 4 and set(sp["seed"]) == {0, 1}
+    summ = seeds.spread_summary(sp)
+    lc = summ.loc[("lc", "f1", "mean_bin_auroc")]
+    rf = summ.loc[("rf", "f1", "mean_bin_auroc")]
+    assert lc["range"] == pytest.approx(0.0, abs=1e-12)     # logistic regression: no seed
+    assert rf["range"] > 0 and rf["seeds"] == 2             # a forest: the seed matters
+    assert rf["sd"] == pytest.approx(rf["range"] / np.sqrt(2))
+
+
+def test_world_table_and_over_worlds_table_read_the_records():
+    fam = _fake_family()
+    s = family.claims_over_worlds(fam, n_perm=100)
+    wt = family.world_table(fam)
+    assert list(wt.index) == list(range(0, 11)) and wt.loc[1, "holds (paper)"] == 1
+    tab = family.over_worlds_table(s, {"A": {"verdict": "holds",
+                                             "anticipation": {"verdict": "fails"}}})
+    assert tab.loc["A", "main run"] == "holds" and tab.loc["A", "world 0"] == "fails"
+    assert tab.loc["A", "paper: holds / NI / fails / NA of N"] == "5 / 0 / 5 / 0 of 10"
+    assert tab.loc["A", "main run before arrival"] == "fails"
+    assert tab.loc["8", "before arrival: holds / NI / fails / NA of N"] == "no reading"
+    assert dataclasses.is_dataclass(family.FAMILY_PROTOCOL[False])
