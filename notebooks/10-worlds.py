@@ -24,7 +24,7 @@ QUICK = False  # small data and few runs: make reproduce QUICK 1, and the tests
 N_WORLDS = 8  # worlds drawn over the assumption ranges (2 in quick mode)
 COFFEE_SEQUENCES = 250  # coffee sequences per world (40 in quick mode)
 N_FOLDS = 2  # folds per world (the main run: 5)
-N_BOOT = 40  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
+N_BOOT = 30  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
 N_BOOT_SEQ = 100  # replicates of a world's sequence-level intervals and tests (20 in quick mode)
 SPREAD_SEEDS = [0, 1, 2]  # training seeds of the default world's spread (seed 0 is the main run's fit)
 
@@ -49,8 +49,9 @@ run = study.start("10-worlds", globals())
 #
 # Each world runs a reduced protocol (its sizes are in the table below): fewer coffee
 # sequences and folds than the main run, so its models are weaker and its intervals wider.
-# World 0 is the default world at the same reduced sizes: the reference that separates what the
-# reduced protocol changes from what the world changes. The SSL days (claims 8 and 8b) are not
+# World 0 is the default world at the same reduced sizes, with the main run's seeds (its robot
+# scenes and fits are the main run's): the reference that separates what the reduced protocol
+# changes from what the world changes. The SSL days (claims 8 and 8b) are not
 # run in the worlds.
 
 # %%

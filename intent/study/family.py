@@ -39,7 +39,7 @@ from .experiments import (anticipation_ablation, best_of, label_quality, robot_s
 from .headlines import (headline_ablation, headline_labeling, headline_per_bin, headline_robot,
                         headline_sequence_level)
 from .run import _jsonable
-from .seeds import _fits_of, _spread_task, spread_summary
+from .seeds import SPREAD_CONFIGS, _fits_of, _spread_task, spread_summary
 from .worlds import decided_by, verdicts_over_worlds
 
 
@@ -59,13 +59,13 @@ class FamilyProtocol:
     models: tuple = ("lc", "rf", "mlp", "lstm", "engagement")
     feature_sets: tuple = paper.PAPER_FEATURE_SETS
     reference_world: bool = True   # also run world 0 (the defaults) at these sizes
-    static_max_train_samples: int | None = 15_000   # RF / MLP training rows (main run: 40,000)
+    static_max_train_samples: int | None = 8_000   # RF / MLP training rows (main run: 40,000)
 
 
 #: the family's sizes in the full run and in quick mode (``make reproduce QUICK=1``)
 FAMILY_PROTOCOL = {
-    False: FamilyProtocol(n_worlds=8, coffee_sequences=400, waiter_sequences=None,
-                          info_sequences=None, n_folds=2, n_boot=50, n_boot_seq=100,
+    False: FamilyProtocol(n_worlds=8, coffee_sequences=250, waiter_sequences=None,
+                          info_sequences=None, n_folds=2, n_boot=30, n_boot_seq=100,
                           waiter_days=3),
     # quick mode exercises every step on tiny worlds: two models and three feature sets, so
     # the claims that need the other models or f2 - f4 are not available there
@@ -121,6 +121,7 @@ def family_protocol(quick: bool, **sizes) -> FamilyProtocol:
 def family_protocol_table(protocol: FamilyProtocol) -> pd.DataFrame:
     """The sizes of a world beside the main run's (:data:`intent.config.FULL_SETTINGS`)."""
     from ..config import FULL_SETTINGS
+    from ..models.static import STATIC_MAX_TRAIN_SAMPLES
     from ..simulate import DEFAULT_N
 
     p = protocol
@@ -133,6 +134,8 @@ def family_protocol_table(protocol: FamilyProtocol) -> pd.DataFrame:
             ("ablation bootstrap replicates", p.n_boot, FULL_SETTINGS["n_boot"]),
             ("sequence-level bootstrap replicates", p.n_boot_seq, FULL_SETTINGS["n_boot_seq"]),
             ("waiter days", p.waiter_days, FULL_SETTINGS["waiter_days"]),
+            ("RF / MLP training samples at most", p.static_max_train_samples or "all",
+             STATIC_MAX_TRAIN_SAMPLES),
             ("models", ", ".join(p.models), "lc, rf, mlp, lstm, engagement"),
             ("feature sets", ", ".join(p.feature_sets), ", ".join(paper.PAPER_FEATURE_SETS)),
             ("SSL days", "not run", f"{FULL_SETTINGS['n_runs']} runs x "
@@ -209,10 +212,13 @@ def claim_readings(headlines: dict[str, dict]) -> list[dict]:
     """One record per claim and view judged on one world's ``headlines``: ``id, claim,
     notebook, view`` ("paper" or "anticipation"), ``verdict``, ``statistic`` (the measured
     value as a number, NaN when not one) and ``measured_text``; a claim without an
-    anticipation reading has no record for that view."""
+    anticipation reading has no record for that view; the claims of :data:`NOT_IN_FAMILY` are
+    ``not available`` on both."""
     out = []
     for row in evaluate_claims(headlines):
         views = [("paper", row), ("anticipation", row.get("anticipation"))]
+        if str(row["id"]) in NOT_IN_FAMILY:      # read on both views in the main run
+            views = [("paper", row), ("anticipation", row)]
         for view, r in views:
             if not r:
                 continue
@@ -266,8 +272,8 @@ def run_world(values: dict, *, world: int, sim_seed: int, train_seed: int,
 
 def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False,
                  n_jobs: int | None = None, spread: dict | None = None) -> dict:
-    """The family: world 0 (the default world at the family's sizes, as the reference of the
-    reduced protocol; when ``protocol.reference_world``) and the ``protocol.n_worlds`` worlds of
+    """The family: world 0 (the default world at the family's sizes with the main run's seeds,
+    ``seed``: the reference of the reduced protocol; when ``protocol.reference_world``) and the ``protocol.n_worlds`` worlds of
     :func:`intent.simulate.assumptions.family_design` (seeded with ``seed``), run side by side
     in ``n_jobs`` worker processes (default :func:`intent.evaluate.default_n_jobs`), each fitting
     serially; ``spread`` (the keyword arguments of :func:`training_seed_spread`, its data named
@@ -280,14 +286,18 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
 
     design = family_design(protocol.n_worlds, seed=seed)
     swept = [c for c in design.columns if c in BY_NAME]
-    base = 1000 * (int(seed) + 1)
-    worlds = [(0, {}, base, base)] * bool(protocol.reference_world) + [
+    # world 0 keeps the main run's seeds: its robots are the main run's (data and fits)
+    worlds = [(0, {}, int(seed), int(seed))] * bool(protocol.reference_world) + [
         (int(w), {c: float(r[c]) for c in swept}, int(r["sim_seed"]), int(r["train_seed"]))
         for w, r in design.iterrows()]
     spread = dict(spread or {})
     seeds = [int(s) for s in spread.pop("seeds", ())]
-    # the spread's tasks first: each is one seed's fits at the main run's size, the longest
-    tasks = [(_spread_task, dict(spread, seed=s, quick=quick)) for s in seeds] + [
+    # the spread's tasks first, one per seed and model (the LSTMs at the main run's size are
+    # the longest tasks, the MLPs the shortest: they fill the gaps)
+    models = list(dict.fromkeys(m for m, _ in SPREAD_CONFIGS))
+    tasks = [(_spread_task, dict(spread, seed=s, quick=quick,
+                                 configs=[c for c in SPREAD_CONFIGS if c[0] == m]))
+             for m in models for s in seeds] + [
         (run_world, dict(values=v, world=w, sim_seed=s, train_seed=t, protocol=protocol,
                          quick=quick)) for w, v, s, t in worlds]
     n_jobs = evaluate.default_n_jobs() if n_jobs is None else int(n_jobs)
@@ -302,8 +312,10 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
                                        cache_counts=r["cache_counts"])
     out = [{k: v for k, v in r.items() if k not in ("fit_records", "cache_counts")}
            for r in res]
-    rows = [row for r in out[:len(seeds)] for row in r["rows"]]
-    return {"design": design, "worlds": out[len(seeds):], "protocol": asdict(protocol),
+    n_spread = len(tasks) - len(worlds)
+    rows = sorted((row for r in out[:n_spread] for row in r["rows"]),
+                  key=lambda r: (r["seed"], SPREAD_CONFIGS.index((r["model"], r["feature_set"]))))
+    return {"design": design, "worlds": out[n_spread:], "protocol": asdict(protocol),
             "spread": pd.DataFrame(rows), "seconds": round(time.perf_counter() - t0, 1)}
 
 

@@ -53,15 +53,17 @@ def training_seed_spread(data, *, seeds=(0, 1, 2), configs=SPREAD_CONFIGS, n_fol
 
 def _spread_task(*, spec: str, n_sequences: int | None, seed: int, n_folds: int,
                  fold_seed: int, data_seed: int | None = None, quick: bool = False,
-                 n_jobs: int | None = None) -> dict:
-    """One training seed of :func:`training_seed_spread` in a worker: the data ``spec`` (read
-    from the disk cache the notebooks filled) and its rows, with the fits' records."""
+                 configs=SPREAD_CONFIGS, n_jobs: int | None = None) -> dict:
+    """One training seed (and ``configs``) of :func:`training_seed_spread` in a worker: the
+    data ``spec`` (read from the disk cache the notebooks filled) and its rows, with the fits'
+    records."""
     if n_jobs is not None:
         os.environ["INTENT_N_JOBS"] = str(int(n_jobs))
     data = load_data(spec, seed=int(fold_seed if data_seed is None else data_seed),
                      n_sequences=n_sequences)
     spread, records, counts = _fits_of(lambda: training_seed_spread(
-        data, seeds=(seed,), n_folds=n_folds, fold_seed=fold_seed, quick=quick))
+        data, seeds=(seed,), configs=tuple(configs), n_folds=n_folds, fold_seed=fold_seed,
+        quick=quick))
     return {"rows": spread.to_dict(orient="records"), "fit_records": records,
             "cache_counts": counts}
 

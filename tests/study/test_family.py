@@ -176,6 +176,8 @@ def test_claim_readings_mark_what_the_family_does_not_run():
     assert {"8", "8b", "1", "15"} <= ids
     ssl = [r for r in rows if r["id"] in family.NOT_IN_FAMILY]
     assert ssl and all(r["verdict"] == "not available" and "SSL" in r["why"] for r in ssl)
+    assert {(r["id"], r["view"]) for r in ssl} == {(c, v) for c in family.NOT_IN_FAMILY
+                                                   for v in ("paper", "anticipation")}
     assert all(np.isnan(r["statistic"]) for r in rows)
 
 
@@ -212,3 +214,28 @@ def test_world_table_and_over_worlds_table_read_the_records():
     assert tab.loc["A", "main run before arrival"] == "fails"
     assert tab.loc["8", "before arrival: holds / NI / fails / NA of N"] == "no reading"
     assert dataclasses.is_dataclass(family.FAMILY_PROTOCOL[False])
+
+
+def test_the_worlds_figures_draw_the_counts_and_what_decides():
+    import matplotlib
+    matplotlib.use("Agg")
+    from intent.study import plots
+    fam = _fake_family(statistic=lambda d: d["coffee_brush_fraction"].to_numpy())
+    s = family.claims_over_worlds(fam, n_perm=200)
+    fig = plots.worlds.claims_over_worlds(s, "sample level", {"A": {"verdict": "holds"}})
+    bars = [p for ax in fig.axes for p in ax.patches]
+    # claim A: holds 5 + fails 5 on the paper's view, 10 not informative before arrival
+    assert sorted(round(b.get_width()) for b in bars) == [5, 5, 10]
+    assert any(t.get_text() == "main: holds" for t in fig.axes[0].texts)
+    fig = plots.worlds.decided_by(family.readings_table(fam), fam["design"], s)
+    assert len([ax for ax in fig.axes if ax.collections]) == 1
+    assert "coffee_brush_fraction" in fig.axes[0].get_xlabel()
+    none = plots.worlds.decided_by(family.readings_table(fam), fam["design"].iloc[:3],
+                                   {"A": {"worlds": {"decided_by": "none"}}})
+    assert "at least 4 are needed" in none.axes[0].texts[0].get_text()
+    sp = pd.DataFrame({"model": ["lstm"] * 3, "feature_set": ["f5"] * 3, "seed": [0, 1, 2],
+                       "mean_bin_auroc": [0.80, 0.81, 0.83], "sequence_auroc": [0.9] * 3,
+                       "pooled_auroc": [0.9] * 3})
+    fig = plots.worlds.seed_spread(sp, {"lstm_f5": 0.80})
+    xs = sorted(x for c in fig.axes[0].collections for x in c.get_offsets()[:, 0])
+    assert xs == pytest.approx([0.80, 0.80, 0.81, 0.83])      # three seeds and the main run

@@ -22,9 +22,12 @@ def claims_over_worlds(summary: dict, group: str, main: dict | None = None):
         return _note_figure(f"no claim in the group {group!r}")
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 0.45 * len(ids) + 1.4), sharey=True)
+    from matplotlib.ticker import MaxNLocator
+
     seen = set()
+    n_max = max([1] + [((e if v == "paper" else e.get("anticipation")) or {}).get(
+        "worlds", {}).get("n", 0) for e in summary.values() for v in ("paper", "anticipation")])
     for ax, view in zip(axes, ("paper", "anticipation")):
-        n_max = 1
         for i, cid in enumerate(ids):
             block = summary[cid] if view == "paper" else summary[cid].get("anticipation")
             w = (block or {}).get("worlds")
@@ -40,13 +43,13 @@ def claims_over_worlds(summary: dict, group: str, main: dict | None = None):
                             label=None if verdict in seen else verdict)
                     seen.add(verdict)
                 left += k
-            n_max = max(n_max, w["n"])
             m = (main or {}).get(cid) or {}
             mv = m.get("verdict") if view == "paper" else (m.get("anticipation") or {}).get(
                 "verdict")
             if mv:
                 ax.text(w["n"] + 0.15, i, f"main: {mv}", va="center", fontsize=8)
         ax.set_xlim(0, n_max * 1.45)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel("worlds")
         ax.set_title("paper's protocol" if view == "paper" else "before arrival within 1 m")
     axes[0].set_yticks(range(len(ids)))
@@ -70,9 +73,12 @@ def decided_by(readings: pd.DataFrame, design: pd.DataFrame, summary: dict, *,
             if d != "none":
                 panels.append((cid, view, d))
     if not panels:
+        n = len(design)
         return _note_figure("No claim's statistic is decided by one assumption: for every claim "
                             "and view the largest rank correlation across the worlds is within "
-                            "what permuting the worlds gives (p >= 0.05).", size=(9.0, 1.2))
+                            "what permuting the worlds gives (p >= 0.05)"
+                            + (f"; with {n} worlds none can be (at least 4 are needed)."
+                               if n < 4 else "."), size=(9.0, 1.2))
     panels = panels[:max_panels]
     plt = _plt()
     nc = min(4, len(panels))
