@@ -13,7 +13,7 @@ from ..config import REPORTS_DIR, git_commit, is_scenario, package_version
 from ..study import plots
 from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_by_side,
                             verdict_counts)
-from ..study.family import attach_worlds, worlds_text
+from ..study.worlds import attach_worlds, worlds_text
 from ..study.run import _jsonable
 from .provenance import _cache_text, _models_html
 

@@ -36,7 +36,8 @@ from .worlds import assumptions_table, recording_statistics
 from .family import (FamilyProtocol, FAMILY_PROTOCOL, NOT_IN_FAMILY, FAMILY_FIGURES,
                      family_protocol, family_protocol_table, family_study, claims_over_worlds,
                      readings_table, world_table, over_worlds_table, main_run_claims,
-                     main_run_values, headline_worlds, attach_worlds, worlds_text)
+                     main_run_values, headline_worlds)
+from .worlds import attach_worlds, worlds_text
 from .seeds import SPREAD_CONFIGS, training_seed_spread, spread_summary
 from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
                         headline_sequence, headline_sequence_level, headline_ssl, headline_robot)

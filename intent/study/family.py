@@ -278,7 +278,7 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
     in ``n_jobs`` worker processes (default :func:`intent.evaluate.default_n_jobs`), each fitting
     serially; ``spread`` (the keyword arguments of :func:`training_seed_spread`, its data named
     by ``spec`` and ``n_sequences``) adds the training-seed spread's fits to the same pool, one
-    task per seed, so no core idles while the last world runs. The workers' fits join this
+    task per seed and model, ordered longest first so no core idles while the last task runs. The workers' fits join this
     process's census (steps named "family ..."). Returns ``design`` (DataFrame, one row per
     world 1..N), ``worlds`` (the records of :func:`run_world`, world 0 first, without their fit
     records), ``spread`` (DataFrame, empty without ``spread``), ``protocol``, ``seconds``."""
@@ -292,14 +292,16 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
         for w, r in design.iterrows()]
     spread = dict(spread or {})
     seeds = [int(s) for s in spread.pop("seeds", ())]
-    # the spread's tasks first, one per seed and model (the LSTMs at the main run's size are
-    # the longest tasks, the MLPs the shortest: they fill the gaps)
-    models = list(dict.fromkeys(m for m, _ in SPREAD_CONFIGS))
-    tasks = [(_spread_task, dict(spread, seed=s, quick=quick,
-                                 configs=[c for c in SPREAD_CONFIGS if c[0] == m]))
-             for m in models for s in seeds] + [
-        (run_world, dict(values=v, world=w, sim_seed=s, train_seed=t, protocol=protocol,
-                         quick=quick)) for w, v, s, t in worlds]
+    # longest first, so the pool ends with both workers busy: the spread's LSTMs at the main
+    # run's size, the worlds, then the spread's MLPs (the shortest) fill the last gap
+    spread_tasks = {m: [(_spread_task, dict(spread, seed=s, quick=quick,
+                                            configs=[c for c in SPREAD_CONFIGS if c[0] == m]))
+                        for s in seeds] for m in dict.fromkeys(m for m, _ in SPREAD_CONFIGS)}
+    first = [t for m, ts in spread_tasks.items() if m == "lstm" for t in ts]
+    last = [t for m, ts in spread_tasks.items() if m != "lstm" for t in ts]
+    world_tasks = [(run_world, dict(values=v, world=w, sim_seed=s, train_seed=t,
+                                    protocol=protocol, quick=quick)) for w, v, s, t in worlds]
+    tasks = first + world_tasks + last
     n_jobs = evaluate.default_n_jobs() if n_jobs is None else int(n_jobs)
     t0 = time.perf_counter()
     if n_jobs <= 1:
@@ -312,11 +314,12 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
                                        cache_counts=r["cache_counts"])
     out = [{k: v for k, v in r.items() if k not in ("fit_records", "cache_counts")}
            for r in res]
-    n_spread = len(tasks) - len(worlds)
-    rows = sorted((row for r in out[:n_spread] for row in r["rows"]),
+    is_world = [fn is run_world for fn, _ in tasks]
+    rows = sorted((row for r, w in zip(out, is_world) if not w for row in r["rows"]),
                   key=lambda r: (r["seed"], SPREAD_CONFIGS.index((r["model"], r["feature_set"]))))
-    return {"design": design, "worlds": out[n_spread:], "protocol": asdict(protocol),
-            "spread": pd.DataFrame(rows), "seconds": round(time.perf_counter() - t0, 1)}
+    return {"design": design, "worlds": [r for r, w in zip(out, is_world) if w],
+            "protocol": asdict(protocol), "spread": pd.DataFrame(rows),
+            "seconds": round(time.perf_counter() - t0, 1)}
 
 
 def readings_table(family: dict) -> pd.DataFrame:
@@ -462,38 +465,7 @@ def headline_worlds(family: dict, summary: dict, spread: pd.DataFrame | None = N
     return h
 
 
-def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict]:
-    """The claims table (:func:`intent.study.claims.evaluate_claims`) with each row's counts
-    over the worlds of report 10 (``worlds_headline``: its headline, None when it did not run):
-    ``row["worlds"]`` for the paper's view and ``row["anticipation"]["worlds"]`` for the view
-    before arrival (``{"n", "holds", "not informative", "fails", "not available",
-    "decided_by"}``), None where the family has no reading; ``row["worlds_not_computed"]``
-    says why for the claims the reduced protocol does not compute. Changes ``claims`` in place
-    and returns it."""
-    summary = (worlds_headline or {}).get("claims") or {}
-    for row in claims:
-        e = summary.get(str(row["id"])) or {}
-        row["worlds"] = e.get("worlds")
-        if e.get("not_computed"):
-            row["worlds_not_computed"] = e["not_computed"]
-        if isinstance(row.get("anticipation"), dict):
-            row["anticipation"]["worlds"] = (e.get("anticipation") or {}).get("worlds")
-    return claims
-
-
-def worlds_text(w: dict | None) -> str:
-    """One line for a verdict cell: "holds in k of N worlds (not informative m, fails f, not
-    available a); decided by X (rho, p)", or "" without a family."""
-    if not w:
-        return ""
-    rest = ", ".join(f"{k} {w[k]}" for k in ("not informative", "fails", "not available")
-                     if w.get(k))
-    d = w.get("decided_by", "none")
-    by = "" if d == "none" else f"; decided by {d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f})"
-    return f"holds in {w['holds']} of {w['n']} worlds" + (f" ({rest})" if rest else "") + by
-
-
-__all__ = ["attach_worlds", "worlds_text", "FamilyProtocol", "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "CLAIM_GROUPS",
+__all__ = ["FamilyProtocol", "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "CLAIM_GROUPS",
            "FAMILY_FIGURES", "family_protocol", "family_protocol_table", "main_run_claims",
            "main_run_values", "headline_worlds", "world_headlines", "claim_readings", "run_world", "family_study",
            "readings_table", "claims_over_worlds", "world_table", "over_worlds_table"]

@@ -125,5 +125,36 @@ def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int
     return [str(design.columns[best]), float(rho[best]), p] if p < alpha else "none"
 
 
-__all__ = ["recording_statistics", "assumptions_table", "assumptions_headline",
+def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict]:
+    """The claims table (:func:`intent.study.claims.evaluate_claims`) with each row's counts
+    over the worlds of report 10 (``worlds_headline``: its headline, None when it did not run):
+    ``row["worlds"]`` for the paper's view and ``row["anticipation"]["worlds"]`` for the view
+    before arrival (``{"n", "holds", "not informative", "fails", "not available",
+    "decided_by"}``), None where the family has no reading; ``row["worlds_not_computed"]``
+    says why for the claims the reduced protocol does not compute. Changes ``claims`` in place
+    and returns it."""
+    summary = (worlds_headline or {}).get("claims") or {}
+    for row in claims:
+        e = summary.get(str(row["id"])) or {}
+        row["worlds"] = e.get("worlds")
+        if e.get("not_computed"):
+            row["worlds_not_computed"] = e["not_computed"]
+        if isinstance(row.get("anticipation"), dict):
+            row["anticipation"]["worlds"] = (e.get("anticipation") or {}).get("worlds")
+    return claims
+
+
+def worlds_text(w: dict | None) -> str:
+    """One line for a verdict cell: "holds in k of N worlds (not informative m, fails f, not
+    available a); decided by X (rho, p)", or "" without a family."""
+    if not w:
+        return ""
+    rest = ", ".join(f"{k} {w[k]}" for k in ("not informative", "fails", "not available")
+                     if w.get(k))
+    d = w.get("decided_by", "none")
+    by = "" if d == "none" else f"; decided by {d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f})"
+    return f"holds in {w['holds']} of {w['n']} worlds" + (f" ({rest})" if rest else "") + by
+
+
+__all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table", "assumptions_headline",
            "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by"]

@@ -13,7 +13,7 @@ from intent import evaluate
 from intent.dataset import load_dataset
 from intent.simulate import ROBOT_NOISE, TrackerNoise, scenario_noise
 from intent.simulate.assumptions import family_design, worlds_with
-from intent.study import family, seeds
+from intent.study import family, seeds, worlds
 from intent.study.data import load_data
 
 
@@ -153,21 +153,21 @@ def test_attach_worlds_puts_the_counts_on_both_views_of_claims_json():
     s = family.claims_over_worlds(_fake_family(), n_perm=200)
     rows = [{"id": "A", "anticipation": {"verdict": "fails"}},
             {"id": "8", "anticipation": None}, {"id": "Z", "anticipation": None}]
-    family.attach_worlds(rows, {"claims": s})
+    worlds.attach_worlds(rows, {"claims": s})
     assert rows[0]["worlds"]["n"] == 10 and rows[0]["anticipation"]["worlds"]["n"] == 10
     assert rows[1]["worlds_not_computed"].startswith("the SSL days")
     assert rows[2]["worlds"] is None           # a claim the family did not read
-    family.attach_worlds(rows, None)           # report 10 did not run
+    worlds.attach_worlds(rows, None)           # report 10 did not run
     assert rows[0]["worlds"] is None and rows[0]["anticipation"]["worlds"] is None
 
 
 def test_worlds_text():
     w = {"n": 8, "holds": 3, "not informative": 1, "fails": 4, "not available": 0,
          "decided_by": ["coffee_mingler_min_d", -0.81, 0.004]}
-    assert family.worlds_text(w) == ("holds in 3 of 8 worlds (not informative 1, fails 4); "
+    assert worlds.worlds_text(w) == ("holds in 3 of 8 worlds (not informative 1, fails 4); "
                                      "decided by coffee_mingler_min_d (rho -0.81, p 0.004)")
-    assert family.worlds_text({**w, "decided_by": "none"}).endswith("fails 4)")
-    assert family.worlds_text(None) == ""
+    assert worlds.worlds_text({**w, "decided_by": "none"}).endswith("fails 4)")
+    assert worlds.worlds_text(None) == ""
 
 
 def test_claim_readings_mark_what_the_family_does_not_run():
