@@ -24,13 +24,15 @@ QUICK = False  # small data and few runs: make reproduce QUICK 1, and the tests
 N_WORLDS = 8  # worlds drawn over the assumption ranges (2 in quick mode)
 COFFEE_SEQUENCES = 250  # coffee sequences per world (40 in quick mode)
 N_FOLDS = 2  # folds per world (the main run: 5)
-N_BOOT = 30  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
-N_BOOT_SEQ = 100  # replicates of a world's sequence-level intervals and tests (20 in quick mode)
+N_BOOT = 20  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
+N_BOOT_SEQ = 50  # replicates of a world's sequence-level intervals and tests (20 in quick mode)
+REFERENCE_WORLD = False  # also run world 0, the defaults at these sizes (about 100 CPU-s more)
 SPREAD_SEEDS = [0, 1, 2]  # training seeds of the default world's spread (seed 0 is the main run's fit)
 
 # %%
 protocol = study.family_protocol(QUICK, n_worlds=N_WORLDS, coffee_sequences=COFFEE_SEQUENCES,
-                                 n_folds=N_FOLDS, n_boot=N_BOOT, n_boot_seq=N_BOOT_SEQ)
+                                 n_folds=N_FOLDS, n_boot=N_BOOT, n_boot_seq=N_BOOT_SEQ,
+                                 reference_world=REFERENCE_WORLD)
 SPREAD_SEEDS = SPREAD_SEEDS[:2] if QUICK else SPREAD_SEEDS
 run = study.start("10-worlds", globals())
 
@@ -49,9 +51,11 @@ run = study.start("10-worlds", globals())
 #
 # Each world runs a reduced protocol (its sizes are in the table below): fewer coffee
 # sequences and folds than the main run, so its models are weaker and its intervals wider.
-# World 0 is the default world at the same reduced sizes, with the main run's seeds (its robot
-# scenes and fits are the main run's): the reference that separates what the reduced protocol
-# changes from what the world changes. The SSL days (claims 8 and 8b) are not
+# With `REFERENCE_WORLD = True` a world 0 joins them: the default world at the same reduced
+# sizes, with the main run's seeds (its robot scenes and fits are the main run's), the reference
+# that separates what the reduced protocol changes from what the world changes; it is off by
+# default to keep the family within its time budget, so the main run's verdict (the default
+# world at the full protocol) stands beside the counts. The SSL days (claims 8 and 8b) are not
 # run in the worlds.
 
 # %%

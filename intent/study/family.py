@@ -58,15 +58,16 @@ class FamilyProtocol:
     waiter_days: int
     models: tuple = ("lc", "rf", "mlp", "lstm", "engagement")
     feature_sets: tuple = paper.PAPER_FEATURE_SETS
-    reference_world: bool = True   # also run world 0 (the defaults) at these sizes
-    static_max_train_samples: int | None = 8_000   # RF / MLP training rows (main run: 40,000)
+    # also run world 0 (the defaults, the main run's seeds) at these sizes: about 100 CPU-s
+    reference_world: bool = False
+    static_max_train_samples: int | None = 5_000   # RF / MLP training rows (main run: 40,000)
 
 
 #: the family's sizes in the full run and in quick mode (``make reproduce QUICK=1``)
 FAMILY_PROTOCOL = {
     False: FamilyProtocol(n_worlds=8, coffee_sequences=250, waiter_sequences=None,
-                          info_sequences=None, n_folds=2, n_boot=30, n_boot_seq=100,
-                          waiter_days=3),
+                          info_sequences=None, n_folds=2, n_boot=20, n_boot_seq=50,
+                          waiter_days=3, reference_world=False),
     # quick mode exercises every step on tiny worlds: two models and three feature sets, so
     # the claims that need the other models or f2 - f4 are not available there
     True: FamilyProtocol(n_worlds=2, coffee_sequences=40, waiter_sequences=30,
@@ -349,7 +350,7 @@ def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0) -> di
                 counts["decided_by"] = decided_by(design, fam["statistic"].to_numpy(float),
                                                   n_perm=n_perm, seed=seed)
                 block = {"worlds": counts,
-                         "default_world": v["verdict"].get(0, "not available")}
+                         "default_world": v["verdict"].get(0, "not run")}
             if view == "paper":
                 entry.update(block or {})
             else:
@@ -385,8 +386,9 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
     for cid, e in summary.items():
         m = (main or {}).get(cid) or {}
         r = {"claim": cid, "group": e["group"], "what": e["claim"],
-             "main run": m.get("verdict", "not run"),
-             "world 0": e.get("default_world", "")}
+             "main run": m.get("verdict", "not run")}
+        if e.get("default_world", "not run") != "not run":
+            r["world 0"] = e["default_world"]
         for view, block in (("paper", e), ("before arrival", e.get("anticipation"))):
             w = (block or {}).get("worlds")
             r[f"{view}: holds / NI / fails / NA of N"] = (
