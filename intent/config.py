@@ -65,6 +65,12 @@ QUICK_MODEL_PARAMS = {"lstm": {"patience": 3}, "mlp": {"n_iter_no_change": 3}}
 QUICK_N_SEQUENCES = {"coffee": 100, "waiter": 120, "info": 72}
 
 
+def mode_value(quick: bool, value, full_default, quick_default):
+    """The value of a notebook parameter in the run's mode: in quick mode a value still at its
+    full default becomes ``quick_default``; any other value (the user's) is kept."""
+    return quick_default if quick and value == full_default else value
+
+
 def protocol_sizes(quick: bool, **sizes):
     """The protocol sizes a notebook runs with: ``sizes`` maps settings of
     :data:`FULL_SETTINGS` (``n_folds=N_FOLDS``, ``n_days=N_DAYS``...) to the values of the
@@ -75,7 +81,7 @@ def protocol_sizes(quick: bool, **sizes):
     if unknown:
         raise KeyError(f"protocol_sizes: no protocol setting {unknown}; the settings are "
                        f"{sorted(FULL_SETTINGS)}")
-    values = tuple(QUICK_SETTINGS[k] if quick and v == FULL_SETTINGS[k] else v
+    values = tuple(mode_value(quick, v, FULL_SETTINGS[k], QUICK_SETTINGS[k])
                    for k, v in sizes.items())
     return values[0] if len(values) == 1 else values
 

@@ -14,6 +14,29 @@ from scipy import sparse
 from .metrics import (PAPER_BINS, _bin_index, auroc, average_precision, mean_bin_auroc,
                       pooled_auroc, scored_mask)
 
+def sorted_quantile(s: np.ndarray, q) -> np.ndarray:
+    """``np.quantile(s, q)`` (method "linear") of an ascending, NaN-free array ``s``, with
+    numpy's own arithmetic (virtual index ``(n - 1) q``, its neighbours, the fraction, the
+    two-sided lerp) on the sorted array: the same values bit for bit (a test compares them),
+    without numpy's partition around every one of thousands of quantiles (15 ms -> 0.1 ms
+    for 4,095 quantiles of 5,000 scores)."""
+    n = len(s)
+    q = np.asarray(q, dtype=float)
+    virtual = (n - 1) * q
+    prev = np.floor(virtual)
+    nxt = prev + 1
+    above, below = virtual >= n - 1, virtual < 0
+    prev[above], nxt[above] = -1, -1
+    prev[below], nxt[below] = 0, 0
+    i, j = prev.astype(np.intp), nxt.astype(np.intp)
+    gamma = np.asarray(virtual - i, dtype=virtual.dtype)
+    a, b = s[i], s[j]
+    diff = b - a
+    out = np.add(a, diff * gamma)
+    np.subtract(b, diff * (1 - gamma), out=out, where=gamma >= 0.5, casting="unsafe")
+    return out
+
+
 class Ranker:
     """Weighted AUROC / AP of one fixed set of scores under many bootstrap weightings.
 
@@ -37,7 +60,7 @@ class Ranker:
             lev = np.searchsorted(uniq, p)
             G = len(uniq)
         else:
-            edges = np.unique(np.quantile(p, np.linspace(0, 1, levels + 1)[1:-1]))
+            edges = np.unique(sorted_quantile(np.sort(p), np.linspace(0, 1, levels + 1)[1:-1]))
             lev = np.searchsorted(edges, p, side="right")
             G = len(edges) + 1
         shape = (n_seq, G)

@@ -14,7 +14,7 @@ from ..study import plots
 from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_by_side,
                             verdict_counts)
 from ..study.worlds import attach_worlds, worlds_text
-from ..study.run import _jsonable
+from ..study.run import _jsonable, read_report_docs
 from .provenance import _cache_text, _models_html
 
 if TYPE_CHECKING:  # the runner imports this module: its result type is for the annotation only
@@ -49,13 +49,8 @@ WORLDS_NOTEBOOK = "10-worlds"
 
 
 def read_headlines(out_dir: Path | str = REPORTS_DIR) -> dict[str, dict]:
-    out = {}
-    for p in sorted(Path(out_dir).glob("[0-9][0-9]-*.json")):
-        try:
-            out[p.stem] = json.loads(p.read_text())
-        except Exception:
-            continue
-    return out
+    """The reports' documents in ``out_dir`` (:func:`intent.study.run.read_report_docs`)."""
+    return read_report_docs(out_dir)
 
 
 def _fmt(v) -> str:

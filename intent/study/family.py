@@ -19,16 +19,14 @@ notebooks' and counted in the report's census (:func:`intent.evaluate.merge_fit_
 """
 from __future__ import annotations
 
-import os
 import time
-from pathlib import Path
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import pandas as pd
 
 from .. import evaluate
-from ..config import QUICK_MODEL_PARAMS
+from ..config import QUICK_MODEL_PARAMS, mode_value
 from ..models import make_model
 from ..simulate.assumptions import BY_NAME, family_design, worlds_with
 from . import paper
@@ -38,7 +36,7 @@ from .experiments import (anticipation_ablation, best_of, label_quality, robot_s
                           sequence_study, velocity_tests)
 from .headlines import (headline_ablation, headline_labeling, headline_per_bin, headline_robot,
                         headline_sequence_level)
-from .run import _jsonable
+from .run import _jsonable, read_report_docs
 from .seeds import SPREAD_CONFIGS, _fits_of, _spread_task, spread_summary
 from .worlds import decided_by, verdicts_over_worlds
 
@@ -105,17 +103,16 @@ def family_protocol(quick: bool, **sizes) -> FamilyProtocol:
     """The family's protocol: :data:`FAMILY_PROTOCOL` of the full run with ``sizes`` (fields of
     :class:`FamilyProtocol`, as the notebook's parameters give them) replaced; in quick mode a
     value still at its full default becomes the quick one (as
-    :func:`intent.config.protocol_sizes` does). None keeps the mode's value."""
+    :func:`intent.config.protocol_sizes` does: :func:`intent.config.mode_value`). None
+    keeps the mode's value."""
     full, mode = FAMILY_PROTOCOL[False], FAMILY_PROTOCOL[bool(quick)]
     unknown = sorted(set(sizes) - set(asdict(full)))
     if unknown:
         raise KeyError(f"family_protocol: no field {unknown}; the fields are "
                        f"{sorted(asdict(full))}")
-    got = {}
-    for k, v in sizes.items():
-        v = tuple(v) if isinstance(v, list) else v
-        if v is not None and not (quick and v == getattr(full, k)):
-            got[k] = v
+    got = {k: mode_value(quick, tuple(v) if isinstance(v, list) else v, getattr(full, k),
+                         getattr(mode, k))
+           for k, v in sizes.items() if v is not None}
     return replace(mode, **got)
 
 
@@ -172,7 +169,9 @@ def world_headlines(worlds: dict, *, sim_seed: int, train_seed: int,
     coffee = load_data("coffee", n_sequences=p.coffee_sequences, **load)
     waiter = load_data("waiter", n_sequences=p.waiter_sequences, **load)
     info = load_data("info", n_sequences=p.info_sequences, **load)
-    models = [_model(m, quick, seed, p.static_max_train_samples) for m in p.models]
+    lstm = _model("lstm", quick, seed)
+    models = [lstm if m == "lstm" else _model(m, quick, seed, p.static_max_train_samples)
+              for m in p.models]
     table, preds = evaluate.run_feature_ablation(
         coffee.labelled, models, list(p.feature_sets), n_folds=p.n_folds, seed=seed,
         n_boot=p.n_boot, return_predictions=True)
@@ -182,7 +181,6 @@ def world_headlines(worlds: dict, *, sim_seed: int, train_seed: int,
                              n_boot=p.n_boot_seq, seed=seed)
     grid = {k: v for k, v in preds.items() if k[0] in p.models and k[1] in p.feature_sets}
     best = best_of(grid)
-    lstm = _model("lstm", quick, seed)
     _, sm, seq, _ = sequence_study(
         coffee.labelled, lstm, "f5", n_folds=p.n_folds, seed=seed, n_boot=p.n_boot_seq,
         label="lstm_f5", extra={f"best_{best[0]}_{best[1]}": grid[best],
@@ -257,12 +255,10 @@ def run_world(values: dict, *, world: int, sim_seed: int, train_seed: int,
     ``world, values, sim_seed, train_seed, readings, numbers, seconds, cpu_seconds`` and, for
     the census of the reporting process, ``fit_records`` and ``cache_counts`` of its fits.
     ``n_jobs``: parallel fits inside the world (None: as the caller's process decides)."""
-    if n_jobs is not None:
-        os.environ["INTENT_N_JOBS"] = str(int(n_jobs))
     t0, c0 = time.perf_counter(), time.process_time()
     heads, records, counts = _fits_of(lambda: world_headlines(
         worlds_with(values), sim_seed=sim_seed, train_seed=train_seed, protocol=protocol,
-        quick=quick))
+        quick=quick), n_jobs)
     return {"world": int(world), "values": {k: float(v) for k, v in values.items()},
             "sim_seed": int(sim_seed), "train_seed": int(train_seed),
             "readings": claim_readings(heads), "numbers": _key_numbers(heads),
@@ -407,17 +403,9 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
 def _main_headlines(run) -> dict[str, dict]:
     """The headlines the study's other notebooks wrote in this run (same run id, same
     directory): notebook name -> headline; empty when they have not run."""
-    import json
-
-    out = {}
-    for f in sorted(Path(run.out_dir).glob("[0-9][0-9]-*.json")):
-        try:
-            d = json.loads(f.read_text())
-        except (OSError, ValueError):
-            continue
-        if d.get("run_id") == run.run_id and d.get("notebook") != run.name:
-            out[d["notebook"]] = d.get("headline") or {}
-    return out
+    return {d["notebook"]: d.get("headline") or {}
+            for d in read_report_docs(run.out_dir).values()
+            if d.get("run_id") == run.run_id and d.get("notebook") != run.name}
 
 
 def main_run_claims(run) -> dict[str, dict]:

@@ -41,6 +41,18 @@ ENV_HEADLESS = "INTENT_HEADLESS"
 PLAIN_TYPES = (type(None), str, bool, int, float, list, dict)
 
 
+def read_report_docs(out_dir) -> dict[str, dict]:
+    """The report documents (``NN-name.json``) in ``out_dir``, by name (the file's stem); a
+    file that is not JSON (yet: a report being written) is left out."""
+    out = {}
+    for p in sorted(Path(out_dir).glob("[0-9][0-9]-*.json")):
+        try:
+            out[p.stem] = json.loads(p.read_text())
+        except (OSError, ValueError):
+            continue
+    return out
+
+
 def _jsonable(obj):
     """Convert numpy / pandas scalars and containers to plain JSON (NaN -> None)."""
     if isinstance(obj, dict):

@@ -17,9 +17,12 @@ from .data import load_data
 SPREAD_CONFIGS = (("lstm", "f5"), ("lstm", "f6"), ("mlp", "f5"), ("mlp", "f6"))
 
 
-def _fits_of(fn):
-    """Run ``fn()`` and return its result with the fit records and cache counts it added to
-    this process (for a worker to hand back to the reporting process)."""
+def _fits_of(fn, n_jobs: int | None = None):
+    """Run ``fn()`` in a worker and return its result with the fit records and cache counts it
+    added to this process (for the worker to hand back to the reporting process); ``n_jobs``:
+    the parallel fits inside it (``$INTENT_N_JOBS``; None: as the process decides)."""
+    if n_jobs is not None:
+        os.environ["INTENT_N_JOBS"] = str(int(n_jobs))
     n0, s0 = len(evaluate.fit_records()), evaluate.cache_stats()
     out = fn()
     s1 = evaluate.cache_stats()
@@ -57,13 +60,11 @@ def _spread_task(*, spec: str, n_sequences: int | None, seed: int, n_folds: int,
     """One training seed (and ``configs``) of :func:`training_seed_spread` in a worker: the
     data ``spec`` (read from the disk cache the notebooks filled) and its rows, with the fits'
     records."""
-    if n_jobs is not None:
-        os.environ["INTENT_N_JOBS"] = str(int(n_jobs))
     data = load_data(spec, seed=int(fold_seed if data_seed is None else data_seed),
                      n_sequences=n_sequences)
     spread, records, counts = _fits_of(lambda: training_seed_spread(
         data, seeds=(seed,), configs=tuple(configs), n_folds=n_folds, fold_seed=fold_seed,
-        quick=quick))
+        quick=quick), n_jobs)
     return {"rows": spread.to_dict(orient="records"), "fit_records": records,
             "cache_counts": counts}
 

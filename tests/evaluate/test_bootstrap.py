@@ -79,3 +79,23 @@ def test_bootstrap_resamples_persons_when_known():
     assert by_seq["unit"] == "sequence" and by_seq["n_units"] == 40
     assert by_person["estimate"] == by_seq["estimate"]
     assert (by_person["high"] - by_person["low"]) > (by_seq["high"] - by_seq["low"])
+
+
+def test_sorted_quantile_is_numpys_quantile_bit_for_bit():
+    """The Ranker's levels: numpy's linear quantile on the sorted scores, the same floats
+    (uniform, heavy-tailed, tied and large-valued scores; the grid of 4,095 levels and
+    random quantiles, 0 and 1 included)."""
+    from intent.evaluate.bootstrap import sorted_quantile
+
+    rng = np.random.default_rng(3)
+    grid = np.linspace(0, 1, 4097)[1:-1]
+    for i in range(200):
+        n = int(rng.integers(2, 30_000))
+        p = [rng.random(n), rng.normal(size=n) * 1e3, np.round(rng.random(n), 3),
+             rng.random(n) ** 8][i % 4]
+        for q in (grid, np.r_[0.0, rng.random(9), 1.0]):
+            assert np.array_equal(np.quantile(p, q), sorted_quantile(np.sort(p), q))
+    # a quantile is a value of the array or between its neighbours, never outside
+    s = np.sort(rng.random(101))
+    assert sorted_quantile(s, [0.0, 1.0]).tolist() == [s[0], s[-1]]
+    assert sorted_quantile(s, [0.5]).tolist() == [s[50]]
