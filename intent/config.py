@@ -63,6 +63,8 @@ QUICK_SETTINGS = {"n_folds": 2, "n_boot": 0, "n_boot_seq": 50, "n_days": 6, "n_r
 QUICK_MODEL_PARAMS = {"lstm": {"patience": 3}, "mlp": {"n_iter_no_change": 3}}
 #: data sizes in quick mode (sequences; a scenario not named here keeps its full size)
 QUICK_N_SEQUENCES = {"coffee": 100, "waiter": 120, "info": 72}
+#: quick mode: a real place's sequences at most (every k-th in time order; report 08 says so)
+QUICK_PLACE_SEQUENCES = 400
 
 
 def mode_value(quick: bool, value, full_default, quick_default):
@@ -130,4 +132,5 @@ def git_commit() -> str:
 
 __all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "BENCH_DIR", "SHARED_DATA_DIR",
            "FULL_SETTINGS", "QUICK_SETTINGS", "protocol_sizes", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
+           "QUICK_PLACE_SEQUENCES",
            "package_version", "source_hash", "git_head", "git_commit"]

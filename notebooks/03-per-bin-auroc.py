@@ -26,9 +26,11 @@ MODELS = ["lc", "rf", "mlp", "lstm", "engagement"]
 FEATURE_SETS = ["f1", "f2", "f3", "f4", "f5", "f6"]
 N_FOLDS = 5  # the paper's 5 folds (fewer in quick mode)
 N_BOOT = 200  # bootstrap replicates over sequences for the 95 percent intervals (none in quick mode)
+SPREAD_SEEDS = [0, 1, 2]  # training seeds of the main configurations' spread (0 is this report's fit; 0 and 1 in quick mode)
 
 # %%
 N_FOLDS, N_BOOT = study.protocol_sizes(QUICK, n_folds=N_FOLDS, n_boot=N_BOOT)
+SPREAD_SEEDS = SPREAD_SEEDS[:2] if QUICK else SPREAD_SEEDS
 run = study.start("03-per-bin-auroc", globals())
 
 # %% [markdown]
@@ -97,6 +99,20 @@ vt = study.velocity_tests(preds, n_boot=run.setting("n_boot_seq"), seed=SEED)
 plots.velocity_table(vt)
 
 # %% [markdown]
+# ## How far a training seed moves the main configurations (beyond the paper)
+# The same data and folds, only the training seed changed (weights, shuffling and validation
+# split) for the LSTM and the MLP on f5 and f6: a difference between two configurations smaller
+# than this spread is not a difference (e.g. a three times longer LSTM schedule moved f5's mean
+# per-bin AUROC by +0.012). Seed 0 is this report's own fit, read from the cache.
+
+# %%
+spread = study.seed_spread_study(DATA, n_sequences=study.resolve_n_sequences(DATA, N_SEQUENCES, QUICK), seeds=SPREAD_SEEDS, n_folds=n_folds, fold_seed=SEED, quick=QUICK)
+study.spread_summary(spread)
+
+# %%
+plots.figure(plots.worlds.seed_spread(spread, study.spread_reference(table)), "Mean AUROC within the distance bins (left) and sequence AUROC (right) of the main configurations for each training seed; crosses: this report's value (seed 0).")
+
+# %% [markdown]
 # ## Before the person arrives (beyond the paper)
 # The same bins scored only on the samples before the person first comes within 1 m (both
 # classes; arrival as in report 04): the bins below 1 m are empty there, so the claims that live
@@ -120,4 +136,4 @@ plots.velocity_table(view_vt)
 plots.best_vs_paper_choice(table, preds, n_boot=run.setting("n_boot_seq"), seed=SEED)
 
 # %%
-run.finish(study.headline_per_bin(table, vt, view_table, view_vt))
+run.finish(study.headline_per_bin(table, vt, view_table, view_vt, spread))

@@ -18,7 +18,7 @@ from intent import study
 from intent.study import plots
 
 # %% tags=["parameters"]
-DATA = "coffee"  # the main run's data, for the training-seed spread (a scenario or a recording)
+DATA = "coffee"  # the main run's data (the worlds are simulated whatever it is)
 SEED = 0
 QUICK = False  # small data and few runs: make reproduce QUICK 1, and the tests
 N_WORLDS = 8  # worlds drawn over the assumption ranges (2 in quick mode)
@@ -27,13 +27,11 @@ N_FOLDS = 2  # folds per world (the main run: 5)
 N_BOOT = 20  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
 N_BOOT_SEQ = 50  # replicates of a world's sequence-level intervals and tests (20 in quick mode)
 REFERENCE_WORLD = False  # also run world 0, the defaults at these sizes (about 100 CPU-s more)
-SPREAD_SEEDS = [0, 1, 2]  # training seeds of the default world's spread (seed 0 is the main run's fit)
 
 # %%
 protocol = study.family_protocol(QUICK, n_worlds=N_WORLDS, coffee_sequences=COFFEE_SEQUENCES,
                                  n_folds=N_FOLDS, n_boot=N_BOOT, n_boot_seq=N_BOOT_SEQ,
                                  reference_world=REFERENCE_WORLD)
-SPREAD_SEEDS = SPREAD_SEEDS[:2] if QUICK else SPREAD_SEEDS
 run = study.start("10-worlds", globals())
 
 # %% [markdown]
@@ -56,16 +54,14 @@ run = study.start("10-worlds", globals())
 # that separates what the reduced protocol changes from what the world changes; it is off by
 # default to keep the family within its time budget, so the main run's verdict (the default
 # world at the full protocol) stands beside the counts. The SSL days (claims 8 and 8b) are not
-# run in the worlds.
+# run in the worlds. The training-seed spread of the main configurations, which tells a
+# difference between configurations from noise in the default world, is in report 03.
 
 # %%
 study.family_protocol_table(protocol)
 
 # %%
-data = run.load(DATA)
-family = study.family_study(protocol, seed=SEED, quick=QUICK, spread=dict(
-    spec=DATA, n_sequences=study.resolve_n_sequences(DATA, None, QUICK), seeds=SPREAD_SEEDS,
-    n_folds=run.setting("n_folds"), fold_seed=SEED))
+family = study.family_study(protocol, seed=SEED, quick=QUICK)
 summary = study.claims_over_worlds(family, seed=SEED)
 main = study.main_run_claims(run)
 
@@ -101,19 +97,5 @@ for group, caption in study.FAMILY_FIGURES:
 plots.figure(plots.worlds.decided_by(study.readings_table(family), family["design"], summary),
              "The claims' statistics across the worlds against the assumption that decides them (rank correlation and permutation p-value in each title), coloured by the world's verdict.")
 
-# %% [markdown]
-# ## How far a training seed moves the main configurations
-# The main run's data (report 00), its folds, and only the training seed changed (weights,
-# shuffling and validation split): a difference between two configurations smaller than this
-# spread is not a difference. Seed 0 is the main run's own fit (read from the cache).
-
 # %%
-spread = family["spread"]
-study.spread_summary(spread)
-
-# %%
-plots.figure(plots.worlds.seed_spread(spread, study.main_run_values(run)),
-             "Mean AUROC within the distance bins (left) and sequence AUROC (right) of the main configurations for each training seed; crosses: the main run's value in report 03.")
-
-# %%
-run.finish(study.headline_worlds(family, summary, spread))
+run.finish(study.headline_worlds(family, summary))

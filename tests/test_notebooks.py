@@ -156,8 +156,11 @@ def test_worlds_report_counts_every_claim_over_its_worlds(quick_run):
     assert index.count(f"of {n} worlds") >= len(rows) and 'id="worlds-paragraph"' in index
     steps = {f["step"] for f in head["fits"]}
     assert {"family ablation fits", "family waiter fits"} <= steps
-    spread = pd.DataFrame(h["spread"])
+    # the training-seed spread is report 03's, counted in its census
+    h03 = json.loads((out / "03-per-bin-auroc.json").read_text())
+    spread = pd.DataFrame(h03["headline"]["training_seed_spread"]["rows"])
     assert set(spread["seed"]) == {0, 1} and len(spread) == 2 * len(study.SPREAD_CONFIGS)
+    assert any(f["step"].startswith("spread ") for f in h03["fits"])
 
 
 def test_protocol_sizes():
@@ -289,24 +292,43 @@ def test_claims_table_computed(quick_run):
 
 
 def test_real_recordings_report(quick_run):
-    """08 on the shipped recordings (DATA=coffee does not matter): the qualifying place with
-    its counts, f1/f3 only, the left-out places, a transfer, and the second claims table."""
+    """08 on the shipped recordings (DATA=coffee does not matter): the three qualifying places
+    with their counts on both views, f1/f3 only, the left-out places, the transfer between
+    every ordered pair, the ROS4HRI bags beside them, and the second claims table."""
     res, out = quick_run
     head = json.loads((out / "08-real-recordings.json").read_text())["headline"]
     if head.get("skipped"):
         assert "not available" in head["skipped"]
         pytest.skip(head["skipped"])
-    assert set(head["places"]) == {"zara_door"}
+    assert set(head["places"]) == {"zara_door", "students01_stand", "edin_staircase"}
     z = head["places"]["zara_door"]
     assert z["counts"]["sequences"] == 157 and z["counts"]["positives"] == 30
+    assert z["counts"]["positives_before_arrival"] == 30
+    e = head["places"]["edin_staircase"]["counts"]
+    assert (e["sequences"], e["positives"], e["fragments_dropped"]) == (1239, 42, 4)
     assert set(z["numbers"]["pooled_auroc"]["lc"]) == {"f1", "f3"}
     assert "engagement" not in z["numbers"]["pooled_auroc"]
     assert set(z["claims"]) == {"1", "3", "18a", "18b", "7", "8"}
     assert all(c["verdict"] in claims.VERDICTS for c in z["claims"].values())
+    # every claim read before arrival too (or why not)
+    assert all(c["anticipation"]["verdict"] in claims.VERDICTS + (None,)
+               for c in z["claims"].values())
+    assert any(c["anticipation"]["verdict"] for c in z["claims"].values())
     left = {x["place"]: x["positives"] for x in head["left_out"]}
     assert left == {"eth_hotel_bench": 7, "eth_hotel_tram_side": 11, "eth_hotel_waiting": 12,
-                    "zara01_door": 9, "zara02_door": 21}
-    assert set(head["transfer"]) == {"zara01_door -> zara02_door", "zara02_door -> zara01_door"}
+                    "zara01_door": 9, "zara02_door": 21, "edin_01Jul_staircase": 20,
+                    "edin_24Aug_staircase": 22}
+    names = sorted(head["places"])
+    assert set(head["transfer"]) == {f"{a} -> {b}" for a in names for b in names if a != b}
+    for block in head["transfer"].values():
+        assert "anticipation_view" in block["lstm_f3"]
+        assert "anticipation_view" not in block["dwell_so_far"]     # zero before arrival
+    assert "ordered pairs" in head["transfer_summary"]
+    bags = head["ros4hri"]["auroc"]
+    if bags:                                    # the bags are in ../shared/data
+        assert {"engagement baseline (mean score)",
+                "control: distance alone (closer = engaged)",
+                "control: random scores (seed)"} <= set(bags)
     table = json.loads((out / "claims.json").read_text())
     real = {r["id"]: r for r in table["real_claims"]}
     assert real["3"]["places"]["zara_door"]["measured"] == z["numbers"]["per_bin_mean"]["lstm"]["f1"]
@@ -314,7 +336,8 @@ def test_real_recordings_report(quick_run):
     sim = {c["id"]: c for c in table["claims"]}
     assert real["1"]["simulated"]["measured"] == sim["1"]["measured"]
     index = (out / "index.html").read_text()
-    assert 'id="real-claims"' in index and "zara_door" in index
+    assert 'id="real-claims"' in index and "zara_door" in index and "edin_staircase" in index
+    assert "before arrival" in index and ('id="real-bags"' in index) == bool(bags)
     html = (out / "08-real-recordings.html").read_text()
     assert "<b>RECORDED</b> data" in html and "no orientation" in html.lower()
 

@@ -80,6 +80,12 @@ class Place:
     homography_world_offset_m: tuple[float, float] = (0.0, 0.0)
     counts: dict = field(default_factory=dict)
     path: Path | None = None
+    # rule "track_end_within" of an automatic tracker: a track end followed, within
+    # ``fragment_gap_s`` (s) and ``fragment_radius_m`` (m), by a new track is a break of the
+    # tracker, not an exit (not an event; counted)
+    fragment_gap_s: float | None = None
+    fragment_radius_m: float | None = None
+    chosen_by: str = ""        # how the point was chosen (e.g. a search for the most positives)
 
     def to_robot(self, wx, wy):
         """World points (m) -> this place's robot frame (x forward, y left), metres."""
@@ -87,8 +93,11 @@ class Place:
                               world_right_handed=self.world_right_handed)
 
     def recording_dir(self, data_dir=None) -> Path:
-        """The recording's directory under the shared data directory (``../shared/data``)."""
-        return Path(data_dir if data_dir is not None else SHARED_DATA_DIR) / self.recording
+        """The recording's directory under the shared data directory (``../shared/data``); a
+        ``recording`` given as an absolute path (one's own recording) is that directory, or
+        the directory of that ``.txt`` file."""
+        path = Path(data_dir if data_dir is not None else SHARED_DATA_DIR) / self.recording
+        return path.parent if path.suffix == ".txt" else path
 
 
 def _number(doc: dict, key: str, source, *, positive: bool = True) -> float:
@@ -194,6 +203,7 @@ def place_from_dict(doc: dict, *, source="<place>", path: Path | None = None):
             raise PlaceError(f"{source}: '{key}' must be a non-empty string")
     radius = _number(doc, "radius_m", source)
     social = _number(doc, "social_radius_m", source)
+    fragment = _fragment(doc, rule, source)
     if radius >= social:
         raise PlaceError(f"{source}: radius_m={radius} m must be smaller than "
                          f"social_radius_m={social} m (the interaction happens inside the "
@@ -206,7 +216,24 @@ def place_from_dict(doc: dict, *, source="<place>", path: Path | None = None):
         window_s=_number(doc, "window_s", source) if "window_s" in doc else 10.0,
         homography_world_offset_m=(_pair(doc, "homography_world_offset_m", source)
                                    if "homography_world_offset_m" in doc else (0.0, 0.0)),
-        counts=dict(doc.get("counts") or {}), path=path)
+        counts=dict(doc.get("counts") or {}), path=path, chosen_by=str(doc.get("chosen_by") or ""),
+        fragment_gap_s=fragment[0], fragment_radius_m=fragment[1])
+
+
+def _fragment(doc: dict, rule: str, source) -> tuple[float | None, float | None]:
+    """The optional tracker-break check of a door rule: both keys or neither."""
+    keys = ("fragment_gap_s", "fragment_radius_m")
+    given = [k for k in keys if doc.get(k) is not None]
+    if not given:
+        return None, None
+    if len(given) == 1:
+        raise PlaceError(f"{source}: '{given[0]}' needs '{(set(keys) - set(given)).pop()}' too "
+                         "(a track end followed within that many seconds and metres by a new "
+                         "track is a tracker break)")
+    if rule != "track_end_within":
+        raise PlaceError(f"{source}: 'fragment_gap_s' / 'fragment_radius_m' apply to rule "
+                         f"'track_end_within' only; set them to null for rule {rule!r}")
+    return _number(doc, keys[0], source), _number(doc, keys[1], source)
 
 
 def read_place(path) -> Place:
@@ -231,10 +258,12 @@ def list_places() -> list[str]:
 
 
 def get_place(name):
-    """The shipped place ``name``, or a :class:`Place` / :class:`CombinedPlace` passed
-    through; else a clear error."""
+    """The shipped place ``name``, a sidecar file (a path ending in ``.json``: one's own
+    place), or a :class:`Place` / :class:`CombinedPlace` passed through; else a clear error."""
     if isinstance(name, (Place, CombinedPlace)):
         return name
+    if str(name).endswith(".json"):
+        return read_place(name)
     path = PLACES_DIR / f"{name}.json"
     if not path.exists():
         raise KeyError(f"unknown place {name!r}; shipped places: {list_places()}")
@@ -244,7 +273,8 @@ def get_place(name):
 def obsmat_path(place: Place, data_dir=None) -> Path:
     """The ``obsmat.txt`` of the place's recording; FileNotFoundError naming it and the fix."""
     root = Path(data_dir if data_dir is not None else SHARED_DATA_DIR)
-    path = root / place.recording / "obsmat.txt"
+    path = root / place.recording
+    path = path if path.suffix == ".txt" else path / "obsmat.txt"
     if not path.exists():
         raise FileNotFoundError(
             f"place {place.name!r}: the recording {path} is missing. The real recordings live "
@@ -271,12 +301,33 @@ def place_tracks(place, data_dir=None) -> pd.DataFrame:
     return tracks
 
 
-def track_end_events(tracks: pd.DataFrame, radius_m: float) -> pd.DataFrame:
+def track_end_events(tracks: pd.DataFrame, radius_m: float, *,
+                     fragment_gap_s: float | None = None,
+                     fragment_radius_m: float | None = None) -> pd.DataFrame:
     """Events ``track_id, t`` (s) at the last sample of every track that ends within
-    ``radius_m`` (m) of the origin: the person went through the door there."""
-    last = tracks.groupby("track_id", sort=True)[["t", "x", "y"]].last().reset_index()
-    near = np.hypot(last["x"], last["y"]) <= radius_m
-    return last.loc[near, ["track_id", "t"]].reset_index(drop=True)
+    ``radius_m`` (m) of the origin: the person went through the door there.
+
+    With ``fragment_gap_s`` and ``fragment_radius_m`` (an automatic tracker), an end followed
+    by the first sample of another track within that many seconds after it and metres from it
+    is a break of the tracker, not an exit: it is no event. ``.attrs``: ``ends_within`` (track
+    ends within the radius) and ``fragments_dropped`` (None when not checked)."""
+    g = tracks.groupby("track_id", sort=True)[["t", "x", "y"]]
+    last = g.last().reset_index()
+    near = last[np.hypot(last["x"], last["y"]) <= radius_m].reset_index(drop=True)
+    broken = np.zeros(len(near), bool)
+    if fragment_gap_s is not None and fragment_radius_m is not None and len(near):
+        first = g.first().reset_index()
+        ft, fx, fy = (first[c].to_numpy(float) for c in ("t", "x", "y"))
+        for i, e in enumerate(near.itertuples(index=False)):
+            dt = ft - e.t
+            broken[i] = bool(np.any((dt > 0) & (dt <= fragment_gap_s)
+                                    & (np.hypot(fx - e.x, fy - e.y) <= fragment_radius_m)
+                                    & (first["track_id"].to_numpy() != e.track_id)))
+    events = near.loc[~broken, ["track_id", "t"]].reset_index(drop=True)
+    checked = fragment_gap_s is not None and fragment_radius_m is not None
+    events.attrs.update(ends_within=int(len(near)),
+                        fragments_dropped=int(broken.sum()) if checked else None)
+    return events
 
 
 def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
@@ -310,7 +361,8 @@ def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
               f"({place.rule}, radius {place.radius_m:g} m)")
     events = None
     if place.rule == "track_end_within":
-        events = track_end_events(tracks, place.radius_m)
+        events = track_end_events(tracks, place.radius_m, fragment_gap_s=place.fragment_gap_s,
+                                  fragment_radius_m=place.fragment_radius_m)
         # The event is the last annotated sample; the resampled sequence ends at most one
         # resampling step before it.
         data = label_by_events(seqs, events, window_s=place.window_s,
@@ -319,6 +371,9 @@ def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
         data = label_by_distance(seqs, radius_m=place.radius_m, dwell_s=place.dwell_s,
                                  window_s=place.window_s, source=source)
     label_report = dict(data.report)
+    if events is not None:
+        label_report.update(track_ends_within=events.attrs["ends_within"],
+                            events_fragments_dropped=events.attrs["fragments_dropped"])
     data.report = {**{f"load_{k}": v for k, v in load_report.items()}, **label_report}
     info = {"place": place, "tracks": tracks, "events": events, "load_report": load_report,
             "segment_report": segment_report, "label_report": label_report}
@@ -373,28 +428,9 @@ def _load_combined(place: CombinedPlace, rate_hz: float, *, data_dir, max_gap_s)
     return data, info
 
 
-def heading_from_data(place, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
-                      min_positives: int = 5) -> float:
-    """Where people come from, in the world frame (rad): the direction from the place to the
-    mean of the first samples (where people enter the social space) of its positive
-    sequences, or of all its sequences when it has fewer than ``min_positives`` positives.
-    The sidecars' ``heading_rad`` is this value, rounded to 0.01 rad."""
-    place = get_place(place)
-    if isinstance(place, CombinedPlace):
-        raise PlaceError(f"{place.name}: a pooled place has one heading per part")
-    world = replace(place, heading_rad=0.0, world_right_handed=True)
-    data, _ = load_place(world, rate_hz, data_dir=data_dir)
-    first = data.samples.groupby("sequence_id", sort=True)[["x", "y"]].first()
-    labels = data.sequences.set_index("sequence_id")["label"].reindex(first.index)
-    if int(labels.sum()) >= min_positives:
-        first = first[labels.to_numpy() == 1]
-    dx, dy = first["x"].mean(), first["y"].mean()
-    return float(np.arctan2(dy, dx))
-
-
 COUNT_COLUMNS = ("place", "recording", "rule", "sequences", "positives", "negatives",
                  "samples", "positive_samples", "duration_s", "tracks", "events",
-                 "events_unmatched", "qualifies", "status")
+                 "events_unmatched", "fragments_dropped", "qualifies", "status")
 
 
 def counts_of(data: LabelledData, info: dict, *, min_positives: int = MIN_POSITIVES) -> dict:
@@ -412,6 +448,7 @@ def counts_of(data: LabelledData, info: dict, *, min_positives: int = MIN_POSITI
         "tracks": int(info["load_report"]["tracks"]),
         "events": None if events is None else int(len(events)),
         "events_unmatched": data.report.get("events_unmatched"),
+        "fragments_dropped": data.report.get("events_fragments_dropped"),
         "qualifies": qualifies,
         "status": "used" if qualifies else
                   f"left out: {pos} positive sequences < {min_positives}",
@@ -438,49 +475,15 @@ def qualifying_places(rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None) -> lis
     return table.loc[table["qualifies"], "place"].tolist()
 
 
-# --------------------------------------------------------------------------------------------
-# the reference image: homography of the recording (for drawing places and tracks on it)
-
-def read_homography(place, data_dir=None) -> np.ndarray:
-    """The recording's ``H.txt`` (3x3). In these files H maps image ``(row, col, 1)`` pixels
-    of ``reference.png`` to world metres (checked on the data: the inverse puts the tracks on
-    the pavement of the reference image and their ends on the image borders)."""
-    place = get_place(place)
-    path = place.recording_dir(data_dir) / "H.txt"
-    if not path.exists():
-        raise FileNotFoundError(f"place {place.name!r}: {path} is missing (needed only to draw "
-                                "on the reference image)")
-    H = np.loadtxt(path)
-    if H.shape != (3, 3):
-        raise PlaceError(f"{path}: expected a 3x3 homography, got shape {H.shape}")
-    return H
-
-
-def world_to_image(H: np.ndarray, wx, wy, offset_xy_m=(0.0, 0.0)):
-    """World points (m) -> reference-image pixels ``(col, row)``, through ``inv(H)``; the
-    world points are first shifted by ``offset_xy_m`` (m), for recordings whose annotations
-    are offset from the frame of their H.txt (zara02)."""
-    wx = np.asarray(wx, dtype=float) + offset_xy_m[0]
-    wy = np.asarray(wy, dtype=float) + offset_xy_m[1]
-    p = np.linalg.inv(H) @ np.vstack([wx.ravel(), wy.ravel(), np.ones(wx.size)])
-    return p[1] / p[2], p[0] / p[2]
-
-
-def world_is_right_handed(H: np.ndarray, at_xy_m=(0.0, 0.0)) -> bool:
-    """Whether the world frame is right-handed seen from above, from the homography: the
-    image (col right, row down) of a camera looking down is a clockwise frame, so a
-    right-handed world maps to it with a negative Jacobian determinant."""
-    x0, y0 = at_xy_m
-    e = 1e-3
-    c0, r0 = world_to_image(H, [x0], [y0])
-    cx, rx = world_to_image(H, [x0 + e], [y0])
-    cy, ry = world_to_image(H, [x0], [y0 + e])
-    det = (cx[0] - c0[0]) * (ry[0] - r0[0]) - (cy[0] - c0[0]) * (rx[0] - r0[0])
-    return bool(det < 0)
-
+# the reference image (homography), the recording's quirks: at the end, they use the above
+from .image import image_size, read_homography, world_is_right_handed, world_to_image  # noqa: E402
+from .survey import (entries_table, heading_from_data, neighbour_counts,  # noqa: E402
+                     recording_quirks, visible_share)
 
 __all__ = ["Place", "CombinedPlace", "COMBINED_KEYS", "PlaceError", "RULES", "MIN_POSITIVES", "REQUIRED_KEYS", "PLACES_DIR",
            "place_from_dict", "read_place", "list_places", "get_place", "obsmat_path",
            "place_tracks", "track_end_events", "load_place", "counts_of", "place_counts",
-           "qualifying_places", "heading_from_data", "read_homography", "world_to_image", "world_is_right_handed",
+           "qualifying_places", "heading_from_data", "read_homography", "world_to_image",
+           "world_is_right_handed", "image_size", "entries_table", "neighbour_counts",
+           "recording_quirks", "visible_share",
            "read_obsmat", "COUNT_COLUMNS"]

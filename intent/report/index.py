@@ -42,8 +42,9 @@ tr.fail td { background: #fde; }
 #: claim's ``anticipation`` (the same fields on the view before arrival, or None and
 #: ``anticipation_why``) and ``verdicts_anticipation``; 4 each claim's ``worlds`` (its counts
 #: over the family of simulated worlds of report 10, at the top level for the paper's view and
-#: inside ``anticipation`` for the view before arrival; None without that report)
-CLAIMS_SCHEMA_VERSION = 4
+#: inside ``anticipation`` for the view before arrival; None without that report); 5 the
+#: ``real_claims`` rows' ``anticipation`` (on the simulated side and on every real place)
+CLAIMS_SCHEMA_VERSION = 5
 #: the notebook whose headline holds the claims over the family of worlds
 WORLDS_NOTEBOOK = "10-worlds"
 
@@ -228,6 +229,28 @@ def _verdict_cell(row: dict) -> str:
             '</td>')
 
 
+def _view_cell(row: dict) -> str:
+    """A claim's reading before arrival within 1 m (the anticipation view), compact."""
+    a = row.get("anticipation") or {}
+    v = a.get("verdict") or "no reading"
+    return (f'<td class="{_VERDICT_CLASS.get(v, "na")}">{html.escape(v)}<br><span class="meta">'
+            f'{html.escape(a.get("measured_text") or row.get("anticipation_why") or "")}'
+            '</span></td>')
+
+
+def _bags_html(real: dict) -> str:
+    """The ROS4HRI bags' AUROCs (report 08) as a short table beside the places."""
+    bags = (real.get("ros4hri") or {}).get("auroc") or {}
+    if not bags:
+        return ""
+    body = "".join(f"<tr><td>{html.escape(k)}</td><td>{_fmt(v)}</td></tr>"
+                   for k, v in bags.items())
+    what = html.escape(str((real.get("ros4hri") or {}).get("what") or "AUROC"))
+    return (f'<p>The real robot beside the places: the ROS4HRI engagement bags ({what}), '
+            'the engagement baseline beside distance alone and random scores.</p>'
+            f'<table id="real-bags"><tr><th>score</th><th>AUROC</th></tr>{body}</table>')
+
+
 def _real_claims_html(rows: list[dict], real: dict, heads: dict) -> str:
     """The index section "on real recordings": one row per position-only claim, the simulated
     verdict of this run beside the verdict on each real place, and the left-out places."""
@@ -243,25 +266,32 @@ def _real_claims_html(rows: list[dict], real: dict, heads: dict) -> str:
                                       if not real else "no place qualified")
         return f'{head}<p id="real-claims-none">Not computed: {html.escape(str(why))}.</p>{left}'
     places = list(rows[0]["places"])
-    counts = "; ".join(
-        f"{html.escape(n)}: {(real['places'][n].get('counts') or {}).get('sequences')} sequences, "
-        f"{(real['places'][n].get('counts') or {}).get('positives')} positive" for n in places)
+    def count_text(n):
+        c = real["places"][n].get("counts") or {}
+        view = c.get("positives_before_arrival")
+        return (f"{html.escape(n)}: {c.get('sequences')} sequences, {c.get('positives')} positive"
+                + (f" ({view} with a sample before arrival)" if view is not None else ""))
+
+    counts = "; ".join(count_text(n) for n in places)
     th = "".join(f"<th>{html.escape(n)}: measured, controls</th><th>{html.escape(n)}: verdict</th>"
-                 for n in places)
+                 f"<th>{html.escape(n)}: before arrival</th>" for n in places)
     body = "".join(
         f'<tr><td>{html.escape(str(r["id"]))}</td><td>{html.escape(r["claim"])}</td>'
-        f'{_verdict_cell(r["simulated"])}'
-        + "".join(_verdict_cell(r["places"][n]) for n in places)
+        f'{_verdict_cell(r["simulated"])}{_view_cell(r["simulated"])}'
+        + "".join(_verdict_cell(r["places"][n]) + _view_cell(r["places"][n]) for n in places)
         + f'<td class="meta">{html.escape(r["rule"])}</td></tr>' for r in rows)
+    transfer = real.get("transfer_summary")
+    transfer = f"<p>Transfer between places: {html.escape(transfer)}</p>" if transfer else ""
     return f"""{head}
 <p>The claims that need positions only, computed by the same rules and controls on people
 recorded in public places (no orientation: f1 distance and f3 position only; claim 1's positive
 control is the static models on f3 instead of f5). Places studied: {counts}. Beside each, the
-verdict of the simulated study of this run.</p>
+verdict of the simulated study of this run. Every verdict is given twice: on the paper's
+protocol and before arrival within 1 m (the anticipation view).</p>
 <table id="real-claims"><tr><th>#</th><th>claim of the paper</th><th>simulated: measured,
-controls</th><th>simulated: verdict</th>{th}<th>rule</th></tr>
+controls</th><th>simulated: verdict</th><th>simulated: before arrival</th>{th}<th>rule</th></tr>
 {body}
-</table>{left}"""
+</table>{transfer}{_bags_html(real)}{left}"""
 
 
 def _report_rows(heads: dict, result: RunResult | None) -> list[str]:

@@ -36,9 +36,10 @@ from .worlds import assumptions_table, recording_statistics
 from .family import (FamilyProtocol, FAMILY_PROTOCOL, NOT_IN_FAMILY, FAMILY_FIGURES,
                      family_protocol, family_protocol_table, family_study, claims_over_worlds,
                      readings_table, world_table, over_worlds_table, main_run_claims,
-                     main_run_values, headline_worlds)
+                     headline_worlds)
 from .worlds import attach_worlds, worlds_text
-from .seeds import SPREAD_CONFIGS, training_seed_spread, spread_summary
+from .seeds import (SPREAD_CONFIGS, training_seed_spread, spread_summary, seed_spread_study,
+                    spread_reference)
 from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
                         headline_sequence, headline_sequence_level, headline_ssl, headline_robot)
 from ..config import protocol_sizes
@@ -57,6 +58,6 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "anchoring_table", "assumptions_table", "recording_statistics", "FamilyProtocol",
            "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "FAMILY_FIGURES", "family_protocol",
            "family_protocol_table", "family_study", "claims_over_worlds", "readings_table",
-           "world_table", "over_worlds_table", "main_run_claims", "main_run_values",
-           "training_seed_spread", "spread_summary", "headline_worlds", "SPREAD_CONFIGS",
+           "world_table", "over_worlds_table", "main_run_claims", "seed_spread_study",
+           "training_seed_spread", "spread_summary", "spread_reference", "headline_worlds", "SPREAD_CONFIGS",
            "attach_worlds", "worlds_text"]

@@ -36,8 +36,8 @@ from .experiments import (anticipation_ablation, best_of, label_quality, robot_s
                           sequence_study, velocity_tests)
 from .headlines import (headline_ablation, headline_labeling, headline_per_bin, headline_robot,
                         headline_sequence_level)
-from .run import _jsonable, read_report_docs
-from .seeds import SPREAD_CONFIGS, _fits_of, _spread_task, spread_summary
+from .run import _jsonable, run_headlines
+from .seeds import _fits_of, run_in_workers
 from .worlds import decided_by, verdicts_over_worlds
 
 
@@ -268,18 +268,16 @@ def run_world(values: dict, *, world: int, sim_seed: int, train_seed: int,
 
 
 def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False,
-                 n_jobs: int | None = None, spread: dict | None = None) -> dict:
+                 n_jobs: int | None = None) -> dict:
     """The family: world 0 (the default world at the family's sizes with the main run's seeds,
     ``seed``: the reference of the reduced protocol; when ``protocol.reference_world``) and the ``protocol.n_worlds`` worlds of
     :func:`intent.simulate.assumptions.family_design` (seeded with ``seed``), run side by side
     in ``n_jobs`` worker processes (default :func:`intent.evaluate.default_n_jobs`), each fitting
-    serially; ``spread`` (the keyword arguments of :func:`training_seed_spread`, its data named
-    by ``spec`` and ``n_sequences``) adds the training-seed spread's fits to the same pool, one
-    task per seed and model, ordered longest first so no core idles while the last task runs. The workers' fits join this
-    process's census (steps named "family ..."). Returns ``design`` (DataFrame, one row per
-    world 1..N), ``worlds`` (the records of :func:`run_world`, world 0 first, without their fit
-    records), ``spread`` (DataFrame, empty without ``spread``), ``protocol``, ``seconds``."""
-    import joblib
+    serially. The workers' fits join this process's census (steps named "family ..."). Returns
+    ``design`` (DataFrame, one row per world 1..N), ``worlds`` (the records of
+    :func:`run_world`, world 0 first, without their fit records), ``protocol``, ``seconds``.
+    (The training-seed spread of the main configurations is report 03's:
+    :func:`intent.study.seeds.seed_spread_study`.)"""
 
     design = family_design(protocol.n_worlds, seed=seed)
     swept = [c for c in design.columns if c in BY_NAME]
@@ -287,35 +285,11 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
     worlds = [(0, {}, int(seed), int(seed))] * bool(protocol.reference_world) + [
         (int(w), {c: float(r[c]) for c in swept}, int(r["sim_seed"]), int(r["train_seed"]))
         for w, r in design.iterrows()]
-    spread = dict(spread or {})
-    seeds = [int(s) for s in spread.pop("seeds", ())]
-    # longest first, so the pool ends with both workers busy: the spread's LSTMs at the main
-    # run's size, the worlds, then the spread's MLPs (the shortest) fill the last gap
-    spread_tasks = {m: [(_spread_task, dict(spread, seed=s, quick=quick,
-                                            configs=[c for c in SPREAD_CONFIGS if c[0] == m]))
-                        for s in seeds] for m in dict.fromkeys(m for m, _ in SPREAD_CONFIGS)}
-    first = [t for m, ts in spread_tasks.items() if m == "lstm" for t in ts]
-    last = [t for m, ts in spread_tasks.items() if m != "lstm" for t in ts]
-    world_tasks = [(run_world, dict(values=v, world=w, sim_seed=s, train_seed=t,
-                                    protocol=protocol, quick=quick)) for w, v, s, t in worlds]
-    tasks = first + world_tasks + last
-    n_jobs = evaluate.default_n_jobs() if n_jobs is None else int(n_jobs)
+    tasks = [(run_world, dict(values=v, world=w, sim_seed=s, train_seed=t, protocol=protocol,
+                              quick=quick)) for w, v, s, t in worlds]
     t0 = time.perf_counter()
-    if n_jobs <= 1:
-        res = [fn(**kw) for fn, kw in tasks]
-    else:
-        res = joblib.Parallel(n_jobs=n_jobs, backend="loky")(
-            joblib.delayed(fn)(**kw, n_jobs=1) for fn, kw in tasks)
-        for r in res:
-            evaluate.merge_fit_records(r["fit_records"], step_prefix="family ",
-                                       cache_counts=r["cache_counts"])
-    out = [{k: v for k, v in r.items() if k not in ("fit_records", "cache_counts")}
-           for r in res]
-    is_world = [fn is run_world for fn, _ in tasks]
-    rows = sorted((row for r, w in zip(out, is_world) if not w for row in r["rows"]),
-                  key=lambda r: (r["seed"], SPREAD_CONFIGS.index((r["model"], r["feature_set"]))))
-    return {"design": design, "worlds": [r for r, w in zip(out, is_world) if w],
-            "protocol": asdict(protocol), "spread": pd.DataFrame(rows),
+    out = run_in_workers(tasks, n_jobs, step_prefix="family ")
+    return {"design": design, "worlds": out, "protocol": asdict(protocol),
             "seconds": round(time.perf_counter() - t0, 1)}
 
 
@@ -400,35 +374,19 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows).set_index("claim")
 
 
-def _main_headlines(run) -> dict[str, dict]:
-    """The headlines the study's other notebooks wrote in this run (same run id, same
-    directory): notebook name -> headline; empty when they have not run."""
-    return {d["notebook"]: d.get("headline") or {}
-            for d in read_report_docs(run.out_dir).values()
-            if d.get("run_id") == run.run_id and d.get("notebook") != run.name}
-
-
 def main_run_claims(run) -> dict[str, dict]:
     """The claims of this run's notebooks 01-06 (claim id -> its claims.json row), the main
     run beside the worlds; empty when those notebooks have not run (report 10 alone)."""
-    heads = _main_headlines(run)
+    heads = run_headlines(run)
     if not any(nb in heads for nb in CLAIM_GROUPS):
         return {}
     return {str(r["id"]): r for r in evaluate_claims(heads)}
 
 
-def main_run_values(run) -> dict[str, float]:
-    """The main run's mean per-bin AUROC of each configuration (``"model_fs"`` -> value; report
-    03's headline), for the training-seed spread's figure."""
-    pm = (_main_headlines(run).get("03-per-bin-auroc") or {}).get("per_bin_mean") or {}
-    return {f"{m}_{f}": v for m, d in pm.items() if isinstance(d, dict)
-            for f, v in d.items() if isinstance(v, (int, float))}
-
-
-def headline_worlds(family: dict, summary: dict, spread: pd.DataFrame | None = None) -> dict:
+def headline_worlds(family: dict, summary: dict) -> dict:
     """Headline of 10-worlds: per claim its counts over the worlds (``claims``, what the index
-    and claims.json show), the design, the worlds' numbers, the protocol, the training-seed
-    spread and the family's run time."""
+    and claims.json show), the design, the worlds' numbers, the protocol and the family's run
+    time."""
     tab = world_table(family)
     held = [c for c, e in summary.items() if e["worlds"]["holds"] == e["worlds"]["n"]]
     decided = sorted({c for c, e in summary.items()
@@ -439,23 +397,14 @@ def headline_worlds(family: dict, summary: dict, spread: pd.DataFrame | None = N
          "worlds": tab.reset_index().to_dict(orient="records"),
          "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"],
          "n_worlds": int(len(family["design"]))}
-    if spread is not None and len(spread):
-        h["spread"] = spread.to_dict(orient="records")
-        ss = spread_summary(spread).reset_index()
-        h["spread_summary"] = ss.to_dict(orient="records")
-        mb = ss[ss["metric"] == "mean_bin_auroc"]
-        h["spread_mean_bin_auroc_max_range"] = float(mb["range"].max()) if len(mb) else None
     h["summary"] = {"worlds": h["n_worlds"],
                     "claims holding in every world": ", ".join(held) or "none",
                     "claims decided by one assumption": ", ".join(decided) or "none",
                     "family run time (s)": family["seconds"]}
-    if h.get("spread_mean_bin_auroc_max_range") is not None:
-        h["summary"]["largest training-seed range, mean per-bin AUROC"] = \
-            h["spread_mean_bin_auroc_max_range"]
     return h
 
 
 __all__ = ["FamilyProtocol", "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "CLAIM_GROUPS",
            "FAMILY_FIGURES", "family_protocol", "family_protocol_table", "main_run_claims",
-           "main_run_values", "headline_worlds", "world_headlines", "claim_readings", "run_world", "family_study",
+           "headline_worlds", "world_headlines", "claim_readings", "run_world", "family_study",
            "readings_table", "claims_over_worlds", "world_table", "over_worlds_table"]

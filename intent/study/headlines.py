@@ -99,11 +99,18 @@ def _headline_ablation(table) -> dict:
 
 
 def headline_per_bin(table, velocity_test: dict | None = None, view_table=None,
-                     view_velocity_test: dict | None = None) -> dict:
+                     view_velocity_test: dict | None = None, spread=None) -> dict:
     """Headline of 03-per-bin-auroc from :func:`intent.evaluate.run_feature_ablation` (and
     :func:`intent.study.velocity_tests`); with ``view_table`` the same keys on the
-    anticipation view under ``anticipation_view`` (the bins below 1 m empty there)."""
+    anticipation view under ``anticipation_view`` (the bins below 1 m empty there); with
+    ``spread`` (:func:`intent.study.seed_spread_study`) the training-seed spread under
+    ``training_seed_spread``."""
     h = _headline_per_bin(table, velocity_test)
+    if spread is not None and len(spread):
+        from .seeds import headline_spread
+        h["training_seed_spread"] = headline_spread(spread)
+        h["summary"]["largest training-seed range, mean per-bin AUROC"] = \
+            h["training_seed_spread"]["mean_bin_auroc_max_range"]
     return _with_view(h, None if view_table is None
                       else _headline_per_bin(view_table, view_velocity_test))
 

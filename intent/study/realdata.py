@@ -31,11 +31,12 @@ import pandas as pd
 
 from .. import evaluate as ev
 from .. import places as _places
-from ..config import SHARED_DATA_DIR
+from ..config import QUICK_PLACE_SEQUENCES, SHARED_DATA_DIR
 from . import claims as _claims
 from . import experiments as _study
 from . import headlines, plots
 from .data import StudyData
+from .realplaces import transfer_summary
 
 
 #: the classifiers of the paper; the engagement heuristic needs head yaw, which the
@@ -66,15 +67,29 @@ def _parts(place):
     return place.parts if isinstance(place, _places.CombinedPlace) else (place,)
 
 
+def view_counts(lab) -> dict:
+    """The place's sequences on the anticipation view (:func:`intent.evaluate.anticipation_view`:
+    the samples before arrival within 1 m): ``positives_before_arrival`` (positives with a
+    sample there) and ``negatives_before_arrival``."""
+    _, c = ev.anticipation_view(lab.samples.assign(proba=0.0), lab.sequences)
+    return {"positives_before_arrival": c["n_positive"],
+            "negatives_before_arrival": c["n_negative"]}
+
+
 def counts_table(data_dir=None, rate_hz: float = 10.0) -> pd.DataFrame:
-    """Every shipped place with its counts (:func:`intent.places.place_counts`) and whether it
-    is studied here; indexed by place."""
+    """Every shipped place with its counts (:func:`intent.places.counts_of`), its positives on
+    the anticipation view beside them (:func:`view_counts`) and whether it is studied here;
+    indexed by place."""
     msg = missing_data_message(data_dir)
     if msg:
         return pd.DataFrame({"note": [msg]})
-    t = _places.place_counts(rate_hz=rate_hz, data_dir=data_dir)
-    return t.set_index("place")[["recording", "rule", "sequences", "positives", "negatives",
-                                 "samples", "duration_s", "status"]]
+    rows = []
+    for name in _places.list_places():
+        data, info = _places.load_place(name, rate_hz, data_dir=data_dir)
+        rows.append({**_places.counts_of(data, info), **view_counts(data)})
+    return pd.DataFrame(rows).set_index("place")[[
+        "recording", "rule", "sequences", "positives", "positives_before_arrival", "negatives",
+        "samples", "duration_s", "fragments_dropped", "status"]]
 
 
 def adapt_bins(samples: pd.DataFrame, bins=ev.PAPER_BINS) -> tuple[tuple, str]:
@@ -105,15 +120,23 @@ def adapt_bins(samples: pd.DataFrame, bins=ev.PAPER_BINS) -> tuple[tuple, str]:
                         f"({len(out)} bins instead of {len(bins)})")
 
 
-def place_data(name, rate_hz: float = 10.0, *, data_dir=None):
+def place_data(name, rate_hz: float = 10.0, *, data_dir=None, max_sequences: int | None = None):
     """The place's self-labelled sequences as a :class:`intent.study.StudyData` (real data:
     no truth), with a ``day`` column on samples and sequences: the index of the recording in
     the place's order, so that :func:`intent.evaluate.day_groups` slices recording after
-    recording, each in time order."""
+    recording, each in time order. ``max_sequences`` (quick mode): at most that many, every
+    k-th in that order (``info["subsampled"]`` says how many of how many)."""
     data, info = _places.load_place(name, rate_hz, data_dir=data_dir)
     order = {p.recording: i for i, p in enumerate(_parts(info["place"]))}
     for df in (data.samples, data.sequences):
         df["day"] = df["recording"].map(order).astype(int)
+    n = len(data.sequences)
+    if max_sequences is not None and n > max_sequences:
+        seqs = data.sequences.sort_values(["day", "t_start"])
+        keep = seqs["sequence_id"].to_numpy()[::int(np.ceil(n / max_sequences))]
+        data = data.subset(keep)
+        info = {**info, "subsampled": f"{len(keep)} of {n} sequences (every "
+                                      f"{int(np.ceil(n / max_sequences))}th, quick mode)"}
     return StudyData(name=str(info["place"].name), data=data, tracks=info["tracks"],
                      simulated=False, spec=str(info["place"].name), events=info["events"]), info
 
@@ -135,6 +158,9 @@ class PlaceStudy:
     ssl: pd.DataFrame
     ssl_controls: dict
     counts: dict = field(default_factory=dict)
+    view_table: pd.DataFrame | None = None   # the ablation on the anticipation view
+    sequence_pred: pd.DataFrame | None = None   # the LSTM on f3, out of fold
+    entries: pd.DataFrame | None = None      # intent.places.entries_table
 
     def headlines(self) -> dict:
         return claims_headlines(self)
@@ -144,31 +170,38 @@ def study_place(run, name, *, seed: int = 0, data_dir=None) -> PlaceStudy:
     """The whole protocol on one place, with the run's protocol sizes (``run.setting``:
     folds, bootstrap replicates, SSL days and runs), models (``run.model``) and seed (the
     ablation takes the run's ``SEED``; pass the same ``seed``)."""
-    sd, info = place_data(name, data_dir=data_dir)
+    quick = bool(run.params.get("QUICK"))
+    sd, info = place_data(name, data_dir=data_dir,
+                          max_sequences=QUICK_PLACE_SEQUENCES if quick else None)
+    if info.get("subsampled"):
+        run.note(f"{info['place'].name}: {info['subsampled']}; the counts table shows them all.")
     run.add_source(sd, description=f"RECORDED data: {sd.description}")
     lab = sd.labelled
     bins, note = adapt_bins(lab.samples)
     n_folds = run.setting("n_folds")
     table, preds = run.ablation(sd, list(MODELS), list(FEATURE_SETS), n_folds=n_folds,
                                 n_boot=run.setting("n_boot"), bins=bins, return_predictions=True)
+    view_table = _study.anticipation_ablation(preds, lab, n_boot=run.setting("n_boot"),
+                                              seed=seed, bins=bins)
     model, fs = SEQUENCE_MODEL
-    _, sm, h, ctl = _study.sequence_study(lab, run.model(model), fs, n_folds=n_folds, seed=seed,
-                                          n_boot=run.setting("n_boot_seq"))
+    pred, sm, h, ctl = _study.sequence_study(lab, run.model(model), fs, n_folds=n_folds,
+                                             seed=seed, n_boot=run.setting("n_boot_seq"))
     n_days, n_runs = run.setting("n_days"), run.setting("n_runs")
     ssl = ev.ssl_days(lab, run.model(model), fs, n_days=n_days, n_runs=n_runs, seed=seed,
                       bins=bins)
     ssl.attrs["model"] = model
     ssl_ctl = _study.ssl_controls(lab, n_days=n_days, n_runs=n_runs, seed=seed, bins=bins)
-    counts = _places.counts_of(lab, info)
+    counts = {**_places.counts_of(lab, info), **view_counts(lab)}
     return PlaceStudy(str(info["place"].name), sd, info, bins, note, table, preds, sm, h, ctl,
-                      ssl, ssl_ctl, counts)
+                      ssl, ssl_ctl, counts, view_table, pred,
+                      _places.entries_table(lab, info, data_dir))
 
 
 def study_places(run, names=None, *, counts: pd.DataFrame | None = None, seed: int = 0,
                  data_dir=None) -> dict[str, PlaceStudy]:
-    """:func:`study_place` for ``names`` (default: every qualifying place, read from
-    ``counts`` = :func:`counts_table` when given); empty, with a note in the report, when the
-    recordings are absent."""
+    """:func:`study_place` for ``names`` (shipped place names or sidecar paths; default: every
+    qualifying place, read from ``counts`` = :func:`counts_table` when given), keyed by place
+    name; empty, with a note in the report, when the recordings are absent."""
     msg = missing_data_message(data_dir)
     if msg:
         run.note(msg)
@@ -177,7 +210,8 @@ def study_places(run, names=None, *, counts: pd.DataFrame | None = None, seed: i
         names = (counts.index[counts["status"] == "used"].tolist()
                  if counts is not None and "status" in counts
                  else _places.qualifying_places(data_dir=data_dir))
-    return {str(n): study_place(run, n, seed=seed, data_dir=data_dir) for n in names}
+    studied = (study_place(run, n, seed=seed, data_dir=data_dir) for n in names)
+    return {s.name: s for s in studied}          # a sidecar path is keyed by its place's name
 
 
 # ------------------------------------------------------------------------------------------
@@ -301,13 +335,17 @@ def transfer_study(run, studies, *, seed: int = 0, data_dir=None) -> dict:
                             "train_positives": int(train.sequences["label"].sum()),
                             "test_sequences": int(len(test.sequences)),
                             "test_positives": int(test.sequences["label"].sum())}}
+        n_boot, preds = run.setting("n_boot_seq"), {}
         for name, (m, fs) in TRANSFER_CONFIGS.items():
             t = ev.transfer(train, test, run.model(m), fs, seed=seed)
             blk = _study.sequence_block(t.predictions, test.sequences,
-                                        n_boot=run.setting("n_boot_seq") if name == "lstm_f3"
-                                        else 0, seed=seed)[1]
+                                        n_boot=n_boot if name == "lstm_f3" else 0, seed=seed)[1]
             blk.update(pooled_auroc=t.pooled_auroc, mean_bin_auroc=t.mean_bin_auroc)
-            block[name] = blk
+            block[name], preds[name] = blk, t.predictions
+        # the same decisions before arrival within 1 m (presence controls: zero there)
+        for name, v in _study.view_blocks(preds, test.sequences, n_boot=n_boot,
+                                          seed=seed).items():
+            block[name]["anticipation_view"] = v
         out[f"{a} -> {b}"] = block
     return out
 
@@ -324,11 +362,16 @@ def transfer_table(tr: dict) -> pd.DataFrame:
             if name == "counts":
                 continue
             op, ci = h.get("operating") or {}, h.get("auroc_ci")
+            view = h.get("anticipation_view") or {}
+            vci = view.get("auroc_ci")
             rows[(pair, name)] = {
                 "train seq (pos)": f"{c['train_sequences']} ({c['train_positives']})",
                 "test seq (pos)": f"{c['test_sequences']} ({c['test_positives']})",
                 "sequence AUROC": h.get("auroc"),
                 "95% CI": f"{ci[0]:.3f}-{ci[1]:.3f}" if ci else "-",
+                "before arrival: sequence AUROC": ("zero there" if name in ev.PRESENCE_CONTROLS
+                                                   else view.get("auroc")),
+                "before arrival: 95% CI": f"{vci[0]:.3f}-{vci[1]:.3f}" if vci else "-",
                 "pooled AUROC": h.get("pooled_auroc"), "mean per-bin AUROC": h.get("mean_bin_auroc"),
                 "operating threshold": op.get("threshold"), "precision there": op.get("precision"),
                 "advance there (s)": op.get("advance_time_s")}
@@ -345,55 +388,69 @@ def claims_headlines(s: PlaceStudy) -> dict:
     """The place's numbers shaped like the simulated notebooks' headlines (``03-per-bin-auroc``,
     ``04-sequence-level``, ``05-ssl-days``, and ``02-feature-ablation``), for
     :mod:`intent.study.claims`."""
-    return {"02-feature-ablation": headlines.headline_ablation(s.table),
-            "03-per-bin-auroc": headlines.headline_per_bin(s.table),
+    return {"02-feature-ablation": headlines.headline_ablation(s.table, s.view_table),
+            "03-per-bin-auroc": headlines.headline_per_bin(s.table, None, s.view_table),
             "04-sequence-level": headlines.headline_sequence_level(s.sequence,
                                                                 study=s.sequence_headline),
             "05-ssl-days": headlines.headline_ssl(s.ssl, s.ssl_controls)}
 
 
+def _controls_text(c: dict) -> str:
+    return "; ".join(f"{x['name']}: {x.get('text') or x.get('measured')} -> rule "
+                     f"{'holds' if x['rule_holds'] else 'fails'}"
+                     for x in c.get("controls") or [] if x.get("rule_holds") is not None)
+
+
 def claims_table(studies) -> pd.DataFrame:
-    """The position-only claims (:data:`intent.study.claims.REAL_CLAIMS`) per place: measured, the
+    """The position-only claims (:data:`intent.study.claims.REAL_CLAIMS`) per place, on the
+    paper's protocol and before arrival within 1 m (the anticipation view): measured, the
     controls, the verdict."""
     empty = _none_note(studies)
     if empty is not None:
         return empty
     rows = {}
     for name, s in studies.items():
-        for c in _claims.evaluate_claims(s.headlines(), _claims.REAL_CLAIMS,
-                                         anticipation=False):
-            ctl = "; ".join(f"{x['name']}: {x.get('text') or x.get('measured')} -> rule "
-                            f"{'holds' if x['rule_holds'] else 'fails'}"
-                            for x in c["controls"] if x.get("rule_holds") is not None)
-            rows[(name, c["id"])] = {"claim": c["claim"], "measured": c["measured_text"],
-                                     "controls": ctl or "none computed",
-                                     "verdict": c["verdict"], "rule": c["rule"]}
+        for c in _claims.evaluate_claims(s.headlines(), _claims.REAL_CLAIMS):
+            a = c.get("anticipation") or {}
+            rows[(name, c["id"])] = {
+                "claim": c["claim"], "measured": c["measured_text"],
+                "controls": _controls_text(c) or "none computed", "verdict": c["verdict"],
+                "before arrival: measured": a.get("measured_text") or "-",
+                "before arrival: controls": _controls_text(a) or "none computed",
+                "before arrival: verdict": a.get("verdict") or
+                                           (c.get("anticipation_why") or "no reading"),
+                "rule": c["rule"]}
     out = pd.DataFrame(rows).T
     out.index.names = ["place", "claim"]
     return out
 
 
 def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
-             skipped: str | None = None) -> dict:
+             skipped: str | None = None, ros4hri: pd.DataFrame | None = None) -> dict:
     """Headline of 08-real-recordings: per place its counts, bins, the claims' headlines
     (read by the index's second claims table) and the claims' verdicts; the left-out places
     with their counts; the transfer blocks."""
     places, summary = {}, {}
     for name, s in studies.items():
         heads = s.headlines()
-        rows = _claims.evaluate_claims(heads, _claims.REAL_CLAIMS, anticipation=False)
+        rows = _claims.evaluate_claims(heads, _claims.REAL_CLAIMS)
         pm = heads["03-per-bin-auroc"]["per_bin_mean"]
         places[name] = {
             "counts": s.counts, "bins": [list(b) for b in s.bins], "bins_note": s.bins_note,
             "claims_headlines": heads,
             "claims": {r["id"]: {"verdict": r["verdict"], "measured": r["measured"],
-                                 "measured_text": r["measured_text"]} for r in rows},
+                                 "measured_text": r["measured_text"],
+                                 "anticipation": {k: (r.get("anticipation") or {}).get(k)
+                                                  for k in ("verdict", "measured",
+                                                            "measured_text")}}
+                       for r in rows},
             "numbers": {"pooled_auroc": heads["02-feature-ablation"]["pooled_auroc"],
                         "per_bin_mean": pm,
                         "sequence_auroc": heads["04-sequence-level"]["sequence_auroc"],
                         "ssl_median_by_day": heads["05-ssl-days"]["median_by_day"]}}
-        summary[f"{name}: sequences (positive)"] = \
-            f"{s.counts['sequences']} ({s.counts['positives']})"
+        summary[f"{name}: sequences (positive; before arrival)"] = \
+            f"{s.counts['sequences']} ({s.counts['positives']}; " \
+            f"{s.counts.get('positives_before_arrival')})"
         summary[f"{name}: mean per-bin AUROC LSTM f1 / f3"] = \
             f"{(pm.get('lstm') or {}).get('f1', float('nan')):.3f} / " \
             f"{(pm.get('lstm') or {}).get('f3', float('nan')):.3f}"
@@ -407,7 +464,12 @@ def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
                          "status": r["status"]})
     if skipped:
         summary = {"skipped": skipped}
+    bags = (ros4hri.iloc[:, 0].to_dict() if ros4hri is not None and "note" not in ros4hri
+            else {})
     return {"places": places, "left_out": left, "transfer": transfer or {},
+            "transfer_summary": transfer_summary(transfer or {}),
+            "ros4hri": {"auroc": bags, "what": None if ros4hri is None else
+                        str(ros4hri.columns[0])},
             "skipped": skipped, "min_positives": _places.MIN_POSITIVES, "summary": summary}
 
 

@@ -53,6 +53,14 @@ def read_report_docs(out_dir) -> dict[str, dict]:
     return out
 
 
+def run_headlines(run) -> dict[str, dict]:
+    """The headlines the study's other notebooks wrote in this run (same run id, same
+    directory as ``run``): notebook name -> headline; empty when they have not run."""
+    return {d["notebook"]: d.get("headline") or {}
+            for d in read_report_docs(run.out_dir).values()
+            if d.get("run_id") == run.run_id and d.get("notebook") != run.name}
+
+
 def _jsonable(obj):
     """Convert numpy / pandas scalars and containers to plain JSON (NaN -> None)."""
     if isinstance(obj, dict):
@@ -226,6 +234,10 @@ class Run:
         lacks, so a section is skipped instead of failing)."""
         self.notes.append(text)
         _display_markdown(f"> **Note.** {text}")
+
+    def say(self, text: str) -> None:
+        """Show a sentence computed in this run (e.g. what transfers) as a paragraph."""
+        _display_markdown(text)
 
     def unavailable(self, data: StudyData, *needs: str, what: str = "this section") -> bool:
         """True (with a note shown) when ``data`` lack one of ``needs``; the plotting and table

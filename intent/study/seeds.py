@@ -69,6 +69,57 @@ def _spread_task(*, spec: str, n_sequences: int | None, seed: int, n_folds: int,
             "cache_counts": counts}
 
 
+def run_in_workers(tasks, n_jobs: int | None = None, *, step_prefix: str) -> list[dict]:
+    """Run ``tasks`` (``(fn, kwargs)``; ``fn`` takes ``n_jobs`` and returns a dict with its
+    ``fit_records`` and ``cache_counts``, as :func:`_fits_of` gives them) in ``n_jobs`` loky
+    workers (default :func:`intent.evaluate.default_n_jobs`), each fitting serially, in the
+    order given (longest first keeps both cores busy to the end); the workers' fits join this
+    process's census as steps named ``step_prefix + step``. Returns the results without those
+    two fields. One worker: in this process."""
+    import joblib
+
+    n_jobs = evaluate.default_n_jobs() if n_jobs is None else int(n_jobs)
+    if n_jobs <= 1:
+        res = [fn(**kw) for fn, kw in tasks]
+    else:
+        res = joblib.Parallel(n_jobs=n_jobs, backend="loky")(
+            joblib.delayed(fn)(**kw, n_jobs=1) for fn, kw in tasks)
+        for r in res:
+            evaluate.merge_fit_records(r["fit_records"], step_prefix=step_prefix,
+                                       cache_counts=r["cache_counts"])
+    return [{k: v for k, v in r.items() if k not in ("fit_records", "cache_counts")}
+            for r in res]
+
+
+def seed_spread_study(spec: str, *, n_sequences: int | None, seeds=(0, 1, 2), n_folds: int,
+                      fold_seed: int = 0, quick: bool = False, n_jobs: int | None = None,
+                      configs=SPREAD_CONFIGS) -> pd.DataFrame:
+    """:func:`training_seed_spread` of ``configs`` on the data ``spec`` (as the notebook loaded
+    it: read from the disk cache), one task per seed and model in worker processes
+    (:func:`run_in_workers`: the LSTMs first, the longest), the fits counted in this process's
+    census as "spread ..." steps. One row per configuration and seed, in the order of
+    ``seeds`` then ``configs``."""
+    models = list(dict.fromkeys(m for m, _ in configs))
+    tasks = [(_spread_task, dict(spec=spec, n_sequences=n_sequences, seed=int(s),
+                                 n_folds=n_folds, fold_seed=fold_seed, quick=quick,
+                                 configs=[c for c in configs if c[0] == m]))
+             for m in sorted(models, key=lambda m: m != "lstm") for s in seeds]
+    out = run_in_workers(tasks, n_jobs, step_prefix="spread ")
+    order = list(configs)
+    rows = sorted((row for r in out for row in r["rows"]),
+                  key=lambda r: (list(seeds).index(r["seed"]),
+                                 order.index((r["model"], r["feature_set"]))))
+    return pd.DataFrame(rows)
+
+
+def spread_reference(table: pd.DataFrame) -> dict[str, float]:
+    """The mean per-bin AUROC of each configuration of an ablation table (``"model_fs"`` ->
+    value), the crosses of the spread's figure."""
+    t = table[table["metric"] == "mean_bin_auroc"]
+    return {f"{r.model}_{r.feature_set}": float(r.value) for r in t.itertuples()
+            if isinstance(r.value, (int, float))}
+
+
 def spread_summary(spread: pd.DataFrame) -> pd.DataFrame:
     """Per configuration and metric of :func:`training_seed_spread`: the mean, the standard
     deviation and the range (max - min) over the training seeds."""
@@ -78,4 +129,17 @@ def spread_summary(spread: pd.DataFrame) -> pd.DataFrame:
                          "range": g.max() - g.min()})
 
 
-__all__ = ["SPREAD_CONFIGS", "training_seed_spread", "spread_summary"]
+def headline_spread(spread: pd.DataFrame) -> dict:
+    """The spread's block of report 03's headline: the rows, the summary and the largest range
+    of the mean per-bin AUROC over the seeds."""
+    if spread is None or not len(spread):
+        return {}
+    ss = spread_summary(spread).reset_index()
+    mb = ss[ss["metric"] == "mean_bin_auroc"]
+    return {"rows": spread.to_dict(orient="records"), "summary": ss.to_dict(orient="records"),
+            "seeds": sorted({int(s) for s in spread["seed"]}),
+            "mean_bin_auroc_max_range": float(mb["range"].max()) if len(mb) else None}
+
+
+__all__ = ["SPREAD_CONFIGS", "training_seed_spread", "spread_summary", "seed_spread_study",
+           "spread_reference", "headline_spread", "run_in_workers"]

@@ -11,14 +11,19 @@ import intent
 from intent import places
 from intent.config import SHARED_DATA_DIR
 
-SHIPPED = ("eth_hotel_bench", "eth_hotel_tram_side", "eth_hotel_waiting", "zara01_door",
+SHIPPED = ("edin_01Jul_staircase", "edin_24Aug_staircase", "edin_staircase", "eth_hotel_bench",
+           "eth_hotel_tram_side", "eth_hotel_waiting", "students01_stand", "zara01_door",
            "zara02_door", "zara_door")
+#: the shipped places with at least 30 positive sequences (issue 22: three places, three recordings)
+STUDIED = ["edin_staircase", "students01_stand", "zara_door"]
+RECORDINGS = ("ucy_zara", "eth_hotel", "ucy_students01", "edinburgh_forum")
 
 
 @pytest.fixture(scope="module")
 def shared():
-    if not (SHARED_DATA_DIR / "ucy_zara").exists() or not (SHARED_DATA_DIR / "eth_hotel").exists():
-        pytest.skip(f"real-data test needs ucy_zara/ and eth_hotel/ in {SHARED_DATA_DIR} "
+    missing = [r for r in RECORDINGS if not (SHARED_DATA_DIR / r).exists()]
+    if missing:
+        pytest.skip(f"real-data test needs {', '.join(missing)} in {SHARED_DATA_DIR} "
                     "(../shared/data is absent; set INTENT_SHARED_DATA)")
     return SHARED_DATA_DIR
 
@@ -42,7 +47,9 @@ def test_every_sidecar_loads_and_validates():
         p = places.get_place(name)
         assert p.name == name and p.reasoning.strip()
         if isinstance(p, places.CombinedPlace):
-            assert [q.name for q in p.parts] == ["zara01_door", "zara02_door"]
+            assert [q.name for q in p.parts] == {
+                "zara_door": ["zara01_door", "zara02_door"],
+                "edin_staircase": ["edin_01Jul_staircase", "edin_24Aug_staircase"]}[name]
             continue
         assert p.rule in places.RULES
         assert p.radius_m == 1.0 and p.social_radius_m == 4.0 and p.window_s == 10.0
@@ -126,7 +133,8 @@ def test_sidecar_frames_agree_with_the_homography_and_the_data(shared):
         assert places.world_is_right_handed(H, p.origin_xy_m) is p.world_right_handed, name
         col, row = places.world_to_image(H, [p.origin_xy_m[0]], [p.origin_xy_m[1]],
                                          p.homography_world_offset_m)
-        assert 0 <= col[0] < 720 and 0 <= row[0] < 576, name          # on reference.png
+        w, h = places.image_size(p)
+        assert 0 <= col[0] < w and 0 <= row[0] < h, name          # on the reference frame
         assert places.heading_from_data(p) == pytest.approx(p.heading_rad, abs=0.006), name
 
 
@@ -187,7 +195,7 @@ def test_place_counts_table_and_the_qualifying_place(shared, counts):
     assert list(counts.index) == list(SHIPPED)
     assert list(counts.columns) == list(places.COUNT_COLUMNS[1:])
     assert (counts["positives"] + counts["negatives"] == counts["sequences"]).all()
-    assert counts.loc[counts["qualifies"]].index.tolist() == ["zara_door"]
+    assert counts.loc[counts["qualifies"]].index.tolist() == STUDIED
     for name, row in counts.iterrows():
         side = places.get_place(name).counts
         assert {k: row[k] for k in side} == side, f"{name}: sidecar counts are stale"

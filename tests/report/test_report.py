@@ -283,8 +283,11 @@ def test_index_real_claims_table(tmp_path):
     rows = sec.split("<tr>")[2:]
     assert len(rows) == len(claims.REAL_CLAIMS)
     r18a = next(r for r in rows if r.startswith("<td>18a</td>"))
-    # simulated: fails (f3 0.55 below the LSTM's f1 0.62); zara_door: +0.03 fails too
-    assert r18a.count('class="no"') == 2
+    # simulated: fails (f3 0.55 below the LSTM's f1 0.62), before arrival too; zara_door:
+    # +0.03 fails; the place's headlines carry no view before arrival: "no reading" there
+    cells = r18a.split("<td")
+    assert r18a.count('class="no"') == 3
+    assert [c.split(">")[1].split("<")[0] for c in cells if 'class="na"' in c] == ["no reading"]
     r1 = next(r for r in rows if r.startswith("<td>1</td>"))
     assert "same models on f5" in r1 and "same models on f3" in r1
     assert "eth_hotel_bench (eth_hotel): 204 sequences, 7 positive" in sec

@@ -239,3 +239,25 @@ def test_the_worlds_figures_draw_the_counts_and_what_decides():
     fig = plots.worlds.seed_spread(sp, {"lstm_f5": 0.80})
     xs = sorted(x for c in fig.axes[0].collections for x in c.get_offsets()[:, 0])
     assert xs == pytest.approx([0.80, 0.80, 0.81, 0.83])      # three seeds and the main run
+
+
+def test_seed_spread_study_runs_one_task_per_seed_and_model_and_orders_the_rows(tmp_path,
+                                                                              monkeypatch):
+    """Report 03's spread: the tasks of every (model, seed), the rows by seed then
+    configuration, the same numbers as training_seed_spread; the crosses of its figure read
+    the ablation table's mean per-bin AUROC."""
+    monkeypatch.setattr("intent.study.data.CACHE_DIR", tmp_path)
+    cfg = (("rf", "f1"), ("lc", "f1"))
+    sp = seeds.seed_spread_study("coffee", n_sequences=60, seeds=(0, 1), n_folds=2,
+                                 fold_seed=2, configs=cfg, n_jobs=1)
+    assert list(zip(sp["seed"], sp["model"])) == [(0, "rf"), (0, "lc"), (1, "rf"), (1, "lc")]
+    data = load_data("coffee", seed=2, n_sequences=60)
+    ref = seeds.training_seed_spread(data, seeds=(0, 1), configs=cfg, n_folds=2, fold_seed=2)
+    key = ["model", "feature_set", "seed"]
+    pd.testing.assert_frame_equal(sp.sort_values(key).reset_index(drop=True),
+                                  ref.sort_values(key).reset_index(drop=True))
+    h = seeds.headline_spread(sp)
+    assert h["seeds"] == [0, 1] and h["mean_bin_auroc_max_range"] >= 0
+    table = pd.DataFrame({"model": ["lstm", "lstm"], "feature_set": ["f5", "f5"],
+                          "metric": ["mean_bin_auroc", "pooled_auroc"], "value": [0.8, 0.9]})
+    assert seeds.spread_reference(table) == {"lstm_f5": 0.8}

@@ -106,13 +106,13 @@ def side_by_side(simulated: dict[str, dict], real: dict[str, dict[str, dict]]) -
     ``"03-per-bin-auroc"``, ``"04-sequence-level"``, ``"05-ssl-days"``; see
     :func:`intent.study.realdata.claims_headlines`). On the simulated side claim 1 keeps its f5
     positive control, as in the simulated table. Returns one row per claim: ``id, claim, rule,
-    simulated`` (its row) and ``places`` (place -> its row).
+    simulated`` (its row) and ``places`` (place -> its row); every row carries its reading on
+    the anticipation view (``anticipation``, see :func:`evaluate_claims`).
     """
     sim_fns = [c_static_distance_chance if fn is c_static_distance_chance_positions else fn
                for fn in REAL_CLAIMS]
-    sim = evaluate_claims(simulated, sim_fns, anticipation=False)
-    per_place = {name: evaluate_claims(h, REAL_CLAIMS, anticipation=False)
-                 for name, h in real.items()}
+    sim = evaluate_claims(simulated, sim_fns)
+    per_place = {name: evaluate_claims(h, REAL_CLAIMS) for name, h in real.items()}
     rows = []
     for i, s_row in enumerate(sim):
         places = {name: r[i] for name, r in per_place.items()}
