@@ -478,10 +478,10 @@ def qualifying_places(rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None) -> lis
 # the reference image (homography), the recording's quirks: at the end, they use the above
 from .image import image_size, read_homography, world_is_right_handed, world_to_image  # noqa: E402
 from .survey import (entries_table, heading_from_data, neighbour_counts,  # noqa: E402
-                     recording_quirks, visible_share)
+                     quiet_loads, recording_quirks, visible_share)
 
 __all__ = ["Place", "CombinedPlace", "COMBINED_KEYS", "PlaceError", "RULES", "MIN_POSITIVES", "REQUIRED_KEYS", "PLACES_DIR",
-           "place_from_dict", "read_place", "list_places", "get_place", "obsmat_path",
+           "place_from_dict", "read_place", "list_places", "get_place", "obsmat_path", "quiet_loads",
            "place_tracks", "track_end_events", "load_place", "counts_of", "place_counts",
            "qualifying_places", "heading_from_data", "read_homography", "world_to_image",
            "world_is_right_handed", "image_size", "entries_table", "neighbour_counts",

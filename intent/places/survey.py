@@ -8,6 +8,8 @@ the place's (x toward where people come from, y left).
 """
 from __future__ import annotations
 
+import contextlib
+import logging
 from dataclasses import replace
 
 import numpy as np
@@ -26,6 +28,19 @@ BORDER_PX = 12
 START_S = 1.0
 #: compass names of the neighbour offsets, world frame (counter-clockwise from world +x)
 DIRECTIONS = ("+x", "+x+y", "+y", "-x+y", "-x", "-x-y", "-y", "+x-y")
+
+
+@contextlib.contextmanager
+def quiet_loads():
+    """Reload recordings already loaded and reported on without repeating their load messages
+    (rows re-sorted, ...; the load report still counts them)."""
+    log = logging.getLogger("intent")
+    old = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(old)
 
 
 def _parts(place):
@@ -71,7 +86,8 @@ def neighbour_counts(place, steps_m=(0.25, 0.5), rate_hz: float = DEFAULT_RATE_H
         (float(r), name, r * np.cos(a), r * np.sin(a)) for r in steps_m
         for name, a in zip(DIRECTIONS, np.arange(8) * np.pi / 4)]
     for r, name, dx, dy in offsets:
-        data, _ = load_place(_moved(place, dx, dy), rate_hz, data_dir=data_dir)
+        with quiet_loads():
+            data, _ = load_place(_moved(place, dx, dy), rate_hz, data_dir=data_dir)
         seqs = data.sequences
         rows.append({"step_m": r, "direction": name, "dx_m": round(float(dx), 3),
                      "dy_m": round(float(dy), 3), "sequences": int(len(seqs)),
@@ -157,7 +173,8 @@ def recording_quirks(place, data_dir=None, moving_mps: float = 0.5) -> pd.DataFr
     seen for less than 2 s (broken tracks of an automatic tracker)."""
     rows = []
     for p in _parts(get_place(place)):
-        tr = place_tracks(p, data_dir).sort_values(["track_id", "t"])
+        with quiet_loads():
+            tr = place_tracks(p, data_dir).sort_values(["track_id", "t"])
         code = pd.factorize(tr["track_id"])[0].astype(float)
         t, x, y = (tr[c].to_numpy(float) for c in ("t", "x", "y"))
         key = code * (t.max() - t.min() + 10.0) + (t - t.min())
@@ -178,5 +195,5 @@ def recording_quirks(place, data_dir=None, moving_mps: float = 0.5) -> pd.DataFr
     return pd.DataFrame(rows).set_index("place")
 
 
-__all__ = ["heading_from_data", "neighbour_counts", "visible_share", "entries_table",
+__all__ = ["quiet_loads", "heading_from_data", "neighbour_counts", "visible_share", "entries_table",
            "recording_quirks", "ENTRY_MARGIN_M", "BORDER_PX", "START_S"]

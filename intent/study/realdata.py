@@ -23,6 +23,7 @@ the others are listed with their counts (:func:`counts_table`).
 """
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -83,9 +84,12 @@ def counts_table(data_dir=None, rate_hz: float = 10.0) -> pd.DataFrame:
     msg = missing_data_message(data_dir)
     if msg:
         return pd.DataFrame({"note": [msg]})
-    rows = []
+    rows, seen = [], set()
     for name in _places.list_places():
-        data, info = _places.load_place(name, rate_hz, data_dir=data_dir)
+        parts = {p.recording for p in _parts(_places.get_place(name))}
+        with (_places.quiet_loads() if parts <= seen else contextlib.nullcontext()):
+            data, info = _places.load_place(name, rate_hz, data_dir=data_dir)
+        seen |= parts                      # a recording's load messages are shown once
         rows.append({**_places.counts_of(data, info), **view_counts(data)})
     return pd.DataFrame(rows).set_index("place")[[
         "recording", "rule", "sequences", "positives", "positives_before_arrival", "negatives",
@@ -171,8 +175,9 @@ def study_place(run, name, *, seed: int = 0, data_dir=None) -> PlaceStudy:
     folds, bootstrap replicates, SSL days and runs), models (``run.model``) and seed (the
     ablation takes the run's ``SEED``; pass the same ``seed``)."""
     quick = bool(run.params.get("QUICK"))
-    sd, info = place_data(name, data_dir=data_dir,
-                          max_sequences=QUICK_PLACE_SEQUENCES if quick else None)
+    with _places.quiet_loads():          # counts_table has shown their load messages
+        sd, info = place_data(name, data_dir=data_dir,
+                              max_sequences=QUICK_PLACE_SEQUENCES if quick else None)
     if info.get("subsampled"):
         run.note(f"{info['place'].name}: {info['subsampled']}; the counts table shows them all.")
     run.add_source(sd, description=f"RECORDED data: {sd.description}")
