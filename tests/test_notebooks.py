@@ -304,8 +304,11 @@ def test_real_recordings_report(quick_run):
     z = head["places"]["zara_door"]
     assert z["counts"]["sequences"] == 157 and z["counts"]["positives"] == 30
     assert z["counts"]["positives_before_arrival"] == 30
+    # quick mode studies every 4th of the staircase's 1239 sequences, and says so
     e = head["places"]["edin_staircase"]["counts"]
-    assert (e["sequences"], e["positives"], e["fragments_dropped"]) == (1239, 42, 4)
+    assert (e["sequences"], e["fragments_dropped"]) == (310, 4)
+    notes = json.loads((out / "08-real-recordings.json").read_text())["notes"]
+    assert any("310 of 1239 sequences" in n for n in notes)
     assert set(z["numbers"]["pooled_auroc"]["lc"]) == {"f1", "f3"}
     assert "engagement" not in z["numbers"]["pooled_auroc"]
     assert set(z["claims"]) == {"1", "3", "18a", "18b", "7", "8"}
