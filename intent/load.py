@@ -145,13 +145,21 @@ def read_tracks(path, *, sensor_pose: SensorPose | None = None,
             df = pd.read_csv(path)
         except pd.errors.EmptyDataError as exc:
             raise TrackTableError(f"{path}: the CSV file has no header or rows") from exc
-    elif suffix in (".parquet", ".pq"):
-        df = pd.read_parquet(path)
-    else:
-        raise TrackTableError(f"{path}: unknown format '{suffix}'; use .csv, .parquet "
-                              "(a track table), .json (Azure Kinect body tracking) or a ROS 2 "
-                              "bag folder (metadata.yaml + .db3/.mcap)")
-    return validate_tracks(df, source=str(path))
+        except UnicodeDecodeError as exc:
+            raise TrackTableError(
+                f"{path}: not a text CSV (byte {exc.object[exc.start:exc.start + 1]!r} at "
+                f"offset {exc.start} is not UTF-8 text): is it another format renamed .csv "
+                "(Parquet: rename it .parquet; a spreadsheet: export it as CSV)?") from exc
+        except pd.errors.ParserError as exc:
+            raise TrackTableError(f"{path}: not a well-formed CSV ({exc}); every line needs "
+                                  "the header's columns, comma-separated") from exc
+        # line 1 is the header; a whole recording must show someone at two times
+        return validate_tracks(df, source=str(path), line_offset=2, recording=True)
+    if suffix in (".parquet", ".pq"):
+        return validate_tracks(pd.read_parquet(path), source=str(path), recording=True)
+    raise TrackTableError(f"{path}: unknown format '{suffix}'; use .csv, .parquet "
+                          "(a track table), .json (Azure Kinect body tracking) or a ROS 2 "
+                          "bag folder (metadata.yaml + .db3/.mcap)")
 
 
 def write_tracks(df: pd.DataFrame, path) -> Path:

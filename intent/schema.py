@@ -138,7 +138,39 @@ def _first_bad_row(mask: np.ndarray, index) -> object:
     return index[int(np.flatnonzero(mask)[0])]
 
 
-def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.DataFrame:
+class _Source(str):
+    """The name of a table's source, which also says where a row is: in a file read with a
+    header line (``line_offset`` 2), "line L of the file"; in a DataFrame, its 0-based row."""
+
+    line_offset: int | None = None
+
+    def __new__(cls, source, line_offset: int | None = None):
+        out = super().__new__(cls, str(source))
+        out.line_offset = getattr(source, "line_offset", None) if line_offset is None else line_offset
+        return out
+
+    def row(self, row) -> str:
+        if self.line_offset is not None and isinstance(row, (int, np.integer)):
+            return f"line {int(row) + self.line_offset} of the file"
+        return f"row {row} (0-based)"
+
+
+def _id_text(value) -> str:
+    """A track id as a person reads it (``3``, not ``np.int64(3)`` or ``3.0``)."""
+    if isinstance(value, (float, np.floating)) and float(value).is_integer():
+        return str(int(value))
+    return str(value.item() if isinstance(value, np.generic) else value)
+
+
+#: the median step between a track's timestamps above which ``t`` is not in seconds
+TIME_UNITS = ((5e6, "nanoseconds", "1e9"), (5e3, "microseconds", "1e6"),
+              (5.0, "milliseconds", "1000"))
+#: median distance to the robot (m) above which positions are centimetres, then millimetres
+POSITION_UNITS = ((1000.0, "millimetres", 1000), (50.0, "centimetres", 100))
+
+
+def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>",
+                    line_offset: int | None = None, recording: bool = False) -> pd.DataFrame:
     """Check a track table and return a clean copy sorted by (track_id, t).
 
     Parameters
@@ -159,13 +191,17 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>") -> pd.Data
         positions that look like millimetres (|x| or |y| > 50); yaw that looks like degrees
         (|yaw| > 2 pi); the same timestamp twice within a track with different values.
     """
+    source = _Source(source, line_offset)
     _check_columns(df, source)
     df = df.copy()
     report = {"rows_in": int(len(df))}
     _coerce_numeric(df, source)
+    _check_finite(df, source)
     _check_units(df, source)
     df = _drop_nan_positions(df, source, report)
+    _count_nan_yaw(df, source, report)
     df = _sort_and_dedupe(df, source, report)
+    _check_time_base(df, source, recording)
     df = df.reset_index(drop=True)
     report["rows_out"] = int(len(df))
     report["tracks"] = int(df["track_id"].nunique())
@@ -178,6 +214,14 @@ def _check_columns(df, source: str) -> None:
         raise TrackTableError(f"{source}: the track table is empty (no rows). "
                               "Check the file holds data and the right separator/format.")
     missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
+    if missing and len(df.columns) == 1:
+        sep = next((c for c in (";", "\t", "|") if c in str(df.columns[0])), None)
+        if sep is not None:
+            name = {";": "semicolons", "\t": "tabs", "|": "bars"}[sep]
+            raise TrackTableError(
+                f"{source}: the header is one column, {str(df.columns[0])!r}: the file is "
+                f"separated by {name}, not commas. Save it comma-separated, or read it with "
+                f"pandas.read_csv(path, sep={sep!r}) and write it with intent.write_tracks.")
     if missing:
         raise TrackTableError(
             f"{source}: missing required column(s) {missing}; found {list(df.columns)}. "
@@ -197,37 +241,57 @@ def _coerce_numeric(df: pd.DataFrame, source: str) -> None:
             row = _first_bad_row(bad, df.index)
             raise TrackTableError(
                 f"{source}: column '{col}' has non-numeric values ({int(bad.sum())} rows), "
-                f"first at row {row}: {df.loc[row, col]!r}. Expected numbers in "
+                f"first at {source.row(row)}: {df.loc[row, col]!r}. Expected numbers in "
                 f"{COLUMN_UNITS[col]}; fix or remove these rows.")
         df[col] = values.astype(float)
     if df["track_id"].isna().any():
         row = _first_bad_row(df["track_id"].isna().to_numpy(), df.index)
-        raise TrackTableError(f"{source}: column 'track_id' is empty at row {row}; "
+        raise TrackTableError(f"{source}: column 'track_id' is empty at {source.row(row)}; "
                               "every row needs the id of the tracked person.")
     if df["t"].isna().any():
         row = _first_bad_row(df["t"].isna().to_numpy(), df.index)
-        raise TrackTableError(f"{source}: column 't' is NaN at row {row}; every frame needs "
-                              "a timestamp in seconds.")
+        raise TrackTableError(f"{source}: column 't' is NaN at {source.row(row)}; every frame "
+                              "needs a timestamp in seconds.")
+
+
+def _check_finite(df: pd.DataFrame, source: str) -> None:
+    """Infinite values (a tracker's "no detection" written as inf) are refused, naming the
+    first row: NaN positions are dropped and counted, inf is not a position."""
+    for col in [c for c in NUMERIC_COLUMNS if c in df.columns]:
+        inf = np.isinf(df[col].to_numpy(float))
+        if inf.any():
+            row = _first_bad_row(inf, df.index)
+            raise TrackTableError(
+                f"{source}: column '{col}' is infinite ({int(inf.sum())} rows), first at "
+                f"{source.row(row)}: {df.loc[row, col]!r}. A missing detection is an empty "
+                f"value (NaN: such rows are dropped and counted) or no row at all; write that, "
+                "or remove these rows.")
 
 
 def _check_units(df: pd.DataFrame, source: str) -> None:
     """Positions in metres and yaws in radians (wrapped in place), else an error naming the
     first row and the conversion."""
+    d = np.hypot(df["x"].to_numpy(float), df["y"].to_numpy(float))
     for col in ("x", "y"):
         big = (df[col].abs() > MAX_ABS_POSITION_M).to_numpy()
         if big.any():
             row = _first_bad_row(big, df.index)
+            median = float(np.nanmedian(d))
+            unit = next(((u, k) for lim, u, k in POSITION_UNITS if median > lim), None)
+            why = (f"positions look like {unit[0]} (median distance {median:g}). The track "
+                   f"table is in metres: divide x and y by {unit[1]}." if unit else
+                   f"the median distance is {median:g} m, so the table is in metres but this "
+                   "row is beyond any tracker's range: fix or remove it.")
             raise TrackTableError(
-                f"{source}: column '{col}' has |{col}| > {MAX_ABS_POSITION_M:g} at row {row} "
-                f"({df.loc[row, col]:g}): positions look like millimetres. The track table is "
-                f"in metres: divide x and y by 1000.")
+                f"{source}: column '{col}' has |{col}| > {MAX_ABS_POSITION_M:g} at "
+                f"{source.row(row)} ({df.loc[row, col]:g}): {why}")
     for col in YAW_COLUMNS:
         if col in df.columns:
             big = (df[col].abs() > MAX_ABS_YAW_RAD).to_numpy()
             if big.any():
                 row = _first_bad_row(big, df.index)
                 raise TrackTableError(
-                    f"{source}: column '{col}' has |{col}| > 2*pi at row {row} "
+                    f"{source}: column '{col}' has |{col}| > 2*pi at {source.row(row)} "
                     f"({df.loc[row, col]:g}): angles look like degrees. The track table is in "
                     f"radians: apply numpy.deg2rad to {col}.")
             df[col] = wrap_angle(df[col].to_numpy())
@@ -238,12 +302,43 @@ def _drop_nan_positions(df: pd.DataFrame, source: str, report: dict) -> pd.DataF
     nan_pos = df["x"].isna() | df["y"].isna()
     report["rows_nan_position_dropped"] = int(nan_pos.sum())
     if nan_pos.any():
-        log.warning("%s: dropped %d rows with NaN x or y (first at row %s)", source,
-                    int(nan_pos.sum()), df.index[nan_pos.to_numpy()][0])
+        log.warning("%s: dropped %d rows with NaN x or y (first at %s)", source,
+                    int(nan_pos.sum()), source.row(df.index[nan_pos.to_numpy()][0]))
         df = df.loc[~nan_pos]
         if len(df) == 0:
             raise TrackTableError(f"{source}: every row has NaN x or y; nothing to load.")
     return df
+
+
+def _count_nan_yaw(df: pd.DataFrame, source: str, report: dict) -> None:
+    """Rows with a position but no yaw: kept (the resampling interpolates a track's yaw
+    between its neighbours), counted (``rows_nan_<yaw column>``) and said."""
+    for col in [c for c in YAW_COLUMNS if c in df.columns]:
+        nan = df[col].isna().to_numpy()
+        report[f"rows_nan_{col}"] = int(nan.sum())
+        if nan.any() and not nan.all():
+            log.warning("%s: %d rows have no %s (first at %s); the resampling interpolates it "
+                        "from the track's neighbouring rows", source, int(nan.sum()), col,
+                        source.row(df.index[nan][0]))
+
+
+def _check_time_base(df: pd.DataFrame, source: str, recording: bool) -> None:
+    """``t`` in seconds, and (a ``recording``: a whole file, not one frame) some track with two
+    rows: else an error with the fix."""
+    same = df["track_id"].to_numpy()[1:] == df["track_id"].to_numpy()[:-1]
+    if recording and not same.any():
+        raise TrackTableError(
+            f"{source}: every track has a single row ({len(df)} rows, "
+            f"{df['track_id'].nunique()} tracks): a sequence needs a track seen at two times "
+            "or more. Is track_id the person's id (the same on every frame)?")
+    if not same.any():
+        return
+    step = float(np.median(np.diff(df["t"].to_numpy(float))[same]))
+    for limit, unit, k in TIME_UNITS:
+        if step > limit:
+            raise TrackTableError(
+                f"{source}: column 't' steps by {step:g} between a track's rows (median): it "
+                f"looks like {unit}. The track table is in seconds: divide t by {k}.")
 
 
 def _sort_and_dedupe(df: pd.DataFrame, source: str, report: dict) -> pd.DataFrame:
@@ -264,9 +359,9 @@ def _sort_and_dedupe(df: pd.DataFrame, source: str, report: dict) -> pd.DataFram
     if same_t.any():
         row = df.index[same_t.to_numpy()][0]
         raise TrackTableError(
-            f"{source}: track {df.loc[row, 'track_id']!r} has two different rows at the same "
-            f"time t={df.loc[row, 't']:g} s (row {row}). Each track needs one row per "
-            "timestamp: remove the duplicate frames or give the two people different ids.")
+            f"{source}: track {_id_text(df.loc[row, 'track_id'])} has two different rows at "
+            f"the same time t={df.loc[row, 't']:g} s ({source.row(row)}). Each track needs one "
+            "row per timestamp: remove the duplicate frames or give the two people different ids.")
     return df
 
 

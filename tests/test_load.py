@@ -128,7 +128,8 @@ def test_missing_column_is_named(tmp_path):
 def test_non_numeric_value_names_column_and_row(tmp_path):
     df = good_table().astype({"x": object})
     df.loc[1, "x"] = "1,9"
-    with pytest.raises(intent.TrackTableError, match=r"column 'x' has non-numeric.*row 1.*'1,9'"):
+    with pytest.raises(intent.TrackTableError,
+                       match=r"column 'x' has non-numeric.*line 3 of the file.*'1,9'"):
         intent.read_tracks(_write(tmp_path, df))
 
 
@@ -201,3 +202,83 @@ def test_sensor_pose_refuses_degrees_and_millimetres():
         intent.SensorPose(1.2, pitch_rad=20.0)
     with pytest.raises(ValueError, match="millimetres"):
         intent.SensorPose(1200.0)
+
+
+# ------------------------------------------------------------------ issue 23: bad CSV inputs
+
+def test_centimetres_get_their_own_fix_and_millimetres_keep_theirs(tmp_path):
+    df = good_table()
+    df[["x", "y"]] *= 100
+    with pytest.raises(intent.TrackTableError, match="centimetres.*divide x and y by 100\\b"):
+        intent.read_tracks(_write(tmp_path, df))
+    df[["x", "y"]] *= 10
+    with pytest.raises(intent.TrackTableError, match="millimetres.*divide x and y by 1000"):
+        intent.read_tracks(_write(tmp_path, df))
+
+
+def test_infinite_positions_are_refused_naming_the_line(tmp_path):
+    df = good_table()
+    df.loc[1, "x"] = np.inf
+    with pytest.raises(intent.TrackTableError,
+                       match=r"rec.csv: column 'x' is infinite \(1 rows\), first at line 3 of "
+                             r"the file.*NaN"):
+        intent.read_tracks(_write(tmp_path, df))
+
+
+@pytest.mark.parametrize("factor, unit, text", [(1e3, "milliseconds", "1000"),
+                                                (1e6, "microseconds", "1e6"),
+                                                (1e9, "nanoseconds", "1e9")])
+def test_time_not_in_seconds_is_refused_with_the_divisor(tmp_path, factor, unit, text):
+    df = good_table()
+    df["t"] *= factor
+    with pytest.raises(intent.TrackTableError, match=rf"rec.csv: column 't' steps by .*{unit}"
+                                                     rf".*divide t by {text}\."):
+        intent.read_tracks(_write(tmp_path, df))
+
+
+def test_a_table_of_single_rows_is_refused(tmp_path):
+    with pytest.raises(intent.TrackTableError, match=r"rec.csv: every track has a single row "
+                                                     r"\(1 rows, 1 tracks\)"):
+        intent.read_tracks(_write(tmp_path, good_table().iloc[:1]))
+
+
+def test_a_binary_file_named_csv_is_refused(tmp_path):
+    path = tmp_path / "rec.csv"
+    path.write_bytes(b"PAR1\xba\xff\x00\x15binary")
+    with pytest.raises(intent.TrackTableError, match=r"rec.csv: not a text CSV.*Parquet"):
+        intent.read_tracks(path)
+
+
+@pytest.mark.parametrize("sep, name", [(";", "semicolons"), ("\t", "tabs")])
+def test_a_csv_with_another_separator_names_it(tmp_path, sep, name):
+    path = tmp_path / "rec.csv"
+    good_table().to_csv(path, index=False, sep=sep)
+    with pytest.raises(intent.TrackTableError, match=rf"separated by {name}.*sep="):
+        intent.read_tracks(path)
+
+
+def test_scattered_nan_yaw_is_kept_and_counted(tmp_path, caplog):
+    df = good_table()
+    df.loc[1, "head_yaw"] = np.nan
+    with caplog.at_level("WARNING", logger="intent"):
+        out = intent.read_tracks(_write(tmp_path, df))
+    assert out.attrs["load_report"]["rows_nan_head_yaw"] == 1
+    assert out.attrs["load_report"]["rows_nan_torso_yaw"] == 0
+    assert "1 rows have no head_yaw (first at line 3 of the file)" in caplog.text
+
+
+def test_conflicting_timestamps_name_the_track_as_written_and_the_line(tmp_path):
+    df = good_table()
+    df.loc[2, "t"] = 0.1
+    with pytest.raises(intent.TrackTableError) as err:
+        intent.read_tracks(_write(tmp_path, df))
+    msg = str(err.value)
+    assert "np.int64" not in msg and "track 1 has two different rows" in msg
+    assert "line 3 of the file" in msg or "line 4 of the file" in msg
+
+
+def test_a_dataframe_names_its_0_based_row():
+    df = good_table().astype({"x": object})
+    df.loc[1, "x"] = "oops"
+    with pytest.raises(intent.TrackTableError, match=r"row 1 \(0-based\)"):
+        intent.validate_tracks(df)
