@@ -262,8 +262,8 @@ def _check_finite(df: pd.DataFrame, source: str) -> None:
         if inf.any():
             row = _first_bad_row(inf, df.index)
             raise TrackTableError(
-                f"{source}: column '{col}' is infinite ({int(inf.sum())} rows), first at "
-                f"{source.row(row)}: {df.loc[row, col]!r}. A missing detection is an empty "
+                f"{source}: column '{col}' is infinite in {int(inf.sum())} row(s), first at "
+                f"{source.row(row)}: {float(df.loc[row, col]):g}. A missing detection is an empty "
                 f"value (NaN: such rows are dropped and counted) or no row at all; write that, "
                 "or remove these rows.")
 

@@ -220,8 +220,8 @@ def test_infinite_positions_are_refused_naming_the_line(tmp_path):
     df = good_table()
     df.loc[1, "x"] = np.inf
     with pytest.raises(intent.TrackTableError,
-                       match=r"rec.csv: column 'x' is infinite \(1 rows\), first at line 3 of "
-                             r"the file.*NaN"):
+                       match=r"rec.csv: column 'x' is infinite in 1 row\(s\), first at line 3 "
+                             r"of the file: inf\. .*NaN"):
         intent.read_tracks(_write(tmp_path, df))
 
 
