@@ -84,7 +84,7 @@ _LAZY: dict[str, str] = {
 #: sub-packages and modules reached as ``intent.X`` (imported on first use); paper, plots,
 #: claims, realdata and explore live in intent.study
 _SUBMODULES = {"online": "online", "models": "models", "evaluate": "evaluate", "report": "report",
-               "modelio": "modelio", "places": "places", "study": "study",
+               "places": "places", "study": "study",
                "paper": "study.paper", "plots": "study.plots", "claims": "study.claims",
                "realdata": "study.realdata", "explore": "study.explore"}
 

@@ -28,6 +28,10 @@ def _interp_angle(tg: np.ndarray, t: np.ndarray, a: np.ndarray) -> np.ndarray:
     return wrap_angle(np.interp(tg, t[ok], np.unwrap(a[ok])))
 
 
+#: the highest resampling rate accepted (Hz): well above any people tracker's
+MAX_RATE_HZ = 1000.0
+
+
 def uniform_grid(t_start: float, t_end: float, rate_hz: float) -> np.ndarray:
     """Times ``t_start + k / rate_hz`` (s) for every k with the time <= ``t_end``."""
     n = int(np.floor((t_end - t_start) * rate_hz + 1e-9)) + 1
@@ -93,6 +97,10 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
     """
     if not (rate_hz > 0 and np.isfinite(rate_hz)):
         raise ValueError(f"rate_hz must be a positive number of Hz, got {rate_hz}")
+    if rate_hz > MAX_RATE_HZ:
+        raise ValueError(f"rate_hz={rate_hz:g} Hz would resample every second of track into "
+                         f"{rate_hz:g} samples; trackers run at 2.5-30 Hz and the study at "
+                         f"{DEFAULT_RATE_HZ:g} Hz: use at most {MAX_RATE_HZ:g} Hz")
     if not social_radius_m > 0:
         raise ValueError(f"social_radius_m must be positive (metres), got {social_radius_m}")
     if not max_gap_s > 0:

@@ -225,3 +225,30 @@ def test_train_with_the_window_at_arrival(tmp_path, capsys):
     assert meta["training_data"]["n_sequences"] == ref["training_data"]["n_sequences"]
     with pytest.raises(SystemExit):
         main(["train", "coffee", "--out", str(out), "--window-anchor", "entry"])
+
+
+def test_replay_refuses_a_directory_as_out_or_model_before_any_work(trained, tmp_path, capsys):
+    """Issue 23: ``replay --out <dir>`` used to run the whole replay first, then fail with
+    "Is a directory"; a directory as --model said "does not exist"."""
+    d, model = trained
+    assert main(["replay", "coffee", "--model", str(model), "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert f"--out {tmp_path} is a directory; give a file name like events.csv" in err
+    assert "replaying" not in err.lower()
+    assert main(["replay", "coffee", "--model", str(tmp_path)]) == 1
+    assert f"model file {tmp_path} is a directory" in capsys.readouterr().err
+
+
+def test_every_lazy_submodule_imports():
+    """Issue 23: ``intent.modelio`` was listed among the lazy submodules and did not exist."""
+    for name in intent._SUBMODULES:
+        assert getattr(intent, name) is not None, name
+    with pytest.raises(AttributeError):
+        intent.modelio
+
+
+def test_segment_refuses_an_absurd_rate():
+    tracks = pd.DataFrame({"track_id": [1, 1], "t": [0.0, 1.0], "x": [2.0, 1.0], "y": [0.0, 0.0]})
+    with pytest.raises(ValueError, match=r"rate_hz=1e\+06 Hz.*at most 1000 Hz"):
+        intent.segment(tracks, rate_hz=1e6)
+    assert len(intent.segment(tracks, rate_hz=1000.0)) == 1001          # 1 s at 1000 Hz

@@ -3,6 +3,7 @@ the reaction policy, the engagements scored against the recording's interactions
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -32,6 +33,9 @@ def _advance_times(events, sequences, tracks_ids_dtype=None):
 
 def cmd_replay(args) -> int:
     """``replay``: the recording frame by frame through the predictor and the policy."""
+    for opt, path in (("--out", args.out), ("--probabilities", getattr(args, "probabilities", None))):
+        if path is not None and Path(path).is_dir():     # before the replay, not after it
+            raise CLIError(f"{opt} {path} is a directory; give a file name like events.csv")
     bundle = load_model(args.model)
     ds = _load(args.recording, args, bundle.rate_hz)
     tracks = ds.tracks

@@ -272,7 +272,14 @@ class IntentionPredictor(TrackSlots):
                         f"feature set {self.feature_set.name} needs {name} but the frame at "
                         f"t={t} s has none; this tracker gives positions only: use a model "
                         "trained on f1 or f3")
-                valid &= np.isfinite(cols[name])
+                yaw = np.asarray(cols[name], dtype=float)
+                big = np.isfinite(yaw) & (np.abs(yaw) > 2 * np.pi + 0.1)
+                if big.any():                     # degrees are ambiguous: refuse, not guess
+                    raise OnlineInputError(
+                        f"frame at t={t} s: {name} of track {ids[int(np.flatnonzero(big)[0])]} "
+                        f"is {yaw[big][0]:g}, beyond 2*pi: the angles look like degrees. The "
+                        f"predictor takes radians: pass numpy.deg2rad({name}).")
+                valid &= np.isfinite(yaw)
         if len(set(ids)) < len(ids):                    # duplicate ids: keep the first row
             seen: set = set()
             for i, tid in enumerate(ids):

@@ -173,3 +173,16 @@ def test_model_file_roundtrip_and_errors(tmp_path, tracks, lstm_f5):
     # the predictor takes a path, and uses the file's rate and feature set
     pred = IntentionPredictor(path)
     assert pred.feature_set.name == "f5" and pred.rate_hz == 10.0
+
+
+def test_yaw_in_degrees_is_refused_not_guessed(lstm_f5):
+    """Issue 23: a head yaw of 170 (degrees) was read as 170 rad; a yaw within +/-2 pi still
+    passes (radians are what the predictor takes)."""
+    pred = IntentionPredictor(lstm_f5, feature_set="f5")
+    ok = {"track_id": [1], "x": [2.0], "y": [0.0], "torso_yaw": [3.1], "head_yaw": [-3.1]}
+    assert set(pred.update(0.0, ok)) == {1}
+    bad = {"track_id": [1, 9], "x": [2.0, 1.5], "y": [0.0, 0.0], "torso_yaw": [3.1, 3.0],
+           "head_yaw": [3.1, 170.0]}
+    with pytest.raises(OnlineInputError,
+                       match=r"head_yaw of track 9 is 170, beyond 2\*pi.*numpy.deg2rad"):
+        pred.update(0.1, bad)
