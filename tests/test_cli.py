@@ -236,7 +236,8 @@ def test_replay_refuses_a_directory_as_out_or_model_before_any_work(trained, tmp
     assert f"--out {tmp_path} is a directory; give a file name like events.csv" in err
     assert "replaying" not in err.lower()
     assert main(["replay", "coffee", "--model", str(tmp_path)]) == 1
-    assert f"model file {tmp_path} is a directory" in capsys.readouterr().err
+    assert f"--model {tmp_path} is a directory: give the model file itself" in \
+        capsys.readouterr().err
 
 
 def test_every_lazy_submodule_imports():

@@ -36,6 +36,9 @@ def cmd_replay(args) -> int:
     for opt, path in (("--out", args.out), ("--probabilities", getattr(args, "probabilities", None))):
         if path is not None and Path(path).is_dir():     # before the replay, not after it
             raise CLIError(f"{opt} {path} is a directory; give a file name like events.csv")
+    if Path(args.model).is_dir():
+        raise CLIError(f"--model {args.model} is a directory: give the model file itself (the "
+                       ".pt that `intent train --out` wrote)")
     bundle = load_model(args.model)
     ds = _load(args.recording, args, bundle.rate_hz)
     tracks = ds.tracks

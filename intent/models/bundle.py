@@ -441,19 +441,11 @@ def _read_header(fh: Any, path: Path) -> dict[str, Any]:
 
 def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
     """The JSON metadata of a model file, without unpickling the estimator."""
-    path = _model_path(path)
-    with open(path, "rb") as fh:
-        return _read_header(fh, path)
-
-
-def _model_path(path) -> Path:
-    """The model file's path; ModelFileError for a directory or a missing file."""
     path = Path(path)
-    if path.is_dir():
-        raise ModelFileError(f"model file {path} is a directory: give the .pt file itself")
     if not path.is_file():
         raise ModelFileError(f"model file {path} does not exist")
-    return path
+    with open(path, "rb") as fh:
+        return _read_header(fh, path)
 
 
 def load_model(path: str | os.PathLike, *, feature_set: str | None = None) -> ModelBundle:
@@ -470,7 +462,9 @@ def load_model(path: str | os.PathLike, *, feature_set: str | None = None) -> Mo
     ModelFileError : missing, truncated or corrupted file, or not a model file.
     FeatureMismatchError : trained on another feature set than ``feature_set``.
     """
-    path = _model_path(path)
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(f"model file {path} does not exist")
     with open(path, "rb") as fh:
         meta = _read_header(fh, path)
         payload = fh.read()
