@@ -13,6 +13,8 @@ REQS    := environment/requirements.txt
 QUICK   ?= 0
 DATA    ?= coffee
 SEED    ?= 0
+# more options for `make lab`, e.g. LAB_ARGS="--no-browser --port 8899"
+LAB_ARGS ?=
 # host:port of a Dask scheduler: the fit grid runs on that cluster (empty: local processes)
 DASK_SCHEDULER ?=
 
@@ -21,7 +23,8 @@ DASK_SCHEDULER ?=
 help: ## list the targets
 	@grep -hE '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  make %-10s %s\n", $$1, $$2}'
 	@echo "  variables: QUICK=1 (small data, few runs), DATA=coffee|waiter|info|path/to/recording, SEED=0,"
-	@echo "             DASK_SCHEDULER=host:port (fit on a Dask cluster), FULL=1 (make bench: cold full runs)"
+	@echo "             DASK_SCHEDULER=host:port (fit on a Dask cluster), FULL=1 (make bench: cold full runs),"
+	@echo "             LAB_ARGS=\"--no-browser --port 8899\" (more options for make lab)"
 
 $(STAMP): $(REQS)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -43,7 +46,7 @@ test: setup ## run the test suite
 # scripts) as notebooks by default (jupytext's "Jupytext Notebook" viewer)
 lab: setup ## open the notebooks (notebooks/NN-topic.py, jupytext scripts) in JupyterLab
 	JUPYTER_CONFIG_PATH="$(CURDIR)/environment/jupyter$${JUPYTER_CONFIG_PATH:+:$$JUPYTER_CONFIG_PATH}" \
-	  $(PINNED) $(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,)
+	  $(PINNED) $(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,) $(LAB_ARGS)
 
 bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results/
 	@mkdir -p benchmarks/results

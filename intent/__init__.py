@@ -26,7 +26,7 @@ from .features import (FEATURE_SETS, VELOCITY_TAU_S, FeatureSet, VelocityFilter,
 from .config import SCENARIOS
 from .dataset import Dataset, label_simulation, load_dataset
 from .label import LabelledData, anchor_window, label_by_distance, label_by_events
-from .load import read_kinect_json, read_tracks, read_ucy, write_tracks
+from .load import read_events, read_kinect_json, read_tracks, read_ucy, write_tracks
 from .schema import (COLUMN_UNITS, KINECT_JOINTS, REQUIRED_COLUMNS, YAW_COLUMNS, SensorPose,
                      TrackTableError, validate_tracks, wrap_angle)
 from .segment import segment
@@ -110,7 +110,7 @@ __all__ = [
     "FEATURE_SETS", "VELOCITY_TAU_S", "FeatureSet", "VelocityFilter", "add_velocity",
     "available_feature_sets", "causal_velocity", "distance", "feature_matrix",
     "get_feature_set", "LabelledData", "label_by_distance", "label_by_events", "anchor_window",
-    "KINECT_JOINTS", "SensorPose", "read_kinect_json", "read_tracks", "read_ucy",
+    "KINECT_JOINTS", "SensorPose", "read_kinect_json", "read_tracks", "read_ucy", "read_events",
     "write_tracks", "COLUMN_UNITS", "REQUIRED_COLUMNS", "YAW_COLUMNS", "TrackTableError",
     "validate_tracks", "wrap_angle", "segment", "Dataset", "load_dataset", "label_simulation", "SCENARIOS",
     "CoffeeWorld", "InfoWorld", "Sensor", "Simulation", "TrackerNoise", "WaiterWorld",

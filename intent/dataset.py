@@ -23,7 +23,7 @@ import pandas as pd
 
 from .config import DEFAULT_RATE_HZ, SCENARIOS, is_scenario
 from .label import LabelledData, label_by_distance, label_by_events
-from .load import read_tracks
+from .load import read_events, read_tracks
 from .schema import SensorPose
 from .segment import segment
 from .simulate import scenario_noise, simulate
@@ -51,6 +51,25 @@ class Dataset:
         return self.data.source
 
 
+def read_sensor_pose(path) -> SensorPose:
+    """The :class:`intent.SensorPose` in a ``rec.sensor.json`` sidecar (``height_m``,
+    ``pitch_rad``, optional ``x_m, y_m, yaw_rad``; metres, radians); a file that is not such
+    an object raises ValueError naming it and the keys."""
+    path = Path(path)
+    keys = "height_m, pitch_rad (and optionally x_m, y_m, yaw_rad)"
+    try:
+        doc = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not JSON ({exc}); write e.g. "
+                         '{"height_m": 1.3, "pitch_rad": 0.0}') from None
+    if not isinstance(doc, dict):
+        raise ValueError(f"{path}: a {type(doc).__name__}, not an object with {keys}")
+    try:
+        return SensorPose(**doc)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}; the sensor pose has keys {keys}") from None
+
+
 def attach_person(data: LabelledData, person_of_track: pd.Series) -> LabelledData:
     """Add the ``person`` column (who is who, e.g. the simulator's ``person_id``) to the samples
     and sequences of ``data``, from a track_id -> person mapping. Folds can then group by person
@@ -68,7 +87,10 @@ def attach_person(data: LabelledData, person_of_track: pd.Series) -> LabelledDat
     return data
 
 
-def _sidecar(path: Path, suffix: str) -> Path:
+def sidecar_path(path, suffix: str) -> Path:
+    """The sidecar ``rec<suffix>`` (``.events.csv``, ``.sensor.json``) next to the recording
+    ``rec.<ext>``."""
+    path = Path(path)
     return path.with_name(path.name[: -len(path.suffix)] + suffix)
 
 
@@ -124,20 +146,21 @@ def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
             f"DATA={data!r} is neither a simulator scenario ({', '.join(SCENARIOS)}) nor an "
             "existing recording file (.csv, .parquet, or Azure Kinect .json)")
     if path.suffix.lower() == ".json" and sensor_pose is None:
-        side = _sidecar(path, ".sensor.json")
+        side = sidecar_path(path, ".sensor.json")
         if not side.exists():
             raise FileNotFoundError(
                 f"{path}: a Kinect recording needs the sensor's pose: write {side.name} next to "
                 'it, e.g. {"height_m": 1.3, "pitch_rad": 0.0}, or pass sensor_pose=')
-        sensor_pose = SensorPose(**json.loads(side.read_text()))
+        sensor_pose = read_sensor_pose(side)
     tracks = read_tracks(path, sensor_pose=sensor_pose)
     seqs = segment(tracks, rate_hz=rate_hz)
-    events_path = _sidecar(path, ".events.csv")
+    events_path = sidecar_path(path, ".events.csv")
     source = f"recording {path.name}"
     if events_path.exists():
-        events = pd.read_csv(events_path)
+        events = read_events(events_path, tracks)
         labelled = label_by_events(seqs, events, source=source + f" (events: {events_path.name})",
                                    **label_kw)
+        labelled.report.update(events.attrs["events_report"])
     else:
         labelled = label_by_distance(seqs, source=source + " (distance heuristic labels)",
                                      **label_kw)
@@ -145,4 +168,5 @@ def load_dataset(data: str, *, seed: int = 0, n_sequences: int | None = None,
     return Dataset(path.stem, labelled, tracks, False, None, path)
 
 
-__all__ = ["Dataset", "load_dataset", "attach_person", "label_simulation"]
+__all__ = ["Dataset", "load_dataset", "attach_person", "label_simulation", "sidecar_path",
+           "read_sensor_pose"]

@@ -244,6 +244,20 @@ def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: flo
                    report=report, source=source, anchor=anchor, radius_m=radius_m)
 
 
+def _check_event_ids(ev_ids: pd.Series, seq_ids: pd.Series) -> None:
+    """Refuse events whose ``track_id`` is text where the sequences' are numbers (or the
+    reverse): no event could match, and pandas' merge would fail on the types."""
+    num_ev, num_seq = (pd.api.types.is_numeric_dtype(v) for v in (ev_ids, seq_ids))
+    if len(ev_ids) and len(seq_ids) and num_ev != num_seq:
+        kind = {True: "numbers", False: "text"}
+        shown = [repr(v.item() if isinstance(v, np.generic) else v)
+                 for v in (ev_ids.iloc[0], seq_ids.iloc[0])]
+        raise ValueError(
+            f"events' track_id are {kind[num_ev]} (e.g. {shown[0]}) but the sequences' "
+            f"are {kind[num_seq]} (e.g. {shown[1]}): read the events with "
+            "intent.read_events(path, tracks), which converts them, or convert the column.")
+
+
 def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float = 10.0,
                     max_delay_s: float = 1.0, early_positive: str = "history",
                     drop_early_positive: bool | None = None, anchor: str = "interaction",
@@ -272,7 +286,10 @@ def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float
             raise ValueError(f"events need columns 'track_id' and 't' (s); '{c}' is missing")
     bounds = seqs.groupby("sequence_id").agg(track_id=("track_id", "first"),
                                              t0=("t", "min"), t1=("t", "max")).reset_index()
-    ev = events[["track_id", "t"]].dropna().sort_values("t")
+    ev = events[["track_id", "t"]]
+    blank = ev.isna().any(axis=1)
+    ev = ev.loc[~blank].sort_values("t")
+    _check_event_ids(ev["track_id"], bounds["track_id"])
     m = bounds.merge(ev, on="track_id", how="inner")
     m = m[(m["t"] >= m["t0"]) & (m["t"] <= m["t1"] + max_delay_s)]
     first = m.groupby("sequence_id")["t"].min()
@@ -281,6 +298,7 @@ def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float
     report["labeller"] = f"events (window {window_s} s, max delay {max_delay_s} s)"
     used = m.loc[m.groupby("sequence_id")["t"].idxmin()] if len(m) else m
     report["events_in"] = int(len(ev))
+    report["events_blank_dropped"] = int(blank.sum())     # no track_id or no t
     report["events_unmatched"] = int(len(ev) - len(used))
     if report["events_unmatched"]:
         log.info("label_by_events: %d of %d events match no sequence (outside the social "

@@ -19,8 +19,8 @@ import numpy as np
 import pandas as pd
 
 from .rosbag import is_ros2_bag, read_ros4hri_bag
-from .schema import (J, KINECT_JOINTS, N_KINECT_JOINTS, SensorPose, TrackTableError,
-                     validate_tracks, wrap_angle)
+from .schema import (J, KINECT_JOINTS, N_KINECT_JOINTS, TIME_UNITS, SensorPose,
+                     TrackTableError, separator_hint, validate_tracks, wrap_angle)
 
 log = logging.getLogger("intent")
 
@@ -69,48 +69,122 @@ def _kinect_error(path, where: str, what: str) -> TrackTableError:
         "'body_id' and 'joint_positions' (32 x [x, y, z] mm, depth camera frame).")
 
 
+#: nearest distance (mm) at which the Azure Kinect depth camera measures (wide field of view,
+#: 0.25 m; Azure Kinect DK hardware specification, "Depth camera supported operating modes"):
+#: joints whose median distance from the camera is below it are not millimetres
+KINECT_MIN_RANGE_MM = 250.0
+
+
+def _kinect_number(path, where: str, value, what: str) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise _kinect_error(path, where, f"{what} is {value!r}, not a number") from None
+    if not np.isfinite(out):
+        raise _kinect_error(path, where, f"{what} is {value!r}, not a finite number")
+    return out
+
+
+def _kinect_joints(path, where: str, value) -> np.ndarray:
+    """One body's ``joint_positions`` as a (32, 3) float array, or the error naming it."""
+    try:
+        jp = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        kind = "strings or other non-numbers" if "convert" in str(exc) else "rows of unequal length"
+        raise _kinect_error(path, where, f"the joint array holds {kind} ({exc})") from None
+    if jp.shape != (N_KINECT_JOINTS, 3):
+        raise _kinect_error(path, where, f"shape {jp.shape}, expected (32, 3)")
+    if not np.isfinite(jp).all():
+        raise _kinect_error(path, where, "a joint coordinate is not finite")
+    return jp
+
+
+def _kinect_bodies(path, frames: list):
+    """``(body ids, times in s, joints (n, 32, 3) mm)`` of every body of every frame, each
+    frame and body checked to be the object the format says."""
+    ids, ts, joints = [], [], []
+    for fi, frame in enumerate(frames):
+        where = f"frames[{fi}]"
+        if not isinstance(frame, dict):
+            raise _kinect_error(path, where, f"a frame is {type(frame).__name__} {frame!r:.40}, "
+                                "not an object")
+        for key in ("timestamp_usec", "bodies"):
+            if key not in frame:
+                raise _kinect_error(path, where, f"missing key '{key}'")
+        t = _kinect_number(path, where, frame["timestamp_usec"], "'timestamp_usec'") * 1e-6
+        if not isinstance(frame["bodies"], list):
+            raise _kinect_error(path, where, "'bodies' is not a list")
+        for bi, body in enumerate(frame["bodies"]):
+            bwhere = f"{where}.bodies[{bi}]"
+            if not isinstance(body, dict):
+                raise _kinect_error(path, bwhere, f"a body is {type(body).__name__}, not an object")
+            for key in ("body_id", "joint_positions"):
+                if key not in body:
+                    raise _kinect_error(path, bwhere, f"missing key '{key}'")
+            joints.append(_kinect_joints(path, bwhere + ".joint_positions",
+                                         body["joint_positions"]))
+            ids.append(body["body_id"])
+            ts.append(t)
+    return ids, ts, joints
+
+
 def read_kinect_json(path, sensor_pose: SensorPose) -> pd.DataFrame:
     """Read Azure Kinect Body Tracking JSON into the track table (robot frame).
 
     ``joint_positions`` are millimetres in the depth camera frame; ``sensor_pose`` says where
     the camera sits in the robot frame. See :func:`skeleton_to_pose` for which joints give
-    position, torso yaw and head yaw. ``t`` is ``timestamp_usec * 1e-6`` seconds.
+    position, torso yaw and head yaw. ``t`` is ``timestamp_usec * 1e-6`` seconds. Joints
+    whose median distance from the camera is below the camera's nearest range
+    (:data:`KINECT_MIN_RANGE_MM`) are refused: they are metres, not the format's millimetres.
     """
     path = Path(path)
     try:
         doc = json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise TrackTableError(f"{path}: invalid JSON ({exc}); is the file complete?") from exc
+    except UnicodeDecodeError as exc:
+        raise TrackTableError(f"{path}: not a text JSON file (byte offset {exc.start} is not "
+                              "UTF-8): is it another format renamed .json?") from exc
     if not isinstance(doc, dict) or "frames" not in doc:
         raise _kinect_error(path, "top level", "missing key 'frames'")
     frames = doc["frames"]
     if not isinstance(frames, list):
         raise _kinect_error(path, "frames", "'frames' is not a list")
-    ids, ts, joints = [], [], []
-    for fi, frame in enumerate(frames):
-        for key in ("timestamp_usec", "bodies"):
-            if key not in frame:
-                raise _kinect_error(path, f"frames[{fi}]", f"missing key '{key}'")
-        t = float(frame["timestamp_usec"]) * 1e-6
-        for bi, body in enumerate(frame["bodies"]):
-            for key in ("body_id", "joint_positions"):
-                if key not in body:
-                    raise _kinect_error(path, f"frames[{fi}].bodies[{bi}]", f"missing key '{key}'")
-            jp = np.asarray(body["joint_positions"], dtype=float)
-            if jp.shape != (N_KINECT_JOINTS, 3):
-                raise _kinect_error(path, f"frames[{fi}].bodies[{bi}].joint_positions",
-                                    f"shape {jp.shape}, expected (32, 3)")
-            ids.append(body["body_id"])
-            ts.append(t)
-            joints.append(jp)
+    ids, ts, joints = _kinect_bodies(path, frames)
     if not joints:
         raise TrackTableError(f"{path}: the Kinect recording has {len(frames)} frames but no "
                               "bodies; nothing to load.")
-    cam = np.stack(joints) * 1e-3                    # mm -> m
+    mm = np.stack(joints)
+    depth = float(np.median(np.linalg.norm(mm, axis=2)))
+    if depth < KINECT_MIN_RANGE_MM:
+        raise TrackTableError(
+            f"{path}: joint_positions lie {depth:.3f} from the camera (median, in the file's unit): the Azure Kinect "
+            f"measures no nearer than {KINECT_MIN_RANGE_MM:g} mm, so these look like metres. "
+            "The offline_processor format is millimetres: multiply every joint_positions "
+            "value by 1000.")
+    cam = mm * 1e-3                                  # mm -> m
     robot = sensor_pose.camera_to_robot(cam)
     pose = skeleton_to_pose(robot)
     df = pd.DataFrame({"track_id": np.asarray(ids), "t": np.asarray(ts), **pose})
-    return validate_tracks(df, source=str(path))
+    # frame-ordered by nature: the re-sort into (track, time) is counted, not announced
+    return validate_tracks(df, source=str(path), frame_ordered=True)
+
+
+def read_csv_file(path) -> pd.DataFrame:
+    """``pandas.read_csv(path)``, its failures as a `TrackTableError` naming the file: empty,
+    binary (another format renamed .csv), or not well-formed."""
+    try:
+        return pd.read_csv(path)
+    except pd.errors.EmptyDataError as exc:
+        raise TrackTableError(f"{path}: the CSV file has no header or rows") from exc
+    except UnicodeDecodeError as exc:
+        raise TrackTableError(
+            f"{path}: not a text CSV (byte {exc.object[exc.start:exc.start + 1]!r} at "
+            f"offset {exc.start} is not UTF-8 text): is it another format renamed .csv "
+            "(Parquet: rename it .parquet; a spreadsheet: export it as CSV)?") from exc
+    except pd.errors.ParserError as exc:
+        raise TrackTableError(f"{path}: not a well-formed CSV ({exc}); every line needs "
+                              "the header's columns, comma-separated") from exc
 
 
 def read_tracks(path, *, sensor_pose: SensorPose | None = None,
@@ -141,25 +215,108 @@ def read_tracks(path, *, sensor_pose: SensorPose | None = None,
                 "pitch_rad=...) to map skeletons from the camera to the robot frame")
         return read_kinect_json(path, sensor_pose)
     if suffix == ".csv":
-        try:
-            df = pd.read_csv(path)
-        except pd.errors.EmptyDataError as exc:
-            raise TrackTableError(f"{path}: the CSV file has no header or rows") from exc
-        except UnicodeDecodeError as exc:
-            raise TrackTableError(
-                f"{path}: not a text CSV (byte {exc.object[exc.start:exc.start + 1]!r} at "
-                f"offset {exc.start} is not UTF-8 text): is it another format renamed .csv "
-                "(Parquet: rename it .parquet; a spreadsheet: export it as CSV)?") from exc
-        except pd.errors.ParserError as exc:
-            raise TrackTableError(f"{path}: not a well-formed CSV ({exc}); every line needs "
-                                  "the header's columns, comma-separated") from exc
         # line 1 is the header; a whole recording must show someone at two times
-        return validate_tracks(df, source=str(path), line_offset=2, recording=True)
+        return validate_tracks(read_csv_file(path), source=str(path), line_offset=2,
+                               recording=True)
     if suffix in (".parquet", ".pq"):
         return validate_tracks(pd.read_parquet(path), source=str(path), recording=True)
+    ucy = (" UCY / ETH obsmat.txt annotations: read them with intent.read_ucy(path, "
+           "origin_xy=...) and save the table with intent.write_tracks(df, 'rec.csv')."
+           if suffix in (".txt", ".vsp") else "")
     raise TrackTableError(f"{path}: unknown format '{suffix}'; use .csv, .parquet "
                           "(a track table), .json (Azure Kinect body tracking) or a ROS 2 "
-                          "bag folder (metadata.yaml + .db3/.mcap)")
+                          "bag folder (metadata.yaml + .db3/.mcap)." + ucy)
+
+
+#: events this many seconds outside a recording's time span still count as on its clock (an
+#: interaction is matched up to `label_by_events`'s max_delay_s, 1 s, after a track ends)
+EVENT_CLOCK_SLACK_S = 2.0
+
+
+def _event_ids(ev: pd.DataFrame, tracks: pd.DataFrame, path) -> pd.Series:
+    """The events' ``track_id`` in the dtype of the recording's (ids written as "3" for a
+    recording whose ids are the integer 3 are the same person); an id that cannot be one of
+    the recording's kind is an error naming its line."""
+    ids, want = ev["track_id"], tracks["track_id"]
+    if pd.api.types.is_numeric_dtype(want) and not pd.api.types.is_numeric_dtype(ids):
+        num = pd.to_numeric(ids, errors="coerce")
+        bad = num.isna().to_numpy()
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise TrackTableError(
+                f"{path}: track_id {ids.iloc[i]!r} on line {i + 2} is not a number, but the "
+                f"recording's track ids are numbers (e.g. {want.iloc[0]}): write the id the "
+                "tracker gave the person, as in the track table.")
+        return num
+    if not pd.api.types.is_numeric_dtype(want) and pd.api.types.is_numeric_dtype(ids):
+        return ids.map(lambda v: str(int(v)) if float(v).is_integer() else str(v))
+    return ids
+
+
+def _check_event_clock(t: np.ndarray, tracks: pd.DataFrame, path) -> None:
+    """Refuse events none of which falls within the recording's time span (give or take
+    :data:`EVENT_CLOCK_SLACK_S`), naming the unit they look like when ``t`` divided by a
+    power of ten falls inside it."""
+    if not len(t) or not len(tracks):
+        return
+    t0, t1 = float(tracks["t"].min()), float(tracks["t"].max())
+    lo, hi = t0 - EVENT_CLOCK_SLACK_S, t1 + EVENT_CLOCK_SLACK_S
+    if ((t >= lo) & (t <= hi)).any():
+        return
+    for _, unit, k in reversed(TIME_UNITS):          # milliseconds first
+        scaled = t / float(k)
+        if ((scaled >= lo) & (scaled <= hi)).all():
+            raise TrackTableError(
+                f"{path}: none of the {len(t)} events (t from {t.min():g} to {t.max():g}) falls "
+                f"within the recording's time span ({t0:g} to {t1:g} s); divided by {k} they "
+                f"all would: if 't' is in {unit}, divide it by {k} (events are in seconds, on "
+                "the recording's clock).")
+    raise TrackTableError(
+        f"{path}: none of the {len(t)} events (t from {t.min():g} to {t.max():g}) falls within "
+        f"the recording's time span ({t0:g} to {t1:g} s): are they on the same clock as the "
+        "track table, and in seconds? An events file belongs to one recording.")
+
+
+def read_events(path, tracks: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Read an events sidecar (``rec.events.csv``: ``track_id, t``, one row per interaction,
+    ``t`` in seconds on the recording's clock) for :func:`intent.label_by_events`.
+
+    Checked, each failure a `TrackTableError` naming the file, the column or line and the
+    fix: the two columns (other separators named), ``t`` numeric and finite. Given the
+    recording's ``tracks``: ids written as text for numeric track ids (or the reverse) are
+    converted, and events none of which lies on the recording's clock are refused (with the
+    unit they look like: milliseconds, microseconds, nanoseconds). Rows with an empty id or
+    time are dropped and counted in ``.attrs["events_report"]``.
+    """
+    path = Path(path)
+    ev = read_csv_file(path)
+    missing = [c for c in ("track_id", "t") if c not in ev.columns]
+    if missing:
+        hint = separator_hint(ev.columns)
+        raise TrackTableError(
+            f"{path}: " + (hint + "." if hint else
+                           f"an events file needs columns track_id and t (s); {missing} "
+                           f"missing, found {list(map(str, ev.columns))}: rename them."))
+    ev = ev[["track_id", "t"]]
+    blank = ev.isna().any(axis=1).to_numpy()
+    if blank.any():
+        log.warning("%s: dropped %d events with an empty track_id or t (first on line %d)",
+                    path, int(blank.sum()), int(np.flatnonzero(blank)[0]) + 2)
+    report = {"events_rows_in": int(len(ev)), "events_blank_dropped": int(blank.sum())}
+    line = pd.Series(np.arange(len(ev)) + 2)[~blank].to_numpy()
+    ev = ev.loc[~blank].reset_index(drop=True)
+    t = pd.to_numeric(ev["t"], errors="coerce").to_numpy(float)
+    bad = ~np.isfinite(t)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise TrackTableError(f"{path}: t {ev['t'].iloc[i]!r} on line {line[i]} is not a finite "
+                              "number of seconds; fix or remove that line.")
+    ev = ev.assign(t=t)
+    if tracks is not None:
+        ev = ev.assign(track_id=_event_ids(ev, tracks, path).to_numpy())
+        _check_event_clock(t, tracks, path)
+    ev.attrs["events_report"] = report
+    return ev
 
 
 def write_tracks(df: pd.DataFrame, path) -> Path:
@@ -235,9 +392,10 @@ def read_ucy(path, *, origin_xy: tuple[float, float] = (0.0, 0.0),
     x, y = world_to_robot(raw[:, 2], raw[:, 4], origin_xy=origin_xy, facing_rad=facing_rad,
                           world_right_handed=world_right_handed)
     df = pd.DataFrame({"track_id": raw[:, 1].astype(int), "t": raw[:, 0] / fps, "x": x, "y": y})
-    return validate_tracks(df, source=str(path))
+    return validate_tracks(df, source=str(path), frame_ordered=True)
 
 
-__all__ = ["skeleton_to_pose", "read_kinect_json",
+__all__ = ["skeleton_to_pose", "read_kinect_json", "read_events", "read_csv_file",
+           "KINECT_MIN_RANGE_MM", "EVENT_CLOCK_SLACK_S",
            "read_tracks", "write_tracks", "read_ucy", "read_obsmat",
            "world_to_robot", "OBSMAT_FPS"]

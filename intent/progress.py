@@ -7,11 +7,28 @@ a Jupyter kernel (stderr is then not a terminal), ``INTENT_HEADLESS`` set. Other
 """
 from __future__ import annotations
 
+import contextlib
+import logging
 import os
 import sys
 from typing import Any, Iterable
 
-__all__ = ["progress_enabled", "bar"]
+__all__ = ["progress_enabled", "bar", "quiet_log"]
+
+
+@contextlib.contextmanager
+def quiet_log(level: int = logging.ERROR):
+    """Run a block with the ``intent`` logger below ``level`` silenced (errors still shown):
+    for work whose messages the caller has already shown or states itself (a recording
+    reloaded, the two-person ROS4HRI bags' tf said in report 07); what is dropped or sorted
+    is still counted in the load reports."""
+    log = logging.getLogger("intent")
+    old = log.level
+    log.setLevel(level)
+    try:
+        yield
+    finally:
+        log.setLevel(old)
 
 
 def progress_enabled(stream: Any = None) -> bool:

@@ -75,14 +75,29 @@ def _bag_dir(path) -> Path:
     return bag
 
 
+def _yaml_problem(exc: Exception) -> str:
+    """What is wrong with a metadata.yaml, as a person reads it (line and column from 1, no
+    reprs of the parser's objects)."""
+    mark = getattr(exc, "problem_mark", None)
+    if mark is not None:
+        return f"{getattr(exc, 'problem', None) or 'invalid YAML'} at line {mark.line + 1}, column {mark.column + 1}"
+    if isinstance(exc, UnicodeDecodeError):
+        return f"byte offset {exc.start} is not UTF-8 text"
+    if isinstance(exc, KeyError):
+        return f"no key {exc.args[0]!r}"
+    return "the document is not a mapping with that key"
+
+
 def _check_metadata(bag: Path) -> dict:
     import yaml
     try:
         meta = yaml.safe_load((bag / "metadata.yaml").read_text())
         info = meta["rosbag2_bagfile_information"]
-    except (yaml.YAMLError, KeyError, TypeError) as exc:
-        raise RosbagError(f"{bag}/metadata.yaml: not ROS 2 bag metadata ({exc!r}): expected "
-                          "a 'rosbag2_bagfile_information' mapping; rebuild it with "
+        if not isinstance(info, dict):
+            raise TypeError
+    except (yaml.YAMLError, KeyError, TypeError, UnicodeDecodeError) as exc:
+        raise RosbagError(f"{bag}/metadata.yaml: not ROS 2 bag metadata ({_yaml_problem(exc)}): "
+                          "expected a 'rosbag2_bagfile_information' mapping; rebuild it with "
                           f"`ros2 bag reindex {bag}`.") from exc
     storage = info.get("storage_identifier")
     if storage not in STORAGE_SUFFIXES:
@@ -304,7 +319,7 @@ def _track_table(rows: list, bag: Path, torso_from_head: bool, report: dict) -> 
     same_t = df.duplicated(subset=["track_id", "t"], keep="first")
     report["rows_same_time_dropped"] = int(same_t.sum())
     df = df.loc[~same_t]
-    out = validate_tracks(df, source=str(bag))
+    out = validate_tracks(df, source=str(bag), frame_ordered=True)   # tf: time-ordered
     out["head_yaw"] = wrap_angle(out["head_yaw"].to_numpy())
     out.attrs["load_report"] = {**report, **out.attrs["load_report"]}
     return out

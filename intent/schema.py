@@ -170,13 +170,18 @@ POSITION_UNITS = ((1000.0, "millimetres", 1000), (50.0, "centimetres", 100))
 
 
 def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>",
-                    line_offset: int | None = None, recording: bool = False) -> pd.DataFrame:
+                    line_offset: int | None = None, recording: bool = False,
+                    frame_ordered: bool = False) -> pd.DataFrame:
     """Check a track table and return a clean copy sorted by (track_id, t).
 
     Parameters
     ----------
     df : DataFrame with at least ``track_id, t, x, y`` (see the module docstring).
     source : name of the file or object, used in every error message.
+    line_offset : the file line of row 0 (2 for a CSV with a header line), for messages.
+    recording : ``df`` is a whole recording (some track must have two rows).
+    frame_ordered : the format lists rows frame by frame (Kinect JSON, obsmat), so re-sorting
+        them by track is expected: counted in the load report, not logged as a warning.
 
     Returns
     -------
@@ -200,7 +205,7 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>",
     _check_units(df, source)
     df = _drop_nan_positions(df, source, report)
     _count_nan_yaw(df, source, report)
-    df = _sort_and_dedupe(df, source, report)
+    df = _sort_and_dedupe(df, source, report, frame_ordered)
     _check_time_base(df, source, recording)
     df = df.reset_index(drop=True)
     report["rows_out"] = int(len(df))
@@ -209,19 +214,28 @@ def validate_tracks(df: pd.DataFrame, *, source: str = "<DataFrame>",
     return df
 
 
+def separator_hint(columns) -> str | None:
+    """When a CSV read with commas came out as one column whose name holds another separator
+    (semicolons, tabs, bars): the sentence that says so and how to read it; else None."""
+    if len(columns) != 1:
+        return None
+    sep = next((c for c in (";", "\t", "|") if c in str(columns[0])), None)
+    if sep is None:
+        return None
+    name = {";": "semicolons", "\t": "tabs", "|": "bars"}[sep]
+    return (f"the header is one column, {str(columns[0])!r}: the file is separated by {name}, "
+            f"not commas. Save it comma-separated, or read it with "
+            f"pandas.read_csv(path, sep={sep!r})")
+
+
 def _check_columns(df, source: str) -> None:
     if df is None or len(df) == 0:
         raise TrackTableError(f"{source}: the track table is empty (no rows). "
                               "Check the file holds data and the right separator/format.")
     missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
-    if missing and len(df.columns) == 1:
-        sep = next((c for c in (";", "\t", "|") if c in str(df.columns[0])), None)
-        if sep is not None:
-            name = {";": "semicolons", "\t": "tabs", "|": "bars"}[sep]
-            raise TrackTableError(
-                f"{source}: the header is one column, {str(df.columns[0])!r}: the file is "
-                f"separated by {name}, not commas. Save it comma-separated, or read it with "
-                f"pandas.read_csv(path, sep={sep!r}) and write it with intent.write_tracks.")
+    hint = separator_hint(df.columns) if missing else None
+    if hint:
+        raise TrackTableError(f"{source}: {hint} and write it with intent.write_tracks.")
     if missing:
         raise TrackTableError(
             f"{source}: missing required column(s) {missing}; found {list(df.columns)}. "
@@ -341,12 +355,14 @@ def _check_time_base(df: pd.DataFrame, source: str, recording: bool) -> None:
                 f"looks like {unit}. The track table is in seconds: divide t by {k}.")
 
 
-def _sort_and_dedupe(df: pd.DataFrame, source: str, report: dict) -> pd.DataFrame:
-    """Sort by (track, time), counting rows that were out of order; drop exact duplicate rows
-    (counted); two different rows of a track at one time are an error."""
+def _sort_and_dedupe(df: pd.DataFrame, source: str, report: dict,
+                     frame_ordered: bool = False) -> pd.DataFrame:
+    """Sort by (track, time), counting rows that were out of order (a warning unless the
+    format is ``frame_ordered``); drop exact duplicate rows (counted); two different rows of a
+    track at one time are an error."""
     order = np.lexsort((df["t"].to_numpy(), pd.factorize(df["track_id"])[0]))
     report["rows_resorted"] = int((order != np.arange(len(order))).sum())
-    if report["rows_resorted"]:
+    if report["rows_resorted"] and not frame_ordered:
         log.warning("%s: %d rows were not sorted by (track_id, t); sorted them", source,
                     report["rows_resorted"])
     df = df.iloc[order]
@@ -371,4 +387,4 @@ def yaw_columns_present(df: pd.DataFrame) -> tuple[str, ...]:
 
 
 __all__ = ["REQUIRED_COLUMNS", "YAW_COLUMNS", "COLUMN_UNITS", "TrackTableError",
-           "validate_tracks", "wrap_angle", "yaw_columns_present"]
+           "validate_tracks", "wrap_angle", "yaw_columns_present", "separator_hint", "TIME_UNITS"]

@@ -17,6 +17,7 @@ import tempfile
 
 from intent import study
 from intent.study import deployment, plots
+from intent.study import deployment_tables as tables
 
 # %% tags=["parameters"]
 DATA = "coffee"  # simulator scenario coffee / waiter / info, or the path of a recording with a day column
@@ -35,7 +36,7 @@ run = study.start("07-deployment", globals())
 cfg = deployment.settings(QUICK, n_sequences=N_SEQUENCES, max_epochs=MAX_EPOCHS, n_ssl_runs=N_SSL_RUNS,
                       n_ssl_days=N_SSL_DAYS, waiter_sequences=WAITER_SEQUENCES)
 ds = deployment.load(DATA, seed=SEED, n_sequences=cfg["n_sequences"])
-print(cfg, "|", ds.description, "|", ds.data)
+tables.settings_table(cfg, ds)
 
 # %% [markdown]
 # # Deployment: the predictor on every tracked person, the reaction policy, the self-supervised loop
@@ -48,12 +49,12 @@ bundle = deployment.train_deployment_model(train, seed=SEED, max_epochs=cfg["max
 deployment.operating_point_table(bundle)
 
 # %% [markdown]
-# A busy 30 s of a later day that ends at an interaction (`online.busy_window`), replayed frame by frame through `IntentionPredictor` and `ReactionPolicy`. The line says the threshold in use and where it came from, and scores the engagements against the true interactions; the table lists every engagement and release with its reason and the other people above the threshold at that moment.
+# A busy 30 s of a later day that ends at an interaction (`online.busy_window`), replayed frame by frame through `IntentionPredictor` and `ReactionPolicy`. The first table says the threshold in use and where it came from, and scores the engagements against the true interactions; the second lists every engagement and release (time in seconds from the window's start) with its reason and the other people above the threshold at that moment.
 
 # %%
 sc = deployment.scene(bundle, ds.tracks, later, length_s=30.0, threshold=THRESHOLD)
-print(sc["policy"].describe(), "|", f"{sc['window'].track_id.nunique()} people in {sc['t1'] - sc['t0']:.0f} s |", sc["summary"], "|", sc["note"])
-deployment.attention_table(sc["frames"], sc["events"], sc["policy"].threshold)
+display(tables.scene_summary_table(sc))
+tables.attention_view(deployment.attention_table(sc["frames"], sc["events"], sc["policy"].threshold), sc["t0"])
 
 # %% [markdown]
 # The floor plan at six moments (robot = black square at the origin, dotted circle = the 4 m social space, dashed = 1 m; x forward, y left, metres). Colour = P(interact) (cividis), star = a person who truly interacts, orange ring = the person attended, tick = head direction; people inside 4 m carry a number, and the panel's key lists number, id and probability.
@@ -72,15 +73,15 @@ plots.figure(plots.plot_timeline(sc, title="Coffee machine: who is attended, whe
 # %% [markdown]
 # ## The waiter robot among several people (paper Fig. 6)
 #
-# The simulated waiter recording has one walk every 30 s, never two people in view at once. The waiter model (trained on it as above) is run over a *crowded* waiter recording of new people (`deployment.crowded_waiter`: a walk every 5 s, up to three walkers in the social space at once), all along as on the robot; the page shows the 30 s around the engagement chosen by `deployment.choose_crowded_engagement` (rule printed). The table says who is attended, when, why, and who else was above the threshold then.
+# The simulated waiter recording has one walk every 30 s, never two people in view at once. The waiter model (trained on it as above) is run over a *crowded* waiter recording of new people (`deployment.crowded_waiter`: a walk every 5 s, up to three walkers in the social space at once), all along as on the robot; the page shows the 30 s around the engagement chosen by `deployment.choose_crowded_engagement` (rule in the first table). The second says who is attended, when, why, and who else was above the threshold then.
 
 # %%
 wds = deployment.load("waiter", seed=SEED, n_sequences=cfg["waiter_sequences"])
 wbundle = deployment.train_deployment_model(wds.data, seed=SEED, max_epochs=cfg["max_epochs"])
 crowd, crowd_tracks = deployment.crowded_waiter(SEED, CROWDED_WALKS)
 wsc = deployment.crowded_scene(wbundle, crowd_tracks, crowd, length_s=30.0)
-print(wsc["policy"].describe(), "| window:", wsc["rule"], "|", wsc["max_together"], "people tracked at once |", wsc["summary"])
-wsc["attention"]
+display(tables.scene_summary_table(wsc, {"window chosen": wsc["rule"], "most people tracked at once": wsc["max_together"]}))
+tables.attention_view(wsc["attention"], wsc["t0"])
 
 # %% [markdown]
 # The same window over time: each walker's probability, the threshold, who is attended (bar) and the true interactions (triangles).
@@ -107,7 +108,7 @@ traces
 
 # %%
 bag_auc, bag_tab = deployment.ros4hri_comparison(deployment.train_deployment_model(ids.data, seed=SEED, max_epochs=cfg["max_epochs"]))
-display(bag_auc.round(3))
+display(tables.auroc_table(bag_auc))
 bag_tab.round(3)
 
 # %% [markdown]

@@ -12,7 +12,7 @@ import pytest
 
 import intent
 from intent.cli import main
-from intent.models.bundle import read_metadata
+from intent.models.model_file import read_metadata
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -32,8 +32,12 @@ def test_help_documents_every_option():
                 "--min-hold-s", "--release-threshold", "--on-bad-time", "--seed"):
         assert opt in r.stdout
     r = run_cli("train", "--help")
-    for opt in ("--model", "--features", "--out", "--rate-hz", "--holdout", "--n-sequences"):
+    for opt in ("--model", "--features", "--out", "--rate-hz", "--holdout", "--n-sequences",
+                "--sensor-height"):
         assert opt in r.stdout
+    # DATA's help names every input the loader takes (issue 23: ROS 2 bags were missing)
+    assert all(w in " ".join(r.stdout.split()) for w in
+               ("ROS 2 bag", "Kinect .json", ".sensor.json", ".events.csv", ".parquet"))
 
 
 @pytest.mark.parametrize("args, msg", [
@@ -89,7 +93,7 @@ def test_train_writes_model_with_metadata(trained, capsys):
     import numpy as np
     from intent.dataset import load_dataset
     from intent.evaluate import pooled_auroc, predictions_frame
-    from intent.models.bundle import load_model
+    from intent.models.model_file import load_model
 
     data = load_dataset("waiter", seed=0, n_sequences=40).data
     ids = np.random.default_rng(0).permutation(data.sequences["sequence_id"].to_numpy())
@@ -253,3 +257,47 @@ def test_segment_refuses_an_absurd_rate():
     with pytest.raises(ValueError, match=r"rate_hz=1e\+06 Hz.*at most 1000 Hz"):
         intent.segment(tracks, rate_hz=1e6)
     assert len(intent.segment(tracks, rate_hz=1000.0)) == 1001          # 1 s at 1000 Hz
+
+
+def test_kinect_without_a_pose_names_the_cli_option(tmp_path, capsys):
+    """Issue 23: from the command line the fix is --sensor-height, not sensor_pose=."""
+    rec = tmp_path / "k.json"
+    rec.write_text('{"frames": []}')
+    assert main(["train", str(rec), "--out", str(tmp_path / "m.pt")]) == 1
+    err = capsys.readouterr().err
+    assert "k.json: a Kinect recording needs the sensor's pose: give --sensor-height M" in err
+    assert "k.sensor.json" in err and "sensor_pose=" not in err
+
+
+def test_broken_sensor_sidecar_and_obsmat_are_named(tmp_path):
+    rec = tmp_path / "k.json"
+    rec.write_text('{"frames": []}')
+    side = tmp_path / "k.sensor.json"
+    for text, match in (('{"height": 1.3}', r"k.sensor.json: .*unexpected keyword.*height_m, "
+                                            r"pitch_rad"),
+                        ("[1.3, 0]", r"k.sensor.json: a list, not an object"),
+                        ('{"height_m": 130}', r"k.sensor.json: SensorPose.height_m = 130"),
+                        ("height 1.3", r"k.sensor.json: not JSON")):
+        side.write_text(text)
+        with pytest.raises(ValueError, match=match):
+            intent.load_dataset(str(rec))
+    obsmat = tmp_path / "obsmat.txt"
+    obsmat.write_text("1 1 0 0 0 0 0 0\n")
+    with pytest.raises(intent.TrackTableError, match=r"obsmat.txt: unknown format '.txt'.*"
+                                                     r"intent.read_ucy\(path"):
+        intent.read_tracks(obsmat)
+
+
+def test_events_sidecar_with_text_ids_labels_like_numbers(tmp_path):
+    """Issue 23: ids written "2" for a recording whose ids are 2 were a pandas merge error;
+    the events file in ms names itself and the divisor."""
+    from conftest import passer, walker
+    rec = intent.write_tracks(pd.concat([walker(track_id=1), passer(track_id=2, t0=2.0)]),
+                              tmp_path / "hall.csv")
+    (tmp_path / "hall.events.csv").write_text('track_id,t\n"2",5.0\n')
+    ds = intent.load_dataset(str(rec))
+    assert ds.data.sequences.set_index("track_id")["label"].to_dict() == {1: 0, 2: 1}
+    assert ds.data.report["events_rows_in"] == 1 and ds.data.report["events_blank_dropped"] == 0
+    (tmp_path / "hall.events.csv").write_text("track_id,t\n2,5000\n")
+    with pytest.raises(intent.TrackTableError, match=r"hall.events.csv: .*'t' is in milliseconds"):
+        intent.load_dataset(str(rec))

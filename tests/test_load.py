@@ -282,3 +282,113 @@ def test_a_dataframe_names_its_0_based_row():
     df.loc[1, "x"] = "oops"
     with pytest.raises(intent.TrackTableError, match=r"row 1 \(0-based\)"):
         intent.validate_tracks(df)
+
+
+def _one_body_doc(joints, t_usec=1_000_000):
+    return {"frames": [{"timestamp_usec": t_usec, "frame_id": 0,
+                        "bodies": [{"body_id": 1, "joint_positions": joints}]}]}
+
+
+_GOOD_MM = (intent.SensorPose(1.0).robot_to_camera(body_joints(2.0, 0.0, np.pi, np.pi))
+            * 1000.0).tolist()
+
+
+@pytest.mark.parametrize("doc, match", [
+    ({"frames": [1, 2]}, r"frames\[0\]: a frame is int 1, not an object|a frame is int 1, not an object at frames\[0\]"),
+    ({"frames": [{"timestamp_usec": 0, "bodies": 3}]}, r"'bodies' is not a list at frames\[0\]"),
+    ({"frames": [{"timestamp_usec": 0, "bodies": ["me"]}]}, r"a body is str, not an object at frames\[0\].bodies\[0\]"),
+    ({"frames": [{"timestamp_usec": "soon", "bodies": []}]},
+     r"'timestamp_usec' is 'soon', not a number at frames\[0\]"),
+    (_one_body_doc([[1, 2, 3]] * 31 + [[1, 2]]),
+     r"rows of unequal length.*at frames\[0\].bodies\[0\].joint_positions"),
+    (_one_body_doc([["1", "2", "x"]] * 32),
+     r"strings or other non-numbers.*at frames\[0\].bodies\[0\].joint_positions"),
+])
+def test_kinect_json_of_the_wrong_shape_names_the_place(tmp_path, doc, match):
+    """Issue 23: ``frames: [1, 2]`` was a TypeError, ragged joints numpy's "inhomogeneous
+    shape", strings "could not convert string to float": now the file and the key path."""
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(intent.TrackTableError, match=match) as err:
+        intent.read_tracks(path, sensor_pose=intent.SensorPose(1.0))
+    assert "bad.json: not Azure Kinect offline_processor JSON" in str(err.value)
+
+
+def test_kinect_joints_in_metres_are_refused_millimetres_load(tmp_path):
+    """Issue 23: joints in metres loaded silently (everyone at the sensor). A body 2 m ahead
+    in millimetres loads at x = 2; the same body in metres is refused with the factor."""
+    pose = intent.SensorPose(1.0)
+    mm = tmp_path / "mm.json"
+    mm.write_text(json.dumps(_one_body_doc(_GOOD_MM)))
+    assert intent.read_tracks(mm, sensor_pose=pose).loc[0, "x"] == pytest.approx(2.0, abs=0.02)
+    metres = tmp_path / "m.json"
+    metres.write_text(json.dumps(_one_body_doc((np.asarray(_GOOD_MM) / 1000).tolist())))
+    with pytest.raises(intent.TrackTableError,
+                       match=r"m.json: joint_positions lie 2.\d+ from the camera.*no nearer than "
+                             r"250 mm.*metres.*multiply every joint_positions value by 1000"):
+        intent.read_tracks(metres, sensor_pose=pose)
+
+
+def test_frame_ordered_formats_count_the_resort_without_a_warning(tmp_path, caplog):
+    """Issue 23: Kinect JSON lists bodies frame by frame, so sorting by track is expected:
+    the re-sort is in the load report, and the "not sorted" warning is for track tables."""
+    pose = intent.SensorPose(1.0)
+    frames = [[(7, body_joints(2.0, 0.0, np.pi, np.pi)), (9, body_joints(3.0, 1.0, np.pi, np.pi))]] * 3
+    path = tmp_path / "rec.json"
+    path.write_text(json.dumps(kinect_doc(frames, pose)))
+    with caplog.at_level("WARNING", logger="intent"):
+        df = intent.read_tracks(path, sensor_pose=pose)
+    assert df.attrs["load_report"]["rows_resorted"] == 4
+    assert "not sorted" not in caplog.text
+    _write(tmp_path, df.iloc[::-1], "rev.csv")
+    with caplog.at_level("WARNING", logger="intent"):
+        intent.read_tracks(tmp_path / "rev.csv")
+    assert "not sorted by (track_id, t); sorted them" in caplog.text
+
+
+def _events(tmp_path, text, name="rec.events.csv"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("text, match", [
+    ("person,time\n1,3.0\n", r"needs columns track_id and t \(s\); \['track_id', 't'\] missing, "
+                             r"found \['person', 'time'\]"),
+    ("track_id;t\n1;3.0\n", r"separated by semicolons.*sep=';'"),
+    ("track_id,t\n1,3.0\n1,soon\n", r"t 'soon' on line 3 is not a finite number of seconds"),
+    ("track_id,t\nseven,3.0\n", r"track_id 'seven' on line 2 is not a number.*track ids are numbers"),
+    ("track_id,t\n1,100100\n", r"'t' is in milliseconds, divide it by 1000"),
+    ("track_id,t\n1,100100000000\n", r"'t' is in nanoseconds, divide it by 1e9"),
+    ("track_id,t\n1,5000\n", r"none of the 1 events.*same clock"),
+])
+def test_events_sidecar_bad_input_is_named(tmp_path, text, match):
+    """Issue 23: wrong columns, text ids, non-numeric t and t in ms ended in pandas' merge
+    error, a TypeError or "only one class": now the file, the line or column, the fix."""
+    tracks = good_table().assign(t=lambda d: d["t"] + 100.0)      # 100.0 - 100.2 s
+    path = _events(tmp_path, text)
+    with pytest.raises(intent.TrackTableError, match=match) as err:
+        intent.read_events(path, tracks)
+    assert "rec.events.csv" in str(err.value)
+
+
+def test_events_ids_as_text_are_converted_and_blank_rows_counted(tmp_path, caplog):
+    tracks = good_table()
+    path = _events(tmp_path, "track_id,t\n\"1\",1.5\n,2.0\n2,\n")
+    with caplog.at_level("WARNING", logger="intent"):
+        ev = intent.read_events(path, tracks)
+    assert ev["track_id"].tolist() == [1] and ev["t"].tolist() == [1.5]
+    assert ev.attrs["events_report"] == {"events_rows_in": 3, "events_blank_dropped": 2}
+    assert "dropped 2 events with an empty track_id or t (first on line 3)" in caplog.text
+    # string track ids in the recording: numeric event ids become the same strings
+    named = tracks.assign(track_id=tracks["track_id"].map({1: "1", 2: "2"}))
+    ev2 = intent.read_events(_events(tmp_path, "track_id,t\n2,1.0\n", "b.csv"), named)
+    assert ev2["track_id"].tolist() == ["2"]
+
+
+def test_label_by_events_refuses_ids_of_another_kind():
+    from conftest import walker
+    seqs = intent.segment(walker(track_id=1))
+    with pytest.raises(ValueError, match=r"events' track_id are text \(e.g. '1'\) but the "
+                                         r"sequences' are numbers \(e.g. 1\).*intent.read_events"):
+        intent.label_by_events(seqs, pd.DataFrame({"track_id": ["1"], "t": [1.0]}))

@@ -286,3 +286,21 @@ def test_trained_model_ranks_engaged_above_disengaged(tmp_path):
     auc = ros4hri_ranking_auroc(tab, "mean_proba")
     assert auc > 0.75, auc
     assert ros4hri_ranking_auroc(tab, "max_proba") < 0.65     # honest: max does not rank
+
+
+@pytest.mark.parametrize("text, match", [
+    ("rosbag2_bagfile_information: {version: 5, [unclosed\n",
+     r"metadata.yaml: not ROS 2 bag metadata \(.* at line \d+, column \d+\).*ros2 bag reindex"),
+    ("just a string\n", r"not ROS 2 bag metadata \(the document is not a mapping"),
+    ("other_key: 1\n", r"not ROS 2 bag metadata \(no key 'rosbag2_bagfile_information'\)"),
+])
+def test_broken_metadata_yaml_is_named_without_parser_reprs(tmp_path, text, match):
+    """Issue 23: a broken metadata.yaml printed ``<yaml.error.Mark object at 0x...>``; now the
+    line and column, or the missing key, and the fix."""
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_text(text)
+    (bag / "bag_0.db3").write_bytes(b"")
+    with pytest.raises(RosbagError, match=match) as err:
+        intent.read_tracks(bag)
+    assert "object at 0x" not in str(err.value) and "Mark" not in str(err.value)

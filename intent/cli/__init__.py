@@ -3,8 +3,8 @@
 
 train  DATA --model lstm --features f5 --out model.pt
     DATA is a simulator scenario (coffee, waiter, info) or a recording (.csv / .parquet track
-    table, Azure Kinect .json with a .sensor.json sidecar or --sensor-height; optional
-    .events.csv sidecar for event labels). Trains on all of it (or on all but --holdout of the
+    table, Azure Kinect .json with a .sensor.json sidecar or --sensor-height, or a ROS 2 bag
+    folder; optional .events.csv sidecar for event labels). Trains on all of it (or on all but --holdout of the
     sequences, reporting the held-out AUROC) and writes a model file with its metadata.
 
 replay RECORDING --model model.pt [--threshold 0.86] [--out events.csv]
@@ -103,8 +103,11 @@ def _add_train_parser(sub) -> None:
         description="Train a classifier on DATA and write a model file with its metadata "
                     "(feature set, sample rate, scaler, training data summary, versions).")
     tr.add_argument("data", metavar="DATA",
-                    help=f"simulator scenario ({', '.join(SCENARIOS)}) or recording path "
-                         "(.csv, .parquet, Kinect .json)")
+                    help=f"simulator scenario ({', '.join(SCENARIOS)}) or recording path: "
+                         ".csv / .parquet track table, Kinect .json (with a .sensor.json "
+                         "sidecar or --sensor-height), or a ROS 2 bag folder (ROS4HRI tf "
+                         "frames); a rec.events.csv sidecar (track_id, t in s) gives event "
+                         "labels")
     tr.add_argument("--model", choices=MODELS, default="lstm",
                     help="classifier (default lstm: 2 LSTM layers, hidden size 10)")
     tr.add_argument("--features", choices=tuple(FEATURE_SETS), default="f5",

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 
 from ..evaluate import arrival_times
-from ..models.bundle import load_model
+from ..models.model_file import load_model
 from ..online import IntentionPredictor, ReactionPolicy, engagement_summary, replay
-from .common import MAX_LISTED, CLIError, _f, _load
+from .common import MAX_LISTED, MIN_VALIDATION_POSITIVES, CLIError, _f, _load
 
 def _advance_times(events, sequences, tracks_ids_dtype=None):
     """Advance time (s) of each engage event whose sequence ends in an interaction."""
@@ -77,6 +77,13 @@ def _print_replay_header(args, bundle, tracks, pred, policy, source: str, wall: 
           f"{'calibrated (' + cal.method + ')' if cal is not None else 'raw (no calibration stored)'}")
     print(f"threshold: {policy.threshold:.3f} from {source}"
           f"{' (irreversible)' if args.irreversible else ''}")
+    op = bundle.operating_point if args.threshold is None else None
+    n_pos = (op or {}).get("n_positive")
+    if n_pos is not None and n_pos < MIN_VALIDATION_POSITIVES:
+        print(f"warning: the stored threshold rests on {n_pos} positive validation sequences "
+              f"(of {op.get('n_sequences', '?')}), fewer than {MIN_VALIDATION_POSITIVES}: its "
+              "precision and recall are rough. Retrain on more data (or a larger --validation), "
+              "or give --threshold")
     print(f"people seen: {tracks['track_id'].nunique()} tracks, "
           f"{pred.stats['sequences_started']} sequences in the social space "
           f"({pred.social_radius_m:g} m)")
@@ -94,23 +101,29 @@ def _print_engagements(data, frames, events, policy) -> None:
     eng = events[events["kind"] == "engage"]
     n_int = int(np.isfinite(sequences["t_interaction"]).sum()) \
         if "t_interaction" in sequences else 0
-    print(f"engagements: {len(eng)}; interactions in the recording: {n_int}")
     if n_int and "label" in sequences:
         es = engagement_summary(events, sequences,
                                 arrival=arrival_times(data.samples, sequences))
+        inside = es["n_engagements"] - es["unmatched_engagements"]
+        outside = (f" + {es['unmatched_engagements']} outside every offline sequence "
+                   f"({es['engaged_after_interaction']} of them after the person's interaction, "
+                   "where an offline sequence ends)" if es["unmatched_engagements"] else "")
+        print(f"engagements: {es['n_engagements']} = {inside} in {es['engaged_sequences']} of "
+              f"the recording's {len(sequences)} sequences (a sequence engaged again after a "
+              f"release counts each time){outside}; interactions in the recording: {n_int}")
         print(f"  precision {_f(es['precision'])} ({es['engaged_interacting']} of "
               f"{es['engaged_sequences']} engaged sequences end in an interaction); recall "
               f"{_f(es['recall'])} ({es['anticipated']} of {es['interactions']} interactions "
-              f"engaged at or before their start; {es['late']} only after)"
-              + (f"; {es['unmatched_engagements']} engagements outside every offline sequence"
-                 if es["unmatched_engagements"] else ""))
+              f"engaged at or before their start; {es['late']} only after)")
         rng = es["distance_range_m"]
         print(f"  in arrival terms: {es['before_arrival']} of {es['interactions']} interactions "
               f"engaged before the person came within 1 m (share "
               f"{_f(es['share_before_arrival'])}); median distance at the engagement "
               f"{_f(es['median_distance_m'], 2)} m"
               + (f" (range {rng[0]:.2f}-{rng[1]:.2f} m)" if rng else ""))
-    elif not len(eng):
+    else:
+        print(f"engagements: {len(eng)}; interactions in the recording: {n_int}")
+    if not len(eng):
         print(f"  no probability reached the threshold {policy.threshold:.3f}: highest "
               f"{_f(float(frames['probability'].max()) if len(frames) else float('nan'))}")
     show = eng.drop_duplicates("track_id") if len(eng) else eng   # first per track

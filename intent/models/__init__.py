@@ -21,7 +21,8 @@ fitted on the training rows only, inside the estimator.
 * ``random`` -- :class:`RandomScore`, seeded uniform scores (a control).
 
 Modules: ``static`` (lc, rf, mlp, random), ``lstm``, ``engagement``, ``inputs`` (the input
-checks), ``train`` (the one fit recipe, cached fits), ``bundle`` (model files),
+checks), ``train`` (the one fit recipe), ``fit_cache`` (cached fits), ``bundle`` (model files: the layout, writing),
+``model_file`` (reading and checking them),
 ``operating`` (threshold and calibration chosen at training time).
 """
 from __future__ import annotations

@@ -44,7 +44,7 @@ from .calibration import PAPER_THRESHOLD, Calibration
 
 __all__ = [
     "MAGIC", "FORMAT_VERSION", "ModelFileError", "FeatureMismatchError", "ModelBundle",
-    "save_model", "load_model", "read_metadata", "training_summary", "package_versions",
+    "save_model", "training_summary", "package_versions",
     "jsonable", "fsync_dir", "atomic_write_bytes",
 ]
 
@@ -413,82 +413,3 @@ def save_model(
     if extra:
         meta.update(jsonable(dict(extra)))
     return atomic_write_bytes(path, _file_bytes(meta, payload))
-
-
-def _read_header(fh: Any, path: Path) -> dict[str, Any]:
-    magic = fh.read(len(MAGIC))
-    if magic != MAGIC:
-        raise ModelFileError(
-            f"{path} is not an intent model file (it does not start with {MAGIC!r}); "
-            "make one with `python -m intent train ... --out model.pt` or intent.save_model"
-        )
-    try:
-        version = int(fh.readline().strip())
-        n = int(fh.readline().strip())
-        header = fh.read(n)
-        if len(header) != n:
-            raise EOFError
-        meta = json.loads(header.decode("utf-8"))
-    except (ValueError, EOFError, UnicodeDecodeError) as exc:
-        raise ModelFileError(f"{path}: the model file header is corrupt or truncated") from exc
-    if version > FORMAT_VERSION:
-        raise ModelFileError(
-            f"{path} has model-file format {version}; this version of intent reads up to "
-            f"{FORMAT_VERSION}: upgrade the package"
-        )
-    return meta
-
-
-def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
-    """The JSON metadata of a model file, without unpickling the estimator."""
-    path = Path(path)
-    if not path.is_file():
-        raise ModelFileError(f"model file {path} does not exist")
-    with open(path, "rb") as fh:
-        return _read_header(fh, path)
-
-
-def load_model(path: str | os.PathLike, *, feature_set: str | None = None) -> ModelBundle:
-    """Load a model file written by `save_model` and check it.
-
-    Parameters
-    ----------
-    path : the model file.
-    feature_set : when given, the feature set the caller intends to use; a model trained on
-        another one raises `FeatureMismatchError`.
-
-    Raises
-    ------
-    ModelFileError : missing, truncated or corrupted file, or not a model file.
-    FeatureMismatchError : trained on another feature set than ``feature_set``.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise ModelFileError(f"model file {path} does not exist")
-    with open(path, "rb") as fh:
-        meta = _read_header(fh, path)
-        payload = fh.read()
-    want = meta.get("payload_bytes")
-    if want is not None and len(payload) != int(want):
-        raise ModelFileError(
-            f"{path} is truncated: the estimator should be {want} bytes, found {len(payload)}"
-        )
-    if hashlib.sha256(payload).hexdigest() != meta.get("payload_sha256"):
-        raise ModelFileError(f"{path} is corrupt: the estimator's checksum does not match")
-    try:
-        estimator = pickle.loads(payload)
-    except Exception as exc:  # pragma: no cover - checksum matched but classes changed
-        raise ModelFileError(
-            f"{path}: the estimator could not be unpickled ({exc}); it was written by "
-            f"intent {meta.get('versions', {}).get('intent')}"
-        ) from exc
-    bundle = ModelBundle(
-        estimator=estimator,
-        feature_set=str(meta["feature_set"]),
-        rate_hz=float(meta["rate_hz"]),
-        social_radius_m=float(meta.get("social_radius_m", 4.0)),
-        max_gap_s=float(meta.get("max_gap_s", 1.0)),
-        metadata=meta,
-    )
-    bundle.check_feature_set(feature_set)
-    return bundle

@@ -16,9 +16,9 @@ import pandas as pd
 from sklearn.isotonic import IsotonicRegression
 from sklearn.linear_model import LogisticRegression
 
-__all__ = ["Calibration", "fit_calibration", "validation_split", "OperatingRule",
-           "parse_rule", "choose_operating_point", "calibrate_and_choose", "brier_score", "reliability_table",
-           "CALIBRATION_METHODS", "DEFAULT_RULE", "PAPER_THRESHOLD"]
+# (the operating point, chosen on the same held-out sequences: intent.evaluate.operating)
+__all__ = ["Calibration", "check_calibration_table", "fit_calibration", "finite_or_none",
+           "brier_score", "reliability_table", "CALIBRATION_METHODS", "PAPER_THRESHOLD"]
 
 CALIBRATION_METHODS = ("isotonic", "platt")
 #: the paper's operating point for the information robot (sec. 4.2.2)
@@ -65,16 +65,50 @@ class Calibration:
 
     @classmethod
     def from_dict(cls, d: Mapping | None) -> "Calibration | None":
+        """The calibration stored as ``d`` (:meth:`to_dict`), None for none; a table that
+        cannot be a monotone map of probabilities raises ValueError naming the field."""
         if not d:
             return None
-        if d.get("method") not in CALIBRATION_METHODS:
-            raise ValueError(f"model file: unknown calibration method {d.get('method')!r}; "
-                             f"known: {', '.join(CALIBRATION_METHODS)}")
+        check_calibration_table(d)
         return cls(d["method"], tuple(d.get("x") or ()), tuple(d.get("y") or ()),
                    float(d.get("a", 1.0)), float(d.get("b", 0.0)), int(d.get("n_samples", 0)),
                    int(d.get("n_sequences", 0)),
                    math.nan if d.get("brier_before") is None else float(d["brier_before"]),
                    math.nan if d.get("brier_after") is None else float(d["brier_after"]))
+
+
+def check_calibration_table(d: Mapping) -> None:
+    """Raise ValueError, naming the field, when the stored calibration ``d`` is not a monotone
+    map of probabilities: an unknown ``method``; isotonic knots ``x`` and ``y`` of different
+    lengths, none, not finite, ``x`` decreasing or ``y`` outside [0, 1]; Platt ``a``, ``b``
+    not finite numbers."""
+    if not isinstance(d, Mapping) or d.get("method") not in CALIBRATION_METHODS:
+        method = d.get("method") if isinstance(d, Mapping) else d
+        raise ValueError(f"calibration.method is {method!r}; known: "
+                         f"{', '.join(CALIBRATION_METHODS)}")
+    try:
+        if d["method"] == "platt":
+            ab = np.array([d.get("a", 1.0), d.get("b", 0.0)], dtype=float)
+            if not np.isfinite(ab).all():
+                raise ValueError(f"calibration.a, .b are {d.get('a')!r}, {d.get('b')!r}: "
+                                 "not finite numbers")
+            return
+        x = np.asarray(d.get("x") or (), dtype=float)
+        y = np.asarray(d.get("y") or (), dtype=float)
+    except (TypeError, ValueError) as exc:
+        if str(exc).startswith("calibration."):
+            raise
+        raise ValueError(f"calibration: a knot is not a number ({exc})") from None
+    if x.ndim != 1 or y.ndim != 1 or len(x) != len(y) or not len(x):
+        raise ValueError(f"calibration.x and .y have {x.size} and {y.size} values: an "
+                         "isotonic map needs the same number (at least one) of each")
+    if not (np.isfinite(x).all() and np.isfinite(y).all()):
+        raise ValueError("calibration.x or .y holds a value that is not finite")
+    if np.any(np.diff(x) < 0):
+        raise ValueError("calibration.x decreases: the knots of an isotonic map are sorted")
+    if y.min() < 0 or y.max() > 1:
+        raise ValueError(f"calibration.y spans {y.min():g} to {y.max():g}: probabilities "
+                         "lie in [0, 1]")
 
 
 def finite_or_none(v):

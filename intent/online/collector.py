@@ -25,8 +25,8 @@ from ..evaluate.metrics import average_precision, mean_bin_auroc, pooled_auroc, 
 from ..features import get_feature_set
 from ..label import label_by_distance, label_by_events
 from ..models import fit_on, make_model
-from ..models.bundle import (ModelBundle, ModelFileError, load_model, read_metadata, save_model,
-                             training_summary)
+from ..models.bundle import ModelBundle, ModelFileError, save_model, training_summary
+from ..models.model_file import load_model, read_metadata
 from ..segment import segment
 from .frames import FIELDS, persons_columns
 from .predictor import IntentionPredictor

@@ -19,7 +19,8 @@ import numpy as np
 
 from ..config import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M
 from ..features import VELOCITY_TAU_S, get_feature_set
-from ..models.bundle import ModelBundle, load_model
+from ..models.bundle import ModelBundle
+from ..models.model_file import load_model
 from ..models.calibration import PAPER_THRESHOLD
 from ..schema import wrap_angle
 from .engines import make_engine

@@ -428,45 +428,10 @@ def _load_combined(place: CombinedPlace, rate_hz: float, *, data_dir, max_gap_s)
     return data, info
 
 
-COUNT_COLUMNS = ("place", "recording", "rule", "sequences", "positives", "negatives",
-                 "samples", "positive_samples", "duration_s", "tracks", "events",
-                 "events_unmatched", "fragments_dropped", "qualifies", "status")
-
-
-def counts_of(data: LabelledData, info: dict, *, min_positives: int = MIN_POSITIVES) -> dict:
-    """One row of :func:`place_counts` from a loaded place."""
-    place, seqs = info["place"], data.sequences
-    pos = int(seqs["label"].sum())
-    events = info["events"]
-    qualifies = bool(pos >= min_positives and pos < len(seqs))
-    return {
-        "place": place.name, "recording": place.recording, "rule": place.rule,
-        "sequences": int(len(seqs)), "positives": pos, "negatives": int(len(seqs) - pos),
-        "samples": int(len(data.samples)), "positive_samples": int(data.samples["interacts"].sum()),
-        "duration_s": round(float((seqs["t_end"] - seqs["t_start"]).sum()
-                                  + len(seqs) / data.rate_hz), 1),
-        "tracks": int(info["load_report"]["tracks"]),
-        "events": None if events is None else int(len(events)),
-        "events_unmatched": data.report.get("events_unmatched"),
-        "fragments_dropped": data.report.get("events_fragments_dropped"),
-        "qualifies": qualifies,
-        "status": "used" if qualifies else
-                  f"left out: {pos} positive sequences < {min_positives}",
-    }
-
-
-def place_counts(names=None, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
-                 min_positives: int = MIN_POSITIVES) -> pd.DataFrame:
-    """Per place: sequences, positives, negatives, samples, duration (s of sequences) and
-    whether it qualifies (at least ``min_positives`` positive sequences and some negatives).
-
-    ``names`` defaults to every shipped place. Places that do not qualify stay in the table
-    with their counts and ``status`` "left out: ..."."""
-    rows = []
-    for name in (list_places() if names is None else names):
-        data, info = load_place(name, rate_hz, data_dir=data_dir)
-        rows.append(counts_of(data, info, min_positives=min_positives))
-    return pd.DataFrame(rows, columns=list(COUNT_COLUMNS))
+def place_parts(place) -> tuple:
+    """The recordings' places a place is made of: its ``parts`` for a pooled
+    (:class:`CombinedPlace`), else the place itself."""
+    return place.parts if isinstance(place, CombinedPlace) else (place,)
 
 
 def qualifying_places(rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None) -> list[str]:
@@ -477,12 +442,13 @@ def qualifying_places(rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None) -> lis
 
 # the reference image (homography), the recording's quirks: at the end, they use the above
 from .image import image_size, read_homography, world_is_right_handed, world_to_image  # noqa: E402
-from .survey import (entries_table, heading_from_data, neighbour_counts,  # noqa: E402
-                     quiet_loads, recording_quirks, visible_share)
+from .survey import (COUNT_COLUMNS, counts_of, entries_table, heading_from_data,  # noqa: E402
+                     neighbour_counts, place_counts, quiet_loads, recording_quirks,
+                     visible_share)
 
 __all__ = ["Place", "CombinedPlace", "COMBINED_KEYS", "PlaceError", "RULES", "MIN_POSITIVES", "REQUIRED_KEYS", "PLACES_DIR",
            "place_from_dict", "read_place", "list_places", "get_place", "obsmat_path", "quiet_loads",
-           "place_tracks", "track_end_events", "load_place", "counts_of", "place_counts",
+           "place_tracks", "track_end_events", "load_place", "counts_of", "place_counts", "place_parts",
            "qualifying_places", "heading_from_data", "read_homography", "world_to_image",
            "world_is_right_handed", "image_size", "entries_table", "neighbour_counts",
            "recording_quirks", "visible_share",

@@ -9,14 +9,16 @@ the place's (x toward where people come from, y left).
 from __future__ import annotations
 
 import contextlib
-import logging
 from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 
+from ..label import LabelledData
+from ..progress import quiet_log
 from ..segment import DEFAULT_RATE_HZ
-from . import CombinedPlace, PlaceError, get_place, load_place, place_tracks
+from . import (MIN_POSITIVES, CombinedPlace, PlaceError, get_place, list_places, load_place,
+               place_parts, place_tracks)
 from .image import image_size, read_homography, world_to_image
 
 #: a sequence whose first sample is this far inside the social circle did not enter through
@@ -30,21 +32,59 @@ START_S = 1.0
 DIRECTIONS = ("+x", "+x+y", "+y", "-x+y", "-x", "-x-y", "-y", "+x-y")
 
 
-@contextlib.contextmanager
+COUNT_COLUMNS = ("place", "recording", "rule", "sequences", "positives", "negatives",
+                 "samples", "positive_samples", "duration_s", "tracks", "events",
+                 "events_unmatched", "fragments_dropped", "qualifies", "status")
+
+
+def counts_of(data: LabelledData, info: dict, *, min_positives: int = MIN_POSITIVES) -> dict:
+    """One row of :func:`place_counts` from a loaded place."""
+    place, seqs = info["place"], data.sequences
+    pos = int(seqs["label"].sum())
+    events = info["events"]
+    qualifies = bool(pos >= min_positives and pos < len(seqs))
+    return {
+        "place": place.name, "recording": place.recording, "rule": place.rule,
+        "sequences": int(len(seqs)), "positives": pos, "negatives": int(len(seqs) - pos),
+        "samples": int(len(data.samples)), "positive_samples": int(data.samples["interacts"].sum()),
+        "duration_s": round(float((seqs["t_end"] - seqs["t_start"]).sum()
+                                  + len(seqs) / data.rate_hz), 1),
+        "tracks": int(info["load_report"]["tracks"]),
+        "events": None if events is None else int(len(events)),
+        "events_unmatched": data.report.get("events_unmatched"),
+        "fragments_dropped": data.report.get("events_fragments_dropped"),
+        "qualifies": qualifies,
+        "status": "used" if qualifies else
+                  f"left out: {pos} positive sequences < {min_positives}",
+    }
+
+
+def place_counts(names=None, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
+                 min_positives: int = MIN_POSITIVES, extra=None) -> pd.DataFrame:
+    """Per place: sequences, positives, negatives, samples, duration (s of sequences) and
+    whether it qualifies (at least ``min_positives`` positive sequences and some negatives).
+
+    ``names`` defaults to every shipped place. Places that do not qualify stay in the table
+    with their counts and ``status`` "left out: ...". ``extra(data) -> dict``: more columns
+    computed on each place's `LabelledData` (e.g. the anticipation view's counts,
+    :func:`intent.study.realdata.view_counts`). A recording's load messages are shown once
+    (a place pooling recordings already loaded loads quietly)."""
+    rows, seen = [], set()
+    for name in (list_places() if names is None else names):
+        parts = {p.recording for p in place_parts(get_place(name))}
+        with (quiet_loads() if parts <= seen else contextlib.nullcontext()):
+            data, info = load_place(name, rate_hz, data_dir=data_dir)
+        seen |= parts
+        rows.append({**counts_of(data, info, min_positives=min_positives),
+                     **(extra(data) if extra is not None else {})})
+    cols = list(COUNT_COLUMNS) + [c for c in (rows[0] if rows else {}) if c not in COUNT_COLUMNS]
+    return pd.DataFrame(rows, columns=cols)
+
+
 def quiet_loads():
     """Reload recordings already loaded and reported on without repeating their load messages
-    (rows re-sorted, ...; the load report still counts them)."""
-    log = logging.getLogger("intent")
-    old = log.level
-    log.setLevel(logging.ERROR)
-    try:
-        yield
-    finally:
-        log.setLevel(old)
-
-
-def _parts(place):
-    return place.parts if isinstance(place, CombinedPlace) else (place,)
+    (rows re-sorted, ...; the load report still counts them): :func:`intent.progress.quiet_log`."""
+    return quiet_log()
 
 
 def heading_from_data(place, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
@@ -111,7 +151,7 @@ def visible_share(place, data_dir=None, n: int = 181) -> pd.DataFrame:
     the reference frame, through the homography). What is outside is not observed: people
     there are not tracked, and who enters from there appears inside the circle."""
     rows = []
-    for p in _parts(get_place(place)):
+    for p in place_parts(get_place(place)):
         x0, y0 = p.origin_xy_m
         th = np.linspace(0, 2 * np.pi, 4 * n, endpoint=False)
         rr = np.sqrt((np.arange(n) + 0.5) / n)              # equal-area rings
@@ -144,7 +184,7 @@ def entries_table(data, info, data_dir=None) -> pd.DataFrame:
     inside the circle: a tracker start or break). One row per sequence: ``sequence_id,
     recording, label, first_distance_m, entry``."""
     place = info["place"]
-    parts = {p.recording: p for p in _parts(place)}
+    parts = {p.recording: p for p in place_parts(place)}
     seqs = data.sequences.set_index("sequence_id")
     first = data.samples.groupby("sequence_id", sort=True)[["t", "x", "y"]].first()
     rec = (seqs["recording"].reindex(first.index) if "recording" in seqs
@@ -172,7 +212,7 @@ def recording_quirks(place, data_dir=None, moving_mps: float = 0.5) -> pd.DataFr
     value means the recording's clock is off by that factor), and the tracks, with the share
     seen for less than 2 s (broken tracks of an automatic tracker)."""
     rows = []
-    for p in _parts(get_place(place)):
+    for p in place_parts(get_place(place)):
         with quiet_loads():
             tr = place_tracks(p, data_dir).sort_values(["track_id", "t"])
         code = pd.factorize(tr["track_id"])[0].astype(float)
@@ -195,5 +235,5 @@ def recording_quirks(place, data_dir=None, moving_mps: float = 0.5) -> pd.DataFr
     return pd.DataFrame(rows).set_index("place")
 
 
-__all__ = ["quiet_loads", "heading_from_data", "neighbour_counts", "visible_share", "entries_table",
+__all__ = ["COUNT_COLUMNS", "counts_of", "place_counts", "quiet_loads", "heading_from_data", "neighbour_counts", "visible_share", "entries_table",
            "recording_quirks", "ENTRY_MARGIN_M", "BORDER_PX", "START_S"]

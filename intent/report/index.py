@@ -153,6 +153,19 @@ is read from the headline JSON that the notebooks write in their last cell
 {_worlds_paragraph(claims)}"""
 
 
+def _glance_html(claims: list[dict], counts: dict) -> str:
+    """The first screen's verdict counts, on both views, linking to the full claims table
+    (the reports and their headline numbers follow right below)."""
+    view = verdict_counts(claims, anticipation=True)
+    def line(c):
+        return ", ".join(f"<b>{n}</b> {html.escape(v if v != 'none' else 'no such reading')}"
+                         for v, n in c.items() if n)
+    return f"""<p id="glance"><b>{len(claims)} claims of the paper</b> checked on this run
+(<a href="#claims-section">the full table</a>): on the paper's protocol {line(counts)}; before
+the person's arrival within 1 m (the anticipation view) {line(view)}. A claim holds only where
+its rule fails on every control.</p>"""
+
+
 def _worlds_paragraph(claims: list[dict]) -> str:
     """What a verdict on simulated data does and does not tell about the paper, and how to read
     "holds in k of N worlds" (report 10)."""
@@ -396,13 +409,19 @@ package intent {html.escape(run['version'])}, git commit <code>{html.escape(run[
 run {html.escape(run['date'])} (id <code>{html.escape(run['run_id'])}</code>), {timing} in total.
 {('<br>' + html.escape(run['arithmetic'])) if run.get('arithmetic') else ''}
 {_models_html(run.get('models')).replace('<li>', '<br>').replace('</li>', '')}</div>
+{status}
+{_glance_html(claims, counts)}
+<h2>Reports</h2>
+<table id="reports"><tr><th>report</th><th>headline numbers</th><th>data files</th>
+<th>size, runtime, cache</th></tr>
+{''.join(rows)}
+</table>
 <p class="failbanner" id="commit-warning" style="border-color:#d08a00;background:#fff4e5">
 Rendered from git commit <code>{html.escape(run['commit'])}</code>. This page is static: if the
 code has changed since (<code>python -m intent.report --check</code> compares this commit with
 your checkout and lists the changed files; <code>git rev-parse --short HEAD</code> shows yours),
 these reports are older than the code: run <code>make reproduce</code>.</p>
-{status}
-<h2>Claims of the paper, checked on this run</h2>
+<h2 id="claims-section">Claims of the paper, checked on this run</h2>
 {_claims_intro(claims, counts)}
 <table id="claims"><tr><th>#</th><th>claim of the paper</th><th>measured in this run</th>
 <th>paper</th><th>difference; paper in our 95% CI</th><th>controls (rule on each)</th>
@@ -413,11 +432,6 @@ these reports are older than the code: run <code>make reproduce</code>.</p>
 {paper_fig}
 {_real_claims_html(rclaims, real, heads)}
 {disagree}
-<h2>Reports</h2>
-<table id="reports"><tr><th>report</th><th>headline numbers</th><th>data files</th>
-<th>size, runtime, cache</th></tr>
-{''.join(rows)}
-</table>
 </body></html>
 """
     tmp = out_dir / "index.html.tmp"

@@ -16,7 +16,6 @@ Colours are Okabe-Ito (colour-blind safe); axes in metres and seconds.
 """
 from __future__ import annotations
 
-import logging
 import os
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Mapping, Sequence
@@ -32,6 +31,7 @@ from ..models import fit_on, make_model
 from ..models.bundle import ModelBundle
 from ..online import (IntentionPredictor, ReactionPolicy, SelfSupervisedCollector, SequenceStore,
                      busy_window, engagement_summary, engagement_table, replay)
+from ..progress import quiet_log
 from ..simulate import WaiterWorld, simulate
 from . import ros4hri
 from .data import load_data
@@ -445,14 +445,9 @@ def ros4hri_comparison(bundle) -> tuple[pd.Series, pd.DataFrame]:
     probability) and the per-person table ``bag, person_id, expected, mean_score,
     mean_proba, max_proba``. The two-person bags' tf gives one frame two parents: the reader
     keeps the first and says so in the load report (its log warning is silenced here)."""
-    lg = logging.getLogger("intent")
-    old = lg.level
-    lg.setLevel(logging.ERROR)
-    try:
+    with quiet_log():
         base = ros4hri.ros4hri_engagement_table()
         model_tab = ros4hri.ros4hri_model_table(bundle)
-    finally:
-        lg.setLevel(old)
     tab = base[["bag", "person_id", "expected", "mean_score"]].merge(
         model_tab[["bag", "person_id", "mean_proba", "max_proba"]], on=["bag", "person_id"])
     auc = pd.Series({

@@ -23,7 +23,6 @@ the others are listed with their counts (:func:`counts_table`).
 """
 from __future__ import annotations
 
-import contextlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -55,17 +54,13 @@ def missing_data_message(data_dir=None) -> str | None:
     """None when the shared recordings are there, else why the report is skipped."""
     root = Path(data_dir if data_dir is not None else SHARED_DATA_DIR)
     needed = sorted({p.recording for name in _places.list_places()
-                     for p in _parts(_places.get_place(name))})
+                     for p in _places.place_parts(_places.get_place(name))})
     missing = [r for r in needed if not (root / r / "obsmat.txt").exists()]
     if not missing:
         return None
     return (f"the real recordings are not available: {', '.join(missing)} missing under {root} "
             "(they live in ../shared/data next to the checkout; set INTENT_SHARED_DATA to "
             "their directory). The study on real people is skipped.")
-
-
-def _parts(place):
-    return place.parts if isinstance(place, _places.CombinedPlace) else (place,)
 
 
 def view_counts(lab) -> dict:
@@ -84,14 +79,8 @@ def counts_table(data_dir=None, rate_hz: float = 10.0) -> pd.DataFrame:
     msg = missing_data_message(data_dir)
     if msg:
         return pd.DataFrame({"note": [msg]})
-    rows, seen = [], set()
-    for name in _places.list_places():
-        parts = {p.recording for p in _parts(_places.get_place(name))}
-        with (_places.quiet_loads() if parts <= seen else contextlib.nullcontext()):
-            data, info = _places.load_place(name, rate_hz, data_dir=data_dir)
-        seen |= parts                      # a recording's load messages are shown once
-        rows.append({**_places.counts_of(data, info), **view_counts(data)})
-    return pd.DataFrame(rows).set_index("place")[[
+    table = _places.place_counts(rate_hz=rate_hz, data_dir=data_dir, extra=view_counts)
+    return table.set_index("place")[[
         "recording", "rule", "sequences", "positives", "positives_before_arrival", "negatives",
         "samples", "duration_s", "fragments_dropped", "status"]]
 
@@ -131,7 +120,7 @@ def place_data(name, rate_hz: float = 10.0, *, data_dir=None, max_sequences: int
     recording, each in time order. ``max_sequences`` (quick mode): at most that many, every
     k-th in that order (``info["subsampled"]`` says how many of how many)."""
     data, info = _places.load_place(name, rate_hz, data_dir=data_dir)
-    order = {p.recording: i for i, p in enumerate(_parts(info["place"]))}
+    order = {p.recording: i for i, p in enumerate(_places.place_parts(info["place"]))}
     for df in (data.samples, data.sequences):
         df["day"] = df["recording"].map(order).astype(int)
     n = len(data.sequences)
@@ -319,11 +308,11 @@ def transfer_pairs(studies, data_dir=None) -> list[tuple[str, str]]:
     (one recording each) both ways."""
     names = list(studies)
     pairs = [(a, b) for a in names for b in names if a != b
-             and not {p.recording for p in _parts(studies[a].info["place"])}
-             & {p.recording for p in _parts(studies[b].info["place"])}]
+             and not {p.recording for p in _places.place_parts(studies[a].info["place"])}
+             & {p.recording for p in _places.place_parts(studies[b].info["place"])}]
     if pairs or not names:
         return pairs
-    parts = [p.name for p in _parts(studies[names[0]].info["place"])]
+    parts = [p.name for p in _places.place_parts(studies[names[0]].info["place"])]
     return [(a, b) for a in parts for b in parts if a != b]
 
 

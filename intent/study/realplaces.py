@@ -5,13 +5,13 @@ places; and the real robot's bags (ROS4HRI) beside the places, so every real res
 one page. The studies come from :func:`intent.study.realdata.study_places`."""
 from __future__ import annotations
 
-import logging
 
 import numpy as np
 import pandas as pd
 
 from .. import evaluate as ev
 from .. import places as _places
+from ..progress import quiet_log
 from .run import run_headlines
 
 #: the neighbour distances of the point's count table (m): issue 22 asks 0.25-0.5 m
@@ -155,13 +155,8 @@ def ros4hri_table(run=None, seed: int = 0) -> pd.DataFrame:
 
     if not ROS4HRI_ENGAGEMENT_DIR.exists():
         return pd.DataFrame({"note": [f"the ROS4HRI bags are absent ({ROS4HRI_ENGAGEMENT_DIR})"]})
-    lg = logging.getLogger("intent")     # the two-person bags' tf: said in report 07
-    old = lg.level
-    lg.setLevel(logging.ERROR)
-    try:
+    with quiet_log():                    # the two-person bags' tf: said in report 07
         tab = ros4hri_engagement_table()
-    finally:
-        lg.setLevel(old)
     t = tab[tab["expected_level"].isin([1, 3])].copy()
     n_eng, n_dis = int((t["expected_level"] == 3).sum()), int((t["expected_level"] == 1).sum())
     rng = np.random.default_rng(seed)

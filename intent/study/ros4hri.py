@@ -12,7 +12,7 @@ import pandas as pd
 
 from ..evaluate.metrics import auroc
 from ..models import engagement_score
-from ..models.bundle import load_model
+from ..models.model_file import load_model
 from ..online import IntentionPredictor, replay
 from ..rosbag import (ROS4HRI_ENGAGEMENT_DIR, is_ros2_bag, read_ros4hri_bag,
                       ros4hri_expected_levels)

@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 
 import intent
-from intent.models.bundle import ModelBundle, load_model, save_model
+from intent.models.bundle import ModelBundle, save_model
+from intent.models.model_file import load_model
 from intent.models import make_model
 from intent.online import IntentionPredictor, ReactionPolicy, engagement_summary, replay
 from intent.evaluate.operating import (OperatingRule, choose_operating_point, parse_rule,

@@ -2,13 +2,15 @@
 rates, gaps and id reuse, bad input, position-only trackers, static models, model files."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 import pytest
 
 import intent
-from intent.models.bundle import (FeatureMismatchError, ModelFileError, load_model,
-                                  read_metadata, save_model)
+from intent.models.bundle import FeatureMismatchError, ModelFileError, save_model
+from intent.models.model_file import ModelVersionWarning, check_header, load_model, read_metadata
 from intent.models import make_model
 from intent.online import IntentionPredictor, OnlineInputError, replay
 from online.scenes import TOL, fit_lstm, scene
@@ -186,3 +188,68 @@ def test_yaw_in_degrees_is_refused_not_guessed(lstm_f5):
     with pytest.raises(OnlineInputError,
                        match=r"head_yaw of track 9 is 170, beyond 2\*pi.*numpy.deg2rad"):
         pred.update(0.1, bad)
+
+
+def _rewrite_header(src, dst, change):
+    """``dst``: the model file ``src`` with its JSON header passed through ``change(meta)``
+    (the payload and its checksum kept)."""
+    from intent.models.bundle import _file_bytes
+    raw = src.read_bytes()
+    meta = read_metadata(src)
+    payload = raw[len(raw) - meta["payload_bytes"]:]
+    change(meta)
+    dst.write_bytes(_file_bytes(meta, payload))
+    return dst
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda m: m.pop("feature_set"), r"no `feature_set`.*python -m intent train"),
+    (lambda m: m.update(feature_set="f9"), r"`feature_set` is 'f9', not one of f1, f2"),
+    (lambda m: m.pop("rate_hz"), r"no `rate_hz`.*positive number of Hz"),
+    (lambda m: m.update(rate_hz="ten"), r"`rate_hz` 'ten'"),
+    (lambda m: m.update(calibration={"method": "isotonic", "x": [0.1, 0.5, 0.9], "y": [0.0, 1.0]}),
+     r"calibration.x and .y have 3 and 2 values"),
+    (lambda m: m.update(calibration={"method": "isotonic", "x": [0.9, 0.1], "y": [0.0, 1.0]}),
+     r"calibration.x decreases"),
+    (lambda m: m.update(calibration={"method": "isotonic", "x": [0.1, 0.9], "y": [0.0, 7.0]}),
+     r"calibration.y spans 0 to 7"),
+    (lambda m: m.update(calibration={"method": "platt", "a": None, "b": 1}),
+     r"calibration.a, .b are None, 1"),
+    (lambda m: m.update(calibration={"method": "spline"}), r"calibration.method is 'spline'"),
+    (lambda m: m.update(operating_point={"threshold": 86}), r"operating_point.threshold` is 86"),
+    (lambda m: m.update(feature_columns=["d", "v"]),
+     r"trained on feature set f5 = \(d, v\).*no longer mean the same"),
+])
+def test_model_file_header_refused_with_field_and_fix(tmp_path, lstm_f5, change, match):
+    """Issue 23: a header lacking the feature set or rate was a KeyError, a ragged calibration
+    table numpy's "fp and xp are not of the same length": now the file, the field, the fix."""
+    path = save_model(lstm_f5, tmp_path / "m.pt", feature_set="f5", rate_hz=10.0)
+    bad = _rewrite_header(path, tmp_path / "bad.pt", change)
+    with pytest.raises(ModelFileError, match=match) as err:
+        load_model(bad)
+    assert str(bad) in str(err.value)
+
+
+def test_model_file_of_another_version_warns_or_is_refused(tmp_path, lstm_f5):
+    """Issue 23: a file of an older version loaded without a word. Compatible: it loads with a
+    warning naming both versions; the same file with changed feature columns: refused."""
+    path = save_model(lstm_f5, tmp_path / "m.pt", feature_set="f5", rate_hz=10.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_model(path)                    # this version's own file: no warning
+    now = read_metadata(path)["versions"]["intent"]
+    old = _rewrite_header(path, tmp_path / "old.pt",
+                          lambda m: m["versions"].update(intent="0.0.1"))
+    with pytest.warns(ModelVersionWarning, match=rf"written by intent 0\.0\.1; this is intent {now}"):
+        b = load_model(old)
+    assert b.feature_set == "f5"
+    gone = _rewrite_header(old, tmp_path / "gone.pt",
+                           lambda m: m.update(feature_columns=m["feature_columns"][:-1]))
+    with pytest.raises(ModelFileError, match=rf"written by intent 0\.0\.1; in intent {now} f5 is"):
+        load_model(gone)
+    # check_header works on a header alone (read_metadata does not check)
+    meta = read_metadata(path)
+    check_header(meta, path)
+    del meta["rate_hz"]
+    with pytest.raises(ModelFileError, match="no `rate_hz`"):
+        check_header(meta, path)

@@ -131,3 +131,33 @@ def test_ingest_batch_stores_the_sequences_ingest_stores(tmp_path, coffee):
     pd.testing.assert_frame_equal(a.sequences.drop(columns=drop),
                                   b.sequences.drop(columns=drop)[a.sequences.columns.drop(drop)])
     assert len(a.sequences) == 41 and int(a.sequences["label"].sum()) == 4
+
+
+def test_report_07_tables_have_named_columns_and_window_times(coffee):
+    """Issue 23: report 07 printed a dict, a Series footer and clock times like 36026.601695;
+    its tables name every column and give times from the window's start."""
+    from intent.online import ReactionPolicy
+    from intent.study import deployment_tables as tables
+
+    cfg = deploy.settings(True, n_sequences=None, max_epochs=100)
+    st = tables.settings_table(cfg, coffee)
+    assert st.loc["coffee sequences", "value"] == 200 and st.loc["LSTM epoch bound", "value"] == 4
+    assert st.loc["sequences (positive)", "value"].startswith("200 (")
+    att = pd.DataFrame({"t": [36026.601695, 36031.4], "kind": ["engage", "release"],
+                        "track_id": [4, 4], "probability": [0.938202, 0.0],
+                        "distance_m": [1.245212, 1.430874], "reason": ["a", "b"],
+                        "n_tracked": [1, 2], "others_above": ["", ""]})
+    view = tables.attention_view(att, t0=36020.0)
+    assert view["t from window start (s)"].tolist() == [6.6, 11.4]
+    assert view["distance (m)"].tolist() == [1.25, 1.43] and "t" not in view
+    summary = {"n_engagements": 2, "precision": 1.0, "mean_advance_s": 2.9671128998161294,
+               "recall": float("nan")}
+    sc = {"policy": ReactionPolicy(threshold=0.9), "t0": 10.0, "t1": 40.0, "summary": summary,
+          "window": pd.DataFrame({"track_id": [1, 1, 2]}), "note": "one outside"}
+    tab = tables.scene_summary_table(sc, {"most people tracked at once": 3})
+    assert tab.loc["window", "value"] == "30 s" and tab.loc["people in the window", "value"] == 2
+    assert tab.loc["mean advance time of the anticipated (s)", "value"] == 2.967
+    assert tab.loc["recall (interactions engaged at or before their start)", "value"] == "n/a"
+    assert tab.loc["note", "value"] == "one outside" and tab.loc["most people tracked at once", "value"] == 3
+    auc = tables.auroc_table(pd.Series({"baseline": 0.7612}, name="AUROC, ENGAGED above DISENGAGED"))
+    assert list(auc.columns) == ["AUROC, ENGAGED above DISENGAGED"] and auc.iloc[0, 0] == 0.761
