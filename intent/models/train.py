@@ -15,7 +15,7 @@ collector's retraining, the cross-validation of :mod:`intent.evaluate`) fits the
 from __future__ import annotations
 
 from ..features import feature_matrix
-from .fit_cache import fit_cached, source_hash
+from .fit_cache import fit_cached, fit_in_place, source_hash
 
 __all__ = ["training_arrays", "fit_on", "fit_cached", "fit_history", "source_hash"]
 
@@ -41,12 +41,13 @@ def fit_on(estimator, data, feature_set: str, *, cache=False):
     (:func:`training_arrays`); returns the fitted estimator.
 
     ``cache=False`` (default): ``estimator`` itself is fitted (in place) and returned.
+    Either way the fit is counted in :data:`intent.models.fit_cache.FIT_LOG`.
     ``cache=True`` or a directory: :func:`fit_cached`, a fitted clone, loaded from the disk
     cache when the same estimator was fitted on the same arrays before.
     """
     X, y, groups, w = training_arrays(data, feature_set)
     if cache is False or cache is None:
-        return estimator.fit(X, y, groups=groups, sample_weight=w)
+        return fit_in_place(estimator, X, y, groups=groups, sample_weight=w)
     return fit_cached(estimator, X, y, groups=groups, sample_weight=w, cache=cache)
 
 

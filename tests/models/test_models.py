@@ -334,6 +334,26 @@ def test_fit_cached_loads_the_same_model_the_second_time(tmp_path):
     assert not hasattr(est, "module_")                 # the given estimator stays unfitted
 
 
+def test_every_fit_outside_the_grid_is_counted(tmp_path):
+    """Issue 24: fits through fit_on / fit_cached (the deployment models, the online
+    retraining) were missing from the census: each call is a record, from the cache or run,
+    with the step named by census_step and the fit's own seconds when read back."""
+    from intent.models import fit_cache
+    X, y, g = _sequences(seed=6)
+    n0 = len(fit_cache.FIT_LOG)
+    with fit_cache.census_step("SSL online retrain"):
+        a = fit_cache.fit_cached(make_model("lstm", seed=0, **TINY), X, y, groups=g, cache=tmp_path)
+        fit_cache.fit_cached(make_model("lstm", seed=0, **TINY), X, y, groups=g, cache=tmp_path)
+    fit_cache.fit_in_place(make_model("lc"), X, y, groups=g)
+    new = fit_cache.fit_records()[n0:]
+    assert [(r["what"], r["model"], r["cached"]) for r in new] == [
+        ("SSL online retrain", "LSTMClassifier", False), ("SSL online retrain", "LSTMClassifier", True),
+        ("model fits", "StaticClassifier", False)]
+    assert new[0]["fit_seconds"] == new[1]["fit_seconds"] > 0   # the fit's time, read back
+    assert new[0]["epochs"] == len(a.history_) > 0 and new[2]["epochs"] == 0
+    assert all(r["cpu_seconds"] > 0 for r in (new[0], new[2]))
+
+
 def test_small_training_sets_stretch_the_schedule():
     X, y, g = _sequences(n_seq=60, k=2, seed=2, min_len=15)
     # 51 training sequences in batches of 8: 7 batches per epoch, below min_updates=21
