@@ -13,6 +13,8 @@ REQS    := environment/requirements.txt
 QUICK   ?= 0
 DATA    ?= coffee
 SEED    ?= 0
+# SEQUENTIAL=1: the notebooks one after another (default: side by side, sharing the cores)
+SEQUENTIAL ?= 0
 # more options for `make lab`, e.g. LAB_ARGS="--no-browser --port 8899"
 LAB_ARGS ?=
 # host:port of a Dask scheduler: the fit grid runs on that cluster (empty: local processes)
@@ -24,7 +26,8 @@ help: ## list the targets
 	@grep -hE '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  make %-10s %s\n", $$1, $$2}'
 	@echo "  variables: QUICK=1 (small data, few runs), DATA=coffee|waiter|info|path/to/recording, SEED=0,"
 	@echo "             DASK_SCHEDULER=host:port (fit on a Dask cluster), FULL=1 (make bench: cold full runs),"
-	@echo "             LAB_ARGS=\"--no-browser --port 8899\" (more options for make lab)"
+	@echo "             LAB_ARGS=\"--no-browser --port 8899\" (more options for make lab),"
+	@echo "             SEQUENTIAL=1 (make reproduce: notebooks one after another; same numbers)"
 
 $(STAMP): $(REQS)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -37,7 +40,7 @@ $(STAMP): $(REQS)
 setup: $(STAMP) ## build .venv from environment/requirements.txt (idempotent) and register its python3 kernel
 
 reproduce: setup ## run every notebook on the embedded simulated data into reports/*.html (QUICK=1 for a <= 2 min run)
-	$(if $(DASK_SCHEDULER),DASK_SCHEDULER="$(DASK_SCHEDULER)" ,)$(PINNED) $(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,)
+	$(if $(DASK_SCHEDULER),DASK_SCHEDULER="$(DASK_SCHEDULER)" ,)$(PINNED) $(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,) $(if $(filter 1 true yes,$(SEQUENTIAL)),--sequential,)
 
 test: setup ## run the test suite
 	$(PINNED) $(PY) -m pytest -q tests

@@ -28,23 +28,40 @@ def _run_share(row: dict) -> float:
 
 
 def census(reports: Path) -> dict:
-    """The per-report and per-step records of the run in ``reports``."""
+    """The per-report and per-step records of the run in ``reports``, and the run's floor:
+    all its CPU seconds (every notebook's kernel and workers) over the cores it had, against
+    its wall time (``run.json`` of the runner; without it, the notebooks' summed times)."""
     per_report, steps = [], []
     for f in sorted(reports.glob("[0-9][0-9]-*.json")):
         d = json.loads(f.read_text())
         fits = d.get("fits") or []
+        cpu = d.get("cpu_seconds") or {}
         per_report.append(dict(report=d["notebook"], wall_seconds=d.get("seconds"),
                                fits=sum(r["fits"] for r in fits),
                                fits_from_cache=sum(r["from_cache"] for r in fits),
                                fit_cpu_seconds=round(sum(r["cpu_seconds"] for r in fits), 1),
-                               fit_cpu_seconds_run=round(sum(_run_share(r) for r in fits), 1)))
+                               fit_cpu_seconds_run=round(sum(_run_share(r) for r in fits), 1),
+                               cpu_seconds=cpu.get("total"), kernel_cpu_seconds=cpu.get("kernel"),
+                               worker_cpu_seconds=cpu.get("workers"),
+                               slot_wait_seconds=d.get("slot_wait_seconds")))
         steps += [dict(report=d["notebook"], **r) for r in fits]
     quick = any(json.loads(f.read_text())["params"].get("QUICK")
                 for f in reports.glob("[0-9][0-9]-*.json"))
     epoch_fits = [s for s in steps if s["epochs_median"] is not None]
     n_epoch_fits = sum(s["fits"] for s in epoch_fits)
-    return dict(reports_dir=str(reports), quick=quick,
-                wall_seconds_total=round(sum(r["wall_seconds"] or 0 for r in per_report), 1),
+    run = json.loads((reports / "run.json").read_text()) if (reports / "run.json").exists() else {}
+    notebooks_wall = round(sum(r["wall_seconds"] or 0 for r in per_report), 1)
+    cpu_total = (round(sum(r["cpu_seconds"] for r in per_report), 1)
+                 if per_report and all(r["cpu_seconds"] is not None for r in per_report) else None)
+    slots = int(run.get("slots") or 2)
+    wall = run.get("wall_seconds", notebooks_wall)
+    floor = None if cpu_total is None else round(cpu_total / slots, 1)
+    return dict(reports_dir=str(reports), quick=quick, mode=run.get("mode", "sequential"),
+                slots=slots, wall_seconds_total=wall, notebook_seconds_total=notebooks_wall,
+                cpu_seconds_total=cpu_total, floor_seconds=floor,
+                wall_over_floor=None if not floor else round(wall / floor, 3),
+                # issue 24's target: within 1.15 x the floor + 60 s
+                target_seconds=None if floor is None else round(1.15 * floor + 60, 1),
                 fit_cpu_seconds_total=round(sum(r["fit_cpu_seconds"] for r in per_report), 1),
                 # what this run's own fitting cost (fits read from the cache excluded): the
                 # fitting a cold run needs, apart from report 07's online retrains
@@ -72,6 +89,10 @@ def main(argv=None):
         print(f"{r['report']:24s} {r['wall_seconds'] or 0:8.1f} {r['fits']:6d} "
               f"{r['fits_from_cache']:7d} {r['fit_cpu_seconds']:10.1f} "
               f"{r['fit_cpu_seconds_run']:8.1f}")
+    if res["floor_seconds"] is not None:
+        print(f"run wall {res['wall_seconds_total']} s ({res['mode']}, {res['slots']} cores); all "
+              f"its CPU {res['cpu_seconds_total']} s -> floor {res['floor_seconds']} s, wall / "
+              f"floor {res['wall_over_floor']} (target <= {res['target_seconds']} s)")
     print(f"total wall {res['wall_seconds_total']} s, fit CPU of the fits run "
           f"{res['fit_cpu_seconds_run']} s (all fits asked: {res['fit_cpu_seconds_total']} s), "
           f"{res['fits_at_epoch_bound']}/{res['fits_trained_by_epochs']} epoch-trained fits at "

@@ -11,7 +11,6 @@ counter-clockwise from +x. Heavy modules (torch models, simulator) are imported 
 """
 from __future__ import annotations
 
-import importlib
 
 # First, before numpy and torch load: pin the arithmetic (the kernels and thread counts that
 # decide the floating-point bits), so that a seed gives the same numbers on any x86-64 machine
@@ -89,21 +88,9 @@ _SUBMODULES = {"online": "online", "models": "models", "evaluate": "evaluate", "
                "realdata": "study.realdata", "explore": "study.explore"}
 
 
-def __getattr__(name):
-    if name in _SUBMODULES:
-        value = importlib.import_module(f".{_SUBMODULES[name]}", __name__)
-        globals()[name] = value
-        return value
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'intent' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
+from ._lazy import lazy_attributes  # noqa: E402
 
-
-def __dir__():
-    return sorted(set(globals()) | set(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, globals(), _LAZY, _SUBMODULES)
 
 
 __all__ = [

@@ -85,13 +85,31 @@ def _kinect_number(path, where: str, value, what: str) -> float:
     return out
 
 
+def _kinect_joint_problem(value) -> str:
+    """What keeps ``joint_positions`` from being 32 x [x, y, z] numbers: the first joint that
+    is not a list of 3 numbers, by index."""
+    if not isinstance(value, list):
+        return f"it is {type(value).__name__}, not a list of 32 joints"
+    for i, j in enumerate(value):
+        if not isinstance(j, list):
+            return f"joint {i} is {type(j).__name__} {j!r:.30}, not [x, y, z]"
+        if len(j) != 3:
+            return f"joint {i} has {len(j)} values, not 3 ([x, y, z] in mm)"
+        bad = next((v for v in j if isinstance(v, (str, bool)) or not isinstance(v, (int, float))), None)
+        if bad is not None:
+            return f"joint {i} holds {bad!r} ({type(bad).__name__}), not a number"
+    return "its values are not numbers"
+
+
 def _kinect_joints(path, where: str, value) -> np.ndarray:
     """One body's ``joint_positions`` as a (32, 3) float array, or the error naming it."""
     try:
         jp = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        kind = "strings or other non-numbers" if "convert" in str(exc) else "rows of unequal length"
-        raise _kinect_error(path, where, f"the joint array holds {kind} ({exc})") from None
+    except (TypeError, ValueError):
+        raise _kinect_error(path, where, _kinect_joint_problem(value)) from None
+    if any(isinstance(v, (str, bool)) for row in value for v in       # "1" would pass numpy
+           (row if isinstance(row, list) else [row])):
+        raise _kinect_error(path, where, _kinect_joint_problem(value))
     if jp.shape != (N_KINECT_JOINTS, 3):
         raise _kinect_error(path, where, f"shape {jp.shape}, expected (32, 3)")
     if not np.isfinite(jp).all():

@@ -26,7 +26,7 @@ SENSITIVITY_SEQUENCES = 1200  # coffee sequences per setting of the label-noise 
 
 # %%
 SENSITIVITY_SEQUENCES = study.protocol_sizes(QUICK, sensitivity_sequences=SENSITIVITY_SEQUENCES)
-run = study.start("01-labeling", globals())
+run = study.start("01-labeling", globals(), reads=("00-data",))
 
 # %% [markdown]
 # # Self-labelling: the robot labels its encounters in hindsight

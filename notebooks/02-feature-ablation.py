@@ -29,7 +29,7 @@ N_BOOT = 200  # bootstrap replicates over sequences for the 95 percent intervals
 
 # %%
 N_FOLDS, N_BOOT = study.protocol_sizes(QUICK, n_folds=N_FOLDS, n_boot=N_BOOT)
-run = study.start("02-feature-ablation", globals())
+run = study.start("02-feature-ablation", globals(), reads=("00-data",))
 
 # %% [markdown]
 # # Which cues matter: models x feature sets, all samples pooled

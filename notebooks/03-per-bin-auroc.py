@@ -31,7 +31,7 @@ SPREAD_SEEDS = [0, 1, 2]  # training seeds of the main configurations' spread (0
 # %%
 N_FOLDS, N_BOOT = study.protocol_sizes(QUICK, n_folds=N_FOLDS, n_boot=N_BOOT)
 SPREAD_SEEDS = SPREAD_SEEDS[:2] if QUICK else SPREAD_SEEDS
-run = study.start("03-per-bin-auroc", globals())
+run = study.start("03-per-bin-auroc", globals(), reads=("02-feature-ablation",))
 
 # %% [markdown]
 # # Intention independent of distance: AUROC within distance bins

@@ -31,7 +31,7 @@ COMPARE_FEATURE_SETS = ["f1", "f2", "f3", "f4", "f5", "f6"]
 
 # %%
 N_FOLDS, N_BOOT = study.protocol_sizes(QUICK, n_folds=N_FOLDS, n_boot_seq=N_BOOT)
-run = study.start("04-sequence-level", globals())
+run = study.start("04-sequence-level", globals(), reads=("02-feature-ablation",))
 
 # %% [markdown]
 # # Sequence level: an irreversible decision, as early as possible

@@ -29,7 +29,7 @@ N_RUNS = 20  # the paper's 20 shuffled runs (fewer in quick mode)
 
 # %%
 N_DAYS, N_RUNS = study.protocol_sizes(QUICK, n_days=N_DAYS, n_runs=N_RUNS)
-run = study.start("05-ssl-days", globals())
+run = study.start("05-ssl-days", globals(), reads=("00-data",))
 
 # %% [markdown]
 # # Self-supervised learning over days

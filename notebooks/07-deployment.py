@@ -32,7 +32,7 @@ WAITER_SEQUENCES = None  # None: the paper's 200 waiter walks
 CROWDED_WALKS = 60  # walks of the crowded waiter recording (one every 5 s)
 
 # %%
-run = study.start("07-deployment", globals())
+run = study.start("07-deployment", globals(), reads=("00-data", "06-robot-scenarios"))
 cfg = deployment.settings(QUICK, n_sequences=N_SEQUENCES, max_epochs=MAX_EPOCHS, n_ssl_runs=N_SSL_RUNS,
                       n_ssl_days=N_SSL_DAYS, waiter_sequences=WAITER_SEQUENCES)
 ds = deployment.load(DATA, seed=SEED, n_sequences=cfg["n_sequences"])

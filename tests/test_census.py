@@ -42,3 +42,26 @@ def test_census_totals_and_epoch_bound(tmp_path):
 def test_census_refuses_an_empty_directory(tmp_path):
     with pytest.raises(SystemExit, match="no report JSON"):
         census.main(["--reports", str(tmp_path)])
+
+
+def test_census_floor_from_every_cpu_second_and_the_run_wall(tmp_path):
+    """Issue 24: the floor is all the run's CPU (kernels and workers) over its cores, the
+    wall the runner's (notebooks overlap in a scheduled run), and their ratio."""
+    for name, sec, cpu in (("00-data", 30.0, 40.0), ("01-labeling", 100.0, 160.0)):
+        (tmp_path / f"{name}.json").write_text(json.dumps(
+            {"notebook": name, "params": {"QUICK": False}, "seconds": sec, "fits": [],
+             "cpu_seconds": {"kernel": 10.0, "workers": cpu - 10.0, "total": cpu},
+             "slot_wait_seconds": 1.5}))
+    res = census.census(tmp_path)
+    assert res["cpu_seconds_total"] == 200.0 and res["floor_seconds"] == 100.0
+    assert res["wall_seconds_total"] == 130.0 and res["mode"] == "sequential"
+    (tmp_path / "run.json").write_text(json.dumps({"mode": "scheduled", "slots": 2,
+                                                   "wall_seconds": 110.0}))
+    res = census.census(tmp_path)
+    assert res["wall_seconds_total"] == 110.0 and res["notebook_seconds_total"] == 130.0
+    assert res["wall_over_floor"] == 1.1 and res["target_seconds"] == 175.0
+    assert res["per_report"][1]["worker_cpu_seconds"] == 150.0
+    # a report without its CPU seconds (an older run): no floor, not a made-up one
+    (tmp_path / "02-x.json").write_text(json.dumps({"notebook": "02-x", "params": {},
+                                                    "seconds": 5.0, "fits": []}))
+    assert census.census(tmp_path)["floor_seconds"] is None

@@ -76,7 +76,7 @@ def test_the_rule_catches_an_upstream_import(tmp_path):
 #: the pipeline's stages in order (issue 12: "no module reaches back upstream"): a module may
 #: import only modules of a lower rank (or of its own sub-package)
 STAGE_RANK = {
-    "config": 0, "schema": 0, "progress": 0, "arithmetic": 0,
+    "config": 0, "schema": 0, "progress": 0, "arithmetic": 0, "cores": 0, "_lazy": 0,
     "tf_tree": 1, "simulate": 1, "rosbag": 2, "load": 3, "pedestrians": 4, "segment": 4,
     "label": 5, "places": 6, "dataset": 6, "features": 6,
     "models": 7, "evaluate": 8, "online": 9, "study": 10,
@@ -197,3 +197,35 @@ def test_importing_the_online_runtime_loads_no_plotting():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=dict(os.environ, PYTHONPATH=str(PKG.parent)), check=True)
     assert out.stdout.strip() == "[]"
+
+
+def _mutual_imports(files) -> list[str]:
+    """Pairs of modules of the package that import each other (anywhere in the file,
+    annotations-only imports included)."""
+    mods = {}
+    for f in files:
+        rel = f.relative_to(PKG.parent).with_suffix("")
+        parts = list(rel.parts)
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        mods[name] = {m for m, _ in _imports_with_names(f) if m.startswith("intent.")}
+    pairs = set()
+    for a, deps in mods.items():
+        for b in deps:
+            if b != a and a in mods.get(b, ()) and not (a.startswith(b + ".") or b.startswith(a + ".")):
+                pairs.add(" <-> ".join(sorted((a, b))))
+    return sorted(pairs)
+
+
+def test_report_modules_import_in_one_direction():
+    """Issue 24: intent.report.index and intent.report.runner imported each other (the index
+    took RunResult, the runner build_index); the report package's modules import one way."""
+    assert _mutual_imports(sorted((PKG / "report").glob("*.py"))) == []
+
+
+def test_the_mutual_import_rule_can_fail(tmp_path, monkeypatch):
+    pkg = tmp_path / "intent" / "report"
+    pkg.mkdir(parents=True)
+    (pkg / "a.py").write_text("from .b import x\n")
+    (pkg / "b.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .a import y\n")
+    monkeypatch.setattr(sys.modules[__name__], "PKG", tmp_path / "intent")
+    assert _mutual_imports(sorted(pkg.glob("*.py"))) == ["intent.report.a <-> intent.report.b"]

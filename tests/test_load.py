@@ -300,9 +300,10 @@ _GOOD_MM = (intent.SensorPose(1.0).robot_to_camera(body_joints(2.0, 0.0, np.pi, 
     ({"frames": [{"timestamp_usec": "soon", "bodies": []}]},
      r"'timestamp_usec' is 'soon', not a number at frames\[0\]"),
     (_one_body_doc([[1, 2, 3]] * 31 + [[1, 2]]),
-     r"rows of unequal length.*at frames\[0\].bodies\[0\].joint_positions"),
+     r"joint 31 has 2 values, not 3 \(\[x, y, z\] in mm\) at frames\[0\].bodies\[0\].joint_positions"),
     (_one_body_doc([["1", "2", "x"]] * 32),
-     r"strings or other non-numbers.*at frames\[0\].bodies\[0\].joint_positions"),
+     r"joint 0 holds '1' \(str\), not a number at frames\[0\].bodies\[0\].joint_positions"),
+    (_one_body_doc([[1, 2, 3]] * 31 + [5]), r"joint 31 is int 5, not \[x, y, z\]"),
 ])
 def test_kinect_json_of_the_wrong_shape_names_the_place(tmp_path, doc, match):
     """Issue 23: ``frames: [1, 2]`` was a TypeError, ragged joints numpy's "inhomogeneous

@@ -405,10 +405,10 @@ def test_explorer_notebook_runs(quick_run, tmp_path, monkeypatch):
     monkeypatch.setenv(study.ENV_HEADLESS, "1")
     monkeypatch.chdir(NOTEBOOKS_DIR)
     # the cache counters are per process: count this notebook's fits only, not earlier tests'
-    from intent.evaluate import runner
+    from intent.evaluate import census
     from intent.study import data as study_data
 
-    for counters in (runner._CACHE_STATS, study_data._DATA_STATS):
+    for counters in (census._CACHE_STATS, study_data._DATA_STATS):
         for k in list(counters):
             monkeypatch.setitem(counters, k, 0)
     nb = report.read_notebook(NOTEBOOKS_DIR / f"{name}.py")
@@ -490,3 +490,35 @@ def test_recording_without_yaw_or_truth(tmp_path):
     abl = json.loads((out / "02-feature-ablation.json").read_text())
     assert set(abl["headline"]["pooled_auroc"]["lc"]) == {"f1", "f3"}
     assert any("f2" in n and "lack" in n for n in abl["notes"])
+
+
+def _compare_runs(a, b) -> dict:
+    """benchmarks/bench_arithmetic.compare_runs: the headline leaves of two runs' reports."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        "bench_arithmetic", NOTEBOOKS_DIR.parent / "benchmarks" / "bench_arithmetic.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.compare_runs(a, b)
+
+
+def test_scheduled_and_sequential_runs_give_the_same_numbers(quick_run, tmp_path, monkeypatch):
+    """Issue 24: the scheduler changes when notebooks run, never what they compute. Reports
+    00 and 06 (neither reads the other: they run side by side) from two empty caches, once
+    scheduled and once sequential: their headlines equal leaf for leaf, and run.json shows
+    the two overlapping in the scheduled run only."""
+    runs = {}
+    for mode in ("scheduled", "sequential"):
+        monkeypatch.setenv("INTENT_CACHE_DIR", str(tmp_path / f"cache-{mode}"))
+        out = tmp_path / mode
+        res = report.run_all("coffee", 0, True, out_dir=out, only=["00", "06"], echo=None,
+                             sequential=mode == "sequential")
+        assert res.ok, [r.error for r in res.results]
+        runs[mode] = {r["notebook"]: r for r in json.loads((out / "run.json").read_text())["notebooks"]}
+    same = _compare_runs(tmp_path / "sequential", tmp_path / "scheduled")
+    assert same["differ"] == 0 and same["leaves"] > 50, same
+    assert set(same["per_report"]) == {"00-data", "06-robot-scenarios"}
+    a, b = runs["scheduled"]["00-data"], runs["scheduled"]["06-robot-scenarios"]
+    assert a["start_s"] < b["end_s"] and b["start_s"] < a["end_s"]       # side by side
+    a, b = runs["sequential"]["00-data"], runs["sequential"]["06-robot-scenarios"]
+    assert a["end_s"] <= b["start_s"]                                     # one after another

@@ -5,6 +5,9 @@
     of persons where the data know them), :func:`cross_val_predict_sequences` (out-of-fold
     probability of every sample), :func:`fit_predict`, the on-disk cache of the fits and the
     parallel (local or Dask) fit pool.
+``census``
+    every fit a process asked for, its cache counters and its workers' CPU seconds
+    (:func:`fit_census`, :func:`snapshot` / :func:`since`: what a report's own run cost).
 ``metrics``
     the predictions frame (:func:`predictions_frame`); sample level (sec. 4.1.1):
     :func:`pooled_auroc` (Table 2), :data:`PAPER_BINS` and :func:`per_bin_auroc` (Fig. 3),
@@ -39,8 +42,6 @@ not load the fit machinery (joblib, the models).
 """
 from __future__ import annotations
 
-import importlib
-
 #: public name -> the module of this package that defines it
 _PUBLIC: dict[str, str] = {
     **dict.fromkeys(("PAPER_BINS", "BIN_LABELS", "DEFAULT_THRESHOLDS", "predictions_frame",
@@ -49,8 +50,10 @@ _PUBLIC: dict[str, str] = {
                      "sequence_metrics"), "metrics"),
     **dict.fromkeys(("default_n_jobs", "dask_scheduler", "ENV_DASK_SCHEDULER",
                      "fold_assignment", "FOLD_GROUPINGS", "resolve_grouping",
-                     "cross_val_predict_sequences", "fit_predict", "clear_cache",
-                     "cache_stats", "fit_census", "fit_records", "merge_fit_records"), "runner"),
+                     "cross_val_predict_sequences", "fit_predict", "clear_cache"), "runner"),
+    **dict.fromkeys(("cache_stats", "fit_census", "fit_records", "merge_fit_records",
+                     "add_worker_cpu", "worker_cpu_seconds", "snapshot", "since",
+                     "records_since"), "census"),
     **dict.fromkeys(("bootstrap_ci", "bootstrap_bins", "paired_bootstrap_test",
                      "resampling_units"), "bootstrap"),
     **dict.fromkeys(("day_groups", "ssl_days", "ssl_summary", "waiter_days",
@@ -65,22 +68,13 @@ _PUBLIC: dict[str, str] = {
                      "arrival_decisions", "before_arrival", "ARRIVAL_FIGURES"),
                     "anticipation"),
 }
-_MODULES = ("runner", "metrics", "bootstrap", "experiments", "operating", "controls",
+_MODULES = ("runner", "census", "metrics", "bootstrap", "experiments", "operating", "controls",
             "anticipation")
 
 __all__ = list(_PUBLIC)
 
 
-def __getattr__(name):
-    if name in _MODULES:
-        return importlib.import_module(f".{name}", __name__)
-    module = _PUBLIC.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
+from .._lazy import lazy_attributes  # noqa: E402
 
-
-def __dir__():
-    return sorted(set(globals()) | set(_PUBLIC) | set(_MODULES))
+__getattr__, __dir__ = lazy_attributes(__name__, globals(), _PUBLIC,
+                                       {m: m for m in _MODULES})

@@ -12,6 +12,7 @@ run in parallel worker processes (:func:`default_n_jobs`), or on a Dask cluster 
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import inspect
 import logging
@@ -31,6 +32,8 @@ from .. import arithmetic
 from ..config import CACHE_DIR
 from ..features import feature_matrix
 from ..progress import bar
+from .. import cores
+from .census import _CACHE_STATS, add_worker_cpu, log_fits
 from .metrics import predictions_frame, scored_mask
 
 log = logging.getLogger("intent")
@@ -186,75 +189,6 @@ def _fit_weighted(m, X, y, g, w):
 
 
 _CACHED = {}
-#: fits of this process found in the cache / run (looked up before running; see cache_stats)
-_CACHE_STATS = {"fits_cached": 0, "fits_run": 0}
-
-
-def cache_stats() -> dict:
-    """``{"fits_cached": n, "fits_run": m}``: the cross-validation fits this process took
-    from the on-disk cache and those it ran, since it started (a report re-rendered from a
-    warm cache shows ``fits_run == 0``)."""
-    return dict(_CACHE_STATS)
-
-
-#: one record per fit this process asked for (run or from the cache), see fit_census
-_FIT_LOG: list[dict] = []
-
-
-def _log_fits(what: str, calls: list, cached: list, results: list) -> None:
-    """Record each fit's model, whether it came from the cache, and its training record
-    (epochs, epoch bound, fit and CPU seconds and training steps, as measured when it ran)."""
-    for c, hit, (_, info) in zip(calls, cached, results):
-        _FIT_LOG.append(dict(
-            what=what, model=type(c[1]).__name__, cached=bool(hit),
-            epochs=int(info.get("epochs") or 0), hit_cap=info.get("hit_cap"),
-            fit_seconds=float(info.get("fit_seconds", 0.0)),
-            cpu_seconds=float(info.get("cpu_seconds", 0.0)),
-            steps=int(info.get("n_train_steps", 0)) * int(info.get("epochs") or 1)))
-
-
-def fit_records() -> list[dict]:
-    """A copy of this process's fit records (one per fit asked for; see :func:`fit_census`),
-    e.g. for a worker process to hand back to the process that reports."""
-    return [dict(r) for r in _FIT_LOG]
-
-
-def merge_fit_records(records: list[dict], *, step_prefix: str = "",
-                      cache_counts: dict | None = None) -> None:
-    """Add fit records of another process (:func:`fit_records`) to this process's census,
-    their step named ``step_prefix + step``; ``cache_counts`` (that process's
-    :func:`cache_stats`) is added to this process's cache counters."""
-    for r in records:
-        _FIT_LOG.append({**r, "what": step_prefix + str(r["what"])})
-    for k, v in (cache_counts or {}).items():
-        if k in _CACHE_STATS:
-            _CACHE_STATS[k] += int(v)
-
-
-def fit_census() -> list[dict]:
-    """Per (step, model) of this process's fits: how many, how many from the cache, epochs
-    per fit (median, max; models trained by epochs), how many ended at their epoch bound
-    rather than by early stopping, the fit and CPU seconds they took when they ran (seconds;
-    also for fits now read from the cache) and the training steps (samples x epochs) per
-    second of fit time. What a cold run costs, and where, read off any run."""
-    if not _FIT_LOG:
-        return []
-    df = pd.DataFrame(_FIT_LOG)
-    rows = []
-    for (what, model), g in df.groupby(["what", "model"], sort=False):
-        ep = g.loc[g["epochs"] > 0, "epochs"]
-        rows.append(dict(step=what, model=model, fits=int(len(g)),
-                         from_cache=int(g["cached"].sum()),
-                         epochs_median=float(ep.median()) if len(ep) else None,
-                         epochs_max=int(ep.max()) if len(ep) else None,
-                         at_epoch_bound=int((g["hit_cap"] == True).sum()),  # noqa: E712
-                         fit_seconds=round(float(g["fit_seconds"].sum()), 1),
-                         cpu_seconds=round(float(g["cpu_seconds"].sum()), 1),
-                         steps_per_second=(round(float(g["steps"].sum() / g["fit_seconds"].sum()))
-                                           if g["fit_seconds"].sum() > 0 else None)))
-    return rows
-
-
 def _task_fn(cache):
     mem = _memory(cache)
     if mem is None:
@@ -295,6 +229,20 @@ class Design:
         return np.flatnonzero(np.isin(self.g, np.asarray(sequence_ids)))
 
 
+def _guarded(fn, lock_dir, call):
+    """One task, where it runs (this process or a worker): the build lock of its cache entry
+    (:func:`intent.cores.building`: no two processes compute the same fit at once), a CPU
+    slot (:func:`intent.cores.cpu_slot`), the task. Returns ``(result, ran, cpu_seconds)``:
+    ``ran`` False when the entry was in the cache (built meanwhile by another process)."""
+    lock = cores.building(lock_dir, call[0]) if lock_dir is not None else contextlib.nullcontext()
+    with lock:
+        hit = lock_dir is not None and bool(fn.check_call_in_cache(*call))
+        with cores.cpu_slot():
+            c0 = time.process_time()
+            out = fn(*call)
+            return out, not hit, time.process_time() - c0
+
+
 def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"):
     """Run (estimator, design, train_rows, test_rows) tasks, cached and in parallel."""
     fn = _task_fn(cache)
@@ -305,47 +253,58 @@ def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"
         outside = _estimator_source_hash(type(est))
         key = _hash(*parts, outside) if outside is not None else _hash(*parts)
         calls.append((key, est, des.X, des.y, des.g, des.w, tr, te))
-    cached = ([bool(fn.check_call_in_cache(*c)) for c in calls] if fn is not fit_predict_task
-              else [False] * len(calls))
-    hits = sum(cached)
-    _CACHE_STATS["fits_cached"] += hits
-    _CACHE_STATS["fits_run"] += len(calls) - hits
+    lock_dir = None if fn is fit_predict_task else Path(_memory(cache).location) / "locks"
     n_jobs = default_n_jobs() if n_jobs is None else int(n_jobs)
     scheduler = dask_scheduler()
     t0 = time.perf_counter()
     # a bar over the fits only for a person at a terminal (never in a notebook kernel, whose
     # stderr is no terminal, nor in CI or redirected output: intent.progress)
     if scheduler is None and (n_jobs <= 1 or len(calls) <= 1):
-        out = [fn(*c) for c in bar(calls, total=len(calls), desc=what, unit="fit",
-                                   enabled=len(calls) > 1)]
+        res = [_guarded(fn, lock_dir, c) for c in bar(calls, total=len(calls), desc=what,
+                                                       unit="fit", enabled=len(calls) > 1)]
     else:
         # sequence models first, largest training sets first: the long tasks go first so
         # the workers finish together
         order = sorted(range(len(calls)),
                        key=lambda i: (not getattr(calls[i][1], "is_sequence_model", False),
                                       -len(calls[i][6])))
-        jobs = (joblib.delayed(fn)(*calls[i]) for i in order)
-        if scheduler is not None:
-            # every fit is a task on the cluster (the large arrays are scattered once); each
-            # fit is seeded and single-threaded, so the numbers equal a local run's. The
-            # cache is the workers' (same CACHE_DIR path: shared with a local cluster).
-            client = dask_client(scheduler)
-            # every worker (those that joined since too) must compute with this run's
-            # kernels (intent.arithmetic), or its fits would give other numbers
-            arithmetic.check_workers(client)
-            with joblib.parallel_config(backend="dask", client=client):
-                res = joblib.Parallel(n_jobs=-1)(jobs)
-        else:
-            res = list(bar(joblib.Parallel(n_jobs=n_jobs, max_nbytes="1M",
-                                           return_as="generator")(jobs),
-                           total=len(calls), desc=what, unit="fit"))
-        out = [None] * len(calls)
-        for i, r in zip(order, res):
-            out[i] = r
-    _log_fits(what, calls, cached, out)
+        res = [None] * len(calls)
+        for i, r in zip(order, _run_parallel(fn, lock_dir, [calls[i] for i in order], n_jobs,
+                                             scheduler, what)):
+            res[i] = r
+    out = [r[0] for r in res]
+    cached = [not r[1] for r in res]
+    _CACHE_STATS["fits_cached"] += sum(cached)
+    _CACHE_STATS["fits_run"] += len(calls) - sum(cached)
+    log_fits(what, calls, cached, out)
     log.debug("%d %s in %.1f s%s", len(calls), what, time.perf_counter() - t0,
               f" on {scheduler}" if scheduler else "")
     return out
+
+
+def _run_parallel(fn, lock_dir, calls: list, n_jobs: int, scheduler, what: str) -> list:
+    """``_guarded(fn, lock_dir, c)`` of every call in worker processes (``n_jobs`` local
+    workers, this process's CPU slot lent to them meanwhile, their CPU seconds counted in the
+    census), or on the Dask cluster ``scheduler``."""
+    if scheduler is not None:
+        # every fit is a task on the cluster (the large arrays are scattered once); each
+        # fit is seeded and single-threaded, so the numbers equal a local run's. The
+        # cache is the workers' (same CACHE_DIR path: shared with a local cluster).
+        client = dask_client(scheduler)
+        # every worker (those that joined since too) must compute with this run's
+        # kernels (intent.arithmetic), or its fits would give other numbers
+        arithmetic.check_workers(client)
+        hits = [lock_dir is not None and bool(fn.check_call_in_cache(*c)) for c in calls]
+        with joblib.parallel_config(backend="dask", client=client):
+            out = joblib.Parallel(n_jobs=-1)(joblib.delayed(fn)(*c) for c in calls)
+        return [(r, not h, 0.0) for r, h in zip(out, hits)]
+    jobs = (joblib.delayed(_guarded)(fn, lock_dir, c) for c in calls)
+    with cores.lent_slot():
+        res = list(bar(joblib.Parallel(n_jobs=n_jobs, max_nbytes="1M",
+                                       return_as="generator")(jobs),
+                       total=len(calls), desc=what, unit="fit"))
+    add_worker_cpu(sum(r[2] for r in res))
+    return res
 
 
 def fit_predict(model, train, test, feature_set: str, *, seed: int = 0, cache=True):

@@ -16,7 +16,7 @@ import joblib
 import numpy as np
 from sklearn.base import clone
 
-from .. import arithmetic
+from .. import arithmetic, cores
 from ..config import CACHE_DIR
 
 __all__ = ["fit_cached", "fit_in_place", "source_hash", "NOT_IN_FITS", "FIT_LOG", "census_step",
@@ -66,10 +66,13 @@ def fit_cached(estimator, X, y, groups=None, sample_weight=None, *, cache=True):
     key = joblib.hash((source_hash(), type(estimator).__name__, estimator.get_params(deep=True),
                        np.asarray(X), np.asarray(y), None if groups is None else np.asarray(groups),
                        None if sample_weight is None else np.asarray(sample_weight)))
-    mem = joblib.Memory(Path(CACHE_DIR if cache is True else cache) / "fits", verbose=0)
+    root = Path(CACHE_DIR if cache is True else cache) / "fits"
+    mem = joblib.Memory(root, verbose=0)
     fn = mem.cache(_fit_and_time, ignore=["estimator", "X", "y", "groups", "sample_weight"])
-    hit = bool(fn.check_call_in_cache(key, estimator, X, y, groups, sample_weight))
-    m, info = fn(key, estimator, X, y, groups, sample_weight)
+    # one builder per fit across the processes of a run: a second waits, then loads it
+    with cores.building(root / "locks", key):
+        hit = bool(fn.check_call_in_cache(key, estimator, X, y, groups, sample_weight))
+        m, info = fn(key, estimator, X, y, groups, sample_weight)
     _record(m, info, hit)
     return m
 

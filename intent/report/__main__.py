@@ -1,5 +1,6 @@
 """The command line: ``python -m intent.report --data coffee --seed 0 [--quick] [--out DIR]
-[--only NN ...] [--keep-going] [--check]`` (``make reproduce`` calls it)."""
+[--only NN ...] [--keep-going] [--sequential | --parallel N] [--check]`` (``make reproduce``
+calls it)."""
 from __future__ import annotations
 
 import argparse
@@ -32,6 +33,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--notebooks", default=str(NOTEBOOKS_DIR), help=argparse.SUPPRESS)
     ap.add_argument("--keep-going", action="store_true",
                     help="run the remaining notebooks after a failure (the run still fails)")
+    ap.add_argument("--sequential", action="store_true",
+                    help="run the notebooks one after another in order (default: side by side "
+                         "as their declared inputs allow, sharing the cores; same numbers)")
+    ap.add_argument("--parallel", type=int, default=None, metavar="N",
+                    help="notebooks run at once (default: the number of cores the fits use)")
     ap.add_argument("--check", action="store_true",
                     help="run nothing: compare the commit the reports were rendered from with "
                          "the code; exit status 1 when the reports are older than the code")
@@ -51,9 +57,12 @@ def main(argv: list[str] | None = None) -> int:
         print("WARNING: " + committed["message"], file=sys.stderr)
     logging.basicConfig(level=logging.WARNING)
     logging.getLogger("traitlets").setLevel(logging.ERROR)  # nbconvert's alt-text nagging
-    print(f"intent.report: DATA={a.data} SEED={a.seed} QUICK={a.quick} -> {a.out}")
+    if a.parallel is not None and a.parallel < 1:
+        ap.error(f"--parallel {a.parallel}: give a positive number of notebooks")
+    print(f"intent.report: DATA={a.data} SEED={a.seed} QUICK={a.quick} -> {a.out} "
+          f"({'sequential' if a.sequential else 'scheduled'})")
     res = run_all(a.data, a.seed, a.quick, out_dir=a.out, only=a.only, keep_going=a.keep_going,
-                  nb_dir=a.notebooks)
+                  nb_dir=a.notebooks, sequential=a.sequential, max_parallel=a.parallel)
     total = sum(r.html_bytes for r in res.results)
     print(f"{'done' if res.ok else 'FAILED'} in {res.seconds:.1f} s; "
           f"{sum(r.ok for r in res.results)} reports, {total / 1e6:.2f} MB; "

@@ -7,7 +7,6 @@ import html
 import json
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from ..config import REPORTS_DIR, git_commit, is_scenario, package_version
 from ..study import plots
@@ -16,9 +15,8 @@ from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_b
 from ..study.worlds import attach_worlds, worlds_text
 from ..study.run import _jsonable, read_report_docs
 from .provenance import _cache_text, _models_html
+from .results import RunResult
 
-if TYPE_CHECKING:  # the runner imports this module: its result type is for the annotation only
-    from .runner import RunResult
 
 #: notebooks for JupyterLab only (widgets): not run by ``make reproduce``, named on the index
 INTERACTIVE_NOTEBOOKS = ("09-explore",)

@@ -132,7 +132,8 @@ def _cache_text(headline: dict | None, seconds: float | None) -> str:
     if not c:
         return run_s
     fits = c.get("fits_cached", 0) + c.get("fits_run", 0)
-    # counted: the fits of intent.evaluate (not the online predictor's fit_cached retraining)
+    # the cross-validation fits of intent.evaluate; the other fits (intent.models.fit_cache:
+    # deployment models, the online retraining) are counted apart below
     if fits == 0:
         how = "no cross-validation fits"
     elif c.get("fits_run", 0) == 0:
@@ -146,5 +147,11 @@ def _cache_text(headline: dict | None, seconds: float | None) -> str:
     data = c.get("data_cached", 0) + c.get("data_built", 0)
     dtxt = (f"; data: {c.get('data_cached', 0)} of {data} data sets from the cache"
             if data else "")
-    return f"{run_s}; {how}{dtxt}"
+    other = c.get("model_fits_cached", 0) + c.get("model_fits_run", 0)
+    otxt = (f"; other fits (deployment models, online retraining): {c.get('model_fits_cached', 0)}"
+            f" of {other} from the cache" if other else "")
+    cpu = (headline or {}).get("cpu_seconds") or {}
+    ctxt = (f"; CPU {cpu['total']:.0f} s (kernel {cpu.get('kernel', 0):.0f}, workers "
+            f"{cpu.get('workers', 0):.0f})" if cpu.get("total") is not None else "")
+    return f"{run_s}; {how}{dtxt}{otxt}{ctxt}"
 

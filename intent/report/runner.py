@@ -30,9 +30,9 @@ import html
 import json
 import os
 import re
+import shutil
 import time
 import uuid
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import jupytext
@@ -41,9 +41,13 @@ import nbformat
 from .. import arithmetic
 from ..config import (CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit, is_scenario,
                       package_version)
+from .. import cores
+from ..evaluate import default_n_jobs
 from ..progress import progress_enabled
 from ..study import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, describe_data
 from .index import INTERACTIVE_NOTEBOOKS, build_index
+from .results import NotebookFailed, NotebookResult, RunResult  # noqa: F401 (re-exported)
+from .schedule import dependency_graph, last_run_times, progress_line, run_scheduled
 from .provenance import _cache_text, _models_html, model_provenance
 
 
@@ -65,39 +69,6 @@ def read_notebook(nb_path: Path):
     """The notebook of a jupytext percent script ``NN-topic.py`` (``# %%`` cells), as the
     nbformat notebook that papermill executes."""
     return jupytext.read(str(nb_path))
-
-
-class NotebookFailed(RuntimeError):
-    def __init__(self, notebook: str, cell: int | None, message: str):
-        self.notebook, self.cell = notebook, cell
-        super().__init__(message)
-
-
-@dataclass
-class NotebookResult:
-    name: str
-    ok: bool
-    seconds: float
-    html: Path | None = None
-    json: Path | None = None
-    html_bytes: int = 0
-    error: str = ""
-    warnings: list = field(default_factory=list)
-
-
-@dataclass
-class RunResult:
-    run_id: str
-    params: dict
-    out_dir: Path
-    results: list = field(default_factory=list)
-    started: str = ""
-    seconds: float = 0.0
-    not_run: list = field(default_factory=list)
-
-    @property
-    def ok(self) -> bool:
-        return all(r.ok for r in self.results) and not self.not_run
 
 
 def _header_html(name: str, params: dict, headline: dict | None, run: dict,
@@ -269,10 +240,8 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
         first = (e.source or "").strip().splitlines()[:1]
         error = (f"notebook {nb_path.name} failed in cell {cell if cell else '?'}"
                  f" ({first[0][:80] if first else ''!r}): {e.ename}: {e.evalue}")
-        err_cell = cell
     except Exception as e:  # kernel died, timeout, bad notebook...
         error = f"notebook {nb_path.name} could not be executed: {type(e).__name__}: {e}"
-        err_cell = None
     seconds = time.perf_counter() - t0
     headline = None
     if error is None:
@@ -285,7 +254,6 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
         except FileNotFoundError:
             error = (f"notebook {nb_path.name} ran but wrote no headline JSON {json_path.name}: "
                      f"its last cell must call run.finish(...)")
-        err_cell = None
     if error is not None:
         _remove(html_path, json_path, *_table_files(out_dir, name))
         if executed.exists():  # keep the executed notebook, clearly marked, for diagnosis
@@ -316,8 +284,15 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
 def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
             out_dir: Path | str = REPORTS_DIR, only: list[str] | None = None,
             nb_dir: Path | str = NOTEBOOKS_DIR, keep_going: bool = False,
-            extra_params: dict | None = None, echo=print) -> RunResult:
-    """Run the notebooks in order, export them, then write ``index.html``."""
+            extra_params: dict | None = None, echo=print, sequential: bool = False,
+            max_parallel: int | None = None) -> RunResult:
+    """Run the notebooks, export them, then write ``index.html`` and ``run.json`` (the
+    run's schedule and times).
+
+    By default the notebooks run side by side as their declared inputs allow
+    (:mod:`intent.report.schedule`; ``max_parallel`` notebooks at once, default the number
+    of cores), every kernel and fit worker sharing the machine's cores (:mod:`intent.cores`);
+    ``sequential``: one after another, in order. Either way the numbers are the same."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if out_dir.resolve() == QUICK_REPORTS_DIR.resolve():
@@ -346,32 +321,54 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
                   "MPLBACKEND": "module://matplotlib_inline.backend_inline",
                   "PYTHONWARNINGS": os.environ.get("PYTHONWARNINGS",
                                                    "ignore::DeprecationWarning")}
+    # the machine's cores as slots shared by the kernels and their workers (intent.cores)
+    n_slots = default_n_jobs()
+    kernel_env[cores.ENV_SLOTS] = str(cores.create_slots(CACHE_DIR / "slots" / run_id, n_slots))
+    plan = {"mode": "sequential" if sequential else "scheduled", "slots": n_slots,
+            "max_parallel": 1 if sequential else int(max_parallel or n_slots)}
     global _CELL_PROGRESS
-    _CELL_PROGRESS = progress_enabled()   # terminal only: not CI, not redirected, not papermill
+    # terminal only (not CI, not redirected, not papermill); one notebook at a time only
+    _CELL_PROGRESS = progress_enabled() and sequential
     saved = {k: os.environ.get(k) for k in kernel_env}
     os.environ.update(kernel_env)
     try:
-        return _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo)
+        return _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
+                        plan)
     finally:
         for k, v in saved.items():
             if v is None:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+        shutil.rmtree(kernel_env[cores.ENV_SLOTS], ignore_errors=True)
 
 
-def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo) -> RunResult:
-    nbs = notebooks(Path(nb_dir))
+def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
+             plan) -> RunResult:
+    every = notebooks(Path(nb_dir))
+    nbs = every
     if only:
         nbs = [p for p in nbs if any(p.stem == o or p.stem.startswith(o) for o in only)]
     if not nbs:
         raise SystemExit(f"no notebooks NN-*.py found in {nb_dir}")
+    graph = dependency_graph(nbs, [p.stem for p in every])
+    last = last_run_times(out_dir, plan["slots"])   # before this run replaces them
     result = RunResult(run_id=run_id, params=params, out_dir=out_dir,
                        started=run["date"])
     _remove(out_dir / "index.html")  # no index of a previous run while this one is under way
     t0 = time.perf_counter()
+    timeline: dict = {}
     try:
-        _run_loop(nbs, out_dir, params, run, result, keep_going, echo)
+        if plan["mode"] == "sequential":
+            _run_loop(nbs, out_dir, params, run, result, keep_going, echo, timeline, t0,
+                      graph, last, plan["slots"])
+        else:
+            result.results, result.not_run, timeline = run_scheduled(
+                nbs, run_notebook, (out_dir, params, run), graph=graph,
+                max_parallel=plan["max_parallel"], slots=plan["slots"],
+                keep_going=keep_going, last=last, echo=echo if echo is print else None, t0=t0)
+            for n in result.not_run:
+                _remove(out_dir / f"{n}.html", out_dir / f"{n}.json", *_table_files(out_dir, n))
     except BaseException:  # interrupted (Ctrl-C, kill): the index says the run is incomplete
         done = {r.name for r in result.results}
         for nb in nbs:
@@ -383,11 +380,26 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo)
         build_index(out_dir, result, run)
         raise
     result.seconds = time.perf_counter() - t0
+    _write_run_json(out_dir, result, plan, graph, timeline)
     build_index(out_dir, result, run)
     return result
 
 
-def _run_loop(nbs, out_dir, params, run, result, keep_going, echo):
+def _write_run_json(out_dir: Path, result: RunResult, plan: dict, graph: dict,
+                    timeline: dict) -> None:
+    """``run.json``: the run's schedule (mode, cores, notebooks at once), its wall time and
+    each notebook's start and end (s from the run's start) and what it read."""
+    doc = {"run_id": result.run_id, **plan, "wall_seconds": round(result.seconds, 1),
+           "notebooks": [{"notebook": r.name, "ok": r.ok, "seconds": round(r.seconds, 1),
+                          "reads": list(graph.get(r.name, ())), **timeline.get(r.name, {})}
+                         for r in result.results],
+           "not_run": list(result.not_run)}
+    (out_dir / "run.json").write_text(json.dumps(doc, indent=1))
+
+
+def _run_loop(nbs, out_dir, params, run, result, keep_going, echo, timeline, t0, graph,
+              last, slots):
+    """The sequential runner: the notebooks one after another, in order."""
     failed = False
     for i, nb in enumerate(nbs, start=1):
         if failed and not keep_going:
@@ -397,15 +409,13 @@ def _run_loop(nbs, out_dir, params, run, result, keep_going, echo):
             continue
         if echo is print:
             echo(f"[{i}/{len(nbs)}] {nb.name} ...", flush=True)
+        timeline[nb.stem] = {"start_s": round(time.perf_counter() - t0, 1)}
         r = run_notebook(nb, out_dir, params, run)
+        timeline[nb.stem]["end_s"] = round(time.perf_counter() - t0, 1)
         result.results.append(r)
         if echo is print:
-            echo(f"[{i}/{len(nbs)}] {nb.stem}: {'ok' if r.ok else 'FAILED'} in {r.seconds:.1f} s"
-                 + (f", {r.html_bytes / 1e6:.2f} MB" if r.ok else ""))
-            for w in r.warnings:
-                echo("    stderr: " + " | ".join(w.strip().splitlines()[-2:])[:300])
-            if not r.ok:
-                echo("    " + r.error)
+            progress_line(echo, r, i, len(nbs), t0, [p.stem for p in nbs[i:]], {}, graph,
+                          last, 1, timeline)
         failed = failed or not r.ok
 
 

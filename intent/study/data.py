@@ -7,9 +7,10 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+import joblib
 from joblib import Memory
 
-from .. import arithmetic, evaluate
+from .. import arithmetic, cores, evaluate
 from ..config import (CACHE_DIR, QUICK_N_SEQUENCES, SCENARIOS, is_scenario, source_hash)
 from ..dataset import Dataset, load_dataset
 from ..segment import segment
@@ -152,10 +153,16 @@ def load_data(spec: str, *, seed: int = 0, n_sequences: int | None = None,
         if not is_scenario(spec):
             raise ValueError(f"worlds= sets a simulated world; DATA={spec!r} is a recording")
         load, args = _load_world_dataset, args + (dict(worlds),)
-    fn = _memory().cache(load) if cache else load
-    hit = bool(cache) and fn.check_call_in_cache(*args)
-    _DATA_STATS["data_cached" if hit else "data_built"] += 1
-    ds = fn(*args)
+    if not cache:
+        _DATA_STATS["data_built"] += 1
+        return StudyData.of(load(*args), spec)
+    fn = _memory().cache(load)
+    # one builder per data set across the notebooks of a scheduled run: a second waits here
+    # (its core lent meanwhile), then reads what the first built
+    with cores.building(CACHE_DIR / "locks", "data-" + joblib.hash((load.__name__, args))):
+        hit = bool(fn.check_call_in_cache(*args))
+        _DATA_STATS["data_cached" if hit else "data_built"] += 1
+        ds = fn(*args)
     return StudyData.of(ds, spec)
 
 
@@ -165,6 +172,12 @@ _DATA_STATS = {"data_cached": 0, "data_built": 0}
 
 def _memory():
     return Memory(str(CACHE_DIR / "report-data"), verbose=0)
+
+
+def data_cache_stats() -> dict:
+    """``data_cached`` / ``data_built``: the data sets of :func:`load_data` this process took
+    from the disk cache and those it built."""
+    return dict(_DATA_STATS)
 
 
 def cache_stats() -> dict:

@@ -23,6 +23,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from .. import cores
 from ..dataset import Dataset, label_simulation
 from ..evaluate import default_n_jobs
 from ..evaluate.operating import DEFAULT_RULE, calibrate_and_choose, validation_split
@@ -31,6 +32,7 @@ from ..models import fit_on, make_model
 from ..models.bundle import ModelBundle
 from ..online import (IntentionPredictor, ReactionPolicy, SelfSupervisedCollector, SequenceStore,
                      busy_window, engagement_summary, engagement_table, replay)
+from ..models.fit_cache import census_step
 from ..progress import quiet_log
 from ..simulate import WaiterWorld, simulate
 from . import ros4hri
@@ -51,7 +53,8 @@ def train_deployment_model(data, *, model: str = "lstm", feature_set: str = "f5"
     with its threshold chosen on the rest, as ``python -m intent train``."""
     fit_ids, val_ids, _ = validation_split(data, validation, seed=seed)
     fit, val = data.subset(fit_ids), data.subset(val_ids)
-    est = fit_on(make_model(model, seed=seed, **params), fit, feature_set)
+    with census_step("deployment model"):
+        est = fit_on(make_model(model, seed=seed, **params), fit, feature_set)
     bundle = ModelBundle(est, feature_set, data.rate_hz, metadata={"model_name": model})
     calibrate_and_choose(bundle, val, rule, calibration)
     return bundle
@@ -186,11 +189,13 @@ def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_col
         for day in sorted(tracks[day_column].unique()):
             writer.ingest_batch(tracks[tracks[day_column] == day])
             deployed = [c.version for c in cols]
-            if n_jobs > 1:
-                with ThreadPoolExecutor(n_jobs) as pool:
-                    results = list(pool.map(_retrain_or_error, cols))
-            else:
-                results = [_retrain_or_error(c) for c in cols]
+            with census_step("SSL online retrain"):
+                if n_jobs > 1:
+                    # each thread takes a core of a scheduled run; the kernel lends its own
+                    with cores.lent_slot(), ThreadPoolExecutor(n_jobs) as pool:
+                        results = list(pool.map(_retrain_in_slot, cols))
+                else:
+                    results = [_retrain_or_error(c) for c in cols]
             rows.extend(_ssl_day_row(day, col, dep, res, multi)
                         for col, dep, res in zip(cols, deployed, results))
     finally:
@@ -199,6 +204,12 @@ def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_col
     if multi:
         out = out.sort_values(["run", "day"], kind="stable").reset_index(drop=True)
     return out
+
+
+def _retrain_in_slot(col):
+    """:func:`_retrain_or_error` holding a CPU slot of a scheduled run (:mod:`intent.cores`)."""
+    with cores.cpu_slot():
+        return _retrain_or_error(col)
 
 
 def _retrain_or_error(col):

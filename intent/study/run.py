@@ -24,13 +24,14 @@ import numpy as np
 import pandas as pd
 from pandas.io.formats.style import Styler
 
-from .. import arithmetic, evaluate
+from .. import arithmetic, cores, evaluate
 from ..config import (CACHE_DIR, FULL_SETTINGS, QUICK_MODEL_PARAMS, QUICK_SETTINGS, git_commit,
                       package_version)
 from ..features import available_feature_sets
 from ..models import make_model
 from . import plots
-from .data import StudyData, cache_stats, describe_data, load_data, resolve_n_sequences
+from .data import (StudyData, data_cache_stats, describe_data, load_data,  # noqa: F401
+                   resolve_n_sequences)
 
 
 #: environment variables the report runner (:mod:`intent.report`) passes to the notebook kernels
@@ -96,6 +97,12 @@ class Run:
     settings: dict = field(default_factory=dict)
     tables: list = field(default_factory=list)
     t0: float = field(default_factory=time.perf_counter)
+    #: the notebooks whose output this one reads (declared in its study.start call; the
+    #: report runner's schedule runs them first)
+    reads: tuple = ()
+    #: this process's counters at the start (intent.evaluate.snapshot): the report counts
+    #: its own run
+    counters: dict = field(default_factory=evaluate.snapshot)
 
     # -- tables --------------------------------------------------------------------------------
     @property
@@ -253,6 +260,18 @@ class Run:
     def json_path(self) -> Path:
         return self.out_dir / f"{self.name}.json"
 
+    def _census(self) -> dict:
+        """This run's work (since :attr:`counters`): ``cache`` (data sets and fits from the
+        cache or built), ``fits`` (the census of every fit asked for), ``cpu_seconds``
+        (kernel, workers, total) and ``slot_wait_seconds`` (time the kernel waited for a
+        core of a scheduled run)."""
+        done = evaluate.since(self.counters)
+        data = {k: int(v - self.counters.get("data", {}).get(k, 0))
+                for k, v in data_cache_stats().items()}
+        return {"cache": {**done["cache"], **data}, "fits": done["fits"],
+                "cpu_seconds": done["cpu_seconds"],
+                "slot_wait_seconds": round(cores.slot_wait_seconds(), 1)}
+
     def finish(self, headline: dict) -> None:
         """Write the notebook's headline numbers (plain JSON, ``json_path``) for the index page
         and the tests."""
@@ -262,7 +281,7 @@ class Run:
                    "finished": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
                    "version": package_version(), "commit": git_commit(),
                    "seconds": round(time.perf_counter() - self.t0, 1),
-                   "cache": cache_stats(), "fits": evaluate.fit_census(),
+                   "reads": list(self.reads), **self._census(),
                    "tables": self.tables,
                    # the kernels this notebook's numbers were computed with (intent.arithmetic)
                    "arithmetic": arithmetic.status(),
@@ -308,11 +327,14 @@ def _display_markdown(text: str) -> None:
         print(text)
 
 
-def start(name: str, namespace: dict | None = None, **params) -> Run:
+def start(name: str, namespace: dict | None = None, *, reads=(), **params) -> Run:
     """Begin a notebook's run.  ``namespace`` (pass ``globals()``) contributes its plain-typed
     UPPER_CASE names, i.e. the parameters cell after papermill's injection; ``params`` adds more.
-    Under ``intent.report`` the header is added to the HTML at export; interactively (JupyterLab)
-    it is shown here."""
+    ``reads``: the notebooks whose output (their data in the cache, their fits, their
+    headlines) this one reads; the report runner runs them first (:mod:`intent.report.schedule`
+    reads this declaration from the notebook's source). Under ``intent.report`` the header is
+    added to the HTML at export, and the kernel takes a core of the run
+    (:func:`intent.cores.hold_slot`); interactively (JupyterLab) the header is shown here."""
     got = {}
     for k, v in (namespace or {}).items():
         if k.isupper() and not k.startswith("_") and isinstance(v, PLAIN_TYPES):
@@ -321,8 +343,11 @@ def start(name: str, namespace: dict | None = None, **params) -> Run:
     headless = os.environ.get(ENV_HEADLESS) == "1"
     # interactive runs (JupyterLab) never overwrite the headlines of the rendered reports
     out_dir = Path(os.environ.get(ENV_OUT) or (CACHE_DIR / "interactive"))
+    cores.hold_slot()            # a scheduled run's core, for this kernel's cells
     run = Run(name=name, params=_jsonable(got), out_dir=out_dir,
-              run_id=os.environ.get(ENV_RUN_ID, "interactive"), headless=headless)
+              run_id=os.environ.get(ENV_RUN_ID, "interactive"), headless=headless,
+              reads=tuple(reads))
+    run.counters["data"] = data_cache_stats()
     plots.setup()
     if headless:
         _register_table_formatter(run)

@@ -1,13 +1,14 @@
-"""How far a training seed moves the main configurations (report 10): the same data and folds,
+"""How far a training seed moves the main configurations (report 03): the same data and folds,
 only the training seed changed, so a reader can tell a difference between configurations from
 noise."""
 from __future__ import annotations
 
 import os
+import time
 
 import pandas as pd
 
-from .. import evaluate
+from .. import cores, evaluate
 from ..config import QUICK_MODEL_PARAMS
 from ..models import make_model
 from .data import load_data
@@ -23,10 +24,10 @@ def _fits_of(fn, n_jobs: int | None = None):
     the parallel fits inside it (``$INTENT_N_JOBS``; None: as the process decides)."""
     if n_jobs is not None:
         os.environ["INTENT_N_JOBS"] = str(int(n_jobs))
-    n0, s0 = len(evaluate.fit_records()), evaluate.cache_stats()
+    start = evaluate.snapshot()
     out = fn()
     s1 = evaluate.cache_stats()
-    return out, evaluate.fit_records()[n0:], {k: s1[k] - s0.get(k, 0) for k in s1}
+    return out, evaluate.records_since(start), {k: s1[k] - start["cache"].get(k, 0) for k in s1}
 
 
 def training_seed_spread(data, *, seeds=(0, 1, 2), configs=SPREAD_CONFIGS, n_folds: int = 5,
@@ -69,6 +70,15 @@ def _spread_task(*, spec: str, n_sequences: int | None, seed: int, n_folds: int,
             "cache_counts": counts}
 
 
+def _in_slot(fn, kw: dict) -> dict:
+    """``fn(**kw)`` in a worker, holding a CPU slot of a scheduled run (:mod:`intent.cores`),
+    its CPU seconds added to the result as ``task_cpu_seconds``."""
+    with cores.cpu_slot():
+        c0 = time.process_time()
+        out = fn(**kw)
+        return {**out, "task_cpu_seconds": time.process_time() - c0}
+
+
 def run_in_workers(tasks, n_jobs: int | None = None, *, step_prefix: str) -> list[dict]:
     """Run ``tasks`` (``(fn, kwargs)``; ``fn`` takes ``n_jobs`` and returns a dict with its
     ``fit_records`` and ``cache_counts``, as :func:`_fits_of` gives them) in ``n_jobs`` loky
@@ -82,11 +92,13 @@ def run_in_workers(tasks, n_jobs: int | None = None, *, step_prefix: str) -> lis
     if n_jobs <= 1:
         res = [fn(**kw) for fn, kw in tasks]
     else:
-        res = joblib.Parallel(n_jobs=n_jobs, backend="loky")(
-            joblib.delayed(fn)(**kw, n_jobs=1) for fn, kw in tasks)
+        with cores.lent_slot():         # a scheduled run's core goes to the workers
+            res = joblib.Parallel(n_jobs=n_jobs, backend="loky")(
+                joblib.delayed(_in_slot)(fn, {**kw, "n_jobs": 1}) for fn, kw in tasks)
         for r in res:
             evaluate.merge_fit_records(r["fit_records"], step_prefix=step_prefix,
                                        cache_counts=r["cache_counts"])
+            evaluate.add_worker_cpu(r.pop("task_cpu_seconds"))
     return [{k: v for k, v in r.items() if k not in ("fit_records", "cache_counts")}
             for r in res]
 

@@ -71,3 +71,32 @@ def labelled_data(n_seq=60, seed=0, kind="approach", min_len=10, max_len=40) -> 
         t0 = t[-1] + 0.5
     samples = pd.concat(rows, ignore_index=True)
     return LabelledData(samples, pd.DataFrame(seqs), {}, RATE, f"test data ({kind})")
+
+
+class CountingScore:
+    """A slow classifier that appends a line to the file ``log`` at every fit (which process
+    built a cache entry, and how often), for the build-lock test of issue 24."""
+
+    def __init__(self, log: str = "", seconds: float = 1.0):
+        self.log, self.seconds = log, seconds
+
+    def get_params(self, deep=True):
+        return {"log": self.log, "seconds": self.seconds}
+
+    def set_params(self, **p):
+        for k, v in p.items():
+            setattr(self, k, v)
+        return self
+
+    def fit(self, X, y, groups=None, sample_weight=None):
+        import os
+        import time
+        with open(self.log, "a") as f:
+            f.write(f"{os.getpid()}\n")
+        time.sleep(self.seconds)
+        self.mean_ = float(np.mean(y))
+        return self
+
+    def predict_proba(self, X, groups=None):
+        p = np.full(len(X), self.mean_)
+        return np.column_stack([1 - p, p])

@@ -134,9 +134,11 @@ def test_training_days_with_one_class_give_the_constant_score():
 
 
 def test_fit_census_counts_fits_cache_hits_and_epochs(tmp_path):
-    from intent.evaluate import runner
+    from intent.evaluate import census as runner
+    from intent.models import fit_cache
 
     runner._FIT_LOG.clear()
+    fit_cache.FIT_LOG.clear()      # the fits of earlier tests outside the grid
     data = labelled_data(n_seq=30)
     lstm = make_model("lstm", seed=0, max_epochs=3, patience=1, min_updates=0)
     for _ in range(2):          # cold, then the same fits from the cache
@@ -151,3 +153,24 @@ def test_fit_census_counts_fits_cache_hits_and_epochs(tmp_path):
     assert rows["StaticClassifier"]["epochs_median"] is None
     assert rows["StaticClassifier"]["at_epoch_bound"] == 0
     runner._FIT_LOG.clear()
+
+
+def _fit_in_process(cache, log):
+    from evaluate.synthetic import CountingScore, labelled_data
+    from intent.evaluate import fit_predict
+    data = labelled_data(n_seq=30)
+    pred = fit_predict(CountingScore(log=str(log)), data, data, "f1", cache=cache)
+    return float(pred["proba"].iloc[0])
+
+
+def test_no_two_processes_build_the_same_fit_at_once(tmp_path):
+    """Issue 24: notebooks run side by side must not fit the same cache entry twice: the
+    second process waits for the first's build lock, then loads the entry."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    log = tmp_path / "fits.log"
+    with ProcessPoolExecutor(3, mp_context=multiprocessing.get_context("spawn")) as pool:
+        ps = list(pool.map(_fit_in_process, [tmp_path / "cache"] * 3, [log] * 3))
+    assert len(log.read_text().splitlines()) == 1       # one fit for three processes
+    assert ps[0] == ps[1] == ps[2]

@@ -32,3 +32,36 @@ def test_study_data_is_a_dataset_with_spec_truth_and_events():
     assert sd.lacks("truth", "events", "head_yaw") == ["truth", "events", "head_yaw"]
     ev = pd.DataFrame({"track_id": [1], "t": [2.0]})
     assert StudyData.of(ds, "r", events=ev).lacks("events") == []
+
+
+def test_a_report_counts_its_own_run(tmp_path, monkeypatch):
+    """Issue 24: each report's cache line and census count the work since its study.start
+    (the counters are per process), every fit included (those of intent.models.fit_cache:
+    deployment models, online retraining), with the kernel's CPU seconds and its workers'."""
+    import json
+
+    import numpy as np
+
+    from intent import study
+    from intent.evaluate import census
+    from intent.models import fit_cache, make_model
+
+    monkeypatch.setenv(study.ENV_OUT, str(tmp_path))
+    monkeypatch.setenv(study.ENV_RUN_ID, "r1")
+    census._CACHE_STATS["fits_run"] += 5            # an earlier notebook in this process
+    fit_cache.fit_in_place(make_model("lc"), np.random.default_rng(0).random((40, 2)),
+                           np.arange(40) % 2)       # ... and its fit: not this report's
+    run = study.start("99-census", {}, reads=("00-data",))
+    X, y = np.random.default_rng(1).random((60, 2)), np.arange(60) % 2
+    with fit_cache.census_step("deployment model"):
+        fit_cache.fit_in_place(make_model("lc"), X, y)
+    census.add_worker_cpu(2.5)
+    run.finish({"x": 1})
+    doc = json.loads((tmp_path / "99-census.json").read_text())
+    assert doc["reads"] == ["00-data"]
+    assert doc["cache"]["fits_run"] == 0 and doc["cache"]["model_fits_run"] == 1
+    assert [(f["step"], f["model"], f["fits"]) for f in doc["fits"]] == [
+        ("deployment model", "StaticClassifier", 1)]
+    cpu = doc["cpu_seconds"]
+    assert cpu["workers"] == 2.5 and cpu["kernel"] >= 0
+    assert cpu["total"] == round(cpu["kernel"] + 2.5, 1)

@@ -1,0 +1,136 @@
+"""The study as a schedule (intent.report.schedule, issue 24): the notebooks' declared reads,
+the order they allow, the estimate of the rest, and notebooks run side by side in processes
+of their own: a reader starts only after what it reads ended, a failure stops its readers."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+from intent.config import NOTEBOOKS_DIR
+from intent.report import notebooks
+from intent.report.schedule import (critical_path, declared_reads, dependency_graph,
+                                    remaining_estimate, run_scheduled)
+from sched_helpers import fake_run
+
+
+def _nb(d: Path, name: str, reads=None) -> Path:
+    arg = "" if reads is None else f", reads={tuple(reads)!r}"
+    p = d / f"{name}.py"
+    p.write_text(f"# %%\nfrom intent import study\n\n# %%\nrun = study.start({name!r}, globals(){arg})\n")
+    return p
+
+
+def test_the_study_declares_what_each_notebook_reads():
+    g = dependency_graph(notebooks(NOTEBOOKS_DIR))
+    assert g["00-data"] == () and g["06-robot-scenarios"] == ()
+    assert g["03-per-bin-auroc"] == g["04-sequence-level"] == ("02-feature-ablation",)
+    assert set(g["07-deployment"]) == {"00-data", "06-robot-scenarios"}
+    assert g["08-real-recordings"] == ("07-deployment",)
+    assert set(g["10-worlds"]) == set(g) - {"10-worlds"}       # the main run's headlines
+
+
+def test_declarations_are_checked(tmp_path):
+    a, b = _nb(tmp_path, "00-a"), _nb(tmp_path, "01-b", ["00-a"])
+    assert declared_reads(a) == () and declared_reads(b) == ("00-a",)
+    with pytest.raises(ValueError, match=r"01-x.py declares reads='09-z', which is no notebook"):
+        dependency_graph([a, _nb(tmp_path, "01-x", ["09-z"])])
+    with pytest.raises(ValueError, match=r"00-y.py declares it reads 01-b, which comes after it"):
+        dependency_graph([_nb(tmp_path, "00-y", ["01-b"]), b])
+    (tmp_path / "02-none.py").write_text("x = 1\n")
+    with pytest.raises(ValueError, match="no study.start"):
+        declared_reads(tmp_path / "02-none.py")
+    # a run of some notebooks: what they read outside it is taken as done
+    assert dependency_graph([b], known=["00-a", "01-b"]) == {"01-b": ()}
+
+
+def test_critical_path_and_the_estimate_of_the_rest():
+    g = {"a": (), "b": ("a",), "c": ("a",), "d": ("b", "c")}
+    sec = {"a": 10.0, "b": 50.0, "c": 20.0, "d": 5.0}
+    assert critical_path(g, sec) == {"a": 65.0, "b": 55.0, "c": 25.0, "d": 5.0}
+    last = {n: {"seconds": s, "cpu_seconds": 2 * s} for n, s in sec.items()}
+    # 2 cores: the CPU (170 s) over 2 = 85 s beats the longest chain (65 s)
+    assert remaining_estimate(list(g), g, last, 2) == 85.0
+    # b has run 30 s: the chain left is b (20) + d (5) = 25 s; CPU (100 - 30 + 10) / 4 = 20 s
+    assert remaining_estimate(["b", "d"], g, last, 4, {"b": 30.0}) == 25.0
+    assert remaining_estimate(["b", "d"], g, last, 1, {"b": 30.0}) == 80.0
+    assert remaining_estimate(["x"], g, last, 2) is None and remaining_estimate([], g, last, 2) == 0.0
+
+
+def _spans(log: Path) -> dict:
+    return {n: (float(a), float(b)) for n, a, b in
+            (line.split() for line in log.read_text().splitlines())}
+
+
+def test_notebooks_run_side_by_side_after_what_they_read(tmp_path):
+    nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-b", ["00-a"]), _nb(tmp_path, "02-c", ["00-a"]),
+           _nb(tmp_path, "03-d"), _nb(tmp_path, "04-e", ["01-b", "02-c"])]
+    g = dependency_graph(nbs)
+    log = tmp_path / "log"
+    secs = {"00-a": 0.5, "01-b": 1.0, "02-c": 1.0, "03-d": 1.0, "04-e": 0.2}
+    res, not_run, timeline = run_scheduled(nbs, fake_run, (log, secs), graph=g, max_parallel=2,
+                                           slots=2, keep_going=False, last={}, echo=None,
+                                           t0=time.perf_counter())
+    s = _spans(log)
+    assert [r.name for r in res] == [p.stem for p in nbs] and not not_run and all(r.ok for r in res)
+    assert s["01-b"][0] >= s["00-a"][1] and s["02-c"][0] >= s["00-a"][1]
+    assert s["04-e"][0] >= max(s["01-b"][1], s["02-c"][1])
+    # at most two at once, and two did run at once (00-a beside 03-d, or b beside c)
+    events = sorted([(a, 1) for a, _ in s.values()] + [(b, -1) for _, b in s.values()])
+    now = most = 0
+    for _, k in events:
+        now += k
+        most = max(most, now)
+    assert most == 2
+    assert set(timeline) == set(g) and all(v["end_s"] >= v["start_s"] for v in timeline.values())
+
+
+def test_a_failure_stops_its_readers_only_with_keep_going(tmp_path):
+    nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-b", ["00-a"]), _nb(tmp_path, "02-c")]
+    g = dependency_graph(nbs)
+    log = tmp_path / "log"
+    res, not_run, _ = run_scheduled(nbs, fake_run, (log, {}, ("00-a",)), graph=g, max_parallel=1,
+                                    slots=2, keep_going=True, last={}, echo=None,
+                                    t0=time.perf_counter())
+    assert not_run == ["01-b"] and {r.name: r.ok for r in res} == {"00-a": False, "02-c": True}
+    log.unlink()
+    res, not_run, _ = run_scheduled(nbs, fake_run, (log, {}, ("00-a",)), graph=g, max_parallel=1,
+                                    slots=2, keep_going=False, last={}, echo=None,
+                                    t0=time.perf_counter())
+    # the longest chain first (00-a -> 01-b), then nothing more after the failure
+    assert [r.name for r in res] == ["00-a"] and not_run == ["01-b", "02-c"]
+
+
+def test_the_progress_line_says_the_time_so_far_and_the_rest():
+    from intent.report.results import NotebookResult
+    from intent.report.schedule import progress_line
+
+    lines = []
+    g = {"a": (), "b": ("a",)}
+    last = {"a": {"seconds": 10.0, "cpu_seconds": 12.0}, "b": {"seconds": 40.0, "cpu_seconds": 70.0}}
+    t0 = time.perf_counter() - 11.0
+    progress_line(lambda m, **k: lines.append(m), NotebookResult("a", True, 10.4, html_bytes=2_000_000),
+                  1, 2, t0, ["b"], {}, g, last, 2, {"a": {"start_s": 0.0}})
+    assert lines == ["[1/2] a: ok in 10.4 s, 2.00 MB (run 11 s so far; about 40 s left by the "
+                     "last run's times)"]
+    lines.clear()
+    progress_line(lambda m, **k: lines.append(m), NotebookResult("b", False, 3.0, error="boom"),
+                  2, 2, t0, [], {}, g, {}, 2, {})
+    assert lines[0].startswith("[2/2] b: FAILED in 3.0 s (run 11 s so far; done)") and lines[1] == "    boom"
+
+
+def test_a_warm_run_still_estimates_a_cold_one(tmp_path):
+    """The committed reports are often a warm re-render: their fits from the cache are added
+    back at the CPU seconds they cost when they ran (kept in each fit's record)."""
+    import json
+
+    from intent.report.schedule import last_run_times
+    (tmp_path / "02-x.json").write_text(json.dumps({
+        "seconds": 50.0, "cpu_seconds": {"total": 60.0},
+        "fits": [{"fits": 10, "from_cache": 10, "cpu_seconds": 600.0},
+                 {"fits": 4, "from_cache": 1, "cpu_seconds": 40.0}]}))
+    (tmp_path / "00-y.json").write_text(json.dumps({"seconds": 20.0, "fits": []}))
+    last = last_run_times(tmp_path, slots=2)
+    assert last["02-x"] == {"seconds": 50.0 + 610.0 / 2, "cpu_seconds": 60.0 + 610.0}
+    assert last["00-y"] == {"seconds": 20.0, "cpu_seconds": 20.0}     # no CPU recorded: its wall
