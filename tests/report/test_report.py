@@ -20,11 +20,11 @@ IMPORTS = "from intent import study\nfrom intent.study import plots\nimport matp
 PARAMS = 'DATA = "coffee"\nSEED = 0\nQUICK = False'
 
 
-def _nb(path, body: list[str], finish: bool = True, name: str | None = None):
+def _nb(path, body: list[str], finish: bool = True, name: str | None = None, reads=()):
     name = name or path.stem
     cells = [nbformat.v4.new_code_cell(IMPORTS),
              nbformat.v4.new_code_cell(PARAMS, metadata={"tags": ["parameters"]}),
-             nbformat.v4.new_code_cell(f'run = study.start("{name}", globals())'),
+             nbformat.v4.new_code_cell(f'run = study.start("{name}", globals(), reads={tuple(reads)!r})'),
              nbformat.v4.new_markdown_cell("## A section\nOne sentence comparing with the paper.")]
     cells += [nbformat.v4.new_code_cell(b) for b in body]
     if finish:
@@ -49,7 +49,7 @@ def two_notebook_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("out")
     _nb(d / "00-good.py", [FIGURE, TABLE, NAMED_TABLE])
     _nb(d / "01-bad.py", [TABLE, "raise ValueError('boom in a cell')"])
-    _nb(d / "02-after.py", [TABLE])
+    _nb(d / "02-after.py", [TABLE], reads=("01-bad",))   # reads the failing one: not run
     (out / "01-bad.html").write_text("<html>stale report of an earlier run</html>")
     (out / "02-after.html").write_text("<html>stale</html>")
     res = report.run_all("coffee", 3, True, out_dir=out, nb_dir=d, echo=None)
@@ -110,7 +110,8 @@ def test_report_provenance_banner(two_notebook_run):
     assert "rendered in " in html and "no cross-validation fits" in html
     head = json.loads((out / "00-good.json").read_text())
     assert head["cache"] == {"fits_cached": 0, "fits_run": 0, "data_cached": 0,
-                             "data_built": 0}
+                             "data_built": 0, "model_fits_cached": 0, "model_fits_run": 0}
+    assert set(head["cpu_seconds"]) == {"kernel", "workers", "total"}
     index = (out / "index.html").read_text()
     assert f'<meta name="intent-commit" content="{config.git_commit()}">' in index
     assert 'id="commit-warning"' in index and "make reproduce" in index
