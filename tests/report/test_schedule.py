@@ -59,8 +59,12 @@ def test_critical_path_and_the_estimate_of_the_rest():
 
 
 def _spans(log: Path) -> dict:
-    return {n: (float(a), float(b)) for n, a, b in
+    return {n: (float(a), float(b)) for n, a, b, _ in
             (line.split() for line in log.read_text().splitlines())}
+
+
+def _met(log: Path) -> dict:
+    return {n: m for n, _, _, m in (line.split() for line in log.read_text().splitlines())}
 
 
 def test_notebooks_run_side_by_side_after_what_they_read(tmp_path):
@@ -69,14 +73,18 @@ def test_notebooks_run_side_by_side_after_what_they_read(tmp_path):
     g = dependency_graph(nbs)
     log = tmp_path / "log"
     secs = {"00-a": 0.5, "01-b": 1.0, "02-c": 1.0, "03-d": 1.0, "04-e": 0.2}
-    res, not_run, timeline = run_scheduled(nbs, fake_run, (log, secs), graph=g, max_parallel=2,
+    # 00-a and 03-d read nothing: both start at once, and wait for each other to prove it
+    meet = {"00-a": "03-d", "03-d": "00-a"}
+    res, not_run, timeline = run_scheduled(nbs, fake_run, (log, secs, (), meet), graph=g,
+                                           max_parallel=2,
                                            slots=2, keep_going=False, last={}, echo=None,
                                            t0=time.perf_counter())
     s = _spans(log)
     assert [r.name for r in res] == [p.stem for p in nbs] and not not_run and all(r.ok for r in res)
     assert s["01-b"][0] >= s["00-a"][1] and s["02-c"][0] >= s["00-a"][1]
     assert s["04-e"][0] >= max(s["01-b"][1], s["02-c"][1])
-    # at most two at once, and two did run at once (00-a beside 03-d, or b beside c)
+    # two did run at once (00-a beside 03-d), and never more than two
+    assert _met(log)["00-a"] == _met(log)["03-d"] == "met"
     events = sorted([(a, 1) for a, _ in s.values()] + [(b, -1) for _, b in s.values()])
     now = most = 0
     for _, k in events:
