@@ -47,7 +47,7 @@ from ..progress import progress_enabled
 from ..study import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, describe_data
 from .index import INTERACTIVE_NOTEBOOKS, build_index
 from .results import NotebookFailed, NotebookResult, RunResult  # noqa: F401 (re-exported)
-from .schedule import dependency_graph, last_run_times, progress_line, run_scheduled
+from .schedule import blocked, dependency_graph, last_run_times, progress_line, run_scheduled
 from .provenance import _cache_text, _models_html, model_provenance
 
 
@@ -357,28 +357,22 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
                        started=run["date"])
     _remove(out_dir / "index.html")  # no index of a previous run while this one is under way
     t0 = time.perf_counter()
-    timeline: dict = {}
+    record: dict = {"done": {}, "not_run": result.not_run, "timeline": {}}
     try:
         if plan["mode"] == "sequential":
-            _run_loop(nbs, out_dir, params, run, result, keep_going, echo, timeline, t0,
-                      graph, last, plan["slots"])
+            _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0, graph, last)
         else:
-            result.results, result.not_run, timeline = run_scheduled(
-                nbs, run_notebook, (out_dir, params, run), graph=graph,
-                max_parallel=plan["max_parallel"], slots=plan["slots"],
-                keep_going=keep_going, last=last, echo=echo if echo is print else None, t0=t0)
-            for n in result.not_run:
-                _remove(out_dir / f"{n}.html", out_dir / f"{n}.json", *_table_files(out_dir, n))
+            run_scheduled(nbs, run_notebook, (out_dir, params, run), graph=graph,
+                          max_parallel=plan["max_parallel"], slots=plan["slots"],
+                          keep_going=keep_going, last=last, echo=echo if echo is print else None,
+                          t0=t0, record=record)
     except BaseException:  # interrupted (Ctrl-C, kill): the index says the run is incomplete
-        done = {r.name for r in result.results}
-        for nb in nbs:
-            if nb.stem not in done and nb.stem not in result.not_run:
-                result.not_run.append(nb.stem)
-                _remove(out_dir / f"{nb.stem}.html", out_dir / f"{nb.stem}.json",
-                        *_table_files(out_dir, nb.stem))
+        _settle(nbs, out_dir, result, record)
         result.seconds = time.perf_counter() - t0
         build_index(out_dir, result, run)
         raise
+    _settle(nbs, out_dir, result, record)
+    timeline = record["timeline"]
     result.seconds = time.perf_counter() - t0
     _write_run_json(out_dir, result, plan, graph, timeline)
     build_index(out_dir, result, run)
@@ -397,22 +391,35 @@ def _write_run_json(out_dir: Path, result: RunResult, plan: dict, graph: dict,
     (out_dir / "run.json").write_text(json.dumps(doc, indent=1))
 
 
-def _run_loop(nbs, out_dir, params, run, result, keep_going, echo, timeline, t0, graph,
-              last, slots):
-    """The sequential runner: the notebooks one after another, in order."""
+def _settle(nbs, out_dir: Path, result: RunResult, record: dict) -> None:
+    """The run's results in the notebooks' order, from what finished (``record["done"]``);
+    every other notebook (not run, or interrupted) is marked not run and its outputs removed
+    (no stale page of an earlier run survives beside this one's)."""
+    done = record["done"]
+    result.results = [done[p.stem] for p in nbs if p.stem in done]
+    for nb in nbs:
+        if nb.stem not in done and nb.stem not in result.not_run:
+            result.not_run.append(nb.stem)
+    result.not_run.sort(key=[p.stem for p in nbs].index)
+    for n in result.not_run:
+        _remove(out_dir / f"{n}.html", out_dir / f"{n}.json", *_table_files(out_dir, n))
+
+
+def _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0, graph, last):
+    """The sequential runner: the notebooks one after another, in order, each unless it is
+    :func:`~intent.report.schedule.blocked` (the scheduler's rule)."""
+    done, not_run, timeline = record["done"], record["not_run"], record["timeline"]
     failed = False
     for i, nb in enumerate(nbs, start=1):
-        if failed and not keep_going:
-            result.not_run.append(nb.stem)
-            _remove(out_dir / f"{nb.stem}.html", out_dir / f"{nb.stem}.json",
-                    *_table_files(out_dir, nb.stem))
+        if blocked(nb.stem, graph, done, not_run, failed, keep_going):
+            not_run.append(nb.stem)
             continue
         if echo is print:
             echo(f"[{i}/{len(nbs)}] {nb.name} ...", flush=True)
         timeline[nb.stem] = {"start_s": round(time.perf_counter() - t0, 1)}
         r = run_notebook(nb, out_dir, params, run)
         timeline[nb.stem]["end_s"] = round(time.perf_counter() - t0, 1)
-        result.results.append(r)
+        done[nb.stem] = r
         if echo is print:
             progress_line(echo, r, i, len(nbs), t0, [p.stem for p in nbs[i:]], {}, graph,
                           last, 1, timeline)

@@ -116,26 +116,39 @@ def remaining_estimate(left: list[str], graph: dict, last: dict, slots: int,
     return max(chain, cpu / max(1, slots))
 
 
+def blocked(name: str, graph: dict, done: dict, not_run: list, failed: bool,
+            keep_going: bool) -> bool:
+    """Whether notebook ``name`` is not to run: a notebook it reads failed or was not run, or,
+    without ``keep_going``, any notebook failed. The one rule of both runners."""
+    return (failed and not keep_going) or any(
+        d in not_run or (d in done and not done[d].ok) for d in graph.get(name, ()))
+
+
 def run_scheduled(nbs: list[Path], run_one: Callable, args: tuple, *, graph: dict,
                   max_parallel: int, slots: int, keep_going: bool, last: dict,
-                  echo: Callable | None, t0: float) -> tuple[list[NotebookResult], list[str], dict]:
+                  echo: Callable | None, t0: float,
+                  record: dict | None = None) -> tuple[list[NotebookResult], list[str], dict]:
     """Run ``run_one(nb, *args)`` for every notebook of ``nbs`` in processes of their own, a
     notebook once every notebook it reads has finished well, up to ``max_parallel`` at once,
     the longest chain first (:func:`critical_path` of the ``last`` run's times). Returns the
-    results (in the notebooks' order), the notebooks not run (a notebook they read failed,
-    or, without ``keep_going``, any failed) and each notebook's start and end (s from ``t0``)."""
+    results (in the notebooks' order), the notebooks not run (:func:`blocked`) and each
+    notebook's start and end (s from ``t0``). ``record`` (a dict) is filled as the run goes
+    (``done``: name -> result, ``not_run``, ``timeline``): after an interrupt it holds the
+    notebooks that finished."""
     by_name = {p.stem: p for p in nbs}
     prio = critical_path(graph, {n: v["seconds"] for n, v in last.items()})
-    pending, done, not_run, timeline, running = list(by_name), {}, [], {}, {}
+    record = {} if record is None else record
+    done, not_run, timeline = (record.setdefault(k, v()) for k, v in
+                               (("done", dict), ("not_run", list), ("timeline", dict)))
+    pending, running = list(by_name), {}
     failed = False
     ctx = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=max_parallel, mp_context=ctx,
                              max_tasks_per_child=1) as pool:
         try:
             while pending or running:
-                for n in [n for n in pending if failed and not keep_going
-                          or any(d in not_run or d in done and not done[d].ok
-                                 for d in graph[n])]:
+                for n in [n for n in pending
+                          if blocked(n, graph, done, not_run, failed, keep_going)]:
                     pending.remove(n)
                     not_run.append(n)
                 ready = sorted((n for n in pending if all(d in done for d in graph[n])),

@@ -25,8 +25,11 @@ def _meet(log: Path, name: str, partner: str) -> bool:
     return False
 
 
-def fake_run(nb_path: Path, log: Path, seconds: dict, fail: tuple = (), meet: dict | None = None):
+def fake_run(nb_path: Path, log: Path, seconds: dict, fail: tuple = (), meet: dict | None = None,
+             interrupt: tuple = ()):
     name = Path(nb_path).stem
+    if name in interrupt:          # as if Ctrl-C reached the notebook's process
+        raise KeyboardInterrupt(name)
     t0 = time.time()
     met = "-"
     if meet and name in meet:

@@ -110,6 +110,43 @@ def test_a_failure_stops_its_readers_only_with_keep_going(tmp_path):
     assert [r.name for r in res] == ["00-a"] and not_run == ["01-b", "02-c"]
 
 
+def test_an_interrupt_keeps_what_finished(tmp_path):
+    from intent.report.results import RunResult
+    from intent.report.runner import _settle
+
+    nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-b", ["00-a"]), _nb(tmp_path, "02-c", ["01-b"])]
+    g = dependency_graph(nbs)
+    record: dict = {}
+    with pytest.raises(KeyboardInterrupt):
+        run_scheduled(nbs, fake_run, (tmp_path / "log", {}, (), None, ("01-b",)), graph=g,
+                      max_parallel=1, slots=1, keep_going=False, last={}, echo=None,
+                      t0=time.perf_counter(), record=record)
+    assert list(record["done"]) == ["00-a"] and record["done"]["00-a"].ok
+    # the runner keeps 00-a's outputs and marks the rest not run (their pages removed)
+    out = tmp_path / "out"
+    out.mkdir()
+    for n in ("00-a", "01-b"):
+        (out / f"{n}.html").write_text("x")
+    result = RunResult(run_id="r", params={}, out_dir=out, started="now")
+    record["not_run"] = result.not_run
+    _settle(nbs, out, result, record)
+    assert [r.name for r in result.results] == ["00-a"] and result.not_run == ["01-b", "02-c"]
+    assert (out / "00-a.html").exists() and not (out / "01-b.html").exists()
+
+
+def test_both_runners_stop_the_readers_of_a_failure():
+    from intent.report.results import NotebookResult
+    from intent.report.schedule import blocked
+
+    g = {"a": (), "b": ("a",), "c": ()}
+    done = {"a": NotebookResult("a", False, 1.0, error="x")}
+    assert blocked("b", g, done, [], True, keep_going=True)
+    assert not blocked("c", g, done, [], True, keep_going=True)
+    assert blocked("c", g, done, [], True, keep_going=False)
+    assert blocked("d", {"d": ("b",)}, {}, ["b"], False, keep_going=True)   # b was not run
+    assert not blocked("b", g, {"a": NotebookResult("a", True, 1.0)}, [], False, keep_going=False)
+
+
 def test_the_progress_line_says_the_time_so_far_and_the_rest():
     from intent.report.results import NotebookResult
     from intent.report.schedule import progress_line
