@@ -43,6 +43,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .schema import _id_shown, id_kind
+
 log = logging.getLogger("intent")
 
 SEQUENCE_COLUMNS = ("sequence_id", "track_id", "t_start", "t_end", "t_interaction", "label",
@@ -246,16 +248,14 @@ def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: flo
 
 def _check_event_ids(ev_ids: pd.Series, seq_ids: pd.Series) -> None:
     """Refuse events whose ``track_id`` is text where the sequences' are numbers (or the
-    reverse): no event could match, and pandas' merge would fail on the types."""
-    num_ev, num_seq = (pd.api.types.is_numeric_dtype(v) for v in (ev_ids, seq_ids))
-    if len(ev_ids) and len(seq_ids) and num_ev != num_seq:
-        kind = {True: "numbers", False: "text"}
-        shown = [repr(v.item() if isinstance(v, np.generic) else v)
-                 for v in (ev_ids.iloc[0], seq_ids.iloc[0])]
+    reverse, :func:`~intent.schema.id_kind`): no event could match, and pandas' merge would
+    fail on the types."""
+    kinds = id_kind(ev_ids), id_kind(seq_ids)
+    if len(ev_ids) and len(seq_ids) and kinds[0] != kinds[1]:
         raise ValueError(
-            f"events' track_id are {kind[num_ev]} (e.g. {shown[0]}) but the sequences' "
-            f"are {kind[num_seq]} (e.g. {shown[1]}): read the events with "
-            "intent.read_events(path, tracks), which converts them, or convert the column.")
+            f"events' track_id are {kinds[0]} (e.g. {_id_shown(ev_ids.iloc[0])}) but the "
+            f"sequences' are {kinds[1]} (e.g. {_id_shown(seq_ids.iloc[0])}): read the events "
+            "with intent.read_events(path, tracks), which converts them, or convert the column.")
 
 
 def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float = 10.0,

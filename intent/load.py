@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import logging
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,8 @@ import pandas as pd
 
 from .rosbag import is_ros2_bag, read_ros4hri_bag
 from .schema import (J, KINECT_JOINTS, N_KINECT_JOINTS, TIME_UNITS, SensorPose,
-                     TrackTableError, separator_hint, validate_tracks, wrap_angle)
+                     TrackTableError, _id_text, id_kind, separator_hint, validate_tracks,
+                     wrap_angle)
 
 log = logging.getLogger("intent")
 
@@ -101,14 +103,25 @@ def _kinect_joint_problem(value) -> str:
     return "its values are not numbers"
 
 
+def _holds_text_or_bool(value: list) -> bool:
+    """Whether a joint list holds a JSON string or boolean (numpy would read "1" or true as a
+    number): the set of the values' types, built in C (half the time of a loop over the 96
+    values, which was most of reading a body)."""
+    if set(map(type, value)) == {list}:
+        kinds = set(map(type, chain.from_iterable(value)))
+    else:
+        kinds = set(map(type, chain.from_iterable(r if isinstance(r, list) else (r,)
+                                                  for r in value)))
+    return bool(kinds & {str, bool})
+
+
 def _kinect_joints(path, where: str, value) -> np.ndarray:
     """One body's ``joint_positions`` as a (32, 3) float array, or the error naming it."""
     try:
         jp = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise _kinect_error(path, where, _kinect_joint_problem(value)) from None
-    if any(isinstance(v, (str, bool)) for row in value for v in       # "1" would pass numpy
-           (row if isinstance(row, list) else [row])):
+    if _holds_text_or_bool(value):                                   # "1" would pass numpy
         raise _kinect_error(path, where, _kinect_joint_problem(value))
     if jp.shape != (N_KINECT_JOINTS, 3):
         raise _kinect_error(path, where, f"shape {jp.shape}, expected (32, 3)")
@@ -256,19 +269,19 @@ def _event_ids(ev: pd.DataFrame, tracks: pd.DataFrame, path) -> pd.Series:
     recording whose ids are the integer 3 are the same person); an id that cannot be one of
     the recording's kind is an error naming its line."""
     ids, want = ev["track_id"], tracks["track_id"]
-    if pd.api.types.is_numeric_dtype(want) and not pd.api.types.is_numeric_dtype(ids):
+    if id_kind(ids) == id_kind(want):
+        return ids
+    if id_kind(want) == "numbers":
         num = pd.to_numeric(ids, errors="coerce")
         bad = num.isna().to_numpy()
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise TrackTableError(
                 f"{path}: track_id {ids.iloc[i]!r} on line {i + 2} is not a number, but the "
-                f"recording's track ids are numbers (e.g. {want.iloc[0]}): write the id the "
-                "tracker gave the person, as in the track table.")
+                f"recording's track ids are numbers (e.g. {_id_text(want.iloc[0])}): write the "
+                "id the tracker gave the person, as in the track table.")
         return num
-    if not pd.api.types.is_numeric_dtype(want) and pd.api.types.is_numeric_dtype(ids):
-        return ids.map(lambda v: str(int(v)) if float(v).is_integer() else str(v))
-    return ids
+    return ids.map(_id_text)                  # numbers where the recording's ids are text
 
 
 def _check_event_clock(t: np.ndarray, tracks: pd.DataFrame, path) -> None:

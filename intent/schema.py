@@ -162,6 +162,17 @@ def _id_text(value) -> str:
     return str(value.item() if isinstance(value, np.generic) else value)
 
 
+def id_kind(ids: pd.Series) -> str:
+    """``"numbers"`` or ``"text"``: the kind of a ``track_id`` column. Ids of two kinds never
+    match (the integer 3 is not the text "3"), and pandas refuses to merge on them."""
+    return "numbers" if pd.api.types.is_numeric_dtype(ids) else "text"
+
+
+def _id_shown(value) -> str:
+    """An id as an example in a message: numbers as a person reads them, text quoted."""
+    return repr(str(value)) if isinstance(value, str) else _id_text(value)
+
+
 #: the median step between a track's timestamps above which ``t`` is not in seconds
 TIME_UNITS = ((5e6, "nanoseconds", "1e9"), (5e3, "microseconds", "1e6"),
               (5.0, "milliseconds", "1000"))

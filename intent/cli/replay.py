@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..evaluate import arrival_times
-from ..models.model_file import load_model
+from ..models.model_file import load_model, model_path_problem
 from ..online import IntentionPredictor, ReactionPolicy, engagement_summary, replay
 from .common import MAX_LISTED, MIN_VALIDATION_POSITIVES, CLIError, _f, _load
 
@@ -36,9 +36,9 @@ def cmd_replay(args) -> int:
     for opt, path in (("--out", args.out), ("--probabilities", getattr(args, "probabilities", None))):
         if path is not None and Path(path).is_dir():     # before the replay, not after it
             raise CLIError(f"{opt} {path} is a directory; give a file name like events.csv")
-    if Path(args.model).is_dir():
-        raise CLIError(f"--model {args.model} is a directory: give the model file itself (the "
-                       ".pt that `intent train --out` wrote)")
+    problem = model_path_problem(args.model)
+    if problem:
+        raise CLIError(f"--model {args.model} {problem}")
     bundle = load_model(args.model)
     ds = _load(args.recording, args, bundle.rate_hz)
     tracks = ds.tracks

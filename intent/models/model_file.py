@@ -23,7 +23,7 @@ from ..features import FEATURE_SETS
 from .bundle import FORMAT_VERSION, MAGIC, ModelBundle, ModelFileError, package_versions
 from .calibration import check_calibration_table
 
-__all__ = ["read_metadata", "load_model", "check_header", "ModelVersionWarning"]
+__all__ = ["read_metadata", "load_model", "check_header", "model_path_problem", "ModelVersionWarning"]
 
 _RETRAIN = "retrain with `python -m intent train ... --out model.pt` (or intent.save_model)"
 
@@ -32,14 +32,24 @@ class ModelVersionWarning(UserWarning):
     """A model file written by another version of this package, which passes every check."""
 
 
-def _model_path(path: str | os.PathLike) -> Path:
+def model_path_problem(path: str | os.PathLike) -> str | None:
+    """What keeps ``path`` from being a model file to open, to follow its name in a message
+    (``"is a directory: ..."``, ``"does not exist"``), or None. The command line names its
+    option before it (``--model PATH ...``), :func:`load_model` the path alone."""
     path = Path(path)
     if path.is_dir():
-        raise ModelFileError(f"{path} is a directory, not a model file: give the file that "
-                             "`python -m intent train --out` wrote (e.g. model.pt)")
+        return ("is a directory: give the model file itself (the .pt that "
+                "`python -m intent train --out` wrote)")
     if not path.is_file():
-        raise ModelFileError(f"model file {path} does not exist")
-    return path
+        return "does not exist (no model file there)"
+    return None
+
+
+def _model_path(path: str | os.PathLike) -> Path:
+    problem = model_path_problem(path)
+    if problem:
+        raise ModelFileError(f"{path} {problem}")
+    return Path(path)
 
 
 def _read_header(fh: Any, path: Path) -> dict[str, Any]:
