@@ -106,7 +106,10 @@ def model_provenance(quick: bool = False, seed: int = 0,
                          f"read-out; Adam (intent.models) lr {lp['lr']:g}, batch {lp['batch_size']} sequences, "
                          f"stops after {lp['patience']} epochs without a gain on "
                          f"{lp['val_fraction']:.0%} validation sequences (bound "
-                         f"{lp['max_epochs']})",
+                         f"{lp['max_epochs']}); "
+                         + (f"schedule stretched on sets of fewer than {lp['min_updates']} "
+                            "batches an epoch" if lp.get("min_updates") else
+                            "schedule not stretched on small sets (quick mode)"),
                  "paper": "2 LSTM cells x 10-d hidden state",
                  "parameters": counts["lstm"]},
         "paper_parameters": paper.MODEL_PARAMETERS_APPROX,

@@ -365,7 +365,8 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
             run_scheduled(nbs, run_notebook, (out_dir, params, run), graph=graph,
                           max_parallel=plan["max_parallel"], slots=plan["slots"],
                           keep_going=keep_going, last=last, echo=echo if echo is print else None,
-                          t0=t0, record=record)
+                          t0=t0, record=record,
+                          order_by=None if last else last_run_times(REPORTS_DIR, plan["slots"]))
     except BaseException:  # interrupted (Ctrl-C, kill): the index says the run is incomplete
         _settle(nbs, out_dir, result, record)
         result.seconds = time.perf_counter() - t0

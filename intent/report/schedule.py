@@ -126,17 +126,19 @@ def blocked(name: str, graph: dict, done: dict, not_run: list, failed: bool,
 
 def run_scheduled(nbs: list[Path], run_one: Callable, args: tuple, *, graph: dict,
                   max_parallel: int, slots: int, keep_going: bool, last: dict,
-                  echo: Callable | None, t0: float,
-                  record: dict | None = None) -> tuple[list[NotebookResult], list[str], dict]:
+                  echo: Callable | None, t0: float, record: dict | None = None,
+                  order_by: dict | None = None) -> tuple[list[NotebookResult], list[str], dict]:
     """Run ``run_one(nb, *args)`` for every notebook of ``nbs`` in processes of their own, a
     notebook once every notebook it reads has finished well, up to ``max_parallel`` at once,
     the longest chain first (:func:`critical_path` of the ``last`` run's times). Returns the
     results (in the notebooks' order), the notebooks not run (:func:`blocked`) and each
     notebook's start and end (s from ``t0``). ``record`` (a dict) is filled as the run goes
     (``done``: name -> result, ``not_run``, ``timeline``): after an interrupt it holds the
-    notebooks that finished."""
+    notebooks that finished. ``order_by``: the times that set the order when ``last`` has
+    none (a first quick run: the committed full run's, whose proportions are the study's);
+    the estimates of the rest come from ``last`` only."""
     by_name = {p.stem: p for p in nbs}
-    prio = critical_path(graph, {n: v["seconds"] for n, v in last.items()})
+    prio = critical_path(graph, {n: v["seconds"] for n, v in (last or order_by or {}).items()})
     record = {} if record is None else record
     done, not_run, timeline = (record.setdefault(k, v()) for k, v in
                                (("done", dict), ("not_run", list), ("timeline", dict)))

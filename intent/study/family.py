@@ -141,11 +141,10 @@ def family_protocol_table(protocol: FamilyProtocol) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["setting", "each world", "main run"]).set_index("setting")
 
 
-#: quick mode only: the worlds' schedule, lighter than the quick run's (no stretch of the
-#: LSTM's schedule on the tiny training sets, which would multiply its epochs): quick mode
-#: exercises the family's code, its numbers are not read
-FAMILY_QUICK_MODEL_PARAMS = {**QUICK_MODEL_PARAMS,
-                             "lstm": {**QUICK_MODEL_PARAMS.get("lstm", {}), "min_updates": 0}}
+#: quick mode only: the worlds' schedule, the quick run's (no stretch of the LSTM's schedule
+#: on the tiny training sets, which would multiply its epochs): quick mode exercises the
+#: family's code, its numbers are not read
+FAMILY_QUICK_MODEL_PARAMS = QUICK_MODEL_PARAMS
 
 
 def _model(name: str, quick: bool, seed: int, static_rows: int | None = None):

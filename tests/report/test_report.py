@@ -128,6 +128,8 @@ def test_model_parameter_counts():
     quick = report.model_provenance(quick=True)
     assert "stops after 3 epochs" in quick["lstm"]["ours"]
     assert "stops after 6 epochs" in prov["lstm"]["ours"]
+    assert "not stretched" in quick["lstm"]["ours"]
+    assert "stretched on sets of fewer than 20 batches" in prov["lstm"]["ours"]
 
 
 def test_staleness_against_head(tmp_path):

@@ -110,6 +110,20 @@ def test_a_failure_stops_its_readers_only_with_keep_going(tmp_path):
     assert [r.name for r in res] == ["00-a"] and not_run == ["01-b", "02-c"]
 
 
+def test_the_longest_chain_starts_first_also_without_a_last_run(tmp_path):
+    """A first quick run has no last run of its own: the order comes from ``order_by`` (the
+    committed full run's times), else from the chains' lengths in notebooks."""
+    nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-b", ["00-a"]), _nb(tmp_path, "02-c")]
+    g = dependency_graph(nbs)
+    full = {"00-a": {"seconds": 1.0}, "01-b": {"seconds": 1.0}, "02-c": {"seconds": 10.0}}
+    for order_by, first in ((None, "00-a"), (full, "02-c")):
+        log = tmp_path / f"log-{first}"
+        run_scheduled(nbs, fake_run, (log, {}), graph=g, max_parallel=1, slots=1,
+                      keep_going=False, last={}, echo=None, t0=time.perf_counter(),
+                      order_by=order_by)
+        assert log.read_text().split()[0] == first
+
+
 def test_an_interrupt_keeps_what_finished(tmp_path):
     from intent.report.results import RunResult
     from intent.report.runner import _settle
