@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -45,8 +46,17 @@ def census(reports: Path) -> dict:
                                worker_cpu_seconds=cpu.get("workers"),
                                slot_wait_seconds=d.get("slot_wait_seconds")))
         steps += [dict(report=d["notebook"], **r) for r in fits]
-    quick = any(json.loads(f.read_text())["params"].get("QUICK")
-                for f in reports.glob("[0-9][0-9]-*.json"))
+    docs = [json.loads(f.read_text()) for f in sorted(reports.glob("[0-9][0-9]-*.json"))]
+    quick = any(d["params"].get("QUICK") for d in docs)
+    # which run this is: its id, commit and date (the reports of one run share them)
+    ident = {k: sorted({str(d.get(k)) for d in docs if d.get(k)}) for k in ("run_id", "commit")}
+    # the run's commit as its index records it when the run starts (a report's own "commit"
+    # reads "+dirty" once earlier reports of the same run have rewritten their tracked pages)
+    index = reports / "index.html"
+    m = re.search(r'name="intent-commit" content="([^"]+)"', index.read_text()) \
+        if index.exists() else None
+    if m:
+        ident["commit"] = [m.group(1)]
     epoch_fits = [s for s in steps if s["epochs_median"] is not None]
     n_epoch_fits = sum(s["fits"] for s in epoch_fits)
     run = json.loads((reports / "run.json").read_text()) if (reports / "run.json").exists() else {}
@@ -56,7 +66,10 @@ def census(reports: Path) -> dict:
     slots = int(run.get("slots") or 2)
     wall = run.get("wall_seconds", notebooks_wall)
     floor = None if cpu_total is None else round(cpu_total / slots, 1)
-    return dict(reports_dir=str(reports), quick=quick, mode=run.get("mode", "sequential"),
+    return dict(reports_dir=str(reports), run_id=", ".join(ident["run_id"]),
+                commit=", ".join(ident["commit"]), started=min(
+                    (str(d.get("started")) for d in docs if d.get("started")), default=None),
+                quick=quick, mode=run.get("mode", "sequential"),
                 slots=slots, wall_seconds_total=wall, notebook_seconds_total=notebooks_wall,
                 cpu_seconds_total=cpu_total, floor_seconds=floor,
                 wall_over_floor=None if not floor else round(wall / floor, 3),
