@@ -80,9 +80,19 @@ def census(reports: Path) -> dict:
                 # fitting a cold run needs, apart from report 07's online retrains
                 fit_cpu_seconds_run=round(sum(r["fit_cpu_seconds_run"] for r in per_report), 1),
                 fits_total=sum(r["fits"] for r in per_report),
+                # a re-render from a warm cache (most fits read back) is not a timing
+                warm=2 * sum(r["fits_from_cache"] for r in per_report)
+                > sum(r["fits"] for r in per_report) > 0,
                 fits_trained_by_epochs=n_epoch_fits,
                 fits_at_epoch_bound=sum(s["at_epoch_bound"] for s in epoch_fits),
                 per_report=per_report, steps=steps)
+
+
+def output_path(res: dict, bench_dir: Path = BENCH_DIR) -> Path:
+    """``reproduce_<quick|full>.json``, or ``reproduce_<...>_warm.json`` for a warm run: a
+    re-render's census never replaces a cold run's."""
+    return Path(bench_dir) / (f"reproduce_{'quick' if res['quick'] else 'full'}"
+                              f"{'_warm' if res['warm'] else ''}.json")
 
 
 def main(argv=None):
@@ -93,7 +103,10 @@ def main(argv=None):
     res = census(Path(args.reports))
     if not res["per_report"]:
         raise SystemExit(f"{args.reports}: no report JSON files (run make reproduce first)")
-    out = Path(args.out or BENCH_DIR / f"reproduce_{'quick' if res['quick'] else 'full'}.json")
+    out = Path(args.out) if args.out else output_path(res)
+    if res["warm"]:
+        print(f"a warm run (most of its {res['fits_total']} fits read from the cache): its wall "
+              f"time is not a timing; written to {out.name}, beside the cold run's census")
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(res, indent=1))
     print(f"{'report':24s} {'wall s':>8s} {'fits':>6s} {'cached':>7s} {'fit CPU s':>10s} "

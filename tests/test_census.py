@@ -34,9 +34,18 @@ def test_census_totals_and_epoch_bound(tmp_path):
     assert [r["fits_from_cache"] for r in res["per_report"]] == [0, 30]
     assert res["fit_cpu_seconds_total"] == 2100.0 and res["quick"] is False
     assert res["fit_cpu_seconds_run"] == 1200.0          # 03's fits came from the cache
+    assert res["warm"] is False and census.output_path(res, tmp_path).name == "reproduce_full.json"
     out = tmp_path / "out.json"
     census.main(["--reports", str(tmp_path), "--out", str(out)])
     assert json.loads(out.read_text())["fits_total"] == 120
+
+
+def test_a_warm_rerender_does_not_replace_the_cold_census(tmp_path):
+    _report(tmp_path, "02-feature-ablation", 40.0,
+            [_step("fits", "LSTMClassifier", 30, 30, 900.0, epochs=20)])
+    res = census.census(tmp_path)
+    assert res["warm"] is True
+    assert census.output_path(res, tmp_path).name == "reproduce_full_warm.json"
 
 
 def test_census_refuses_an_empty_directory(tmp_path):
