@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import sys
 from pathlib import Path
 
@@ -19,6 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from intent.config import BENCH_DIR, REPORTS_DIR  # noqa: E402
+from intent.report.provenance import rendered_commit  # noqa: E402
 
 
 def _run_share(row: dict) -> float:
@@ -33,8 +33,8 @@ def census(reports: Path) -> dict:
     all its CPU seconds (every notebook's kernel and workers) over the cores it had, against
     its wall time (``run.json`` of the runner; without it, the notebooks' summed times)."""
     per_report, steps = [], []
-    for f in sorted(reports.glob("[0-9][0-9]-*.json")):
-        d = json.loads(f.read_text())
+    docs = [json.loads(f.read_text()) for f in sorted(reports.glob("[0-9][0-9]-*.json"))]
+    for d in docs:
         fits = d.get("fits") or []
         cpu = d.get("cpu_seconds") or {}
         per_report.append(dict(report=d["notebook"], wall_seconds=d.get("seconds"),
@@ -46,17 +46,14 @@ def census(reports: Path) -> dict:
                                worker_cpu_seconds=cpu.get("workers"),
                                slot_wait_seconds=d.get("slot_wait_seconds")))
         steps += [dict(report=d["notebook"], **r) for r in fits]
-    docs = [json.loads(f.read_text()) for f in sorted(reports.glob("[0-9][0-9]-*.json"))]
     quick = any(d["params"].get("QUICK") for d in docs)
-    # which run this is: its id, commit and date (the reports of one run share them)
+    # which run this is: its id, commit and date (the reports of one run share them); the
+    # commit as the run's index records it when the run starts (a report's own "commit" reads
+    # "+dirty" once earlier reports of the same run have rewritten their tracked pages)
     ident = {k: sorted({str(d.get(k)) for d in docs if d.get(k)}) for k in ("run_id", "commit")}
-    # the run's commit as its index records it when the run starts (a report's own "commit"
-    # reads "+dirty" once earlier reports of the same run have rewritten their tracked pages)
-    index = reports / "index.html"
-    m = re.search(r'name="intent-commit" content="([^"]+)"', index.read_text()) \
-        if index.exists() else None
-    if m:
-        ident["commit"] = [m.group(1)]
+    indexed = rendered_commit(reports)
+    if indexed:
+        ident["commit"] = [indexed]
     epoch_fits = [s for s in steps if s["epochs_median"] is not None]
     n_epoch_fits = sum(s["fits"] for s in epoch_fits)
     run = json.loads((reports / "run.json").read_text()) if (reports / "run.json").exists() else {}
