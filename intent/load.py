@@ -11,6 +11,8 @@ Supported formats, chosen by file suffix:
 """
 from __future__ import annotations
 
+import functools
+
 import json
 import logging
 from itertools import chain
@@ -392,8 +394,18 @@ def read_obsmat(path) -> np.ndarray:
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such obsmat file")
+    st = path.stat()
+    # a place's neighbours re-read the same recording (intent.places.survey): parsed once
+    return _parsed_obsmat(str(path), str(path.resolve()), st.st_mtime_ns, st.st_size).copy()
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed_obsmat(shown: str, resolved: str, mtime_ns: int, size: int) -> np.ndarray:
+    """The parse of :func:`read_obsmat`, kept per file version (its path, modification time
+    and size): the caller gets a copy."""
+    path = Path(shown)
     try:
-        raw = np.loadtxt(path, ndmin=2)
+        raw = np.loadtxt(resolved, ndmin=2)
     except ValueError as exc:
         raise TrackTableError(f"{path}: not a whitespace-separated table of numbers ({exc}); "
                               "expected the 8 obsmat columns (frame, id, x, z, y, vx, vz, vy)"

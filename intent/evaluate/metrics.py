@@ -18,7 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from sklearn.metrics import average_precision_score, roc_auc_score, roc_curve
+from sklearn.metrics import average_precision_score
+
+from .roc import roc_auc, roc_curve
 
 #: The paper's seven distance bins (sec. 4.1.1), metres, as [lo, hi) intervals.
 PAPER_BINS: tuple[tuple[float, float], ...] = (
@@ -64,11 +66,12 @@ def scored_mask(df: pd.DataFrame) -> np.ndarray:
 # =============================================================================================
 
 def auroc(y_true, y_score, sample_weight=None) -> float:
-    """ROC AUC; NaN (not an exception) when ``y_true`` holds one class only."""
+    """ROC AUC (scikit-learn's, bit for bit: :mod:`intent.evaluate.roc`); NaN (not an
+    exception) when ``y_true`` holds one class only."""
     y_true = np.asarray(y_true)
     if len(y_true) == 0 or len(np.unique(y_true)) < 2:
         return float("nan")
-    return float(roc_auc_score(y_true, y_score, sample_weight=sample_weight))
+    return roc_auc(y_true, y_score, sample_weight=sample_weight)
 
 
 def _yp(pred_or_y, y_score=None, score: str = "proba"):

@@ -15,6 +15,7 @@ from __future__ import annotations
 import ast
 import json
 import multiprocessing
+import os
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
@@ -22,7 +23,31 @@ from typing import Callable
 
 from .results import NotebookResult
 
-__all__ = ["declared_reads", "dependency_graph", "critical_path", "last_run_times",
+#: what each notebook's process imports before it runs (``run_notebook``'s modules): loaded once
+#: in the run's fork server, so that a notebook's process starts forked from it, not as a
+#: new interpreter importing them again (about 5 CPU-seconds a notebook)
+CHILD_PRELOAD = ("intent.report.runner", "papermill", "nbconvert")
+
+
+def child_context():
+    """The multiprocessing context of the notebooks' processes: a fork server with
+    :data:`CHILD_PRELOAD` loaded (a fresh, single-threaded process: forking it is safe,
+    unlike forking the runner, whose pool has threads)."""
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(list(CHILD_PRELOAD))
+    return ctx
+
+
+def _in_environment(env: dict, run_one: Callable, *args):
+    """``run_one(*args)`` under the environment ``env`` (the runner's when it submitted): a
+    process forked from the fork server has the server's environment, set when the server
+    started (an earlier run's, in a process that runs several)."""
+    os.environ.clear()
+    os.environ.update(env)
+    return run_one(*args)
+
+
+__all__ = ["CHILD_PRELOAD", "child_context", "declared_reads", "dependency_graph", "critical_path", "last_run_times",
            "remaining_estimate", "run_scheduled", "progress_line"]
 
 
@@ -144,8 +169,7 @@ def run_scheduled(nbs: list[Path], run_one: Callable, args: tuple, *, graph: dic
                                (("done", dict), ("not_run", list), ("timeline", dict)))
     pending, running = list(by_name), {}
     failed = False
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=max_parallel, mp_context=ctx,
+    with ProcessPoolExecutor(max_workers=max_parallel, mp_context=child_context(),
                              max_tasks_per_child=1) as pool:
         try:
             while pending or running:
@@ -163,7 +187,8 @@ def run_scheduled(nbs: list[Path], run_one: Callable, args: tuple, *, graph: dic
                     n = ready.pop(0)
                     pending.remove(n)
                     timeline[n] = {"start_s": round(time.perf_counter() - t0, 1)}
-                    running[pool.submit(run_one, by_name[n], *args)] = n
+                    running[pool.submit(_in_environment, dict(os.environ), run_one, by_name[n],
+                                         *args)] = n
                     if echo:
                         echo(f"  start {n} ({', '.join(running.values())} running)", flush=True)
                 if not running:
