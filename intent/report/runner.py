@@ -47,7 +47,8 @@ from ..progress import progress_enabled
 from ..study import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, describe_data
 from .index import INTERACTIVE_NOTEBOOKS, build_index
 from .results import NotebookFailed, NotebookResult, RunResult  # noqa: F401 (re-exported)
-from .schedule import blocked, dependency_graph, last_run_times, progress_line, run_scheduled
+from .schedule import (blocked, dependency_graph, last_run_times, progress_line, run_scheduled,
+                       start_child_server)
 from .provenance import _cache_text, _models_html, model_provenance
 
 
@@ -307,7 +308,6 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     run_id = _dt.datetime.now().strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:6]
     run = {"run_id": run_id, "version": package_version(), "commit": git_commit(),
            "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
-           "models": model_provenance(bool(quick), int(seed)),
            # the kernels of this run (intent.arithmetic; each report's header: its kernel's)
            "arithmetic": arithmetic.describe()}
     # the kernels inherit this environment (set for the run only, restored afterwards)
@@ -332,6 +332,9 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     saved = {k: os.environ.get(k) for k in kernel_env}
     os.environ.update(kernel_env)
     try:
+        if not sequential:      # the notebooks' fork server imports while this process goes on
+            start_child_server()
+        run["models"] = model_provenance(bool(quick), int(seed))
         return _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
                         plan)
     finally:

@@ -38,6 +38,15 @@ def child_context():
     return ctx
 
 
+def start_child_server() -> None:
+    """Start the notebooks' fork server now (it imports :data:`CHILD_PRELOAD` while the
+    runner prepares the run), rather than at the first notebook."""
+    from multiprocessing import forkserver
+
+    child_context()
+    forkserver.ensure_running()
+
+
 def _in_environment(env: dict, run_one: Callable, *args):
     """``run_one(*args)`` under the environment ``env`` (the runner's when it submitted): a
     process forked from the fork server has the server's environment, set when the server
@@ -47,7 +56,7 @@ def _in_environment(env: dict, run_one: Callable, *args):
     return run_one(*args)
 
 
-__all__ = ["CHILD_PRELOAD", "child_context", "declared_reads", "dependency_graph", "critical_path", "last_run_times",
+__all__ = ["CHILD_PRELOAD", "child_context", "start_child_server", "declared_reads", "dependency_graph", "critical_path", "last_run_times",
            "remaining_estimate", "run_scheduled", "progress_line"]
 
 

@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter
 
 from ..schema import SensorPose, wrap_angle
 from ._engine import Trajectories
@@ -225,6 +224,8 @@ def occluded(g, x, y, sensor: Sensor, visible, width_m=0.25, margin_m=0.3):
 
 def _ar1(rng, n, sigma, rho):
     e = rng.standard_normal(n) * sigma * np.sqrt(1 - rho ** 2)
+    from scipy.signal import lfilter      # imported here: scipy.signal is slow to import
+
     return lfilter([1.0], [1.0, -rho], e)
 
 
