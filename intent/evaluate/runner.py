@@ -42,11 +42,15 @@ log = logging.getLogger("intent")
 # infrastructure: jobs, cache
 # =============================================================================================
 
+#: environment variable: the number of parallel fits of a process (:func:`default_n_jobs`)
+ENV_N_JOBS = "INTENT_N_JOBS"
+
+
 def default_n_jobs() -> int:
     """Parallel fits: ``$INTENT_N_JOBS`` if set, else min(2, cores). Every fit runs torch and
     the BLAS on one thread (the LSTM's ``n_threads=1``; joblib's worker processes limit
     BLAS/OpenMP to cores // n_jobs), so n_jobs workers use n_jobs cores."""
-    env = os.environ.get("INTENT_N_JOBS")
+    env = os.environ.get(ENV_N_JOBS)
     if env:
         return max(1, int(env))
     return max(1, min(2, os.cpu_count() or 1))

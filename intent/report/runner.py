@@ -42,7 +42,7 @@ from .. import arithmetic
 from ..config import (CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit, is_scenario,
                       package_version)
 from .. import cores
-from ..evaluate import default_n_jobs
+from ..evaluate.runner import ENV_N_JOBS, default_n_jobs
 from ..progress import progress_enabled
 from ..study import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, describe_data
 from .index import INTERACTIVE_NOTEBOOKS, build_index
@@ -324,8 +324,15 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     # the machine's cores as slots shared by the kernels and their workers (intent.cores)
     n_slots = default_n_jobs()
     kernel_env[cores.ENV_SLOTS] = str(cores.create_slots(CACHE_DIR / "slots" / run_id, n_slots))
+    if quick and not sequential and not os.environ.get(ENV_N_JOBS):
+        # quick mode: a fit takes a second or two and a pool of fit workers about as long to
+        # start (each imports torch and scikit-learn): every notebook fits in its own kernel,
+        # and the notebooks side by side keep the cores busy (the same numbers: every fit is
+        # seeded and single-threaded wherever it runs)
+        kernel_env[ENV_N_JOBS] = "1"
     plan = {"mode": "sequential" if sequential else "scheduled", "slots": n_slots,
-            "max_parallel": 1 if sequential else int(max_parallel or n_slots)}
+            "max_parallel": 1 if sequential else int(max_parallel or n_slots),
+            "fit_jobs_per_notebook": int(kernel_env.get(ENV_N_JOBS) or n_slots)}
     global _CELL_PROGRESS
     # terminal only (not CI, not redirected, not papermill); one notebook at a time only
     _CELL_PROGRESS = progress_enabled() and sequential
