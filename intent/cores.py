@@ -25,7 +25,8 @@ import time
 from pathlib import Path
 
 __all__ = ["ENV_SLOTS", "create_slots", "slots_dir", "holding", "cpu_slot", "hold_slot",
-           "lent_slot", "slot_wait_seconds", "building"]
+           "lent_slot", "slot_wait_seconds", "building", "mark_ended", "ended", "waiting_now",
+           "await_ended", "OUTSIDE_RUN"]
 
 #: environment variable: the directory of the run's slot files (set by the report runner)
 ENV_SLOTS = "INTENT_CPU_SLOTS"
@@ -148,3 +149,62 @@ def building(directory: str | os.PathLike, key: str):
     finally:
         fcntl.flock(fd, fcntl.LOCK_UN)
         os.close(fd)
+
+
+# --------------------------------------------------------------------------------------------
+# notebooks that read another's headline while it may still run (study.start(reads_headlines=))
+
+#: the state the runner marks for a notebook that is not part of the run (``--only``)
+OUTSIDE_RUN = "outside the run"
+
+
+def _marks(kind: str) -> Path | None:
+    d = slots_dir()
+    return None if d is None else d / kind
+
+
+def mark_ended(name: str, state: str) -> None:
+    """The runner's mark that notebook ``name`` has ended in this run: ``ok``, ``failed``,
+    ``not run`` or :data:`OUTSIDE_RUN` (nothing outside a scheduled run)."""
+    d = _marks("ended")
+    if d is not None:
+        d.mkdir(exist_ok=True)
+        tmp = d / f".{name}.tmp"
+        tmp.write_text(state)
+        os.replace(tmp, d / name)
+
+
+def ended() -> dict[str, str]:
+    """Notebook name -> its state, of every notebook the runner marked ended."""
+    d = _marks("ended")
+    if d is None or not d.exists():
+        return {}
+    return {p.name: p.read_text() for p in d.iterdir() if not p.name.startswith(".")}
+
+
+def waiting_now() -> set[str]:
+    """The notebooks waiting in :func:`await_ended` now (the scheduler starts another
+    notebook in the seat of each)."""
+    d = _marks("waiting")
+    return set() if d is None or not d.exists() else {p.name for p in d.iterdir()}
+
+
+def await_ended(me: str, names) -> dict[str, str]:
+    """Wait until the runner has marked every notebook of ``names`` ended, then return their
+    states. Meanwhile notebook ``me`` lends its core (:func:`lent_slot`) and says it waits
+    (:func:`waiting_now`). Outside a scheduled run: at once, ``{}``."""
+    names = tuple(names)
+    if slots_dir() is None or not names:
+        return {}
+    if any(n not in ended() for n in names):
+        flag = _marks("waiting") / me
+        flag.parent.mkdir(exist_ok=True)
+        flag.touch()
+        try:
+            with lent_slot():
+                while any(n not in ended() for n in names):
+                    time.sleep(10 * _POLL_S)
+        finally:
+            flag.unlink(missing_ok=True)
+    states = ended()
+    return {n: states[n] for n in names}

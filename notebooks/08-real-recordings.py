@@ -25,7 +25,8 @@ N_SEQUENCES = None  # None: the scenario's full size (smaller in quick mode), or
 PLACES = None  # None means every shipped place with at least 30 positive sequences
 
 # %%
-run = study.start("08-real-recordings", globals(), reads=("07-deployment",))
+# the ROS4HRI table at the end reads report 07's headline (and waits there for it)
+run = study.start("08-real-recordings", globals(), reads_headlines=("07-deployment",))
 
 # %% [markdown]
 # # The study on real people: public pedestrian recordings and the robot's own bags

@@ -32,8 +32,9 @@ REFERENCE_WORLD = False  # also run world 0, the defaults at these sizes (about 
 protocol = study.family_protocol(QUICK, n_worlds=N_WORLDS, coffee_sequences=COFFEE_SEQUENCES,
                                  n_folds=N_FOLDS, n_boot=N_BOOT, n_boot_seq=N_BOOT_SEQ,
                                  reference_world=REFERENCE_WORLD)
-run = study.start("10-worlds", globals(),  # reads the main run's headlines: every report before it
-                  reads=("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc", "04-sequence-level",
+# the worlds first; then the main run's headlines, every report before it (waits there for them)
+run = study.start("10-worlds", globals(),
+                  reads_headlines=("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc", "04-sequence-level",
                          "05-ssl-days", "06-robot-scenarios", "07-deployment", "08-real-recordings"))
 
 # %% [markdown]

@@ -39,16 +39,16 @@ import jupytext
 import nbformat
 
 from .. import arithmetic
-from ..config import (CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit, is_scenario,
-                      package_version)
+from ..config import (BENCH_DIR, CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit,
+                      is_scenario, package_version)
 from .. import cores
 from ..evaluate.runner import ENV_N_JOBS, default_n_jobs
 from ..progress import progress_enabled
 from ..study import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, describe_data
 from .index import INTERACTIVE_NOTEBOOKS, build_index
 from .results import NotebookFailed, NotebookResult, RunResult  # noqa: F401 (re-exported)
-from .schedule import (blocked, dependency_graph, last_run_times, progress_line, run_scheduled,
-                       start_child_server)
+from .schedule import (blocked, census_times, dependency_graph, last_run_times, merged,
+                       progress_line, run_scheduled, start_child_server)
 from .provenance import _cache_text, _models_html, model_provenance
 
 
@@ -362,6 +362,10 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
     if not nbs:
         raise SystemExit(f"no notebooks NN-*.py found in {nb_dir}")
     graph = dependency_graph(nbs, [p.stem for p in every])
+    late = dependency_graph(nbs, [p.stem for p in every], keyword="reads_headlines")
+    for p in every:             # what a notebook of this run would wait for in vain
+        if p not in nbs:
+            cores.mark_ended(p.stem, cores.OUTSIDE_RUN)
     last = last_run_times(out_dir, plan["slots"])   # before this run replaces them
     result = RunResult(run_id=run_id, params=params, out_dir=out_dir,
                        started=run["date"])
@@ -370,13 +374,14 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
     record: dict = {"done": {}, "not_run": result.not_run, "timeline": {}}
     try:
         if plan["mode"] == "sequential":
-            _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0, graph, last)
+            _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0,
+                      merged(graph, late), last)
         else:
             run_scheduled(nbs, run_notebook, (out_dir, params, run), graph=graph,
                           max_parallel=plan["max_parallel"], slots=plan["slots"],
                           keep_going=keep_going, last=last, echo=echo if echo is print else None,
-                          t0=t0, record=record,
-                          order_by=None if last else last_run_times(REPORTS_DIR, plan["slots"]))
+                          t0=t0, record=record, late=late,
+                          order_by=None if last else _first_run_order(params, plan["slots"]))
     except BaseException:  # interrupted (Ctrl-C, kill): the index says the run is incomplete
         _settle(nbs, out_dir, result, record)
         result.seconds = time.perf_counter() - t0
@@ -385,18 +390,29 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
     _settle(nbs, out_dir, result, record)
     timeline = record["timeline"]
     result.seconds = time.perf_counter() - t0
-    _write_run_json(out_dir, result, plan, graph, timeline)
+    _write_run_json(out_dir, result, plan, graph, late, timeline)
     build_index(out_dir, result, run)
     return result
 
 
-def _write_run_json(out_dir: Path, result: RunResult, plan: dict, graph: dict,
+def _first_run_order(params: dict, slots: int) -> dict:
+    """The times that order a run with no last run in its directory: the committed cold
+    run's census of the same mode (``benchmarks/results/reproduce_<mode>.json``; a quick
+    run's proportions are not the full run's: report 08 is its longest), else the committed
+    full reports' times."""
+    mode = "quick" if params.get("QUICK") else "full"
+    return census_times(BENCH_DIR / f"reproduce_{mode}.json") or last_run_times(REPORTS_DIR, slots)
+
+
+def _write_run_json(out_dir: Path, result: RunResult, plan: dict, graph: dict, late: dict,
                     timeline: dict) -> None:
     """``run.json``: the run's schedule (mode, cores, notebooks at once), its wall time and
     each notebook's start and end (s from the run's start) and what it read."""
     doc = {"run_id": result.run_id, **plan, "wall_seconds": round(result.seconds, 1),
            "notebooks": [{"notebook": r.name, "ok": r.ok, "seconds": round(r.seconds, 1),
-                          "reads": list(graph.get(r.name, ())), **timeline.get(r.name, {})}
+                          "reads": list(graph.get(r.name, ())),
+                          "reads_headlines": list(late.get(r.name, ())),
+                          **timeline.get(r.name, {})}
                          for r in result.results],
            "not_run": list(result.not_run)}
     (out_dir / "run.json").write_text(json.dumps(doc, indent=1))
@@ -424,6 +440,7 @@ def _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0, graph, la
     for i, nb in enumerate(nbs, start=1):
         if blocked(nb.stem, graph, done, not_run, failed, keep_going):
             not_run.append(nb.stem)
+            cores.mark_ended(nb.stem, "not run")
             continue
         if echo is print:
             echo(f"[{i}/{len(nbs)}] {nb.name} ...", flush=True)
@@ -431,6 +448,7 @@ def _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0, graph, la
         r = run_notebook(nb, out_dir, params, run)
         timeline[nb.stem]["end_s"] = round(time.perf_counter() - t0, 1)
         done[nb.stem] = r
+        cores.mark_ended(nb.stem, "ok" if r.ok else "failed")
         if echo is print:
             progress_line(echo, r, i, len(nbs), t0, [p.stem for p in nbs[i:]], {}, graph,
                           last, 1, timeline)

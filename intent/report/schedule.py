@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import ast
 import json
+import math
 import multiprocessing
 import os
 import time
@@ -21,7 +22,11 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Callable
 
+from .. import cores
 from .results import NotebookResult
+
+#: how often (s) the scheduler looks whether a notebook has begun to wait
+_POLL_S = 0.5
 
 #: what each notebook's process imports before it runs (``run_notebook``'s modules): loaded once
 #: in the run's fork server, so that a notebook's process starts forked from it, not as a
@@ -56,42 +61,48 @@ def _in_environment(env: dict, run_one: Callable, *args):
     return run_one(*args)
 
 
-__all__ = ["CHILD_PRELOAD", "child_context", "start_child_server", "declared_reads", "dependency_graph", "critical_path", "last_run_times",
-           "remaining_estimate", "run_scheduled", "progress_line"]
+__all__ = ["CHILD_PRELOAD", "child_context", "start_child_server", "declared_reads",
+           "dependency_graph", "merged", "critical_path", "simulated_makespan",
+           "schedule_priorities", "last_run_times", "census_times", "remaining_estimate",
+           "run_scheduled", "progress_line", "NOTEBOOK_START_S"]
 
 
-def declared_reads(nb_path: Path) -> tuple[str, ...]:
-    """The ``reads=`` of the notebook's ``study.start(...)`` call (a literal tuple of notebook
-    names; none: ``()``). A notebook without that call raises ValueError naming it."""
+def declared_reads(nb_path: Path, keyword: str = "reads") -> tuple[str, ...]:
+    """The ``reads=`` (or ``keyword=``, e.g. ``reads_headlines``) of the notebook's
+    ``study.start(...)`` call (a literal tuple of notebook names; none: ``()``). A notebook
+    without that call raises ValueError naming it."""
     tree = ast.parse(Path(nb_path).read_text(), filename=str(nb_path))
     for node in ast.walk(tree):
         if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                 and node.func.attr == "start" and isinstance(node.func.value, ast.Name)
                 and node.func.value.id == "study"):
             for kw in node.keywords:
-                if kw.arg == "reads":
+                if kw.arg == keyword:
                     try:
                         return tuple(str(r) for r in ast.literal_eval(kw.value))
                     except ValueError:
-                        raise ValueError(f"{nb_path}: study.start(reads=...) must be a literal "
-                                         "tuple of notebook names") from None
+                        raise ValueError(f"{nb_path}: study.start({keyword}=...) must be a "
+                                         "literal tuple of notebook names") from None
             return ()
     raise ValueError(f"{nb_path}: no study.start(...) call; every notebook begins with one")
 
 
-def dependency_graph(nbs: list[Path], known: list[str] | None = None) -> dict[str, tuple[str, ...]]:
-    """Notebook name -> the notebooks among ``nbs`` it reads. A name that is no notebook
-    (``known``: every notebook's name; default those of ``nbs``), or a later notebook, is an
-    error naming both: the reports keep their order, so a notebook reads only earlier ones.
-    Notebooks outside ``nbs`` (a run of some of them) are taken as done."""
+def dependency_graph(nbs: list[Path], known: list[str] | None = None,
+                     keyword: str = "reads") -> dict[str, tuple[str, ...]]:
+    """Notebook name -> the notebooks among ``nbs`` it reads (``keyword``: ``reads``, what
+    must end before it starts, or ``reads_headlines``, what it waits for where it reads their
+    headlines). A name that is no notebook (``known``: every notebook's name; default those
+    of ``nbs``), or a later notebook, is an error naming both: the reports keep their order,
+    so a notebook reads only earlier ones. Notebooks outside ``nbs`` (a run of some of them)
+    are taken as done."""
     order = {p.stem: i for i, p in enumerate(nbs)}
     known = set(known if known is not None else order)
     graph = {}
     for p in nbs:
-        reads = declared_reads(p)
+        reads = declared_reads(p, keyword)
         for r in reads:
             if r not in known:
-                raise ValueError(f"{p.name} declares reads={r!r}, which is no notebook "
+                raise ValueError(f"{p.name} declares {keyword}={r!r}, which is no notebook "
                                  f"(known: {', '.join(sorted(known))})")
             if r in order and order[r] >= order[p.stem]:
                 raise ValueError(f"{p.name} declares it reads {r}, which comes after it: a "
@@ -135,6 +146,84 @@ def last_run_times(out_dir: Path, slots: int = 2) -> dict[str, dict]:
     return out
 
 
+def simulated_makespan(prio: dict[str, float], graph: dict, late: dict, seconds: dict,
+                       seats: int) -> float:
+    """The wall time of a run that starts the ready notebooks by ``prio`` (highest first), by
+    the times ``seconds`` (unknown: 1 s), ``seats`` notebooks computing at once. A headline
+    reader (``late``) computes its own time, then leaves its seat and ends when the last of
+    what it reads has ended. What :func:`run_scheduled` does, simulated: to compare orders."""
+    sec = {n: float(seconds.get(n, 1.0)) for n in graph}
+    end: dict[str, float] = {}
+    computing: dict[str, float] = {}      # name -> end of its own work
+    waiting: set = set()
+    now, pending = 0.0, set(graph)
+    while pending or computing or waiting:
+        for n in [n for n in waiting if all(d in end for d in late.get(n, ()))]:
+            waiting.discard(n)
+            end[n] = max([now] + [end[d] for d in late.get(n, ())])
+        ready = sorted((n for n in pending if all(d in end for d in graph[n])),
+                       key=lambda n: -prio.get(n, 0.0))
+        while ready and len(computing) < seats:
+            n = ready.pop(0)
+            pending.discard(n)
+            computing[n] = now + sec[n]
+        if not computing:
+            if waiting and not pending:            # only waits left, on nothing running
+                break
+            if not ready and pending and not waiting:
+                break                              # what the rest reads never ends
+            if not waiting:
+                continue
+        now = min(computing.values()) if computing else now
+        for n in [n for n, t in computing.items() if t <= now]:
+            del computing[n]
+            if late.get(n):
+                waiting.add(n)
+            else:
+                end[n] = now
+    return max(end.values(), default=0.0)
+
+
+def schedule_priorities(graph: dict, late: dict | None, seconds: dict,
+                        seats: int) -> dict[str, float]:
+    """The order to start ready notebooks in: of the longest chain through what each must
+    wait for (start and headline reads), through its start reads only, or the first with
+    the headline readers ahead of all (their own work while what they wait for runs), the
+    one whose simulated run ends soonest (:func:`simulated_makespan`; a tie keeps the
+    first)."""
+    late = late or {}
+    through = critical_path(merged(graph, late), seconds)
+    top = max(through.values(), default=0.0)
+    orders = [through, critical_path(graph, seconds),
+              # the headline readers first: their own work while the chains they wait for run
+              {n: v + top if late.get(n) else v for n, v in through.items()}]
+    return min(orders, key=lambda p: simulated_makespan(p, graph, late, seconds, seats))
+
+
+#: seconds a notebook's process spends outside its cells (the kernel's start, the export): the
+#: runner's time of each notebook less its own, 3.9-6.3 s in a quick run of f557f1b
+NOTEBOOK_START_S = 5.0
+
+
+def census_times(path: Path) -> dict[str, dict]:
+    """Each report's time and CPU seconds in a run's census (``benchmarks/census.py``'s
+    ``reproduce_<mode>.json``), as :func:`last_run_times` gives them; ``{}`` without it. The
+    time is the lesser of its wall and CPU seconds (its own work, without the wait of a
+    headline reader, whose wall includes it, or the second core of a notebook fitting in two
+    workers) and :data:`NOTEBOOK_START_S`."""
+    try:
+        doc = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return {}
+    out = {}
+    for r in doc.get("per_report") or []:
+        if r.get("report"):
+            own = min(float(r.get("wall_seconds") or 0.0), float(r.get("cpu_seconds") or math.inf))
+            out[r["report"]] = {"seconds": NOTEBOOK_START_S + own,
+                                "cpu_seconds": float(r.get("cpu_seconds") or 0.0)}
+    return out
+
+
 def remaining_estimate(left: list[str], graph: dict, last: dict, slots: int,
                        running: dict[str, float] | None = None) -> float | None:
     """Seconds the notebooks ``left`` (not finished; ``running``: name -> seconds they have
@@ -158,60 +247,78 @@ def blocked(name: str, graph: dict, done: dict, not_run: list, failed: bool,
         d in not_run or (d in done and not done[d].ok) for d in graph.get(name, ()))
 
 
+def merged(graph: dict, late: dict | None) -> dict[str, tuple[str, ...]]:
+    """Each notebook's start reads and headline reads together (what it needs to end)."""
+    return {n: tuple(dict.fromkeys(graph.get(n, ()) + (late or {}).get(n, ()))) for n in graph}
+
+
 def run_scheduled(nbs: list[Path], run_one: Callable, args: tuple, *, graph: dict,
                   max_parallel: int, slots: int, keep_going: bool, last: dict,
                   echo: Callable | None, t0: float, record: dict | None = None,
-                  order_by: dict | None = None) -> tuple[list[NotebookResult], list[str], dict]:
+                  order_by: dict | None = None, late: dict | None = None
+                  ) -> tuple[list[NotebookResult], list[str], dict]:
     """Run ``run_one(nb, *args)`` for every notebook of ``nbs`` in processes of their own, a
-    notebook once every notebook it reads has finished well, up to ``max_parallel`` at once,
-    the longest chain first (:func:`critical_path` of the ``last`` run's times). Returns the
-    results (in the notebooks' order), the notebooks not run (:func:`blocked`) and each
-    notebook's start and end (s from ``t0``). ``record`` (a dict) is filled as the run goes
-    (``done``: name -> result, ``not_run``, ``timeline``): after an interrupt it holds the
-    notebooks that finished. ``order_by``: the times that set the order when ``last`` has
-    none (a first quick run: the committed full run's, whose proportions are the study's);
-    the estimates of the rest come from ``last`` only."""
+    notebook once every notebook it reads (``graph``) has finished well, up to
+    ``max_parallel`` at once, the longest chain first (:func:`critical_path` of the ``last``
+    run's times). ``late``: the notebooks each reads only the headlines of
+    (``reads_headlines``): it may start before they end, and waits for them where it reads
+    them (:func:`intent.cores.await_ended`); a notebook waiting there leaves its seat to
+    another. Returns the results (in the notebooks' order), the notebooks not run
+    (:func:`blocked`) and each notebook's start and end (s from ``t0``). ``record`` (a dict)
+    is filled as the run goes (``done``: name -> result, ``not_run``, ``timeline``): after an
+    interrupt it holds the notebooks that finished. ``order_by``: the times that set the
+    order when ``last`` has none (a first quick run: the committed full run's, whose
+    proportions are the study's); the estimates of the rest come from ``last`` only."""
     by_name = {p.stem: p for p in nbs}
-    prio = critical_path(graph, {n: v["seconds"] for n, v in (last or order_by or {}).items()})
+    needs = merged(graph, late)
+    times = {n: v["seconds"] for n, v in (last or order_by or {}).items()}
+    prio = schedule_priorities(graph, late, times, max_parallel)
     record = {} if record is None else record
     done, not_run, timeline = (record.setdefault(k, v()) for k, v in
                                (("done", dict), ("not_run", list), ("timeline", dict)))
     pending, running = list(by_name), {}
     failed = False
-    with ProcessPoolExecutor(max_workers=max_parallel, mp_context=child_context(),
+    with ProcessPoolExecutor(max_workers=len(nbs), mp_context=child_context(),
                              max_tasks_per_child=1) as pool:
         try:
             while pending or running:
                 for n in [n for n in pending
-                          if blocked(n, graph, done, not_run, failed, keep_going)]:
+                          if blocked(n, needs, done, not_run, failed, keep_going)]:
                     pending.remove(n)
                     not_run.append(n)
+                    cores.mark_ended(n, "not run")
                 ready = sorted((n for n in pending if all(d in done for d in graph[n])),
                                key=lambda n: -prio.get(n, 0.0))
                 if not ready and not running:      # nothing can start: the rest is not run
+                    for n in pending:
+                        cores.mark_ended(n, "not run")
                     not_run.extend(pending)
                     pending.clear()
                     break
-                while ready and len(running) < max_parallel:
+                waiting = cores.waiting_now()
+                while ready and sum(m not in waiting for m in running.values()) < max_parallel:
                     n = ready.pop(0)
                     pending.remove(n)
                     timeline[n] = {"start_s": round(time.perf_counter() - t0, 1)}
                     running[pool.submit(_in_environment, dict(os.environ), run_one, by_name[n],
-                                         *args)] = n
+                                        *args)] = n
                     if echo:
                         echo(f"  start {n} ({', '.join(running.values())} running)", flush=True)
                 if not running:
                     continue
-                finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+                # a short timeout: a notebook that begins to wait frees its seat
+                finished, _ = wait(list(running), return_when=FIRST_COMPLETED,
+                                   timeout=_POLL_S if late else None)
                 for fut in finished:
                     n = running.pop(fut)
                     r = fut.result()
                     done[n] = r
                     timeline[n]["end_s"] = round(time.perf_counter() - t0, 1)
+                    cores.mark_ended(n, "ok" if r.ok else "failed")
                     failed = failed or not r.ok
                     if echo:
-                        progress_line(echo, r, len(done), len(nbs), t0, pending, running, graph,
-                                  last, slots, timeline)
+                        progress_line(echo, r, len(done), len(nbs), t0, pending, running, needs,
+                                      last, slots, timeline)
         except BaseException:
             for fut in running:
                 fut.cancel()

@@ -56,7 +56,20 @@ def read_report_docs(out_dir) -> dict[str, dict]:
 
 def run_headlines(run) -> dict[str, dict]:
     """The headlines the study's other notebooks wrote in this run (same run id, same
-    directory as ``run``): notebook name -> headline; empty when they have not run."""
+    directory as ``run``): notebook name -> headline; empty when they have not run.
+
+    In a scheduled run the notebooks ``run`` reads the headlines of
+    (``study.start(reads_headlines=...)``) may still be running when it starts: this waits
+    until each has ended (lending the kernel's core, :func:`intent.cores.await_ended`), and
+    raises RuntimeError naming those that failed or were not run."""
+    states = cores.await_ended(run.name, run.reads_headlines)
+    bad = {n: s for n, s in states.items() if s not in ("ok", cores.OUTSIDE_RUN)}
+    if bad:
+        raise RuntimeError(
+            f"{run.name} reads the headlines of " + ", ".join(f"{n} ({s})" for n, s in
+                                                              bad.items())
+            + " in this run: they did not complete, so this report cannot compare with them; "
+              "mend the failed notebook and run again")
     return {d["notebook"]: d.get("headline") or {}
             for d in read_report_docs(run.out_dir).values()
             if d.get("run_id") == run.run_id and d.get("notebook") != run.name}
@@ -100,6 +113,9 @@ class Run:
     #: the notebooks whose output this one reads (declared in its study.start call; the
     #: report runner's schedule runs them first)
     reads: tuple = ()
+    #: the notebooks whose headlines this one reads (:func:`run_headlines`) and which may
+    #: still run when it starts: it waits for them where it reads them
+    reads_headlines: tuple = ()
     #: this process's counters at the start (intent.evaluate.snapshot): the report counts
     #: its own run
     counters: dict = field(default_factory=evaluate.snapshot)
@@ -281,7 +297,8 @@ class Run:
                    "finished": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
                    "version": package_version(), "commit": git_commit(),
                    "seconds": round(time.perf_counter() - self.t0, 1),
-                   "reads": list(self.reads), **self._census(),
+                   "reads": list(self.reads), "reads_headlines": list(self.reads_headlines),
+                   **self._census(),
                    "tables": self.tables,
                    # the kernels this notebook's numbers were computed with (intent.arithmetic)
                    "arithmetic": arithmetic.status(),
@@ -327,12 +344,15 @@ def _display_markdown(text: str) -> None:
         print(text)
 
 
-def start(name: str, namespace: dict | None = None, *, reads=(), **params) -> Run:
+def start(name: str, namespace: dict | None = None, *, reads=(), reads_headlines=(),
+          **params) -> Run:
     """Begin a notebook's run.  ``namespace`` (pass ``globals()``) contributes its plain-typed
     UPPER_CASE names, i.e. the parameters cell after papermill's injection; ``params`` adds more.
     ``reads``: the notebooks whose output (their data in the cache, their fits, their
     headlines) this one reads; the report runner runs them first (:mod:`intent.report.schedule`
-    reads this declaration from the notebook's source). Under ``intent.report`` the header is
+    reads this declaration from the notebook's source). ``reads_headlines``: notebooks of
+    which it reads only the headlines, through :func:`run_headlines`: the runner may start it
+    before they end, and it waits for them there. Under ``intent.report`` the header is
     added to the HTML at export, and the kernel takes a core of the run
     (:func:`intent.cores.hold_slot`); interactively (JupyterLab) the header is shown here."""
     got = {}
@@ -346,7 +366,7 @@ def start(name: str, namespace: dict | None = None, *, reads=(), **params) -> Ru
     cores.hold_slot()            # a scheduled run's core, for this kernel's cells
     run = Run(name=name, params=_jsonable(got), out_dir=out_dir,
               run_id=os.environ.get(ENV_RUN_ID, "interactive"), headless=headless,
-              reads=tuple(reads))
+              reads=tuple(reads), reads_headlines=tuple(reads_headlines))
     run.counters["data"] = data_cache_stats()
     plots.setup()
     if headless:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from intent import cores
 from intent.report.results import NotebookResult
 
 
@@ -26,7 +27,9 @@ def _meet(log: Path, name: str, partner: str) -> bool:
 
 
 def fake_run(nb_path: Path, log: Path, seconds: dict, fail: tuple = (), meet: dict | None = None,
-             interrupt: tuple = ()):
+             interrupt: tuple = (), late: dict | None = None):
+    """``late``: name -> the notebooks whose headlines it reads: it waits for them first
+    (intent.cores.await_ended, as study.run_headlines does) and logs their states."""
     name = Path(nb_path).stem
     if name in interrupt:          # as if Ctrl-C reached the notebook's process
         raise KeyboardInterrupt(name)
@@ -34,6 +37,9 @@ def fake_run(nb_path: Path, log: Path, seconds: dict, fail: tuple = (), meet: di
     met = "-"
     if meet and name in meet:
         met = "met" if _meet(log, name, meet[name]) else "alone"
+    if late and late.get(name):
+        met = ",".join(f"{n}={s.replace(' ', '_')}"
+                       for n, s in cores.await_ended(name, late[name]).items())
     time.sleep(seconds.get(name, 0.2))
     with open(log, "a") as f:
         f.write(f"{name} {t0:.6f} {time.time():.6f} {met}\n")

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from intent import cores
 from intent.config import NOTEBOOKS_DIR
 from intent.report import notebooks
 from intent.report.schedule import (critical_path, declared_reads, dependency_graph,
@@ -15,8 +16,9 @@ from intent.report.schedule import (critical_path, declared_reads, dependency_gr
 from sched_helpers import fake_run
 
 
-def _nb(d: Path, name: str, reads=None) -> Path:
+def _nb(d: Path, name: str, reads=None, reads_headlines=None) -> Path:
     arg = "" if reads is None else f", reads={tuple(reads)!r}"
+    arg += "" if reads_headlines is None else f", reads_headlines={tuple(reads_headlines)!r}"
     p = d / f"{name}.py"
     p.write_text(f"# %%\nfrom intent import study\n\n# %%\nrun = study.start({name!r}, globals(){arg})\n")
     return p
@@ -27,8 +29,13 @@ def test_the_study_declares_what_each_notebook_reads():
     assert g["00-data"] == () and g["06-robot-scenarios"] == ()
     assert g["03-per-bin-auroc"] == g["04-sequence-level"] == ("02-feature-ablation",)
     assert set(g["07-deployment"]) == {"00-data", "06-robot-scenarios"}
-    assert g["08-real-recordings"] == ("07-deployment",)
-    assert set(g["10-worlds"]) == set(g) - {"10-worlds"}       # the main run's headlines
+    # 08 and 10 read only headlines (08: report 07's; 10: the main run's, every report
+    # before it): they start at once and wait where they read them
+    late = dependency_graph(notebooks(NOTEBOOKS_DIR), keyword="reads_headlines")
+    assert g["08-real-recordings"] == g["10-worlds"] == ()
+    assert late["08-real-recordings"] == ("07-deployment",)
+    assert set(late["10-worlds"]) == set(g) - {"10-worlds"}
+    assert not any(late[n] for n in g if n not in ("08-real-recordings", "10-worlds"))
 
 
 def test_declarations_are_checked(tmp_path):
@@ -193,3 +200,87 @@ def test_a_warm_run_still_estimates_a_cold_one(tmp_path):
     last = last_run_times(tmp_path, slots=2)
     assert last["02-x"] == {"seconds": 50.0 + 610.0 / 2, "cpu_seconds": 60.0 + 610.0}
     assert last["00-y"] == {"seconds": 20.0, "cpu_seconds": 20.0}     # no CPU recorded: its wall
+
+
+@pytest.fixture
+def run_slots(tmp_path, monkeypatch):
+    """A scheduled run's slot directory (where the runner marks the notebooks that ended)."""
+    monkeypatch.setenv(cores.ENV_SLOTS, str(cores.create_slots(tmp_path / "slots", 2)))
+
+
+def test_a_headline_reader_starts_at_once_waits_and_frees_its_seat(tmp_path, run_slots):
+    nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-w", reads_headlines=["00-a"]),
+           _nb(tmp_path, "02-c")]
+    g = dependency_graph(nbs)
+    late = dependency_graph(nbs, keyword="reads_headlines")
+    assert g["01-w"] == () and late["01-w"] == ("00-a",)
+    log = tmp_path / "log"
+    secs = {"00-a": 3.0, "01-w": 0.2, "02-c": 0.2}
+    res, not_run, _ = run_scheduled(nbs, fake_run, (log, secs, (), None, (), late), graph=g,
+                                    max_parallel=2, slots=2, keep_going=False, last={},
+                                    echo=None, t0=time.perf_counter(), late=late)
+    s, read = _spans(log), _met(log)
+    assert all(r.ok for r in res) and not not_run
+    # 01-w started while 00-a ran, and read it only after 00-a ended, well
+    assert s["01-w"][0] < s["00-a"][1] and read["01-w"] == "00-a=ok"
+    # while 01-w waited its seat went to 02-c: 02-c ran beside 00-a (two seats, three busy
+    # notebooks otherwise: 02-c would have started only after 00-a ended)
+    assert s["02-c"][1] < s["00-a"][1]
+    assert cores.ended() == {"00-a": "ok", "01-w": "ok", "02-c": "ok"}
+
+
+def test_a_headline_reader_hears_that_what_it_reads_failed(tmp_path, run_slots):
+    nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-w", reads_headlines=["00-a"])]
+    g, late = dependency_graph(nbs), dependency_graph(nbs, keyword="reads_headlines")
+    log = tmp_path / "log"
+    res, not_run, _ = run_scheduled(nbs, fake_run, (log, {"00-a": 1.0}, ("00-a",), None, (), late),
+                                    graph=g, max_parallel=2, slots=2, keep_going=True, last={},
+                                    echo=None, t0=time.perf_counter(), late=late)
+    # started at once beside 00-a, it learnt where it reads that 00-a failed
+    assert _met(log)["01-w"] == "00-a=failed" and {r.name for r in res} == {"00-a", "01-w"}
+
+
+def test_run_headlines_reads_what_ended_well_and_names_what_did_not(tmp_path, run_slots):
+    import json
+
+    from intent.study.run import Run, run_headlines
+
+    run = Run(name="01-w", params={}, out_dir=tmp_path, run_id="r1", headless=True,
+              reads_headlines=("00-a",))
+    (tmp_path / "00-a.json").write_text(json.dumps(
+        {"notebook": "00-a", "run_id": "r1", "headline": {"x": 1}}))
+    cores.mark_ended("00-a", "ok")
+    assert run_headlines(run) == {"00-a": {"x": 1}}
+    cores.mark_ended("00-a", "failed")
+    with pytest.raises(RuntimeError, match=r"01-w reads the headlines of 00-a \(failed\)"):
+        run_headlines(run)
+    cores.mark_ended("00-a", cores.OUTSIDE_RUN)          # a run of some notebooks (--only)
+    assert run_headlines(run) == {"00-a": {"x": 1}}
+
+
+def test_the_order_that_ends_sooner_in_a_simulated_run():
+    from intent.report.schedule import schedule_priorities, simulated_makespan
+
+    chain, sec = {"a": (), "b": ("a",), "c": ("b",)}, {"a": 1.0, "b": 2.0, "c": 3.0}
+    assert simulated_makespan(critical_path(chain, sec), chain, {}, sec, 2) == 6.0
+    pair = {"a": (), "b": ()}
+    assert simulated_makespan({}, pair, {}, {"a": 4.0, "b": 5.0}, 2) == 5.0
+    assert simulated_makespan({}, pair, {}, {"a": 4.0, "b": 5.0}, 1) == 9.0
+    # four independent notebooks and one that reads all their headlines after its own 20 s:
+    # counting its wait in their chains starts it last (it then computes alone: 40 s); by
+    # the start reads only, it starts first and its wait costs nothing (30 s)
+    g = {"p1": (), "p2": (), "p3": (), "p4": (), "w": ()}
+    late = {"p1": (), "p2": (), "p3": (), "p4": (), "w": ("p1", "p2", "p3", "p4")}
+    sec = {"p1": 10.0, "p2": 10.0, "p3": 10.0, "p4": 10.0, "w": 20.0}
+    from intent.report.schedule import merged
+    assert simulated_makespan(critical_path(merged(g, late), sec), g, late, sec, 2) == 40.0
+    assert simulated_makespan(critical_path(g, sec), g, late, sec, 2) == 30.0
+    prio = schedule_priorities(g, late, sec, 2)
+    assert max(prio, key=prio.get) == "w"
+    # where what the reader waits for is a long chain, the chain goes first
+    g2 = {"a": (), "b": ("a",), "w": ()}
+    late2 = {"a": (), "b": (), "w": ("b",)}
+    sec2 = {"a": 10.0, "b": 10.0, "w": 5.0}
+    prio2 = schedule_priorities(g2, late2, sec2, 1)
+    assert prio2["a"] > prio2["w"]
+    assert simulated_makespan(prio2, g2, late2, sec2, 1) == 25.0
