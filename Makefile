@@ -39,7 +39,7 @@ $(STAMP): $(REQS)
 
 setup: $(STAMP) ## build .venv from environment/requirements.txt (idempotent) and register its python3 kernel
 
-reproduce: setup ## run every notebook on the embedded simulated data into reports/*.html (QUICK=1: small data, about 4.5 min cold)
+reproduce: setup ## run every notebook on the embedded simulated data into reports/*.html (QUICK=1: small data, about 2 min cold)
 	$(if $(DASK_SCHEDULER),DASK_SCHEDULER="$(DASK_SCHEDULER)" ,)$(PINNED) $(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,) $(if $(filter 1 true yes,$(SEQUENTIAL)),--sequential,)
 
 test: setup ## run the test suite
