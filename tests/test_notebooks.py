@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ast
 import json
+import math
 import re
 import subprocess
 from pathlib import Path
@@ -16,7 +17,7 @@ import pandas as pd
 import pytest
 
 from intent import config, evaluate, features, report, study
-from intent.config import NOTEBOOKS_DIR
+from intent.config import NOTEBOOKS_DIR, QUICK_PLACE_SEQUENCES
 from intent.study import claims
 
 from conftest import chromium, page_requests
@@ -304,11 +305,13 @@ def test_real_recordings_report(quick_run):
     z = head["places"]["zara_door"]
     assert z["counts"]["sequences"] == 157 and z["counts"]["positives"] == 30
     assert z["counts"]["positives_before_arrival"] == 30
-    # quick mode studies every 4th of the staircase's 1239 sequences, and says so
+    # quick mode studies every k-th of the staircase's 1239 sequences (at most
+    # QUICK_PLACE_SEQUENCES of them), and says so
+    k = math.ceil(1239 / QUICK_PLACE_SEQUENCES)
     e = head["places"]["edin_staircase"]["counts"]
-    assert (e["sequences"], e["fragments_dropped"]) == (310, 4)
+    assert (e["sequences"], e["fragments_dropped"]) == (math.ceil(1239 / k), 4)
     notes = json.loads((out / "08-real-recordings.json").read_text())["notes"]
-    assert any("310 of 1239 sequences" in n for n in notes)
+    assert any(f"{math.ceil(1239 / k)} of 1239 sequences (every {k}th" in n for n in notes)
     assert set(z["numbers"]["pooled_auroc"]["lc"]) == {"f1", "f3"}
     assert "engagement" not in z["numbers"]["pooled_auroc"]
     assert set(z["claims"]) == {"1", "3", "18a", "18b", "7", "8"}

@@ -53,7 +53,7 @@ _PUBLIC: dict[str, str] = {
                      "cross_val_predict_sequences", "fit_predict", "clear_cache"), "runner"),
     **dict.fromkeys(("cache_stats", "fit_census", "fit_records", "merge_fit_records",
                      "add_worker_cpu", "worker_cpu_seconds", "snapshot", "since",
-                     "records_since"), "census"),
+                     "records_since", "prefix_steps_since"), "census"),
     **dict.fromkeys(("bootstrap_ci", "bootstrap_bins", "paired_bootstrap_test",
                      "resampling_units"), "bootstrap"),
     **dict.fromkeys(("day_groups", "ssl_days", "ssl_summary", "waiter_days",

@@ -13,7 +13,7 @@ import pandas as pd
 from ..models import fit_cache as _fit_cache
 
 __all__ = ["cache_stats", "fit_records", "merge_fit_records", "fit_census", "add_worker_cpu",
-           "worker_cpu_seconds", "snapshot", "since", "records_since"]
+           "worker_cpu_seconds", "snapshot", "since", "records_since", "prefix_steps_since"]
 
 #: fits of this process found in the cache / run (looked up before running; see cache_stats)
 _CACHE_STATS = {"fits_cached": 0, "fits_run": 0}
@@ -116,6 +116,15 @@ def records_since(start: dict) -> list[dict]:
     """The fit records (:func:`fit_records`) added since the :func:`snapshot` ``start``."""
     return ([dict(r) for r in _FIT_LOG[start["grid"]:]]
             + [dict(r) for r in _fit_cache.FIT_LOG[start["models"]:]])
+
+
+def prefix_steps_since(start: dict, step_prefix: str) -> None:
+    """Name the step of every fit record added since the :func:`snapshot` ``start``
+    ``step_prefix + step``: fits run in this process named as :func:`merge_fit_records` names
+    a worker's (the census does not depend on where a task ran)."""
+    for log, n in ((_FIT_LOG, start["grid"]), (_fit_cache.FIT_LOG, start["models"])):
+        for r in log[n:]:
+            r["what"] = step_prefix + str(r["what"])
 
 
 def since(start: dict) -> dict:

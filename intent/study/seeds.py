@@ -90,7 +90,9 @@ def run_in_workers(tasks, n_jobs: int | None = None, *, step_prefix: str) -> lis
 
     n_jobs = evaluate.default_n_jobs() if n_jobs is None else int(n_jobs)
     if n_jobs <= 1:
+        start = evaluate.snapshot()
         res = [fn(**kw) for fn, kw in tasks]
+        evaluate.prefix_steps_since(start, step_prefix)    # named as a worker's would be
     else:
         with cores.lent_slot():         # a scheduled run's core goes to the workers
             res = joblib.Parallel(n_jobs=n_jobs, backend="loky")(

@@ -261,3 +261,23 @@ def test_seed_spread_study_runs_one_task_per_seed_and_model_and_orders_the_rows(
     table = pd.DataFrame({"model": ["lstm", "lstm"], "feature_set": ["f5", "f5"],
                           "metric": ["mean_bin_auroc", "pooled_auroc"], "value": [0.8, 0.9]})
     assert seeds.spread_reference(table) == {"lstm_f5": 0.8}
+
+
+def _toy_task(n_jobs=None):
+    """A task as run_in_workers takes them: one fit record in its process's census."""
+    from intent.models import fit_cache
+
+    fit_cache.FIT_LOG.append({"what": "toy fits", "model": "Toy", "cached": False, "epochs": 0,
+                              "hit_cap": None, "fit_seconds": 0.0, "cpu_seconds": 0.0,
+                              "steps": 0})
+    return {"value": 1, "fit_records": [], "cache_counts": {}}
+
+
+def test_tasks_run_in_this_process_are_named_as_a_workers_would_be():
+    from intent import evaluate
+    from intent.study.seeds import run_in_workers
+
+    start = evaluate.snapshot()
+    out = run_in_workers([(_toy_task, {})], n_jobs=1, step_prefix="family ")
+    assert out == [{"value": 1}]
+    assert [r["what"] for r in evaluate.records_since(start)] == ["family toy fits"]
