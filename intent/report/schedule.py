@@ -160,21 +160,16 @@ def simulated_makespan(prio: dict[str, float], graph: dict, late: dict, seconds:
     while pending or computing or waiting:
         for n in [n for n in waiting if all(d in end for d in late.get(n, ()))]:
             waiting.discard(n)
-            end[n] = max([now] + [end[d] for d in late.get(n, ())])
+            end[n] = now
         ready = sorted((n for n in pending if all(d in end for d in graph[n])),
                        key=lambda n: -prio.get(n, 0.0))
         while ready and len(computing) < seats:
             n = ready.pop(0)
             pending.discard(n)
             computing[n] = now + sec[n]
-        if not computing:
-            if waiting and not pending:            # only waits left, on nothing running
-                break
-            if not ready and pending and not waiting:
-                break                              # what the rest reads never ends
-            if not waiting:
-                continue
-        now = min(computing.values()) if computing else now
+        if not computing:      # nothing runs, so no wait can end and nothing more start
+            break
+        now = min(computing.values())
         for n in [n for n, t in computing.items() if t <= now]:
             del computing[n]
             if late.get(n):
