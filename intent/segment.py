@@ -38,15 +38,13 @@ def uniform_grid(t_start: float, t_end: float, rate_hz: float) -> np.ndarray:
     return t_start + np.arange(n) / rate_hz
 
 
-def _track_pieces(tr: dict, track_id, yaws: list, passthrough: list, report: dict, *,
-                  social_radius_m: float, max_gap_s: float, rate_hz: float,
+def _track_pieces(tr: dict, track_id, yaws: list, passthrough: list, report: dict,
+                  inside: np.ndarray, *, max_gap_s: float, rate_hz: float,
                   min_duration_s: float) -> list[dict]:
-    """The sequences of one track (columns ``tr``, time ordered): its runs inside the social
-    space split at gaps longer than ``max_gap_s`` (s), resampled to ``rate_hz``; short runs
-    and the rows outside are counted in ``report``."""
+    """The sequences of one track (columns ``tr``, time ordered; ``inside``: its rows within
+    the social space): its runs inside split at gaps longer than ``max_gap_s`` (s), resampled
+    to ``rate_hz``; short runs are counted in ``report``."""
     t, x, y = tr["t"], tr["x"], tr["y"]
-    inside = np.hypot(x, y) <= social_radius_m
-    report["rows_outside_social_space"] += int((~inside).sum())
     idx = np.flatnonzero(inside)
     if len(idx) == 0:
         return []
@@ -116,11 +114,15 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
     tid_codes, tid_values = pd.factorize(df["track_id"])
     bounds = np.flatnonzero(np.diff(tid_codes)) + 1
     cols = {c: df[c].to_numpy() for c in ("t", "x", "y", *yaws, *passthrough)}
-    for s0, s1 in zip(np.r_[0, bounds], np.r_[bounds, len(df)]):
+    inside = np.hypot(cols["x"], cols["y"]) <= social_radius_m
+    report["rows_outside_social_space"] = int((~inside).sum())
+    starts, ends = np.r_[0, bounds], np.r_[bounds, len(df)]
+    near = np.add.reduceat(inside, starts) > 0   # a track never inside has no sequence
+    for s0, s1 in zip(starts[near], ends[near]):
         pieces += _track_pieces({c: v[s0:s1] for c, v in cols.items()},
                                 tid_values[tid_codes[s0]], yaws, passthrough, report,
-                                social_radius_m=social_radius_m, max_gap_s=max_gap_s,
-                                rate_hz=rate_hz, min_duration_s=min_duration_s)
+                                inside[s0:s1], max_gap_s=max_gap_s, rate_hz=rate_hz,
+                                min_duration_s=min_duration_s)
     if not pieces:
         raise ValueError(
             f"segment: no track comes within social_radius_m={social_radius_m} m of the robot "

@@ -69,9 +69,10 @@ def auroc(y_true, y_score, sample_weight=None) -> float:
     """ROC AUC (scikit-learn's, bit for bit: :mod:`intent.evaluate.roc`); NaN (not an
     exception) when ``y_true`` holds one class only."""
     y_true = np.asarray(y_true)
-    if len(y_true) == 0 or len(np.unique(y_true)) < 2:
+    classes = np.unique(y_true)
+    if len(classes) < 2:
         return float("nan")
-    return roc_auc(y_true, y_score, sample_weight=sample_weight)
+    return roc_auc(y_true, y_score, sample_weight=sample_weight, classes=classes)
 
 
 def _yp(pred_or_y, y_score=None, score: str = "proba"):

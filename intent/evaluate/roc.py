@@ -19,10 +19,11 @@ from scipy.integrate import trapezoid
 __all__ = ["roc_curve", "roc_auc"]
 
 
-def _binary(y_true, y_score, sample_weight, any_labels: bool = True):
+def _binary(y_true, y_score, sample_weight, any_labels: bool = True, classes=None):
     """``(positive as float64 0/1, score as float64)``, or None where scikit-learn must decide
     (weights, not two numeric classes, scores not finite, lengths differ; ``any_labels``
-    False: classes other than {0, 1} or {-1, 1}, which ``roc_curve`` refuses)."""
+    False: classes other than {0, 1} or {-1, 1}, which ``roc_curve`` refuses). ``classes``:
+    ``np.unique(y_true)`` if the caller has it already."""
     if sample_weight is not None:
         return None
     y = np.asarray(y_true)
@@ -30,7 +31,7 @@ def _binary(y_true, y_score, sample_weight, any_labels: bool = True):
     if (y.ndim != 1 or s.ndim != 1 or len(y) != len(s) or len(y) < 2
             or y.dtype.kind not in "biuf" or s.dtype.kind not in "biuf"):
         return None
-    classes = np.unique(y)
+    classes = np.unique(y) if classes is None else np.asarray(classes)
     if len(classes) != 2 or not np.isfinite(classes).all():
         return None
     if not any_labels and classes.tolist() not in ([0, 1], [-1, 1]):
@@ -67,9 +68,10 @@ def roc_curve(y_true, y_score, sample_weight=None):
     return fps / fps[-1], tps / tps[-1], thr
 
 
-def roc_auc(y_true, y_score, sample_weight=None) -> float:
-    """``sklearn.metrics.roc_auc_score`` of a binary target (the larger label positive)."""
-    b = _binary(y_true, y_score, sample_weight)
+def roc_auc(y_true, y_score, sample_weight=None, *, classes=None) -> float:
+    """``sklearn.metrics.roc_auc_score`` of a binary target (the larger label positive).
+    ``classes``: ``np.unique(y_true)``, where the caller found it already (one sort less)."""
+    b = _binary(y_true, y_score, sample_weight, classes=classes)
     if b is None:
         from sklearn.metrics import roc_auc_score
         return float(roc_auc_score(y_true, y_score, sample_weight=sample_weight))
