@@ -46,9 +46,10 @@ from ..evaluate.runner import ENV_N_JOBS, default_n_jobs
 from ..progress import progress_enabled
 from ..study import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, describe_data
 from .index import INTERACTIVE_NOTEBOOKS, build_index
+from .kernels import ENV_KERNEL_SERVER, ForkedKernelManager, start_kernel_server
 from .results import NotebookFailed, NotebookResult, RunResult  # noqa: F401 (re-exported)
-from .schedule import (blocked, census_times, dependency_graph, last_run_times, merged,
-                       progress_line, run_scheduled, start_child_server)
+from .schedule import (blocked, census_times, dependency_graph, last_run_times, mark_result,
+                       merged, progress_line, run_scheduled, start_child_server)
 from .provenance import _cache_text, _models_html, model_provenance
 
 
@@ -233,6 +234,9 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
                             kernel_name="python3", language="python",
                             progress_bar=_CELL_PROGRESS, cwd=str(nb_path.parent),
                             request_save_on_cell_execute=False, execution_timeout=timeout,
+                            # forked from the run's kernel server if there is one (the same
+                            # kernel, its modules loaded: intent.report.kernels)
+                            kernel_manager_class=ForkedKernelManager,
                             # the kernel's own log (e.g. ipykernel's TCP notice) off the console
                             extra_arguments=["--IPKernelApp.log_level=CRITICAL"])
         error = None
@@ -336,15 +340,23 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     global _CELL_PROGRESS
     # terminal only (not CI, not redirected, not papermill); one notebook at a time only
     _CELL_PROGRESS = progress_enabled() and sequential
-    saved = {k: os.environ.get(k) for k in kernel_env}
+    saved = {k: os.environ.get(k) for k in (*kernel_env, ENV_KERNEL_SERVER)}
     os.environ.update(kernel_env)
+    os.environ.pop(ENV_KERNEL_SERVER, None)     # an outer run's server is not this run's
+    server = None
     try:
         if not sequential:      # the notebooks' fork server imports while this process goes on
             start_child_server()
+        # the kernels' server (their modules loaded once; its environment is the run's)
+        server = start_kernel_server(cwd=Path(nb_dir).resolve())
+        if server is not None:
+            os.environ[ENV_KERNEL_SERVER] = server.path
         run["models"] = model_provenance(bool(quick), int(seed))
         return _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
-                        plan)
+                        plan, server)
     finally:
+        if server is not None:
+            server.stop()
         for k, v in saved.items():
             if v is None:
                 os.environ.pop(k, None)
@@ -354,7 +366,7 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
 
 
 def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
-             plan) -> RunResult:
+             plan, server) -> RunResult:
     every = notebooks(Path(nb_dir))
     nbs = every
     if only:
@@ -390,6 +402,8 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
     _settle(nbs, out_dir, result, record)
     timeline = record["timeline"]
     result.seconds = time.perf_counter() - t0
+    # how the kernels started: forked by the server, or (refused, no server) the usual way
+    plan = {**plan, "kernels": server.stop() if server is not None else None}
     _write_run_json(out_dir, result, plan, graph, late, timeline)
     build_index(out_dir, result, run)
     return result
@@ -448,7 +462,7 @@ def _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0, graph, la
         r = run_notebook(nb, out_dir, params, run)
         timeline[nb.stem]["end_s"] = round(time.perf_counter() - t0, 1)
         done[nb.stem] = r
-        cores.mark_ended(nb.stem, "ok" if r.ok else "failed")
+        mark_result(r)
         if echo is print:
             progress_line(echo, r, i, len(nbs), t0, [p.stem for p in nbs[i:]], {}, graph,
                           last, 1, timeline)

@@ -30,8 +30,10 @@ _POLL_S = 0.5
 
 #: what each notebook's process imports before it runs (``run_notebook``'s modules): loaded once
 #: in the run's fork server, so that a notebook's process starts forked from it, not as a
-#: new interpreter importing them again (about 5 CPU-seconds a notebook)
-CHILD_PRELOAD = ("intent.report.runner", "papermill", "nbconvert")
+#: new interpreter importing them again (about 5 CPU-seconds a notebook); ``export_warmup``
+#: exports an empty notebook there (a process's first export loads nbconvert's templates)
+CHILD_PRELOAD = ("intent.report.runner", "papermill", "nbconvert",
+                 "intent.report.export_warmup")
 
 
 def child_context():
@@ -64,7 +66,7 @@ def _in_environment(env: dict, run_one: Callable, *args):
 __all__ = ["CHILD_PRELOAD", "child_context", "start_child_server", "declared_reads",
            "dependency_graph", "merged", "critical_path", "simulated_makespan",
            "schedule_priorities", "last_run_times", "census_times", "remaining_estimate",
-           "run_scheduled", "progress_line", "NOTEBOOK_START_S"]
+           "run_scheduled", "progress_line", "NOTEBOOK_START_S", "blocked", "mark_result"]
 
 
 def declared_reads(nb_path: Path, keyword: str = "reads") -> tuple[str, ...]:
@@ -242,6 +244,12 @@ def blocked(name: str, graph: dict, done: dict, not_run: list, failed: bool,
         d in not_run or (d in done and not done[d].ok) for d in graph.get(name, ()))
 
 
+def mark_result(r: NotebookResult) -> None:
+    """Mark that notebook ``r.name`` ended, well or not (:func:`intent.cores.mark_ended`, what
+    its headline readers wait for). Both runners mark so."""
+    cores.mark_ended(r.name, "ok" if r.ok else "failed")
+
+
 def merged(graph: dict, late: dict | None) -> dict[str, tuple[str, ...]]:
     """Each notebook's start reads and headline reads together (what it needs to end)."""
     return {n: tuple(dict.fromkeys(graph.get(n, ()) + (late or {}).get(n, ()))) for n in graph}
@@ -254,16 +262,17 @@ def run_scheduled(nbs: list[Path], run_one: Callable, args: tuple, *, graph: dic
                   ) -> tuple[list[NotebookResult], list[str], dict]:
     """Run ``run_one(nb, *args)`` for every notebook of ``nbs`` in processes of their own, a
     notebook once every notebook it reads (``graph``) has finished well, up to
-    ``max_parallel`` at once, the longest chain first (:func:`critical_path` of the ``last``
-    run's times). ``late``: the notebooks each reads only the headlines of
+    ``max_parallel`` at once, in the order of :func:`schedule_priorities` (of the three
+    candidate orders, the one whose simulated run by the ``last`` run's times ends soonest).
+    ``late``: the notebooks each reads only the headlines of
     (``reads_headlines``): it may start before they end, and waits for them where it reads
     them (:func:`intent.cores.await_ended`); a notebook waiting there leaves its seat to
     another. Returns the results (in the notebooks' order), the notebooks not run
     (:func:`blocked`) and each notebook's start and end (s from ``t0``). ``record`` (a dict)
     is filled as the run goes (``done``: name -> result, ``not_run``, ``timeline``): after an
     interrupt it holds the notebooks that finished. ``order_by``: the times that set the
-    order when ``last`` has none (a first quick run: the committed full run's, whose
-    proportions are the study's); the estimates of the rest come from ``last`` only."""
+    order when ``last`` has none (a first run: the committed census of its mode); the
+    estimates of the rest come from ``last`` only."""
     by_name = {p.stem: p for p in nbs}
     needs = merged(graph, late)
     times = {n: v["seconds"] for n, v in (last or order_by or {}).items()}
@@ -301,15 +310,15 @@ def run_scheduled(nbs: list[Path], run_one: Callable, args: tuple, *, graph: dic
                         echo(f"  start {n} ({', '.join(running.values())} running)", flush=True)
                 if not running:
                     continue
-                # a short timeout: a notebook that begins to wait frees its seat
+                # a short timeout where a notebook may begin to wait (it frees its seat)
                 finished, _ = wait(list(running), return_when=FIRST_COMPLETED,
-                                   timeout=_POLL_S if late else None)
+                                   timeout=_POLL_S if any((late or {}).values()) else None)
                 for fut in finished:
                     n = running.pop(fut)
                     r = fut.result()
                     done[n] = r
                     timeline[n]["end_s"] = round(time.perf_counter() - t0, 1)
-                    cores.mark_ended(n, "ok" if r.ok else "failed")
+                    mark_result(r)
                     failed = failed or not r.ok
                     if echo:
                         progress_line(echo, r, len(done), len(nbs), t0, pending, running, needs,

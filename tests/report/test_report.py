@@ -186,7 +186,19 @@ def test_reports_reference_no_external_url(two_notebook_run, tmp_path):
 def test_kernel_environment_restored(two_notebook_run):
     import os
 
+    from intent.report import kernels
+
     assert study.ENV_HEADLESS not in os.environ and study.ENV_OUT not in os.environ
+    assert kernels.ENV_KERNEL_SERVER not in os.environ
+
+
+def test_the_run_kernels_are_forked_by_its_server(two_notebook_run):
+    """Both notebooks that ran (the third reads the failed one) had a kernel forked by the
+    run's server, none refused; run.json says so, with the server's own CPU seconds."""
+    _, out = two_notebook_run
+    k = json.loads((out / "run.json").read_text())["kernels"]
+    assert (k["forked"], k["refused"], k["refusals"], k["exit"]) == (2, 0, [], 0)
+    assert k["server_cpu_seconds"] > 0
 
 
 def test_failure_names_notebook_and_cell(two_notebook_run):
