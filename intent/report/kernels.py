@@ -104,7 +104,8 @@ class KernelServer:
 
     def stop(self, timeout_s: float = 10.0) -> dict:
         """End the server (a kernel still running is killed) and return what it did:
-        ``forked`` kernels, ``refused`` requests and why (``refusals``), its own
+        ``forked`` kernels, ``refused`` requests and why (``refusals``), the preload modules
+        that did not import (``preload_failed``: each kernel imports them itself), its own
         ``server_cpu_seconds`` (its imports, mostly) and ``exit`` status. Once: a second call
         returns the same."""
         if self._summary is not None:
@@ -119,7 +120,8 @@ class KernelServer:
         except (OSError, ValueError):
             pass
         shutil.rmtree(self._tmp, ignore_errors=True)
-        self._summary = {"forked": 0, "refused": 0, "refusals": [], "server_cpu_seconds": None,
+        self._summary = {"forked": 0, "refused": 0, "refusals": [], "preload_failed": [],
+                         "server_cpu_seconds": None,
                          **summary, "exit": self.process.poll()}
         return self._summary
 
@@ -151,7 +153,7 @@ def start_kernel_server(kernel_cmd: list[str] | None = None, cwd: Path | str | N
         env=dict(os.environ), start_new_session=True)
     # the socket exists before the server imports: wait only for that (milliseconds)
     while not os.path.exists(path) and process.poll() is None:
-        selectors.DefaultSelector().select(0.005)
+        time.sleep(0.005)
     if process.poll() is not None:
         shutil.rmtree(tmp, ignore_errors=True)
         return None
@@ -241,8 +243,13 @@ def serve(path: str, flags: list[str], preload: tuple[str, ...]) -> None:
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     listener.bind(path)
     listener.listen(64)
+    failed = []
     for name in preload:
-        importlib.import_module(name)
+        try:
+            importlib.import_module(name)
+        except Exception as e:      # the kernel imports it again itself (and fails there)
+            failed.append(f"{name} ({type(e).__name__}: {e})")
+            sys.stderr.write(f"intent kernel server: could not preload {name}: {e}\n")
     unsafe = [t for t in _threads() if t not in FORK_SAFE_THREADS]
     unsafe += [f"{m} (loaded without a shell)" for m in KERNEL_ONLY if m in sys.modules]
     env_key = kernel_environment_key(dict(os.environ))
@@ -250,7 +257,7 @@ def serve(path: str, flags: list[str], preload: tuple[str, ...]) -> None:
     sel.register(listener, selectors.EVENT_READ, "accept")
     sel.register(sys.stdin.fileno(), selectors.EVENT_READ, "stdin")
     kernels: dict[int, socket.socket] = {}
-    done = {"forked": 0, "refused": 0, "refusals": []}
+    done = {"forked": 0, "refused": 0, "refusals": [], "preload_failed": failed}
     while True:
         for key, _ in sel.select(_POLL_S):
             if key.data == "accept":
@@ -294,6 +301,8 @@ def serve(path: str, flags: list[str], preload: tuple[str, ...]) -> None:
             else:               # a launcher went away (it only ever reads): its kernel too
                 if not key.fileobj.recv(1):
                     _kill(key.data)
+                    sel.unregister(key.fileobj)     # closed: the selector would return it
+                    #                                 on every pass until the kernel is reaped
         _reap(kernels, sel)
 
 
@@ -316,7 +325,10 @@ def _reap(kernels: dict, sel: selectors.BaseSelector) -> None:
         conn = kernels.pop(pid, None)
         if conn is None:
             continue
-        sel.unregister(conn)
+        try:
+            sel.unregister(conn)
+        except KeyError:        # its launcher went away first (unregistered then)
+            pass
         try:
             conn.sendall(json.dumps({"exit": os.waitstatus_to_exitcode(status)}).encode()
                          + b"\n")

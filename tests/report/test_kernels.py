@@ -144,7 +144,7 @@ def test_a_forked_kernel_is_the_kernel_asked_for(server, tmp_path):
 
 
 def test_a_killed_launcher_takes_its_kernel_along(server, tmp_path):
-    server()
+    server = server()
 
     async def go():
         km, kc = await _kernel(tmp_path)
@@ -154,6 +154,33 @@ def test_a_killed_launcher_takes_its_kernel_along(server, tmp_path):
         return int(out)
 
     assert _gone(asyncio.run(go()))
+    # the server forgot the closed connection, then reaped the kernel: it serves on, and ends
+    # cleanly (unregistering the connection twice would have ended it with an error)
+    summary = server.stop()
+    assert summary["forked"] == 1 and summary["exit"] == 0
+
+
+def test_a_preload_that_fails_is_named_and_the_server_forks_on(tmp_path, monkeypatch):
+    srv = kernels.start_kernel_server(KERNEL_CMD, cwd=tmp_path,
+                                      preload=("json", "intent_no_such_module"))
+    assert srv is not None
+    monkeypatch.setenv(kernels.ENV_KERNEL_SERVER, srv.path)
+    try:
+        async def go():
+            km, kc = await _kernel(tmp_path)
+            try:
+                return await _run(kc, "import os; print(os.getppid())")
+            finally:
+                kc.stop_channels()
+                await km.shutdown_kernel()
+
+        out, status = asyncio.run(go())
+    finally:
+        summary = srv.stop()
+    assert status == "ok" and int(out) == srv.process.pid
+    assert summary["forked"] == 1 and summary["exit"] == 0
+    assert len(summary["preload_failed"]) == 1
+    assert summary["preload_failed"][0].startswith("intent_no_such_module (ModuleNotFoundError")
 
 
 def test_another_environment_gets_the_usual_kernel(server, tmp_path, monkeypatch):
