@@ -73,7 +73,7 @@ def _track_pieces(tr: dict, track_id, yaws: list, passthrough: list, report: dic
 
 def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RADIUS_M,
             max_gap_s: float = DEFAULT_MAX_GAP_S, rate_hz: float = DEFAULT_RATE_HZ,
-            min_duration_s: float = 0.5) -> pd.DataFrame:
+            min_duration_s: float = 0.5, check_input: bool = True) -> pd.DataFrame:
     """Cut tracks into sequences inside the social space and resample them.
 
     Parameters
@@ -85,6 +85,9 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
     rate_hz : output sample rate, Hz. Input at any rate works (2.5 Hz annotations, 9 Hz
         trackers, 30 Hz Kinect with jitter): the output is on ``t0 + k / rate_hz``.
     min_duration_s : sequences shorter than this (s) are tracker blips: dropped and counted.
+    check_input : validate ``tracks`` first (:func:`intent.schema.validate_tracks`). ``False``
+        for a table just returned by it and not changed since (as scikit-learn's
+        ``check_input``): the caller vouches for it, and saves a second pass.
 
     Returns
     -------
@@ -103,7 +106,8 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
         raise ValueError(f"social_radius_m must be positive (metres), got {social_radius_m}")
     if not max_gap_s > 0:
         raise ValueError(f"max_gap_s must be positive (seconds), got {max_gap_s}")
-    df = validate_tracks(tracks, source=tracks.attrs.get("source", "<tracks>"))
+    df = (validate_tracks(tracks, source=tracks.attrs.get("source", "<tracks>"))
+          if check_input else tracks)
     yaws = [c for c in YAW_COLUMNS if c in df.columns]
     passthrough = [c for c in df.columns if c not in REQUIRED_COLUMNS and c not in yaws]
     report = {"tracks_in": int(df["track_id"].nunique()), "rows_in": int(len(df)),

@@ -246,3 +246,17 @@ def test_window_at_arrival_for_event_labels_and_a_person_who_starts_at_the_robot
     assert not s.loc[s["track_id"] == 2, "scored"].any()
     assert data.report["positive_sequences_arriving_at_start"] == 1
     assert data.sequences["label"].tolist() == [1, 1]
+
+
+def test_check_input_false_skips_validation_of_a_validated_table_only():
+    """``check_input=False`` gives the same sequences for a table fresh from
+    ``validate_tracks``; given a raw table (out of time order), the default validates it and
+    the caller who waived the check gets what it vouched for: unsorted rows, another cut."""
+    raw = pd.concat([walker(track_id=1), walker(track_id=2, t0=3.0)], ignore_index=True)
+    raw = raw.sample(frac=1.0, random_state=0).reset_index(drop=True)     # rows shuffled
+    clean = intent.validate_tracks(raw)
+    checked = intent.segment(raw)
+    pd.testing.assert_frame_equal(intent.segment(clean, check_input=False), checked,
+                                  check_exact=True)
+    waived = intent.segment(raw, check_input=False)
+    assert not waived.equals(checked)

@@ -354,8 +354,9 @@ def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
         return _load_combined(place, rate_hz, data_dir=data_dir, max_gap_s=max_gap_s)
     tracks = place_tracks(place, data_dir)
     load_report = dict(tracks.attrs["load_report"])
+    # place_tracks has validated the table (read_ucy): not again
     seqs = segment(tracks, social_radius_m=place.social_radius_m, max_gap_s=max_gap_s,
-                   rate_hz=rate_hz)
+                   rate_hz=rate_hz, check_input=False)
     segment_report = dict(seqs.attrs["segment_report"])
     source = (f"REAL recording {place.recording}, place {place.name} "
               f"({place.rule}, radius {place.radius_m:g} m)")
