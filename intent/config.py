@@ -70,6 +70,11 @@ QUICK_MODEL_PARAMS = {"lstm": {"patience": 3, "min_updates": 0, "max_epochs": 20
 QUICK_N_SEQUENCES = {"coffee": 100, "waiter": 120, "info": 72}
 #: quick mode: a real place's sequences at most (every k-th in time order; report 08 says so)
 QUICK_PLACE_SEQUENCES = 250
+#: quick mode: the qualifying real places studied (report 08 says which it leaves to the full
+#: run). Together they take every code path: a door (a track ends within 1 m) and a stand
+#: (the 1 m / 5 s stay), a pooled place of two recordings and a single one, an automatic
+#: tracker's breaks, a place subsampled to QUICK_PLACE_SEQUENCES, a transfer each way
+QUICK_PLACES = ("edin_staircase", "students01_stand")
 
 
 def mode_value(quick: bool, value, full_default, quick_default):
@@ -137,5 +142,5 @@ def git_commit() -> str:
 
 __all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "BENCH_DIR", "SHARED_DATA_DIR",
            "FULL_SETTINGS", "QUICK_SETTINGS", "protocol_sizes", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
-           "QUICK_PLACE_SEQUENCES",
+           "QUICK_PLACE_SEQUENCES", "QUICK_PLACES",
            "package_version", "source_hash", "git_head", "git_commit"]

@@ -38,7 +38,8 @@ run = study.start("08-real-recordings", globals(), reads_headlines=("07-deployme
 # the paper's robot does (a shop door or a staircase: "the track ends within 1 m of it", as an
 # event; a stand or a bench: the 1 m / 5 s stay). The places, their coordinates and the
 # reasoning behind them are sidecars in `intent/places/`. A place is studied only with at least
-# 30 positive sequences; the others are listed with their counts. Every result is shown on the
+# 30 positive sequences; the others are listed with their counts (quick mode studies two of
+# the qualifying places, which between them take every code path, and says which it leaves). Every result is shown on the
 # paper's protocol and on the anticipation view (only what is known before the person arrives
 # within 1 m, with the presence and length controls). At the end, the ROS4HRI bags (a real robot,
 # head yaw) sit beside them.
@@ -56,10 +57,10 @@ counts
 # ## How each studied place was chosen, and what moving it does
 # A point chosen by a search for the most positives owes part of its count to the exact point:
 # the count at the point beside the least, median and most at the 8 neighbours 0.25 m and
-# 0.5 m away (world frame; the rest of the sidecar unchanged).
+# 0.5 m away (world frame; the rest of the sidecar unchanged; in quick mode 0.5 m only).
 
 # %%
-realplaces.neighbours_table(studies)
+realplaces.neighbours_table(studies, quick=QUICK)
 
 # %% [markdown]
 # ## What the camera sees of each place

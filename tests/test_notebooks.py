@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 
 from intent import config, evaluate, features, report, study
-from intent.config import NOTEBOOKS_DIR, QUICK_PLACE_SEQUENCES
+from intent.config import NOTEBOOKS_DIR, QUICK_PLACE_SEQUENCES, QUICK_PLACES
 from intent.study import claims
 
 from conftest import chromium, page_requests
@@ -293,17 +293,18 @@ def test_claims_table_computed(quick_run):
 
 
 def test_real_recordings_report(quick_run):
-    """08 on the shipped recordings (DATA=coffee does not matter): the three qualifying places
-    with their counts on both views, f1/f3 only, the left-out places, the transfer between
-    every ordered pair, the ROS4HRI bags beside them, and the second claims table."""
+    """08 on the shipped recordings (DATA=coffee does not matter): quick mode studies two of
+    the three qualifying places (QUICK_PLACES) and says so; their counts on both views, f1/f3
+    only, the left-out places, the transfer between every ordered pair, the ROS4HRI bags
+    beside them, and the second claims table."""
     res, out = quick_run
     head = json.loads((out / "08-real-recordings.json").read_text())["headline"]
     if head.get("skipped"):
         assert "not available" in head["skipped"]
         pytest.skip(head["skipped"])
-    assert set(head["places"]) == {"zara_door", "students01_stand", "edin_staircase"}
-    z = head["places"]["zara_door"]
-    assert z["counts"]["sequences"] == 157 and z["counts"]["positives"] == 30
+    assert set(head["places"]) == set(QUICK_PLACES) == {"students01_stand", "edin_staircase"}
+    z = head["places"]["students01_stand"]
+    assert z["counts"]["sequences"] == 177 and z["counts"]["positives"] == 32
     assert z["counts"]["positives_before_arrival"] == 30
     # quick mode studies every k-th of the staircase's 1239 sequences (at most
     # QUICK_PLACE_SEQUENCES of them), and says so
@@ -312,6 +313,8 @@ def test_real_recordings_report(quick_run):
     assert (e["sequences"], e["fragments_dropped"]) == (math.ceil(1239 / k), 4)
     notes = json.loads((out / "08-real-recordings.json").read_text())["notes"]
     assert any(f"{math.ceil(1239 / k)} of 1239 sequences (every {k}th" in n for n in notes)
+    assert any("quick mode studies 2 of the 3 qualifying places" in n
+               and "zara_door only in the full run" in n for n in notes)
     assert set(z["numbers"]["pooled_auroc"]["lc"]) == {"f1", "f3"}
     assert "engagement" not in z["numbers"]["pooled_auroc"]
     assert set(z["claims"]) == {"1", "3", "18a", "18b", "7", "8"}
@@ -323,7 +326,9 @@ def test_real_recordings_report(quick_run):
     left = {x["place"]: x["positives"] for x in head["left_out"]}
     assert left == {"eth_hotel_bench": 7, "eth_hotel_tram_side": 11, "eth_hotel_waiting": 12,
                     "zara01_door": 9, "zara02_door": 21, "edin_01Jul_staircase": 20,
-                    "edin_24Aug_staircase": 22}
+                    "edin_24Aug_staircase": 22, "zara_door": 30}
+    status = {x["place"]: x["status"] for x in head["left_out"]}
+    assert status["zara_door"].endswith("studied in the full run only (quick mode)")
     names = sorted(head["places"])
     assert set(head["transfer"]) == {f"{a} -> {b}" for a in names for b in names if a != b}
     for block in head["transfer"].values():
@@ -337,7 +342,8 @@ def test_real_recordings_report(quick_run):
                 "control: random scores (seed)"} <= set(bags)
     table = json.loads((out / "claims.json").read_text())
     real = {r["id"]: r for r in table["real_claims"]}
-    assert real["3"]["places"]["zara_door"]["measured"] == z["numbers"]["per_bin_mean"]["lstm"]["f1"]
+    assert real["3"]["places"]["students01_stand"]["measured"] == \
+        z["numbers"]["per_bin_mean"]["lstm"]["f1"]
     # the simulated column is the simulated table's own claim
     sim = {c["id"]: c for c in table["claims"]}
     assert real["1"]["simulated"]["measured"] == sim["1"]["measured"]

@@ -31,7 +31,7 @@ import pandas as pd
 
 from .. import evaluate as ev
 from .. import places as _places
-from ..config import QUICK_PLACE_SEQUENCES, SHARED_DATA_DIR
+from ..config import QUICK_PLACE_SEQUENCES, QUICK_PLACES, SHARED_DATA_DIR
 from . import claims as _claims
 from . import experiments as _study
 from . import headlines, plots
@@ -194,8 +194,10 @@ def study_place(run, name, *, seed: int = 0, data_dir=None) -> PlaceStudy:
 def study_places(run, names=None, *, counts: pd.DataFrame | None = None, seed: int = 0,
                  data_dir=None) -> dict[str, PlaceStudy]:
     """:func:`study_place` for ``names`` (shipped place names or sidecar paths; default: every
-    qualifying place, read from ``counts`` = :func:`counts_table` when given), keyed by place
-    name; empty, with a note in the report, when the recordings are absent."""
+    qualifying place, read from ``counts`` = :func:`counts_table` when given; in quick mode
+    only those of :data:`intent.config.QUICK_PLACES`, the others noted, and their status in
+    ``counts`` updated in place to say so), keyed by place name; empty, with a note in the
+    report, when the recordings are absent."""
     msg = missing_data_message(data_dir)
     if msg:
         run.note(msg)
@@ -204,8 +206,24 @@ def study_places(run, names=None, *, counts: pd.DataFrame | None = None, seed: i
         names = (counts.index[counts["status"] == "used"].tolist()
                  if counts is not None and "status" in counts
                  else _places.qualifying_places(data_dir=data_dir))
+        if run.params.get("QUICK"):
+            names = _quick_places(run, names, counts)
     studied = (study_place(run, n, seed=seed, data_dir=data_dir) for n in names)
     return {s.name: s for s in studied}          # a sidecar path is keyed by its place's name
+
+
+def _quick_places(run, names: list, counts: pd.DataFrame | None) -> list:
+    """Quick mode: the qualifying places of :data:`QUICK_PLACES` (or, when none of them
+    qualifies, as many of the first ones); the rest are left to the full run, noted."""
+    kept = [n for n in names if n in QUICK_PLACES] or list(names[:len(QUICK_PLACES)])
+    later = [n for n in names if n not in kept]
+    if later:
+        run.note(f"quick mode studies {len(kept)} of the {len(names)} qualifying places "
+                 f"({', '.join(kept)}: between them every code path); "
+                 f"{', '.join(later)} only in the full run.")
+        if counts is not None and "status" in counts:
+            counts.loc[later, "status"] = "qualifies: studied in the full run only (quick mode)"
+    return kept
 
 
 # ------------------------------------------------------------------------------------------

@@ -16,6 +16,8 @@ from .run import run_headlines
 
 #: the neighbour distances of the point's count table (m): issue 22 asks 0.25-0.5 m
 NEIGHBOUR_STEPS_M = (0.25, 0.5)
+#: quick mode: the outer ring only (each neighbour reloads the whole recording)
+QUICK_NEIGHBOUR_STEPS_M = (0.5,)
 #: random scores drawn for the range a random ranking of the bags reaches by accident
 N_RANDOM_DRAWS = 1000
 
@@ -27,12 +29,15 @@ def _empty(studies) -> pd.DataFrame | None:
                                   f"{_places.MIN_POSITIVES} positive sequences)"]})
 
 
-def neighbours_table(studies, steps_m=NEIGHBOUR_STEPS_M) -> pd.DataFrame:
+def neighbours_table(studies, steps_m=None, *, quick: bool = False) -> pd.DataFrame:
     """Per place: how it was chosen, its positives at the point and the least / median /
-    most at the 8 neighbours ``steps_m`` away (:func:`intent.places.neighbour_counts`)."""
+    most at the 8 neighbours ``steps_m`` (m) away (:func:`intent.places.neighbour_counts`;
+    default :data:`NEIGHBOUR_STEPS_M`, in ``quick`` mode :data:`QUICK_NEIGHBOUR_STEPS_M`)."""
     empty = _empty(studies)
     if empty is not None:
         return empty
+    if steps_m is None:
+        steps_m = QUICK_NEIGHBOUR_STEPS_M if quick else NEIGHBOUR_STEPS_M
     rows = {}
     for name, s in studies.items():
         place = s.info["place"]

@@ -83,3 +83,53 @@ def test_place_days_are_consecutive_slices_recording_after_recording():
     assert (np.diff(s["group"].to_numpy()) >= 0).all()       # slices in recording/time order
     assert s.loc[s["recording"] == "ucy_zara/zara01", "group"].max() <= 1   # 63 of 157 first
     assert realdata.missing_data_message() is None
+
+
+class _Run:
+    def __init__(self, quick):
+        self.params, self.notes = {"QUICK": quick}, []
+
+    def note(self, text):
+        self.notes.append(text)
+
+
+def test_quick_mode_studies_the_quick_places_and_says_which_it_leaves():
+    from intent.config import QUICK_PLACES
+
+    names = ["edin_staircase", "students01_stand", "zara_door"]
+    counts = pd.DataFrame({"status": "used"}, index=names)
+    run = _Run(quick=True)
+    kept = realdata._quick_places(run, names, counts)
+    assert kept == [n for n in names if n in QUICK_PLACES] == ["edin_staircase",
+                                                             "students01_stand"]
+    assert counts.loc["zara_door", "status"].endswith("full run only (quick mode)")
+    assert (counts.loc[kept, "status"] == "used").all()
+    assert len(run.notes) == 1 and "zara_door only in the full run" in run.notes[0]
+    # none of the quick places qualifies (other recordings): the first ones, noted
+    run = _Run(quick=True)
+    assert realdata._quick_places(run, ["a", "b", "c"], None) == ["a", "b"]
+    assert "c only in the full run" in run.notes[0]
+    # nothing to leave: no note
+    run = _Run(quick=True)
+    assert realdata._quick_places(run, ["students01_stand"], None) == ["students01_stand"]
+    assert run.notes == []
+
+
+def test_the_neighbour_rings_of_each_mode(monkeypatch):
+    from intent import places
+    from intent.study import realplaces
+
+    asked = []
+
+    def counts(place, steps_m):
+        asked.append(tuple(steps_m))
+        return pd.DataFrame({"step_m": [0.0, *steps_m], "positives": 1})
+
+    monkeypatch.setattr(places, "neighbour_counts", counts)
+    studies = {"zara_door": _Stub(places.get_place("zara_door"))}
+    full = realplaces.neighbours_table(studies)
+    quick = realplaces.neighbours_table(studies, quick=True)
+    assert asked == [realplaces.NEIGHBOUR_STEPS_M, realplaces.QUICK_NEIGHBOUR_STEPS_M]
+    assert [c for c in full.columns if "away" in c] == [
+        "0.25 m away: least / median / most", "0.5 m away: least / median / most"]
+    assert [c for c in quick.columns if "away" in c] == ["0.5 m away: least / median / most"]
