@@ -29,6 +29,8 @@ bag; the load report says which ones were used.
 """
 from __future__ import annotations
 
+import copy
+import functools
 import json
 import logging
 import math
@@ -169,6 +171,47 @@ def read_ros4hri_bag(path, frame: str = "camera_link", *,
         to ``frame``; every sample dropped.
     """
     bag = _bag_dir(path)
+    transforms = tuple(transforms)
+    try:
+        hash(transforms)
+        hashable = True
+    except TypeError:           # transforms with list fields: read without the cache
+        hashable = False
+    rows, report, t0 = (
+        _face_rows_of_version(str(bag), _bag_version(bag), frame, transforms,
+                              float(max_tf_gap_s)) if hashable
+        else _face_rows_of(bag, frame, transforms, max_tf_gap_s))
+    out = _track_table(list(rows), bag, torso_from_head, copy.deepcopy(report))
+    out.attrs["t0_unix_s"] = t0
+    dropped = report["rows_tf_gap_dropped"] + report["rows_face_axis_vertical_dropped"]
+    if dropped:
+        log.warning("%s: dropped %d of %d face samples (%d: no tf link within %g s, %d: face "
+                    "axis near vertical)", bag, dropped, report["face_samples"],
+                    report["rows_tf_gap_dropped"], max_tf_gap_s,
+                    report["rows_face_axis_vertical_dropped"])
+    return out
+
+
+def _bag_version(bag: Path) -> tuple:
+    """What identifies the bag's contents: each file's name, modification time and size."""
+    return tuple((f.name, f.stat().st_mtime_ns, f.stat().st_size)
+                 for f in sorted(bag.iterdir()) if f.is_file())
+
+
+@functools.lru_cache(maxsize=64)
+def _face_rows_of_version(bag: str, version: tuple, frame: str, transforms: tuple,
+                          max_tf_gap_s: float) -> tuple[tuple, dict, float]:
+    """:func:`_face_rows_of`, kept per bag version and arguments: a process that reads a bag
+    twice (report 07: without and with ``torso_from_head``, applied after) parses it once.
+    The caller copies the report before it adds to it."""
+    rows, report, t0 = _face_rows_of(Path(bag), frame, transforms, max_tf_gap_s)
+    return tuple(rows), report, t0
+
+
+def _face_rows_of(bag: Path, frame: str, transforms, max_tf_gap_s: float
+                  ) -> tuple[list, dict, float]:
+    """The bag's face rows (:func:`_face_rows`), its load report so far and its start time
+    (s since the epoch)."""
     info = _check_metadata(bag)
     t0 = info["starting_time"]["nanoseconds_since_epoch"] * 1e-9
     tree = _TfTree(str(bag))
@@ -187,15 +230,7 @@ def read_ros4hri_bag(path, frame: str = "camera_link", *,
                           f"links to '{frame}' are recorded, or raise max_tf_gap_s.")
     report["body_frames_without_face"] = sorted(
         set(f for f in tree.links if f.startswith("body_")) - set(person_body.values()))
-    out = _track_table(rows, bag, torso_from_head, report)
-    out.attrs["t0_unix_s"] = t0
-    dropped = report["rows_tf_gap_dropped"] + report["rows_face_axis_vertical_dropped"]
-    if dropped:
-        log.warning("%s: dropped %d of %d face samples (%d: no tf link within %g s, %d: face "
-                    "axis near vertical)", bag, dropped, report["face_samples"],
-                    report["rows_tf_gap_dropped"], max_tf_gap_s,
-                    report["rows_face_axis_vertical_dropped"])
-    return out
+    return rows, report, t0
 
 
 def _read_tf_and_ids(bag: Path, tree: "_TfTree") -> tuple[dict, dict]:

@@ -304,3 +304,31 @@ def test_broken_metadata_yaml_is_named_without_parser_reprs(tmp_path, text, matc
     with pytest.raises(RosbagError, match=match) as err:
         intent.read_tracks(bag)
     assert "object at 0x" not in str(err.value) and "Mark" not in str(err.value)
+
+
+def test_a_bag_read_again_is_parsed_once_until_it_changes(tmp_path, monkeypatch):
+    """Within a process a bag is parsed once per version (its files' times and sizes) and
+    arguments; ``torso_from_head`` is applied after, so both readings share the parse; the
+    reports are copies; a bag written again is parsed again."""
+    import intent.rosbag as rb
+
+    bag, _ = _scene(tmp_path)
+    parsed = []
+    real = rb._read_tf_and_ids
+    monkeypatch.setattr(rb, "_read_tf_and_ids", lambda b, t: parsed.append(b) or real(b, t))
+    plain = read_ros4hri_bag(bag)
+    filled = read_ros4hri_bag(bag, torso_from_head=True)
+    again = read_ros4hri_bag(bag)
+    assert len(parsed) == 1
+    pd.testing.assert_frame_equal(again, plain, check_exact=True)
+    assert plain["torso_yaw"].isna().any() and not filled["torso_yaw"].isna().any()
+    again.attrs["load_report"]["rows_out"] = -1           # a copy: the next reading keeps 20
+    assert read_ros4hri_bag(bag).attrs["load_report"]["rows_out"] == 20
+    read_ros4hri_bag(bag, max_tf_gap_s=0.25)              # other arguments: parsed again
+    assert len(parsed) == 2
+    _scene(tmp_path / "other")                            # another bag, then this one rewritten
+    import shutil
+    shutil.rmtree(bag)
+    shutil.copytree(tmp_path / "other" / "scene", bag)
+    read_ros4hri_bag(bag)
+    assert len(parsed) == 3
