@@ -59,12 +59,12 @@ FULL_SETTINGS = {"n_folds": 5, "n_boot": 200, "n_boot_seq": 1000, "n_days": 10, 
 QUICK_SETTINGS = {"n_folds": 2, "n_boot": 0, "n_boot_seq": 50, "n_days": 6, "n_runs": 1,
                   "waiter_days": 3, "sensitivity_sequences": 100}
 #: quick mode only: a lighter training schedule (the LSTM stops after 3 epochs without a
-#: validation-loss gain instead of 6, after 20 epochs at most instead of 100 (a quick fit
+#: validation-loss gain instead of 6, after 10 epochs at most instead of 100 (a quick fit
 #: that reaches the bound is counted as such, as in a full run), and its schedule is not
 #: stretched on the quick runs' tiny training sets (``min_updates`` 0: a 50-sequence fold
 #: has 2 batches an epoch, which the full schedule would stretch tenfold); the MLP after 3
 #: instead of 5). Quick mode exercises every code path; its numbers are not the study's
-QUICK_MODEL_PARAMS = {"lstm": {"patience": 3, "min_updates": 0, "max_epochs": 20},
+QUICK_MODEL_PARAMS = {"lstm": {"patience": 3, "min_updates": 0, "max_epochs": 10},
                       "mlp": {"n_iter_no_change": 3}}
 #: data sizes in quick mode (sequences; a scenario not named here keeps its full size)
 QUICK_N_SEQUENCES = {"coffee": 100, "waiter": 120, "info": 72}
