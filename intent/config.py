@@ -63,9 +63,10 @@ QUICK_SETTINGS = {"n_folds": 2, "n_boot": 0, "n_boot_seq": 50, "n_days": 6, "n_r
 #: that reaches the bound is counted as such, as in a full run), and its schedule is not
 #: stretched on the quick runs' tiny training sets (``min_updates`` 0: a 50-sequence fold
 #: has 2 batches an epoch, which the full schedule would stretch tenfold); the MLP after 3
-#: instead of 5). Quick mode exercises every code path; its numbers are not the study's
+#: instead of 5, after 30 epochs at most instead of 300). Quick mode exercises every code
+#: path; its numbers are not the study's
 QUICK_MODEL_PARAMS = {"lstm": {"patience": 3, "min_updates": 0, "max_epochs": 10},
-                      "mlp": {"n_iter_no_change": 3}}
+                      "mlp": {"n_iter_no_change": 3, "max_iter": 30}}
 #: data sizes in quick mode (sequences; a scenario not named here keeps its full size)
 QUICK_N_SEQUENCES = {"coffee": 100, "waiter": 120, "info": 72}
 #: quick mode: a real place's sequences at most (every k-th in time order; report 08 says so)
