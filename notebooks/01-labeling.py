@@ -102,7 +102,7 @@ study.label_quality_table(quality)
 
 # %%
 sensitivity = study.label_noise_sensitivity(data, seed=SEED, n_sequences=run.setting("sensitivity_sequences", SENSITIVITY_SEQUENCES),
-    n_folds=run.setting("n_folds"), lstm=run.model("lstm"))
+    n_folds=run.setting("n_folds"), lstm=run.model("lstm"), mlp=run.model("mlp"))
 sensitivity
 
 # %%

@@ -346,7 +346,8 @@ NEAR_MACHINE_WORLD = dict(mingle_d=(0.65, 1.5), mingle_brush_fraction=0.0, chat_
 CLOSE_SWITCH_RATE_HZ = 0.05
 
 
-def _sensitivity_row(setting: str, seed: int, n_sequences: int, n_folds: int, lstm) -> dict:
+def _sensitivity_row(setting: str, seed: int, n_sequences: int, n_folds: int, lstm,
+                     mlp="mlp") -> dict:
     world = CoffeeWorld(**NEAR_MACHINE_WORLD) if setting != "default" else None
     noise = TrackerNoise(close_switch_rate_hz=CLOSE_SWITCH_RATE_HZ) \
         if setting != "default" else None
@@ -358,8 +359,8 @@ def _sensitivity_row(setting: str, seed: int, n_sequences: int, n_folds: int, ls
            "self-label precision": np.nan if q["precision"] is None else q["precision"],
            "self-label recall": np.nan if q["recall"] is None else q["recall"]}
     static = {}
-    for m in ("lc", "rf", "mlp"):
-        p = ev.cross_val_predict_sequences(m, data, "f5", n_folds=n_folds, seed=seed)
+    for m, model in (("lc", "lc"), ("rf", "rf"), ("mlp", mlp)):
+        p = ev.cross_val_predict_sequences(model, data, "f5", n_folds=n_folds, seed=seed)
         static[m] = (ev.mean_bin_auroc(p), ev.pooled_auroc(p))
     best = max(static, key=lambda m: static[m][0])
     p = ev.cross_val_predict_sequences(lstm, data, "f5", n_folds=n_folds, seed=seed)
@@ -371,18 +372,19 @@ def _sensitivity_row(setting: str, seed: int, n_sequences: int, n_folds: int, ls
 
 
 def label_noise_sensitivity(data, *, seed: int, n_sequences: int, n_folds: int,
-                            lstm="lstm") -> pd.DataFrame:
+                            lstm="lstm", mlp="mlp") -> pd.DataFrame:
     """How label noise moves the results: coffee self-label precision and recall against the
     truth, and the pooled and mean per-bin AUROC of the LSTM on f5 and of the best static model
     on f5, at the default simulator settings and with mingling near the machine
     (:data:`NEAR_MACHINE_WORLD`, the world before issue 10) and close-range ID switches
     (:data:`CLOSE_SWITCH_RATE_HZ`) turned back up. ``n_sequences`` coffee sequences each; the
-    fits are cached like the rest of the protocol. Only for the simulated coffee scenario
-    (``data``): elsewhere the table says so."""
+    fits are cached like the rest of the protocol; ``lstm`` and ``mlp`` are the run's models
+    (``run.model``: a name, or in quick mode the quick schedule's estimator). Only for the
+    simulated coffee scenario (``data``): elsewhere the table says so."""
     if not (getattr(data, "simulated", False) and getattr(data, "spec", "") == "coffee"):
         return pd.DataFrame({"note": ["the label-noise sensitivity simulates the coffee "
                                       "scenario: shown for DATA='coffee' only"]})
-    rows = [_sensitivity_row(s, seed, n_sequences, n_folds, lstm)
+    rows = [_sensitivity_row(s, seed, n_sequences, n_folds, lstm, mlp)
             for s in ("default", "mingling near the machine + close ID switches")]
     return pd.DataFrame(rows).set_index("setting").T.map(
         lambda v: round(v, 3) if isinstance(v, float) else v)
