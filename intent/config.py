@@ -16,6 +16,14 @@ REPORTS_DIR = ROOT / "reports"
 #: fitted models, simulated data and executed notebooks; ``$INTENT_CACHE_DIR`` moves it (the
 #: benchmark of a cold run points it at an empty directory)
 CACHE_DIR = Path(os.environ.get("INTENT_CACHE_DIR") or ROOT / ".cache")
+
+#: what the report runner tells each notebook's kernel (intent.report sets them, intent.study
+#: reads them): where the reports go, the run's id, and that no one watches (headless)
+ENV_OUT = "INTENT_REPORT_DIR"
+ENV_RUN_ID = "INTENT_RUN_ID"
+ENV_HEADLESS = "INTENT_HEADLESS"
+#: notebooks the runner does not execute (explored by hand in JupyterLab; the index links them)
+INTERACTIVE_NOTEBOOKS = ("09-explore",)
 BENCH_DIR = ROOT / "benchmarks" / "results"
 
 
@@ -141,7 +149,7 @@ def git_commit() -> str:
     return head + ("+dirty" if dirty else "")
 
 
-__all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "BENCH_DIR", "SHARED_DATA_DIR",
+__all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "ENV_OUT", "ENV_RUN_ID", "ENV_HEADLESS", "INTERACTIVE_NOTEBOOKS", "BENCH_DIR", "SHARED_DATA_DIR",
            "FULL_SETTINGS", "QUICK_SETTINGS", "protocol_sizes", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
            "QUICK_PLACE_SEQUENCES", "QUICK_PLACES",
            "package_version", "source_hash", "git_head", "git_commit"]

@@ -32,6 +32,21 @@ __all__ = ["ENV_SLOTS", "create_slots", "slots_dir", "holding", "cpu_slot", "hol
 ENV_SLOTS = "INTENT_CPU_SLOTS"
 _POLL_S = 0.02
 
+#: environment variable: the fit workers of a notebook (its ``n_jobs``; the runner's quick mode
+#: sets 1)
+ENV_N_JOBS = "INTENT_N_JOBS"
+
+
+def default_n_jobs() -> int:
+    """Parallel fits: ``$INTENT_N_JOBS`` if set, else min(2, cores). Every fit runs torch and
+    the BLAS on one thread (the LSTM's ``n_threads=1``; joblib's worker processes limit
+    BLAS/OpenMP to cores // n_jobs), so n_jobs workers use n_jobs cores."""
+    env = os.environ.get(ENV_N_JOBS)
+    if env:
+        return max(1, int(env))
+    return max(1, min(2, os.cpu_count() or 1))
+
+
 class _Held(threading.local):
     fd = None            # the slot file this thread holds (None: none)
 

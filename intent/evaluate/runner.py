@@ -33,6 +33,7 @@ from ..config import CACHE_DIR
 from ..features import feature_matrix
 from ..progress import bar
 from .. import cores
+from ..cores import ENV_N_JOBS, default_n_jobs  # noqa: F401 (re-exported)
 from .census import _CACHE_STATS, add_worker_cpu, log_fits
 from .metrics import predictions_frame, scored_mask
 
@@ -43,19 +44,6 @@ log = logging.getLogger("intent")
 # =============================================================================================
 
 #: environment variable: the number of parallel fits of a process (:func:`default_n_jobs`)
-ENV_N_JOBS = "INTENT_N_JOBS"
-
-
-def default_n_jobs() -> int:
-    """Parallel fits: ``$INTENT_N_JOBS`` if set, else min(2, cores). Every fit runs torch and
-    the BLAS on one thread (the LSTM's ``n_threads=1``; joblib's worker processes limit
-    BLAS/OpenMP to cores // n_jobs), so n_jobs workers use n_jobs cores."""
-    env = os.environ.get(ENV_N_JOBS)
-    if env:
-        return max(1, int(env))
-    return max(1, min(2, os.cpu_count() or 1))
-
-
 #: environment variable naming a Dask scheduler (``host:port``); when set, the fit grid runs
 #: on that cluster through joblib's ``dask`` backend instead of local worker processes
 ENV_DASK_SCHEDULER = "DASK_SCHEDULER"

@@ -16,13 +16,23 @@ import sys
 # jsonschema skips that check). A process that imported it already keeps it.
 sys.modules.setdefault("rfc3987_syntax", None)
 
-from .index import INTERACTIVE_NOTEBOOKS, build_index, read_headlines, real_claims
-from .provenance import REPORT_CODE_PATHS, model_provenance, rendered_commit, staleness
-from .runner import (CELL_TIMEOUT_S, MAX_REPORT_BYTES, QUICK_REPORTS_DIR, NotebookFailed,
-                     NotebookResult, RunResult, external_urls, notebooks, offline_exporter,
-                     read_notebook, run_all, run_notebook)
-__all__ = ["INTERACTIVE_NOTEBOOKS", "build_index", "read_headlines", "real_claims",
-           "REPORT_CODE_PATHS", "model_provenance", "rendered_commit", "staleness",
-           "CELL_TIMEOUT_S", "MAX_REPORT_BYTES", "QUICK_REPORTS_DIR", "NotebookFailed",
-           "NotebookResult", "RunResult", "external_urls", "notebooks", "offline_exporter",
-           "run_all", "run_notebook", "read_notebook"]
+# The names below load on first use (intent._lazy): ``python -m intent.report`` imports this
+# package first, and the runner starts its servers before the study, torch, papermill and
+# nbconvert load.
+_NAMES = {
+    "INTERACTIVE_NOTEBOOKS": "runner", "build_index": "index", "read_headlines": "index",
+    "real_claims": "index",
+    "REPORT_CODE_PATHS": "provenance", "model_provenance": "provenance",
+    "rendered_commit": "provenance", "staleness": "provenance",
+    "CELL_TIMEOUT_S": "runner", "MAX_REPORT_BYTES": "runner", "QUICK_REPORTS_DIR": "runner",
+    "NotebookFailed": "runner", "NotebookResult": "runner", "RunResult": "runner",
+    "external_urls": "runner", "notebooks": "runner", "offline_exporter": "runner",
+    "read_notebook": "runner", "run_all": "runner", "run_notebook": "runner",
+}
+_MODULES = {m: m for m in ("index", "provenance", "runner", "schedule", "kernels", "results")}
+
+from .._lazy import lazy_attributes  # noqa: E402
+
+__getattr__, __dir__ = lazy_attributes(__name__, globals(), _NAMES, _MODULES)
+
+__all__ = list(_NAMES)

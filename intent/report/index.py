@@ -8,7 +8,7 @@ import json
 import os
 from pathlib import Path
 
-from ..config import REPORTS_DIR, git_commit, is_scenario, package_version
+from ..config import INTERACTIVE_NOTEBOOKS, REPORTS_DIR, git_commit, is_scenario, package_version
 from ..study import plots
 from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_by_side,
                             verdict_counts)
@@ -19,7 +19,6 @@ from .results import RunResult
 
 
 #: notebooks for JupyterLab only (widgets): not run by ``make reproduce``, named on the index
-INTERACTIVE_NOTEBOOKS = ("09-explore",)
 
 #: the landing page's style sheet
 INDEX_CSS = """body { font-family: sans-serif; max-width: 80em; margin: 1em auto; padding: 0 1em; }

@@ -11,10 +11,6 @@ from pathlib import Path
 import numpy as np
 
 from ..config import QUICK_MODEL_PARAMS, REPORTS_DIR, ROOT, git_head
-from ..features import FEATURE_SETS
-from ..models import make_model, n_parameters
-from ..models.lstm import make_net
-from ..study import paper
 
 
 #: the code a report depends on: a change here since the render commit makes reports stale
@@ -74,7 +70,13 @@ def model_provenance(quick: bool = False, seed: int = 0,
     off the estimators of :func:`intent.models.make_model` (with :data:`QUICK_MODEL_PARAMS` in
     quick mode) and their trainable parameters counted on built models, per feature set:
     the MLP fitted briefly on random rows of that width (``coefs_`` + ``intercepts_``), the
-    LSTM's torch module (:func:`intent.models.n_parameters`)."""
+    LSTM's torch module (:func:`intent.models.n_parameters`). The models (torch) are imported
+    here, not with the module: the runner starts its servers first."""
+    from ..features import FEATURE_SETS
+    from ..models import make_model, n_parameters
+    from ..models.lstm import make_net
+    from ..study import paper
+
     def params(name):
         return (QUICK_MODEL_PARAMS.get(name) or {}) if quick else {}
 

@@ -35,22 +35,20 @@ import time
 import uuid
 from pathlib import Path
 
-import jupytext
-import nbformat
-
+# Light imports only: ``run_all`` starts the kernels' and the notebooks' servers before it
+# imports the study, torch, papermill or nbconvert (they load in the servers meanwhile; each
+# function imports what it needs, and the notebooks' processes have it preloaded).
 from .. import arithmetic
-from ..config import (BENCH_DIR, CACHE_DIR, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit,
+from ..config import (BENCH_DIR, CACHE_DIR, ENV_HEADLESS, ENV_OUT, ENV_RUN_ID,
+                      INTERACTIVE_NOTEBOOKS, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit,
                       is_scenario, package_version)
 from .. import cores
-from ..evaluate.runner import ENV_N_JOBS, default_n_jobs
+from ..cores import ENV_N_JOBS, default_n_jobs
 from ..progress import progress_enabled
-from ..study import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID, describe_data
-from .index import INTERACTIVE_NOTEBOOKS, build_index
 from .kernels import ENV_KERNEL_SERVER, ForkedKernelManager, start_kernel_server
 from .results import NotebookFailed, NotebookResult, RunResult  # noqa: F401 (re-exported)
 from .schedule import (blocked, census_times, dependency_graph, last_run_times, mark_result,
                        merged, progress_line, run_scheduled, start_child_server)
-from .provenance import _cache_text, _models_html, model_provenance
 
 
 #: where quick runs go (git-ignored: a .gitignore is written into it)
@@ -70,12 +68,17 @@ def notebooks(nb_dir: Path = NOTEBOOKS_DIR) -> list[Path]:
 def read_notebook(nb_path: Path):
     """The notebook of a jupytext percent script ``NN-topic.py`` (``# %%`` cells), as the
     nbformat notebook that papermill executes."""
+    import jupytext
+
     return jupytext.read(str(nb_path))
 
 
 def _header_html(name: str, params: dict, headline: dict | None, run: dict,
                  seconds: float | None = None) -> str:
     """The header every report starts with."""
+    from ..study import describe_data
+    from .provenance import _cache_text, _models_html
+
     sources = (headline or {}).get("sources") or []
     data = params.get("DATA", "coffee")
     lines = []
@@ -176,6 +179,8 @@ def external_urls(page: str) -> list[str]:
 
 def _export_html(nb, header: str) -> str:
     """Executed notebook -> self-contained HTML without code input, figures embedded."""
+    import nbformat
+
     nb = nbformat.from_dict(nb)
     warnings = []
     for c in nb.cells:
@@ -217,6 +222,7 @@ _CELL_PROGRESS = False
 def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
                  timeout: int = CELL_TIMEOUT_S) -> NotebookResult:
     """Execute one notebook and export it; raises nothing, returns the result."""
+    import nbformat
     import papermill as pm
     from papermill.exceptions import PapermillExecutionError
 
@@ -351,6 +357,8 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
         server = start_kernel_server(cwd=Path(nb_dir).resolve())
         if server is not None:
             os.environ[ENV_KERNEL_SERVER] = server.path
+        from .provenance import model_provenance   # torch: after the servers started
+
         run["models"] = model_provenance(bool(quick), int(seed))
         return _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
                         plan, server)
@@ -397,7 +405,7 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
     except BaseException:  # interrupted (Ctrl-C, kill): the index says the run is incomplete
         _settle(nbs, out_dir, result, record)
         result.seconds = time.perf_counter() - t0
-        build_index(out_dir, result, run)
+        _build_index(out_dir, result, run)
         raise
     _settle(nbs, out_dir, result, record)
     timeline = record["timeline"]
@@ -405,8 +413,16 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
     # how the kernels started: forked by the server, or (refused, no server) the usual way
     plan = {**plan, "kernels": server.stop() if server is not None else None}
     _write_run_json(out_dir, result, plan, graph, late, timeline)
-    build_index(out_dir, result, run)
+    _build_index(out_dir, result, run)
     return result
+
+
+def _build_index(out_dir: Path, result: RunResult, run: dict) -> None:
+    """:func:`intent.report.index.build_index`, imported when the run ends (it loads the study:
+    the notebooks' processes have it, this process needs it only now)."""
+    from .index import build_index
+
+    build_index(out_dir, result, run)
 
 
 def _first_run_order(params: dict, slots: int) -> dict:

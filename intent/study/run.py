@@ -35,9 +35,8 @@ from .data import (StudyData, data_cache_stats, describe_data, load_data,  # noq
 
 
 #: environment variables the report runner (:mod:`intent.report`) passes to the notebook kernels
-ENV_OUT = "INTENT_REPORT_DIR"
-ENV_RUN_ID = "INTENT_RUN_ID"
-ENV_HEADLESS = "INTENT_HEADLESS"
+#: (defined in intent.config, where the runner reads them without importing the study)
+from ..config import ENV_HEADLESS, ENV_OUT, ENV_RUN_ID  # noqa: E402,F401
 #: the types of the parameters :func:`start` takes from a notebook's namespace
 PLAIN_TYPES = (type(None), str, bool, int, float, list, dict)
 
