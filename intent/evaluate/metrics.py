@@ -168,20 +168,31 @@ def sequence_table(pred: pd.DataFrame, sequences: pd.DataFrame | None = None, *,
     sequences fall back to the last sample time; positive sequences end at the interaction),
     otherwise from the samples (label = any positive sample; time = last sample).
     """
-    g = pred.groupby("sequence_id", sort=True)
-    tab = pd.DataFrame({"label": g["interacts"].max().astype(int), "max_proba": g[score].max(),
-                        "t_last": g["t"].max()})
+    # numpy over the samples sorted by sequence (a stable sort): this runs for every
+    # configuration, view and bootstrap of a report, and pandas' groupby costs 10x more here
+    sid = pred["sequence_id"].to_numpy()
+    keep = ~pd.isna(sid)                        # as groupby: no group for a missing id
+    order = np.flatnonzero(keep)[np.argsort(sid[keep], kind="stable")]
+    ids, start = np.unique(sid[order], return_index=True)
+
+    def top(col):                               # per sequence, NaN skipped (as groupby's max)
+        v = pred[col].to_numpy()[order]
+        return np.fmax.reduceat(v, start) if len(v) else v
+
+    label, t_last = top("interacts").astype(int), top("t").astype(float)
+    t_int = np.full(len(ids), np.nan)
     if sequences is not None:
-        s = sequences.set_index("sequence_id")
-        tab["label"] = s["label"].reindex(tab.index).fillna(tab["label"]).astype(int)
-        ti = s["t_interaction"].reindex(tab.index) if "t_interaction" in s else np.nan
-        tab["t_interaction"] = ti
-    else:
-        tab["t_interaction"] = np.nan
-    fill = tab["t_interaction"].isna() & (tab["label"] == 1)
-    tab.loc[fill, "t_interaction"] = tab.loc[fill, "t_last"]
-    tab.loc[tab["label"] == 0, "t_interaction"] = np.nan
-    return tab.drop(columns="t_last").reset_index()
+        at = pd.Index(sequences["sequence_id"]).get_indexer(ids)     # -1: not in sequences
+        found = at >= 0
+        given = sequences["label"].to_numpy(float)[at]
+        label = np.where(found & ~np.isnan(given), given, label).astype(int)
+        if "t_interaction" in sequences:
+            t_int = np.where(found, sequences["t_interaction"].to_numpy(float)[at], np.nan)
+    fill = np.isnan(t_int) & (label == 1)
+    t_int[fill] = t_last[fill]
+    t_int[label == 0] = np.nan
+    return pd.DataFrame({"sequence_id": ids, "label": label, "max_proba": top(score),
+                         "t_interaction": t_int})
 
 
 @dataclass

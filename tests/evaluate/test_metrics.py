@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from intent import evaluate
 from intent.evaluate import per_bin_auroc, pooled_auroc, predictions_frame, sequence_metrics
 
 from .synthetic import labelled_data
@@ -142,3 +143,50 @@ def test_metrics_load_without_the_fit_machinery():
     assert all(getattr(ev, name) is not None for name in ev.__all__)
     with pytest.raises(AttributeError, match="no_such_metric"):
         ev.no_such_metric
+
+
+def _sequence_table_by_groupby(pred, sequences=None, score="proba"):
+    """The definition of sequence_table in pandas (its former implementation)."""
+    g = pred.groupby("sequence_id", sort=True)
+    tab = pd.DataFrame({"label": g["interacts"].max().astype(int), "max_proba": g[score].max(),
+                        "t_last": g["t"].max()})
+    if sequences is not None:
+        s = sequences.set_index("sequence_id")
+        tab["label"] = s["label"].reindex(tab.index).fillna(tab["label"]).astype(int)
+        tab["t_interaction"] = (s["t_interaction"].reindex(tab.index)
+                                if "t_interaction" in s else np.nan)
+    else:
+        tab["t_interaction"] = np.nan
+    fill = tab["t_interaction"].isna() & (tab["label"] == 1)
+    tab.loc[fill, "t_interaction"] = tab.loc[fill, "t_last"]
+    tab.loc[tab["label"] == 0, "t_interaction"] = np.nan
+    return tab.drop(columns="t_last").reset_index()
+
+
+def test_sequence_table_equals_its_groupby_definition_bit_for_bit():
+    """Unsorted and sorted ids, NaN scores (a whole sequence's too), an integer score, the
+    sequences table with ids the samples lack, NaN labels and interaction times."""
+    rng = np.random.default_rng(0)
+    for case in range(60):
+        n_seq = int(rng.integers(1, 20))
+        ids = rng.choice(rng.permutation(100)[:n_seq], size=int(rng.integers(n_seq, 200)))
+        ids = np.sort(ids) if case % 3 == 0 else ids
+        n = len(ids)
+        pred = pd.DataFrame({"sequence_id": ids, "t": rng.random(n) * 20,
+                             "interacts": rng.integers(0, 2, n), "proba": rng.random(n)})
+        if case % 5 == 0:
+            pred.loc[rng.random(n) < 0.2, "proba"] = np.nan
+            pred.loc[pred["sequence_id"] == ids[0], "proba"] = np.nan
+        if case % 11 == 0:
+            pred["proba"] = rng.integers(0, 3, n)
+        seqs = None
+        if case % 2 == 0:
+            u = np.unique(ids)
+            seqs = pd.DataFrame({"sequence_id": rng.permutation(np.r_[u[1:], [998, 999]])})
+            seqs["label"] = rng.integers(0, 2, len(seqs)).astype(float)
+            seqs.loc[rng.random(len(seqs)) < 0.1, "label"] = np.nan
+            if case % 4 == 0:
+                seqs["t_interaction"] = np.where(rng.random(len(seqs)) < 0.3, np.nan,
+                                                 rng.random(len(seqs)) * 20)
+        pd.testing.assert_frame_equal(evaluate.sequence_table(pred, seqs),
+                                      _sequence_table_by_groupby(pred, seqs), check_exact=True)
