@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from .. import cores
+from ..config import QUICK_N_SEQUENCES
 from ..dataset import Dataset, label_simulation
 from ..evaluate import default_n_jobs
 from ..evaluate.operating import DEFAULT_RULE, calibrate_and_choose, validation_split
@@ -255,9 +256,11 @@ def ssl_spread(runs: pd.DataFrame, metric: str = "mean_bin_auroc_on_day") -> pd.
 # ------------------------------------------------------------------------------------------
 
 #: quick-mode caps of report 07 (``make reproduce QUICK=1`` and the tests): each size of
-#: :func:`settings` is at most this in quick mode (None: no cap)
-QUICK_CAPS = {"n_sequences": 200, "max_epochs": 4, "n_ssl_runs": 2, "n_ssl_days": 4,
-              "waiter_sequences": 80}
+#: :func:`settings` is at most this in quick mode (None: no cap). The coffee and waiter sizes
+#: are the quick run's own (:data:`intent.config.QUICK_N_SEQUENCES`), so that report 07 reads
+#: the data reports 00 and 06 built, as it does in a full run (:func:`load`)
+QUICK_CAPS = {"n_sequences": QUICK_N_SEQUENCES["coffee"], "max_epochs": 4, "n_ssl_runs": 2,
+              "n_ssl_days": 4, "waiter_sequences": QUICK_N_SEQUENCES["waiter"]}
 
 
 def settings(quick: bool, **sizes) -> dict:

@@ -15,7 +15,11 @@ def test_settings_caps_quick_sizes_and_keeps_full_ones():
     full = deploy.settings(False, n_sequences=None, max_epochs=100, n_ssl_runs=3)
     assert full == {"n_sequences": None, "max_epochs": 100, "n_ssl_runs": 3}
     q = deploy.settings(True, n_sequences=None, max_epochs=100, n_ssl_runs=3, n_ssl_days=None)
-    assert q == {"n_sequences": 200, "max_epochs": 4, "n_ssl_runs": 2, "n_ssl_days": 4}
+    assert q == {"n_sequences": 100, "max_epochs": 4, "n_ssl_runs": 2, "n_ssl_days": 4}
+    # the quick run's own data sizes: report 07 reads what reports 00 and 06 built
+    from intent.config import QUICK_N_SEQUENCES
+    assert deploy.settings(True, n_sequences=None, waiter_sequences=None) == {
+        "n_sequences": QUICK_N_SEQUENCES["coffee"], "waiter_sequences": QUICK_N_SEQUENCES["waiter"]}
     # a smaller value given by papermill survives the quick cap
     assert deploy.settings(True, n_ssl_runs=1)["n_ssl_runs"] == 1
     with pytest.raises(ValueError, match="unknown report-07 size"):
@@ -141,7 +145,7 @@ def test_report_07_tables_have_named_columns_and_window_times(coffee):
 
     cfg = deploy.settings(True, n_sequences=None, max_epochs=100)
     st = tables.settings_table(cfg, coffee)
-    assert st.loc["coffee sequences", "value"] == 200 and st.loc["LSTM epoch bound", "value"] == 4
+    assert st.loc["coffee sequences", "value"] == deploy.QUICK_CAPS["n_sequences"] and st.loc["LSTM epoch bound", "value"] == 4
     assert st.loc["sequences (positive)", "value"].startswith("200 (")
     att = pd.DataFrame({"t": [36026.601695, 36031.4], "kind": ["engage", "release"],
                         "track_id": [4, 4], "probability": [0.938202, 0.0],
