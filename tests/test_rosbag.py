@@ -332,3 +332,33 @@ def test_a_bag_read_again_is_parsed_once_until_it_changes(tmp_path, monkeypatch)
     shutil.copytree(tmp_path / "other" / "scene", bag)
     read_ros4hri_bag(bag)
     assert len(parsed) == 3
+
+
+def test_the_engagement_table_is_built_once_per_version_of_the_bags(ros4hri_bags, tmp_path,
+                                                                    monkeypatch):
+    """Reports 07 and 08 both show the table: the second call (another process in a run)
+    reads the disk cache; a bag written again, or ``cache=False``, builds it again."""
+    import shutil
+
+    import intent.study.ros4hri as r4
+
+    monkeypatch.setattr(r4, "CACHE_DIR", tmp_path / "cache")
+    data = tmp_path / "bags"
+    data.mkdir()
+    for b in _bags(ros4hri_bags)[:2]:
+        shutil.copytree(b, data / b.name)
+    shutil.copy(ros4hri_bags / "list_of_bags.json", data)
+    built = []
+    real = r4._engagement_table
+    monkeypatch.setattr(r4, "_engagement_table", lambda *a: built.append(a) or real(*a))
+    first = r4.ros4hri_engagement_table(data)
+    again = r4.ros4hri_engagement_table(data)
+    assert len(built) == 1 and len(first) >= 2
+    pd.testing.assert_frame_equal(again, first, check_exact=True)
+    pd.testing.assert_frame_equal(r4.ros4hri_engagement_table(data, cache=False), first,
+                                  check_exact=True)
+    assert len(built) == 2
+    bag = next(p for p in data.iterdir() if (p / "metadata.yaml").is_file())
+    (bag / "metadata.yaml").write_text((bag / "metadata.yaml").read_text() + "\n")
+    r4.ros4hri_engagement_table(data)
+    assert len(built) == 3

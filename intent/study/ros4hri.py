@@ -4,12 +4,16 @@ model, per bag and person, and how well each ranks the ENGAGED persons above the
 ones (report 07)."""
 from __future__ import annotations
 
+import hashlib
 import math
 from pathlib import Path
 
+import joblib
 import numpy as np
 import pandas as pd
 
+from .. import arithmetic, cores
+from ..config import CACHE_DIR, source_hash
 from ..evaluate.metrics import auroc
 from ..models import engagement_score
 from ..models.model_file import load_model
@@ -20,9 +24,26 @@ from ..rosbag import (ROS4HRI_ENGAGEMENT_DIR, is_ros2_bag, read_ros4hri_bag,
 __all__ = ["ros4hri_engagement_table", "ros4hri_model_table", "ros4hri_ranking_auroc"]
 
 
+#: the code the engagement table depends on (its disk cache follows it)
+_TABLE_CODE = ("rosbag.py", "tf_tree.py", "schema.py", "models/engagement.py", "study/ros4hri.py")
+
+
+def _bags_version(data_dir: Path) -> str:
+    """Identity of the bags: every file's path, size and modification time, with the code
+    and the arithmetic (:func:`intent.arithmetic.fingerprint`)."""
+    h = hashlib.sha1()
+    for f in sorted(p for p in Path(data_dir).rglob("*") if p.is_file()):
+        st = f.stat()
+        h.update(f"{f.relative_to(data_dir)}|{st.st_size}|{st.st_mtime_ns}".encode())
+    pkg = Path(__file__).resolve().parents[1]
+    h.update(source_hash([pkg / n for n in _TABLE_CODE]).encode())
+    h.update(arithmetic.fingerprint().encode())
+    return h.hexdigest()[:16]
+
+
 def ros4hri_engagement_table(data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "camera_link", *,
-                             max_distance_m: float = 4.0,
-                             field_of_view_deg: float = 60.0) -> pd.DataFrame:
+                             max_distance_m: float = 4.0, field_of_view_deg: float = 60.0,
+                             cache: bool = True) -> pd.DataFrame:
     """Per bag and person: the ROS4HRI expected level beside our engagement baseline.
 
     Reads every bag folder of ``data_dir`` with :func:`intent.rosbag.read_ros4hri_bag` and scores every
@@ -31,7 +52,29 @@ def ros4hri_engagement_table(data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "came
     (from ``list_of_bags.json``; NaN/"" for a person it does not list), ``mean_score,
     max_score, final_score`` (mean over the last second), ``n_frames``, ``duration_s``,
     ``mean_distance_m``.
+
+    Kept in the reports' disk cache (``cache``), keyed by the bags' files, the arguments and
+    this code: reports 07 and 08 both show it, and the second reads what the first built (one
+    builder at a time, :func:`intent.cores.building`).
     """
+    data_dir = Path(data_dir).resolve()
+    args = (str(data_dir), frame, float(max_distance_m), float(field_of_view_deg))
+    if not cache:
+        return _engagement_table(*args)
+    key = _bags_version(data_dir)
+    fn = joblib.Memory(str(CACHE_DIR / "report-data"), verbose=0).cache(_engagement_table_of)
+    with cores.building(CACHE_DIR / "locks", "ros4hri-" + joblib.hash((args, key))):
+        return fn(*args, key)
+
+
+def _engagement_table_of(data_dir: str, frame: str, max_distance_m: float,
+                         field_of_view_deg: float, version: str) -> pd.DataFrame:
+    """:func:`_engagement_table` of the bags' ``version`` (the disk cache's key)."""
+    return _engagement_table(data_dir, frame, max_distance_m, field_of_view_deg)
+
+
+def _engagement_table(data_dir, frame: str, max_distance_m: float,
+                      field_of_view_deg: float) -> pd.DataFrame:
     data_dir = Path(data_dir)
     expected = ros4hri_expected_levels(data_dir).set_index(["bag", "person_id"])
     rows = []
