@@ -378,9 +378,8 @@ def label_noise_sensitivity(data, *, seed: int, n_sequences: int, n_folds: int,
     on f5, at the default simulator settings and with mingling near the machine
     (:data:`NEAR_MACHINE_WORLD`, the world before issue 10) and close-range ID switches
     (:data:`CLOSE_SWITCH_RATE_HZ`) turned back up. ``n_sequences`` coffee sequences each; the
-    fits are cached like the rest of the protocol; ``lstm`` and ``mlp`` are the run's models
-    (``run.model``: a name, or in quick mode the quick schedule's estimator). Only for the
-    simulated coffee scenario (``data``): elsewhere the table says so."""
+    fits are cached like the rest of the protocol; ``lstm``, ``mlp``: the run's (``run.model``).
+    Only for the simulated coffee scenario (``data``): elsewhere the table says so."""
     if not (getattr(data, "simulated", False) and getattr(data, "spec", "") == "coffee"):
         return pd.DataFrame({"note": ["the label-noise sensitivity simulates the coffee "
                                       "scenario: shown for DATA='coffee' only"]})
