@@ -45,11 +45,14 @@ from jupyter_client.manager import AsyncKernelManager
 #: the environment variable that names a run's kernel server (a Unix socket's path)
 ENV_KERNEL_SERVER = "INTENT_KERNEL_SERVER"
 #: what a notebook's kernel imports, in that order (ipykernel's own modules first, as a kernel
-#: loads them before the notebook's first cell)
+#: loads them before the notebook's first cell). ``torch._dynamo``: torch's optimizers import it
+#: at their first construction (``torch._compile._disable_dynamo``), about 2 CPU-seconds in
+#: every kernel that fits an LSTM
 KERNEL_PRELOAD = ("ipykernel.kernelapp", "intent", "intent.study", "intent.study.plots",
                   "intent.evaluate", "intent.models", "intent.study.realdata",
                   "intent.study.deployment", "numpy", "pandas", "scipy.stats", "torch",
-                  "sklearn.linear_model", "sklearn.ensemble", "matplotlib.pyplot", "seaborn")
+                  "torch._dynamo", "sklearn.linear_model", "sklearn.ensemble",
+                  "matplotlib.pyplot", "seaborn")
 #: modules the server must not have loaded: they act at import on the IPython shell, which
 #: only the kernel has (the inline backend hooks the shows of figures into it)
 KERNEL_ONLY = ("matplotlib_inline.backend_inline",)
