@@ -203,8 +203,9 @@ def _refusal(request: dict, env_key: dict, flags: list[str], unsafe: list[str]) 
     return None
 
 
-def _kernel(request: dict, fds: list[int]) -> None:
-    """The forked child: become the kernel the request asks for; never returns."""
+def _kernel(request: dict, fds: list[int], added: dict | None = None) -> None:
+    """The forked child: become the kernel the request asks for (its environment, and what
+    the server's imports ``added`` to the environment); never returns."""
     code = 1
     try:
         for target, fd in enumerate(fds[:3]):
@@ -213,6 +214,7 @@ def _kernel(request: dict, fds: list[int]) -> None:
             os.close(fd)
         os.environ.clear()
         os.environ.update(request["env"])
+        os.environ.update(added or {})
         os.chdir(request["cwd"])
         import ipykernel_launcher
         from ipykernel import kernelapp
@@ -246,6 +248,7 @@ def serve(path: str, flags: list[str], preload: tuple[str, ...]) -> None:
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     listener.bind(path)
     listener.listen(64)
+    started_with = dict(os.environ)     # what a kernel asks for is compared with this
     failed = []
     for name in preload:
         try:
@@ -255,7 +258,10 @@ def serve(path: str, flags: list[str], preload: tuple[str, ...]) -> None:
             sys.stderr.write(f"intent kernel server: could not preload {name}: {e}\n")
     unsafe = [t for t in _threads() if t not in FORK_SAFE_THREADS]
     unsafe += [f"{m} (loaded without a shell)" for m in KERNEL_ONLY if m in sys.modules]
-    env_key = kernel_environment_key(dict(os.environ))
+    env_key = kernel_environment_key(started_with)
+    # what the imports set in the environment (torch._dynamo: TORCHINDUCTOR_CACHE_DIR): a
+    # kernel that imported them itself would have it, so a forked one gets it too
+    added = {k: v for k, v in os.environ.items() if started_with.get(k) != v}
     sel = selectors.DefaultSelector()
     sel.register(listener, selectors.EVENT_READ, "accept")
     sel.register(sys.stdin.fileno(), selectors.EVENT_READ, "stdin")
@@ -287,7 +293,7 @@ def serve(path: str, flags: list[str], preload: tuple[str, ...]) -> None:
                     listener.close()
                     for c in (*kernels.values(), conn):
                         c.close()
-                    _kernel(request, fds)
+                    _kernel(request, fds, added)
                 for fd in fds:
                     os.close(fd)
                 kernels[pid] = conn

@@ -211,3 +211,33 @@ def test_without_a_server_the_launcher_is_the_usual_command(tmp_path):
                          timeout=60)
     assert res.returncode == 0 and res.stdout.strip() == "the usual command ran"
     assert f"no kernel server at {gone}" in res.stderr
+
+
+def test_what_the_preload_sets_in_the_environment_reaches_the_kernel(tmp_path, monkeypatch):
+    """torch._dynamo sets TORCHINDUCTOR_CACHE_DIR at import: the server compares a request
+    with the environment it started with, and its forked kernel has what the imports set, as
+    a kernel that imported them itself would."""
+    (tmp_path / "intent_test_sets_env.py").write_text(
+        "import os\nos.environ.setdefault('INTENT_TEST_SET_BY_IMPORT', 'set at import')\n")
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
+    monkeypatch.delenv("INTENT_TEST_SET_BY_IMPORT", raising=False)
+    srv = kernels.start_kernel_server(KERNEL_CMD, cwd=tmp_path,
+                                      preload=("json", "intent_test_sets_env"))
+    assert srv is not None
+    monkeypatch.setenv(kernels.ENV_KERNEL_SERVER, srv.path)
+    try:
+        async def go():
+            km, kc = await _kernel(tmp_path)
+            try:
+                return await _run(kc, "import os, sys; print(os.getppid(), "
+                                      "'intent_test_sets_env' in sys.modules, "
+                                      "os.environ.get('INTENT_TEST_SET_BY_IMPORT'))")
+            finally:
+                kc.stop_channels()
+                await km.shutdown_kernel()
+
+        out, status = asyncio.run(go())
+    finally:
+        summary = srv.stop()
+    assert status == "ok" and out == f"{srv.process.pid} True set at import"
+    assert summary["forked"] == 1 and summary["refused"] == 0
