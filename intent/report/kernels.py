@@ -188,14 +188,21 @@ def _threads() -> list[str]:
     return names
 
 
-def _refusal(request: dict, env_key: dict, flags: list[str], unsafe: list[str]) -> str | None:
-    """Why the server does not fork for ``request`` (``None``: it does)."""
+def _refusal(request: dict, env_key: dict, flags: list[str], unsafe: list[str],
+             added: dict | None = None) -> str | None:
+    """Why the server does not fork for ``request`` (``None``: it does). ``env_key``: the
+    environment the server started with; a variable its imports ``added`` (a module's
+    ``os.environ.setdefault``) may be in the request with that value (the launcher's process
+    imported the same module) or absent: the forked kernel gets it either way."""
     if unsafe:
         return f"its imports started threads that a fork would lose: {', '.join(unsafe)}"
     if request.get("flags") != flags:
         return f"interpreter flags {request.get('flags')} differ from the server's {flags}"
     theirs = kernel_environment_key(request.get("env", {}))
-    differ = sorted(k for k in set(theirs) | set(env_key) if theirs.get(k) != env_key.get(k))
+    same_after_import = {k for k, v in (added or {}).items()
+                         if theirs.get(k) in (None, v) and env_key.get(k) is None}
+    differ = sorted(k for k in set(theirs) | set(env_key)
+                    if theirs.get(k) != env_key.get(k) and k not in same_after_import)
     if differ:
         return "the environment differs from the server's in " + ", ".join(
             f"{k} (the kernel's {theirs.get(k)!r}, the server's {env_key.get(k)!r})"
@@ -277,7 +284,7 @@ def serve(path: str, flags: list[str], preload: tuple[str, ...]) -> None:
                     conn.close()
                     sys.stderr.write(f"intent kernel server: a bad request ({e})\n")
                     continue
-                why = _refusal(request, env_key, flags, unsafe)
+                why = _refusal(request, env_key, flags, unsafe, added)
                 if why:
                     done["refused"] += 1
                     if why not in done["refusals"]:

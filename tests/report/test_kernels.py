@@ -49,6 +49,15 @@ def test_a_request_is_refused_for_another_environment_flags_or_threads():
         {**ok, "env": {**env, "MPLBACKEND": "Agg"}}, key, [], [])
     assert "flags" in kernels._refusal({**ok, "flags": ["-X", "dev"]}, key, [], [])
     assert "threads" in kernels._refusal(ok, key, [], ["worker-1"])
+    # a variable the server's imports set (sklearn: KMP_INIT_AT_FORK=FALSE): the request may
+    # have it with that value (its process imported sklearn too) or not at all
+    added = {"KMP_INIT_AT_FORK": "FALSE"}
+    with_it = {**ok, "env": {**ok["env"], "KMP_INIT_AT_FORK": "FALSE"}}
+    assert kernels._refusal(with_it, key, [], [], added) is None
+    assert kernels._refusal(ok, key, [], [], added) is None
+    assert "KMP_INIT_AT_FORK" in kernels._refusal(
+        {**ok, "env": {**ok["env"], "KMP_INIT_AT_FORK": "TRUE"}}, key, [], [], added)
+    assert "KMP_INIT_AT_FORK" in kernels._refusal(with_it, key, [], [])   # not set by imports
 
 
 @pytest.fixture
