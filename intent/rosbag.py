@@ -178,7 +178,7 @@ def read_ros4hri_bag(path, frame: str = "camera_link", *,
     except TypeError:           # transforms with list fields: read without the cache
         hashable = False
     rows, report, t0 = (
-        _face_rows_of_version(str(bag), _bag_version(bag), frame, transforms,
+        _face_rows_of_version(str(bag.resolve()), _bag_version(bag), frame, transforms,
                               float(max_tf_gap_s)) if hashable
         else _face_rows_of(bag, frame, transforms, max_tf_gap_s))
     out = _track_table(list(rows), bag, torso_from_head, copy.deepcopy(report))

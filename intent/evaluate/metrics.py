@@ -184,10 +184,15 @@ def sequence_table(pred: pd.DataFrame, sequences: pd.DataFrame | None = None, *,
     if sequences is not None:
         at = pd.Index(sequences["sequence_id"]).get_indexer(ids)     # -1: not in sequences
         found = at >= 0
-        given = sequences["label"].to_numpy(float)[at]
-        label = np.where(found & ~np.isnan(given), given, label).astype(int)
+
+        def given(col):                         # the sequences' value, NaN where absent
+            v = sequences[col].to_numpy(float)
+            return v[np.where(found, at, 0)] if len(v) else np.full(len(ids), np.nan)
+
+        lab = np.where(found, given("label"), np.nan)
+        label = np.where(~np.isnan(lab), lab, label).astype(int)
         if "t_interaction" in sequences:
-            t_int = np.where(found, sequences["t_interaction"].to_numpy(float)[at], np.nan)
+            t_int = np.where(found, given("t_interaction"), np.nan)
     fill = np.isnan(t_int) & (label == 1)
     t_int[fill] = t_last[fill]
     t_int[label == 0] = np.nan

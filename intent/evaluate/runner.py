@@ -43,7 +43,6 @@ log = logging.getLogger("intent")
 # infrastructure: jobs, cache
 # =============================================================================================
 
-#: environment variable: the number of parallel fits of a process (:func:`default_n_jobs`)
 #: environment variable naming a Dask scheduler (``host:port``); when set, the fit grid runs
 #: on that cluster through joblib's ``dask`` backend instead of local worker processes
 ENV_DASK_SCHEDULER = "DASK_SCHEDULER"

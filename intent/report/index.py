@@ -18,8 +18,6 @@ from .provenance import _cache_text, _models_html
 from .results import RunResult
 
 
-#: notebooks for JupyterLab only (widgets): not run by ``make reproduce``, named on the index
-
 #: the landing page's style sheet
 INDEX_CSS = """body { font-family: sans-serif; max-width: 80em; margin: 1em auto; padding: 0 1em; }
 table { border-collapse: collapse; margin: 0.5em 0 1.5em 0; }

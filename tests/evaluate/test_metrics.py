@@ -165,7 +165,8 @@ def _sequence_table_by_groupby(pred, sequences=None, score="proba"):
 
 def test_sequence_table_equals_its_groupby_definition_bit_for_bit():
     """Unsorted and sorted ids, NaN scores (a whole sequence's too), an integer score, the
-    sequences table with ids the samples lack, NaN labels and interaction times."""
+    sequences table with ids the samples lack, NaN labels and interaction times, an empty
+    sequences table (every label from the samples)."""
     rng = np.random.default_rng(0)
     for case in range(60):
         n_seq = int(rng.integers(1, 20))
@@ -190,3 +191,9 @@ def test_sequence_table_equals_its_groupby_definition_bit_for_bit():
                                                  rng.random(len(seqs)) * 20)
         pd.testing.assert_frame_equal(evaluate.sequence_table(pred, seqs),
                                       _sequence_table_by_groupby(pred, seqs), check_exact=True)
+        if case % 10 == 0:
+            none = pd.DataFrame({"sequence_id": np.array([], int), "label": np.array([], float),
+                                 "t_interaction": np.array([], float)})
+            pd.testing.assert_frame_equal(evaluate.sequence_table(pred, none),
+                                          _sequence_table_by_groupby(pred, none),
+                                          check_exact=True)

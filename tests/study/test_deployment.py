@@ -145,7 +145,7 @@ def test_report_07_tables_have_named_columns_and_window_times(coffee):
 
     cfg = deploy.settings(True, n_sequences=None, max_epochs=100)
     st = tables.settings_table(cfg, coffee)
-    assert st.loc["coffee sequences", "value"] == deploy.QUICK_CAPS["n_sequences"] and st.loc["LSTM epoch bound", "value"] == 4
+    assert st.loc["coffee sequences", "value"] == 100 and st.loc["LSTM epoch bound", "value"] == 4
     assert st.loc["sequences (positive)", "value"].startswith("200 (")
     att = pd.DataFrame({"t": [36026.601695, 36031.4], "kind": ["engage", "release"],
                         "track_id": [4, 4], "probability": [0.938202, 0.0],
