@@ -105,6 +105,20 @@ async def _run(kc, code: str, timeout: float = 30) -> tuple[str, str]:
     return "".join(out).strip(), reply["content"]["status"]
 
 
+def _run_in_a_kernel(cwd, code: str) -> tuple[str, str]:
+    """Start a kernel through the run's kernel manager, execute ``code``, shut it down: its
+    stdout and the reply's status."""
+    async def go():
+        km, kc = await _kernel(cwd)
+        try:
+            return await _run(kc, code)
+        finally:
+            kc.stop_channels()
+            await km.shutdown_kernel()
+
+    return asyncio.run(go())
+
+
 def _gone(pid: int, within_s: float = 10.0) -> bool:
     t0 = time.monotonic()
     while time.monotonic() - t0 < within_s:
@@ -175,15 +189,7 @@ def test_a_preload_that_fails_is_named_and_the_server_forks_on(tmp_path, monkeyp
     assert srv is not None
     monkeypatch.setenv(kernels.ENV_KERNEL_SERVER, srv.path)
     try:
-        async def go():
-            km, kc = await _kernel(tmp_path)
-            try:
-                return await _run(kc, "import os; print(os.getppid())")
-            finally:
-                kc.stop_channels()
-                await km.shutdown_kernel()
-
-        out, status = asyncio.run(go())
+        out, status = _run_in_a_kernel(tmp_path, "import os; print(os.getppid())")
     finally:
         summary = srv.stop()
     assert status == "ok" and int(out) == srv.process.pid
@@ -196,17 +202,8 @@ def test_another_environment_gets_the_usual_kernel(server, tmp_path, monkeypatch
     server = server()
     monkeypatch.setenv("INTENT_TEST_MARK", "changed after the server started")
 
-    async def go():
-        km, kc = await _kernel(tmp_path)
-        try:
-            out, status = await _run(kc, "import os; print(os.getppid(), os.environ["
-                                         "'INTENT_TEST_MARK'])")
-        finally:
-            kc.stop_channels()
-            await km.shutdown_kernel()
-        return out
-
-    out = asyncio.run(go())
+    out, _ = _run_in_a_kernel(tmp_path, "import os; print(os.getppid(), os.environ["
+                                        "'INTENT_TEST_MARK'])")
     assert out == f"{os.getpid()} changed after the server started"   # this process's child
     summary = server.stop()
     assert summary["forked"] == 0 and summary["refused"] == 1
@@ -235,17 +232,9 @@ def test_what_the_preload_sets_in_the_environment_reaches_the_kernel(tmp_path, m
     assert srv is not None
     monkeypatch.setenv(kernels.ENV_KERNEL_SERVER, srv.path)
     try:
-        async def go():
-            km, kc = await _kernel(tmp_path)
-            try:
-                return await _run(kc, "import os, sys; print(os.getppid(), "
-                                      "'intent_test_sets_env' in sys.modules, "
-                                      "os.environ.get('INTENT_TEST_SET_BY_IMPORT'))")
-            finally:
-                kc.stop_channels()
-                await km.shutdown_kernel()
-
-        out, status = asyncio.run(go())
+        out, status = _run_in_a_kernel(tmp_path, "import os, sys; print(os.getppid(), "
+                                                 "'intent_test_sets_env' in sys.modules, "
+                                                 "os.environ.get('INTENT_TEST_SET_BY_IMPORT'))")
     finally:
         summary = srv.stop()
     assert status == "ok" and out == f"{srv.process.pid} True set at import"
