@@ -13,8 +13,8 @@ from __future__ import annotations
 
 
 # First, before numpy and torch load: pin the arithmetic (the kernels and thread counts that
-# decide the floating-point bits), so that a seed gives the same numbers on any x86-64 machine
-# with AVX2 ($INTENT_ARITHMETIC=native turns it off; see intent.arithmetic).
+# decide the floating-point bits), so that a seed gives the same numbers on the x86-64 machines
+# with AVX2 of one CPU vendor ($INTENT_ARITHMETIC=native turns it off; see intent.arithmetic).
 from . import arithmetic as _arithmetic
 
 _arithmetic.pin()

@@ -1,4 +1,5 @@
-"""Pinned arithmetic: the same floating-point bits on any x86-64 machine with AVX2.
+"""Pinned arithmetic: the same floating-point bits on the x86-64 machines with AVX2 of one CPU
+vendor (measured: Intel; an AMD EPYC gives other LSTM bits, see "Across CPU vendors" below).
 
 Which kernels the numerical libraries run is chosen at run time by the instruction set of the
 machine: torch's ATen picks its vectorised CPU kernels (DEFAULT, AVX2, AVX512), oneDNN (torch's
@@ -47,6 +48,14 @@ fastest and not reproducible across machines); the benchmark of the pin's cost u
 :func:`status` says what is in effect in this process, read off the libraries themselves where
 they tell (torch's capability, OpenBLAS's core type and threads through threadpoolctl, numpy's
 enabled features), and what the machine itself has; every report's header shows it.
+
+Across CPU vendors (measured on 2026-12-22): a cold full run of 49c93fe on an AMD EPYC (AVX2)
+gave other LSTM numbers than the committed run on an Intel Xeon (AVX-512) under this same pin:
+1,950 of 30,266 headline leaves, every one downstream of an LSTM fit (pooled AUROC LSTM f5
+0.93566 there, 0.93586 here); the simulator, the MLP, the SVM and every other model gave the
+same bits. oneDNN's verbose log names the LSTM's kernels (reference RNN with its AVX2 sgemm for
+training, ``brgemm:avx2`` for inference); which of them, or MKL, rounds otherwise on AMD is not
+found yet. The fingerprint (the caches' key) does not name the vendor.
 
 What the pin cannot fix: a machine without AVX2 (the pinned kernels are then unavailable; its
 status says so), other versions of the libraries (``environment/requirements.txt`` pins them)
@@ -104,8 +113,9 @@ def mode(environ=None) -> str:
         return "pinned"
     if value == "native":
         return "native"
-    raise ValueError(f"${ENV_MODE}={value!r}: use 'pinned' (the default, the same bits on any "
-                     f"x86-64 machine with AVX2) or 'native' (each library's own choice)")
+    raise ValueError(f"${ENV_MODE}={value!r}: use 'pinned' (the default, the same bits on the "
+                     f"x86-64 machines with AVX2 of one CPU vendor) or 'native' (each "
+                     f"library's own choice)")
 
 
 def numpy_disabled_features(flags=None) -> str:
@@ -237,7 +247,8 @@ def status() -> dict:
     now), the ``machine`` (:func:`machine`), what the loaded libraries report (``effective``),
     the ``problems`` (a variable that is not pinned, a library that loaded before the pin or
     reports other kernels), ``in_effect`` (pinned without problems), ``reproducible`` (in
-    effect on a machine with AVX2: the numbers equal those of any such machine), in native mode
+    effect on a machine with AVX2: the numbers equal those of any such machine of its CPU
+    vendor), in native mode
     the pinned values the process ``inherited`` anyway, and the cache ``fingerprint``."""
     env = os.environ
     settings = {k: env.get(k) for k in PINNED_VARIABLES}
@@ -278,7 +289,8 @@ _CANONICAL_NUMPY = "X86_V4 AVX512_ICL AVX512_SPR"
 
 def _fingerprint(st: dict) -> str:
     if st["reproducible"]:
-        # the same on every machine: caches are shared by all AVX2 machines
+        # the same on every machine: caches are shared by all AVX2 machines (also across
+        # CPU vendors, whose LSTM bits differ: see the module docstring)
         canonical = {**PINNED_ENV, ENV_NUMPY: _CANONICAL_NUMPY}
         return "pinned:" + ",".join(f"{k}={v}" for k, v in sorted(canonical.items()))
     mach = st["machine"]
@@ -311,7 +323,8 @@ def describe(st: dict | None = None) -> str:
                + (f"without {st['settings'][ENV_NUMPY]}" if st['settings'].get(ENV_NUMPY)
                   else "with no AVX-512 loop to leave out") + ", 1 thread per process")
     if st["reproducible"]:
-        verdict = "the same bits on any x86-64 machine with AVX2"
+        verdict = ("the same bits on the x86-64 machines with AVX2 of one CPU vendor (the "
+                   "LSTM's differ between Intel and AMD)")
     elif st["problems"]:
         verdict = "NOT in effect: " + "; ".join(st["problems"])
     else:
