@@ -55,7 +55,8 @@ gave other LSTM numbers than the committed run on an Intel Xeon (AVX-512) under 
 0.93566 there, 0.93586 here); the simulator, the MLP, the SVM and every other model gave the
 same bits. oneDNN's verbose log names the LSTM's kernels (reference RNN with its AVX2 sgemm for
 training, ``brgemm:avx2`` for inference); which of them, or MKL, rounds otherwise on AMD is not
-found yet. The fingerprint (the caches' key) does not name the vendor.
+found yet. So the fingerprint (the caches' key, and what :func:`check_workers` compares) names
+the vendor: the machines of one vendor share their caches, another vendor's are kept apart.
 
 What the pin cannot fix: a machine without AVX2 (the pinned kernels are then unavailable; its
 status says so), other versions of the libraries (``environment/requirements.txt`` pins them)
@@ -185,15 +186,26 @@ def _cpu_flags() -> frozenset[str]:
     return frozenset()
 
 
-@functools.lru_cache(maxsize=1)
-def _cpu_model() -> str:
+def _cpuinfo_field(name: str) -> str | None:
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
+            if line.split(":", 1)[0].strip() == name:
                 return line.split(":", 1)[1].strip()
     except OSError:
         pass
-    return platform.processor() or platform.machine() or "unknown"
+    return None
+
+
+@functools.lru_cache(maxsize=1)
+def _cpu_model() -> str:
+    return _cpuinfo_field("model name") or platform.processor() or platform.machine() or "unknown"
+
+
+@functools.lru_cache(maxsize=1)
+def _cpu_vendor() -> str:
+    """The CPU's vendor as the CPU names itself (``GenuineIntel``, ``AuthenticAMD``), or
+    ``unknown`` (no ``/proc/cpuinfo``)."""
+    return _cpuinfo_field("vendor_id") or "unknown"
 
 
 def machine_capability(flags: set[str] | None = None) -> str:
@@ -211,8 +223,9 @@ def machine_capability(flags: set[str] | None = None) -> str:
 
 
 def machine() -> dict:
-    """The CPU: model name, architecture, core count and :func:`machine_capability`."""
-    return {"cpu": _cpu_model(), "arch": platform.machine(), "cores": os.cpu_count(),
+    """The CPU: model name, vendor, architecture, core count and :func:`machine_capability`."""
+    return {"cpu": _cpu_model(), "vendor": _cpu_vendor(), "arch": platform.machine(),
+            "cores": os.cpu_count(),
             "capability": machine_capability()}
 
 
@@ -289,10 +302,11 @@ _CANONICAL_NUMPY = "X86_V4 AVX512_ICL AVX512_SPR"
 
 def _fingerprint(st: dict) -> str:
     if st["reproducible"]:
-        # the same on every machine: caches are shared by all AVX2 machines (also across
-        # CPU vendors, whose LSTM bits differ: see the module docstring)
+        # the same on every AVX2 machine of one CPU vendor: caches are shared by them, and
+        # kept apart between vendors, whose LSTM bits differ (the module docstring)
         canonical = {**PINNED_ENV, ENV_NUMPY: _CANONICAL_NUMPY}
-        return "pinned:" + ",".join(f"{k}={v}" for k, v in sorted(canonical.items()))
+        return (f"pinned:{st['machine'].get('vendor', 'unknown')}:"
+                + ",".join(f"{k}={v}" for k, v in sorted(canonical.items())))
     mach = st["machine"]
     env = ",".join(f"{k}={v}" for k, v in sorted(st["settings"].items()) if v is not None)
     return f"{st['mode']}:{mach['cpu']}:{mach['capability']}:{env}"
@@ -300,8 +314,8 @@ def _fingerprint(st: dict) -> str:
 
 def fingerprint() -> str:
     """What the cached results of this process depend on, for the cache keys: when the pin is
-    in effect on an AVX2 machine, the pinned settings (the same on every such machine, so caches
-    are shared); otherwise (native mode, a late pin, no AVX2) this machine's CPU, capability and
+    in effect on an AVX2 machine, its CPU vendor and the pinned settings (the same on every such
+    machine of that vendor, so their caches are shared); otherwise (native mode, a late pin, no AVX2) this machine's CPU, capability and
     settings, so that its results are cached apart."""
     return status()["fingerprint"]
 
@@ -336,20 +350,26 @@ def check_workers(client) -> dict:
     """The :func:`status` of every worker of a ``distributed.Client``; raises RuntimeError
     naming the workers whose arithmetic differs from this process's (another mode, a pin not in
     effect, other kernels: another :func:`fingerprint`), with the command that starts a pinned
-    worker. Their fits would give other numbers and be cached under this process's keys."""
+    worker; a pinned worker on a CPU of another vendor is refused too, with the fix for that.
+    Their fits would give other numbers and be cached under this process's keys."""
     statuses = client.run(status)
     here = status()
+    vendor = here["machine"].get("vendor")
     bad = {w: s for w, s in statuses.items()
            if s["fingerprint"] != here["fingerprint"] or s["in_effect"] != here["in_effect"]}
     if bad:
-        lines = "; ".join(f"{w}: mode {s['mode']}, machine capability "
-                          f"{s['machine']['capability']}"
+        lines = "; ".join(f"{w}: mode {s['mode']}, machine {s['machine'].get('vendor')} "
+                          f"capability {s['machine']['capability']}"
                           + (f", {', '.join(s['problems'])}" if s["problems"] else "")
                           for w, s in sorted(bad.items()))
+        other_vendor = sorted(w for w, s in bad.items() if s["machine"].get("vendor") != vendor)
         raise RuntimeError(
             f"{len(bad)} of {len(statuses)} Dask worker(s) do not compute with the arithmetic "
             f"of this run ({here['mode']}, {'in effect' if here['in_effect'] else 'not in effect'}"
-            f"; {lines}): their fits would give other numbers. Start each worker with "
+            f", {vendor}; {lines}): their fits would give other numbers. Start each worker with "
             f"`python -m intent.arithmetic -- dask worker <scheduler>` (and set ${ENV_MODE} "
-            f"alike on both sides)")
+            f"alike on both sides)"
+            + (f"; {', '.join(other_vendor)} run on another CPU vendor, whose LSTM bits differ "
+               f"even pinned: use workers of this machine's vendor ({vendor})"
+               if other_vendor else ""))
     return statuses

@@ -129,6 +129,38 @@ def test_check_workers_refuses_workers_with_other_arithmetic_and_names_them():
         arithmetic.check_workers(_FakeClient({"tcp://c:3": late}))
 
 
+def _pinned_on(cpu: str, vendor: str) -> dict:
+    st = arithmetic.status()
+    assert st["reproducible"], st["problems"]
+    return {**st, "machine": {**st["machine"], "cpu": cpu, "vendor": vendor}}
+
+
+def test_the_pinned_fingerprint_keeps_cpu_vendors_apart_and_one_vendors_models_together():
+    """Pinned, two Intel models gave the same bits and an AMD EPYC other LSTM bits (the
+    module docstring): the caches' key follows the vendor, not the model."""
+    xeon_20 = _pinned_on("Intel(R) Xeon(R) Processor @ 2.00GHz", "GenuineIntel")
+    xeon_28 = _pinned_on("Intel(R) Xeon(R) Processor @ 2.80GHz", "GenuineIntel")
+    epyc = _pinned_on("AMD EPYC", "AuthenticAMD")
+    assert arithmetic._fingerprint(xeon_20) == arithmetic._fingerprint(xeon_28)
+    assert arithmetic._fingerprint(xeon_20) != arithmetic._fingerprint(epyc)
+    assert arithmetic._fingerprint(epyc).startswith("pinned:AuthenticAMD:")
+    assert arithmetic.machine()["vendor"] == (arithmetic._cpuinfo_field("vendor_id") or "unknown")
+
+
+def test_check_workers_refuses_a_pinned_worker_of_another_cpu_vendor():
+    here = arithmetic.status()
+    vendor = here["machine"]["vendor"]
+    other = "AuthenticAMD" if vendor != "AuthenticAMD" else "GenuineIntel"
+    same = _pinned_on("another model", vendor)
+    same["fingerprint"] = arithmetic._fingerprint(same)
+    foreign = _pinned_on("another vendor's model", other)
+    foreign["fingerprint"] = arithmetic._fingerprint(foreign)
+    assert set(arithmetic.check_workers(_FakeClient({"tcp://a:1": same}))) == {"tcp://a:1"}
+    with pytest.raises(RuntimeError, match=rf"tcp://d:4: mode pinned, machine {other}.*"
+                                           rf"tcp://d:4 run on another CPU vendor.*{vendor}"):
+        arithmetic.check_workers(_FakeClient({"tcp://a:1": same, "tcp://d:4": foreign}))
+
+
 def test_native_fits_do_not_share_the_pinned_cache(monkeypatch):
     pinned = source_hash()
     monkeypatch.setenv("INTENT_ARITHMETIC", "native")
