@@ -136,8 +136,8 @@ def _pinned_on(cpu: str, vendor: str) -> dict:
 
 
 def test_the_pinned_fingerprint_keeps_cpu_vendors_apart_and_one_vendors_models_together():
-    """Pinned, two Intel models gave the same bits and an AMD EPYC other LSTM bits (the
-    module docstring): the caches' key follows the vendor, not the model."""
+    """Pinned, an Intel Xeon and an AMD EPYC gave other LSTM bits (the module docstring): the
+    caches' key follows the vendor, the boundary measured; two models of one vendor share it."""
     xeon_20 = _pinned_on("Intel(R) Xeon(R) Processor @ 2.00GHz", "GenuineIntel")
     xeon_28 = _pinned_on("Intel(R) Xeon(R) Processor @ 2.80GHz", "GenuineIntel")
     epyc = _pinned_on("AMD EPYC", "AuthenticAMD")
