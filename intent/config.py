@@ -45,6 +45,10 @@ SHARED_DATA_DIR = _shared_data_dir()
 DEFAULT_RATE_HZ = 10.0
 DEFAULT_MAX_GAP_S = 1.0
 DEFAULT_SOCIAL_RADIUS_M = 4.0
+#: The interaction radius (the paper's 1 m), metres: the distance to the robot within which a
+#: person is at the robot. Arrival, near-counting and the labels use
+#: ``d <= INTERACTION_RADIUS_M``.
+INTERACTION_RADIUS_M = 1.0
 
 #: The simulator's scenarios (paper, sec. 4): a DATA argument naming one of these is simulated,
 #: anything else is the path of a recording.
@@ -150,6 +154,7 @@ def git_commit() -> str:
 
 
 __all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "ENV_OUT", "ENV_RUN_ID", "ENV_HEADLESS", "INTERACTIVE_NOTEBOOKS", "BENCH_DIR", "SHARED_DATA_DIR",
+           "INTERACTION_RADIUS_M",
            "FULL_SETTINGS", "QUICK_SETTINGS", "protocol_sizes", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
            "QUICK_PLACE_SEQUENCES", "QUICK_PLACES",
            "package_version", "source_hash", "git_head", "git_commit"]

@@ -9,7 +9,15 @@ f3     x, y (m)                                                            posit
 f4     f3 + sin(torso_yaw), cos(torso_yaw)                                 torso_yaw
 f5     f4 + sin(head_yaw), cos(head_yaw)                                   torso + head yaw
 f6     f5 + vx, vy (m/s)                                                   torso + head yaw
+fa     the look-ahead cues (:data:`LOOKAHEAD_COLUMNS`)                     positions
+f3a    f3 + the look-ahead cues                                            positions
+f5a    f5 + the look-ahead cues                                            torso + head yaw
 =====  ==================================================================  =================
+
+f1-f6 are the paper's; the look-ahead cues (not the paper's) say where the person is going
+relative to the robot (:func:`cue_columns`): the speed toward the robot and around it, the
+heading relative to the bearing of the robot, the constant-velocity closest approach and the
+time to it, the time to reach the interaction radius at the current speed.
 
 Velocity is *causal* (from the past only) so that the same numbers come out offline and on the
 robot: finite differences of the torso position smoothed by a first-order low-pass filter with
@@ -23,8 +31,21 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-#: time constant of the causal velocity low-pass filter, seconds.
+from .config import INTERACTION_RADIUS_M
+
+#: time constant of the causal velocity low-pass filter, seconds: the causal smoothing window
+#: of the velocity and of every look-ahead cue
 VELOCITY_TAU_S = 0.5
+#: the look-ahead cues (:func:`cue_columns`): m/s, m/s, cosine, m, s, s
+LOOKAHEAD_COLUMNS = ("radial_mps", "tangential_mps", "heading_cos", "cv_min_distance_m",
+                     "cv_time_to_min_s", "time_to_radius_s")
+#: the look-ahead cues' times are capped at this (s): a person standing, or walking away, has
+#: no finite time to the robot
+CUE_TIME_CAP_S = 30.0
+#: below this speed (m/s) a person has no heading: ``heading_cos`` is 0
+STANDING_MPS = 0.05
+#: the columns computed from the causal velocity
+VELOCITY_COLUMNS = ("vx", "vy") + LOOKAHEAD_COLUMNS
 
 
 @dataclass(frozen=True)
@@ -49,12 +70,16 @@ FEATURE_SETS: dict[str, FeatureSet] = {
                      "position + torso and head orientation"),
     "f6": FeatureSet("f6", _POS + _TORSO + _HEAD + ("vx", "vy"), ("torso_yaw", "head_yaw"),
                      "position + orientations + velocity"),
+    "fa": FeatureSet("fa", LOOKAHEAD_COLUMNS, (), "look-ahead cues"),
+    "f3a": FeatureSet("f3a", _POS + LOOKAHEAD_COLUMNS, (), "position + look-ahead cues"),
+    "f5a": FeatureSet("f5a", _POS + _TORSO + _HEAD + LOOKAHEAD_COLUMNS,
+                      ("torso_yaw", "head_yaw"), "position + orientations + look-ahead cues"),
 }
 
 
-#: "near the robot" for the presence cues: within this distance (m), the radius of the paper's
-#: interaction rule (1 m for 5 s)
-NEAR_RADIUS_M = 1.0
+#: "near the robot" for the presence cues: at most this distance (m), the interaction radius
+#: (:data:`intent.config.INTERACTION_RADIUS_M`, that of the paper's rule: 1 m for 5 s)
+NEAR_RADIUS_M = INTERACTION_RADIUS_M
 #: "standing still" for the presence cues: causal speed below this (m/s), the stop speed of
 #: :func:`intent.pedestrians.walking_stats`
 STILL_SPEED_MPS = 0.2
@@ -76,6 +101,10 @@ CONTROL_FEATURE_SETS: dict[str, FeatureSet] = {
                           f"time standing still (< {STILL_SPEED_MPS:g} m/s) within "
                           f"{NEAR_RADIUS_M:g} m so far"),
 }
+
+
+#: the feature sets that need positions only
+_POSITION_ONLY = {n for n, f in FEATURE_SETS.items() if not f.needs}
 
 
 def get_feature_set(name: str) -> FeatureSet:
@@ -193,20 +222,69 @@ def _column(samples: pd.DataFrame, col: str) -> np.ndarray:
     return fn(samples[base].to_numpy(float))
 
 
+def cue_columns(x, y, vx, vy, *, radius_m: float = INTERACTION_RADIUS_M) -> dict:
+    """The look-ahead cues of positions ``x, y`` (m, robot frame) and causal velocities
+    ``vx, vy`` (m/s), one value per element (the same function offline and online):
+
+    ``radial_mps``
+        speed toward the robot (m/s; negative: away).
+    ``tangential_mps``
+        speed around the robot, counter-clockwise positive (m/s).
+    ``heading_cos``
+        cosine between the velocity and the direction to the robot (1: straight at it; 0 below
+        :data:`STANDING_MPS`).
+    ``cv_min_distance_m``, ``cv_time_to_min_s``
+        the constant-velocity closest approach, at ``tau* = max(0, -p.v / |v|^2)`` (the
+        distance now for a person standing or walking away), and ``tau*`` (s, at most
+        :data:`CUE_TIME_CAP_S`).
+    ``time_to_radius_s``
+        the time to come within ``radius_m`` at the current radial speed (s; 0 within it,
+        :data:`CUE_TIME_CAP_S` when not approaching, at most that).
+    """
+    x, y, vx, vy = (np.asarray(a, dtype=float) for a in (x, y, vx, vy))
+    d = np.hypot(x, y)
+    dd = np.maximum(d, 1e-9)
+    speed = np.hypot(vx, vy)
+    radial = -(x * vx + y * vy) / dd
+    moving = speed >= STANDING_MPS
+    v2 = vx * vx + vy * vy
+    tau = np.where(v2 > 0, np.maximum(0.0, -(x * vx + y * vy) / np.where(v2 > 0, v2, 1.0)), 0.0)
+    approaching = radial > 0
+    to_radius = np.where(approaching, (d - radius_m) / np.where(approaching, radial, 1.0),
+                         CUE_TIME_CAP_S)
+    return {"radial_mps": radial, "tangential_mps": (x * vy - y * vx) / dd,
+            "heading_cos": np.where(moving, radial / np.where(moving, speed, 1.0), 0.0),
+            "cv_min_distance_m": np.hypot(x + vx * tau, y + vy * tau),
+            "cv_time_to_min_s": np.minimum(tau, CUE_TIME_CAP_S),
+            "cv_time_to_min_uncapped_s": tau,
+            "time_to_radius_s": np.where(d <= radius_m, 0.0,
+                                         np.minimum(to_radius, CUE_TIME_CAP_S))}
+
+
+def lookahead_cues(samples: pd.DataFrame, *, tau_s: float = VELOCITY_TAU_S) -> pd.DataFrame:
+    """Per sample: ``d`` (m), ``vx, vy`` (m/s, causal with time constant ``tau_s``) and the
+    look-ahead cues of :func:`cue_columns` (and ``cv_time_to_min_uncapped_s``), indexed like
+    ``samples`` (sorted by sequence and time)."""
+    s = add_velocity(samples[["sequence_id", "t", "x", "y"]], tau_s)
+    x, y, vx, vy = (s[c].to_numpy(float) for c in ("x", "y", "vx", "vy"))
+    return pd.DataFrame({"d": np.hypot(x, y), "vx": vx, "vy": vy,
+                         **cue_columns(x, y, vx, vy)}, index=samples.index)
+
+
 def time_near_so_far(samples: pd.DataFrame, *, radius_m: float = NEAR_RADIUS_M,
                      still: bool = False, still_mps: float = STILL_SPEED_MPS) -> np.ndarray:
     """Per sample, the seconds its sequence has spent within ``radius_m`` of the robot up to and
-    including this sample (causal). Sample k counts the interval from sample k-1 to k when it
-    is within ``radius_m`` (and, with ``still``, its causal speed is below ``still_mps`` m/s);
-    a sequence's first sample counts 0 s. Needs ``sequence_id, t, x, y`` in time order within
-    each sequence."""
+    including this sample (causal). Sample k counts the interval from sample k-1 to k when its
+    distance is at most ``radius_m`` (m) (and, with ``still``, its causal speed is below
+    ``still_mps`` m/s); a sequence's first sample counts 0 s. Needs ``sequence_id, t, x, y``
+    in time order within each sequence."""
     if "sequence_id" not in samples.columns:
         raise ValueError("control cues need the sequence_id column (run intent.segment first)")
     sid = samples["sequence_id"].to_numpy()
     t = samples["t"].to_numpy(float)
     first = np.r_[True, sid[1:] != sid[:-1]]
     dt = np.where(first, 0.0, np.diff(t, prepend=t[0]))
-    near = distance(samples) < radius_m
+    near = distance(samples) <= radius_m
     if still:
         v = samples if {"vx", "vy"} <= set(samples.columns) else add_velocity(samples)
         near &= np.hypot(v["vx"].to_numpy(float), v["vy"].to_numpy(float)) < still_mps
@@ -225,11 +303,14 @@ def feature_matrix(samples: pd.DataFrame, name: str) -> np.ndarray:
         usable = available_feature_sets(samples)
         raise ValueError(
             f"{name} needs {' and '.join(missing)}; this recording has "
-            f"{'only positions' if not usable or usable == ['f1', 'f3'] else 'no ' + missing[0]}; "
+            f"{'only positions' if set(usable) <= _POSITION_ONLY else 'no ' + missing[0]}; "
             f"use {' or '.join(usable) if usable else 'f1 or f3'}")
-    if "vx" in fs.columns and not {"vx", "vy"} <= set(samples.columns):
+    if set(VELOCITY_COLUMNS) & set(fs.columns) and not {"vx", "vy"} <= set(samples.columns):
         samples = add_velocity(samples)
-    X = np.column_stack([_column(samples, c) for c in fs.columns]).astype(np.float64)
+    cues = (cue_columns(*(samples[c].to_numpy(float) for c in ("x", "y", "vx", "vy")))
+            if set(LOOKAHEAD_COLUMNS) & set(fs.columns) else {})
+    X = np.column_stack([cues[c] if c in cues else _column(samples, c)
+                         for c in fs.columns]).astype(np.float64)
     bad = ~np.isfinite(X).all(axis=1)
     if bad.any():
         where = (f"sequences {sorted(samples['sequence_id'].to_numpy()[bad][:5].tolist())}"
@@ -242,4 +323,5 @@ def feature_matrix(samples: pd.DataFrame, name: str) -> np.ndarray:
 __all__ = ["FEATURE_SETS", "CONTROL_FEATURE_SETS", "NEAR_RADIUS_M", "STILL_SPEED_MPS",
            "time_near_so_far", "FeatureSet", "get_feature_set", "available_feature_sets",
            "feature_matrix", "distance", "causal_velocity", "VelocityFilter", "add_velocity",
-           "VELOCITY_TAU_S"]
+           "VELOCITY_TAU_S", "LOOKAHEAD_COLUMNS", "VELOCITY_COLUMNS", "CUE_TIME_CAP_S", "STANDING_MPS",
+           "cue_columns", "lookahead_cues"]

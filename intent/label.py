@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .config import INTERACTION_RADIUS_M
 from .schema import _id_shown, id_kind
 
 log = logging.getLogger("intent")
@@ -160,7 +161,7 @@ def _window(seqs: pd.DataFrame, ti: np.ndarray, *, window_s: float, early_positi
 
 def _finish(seqs: pd.DataFrame, t_int: dict, *, window_s: float, early_positive: str,
             report: dict, source: str, anchor: str = "interaction",
-            radius_m: float = 1.0) -> LabelledData:
+            radius_m: float = INTERACTION_RADIUS_M) -> LabelledData:
     """Truncate positive sequences at the interaction, label, build the sequence table."""
     sid = seqs["sequence_id"].to_numpy()
     t = seqs["t"].to_numpy()
@@ -203,8 +204,8 @@ def _base_report(seqs: pd.DataFrame) -> dict:
     return report
 
 
-def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = 1.0, dwell_s: float = 5.0,
-                      window_s: float = 10.0, early_positive: str = "history",
+def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = INTERACTION_RADIUS_M,
+                      dwell_s: float = 5.0, window_s: float = 10.0, early_positive: str = "history",
                       drop_early_positive: bool | None = None, anchor: str = "interaction",
                       source: str = "") -> LabelledData:
     """Label sequences with the paper's distance heuristic (1 m / 5 s / 10 s).
@@ -261,7 +262,8 @@ def _check_event_ids(ev_ids: pd.Series, seq_ids: pd.Series) -> None:
 def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float = 10.0,
                     max_delay_s: float = 1.0, early_positive: str = "history",
                     drop_early_positive: bool | None = None, anchor: str = "interaction",
-                    arrival_radius_m: float = 1.0, source: str = "") -> LabelledData:
+                    arrival_radius_m: float = INTERACTION_RADIUS_M,
+                    source: str = "") -> LabelledData:
     """Label sequences with interaction moments from another signal.
 
     Parameters
@@ -310,7 +312,7 @@ def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float
 
 
 def anchor_window(data: LabelledData, anchor: str = "arrival", *, window_s: float = 10.0,
-                  radius_m: float = 1.0) -> LabelledData:
+                  radius_m: float = INTERACTION_RADIUS_M) -> LabelledData:
     """``data`` with its positive windows re-anchored: the same sequences, samples and
     interaction times (the event is still the labeller's), only ``interacts`` and ``scored``
     recomputed as :func:`label_by_distance` would with ``anchor`` (``"arrival"``: the

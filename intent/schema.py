@@ -336,15 +336,15 @@ def _drop_nan_positions(df: pd.DataFrame, source: str, report: dict) -> pd.DataF
 
 
 def _count_nan_yaw(df: pd.DataFrame, source: str, report: dict) -> None:
-    """Rows with a position but no yaw: kept (the resampling interpolates a track's yaw
-    between its neighbours), counted (``rows_nan_<yaw column>``) and said."""
+    """Rows with a position but no yaw: kept (the resampling holds the track's last finite
+    yaw before them), counted (``rows_nan_<yaw column>``) and said."""
     for col in [c for c in YAW_COLUMNS if c in df.columns]:
         nan = df[col].isna().to_numpy()
         report[f"rows_nan_{col}"] = int(nan.sum())
         if nan.any() and not nan.all():
-            log.warning("%s: %d rows have no %s (first at %s); the resampling interpolates it "
-                        "from the track's neighbouring rows", source, int(nan.sum()), col,
-                        source.row(df.index[nan][0]))
+            log.warning("%s: %d rows have no %s (first at %s); the resampling holds the "
+                        "track's last %s before them", source, int(nan.sum()), col,
+                        source.row(df.index[nan][0]), col)
 
 
 def _check_time_base(df: pd.DataFrame, source: str, recording: bool) -> None:

@@ -3,8 +3,10 @@
 A *sequence* (paper, sec. 2.3) is one person inside the robot's social space: it starts when a
 track is first seen within ``social_radius_m`` of the robot and ends when the person leaves it
 or the track is lost for longer than ``max_gap_s`` (the labellers of :mod:`intent.label` end
-it at the interaction). Each sequence is resampled to ``rate_hz`` by linear interpolation;
-angles are unwrapped before interpolating and wrapped to (-pi, pi] after.
+it at the interaction). Each sequence is resampled to ``rate_hz`` causally, by zero-order
+hold: the sample at grid time ``tg`` (s) is the last row at or before ``tg`` (x, y; each yaw
+column the last finite yaw at or before ``tg``, NaN before the first), so no sample uses an
+observation the robot could not yet have had at ``tg``.
 """
 from __future__ import annotations
 
@@ -14,28 +16,43 @@ import numpy as np
 import pandas as pd
 
 from .config import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M
-from .schema import REQUIRED_COLUMNS, YAW_COLUMNS, validate_tracks, wrap_angle
+from .schema import REQUIRED_COLUMNS, YAW_COLUMNS, validate_tracks
 
 log = logging.getLogger("intent")
-
-
-def _interp_angle(tg: np.ndarray, t: np.ndarray, a: np.ndarray) -> np.ndarray:
-    ok = np.isfinite(a)
-    if ok.sum() == 0:
-        return np.full(len(tg), np.nan)
-    if ok.sum() == 1:
-        return np.full(len(tg), a[ok][0])
-    return wrap_angle(np.interp(tg, t[ok], np.unwrap(a[ok])))
 
 
 #: the highest resampling rate accepted (Hz): well above any people tracker's
 MAX_RATE_HZ = 1000.0
 
 
+#: slack of the grid, in grid steps: a time within it of grid time ``k`` counts as at ``k``
+#: (``t_start + k / rate_hz`` and a recording's clock round differently)
+GRID_EPS = 1e-9
+
+
 def uniform_grid(t_start: float, t_end: float, rate_hz: float) -> np.ndarray:
     """Times ``t_start + k / rate_hz`` (s) for every k with the time <= ``t_end``."""
-    n = int(np.floor((t_end - t_start) * rate_hz + 1e-9)) + 1
+    n = int(np.floor((t_end - t_start) * rate_hz + GRID_EPS)) + 1
     return t_start + np.arange(n) / rate_hz
+
+
+def _last_at_or_before(t: np.ndarray, t_start: float, n: int, rate_hz: float) -> np.ndarray:
+    """For each grid time ``t_start + k / rate_hz`` (k = 0..n-1), the index of the last of the
+    ascending times ``t`` (s) at or before it (within :data:`GRID_EPS` steps); -1 where none
+    is."""
+    steps = (t - t_start) * rate_hz
+    return np.searchsorted(steps, np.arange(n) + GRID_EPS, side="right") - 1
+
+
+def _held_yaw(t: np.ndarray, a: np.ndarray, t_start: float, n: int,
+              rate_hz: float) -> np.ndarray:
+    """Yaw (rad) ``a`` at times ``t`` (s) held onto the grid: at each grid time the last
+    finite yaw at or before it, NaN before the first."""
+    ok = np.isfinite(a)
+    if not ok.any():
+        return np.full(n, np.nan)
+    j = _last_at_or_before(t[ok], t_start, n, rate_hz)
+    return np.where(j >= 0, a[ok][j], np.nan)
 
 
 def _track_pieces(tr: dict, track_id, yaws: list, passthrough: list, report: dict,
@@ -43,7 +60,8 @@ def _track_pieces(tr: dict, track_id, yaws: list, passthrough: list, report: dic
                   min_duration_s: float) -> list[dict]:
     """The sequences of one track (columns ``tr``, time ordered; ``inside``: its rows within
     the social space): its runs inside split at gaps longer than ``max_gap_s`` (s), resampled
-    to ``rate_hz``; short runs are counted in ``report``."""
+    to ``rate_hz`` by holding the last row at or before each grid time; short runs are
+    counted in ``report``."""
     t, x, y = tr["t"], tr["x"], tr["y"]
     idx = np.flatnonzero(inside)
     if len(idx) == 0:
@@ -59,12 +77,15 @@ def _track_pieces(tr: dict, track_id, yaws: list, passthrough: list, report: dic
             continue
         # Samples outside the social space inside a bridged gap are not used.
         tg = uniform_grid(ts[0], ts[-1], rate_hz)
+        held = run[_last_at_or_before(ts, ts[0], len(tg), rate_hz)]
         piece = {"track_id": np.repeat(track_id, len(tg)), "t": tg,
-                 "x": np.interp(tg, ts, x[run]), "y": np.interp(tg, ts, y[run])}
+                 "x": x[held], "y": y[held]}
         for c in yaws:
-            piece[c] = _interp_angle(tg, ts, tr[c][run])
+            piece[c] = _held_yaw(ts, tr[c][run], ts[0], len(tg), rate_hz)
         if yaws and np.isnan(piece[yaws[0]]).all():
             report["sequences_without_yaw"] += 1
+        elif yaws:
+            report["samples_before_first_yaw"] += int(np.isnan(piece[yaws[0]]).sum())
         for c in passthrough:
             piece[c] = np.repeat(tr[c][run[0]], len(tg))
         pieces.append(piece)
@@ -81,9 +102,12 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
     tracks : the track table (see :mod:`intent.schema`); validated first.
     social_radius_m : radius of the robot's social space, metres (paper: 4 m).
     max_gap_s : a track unseen (lost, or outside the social space) for longer than this, in
-        seconds, ends the sequence; a shorter gap is bridged by interpolation.
+        seconds, ends the sequence; a shorter gap is bridged by holding the last position
+        (and yaw) seen before it.
     rate_hz : output sample rate, Hz. Input at any rate works (2.5 Hz annotations, 9 Hz
-        trackers, 30 Hz Kinect with jitter): the output is on ``t0 + k / rate_hz``.
+        trackers, 30 Hz Kinect with jitter): the output is on ``t0 + k / rate_hz`` (``t0``
+        the sequence's first row; the grid ends at or before its last row), each sample the
+        last row at or before its time (zero-order hold: causal, as the robot sees it).
     min_duration_s : sequences shorter than this (s) are tracker blips: dropped and counted.
     check_input : validate ``tracks`` first (:func:`intent.schema.validate_tracks`). ``False``
         for a table just returned by it and not changed since (as scikit-learn's
@@ -113,7 +137,7 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
     report = {"tracks_in": int(df["track_id"].nunique()), "rows_in": int(len(df)),
               "rows_outside_social_space": 0, "sequences_split_by_gap": 0,
               "sequences_dropped_short": 0, "samples_dropped_short": 0,
-              "sequences_without_yaw": 0}
+              "sequences_without_yaw": 0, "samples_before_first_yaw": 0}
     pieces = []
     tid_codes, tid_values = pd.factorize(df["track_id"])
     bounds = np.flatnonzero(np.diff(tid_codes)) + 1

@@ -106,7 +106,8 @@ plots.velocity_table(vt)
 # per-bin AUROC by +0.012). Seed 0 is this report's own fit, read from the cache.
 
 # %%
-spread = study.seed_spread_study(DATA, n_sequences=study.resolve_n_sequences(DATA, N_SEQUENCES, QUICK), seeds=SPREAD_SEEDS, n_folds=n_folds, fold_seed=SEED, quick=QUICK)
+spread = study.seed_spread_study(DATA, n_sequences=study.resolve_n_sequences(DATA, N_SEQUENCES, QUICK), seeds=SPREAD_SEEDS, n_folds=n_folds, fold_seed=SEED, quick=QUICK, feature_sets=feature_sets)
+run.skipped(spread.attrs.get("skipped"))
 study.spread_summary(spread)
 
 # %%

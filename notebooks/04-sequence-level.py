@@ -125,6 +125,47 @@ plots.figure(plots.lead_time(seq["lead_time"], title="Coffee: decisions before a
     "Lead-time curve: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before the person first enters 1 m; hollow points: fewer than 10 positives.")
 
 # %% [markdown]
+# ## Anticipation as a robot meets people
+# The views above cut every positive at arrival - h and keep passers-by whole, so their chance
+# level is not 0.5, and a passer-by who walks close is cut before its false alarms count. Here
+# every person is scored at every sample, causally, as the robot would. At a threshold, a
+# person's alarm is their first sample above it; an interacting person is *detected at h* when
+# the alarm comes at least h s before arrival (the first sample within 1 m); a passer-by with
+# any sample above it is a *false alarm*. Sweeping the threshold gives the activity-monitoring
+# operating characteristic (AMOC). Beside every model of the grid (out of fold, by person) stand
+# six controls: random, the time since first seen (`elapsed`), the closest approach so far
+# (`closest_fixed`), the constant-velocity predicted closest approach (`cv_min_distance`), the
+# heading toward the robot (`heading`) and where the track first appears (`entry_position`,
+# fitted on the training folds). The matched AUROC scores each person on a window of the same
+# length (2 s): ending at arrival - h, or at a seeded time of a passer-by's track, so random
+# scores rank at 0.5.
+
+# %%
+meet = study.meeting.measure(data.labelled, grid, place=str(DATA), source="simulated" if data.simulated else "real",
+    n_boot=run.setting("n_boot"), seed=SEED, n_folds=run.setting("n_folds", N_FOLDS))
+plots.figure(plots.amoc_curves(meet, models=[f"{MODEL}_{feature_set}", f"{MODEL}_f1", "_".join(best)], title=f"{DATA}: detected people against passers-by with a false alarm"),
+    "AMOC at h = 0, 2, 3 s: the share of interacting people whose first alarm comes at least h s before arrival against the share of passers-by with any alarm, as the threshold sweeps; the 10 % false-alarm budget dotted; in the legend, the share detected there.")
+
+# %% [markdown]
+# The records at h = 0, 2 and 3 s (the headline keeps h = 0, 1, 2, 3, 5 s): matched AUROC with
+# its person-bootstrap interval (random: the mean of 100 draws, its interval the spread of the
+# draws), the share detected at 10 % false alarms, the median lead there, false alarms per hour
+# of recording at that threshold and, for the trained models, the same at the threshold each
+# fold would have stored from the other folds' passers-by. `enough` is False with fewer than 10
+# interacting people in the windows: such a row decides nothing.
+
+# %%
+study.meeting.records_table(meet)
+
+# %%
+plots.figure(plots.matched_auroc_by_horizon(meet, models=[f"{MODEL}_{feature_set}", f"{MODEL}_f1", "_".join(best)], title=f"{DATA}: matched AUROC against the horizon"),
+    "Matched AUROC (each person's maximum over a 2 s window ending h s before arrival, or at a random time of a passer-by's track) against h; chance 0.5 dotted; hollow markers: fewer than 10 interacting people.")
+
+# %%
+plots.figure(plots.lead_distribution(meet, models=[f"{MODEL}_{feature_set}", f"{MODEL}_f1", "_".join(best)]),
+    "Leads (arrival minus first alarm, s) of the interacting people detected at least 2 s ahead at each predictor's 10 % false-alarm threshold; bar: median.")
+
+# %% [markdown]
 # ## Beyond the paper: labels that teach anticipation
 # The paper's positive window is the 10 s before the interaction, which here is the end of the
 # 5 s stay within 1 m: half of it is the person already at the machine, so the model is taught
@@ -152,4 +193,4 @@ plots.figure(plots.lead_time(anchoring["lead_time"], title="Coffee: the positive
     "Lead-time curve of each configuration trained with the paper's window (interaction) and with the window ending at arrival: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before arrival within 1 m.")
 
 # %%
-run.finish(study.headline_sequence_level(sm, study=seq, anchoring=anchoring))
+run.finish(study.headline_sequence_level(sm, study=seq, anchoring=anchoring, meeting=meet))

@@ -77,12 +77,14 @@ ctl = study.ssl_controls(data.labelled, n_days=run.setting("n_days", N_DAYS), n_
 plots.ssl_controls_table(tab, ctl)
 
 # %% [markdown]
-# ## Before arrival
-# The same runs scored only on the samples before each person's arrival within 1 m (the
-# anticipation view of report 04; the bins below 1 m are empty there, so the mean runs over the
-# bins beyond 1 m). The presence cues are zero there by construction and left out. Does
-# self-supervision teach the robot to foresee, or only to recognise someone already at the
-# machine? Median per day:
+# ## As the robot meets people
+# The same runs read as a robot meets people (report 04): each day's model scores the day's
+# people at every sample, and each person's maximum over a 2 s window ending 2 s before arrival
+# within 1 m (at a random time of a passer-by's track) is ranked: the matched AUROC, whose
+# chance level is 0.5 (day 0, with no model, is 0.5 by construction). The controls score the
+# same windows; the presence cues are not zero here (a passer-by may have come near before its
+# window). Does self-supervision teach the robot to foresee, or only to recognise someone
+# already at the machine? Median per day:
 
 # %%
 plots.ssl_controls_table(tab, ctl, view="anticipation")

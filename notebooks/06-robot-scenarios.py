@@ -121,6 +121,38 @@ plots.figure(plots.lead_time(rs["lead_time"], scenario="transfer", title="Transf
     "Transfer to the information robot: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before arrival within 1 m.")
 
 # %% [markdown]
+# ## Anticipation as a robot meets people
+# As in report 04: every person scored at every sample, causally; an interacting person detected
+# at h when their first alarm comes at least h s before arrival, a passer-by a false alarm when
+# any sample of their track is above the threshold; the matched AUROC on 2 s windows (chance
+# 0.5), beside the six controls (random, elapsed, closest approach so far, constant-velocity
+# closest approach, heading toward the robot, entry position). On the waiter the model is read
+# on its last day's leave-one-day-out predictions (in place; the stored threshold is that of the
+# other days' passers-by); on the info robot it is the waiter model, untouched (transfer).
+
+# %%
+meet_waiter = study.meeting.measure(waiter.labelled, rs["predictions"]["waiter"], place="waiter", source="simulated",
+    n_boot=run.setting("n_boot"), seed=SEED, n_folds=run.setting("n_folds"))
+meet_info = study.meeting.measure(info.labelled, rs["predictions"]["transfer"], place="info", source="simulated",
+    setting="transfer", n_boot=run.setting("n_boot"), seed=SEED, n_folds=run.setting("n_folds"))
+plots.figure(plots.amoc_curves(meet_waiter, title="Waiter robot: detected people against passers-by with a false alarm"),
+    "Waiter robot, last day: AMOC at h = 0, 2, 3 s for the model, the LSTM on distance alone and the six controls; the 10 % false-alarm budget dotted.")
+
+# %%
+plots.figure(plots.amoc_curves(meet_info, title="Info robot (transfer): detected people against passers-by with a false alarm"),
+    "Information robot, the waiter model untouched: AMOC at h = 0, 2, 3 s with the six controls; the 10 % false-alarm budget dotted.")
+
+# %% [markdown]
+# The records at h = 0, 2 and 3 s, waiter then info robot (`enough` False: fewer than 10
+# interacting people in the windows, no verdict):
+
+# %%
+study.meeting.records_table(meet_waiter)
+
+# %%
+study.meeting.records_table(meet_info)
+
+# %% [markdown]
 # ## Does 0.86 mean the same on another robot?
 # Reliability of the waiter model's probabilities on the information robot (raw: nothing of the
 # info robot is used to calibrate), with the Brier score. Compare with the coffee model's diagram
@@ -153,4 +185,4 @@ plots.figure(plots.lead_time(anchoring["lead_time"], title="Transfer to the info
     "Transfer to the information robot, each configuration trained on the waiter with the paper's window (interaction) and with the window ending at arrival: sequence AUROC (left) and recall at the operating threshold (right) when the decision must come at least h s before arrival.")
 
 # %%
-run.finish(study.headline_robot(days, tr, study=rs, anchoring=anchoring))
+run.finish(study.headline_robot(days, tr, study=rs, anchoring=anchoring, meetings=[meet_waiter, meet_info]))

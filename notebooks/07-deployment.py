@@ -24,6 +24,7 @@ DATA = "coffee"  # simulator scenario coffee / waiter / info, or the path of a r
 SEED = 0
 QUICK = False  # small data, few days and epochs: as make reproduce QUICK 1 and the tests (caps: deployment.QUICK_CAPS)
 THRESHOLD = None  # None: the operating point chosen at training time (stored with the model)
+FEATURE_SET = "f5"  # the paper's; a recording without yaw uses f3 (said in a note)
 N_SEQUENCES = None  # None: the scenario's paper size
 MAX_EPOCHS = 100  # the LSTM's epoch bound (the protocol's; early stopping ends fits sooner)
 N_SSL_RUNS = 3  # the self-supervised loop is repeated with this many model seeds
@@ -36,6 +37,7 @@ run = study.start("07-deployment", globals(), reads=("00-data", "06-robot-scenar
 cfg = deployment.settings(QUICK, n_sequences=N_SEQUENCES, max_epochs=MAX_EPOCHS, n_ssl_runs=N_SSL_RUNS,
                       n_ssl_days=N_SSL_DAYS, waiter_sequences=WAITER_SEQUENCES)
 ds = deployment.load(DATA, seed=SEED, n_sequences=cfg["n_sequences"])
+feature_set = run.feature_set(ds, FEATURE_SET)
 tables.settings_table(cfg, ds)
 
 # %% [markdown]
@@ -45,8 +47,8 @@ tables.settings_table(cfg, ds)
 
 # %%
 train, later, train_days, later_days = deployment.split_days(ds.data)
-bundle = deployment.train_deployment_model(train, seed=SEED, max_epochs=cfg["max_epochs"])
-deployment.operating_point_table(bundle)
+bundle = deployment.train_deployment_model(train, feature_set=feature_set, seed=SEED, max_epochs=cfg["max_epochs"])
+tables.operating_point_table(bundle)
 
 # %% [markdown]
 # A busy 30 s of a later day that ends at an interaction (`online.busy_window`), replayed frame by frame through `IntentionPredictor` and `ReactionPolicy`. The first table says the threshold in use and where it came from, and scores the engagements against the true interactions; the second lists every engagement and release (time in seconds from the window's start) with its reason and the other people above the threshold at that moment.
@@ -118,7 +120,8 @@ bag_tab.round(3)
 
 # %%
 with tempfile.TemporaryDirectory() as store:
-    spread = deployment.ssl_spread(deployment.ssl_runs(deployment.ssl_tracks(ds.tracks, cfg["n_ssl_days"]), store, seeds=range(cfg["n_ssl_runs"]), labeller=deployment.ssl_labeller(ds), model_params={"max_epochs": cfg["max_epochs"]}))
+    spread = deployment.ssl_spread(deployment.ssl_runs(deployment.ssl_tracks(ds.tracks, cfg["n_ssl_days"]), store, seeds=range(cfg["n_ssl_runs"]), labeller=deployment.ssl_labeller(ds), feature_set=feature_set, model_params={"max_epochs": cfg["max_epochs"]}))
+run.skipped(spread.attrs.get("skipped"))
 spread
 
 # %% [markdown]

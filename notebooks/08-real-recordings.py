@@ -15,7 +15,7 @@
 # %%
 import intent
 from intent import study
-from intent.study import realdata, realplaces
+from intent.study import realdata, realmeeting, realplaces
 
 # %% tags=["parameters"]
 DATA = "coffee"  # simulator scenario coffee / waiter / info, or the path of a recording
@@ -178,6 +178,39 @@ realdata.transfer_table(tr)
 run.say(realplaces.transfer_summary(tr))
 
 # %% [markdown]
+# ## Anticipation as a robot meets people, within the visible radius
+# The paper's 4 m social radius starts a person's sequence where the robot's social space
+# begins, which caps the lead: few people are seen 5 s before they arrive. A robot sees
+# further. Here each place's recording is segmented within its visible radius (8 m unless its
+# sidecar says otherwise; where part of that circle lies outside the recorded area, the table
+# says how much), the labels follow the same rule on the same tracks, and the paper's models
+# are trained on that segmentation (out of fold, by person) and on the other places
+# (transfer). Every person is scored at every sample, causally: an interacting person is
+# detected at h when the first alarm comes at least h s before arrival within 1 m; a
+# passer-by with any sample above the threshold is a false alarm. Beside the models, the six
+# controls: random, elapsed, the closest approach so far, the constant-velocity closest
+# approach, the heading toward the robot and the entry position (a place prior fitted on the
+# training folds). The interacting people each horizon leaves, at 4 m and within the visible
+# radius:
+
+# %%
+measured = {n: realmeeting.place_measurement(run, s, seed=SEED) for n, s in studies.items()}
+transferred = realmeeting.transfer_measurements(run, measured, realdata.transfer_pairs(studies), seed=SEED)
+realmeeting.reach_table(measured)
+
+# %%
+realmeeting.figures(measured, transferred)
+
+# %% [markdown]
+# The records at h = 0, 2 and 3 s (matched AUROC on 2 s windows: chance 0.5; the share
+# detected at 10 % false alarms, the median lead and the false alarms per hour of recording
+# there; for the in-place models the same at the threshold each fold stored from the other
+# folds). `enough` False: fewer than 10 interacting people in the windows, no verdict.
+
+# %%
+realmeeting.records_tables(measured, transferred)
+
+# %% [markdown]
 # ## The paper's position-only claims on real people
 # The same rules and controls as the simulated study (`intent.claims`): f1 near chance within
 # a bin for the static models (positive control: the same models on f3), the LSTM above
@@ -202,4 +235,5 @@ bags = realplaces.ros4hri_table(run, seed=SEED)
 bags
 
 # %%
-run.finish(realdata.headline(studies, counts, tr, realdata.missing_data_message(), bags))
+run.finish(realdata.headline(studies, counts, tr, realdata.missing_data_message(), bags,
+                             anticipation=realmeeting.records(measured, transferred)))

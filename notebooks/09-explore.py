@@ -15,7 +15,7 @@
 # %%
 import intent
 from intent import study
-from intent.study import explore
+from intent.study import explore, plots
 
 # %% tags=["parameters"]
 DATA = "coffee"  # simulator scenario or the path of a recording
@@ -60,6 +60,16 @@ res.grid.round(3)
 # %%
 ahead = explore.explore(preds, data.labelled.sequences, config=CONFIG, threshold=0.86, view="anticipation", lead_s=LEAD_S)
 explore.decision_table(res, ahead)
+
+# %% [markdown]
+# Person by person, as the robot meets them: the configuration's score over time for a few
+# interacting people (time relative to their arrival within 1 m, dashed) and passers-by, with
+# each one's alarm at the threshold (the dot: their first sample above it; on a passer-by, a
+# false alarm).
+
+# %%
+plots.figure(plots.alarm_timelines(preds[tuple(CONFIG)], data.labelled.sequences, 0.86, seed=SEED),
+    "Scores of four interacting people (top, time relative to arrival within 1 m) and four passers-by (bottom), the first sample above 0.86 marked.")
 
 # %%
 run.finish({"summary": {"threshold": res.threshold, "recall": res.at["tpr"],

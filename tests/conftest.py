@@ -109,6 +109,22 @@ def claim_headlines() -> dict:
                 {**base, "lead_s": 3.0, "auroc": auroc3, "n_positive": n3,
                  "n_positive_left_out": 60 - n3, "enough": n3 >= 10}]
 
+    def record(predictor, place, h, auc, det, n=30):
+        return {"place": place, "source": "simulated", "predictor": predictor,
+                "setting": "in_place", "horizon_s": h, "window_s": 2.0, "auroc_matched": auc,
+                "auroc_ci": [auc - 0.05, auc + 0.05], "detected_at_fa10": det,
+                "median_lead_s": 4.0, "n_interacting": n, "n_passers": 200,
+                "n_interacting_left_out": 60 - n, "enough": n >= 10}
+
+    def meeting(place):
+        """Anticipation records at 0 and 3 s: the model ahead of every control."""
+        return [record(p, place, h, a + (0.05 if h == 0 else 0.0), d)
+                for p, a, d in (("lstm_f5", 0.8, 0.5), ("lstm_f1", 0.6, 0.2),
+                                ("random", 0.5, 0.1), ("elapsed", 0.55, 0.15),
+                                ("closest_fixed", 0.65, 0.25), ("cv_min_distance", 0.66, 0.3),
+                                ("heading", 0.6, 0.2), ("entry_position", 0.62, 0.2))
+                for h in (0.0, 3.0)]
+
     def leads(scenario=None):
         return [r for cfg, a in (("lstm_f5", 0.8), ("lstm_f1", 0.6), ("random", 0.5),
                                  ("elapsed", 0.55), ("closest_approach", 0.65))
@@ -164,15 +180,18 @@ def claim_headlines() -> dict:
             "transfer_operating": seq(0.98, 4.0)["operating"],
             "transfer_controls": t_ctl,
             "transfer_sequence": {"lstm_f5": seq(0.98, 4.0), **copy.deepcopy(t_ctl)},
-            "lead_time": leads("waiter") + leads("transfer")},
+            "lead_time": leads("waiter") + leads("transfer"),
+            "anticipation": meeting("waiter") + meeting("info")},
     }
-    heads["04-sequence-level"].update(model_label="lstm_f5", lead_time=leads())
+    heads["04-sequence-level"].update(model_label="lstm_f5", lead_time=leads(),
+                                      anticipation=meeting("coffee"))
     # the anticipation view: the same numbers (every claim holds there too), without the
     # presence controls, which are zero before arrival by construction
     presence = ("dwell_so_far", "still_near")
     for nb in ("02-feature-ablation", "03-per-bin-auroc", "04-sequence-level",
                "05-ssl-days", "06-robot-scenarios"):
-        view = copy.deepcopy({k: v for k, v in heads[nb].items() if k != "lead_time"})
+        view = copy.deepcopy({k: v for k, v in heads[nb].items()
+                              if k not in ("lead_time", "anticipation")})
 
         def drop(d):
             if isinstance(d, dict):

@@ -177,6 +177,23 @@ def test_train_rules_and_refusals(tmp_path, capsys):
     assert "operating_point" not in read_metadata(out)
 
 
+def test_train_chooses_the_threshold_for_a_false_alarm_budget(tmp_path, capsys):
+    out = tmp_path / "m.pt"
+    assert main(["train", "waiter", "--n-sequences", "60", "--model", "lc", "--features", "f3",
+                 "--max-false-alarms", "0.1", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    op = read_metadata(out)["operating_point"]
+    assert op["rule_kind"] == "false_alarms" and op["rule_value"] == 0.1
+    assert op["deployment"]["false_alarm_share"] <= 0.1
+    assert "as the robot meets people:" in text and "passers-by" in text
+    # 60 walks leave a validation split of about 12, too few positives to rest a threshold on
+    assert "warning: the validation split holds" in text and "--validation" in text
+    assert main(["train", "waiter", "--n-sequences", "60", "--model", "lc", "--features", "f3",
+                 "--max-false-alarms", "0.1", "--operating-point", "fixed=0.5",
+                 "--out", str(out)]) == 1
+    assert "give one" in capsys.readouterr().err
+
+
 def test_progress_only_in_a_terminal(monkeypatch):
     from intent.progress import bar, progress_enabled
 

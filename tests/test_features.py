@@ -127,3 +127,37 @@ def test_time_near_so_far_restarts_with_every_sequence():
     np.testing.assert_allclose(d[50:], d[:50])
     with pytest.raises(ValueError, match="sequence_id"):
         intent.features.time_near_so_far(a.drop(columns="sequence_id"))
+
+
+def test_a_sample_at_exactly_the_interaction_radius_counts_as_near():
+    s = pd.DataFrame({"sequence_id": 0, "t": [0.0, 0.1, 0.2, 0.3],
+                      "x": [1.5, 1.0, 0.0, 1.0 + 1e-12], "y": [0.0, 0.0, -1.0, 0.0]})
+    assert intent.config.INTERACTION_RADIUS_M == intent.features.NEAR_RADIUS_M == 1.0
+    assert intent.evaluate.anticipation.ARRIVAL_RADIUS_M == intent.config.INTERACTION_RADIUS_M
+    np.testing.assert_allclose(intent.features.time_near_so_far(s), [0.0, 0.1, 0.2, 0.2])
+
+
+def test_lookahead_cues_read_where_a_person_is_going():
+    """Walking straight at the robot from 5 m at 1 m/s: heading 1, radial speed 1 m/s, no
+    tangential speed, closest approach 0 m in 5 s, 4 s to the 1 m radius. Walking past 2 m to
+    its side: closest approach 2 m. Standing: heading 0, times capped."""
+    c = intent.features.cue_columns([5.0, 0.0, 3.0], [0.0, 2.0, 0.0], [-1.0, 1.0, 0.0],
+                                    [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(c["heading_cos"], [1.0, 0.0, 0.0])
+    np.testing.assert_allclose(c["radial_mps"], [1.0, 0.0, 0.0])
+    np.testing.assert_allclose(c["tangential_mps"], [0.0, -1.0, 0.0])
+    np.testing.assert_allclose(c["cv_min_distance_m"], [0.0, 2.0, 3.0])
+    np.testing.assert_allclose(c["cv_time_to_min_s"], [5.0, 0.0, 0.0])
+    cap = intent.features.CUE_TIME_CAP_S
+    np.testing.assert_allclose(c["time_to_radius_s"], [4.0, cap, cap])
+
+
+def test_lookahead_feature_sets_need_positions_only():
+    t = np.arange(20) / 10.0
+    s = pd.DataFrame({"sequence_id": 0, "t": t, "x": 5.0 - t, "y": 0.0})
+    assert {"fa", "f3a"} <= set(intent.features.available_feature_sets(s))
+    X = intent.feature_matrix(s, "f3a")
+    assert X.shape == (20, 2 + len(intent.features.LOOKAHEAD_COLUMNS))
+    assert np.all(np.isfinite(X))
+    with pytest.raises(ValueError, match="only positions"):
+        intent.feature_matrix(s, "f5a")

@@ -77,7 +77,8 @@ def test_the_rule_catches_an_upstream_import(tmp_path):
 #: import only modules of a lower rank (or of its own sub-package)
 STAGE_RANK = {
     "config": 0, "schema": 0, "progress": 0, "arithmetic": 0, "cores": 0, "_lazy": 0,
-    "tf_tree": 1, "simulate": 1, "rosbag": 2, "load": 3, "pedestrians": 4, "segment": 4,
+    "tf_tree": 1, "simulate": 1, "rosbag": 2, "load": 3, "formats": 4, "pedestrians": 4,
+    "segment": 4,
     "label": 5, "places": 6, "dataset": 6, "features": 6,
     "models": 7, "evaluate": 8, "online": 9, "study": 10,
     "report": 12, "cli": 12, "__main__": 13, "": 14,          # "": intent/__init__.py

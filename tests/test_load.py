@@ -194,7 +194,7 @@ def test_unknown_format_and_missing_file(tmp_path):
 
 def test_position_only_table_loads(tmp_path):
     out = intent.read_tracks(_write(tmp_path, good_table()[["track_id", "t", "x", "y"]]))
-    assert intent.available_feature_sets(out) == ["f1", "f3"]
+    assert intent.available_feature_sets(out) == ["f1", "f3", "fa", "f3a"]
 
 
 def test_sensor_pose_refuses_degrees_and_millimetres():

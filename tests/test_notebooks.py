@@ -18,6 +18,7 @@ import pytest
 
 from intent import config, evaluate, features, report, study
 from intent.config import NOTEBOOKS_DIR, QUICK_PLACE_SEQUENCES, QUICK_PLACES
+from intent.evaluate.forecasts import ANTICIPATION_CONTROLS
 from intent.study import claims
 
 from conftest import chromium, page_requests
@@ -304,8 +305,8 @@ def test_real_recordings_report(quick_run):
         pytest.skip(head["skipped"])
     assert set(head["places"]) == set(QUICK_PLACES) == {"students01_stand", "edin_staircase"}
     z = head["places"]["students01_stand"]
-    assert z["counts"]["sequences"] == 177 and z["counts"]["positives"] == 32
-    assert z["counts"]["positives_before_arrival"] == 30
+    assert z["counts"]["sequences"] == 177 and z["counts"]["positives"] == 34
+    assert z["counts"]["positives_before_arrival"] == 32
     # quick mode studies every k-th of the staircase's 1239 sequences (at most
     # QUICK_PLACE_SEQUENCES of them), and says so
     k = math.ceil(1239 / QUICK_PLACE_SEQUENCES)
@@ -354,6 +355,40 @@ def test_real_recordings_report(quick_run):
     assert "<b>RECORDED</b> data" in html and "no orientation" in html.lower()
 
 _chromium = chromium
+
+
+ANTICIPATION_REPORTS = {"04-sequence-level": ({"coffee"}, ("lstm_f5", "lstm_f1", "lc_f1")),
+                        "06-robot-scenarios": ({"waiter", "info"}, ("lstm_f5", "lstm_f1")),
+                        "08-real-recordings": ({"students01_stand", "edin_staircase"},
+                                               ("lstm_f3", "lc_f1", "mlp_f3", "rf_f3"))}
+
+
+@pytest.mark.parametrize("name", sorted(ANTICIPATION_REPORTS))
+def test_anticipation_records_of_every_place(quick_run, name):
+    """Every place has records at h = 0, 2, 3 s for the six controls and the paper's models,
+    with every key; the random control's matched AUROC is its chance level, 0.5."""
+    res, out = quick_run
+    head = json.loads((out / f"{name}.json").read_text())["headline"]
+    if head.get("skipped"):
+        pytest.skip(head["skipped"])
+    places, models = ANTICIPATION_REPORTS[name]
+    recs = head["anticipation"]
+    assert {r["place"] for r in recs} == places
+    keys = {"place", "source", "predictor", "setting", "horizon_s", "auroc_matched", "auroc_ci",
+            "detected_at_fa10", "median_lead_s", "n_interacting", "n_passers", "enough"}
+    assert all(keys <= set(r) for r in recs)
+    for place in places:
+        for h in (0.0, 2.0, 3.0):
+            have = {r["predictor"] for r in recs if r["place"] == place and r["horizon_s"] == h}
+            assert set(ANTICIPATION_CONTROLS) <= have, (place, h)
+            assert set(models) <= have, (place, h)
+    for r in recs:
+        if r["predictor"] == "random" and r["auroc_matched"] is not None:
+            assert 0.45 <= r["auroc_matched"] <= 0.55, r
+        assert r["enough"] == (r["n_interacting"] >= 10)
+    if name == "08-real-recordings":
+        assert {r["setting"] for r in recs} == {"in_place", "untrained", "transfer"}
+        assert {r["source"] for r in recs} == {"real"}
 
 
 def test_tables_as_csv_beside_each_report(quick_run):
@@ -499,6 +534,35 @@ def test_recording_without_yaw_or_truth(tmp_path):
     abl = json.loads((out / "02-feature-ablation.json").read_text())
     assert set(abl["headline"]["pooled_auroc"]["lc"]) == {"f1", "f3"}
     assert any("f2" in n and "lack" in n for n in abl["notes"])
+
+
+def test_every_report_runs_on_a_position_only_shared_recording(tmp_path):
+    """The quick study end to end on a real position-only recording (ETH Hotel converted at its
+    waiting place, as `python -m intent convert` writes it): every notebook finishes, the
+    sections needing yaw or several days say so, and the index lists what each skipped."""
+    from intent.config import SHARED_DATA_DIR
+    from intent.formats import read_trajectories, to_robot_frame
+    from intent import places
+
+    src = SHARED_DATA_DIR / "eth_hotel" / "obsmat.txt"
+    if not src.exists():
+        pytest.skip(f"needs the ETH Hotel recording in {src.parent} (../shared is absent)")
+    place = places.get_place("eth_hotel_waiting")
+    rec = tmp_path / "hotel_wait.csv"
+    intent_tracks = to_robot_frame(read_trajectories(src, fps=place.fps),
+                                   robot_xy=place.origin_xy_m, robot_yaw_rad=place.heading_rad,
+                                   world_right_handed=place.world_right_handed)
+    intent_tracks.to_csv(rec, index=False)
+    out = tmp_path / "reports"
+    res = report.run_all(str(rec), 0, True, out_dir=out, echo=None, keep_going=True)
+    assert res.ok, [r.error for r in res.results if not r.ok]
+    names = {p.stem for p in NOTEBOOKS_DIR.glob("[0-9][0-9]-*.py")} - set(config.INTERACTIVE_NOTEBOOKS)
+    assert {p.stem for p in out.glob("[0-9][0-9]-*.html")} == names
+    skipped = {n: json.loads((out / f"{n}.json").read_text())["skipped"] for n in names}
+    assert any("f5" in t and "yaw" in t for t in skipped["03-per-bin-auroc"])
+    assert any("several days" in t for t in skipped["07-deployment"])
+    index = (out / "index.html").read_text()
+    assert index.count("skipped: ") >= 3
 
 
 def _compare_runs(a, b) -> dict:

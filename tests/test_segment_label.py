@@ -108,18 +108,62 @@ def test_resampling_is_uniform_for_any_input_rate(rate_in, jitter):
     seqs = intent.segment(tr, rate_hz=10.0, max_gap_s=1.0)
     assert seqs["sequence_id"].nunique() == 1
     np.testing.assert_allclose(np.diff(seqs["t"]), 0.1, atol=1e-9)
-    # Linear walk: resampled y is the straight line through the input.
-    y_true = -6.0 + 1.3 * seqs["t"].to_numpy()
-    np.testing.assert_allclose(seqs["y"], y_true, atol=0.02)
+    t_in, y_in = tr["t"].to_numpy(), tr["y"].to_numpy()
+    last_at_or_before = np.searchsorted(t_in, seqs["t"].to_numpy() + 1e-10, side="right") - 1
+    np.testing.assert_array_equal(seqs["y"], y_in[last_at_or_before])
 
 
-def test_angles_are_unwrapped_before_interpolation():
-    t = np.array([0.0, 1.0])
-    tr = pd.DataFrame({"track_id": 1, "t": t, "x": [2.0, 2.0], "y": [0.0, 0.1],
-                       "torso_yaw": [np.pi - 0.1, -np.pi + 0.1], "head_yaw": 0.0})
+def test_yaw_is_held_from_the_last_finite_annotation_across_the_pi_wrap():
+    tr = pd.DataFrame({"track_id": 1, "t": [0.0, 1.0, 2.0], "x": 2.0, "y": [0.0, 0.1, 0.2],
+                       "torso_yaw": [np.nan, np.pi - 0.1, -np.pi + 0.1], "head_yaw": 0.0})
     seqs = intent.segment(tr, rate_hz=2.0)
-    mid = seqs["torso_yaw"].iloc[1]
-    assert abs(abs(mid) - np.pi) < 1e-6          # through pi, not through 0
+    np.testing.assert_allclose(seqs["torso_yaw"],
+                               [np.nan, np.nan, np.pi - 0.1, np.pi - 0.1, -np.pi + 0.1],
+                               rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(seqs["y"], [0.0, 0.0, 0.1, 0.1, 0.2])
+
+
+def _irregular_annotations(seed: int = 0) -> pd.DataFrame:
+    """Two people annotated about every 0.4 s (2.5 Hz, each interval 0.3-0.5 s), walking
+    within 3 m of the robot, with yaw (some yaws missing)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for tid, t_first in ((1, 0.05), (2, 1.37)):
+        t = t_first + np.cumsum(np.r_[0.0, rng.uniform(0.3, 0.5, 24)])
+        s = (t - t_first) / (t[-1] - t_first)
+        torso = np.pi - 0.2 + 0.4 * s + rng.normal(0, 0.05, len(t))
+        torso[[3, 4, 11]] = np.nan
+        rows.append(pd.DataFrame({"track_id": tid, "t": t, "x": 2.5 - 1.5 * s,
+                                  "y": -1.5 + 3.0 * s + rng.normal(0, 0.02, len(t)),
+                                  "torso_yaw": intent.schema.wrap_angle(torso),
+                                  "head_yaw": intent.schema.wrap_angle(torso + 0.3 * s)}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def test_resampling_is_causal_later_annotations_change_no_earlier_sample():
+    tracks = _irregular_annotations()
+    seqs = intent.segment(tracks, rate_hz=10.0)
+    wrap = intent.schema.wrap_angle
+    t_ann = np.sort(tracks["t"].to_numpy())
+    for t0 in t_ann[2:-2:5] + 0.15:
+        later = tracks["t"].to_numpy() > t0
+        changed = tracks.copy()
+        changed.loc[later, "x"] += 0.3
+        changed.loc[later, "y"] -= 0.2
+        changed.loc[later, "torso_yaw"] = wrap(changed.loc[later, "torso_yaw"] + 1.0)
+        changed.loc[later, "head_yaw"] = wrap(changed.loc[later, "head_yaw"] - 1.0)
+        again = intent.segment(changed, rate_hz=10.0)
+        before, before_again = seqs[seqs["t"] <= t0], again[again["t"] <= t0]
+        assert len(before) > 0
+        pd.testing.assert_frame_equal(before.reset_index(drop=True),
+                                      before_again.reset_index(drop=True), check_exact=True)
+        interpolation_changes = False
+        for tid, one in before.groupby("track_id"):
+            src, alt = tracks[tracks["track_id"] == tid], changed[changed["track_id"] == tid]
+            tg = one["t"].to_numpy()
+            interpolation_changes |= bool(np.any(
+                np.interp(tg, src["t"], src["x"]) != np.interp(tg, alt["t"], alt["x"])))
+        assert interpolation_changes
 
 
 def test_passthrough_columns_survive_to_the_sequence_table():

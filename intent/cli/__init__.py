@@ -7,6 +7,9 @@ train  DATA --model lstm --features f5 --out model.pt
     folder; optional .events.csv sidecar for event labels). Trains on all of it (or on all but --holdout of the
     sequences, reporting the held-out AUROC) and writes a model file with its metadata.
 
+convert IN OUT (--robot X Y YAW | --place NAME) [--format obsmat|frames4|trajnetpp|csv]
+    Reads a trajectory file of a standard format into a track table in the robot's frame.
+
 replay RECORDING --model model.pt [--threshold 0.86] [--out events.csv]
     Plays the recording frame by frame through the online predictor and the reaction policy,
     writes the reaction events (and, with --probabilities, the per-frame probabilities) and
@@ -30,6 +33,8 @@ from ..models.bundle import FeatureMismatchError, ModelFileError
 from ..online import OnlineInputError
 from ..schema import TrackTableError
 from .common import MODELS, CLIError
+from ..formats import FORMATS
+from .convert import cmd_convert
 from .replay import cmd_replay
 from .train import cmd_train
 
@@ -93,7 +98,36 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     _add_train_parser(sub)
     _add_replay_parser(sub)
+    _add_convert_parser(sub)
     return parser
+
+
+def _add_convert_parser(sub) -> None:
+    """The ``convert`` command and its options."""
+    cv = sub.add_parser(
+        "convert", help="convert a trajectory file (ETH/UCY obsmat, TrajNet++ ndjson, CSV) "
+                        "into a track table in a robot's frame",
+        description="Read IN (positions in a world frame), put the robot at --robot X Y YAW "
+                    "or at a --place, write the track table OUT (.csv or .parquet) that "
+                    "train and replay read.")
+    cv.add_argument("input", metavar="IN", help="trajectory file")
+    cv.add_argument("output", metavar="OUT", help="track table to write (.csv / .parquet)")
+    cv.add_argument("--format", choices=FORMATS, default=None,
+                    help="the file's format (default: detected from the suffix and first line)")
+    cv.add_argument("--fps", type=_positive, default=None, metavar="F",
+                    help="frames per second of the file's frame numbers (obsmat default 25; "
+                         "TrajNet++ read from its scenes; needed for frame-numbered CSV)")
+    cv.add_argument("--robot", default=None, nargs=3, type=float, metavar=("X", "Y", "YAW"),
+                    help="the robot's position (m) and heading (rad from world +x toward +y) "
+                         "in the file's world frame, e.g. --robot -2.4 5.8 1.57")
+    cv.add_argument("--place", default=None, metavar="NAME",
+                    help="a shipped place (intent/places) or a place sidecar: its origin, "
+                         "heading, handedness and frame rate")
+    cv.add_argument("--world-left-handed", action="store_true",
+                    help="the world frame is mirrored seen from above (UCY Zara): robot y "
+                         "changes sign")
+    cv.add_argument("--report-radius", type=_positive, default=4.0, metavar="M",
+                    help="count the tracks that come within this many metres (default 4)")
 
 
 def _add_train_parser(sub) -> None:
@@ -129,11 +163,16 @@ def _add_train_parser(sub) -> None:
                          "person column) held out to calibrate and choose the threshold; the "
                          "model is fitted on the rest (default 0.2; 0: fit on everything, no "
                          "calibration, threshold only with --operating-point fixed=T)")
-    op.add_argument("--operating-point", default="recall=0.95", metavar="RULE",
+    op.add_argument("--operating-point", default=None, metavar="RULE",
                     help="how the engagement threshold is chosen on the validation sequences: "
                          "recall=R (highest threshold with sequence recall >= R; default "
                          "recall=0.95), precision=P (lowest threshold with sequence precision "
-                         ">= P) or fixed=T (e.g. fixed=0.86, the paper's)")
+                         ">= P), false_alarms=F (at most that share of passers-by alarmed) or "
+                         "fixed=T (e.g. fixed=0.86, the paper's)")
+    op.add_argument("--max-false-alarms", type=_probability, default=None, metavar="F",
+                    help="choose the lowest threshold at which at most this share of the "
+                         "validation passers-by get an alarm (any sample above it), e.g. 0.1; "
+                         "in place of --operating-point")
     op.add_argument("--calibration", choices=("isotonic", "platt", "none"), default="isotonic",
                     help="calibrate the probabilities on the validation sequences (default "
                          "isotonic; platt: logistic on the logit; none: raw probabilities)")
@@ -186,7 +225,8 @@ def main(argv=None) -> int:
     """Run ``argv`` (default ``sys.argv[1:]``): exit status 0 done, 1 bad input."""
     args = build_parser().parse_args(argv)
     try:
-        return cmd_train(args) if args.command == "train" else cmd_replay(args)
+        return {"train": cmd_train, "replay": cmd_replay, "convert": cmd_convert}[
+            args.command](args)
     except (CLIError, ModelFileError, FeatureMismatchError, TrackTableError, OnlineInputError,
             FileNotFoundError, IsADirectoryError, PermissionError, ValueError) as exc:
         print(f"intent: error: {exc}", file=sys.stderr)

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..evaluate import arrival_times
+from ..evaluate import arrival_times, predictions_frame
+from ..evaluate.amoc import deployment_figures, deployment_line, recording_hours
 from ..models.model_file import load_model, model_path_problem
 from ..online import IntentionPredictor, ReactionPolicy, engagement_summary, replay
 from .common import MAX_LISTED, MIN_VALIDATION_POSITIVES, CLIError, _f, _load
@@ -60,6 +61,7 @@ def cmd_replay(args) -> int:
     events["advance_s"] = _advance_times(events, ds.data.sequences)
     _print_replay_header(args, bundle, tracks, pred, policy, source, wall)
     _print_engagements(ds.data, frames, events, policy)
+    _print_deployment(bundle, ds.data, tracks, policy.threshold)
     _write_replay(args, frames, events)
     return 0
 
@@ -84,9 +86,9 @@ def _print_replay_header(args, bundle, tracks, pred, policy, source: str, wall: 
               f"(of {op.get('n_sequences', '?')}), fewer than {MIN_VALIDATION_POSITIVES}: its "
               "precision and recall are rough. Retrain on more data (or a larger --validation), "
               "or give --threshold")
-    print(f"people seen: {tracks['track_id'].nunique()} tracks, "
-          f"{pred.stats['sequences_started']} sequences in the social space "
-          f"({pred.social_radius_m:g} m)")
+    print(f"people seen: {tracks['track_id'].nunique()} tracks; the predictor started "
+          f"{pred.stats['sequences_started']} sequences (one each time a track enters the "
+          f"{pred.social_radius_m:g} m social space or returns after a gap)")
     skipped = {k: v for k, v in pred.stats.items()
                if (k.startswith("frames_dropped") or k.startswith("persons_skipped")) and v}
     if skipped:
@@ -109,7 +111,8 @@ def _print_engagements(data, frames, events, policy) -> None:
                    f"({es['engaged_after_interaction']} of them after the person's interaction, "
                    "where an offline sequence ends)" if es["unmatched_engagements"] else "")
         print(f"engagements: {es['n_engagements']} = {inside} in {es['engaged_sequences']} of "
-              f"the recording's {len(sequences)} sequences (a sequence engaged again after a "
+              f"the recording's {len(sequences)} self-labelled sequences (the offline "
+              f"segmentation the labels are scored on; a sequence engaged again after a "
               f"release counts each time){outside}; interactions in the recording: {n_int}")
         print(f"  precision {_f(es['precision'])} ({es['engaged_interacting']} of "
               f"{es['engaged_sequences']} engaged sequences end in an interaction); recall "
@@ -140,6 +143,20 @@ def _print_engagements(data, frames, events, policy) -> None:
         print(f"advance time (first engagement of each interacting track, "
               f"{int(np.isfinite(adv).sum())} tracks): mean {np.nanmean(adv):.2f} s, min "
               f"{np.nanmin(adv):.2f} s")
+
+
+def _print_deployment(bundle, data, tracks, threshold: float) -> None:
+    """The share of interacting people alarmed >= 2 s before arrival and the false alarms per
+    passer-by and per hour of recording at ``threshold``, on the recording's self-labelled
+    sequences scored by the model (the same scores the predictor streams)."""
+    seqs = data.sequences
+    if not len(seqs) or "label" not in seqs or seqs["label"].nunique() < 2:
+        print("as the robot meets people: needs interacting people and passers-by in the "
+              "recording's sequences")
+        return
+    pred = predictions_frame(data, bundle.predict_proba(data.samples))
+    hours = recording_hours(data.samples)
+    print(deployment_line(deployment_figures(pred, seqs, threshold, hours=hours), indent=""))
 
 
 def _write_replay(args, frames, events) -> None:

@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from ..evaluate import ARRIVAL_FIGURES, mean_bin_auroc, pooled_auroc, predictions_frame
+from ..evaluate.amoc import deployment_line
 from ..evaluate.operating import (OperatingRule, calibrate_and_choose, choose_operating_point,
                                   parse_rule, validation_split)
 from ..features import feature_matrix
@@ -14,7 +15,7 @@ from ..label import anchor_window
 from ..models import fit_on, make_model
 from ..models.bundle import ModelBundle, save_model
 from ..progress import bar, progress_enabled
-from .common import CLIError, _f, _load
+from .common import MIN_VALIDATION_POSITIVES, CLIError, _f, _load
 
 def _train_data(args):
     """The loaded data set and its ``(train, test)`` split by --holdout (test None)."""
@@ -63,9 +64,13 @@ def _validation_data(args, train, rule):
         raise CLIError(f"the validation split ({len(val_ids)} sequences) holds only one "
                        "class: too few sequences to choose a threshold; give more data or "
                        "--validation 0 --operating-point fixed=0.86")
+    n_pos = int(val.sequences["label"].sum())
     print(f"validation: {len(val.sequences)} of {len(train.sequences)} training sequences "
-          f"held out by {unit} ({int(val.sequences['label'].sum())} positive) to "
-          f"calibrate and choose the threshold")
+          f"held out by {unit} ({n_pos} positive) to calibrate and choose the threshold")
+    if n_pos < MIN_VALIDATION_POSITIVES:
+        print(f"warning: the validation split holds {n_pos} positive sequences, fewer than "
+              f"{MIN_VALIDATION_POSITIVES}: the threshold and its figures rest on too few "
+              "interactions. Give a larger --validation (e.g. 0.3) or a longer recording")
     return train.subset(fit_ids), val
 
 
@@ -76,7 +81,9 @@ def _choose_operating_point(args, bundle, val, rule) -> None:
         try:
             calibrate_and_choose(bundle, val, rule, args.calibration)
         except ValueError as exc:
-            raise CLIError(f"--calibration {args.calibration}: {exc}") from None
+            opt = ("--max-false-alarms" if "passer-by" in str(exc)
+                   else f"--calibration {args.calibration}")
+            raise CLIError(f"{opt}: {exc}") from None
         cal = bundle.calibration
         if cal is not None:
             print(f"calibration: {cal.method} on {cal.n_samples} scored samples of "
@@ -99,7 +106,8 @@ def _holdout_metrics(args, bundle, test) -> dict:
     if op is not None:
         at = choose_operating_point(pred, test.sequences, OperatingRule("fixed", op["threshold"]))
         metrics.update({f"holdout_{k}": at[k] for k in
-                        ("precision", "recall", "fpr", "advance_time_s", *ARRIVAL_FIGURES)})
+                        ("precision", "recall", "fpr", "advance_time_s", "deployment",
+                         *ARRIVAL_FIGURES)})
     return metrics
 
 
@@ -127,6 +135,8 @@ def _print_train_summary(args, op, metrics, test) -> None:
                   f"advance {_f(op['advance_time_s'], 2)} s")
             if "share_decided_before_arrival" in op:
                 print(_arrival_line(op, op.get("n_positive")))
+            if op.get("deployment"):
+                print(deployment_line(op["deployment"]))
         else:
             print(f"operating point: threshold {op['threshold']:.3f} ({op['rule']}; not "
                   "validated)")
@@ -139,6 +149,8 @@ def _print_train_summary(args, op, metrics, test) -> None:
         if "holdout_share_decided_before_arrival" in metrics:
             print(_arrival_line({k: metrics[f"holdout_{k}"] for k in ARRIVAL_FIGURES},
                                 int(test.sequences["label"].sum())))
+        if metrics.get("holdout_deployment"):
+            print(deployment_line(metrics["holdout_deployment"]))
 
 
 def cmd_train(args) -> int:
@@ -152,8 +164,17 @@ def cmd_train(args) -> int:
         if args.model != "lstm":
             raise CLIError("--max-epochs applies to --model lstm only")
         params["max_epochs"] = args.max_epochs
+    spec = args.operating_point or "recall=0.95"
+    if getattr(args, "max_false_alarms", None) is not None:
+        if args.operating_point is not None:
+            raise CLIError(f"--max-false-alarms {args.max_false_alarms} and --operating-point "
+                           f"{args.operating_point} both choose the threshold: give one")
+        if args.validation == 0:
+            raise CLIError("--max-false-alarms chooses the threshold on the validation "
+                           "passers-by: it needs --validation > 0")
+        spec = f"false_alarms={args.max_false_alarms}"
     try:
-        rule = parse_rule(args.operating_point)
+        rule = parse_rule(spec)
     except ValueError as exc:
         raise CLIError(f"--operating-point: {exc}") from None
     fit_data, val = _validation_data(args, train, rule)

@@ -56,7 +56,7 @@ _PUBLIC: dict[str, str] = {
                      "records_since", "prefix_steps_since"), "census"),
     **dict.fromkeys(("bootstrap_ci", "bootstrap_bins", "paired_bootstrap_test",
                      "resampling_units"), "bootstrap"),
-    **dict.fromkeys(("day_groups", "ssl_days", "ssl_summary", "waiter_days",
+    **dict.fromkeys(("day_groups", "ssl_days", "ssl_summary", "SSL_HORIZON_S", "waiter_days",
                      "TransferResult", "transfer", "ablation_predictions",
                      "run_feature_ablation", "ablation_table", "best_configuration"),
                    "experiments"),

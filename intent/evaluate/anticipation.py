@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..config import INTERACTION_RADIUS_M
 from .metrics import _entry_times, auroc, sequence_table
 
 #: the lead times of the lead-time curve, seconds before arrival
@@ -36,7 +37,7 @@ LEAD_TIMES_S = (0.0, 1.0, 2.0, 3.0, 5.0)
 #: a lead-time point with fewer positives than this is marked and decides no verdict
 MIN_POSITIVES = 10
 #: arrival = the first sample within this distance of the robot, metres
-ARRIVAL_RADIUS_M = 1.0
+ARRIVAL_RADIUS_M = INTERACTION_RADIUS_M
 #: the figures of :func:`arrival_decisions` an operating point stores beside its threshold
 ARRIVAL_FIGURES = ("n_decided_before_arrival", "share_decided_before_arrival",
                    "median_distance_at_decision_m", "distance_at_decision_range_m",

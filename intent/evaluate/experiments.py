@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..features import get_feature_set
+from . import amoc
 from .anticipation import before_arrival
 from .bootstrap import bootstrap_bins, bootstrap_ci
 from .controls import CONTROL_SET, CONTROLS
@@ -151,11 +152,14 @@ def ablation_table(table: pd.DataFrame, metric: str = "pooled_auroc") -> pd.Data
     return out.loc[order + [m for m in out.index if m not in order]]
 
 
-def best_configuration(table: pd.DataFrame, metric: str = "mean_bin_auroc") -> tuple[str, str]:
+def best_configuration(table: pd.DataFrame, metric: str = "mean_bin_auroc") -> tuple:
     """(model, feature set) with the highest ``metric`` in a :func:`run_feature_ablation`
-    table."""
+    table; ``(None, None)`` when no configuration has a value (e.g. no bin with both classes
+    on the anticipation view of a small recording)."""
     t = table[(table["metric"] == metric) & (table["feature_set"] != CONTROL_SET)]
     t = t.dropna(subset=["value"])
+    if not len(t):
+        return None, None
     r = t.loc[t["value"].idxmax()]
     return str(r["model"]), str(r["feature_set"])
 
@@ -194,7 +198,8 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
     n_test_sequences, mean_bin_auroc, pooled_auroc`` and the same two AUROCs on the
     anticipation view (``mean_bin_auroc_before_arrival, pooled_auroc_before_arrival``: only the
     samples before each person's arrival within 1 m, :func:`intent.evaluate.anticipation_view`;
-    the bins below 1 m are empty there).
+    the bins below 1 m are empty there) and as the robot meets people, 2 s ahead
+    (``auroc_matched, detected_at_fa10``: :func:`_day_scores`).
     """
     groups = day_groups(data, n_days)
     est = _resolve_model(model, seed)
@@ -236,29 +241,39 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
                 if ck not in cache_scores:
                     pred = base[mask].copy()
                     pred["proba"] = p_all[s][mask]
-                    cache_scores[ck] = _day_scores(pred, before[mask], bins)
+                    cache_scores[ck] = _day_scores(pred, before[mask], bins, data.sequences)
                 train_seq = int(sum(n_seq_group[list(s)]))
             if k == 0:
-                mb, pa, mbv, pav = _day_scores(pred, before[mask], bins)
+                mb, pa, mbv, pav, am, dt = _day_scores(pred, before[mask], bins, data.sequences)
             else:
-                mb, pa, mbv, pav = cache_scores[ck]
+                mb, pa, mbv, pav, am, dt = cache_scores[ck]
             rows.append(dict(run=r, day=k, group=test_group, n_train_sequences=train_seq,
                              n_test_sequences=int(n_seq_group[test_group]),
                              mean_bin_auroc=mb, pooled_auroc=pa,
                              mean_bin_auroc_before_arrival=mbv,
-                             pooled_auroc_before_arrival=pav))
+                             pooled_auroc_before_arrival=pav, auroc_matched=am,
+                             detected_at_fa10=dt))
     out = pd.DataFrame(rows)
     out.attrs.update(model=_model_name(model), feature_set=feature_set, n_fits=len(tasks),
                      infos=[info for _, info in results])
     return out
 
 
-def _day_scores(pred: pd.DataFrame, before: np.ndarray, bins) -> tuple:
+#: the horizon (s) at which the SSL days are read as the robot meets people
+SSL_HORIZON_S = 2.0
+
+
+def _day_scores(pred: pd.DataFrame, before: np.ndarray, bins, sequences) -> tuple:
     """Mean per-bin and pooled AUROC of a day's predictions, on all of them and before
-    arrival."""
+    arrival, and as the robot meets people at :data:`SSL_HORIZON_S` (the matched AUROC and the
+    share detected at 10 % false alarms, :mod:`intent.evaluate.amoc`; NaN where undefined)."""
     view = pred[before]
+    people = amoc.People(pred, sequences)
+    s = people.scores(pred)
+    auc, _ = amoc.matched_auroc(people, s, amoc.matched_windows(people, SSL_HORIZON_S))
+    det = amoc.detection_at_budget(people, s, SSL_HORIZON_S)["detected"]
     return (mean_bin_auroc(pred, bins), pooled_auroc(pred), mean_bin_auroc(view, bins),
-            pooled_auroc(view))
+            pooled_auroc(view), np.nan if auc is None else auc, np.nan if det is None else det)
 
 
 def ssl_summary(table: pd.DataFrame, metric: str = "mean_bin_auroc") -> pd.DataFrame:

@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 from sklearn.metrics import average_precision_score
 
+from ..config import INTERACTION_RADIUS_M
 from .roc import roc_auc, roc_curve
 
 #: The paper's seven distance bins (sec. 4.1.1), metres, as [lo, hi) intervals.
@@ -283,7 +284,7 @@ def _entry_times(pred: pd.DataFrame, radius_m: float) -> pd.Series:
 
 def sequence_metrics(pred: pd.DataFrame, sequences: pd.DataFrame | None = None,
                      thresholds=None, *, score: str = "proba",
-                     entry_radius_m: float = 1.0) -> SequenceMetrics:
+                     entry_radius_m: float = INTERACTION_RADIUS_M) -> SequenceMetrics:
     """The irreversible-decision simulation of sec. 4.1.2, for every threshold.
 
     A sequence is declared positive at its first sample with probability > threshold

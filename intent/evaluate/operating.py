@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ..models.calibration import finite_or_none, fit_calibration
+from .amoc import People, budget_threshold, deployment_figures
 from .anticipation import ARRIVAL_FIGURES, arrival_decisions
 from .metrics import predictions_frame, sequence_metrics
 
@@ -69,6 +70,8 @@ class OperatingRule:
     def __str__(self) -> str:
         return {"recall": f"highest threshold with sequence recall >= {self.value:g}",
                 "precision": f"lowest threshold with sequence precision >= {self.value:g}",
+                "false_alarms": f"lowest threshold with at most {self.value:g} of the "
+                                "passers-by alarmed",
                 "fixed": f"fixed threshold {self.value:g}"}[self.kind]
 
 
@@ -76,12 +79,14 @@ DEFAULT_RULE = OperatingRule("recall", 0.95)
 
 
 def parse_rule(text: str) -> OperatingRule:
-    """``"recall=0.95"``, ``"precision=0.9"``, ``"fixed=0.86"`` (``:`` also accepted)."""
+    """``"recall=0.95"``, ``"precision=0.9"``, ``"false_alarms=0.1"`` (at most that share of
+    the passers-by alarmed), ``"fixed=0.86"`` (``:`` also accepted)."""
     kind, sep, val = str(text).replace(":", "=").partition("=")
     kind = kind.strip().lower()
-    if kind not in ("recall", "precision", "fixed") or not sep:
-        raise ValueError(f"operating point {text!r}: write recall=R, precision=P or fixed=T "
-                         "(e.g. recall=0.95, the default, or fixed=0.86, the paper's)")
+    if kind not in ("recall", "precision", "false_alarms", "fixed") or not sep:
+        raise ValueError(f"operating point {text!r}: write recall=R, precision=P, "
+                         "false_alarms=F or fixed=T (e.g. recall=0.95, the default, "
+                         "false_alarms=0.1, or fixed=0.86, the paper's)")
     try:
         v = float(val)
     except ValueError:
@@ -111,8 +116,9 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
     sm = sequence_metrics(pred, sequences, score=score)
     c = sm.curve
     met = True
-    if rule.kind == "fixed":
-        thr = float(rule.value)
+    if rule.kind in ("fixed", "false_alarms"):
+        thr = float(rule.value) if rule.kind == "fixed" else _false_alarm_threshold(
+            pred, sequences, rule.value, score)
         row = sequence_metrics(pred, sequences, [thr], score=score).curve.iloc[0]
     else:
         if rule.kind == "recall":
@@ -139,7 +145,19 @@ def choose_operating_point(pred: pd.DataFrame, sequences: pd.DataFrame,
         "n_sequences": int(len(tab)), "n_positive": int(np.nansum(tab.to_numpy())),
         "sequence_auroc": finite_or_none(sm.auroc),
         **{k: arr[k] for k in ARRIVAL_FIGURES},
+        "deployment": deployment_figures(pred, sequences, thr, score=score),
     }
+
+
+def _false_alarm_threshold(pred, sequences, budget: float, score: str) -> float:
+    """The lowest threshold with at most ``budget`` of the passers-by of ``pred`` alarmed."""
+    people = People(pred, sequences)
+    th = budget_threshold(people.whole_max(people.scores(pred, score))[people.label == 0],
+                          budget)
+    if th is None:
+        raise ValueError("false_alarms: the held-out sequences hold no passer-by to count "
+                         "false alarms on")
+    return th
 
 
 def calibrate_and_choose(bundle, val, rule: OperatingRule | str = DEFAULT_RULE,

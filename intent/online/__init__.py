@@ -7,7 +7,7 @@ it keeps collecting self-labelled sequences and retraining from scratch on all o
 * :class:`IntentionPredictor` (`predictor`) -- ``update(t, persons) -> {track_id:
   probability}`` once per frame. It reproduces the offline pipeline (:func:`intent.segment`
   -> feature set -> model) *causally*: the same sequences, the same uniform time grid
-  ``t0 + k / rate_hz``, the same linear interpolation, the same causal velocity, and for the
+  ``t0 + k / rate_hz``, the same zero-order hold, the same causal velocity, and for the
   LSTM the same hidden state, stepped in numpy for all people of a frame at once
   (`engines`); per-track state in `slots`, a frame's input and output in `frames`.
 * :class:`ReactionPolicy` (`policy`) -- probabilities -> ``engage`` / ``release`` events

@@ -3,8 +3,9 @@
 :class:`IntentionPredictor` -- ``update(t, persons) -> {track_id: probability}`` once per
 frame. It reproduces the offline pipeline (:func:`intent.segment` -> feature set -> model)
 *causally*: the same sequences, the same uniform time grid ``t0 + k / rate_hz``, the same
-linear interpolation, the same causal velocity, and for the LSTM the same hidden state,
-stepped in numpy for all people of a frame at once (`intent.online.engines`).
+zero-order hold (each grid sample the last observation at or before its time), the same
+causal velocity, and for the LSTM the same hidden state, stepped in numpy for all people of a
+frame at once (`intent.online.engines`).
 
 Units: seconds, metres, radians; robot frame (x forward, y left, yaw CCW from x).
 """
@@ -18,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from ..config import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M
-from ..features import VELOCITY_TAU_S, get_feature_set
+from ..features import (VELOCITY_COLUMNS, LOOKAHEAD_COLUMNS, VELOCITY_TAU_S, cue_columns,
+                        get_feature_set)
 from ..models.bundle import ModelBundle
 from ..models.model_file import load_model
 from ..models.calibration import PAPER_THRESHOLD
@@ -29,8 +31,8 @@ from .slots import TrackSlots
 
 __all__ = ["IntentionPredictor"]
 
-#: slack (in grid steps) when deciding whether a grid time has been reached: the same as
-#: :func:`intent.segment.uniform_grid`.
+#: slack (in grid steps) when deciding whether a grid time has been reached, and whether an
+#: observation is at a grid time: the same as :data:`intent.segment.GRID_EPS`.
 _GRID_EPS = 1e-9
 _TWO_PI = 2.0 * np.pi
 #: the yaw feature columns: (function, which yaw)
@@ -45,11 +47,6 @@ def _unwrap(raw: np.ndarray, raw_prev: np.ndarray, unw_prev: np.ndarray) -> np.n
     dd = raw - raw_prev
     unw = unw_prev + (np.mod(dd + np.pi, _TWO_PI) - np.pi)
     return np.where(np.isfinite(unw), unw, raw)
-
-
-def _lerp(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """``a + w (b - a)``: linear interpolation from ``a`` (w = 0) to ``b`` (w = 1)."""
-    return a + w * (b - a)
 
 
 def _as_index(sl: np.ndarray) -> Any:
@@ -91,8 +88,9 @@ class IntentionPredictor(TrackSlots):
     ------------------------------
     * A sequence starts at the first valid observation inside the social space; a model step
       is made at every grid time ``t0 + k / rate_hz`` once an observation at or after it has
-      arrived, interpolating linearly between the last two valid inside observations (yaw
-      unwrapped first, wrapped after) -- exactly what `intent.segment` does with hindsight.
+      arrived, with the last valid inside observation at or before the grid time (the
+      current one when it is at the grid time, else the previous one): the zero-order hold
+      of `intent.segment`, which uses no observation after the grid time either.
     * Observations outside the social space are ignored (like `segment`): the sequence goes
       on if the person is back inside within ``max_gap_s``, else it ends.
     * A person with NaN or missing x / y, or a missing yaw the model needs, is skipped for that
@@ -341,15 +339,15 @@ class IntentionPredictor(TrackSlots):
 
     def _resample_and_step(self, t, sl, idx_all, cx, cy, cty, chy) -> np.ndarray:
         """Step the model at every grid time ``t0 + k / rate_hz`` (s) reached by the frame at
-        ``t``, interpolating between each track's last and current observation; returns the
-        highest probability of each person's steps this frame (NaN: no step)."""
+        ``t``, each with the track's observation at or before it: the current one at a grid
+        time within ``_GRID_EPS`` steps of ``t``, the previous one at the earlier grid times;
+        returns the highest probability of each person's steps this frame (NaN: no step)."""
         t0 = self._t0[sl]
         k_next = self._k_next[sl]
-        k_hi = np.floor((t - t0) * self.rate_hz + _GRID_EPS).astype(np.int64)
+        steps = (t - t0) * self.rate_hz
+        k_hi = np.floor(steps + _GRID_EPS).astype(np.int64)
         count = k_hi - k_next + 1
         count[count < 0] = 0
-        lt = self._last_t[sl]
-        span = t - lt
         peak = np.full(len(sl), np.nan)
         max_count = int(count.max()) if len(count) else 0
         for r in range(max_count):
@@ -357,13 +355,11 @@ class IntentionPredictor(TrackSlots):
             ss = idx_all if isinstance(m, slice) else sl[m]
             k = k_next[m] + r
             g = t0[m] + k / self.rate_hz
-            sp = span[m]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                w = np.where(sp > 0, (g - lt[m]) / sp, 1.0)
-            gx = _lerp(self._last_x[ss], cx[m], w)
-            gy = _lerp(self._last_y[ss], cy[m], w)
-            gty = None if cty is None else _lerp(self._unw_ty[ss], cty[m], w)
-            ghy = None if chy is None else _lerp(self._unw_hy[ss], chy[m], w)
+            now = steps[m] <= k + _GRID_EPS
+            gx = np.where(now, cx[m], self._last_x[ss])
+            gy = np.where(now, cy[m], self._last_y[ss])
+            gty = None if cty is None else np.where(now, cty[m], self._unw_ty[ss])
+            ghy = None if chy is None else np.where(now, chy[m], self._unw_hy[ss])
             p = self.engine.step(self._features(ss, g, gx, gy, gty, ghy), ss)
             if self.calibration is not None:
                 p = self.calibration(p)
@@ -380,7 +376,7 @@ class IntentionPredictor(TrackSlots):
 
     def _commit(self, t, ia, cx, cy, d_sel, ty, hy, sel, cty, chy) -> None:
         """Keep the current observation (time s, position m, raw and unwrapped yaw rad) of
-        the selected persons for the next frame's interpolation."""
+        the selected persons: the held values of the next frame's earlier grid times."""
         self._last_t[ia] = t
         self._last_x[ia] = cx
         self._last_y[ia] = cy
@@ -405,10 +401,15 @@ class IntentionPredictor(TrackSlots):
         Not `intent.features.feature_matrix`: that takes a DataFrame of whole sequences (a
         frame here would cost a DataFrame per step) and the yaw there is wrapped before sin /
         cos, here unwrapped (the same angle, last-bit different numbers); the velocity is one
-        step of the same filter (`_velocity`)."""
+        step of the same filter (`_velocity`, once per step), and the look-ahead cues the same
+        function of it (`intent.features.cue_columns`)."""
         cols = []
-        vy = None
-        for name in self.feature_set.columns:
+        names = self.feature_set.columns
+        vx = vy = None
+        if any(n in VELOCITY_COLUMNS for n in names):
+            vx, vy = self._velocity(ss, g, gx, gy)
+        cues = cue_columns(gx, gy, vx, vy) if any(n in LOOKAHEAD_COLUMNS for n in names) else {}
+        for name in names:
             if name == "x":
                 cols.append(gx)
             elif name == "y":
@@ -421,10 +422,11 @@ class IntentionPredictor(TrackSlots):
                 fn, field = _TRIG[name]
                 cols.append(fn(gty if field == "torso" else ghy))
             elif name == "vx":
-                vx, vy = self._velocity(ss, g, gx, gy)
                 cols.append(vx)
             elif name == "vy":
                 cols.append(vy)
+            elif name in cues:
+                cols.append(cues[name])
             else:  # pragma: no cover - a feature set added without online support
                 raise NotImplementedError(f"online feature column {name!r}")
         return np.column_stack(cols)

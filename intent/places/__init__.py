@@ -6,6 +6,7 @@ bench, a tram stop. Each place is a small JSON sidecar shipped with the package
 (``intent/places/<name>.json``)::
 
     {"name": "zara01_door", "recording": "ucy_zara/zara01",
+     "fps": 25.0,                    # frame numbers per second: t = frame / fps (optional)
      "origin_xy_m": [x, y],          # the place, in the recording's world frame, metres
      "heading_rad": h,               # robot x axis in the world frame (toward where people
                                      # come from), radians from world +x toward world +y
@@ -13,6 +14,9 @@ bench, a tram stop. Each place is a small JSON sidecar shipped with the package
      "rule": "track_end_within",     # or "dwell"
      "radius_m": 1.0, "dwell_s": null, "window_s": 10.0, "social_radius_m": 4.0,
      "reasoning": "...", "counts": {...}}
+
+``fps`` is the rate of the recording's frame numbers (frames per second); without it, the rate
+its ``PROVENANCE.md`` states, else 25 fps (:func:`recording_fps`).
 
 Labelling rules (paper, sec. 3.1, made position-only):
 
@@ -37,9 +41,12 @@ import numpy as np
 import pandas as pd
 
 from ..label import LabelledData, label_by_distance, label_by_events
-from ..load import OBSMAT_FPS, read_obsmat, read_ucy, world_to_robot
+from ..load import read_obsmat, read_ucy, world_to_robot
 from ..config import SHARED_DATA_DIR
 from ..segment import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, segment
+from .errors import PlaceError
+from .events import track_end_events
+from .framerate import DEFAULT_FPS, recording_fps
 
 PLACES_DIR = Path(__file__).resolve().parent
 RULES = ("track_end_within", "dwell")
@@ -49,10 +56,10 @@ REQUIRED_KEYS = ("name", "recording", "origin_xy_m", "heading_rad", "world_right
                  "rule", "radius_m", "social_radius_m", "reasoning")
 #: Keys of a pooled place: the same spot seen in several recordings (sessions, "days").
 COMBINED_KEYS = ("name", "combine", "reasoning")
-
-
-class PlaceError(ValueError):
-    """A place sidecar is malformed; the message names the file, the key and the fix."""
+#: the radius (m) of the area a robot at the place would see, where its anticipation is
+#: measured (a person is followed from where they first come that close); the paper's
+#: protocol keeps the 4 m social radius
+DEFAULT_VISIBLE_RADIUS_M = 8.0
 
 
 @dataclass(frozen=True)
@@ -62,8 +69,13 @@ class Place:
     ``origin_xy_m`` (m) and ``heading_rad`` (rad) are in the recording's world frame (the
     ``obsmat.txt`` ``pos_x, pos_y``); ``radius_m`` (m) and ``dwell_s`` (s) parametrise the
     rule; ``window_s`` (s) is the positive window before the interaction;
-    ``social_radius_m`` (m) is the segmentation radius. ``counts`` are the numbers last
-    measured with :func:`place_counts` (documentation; the code always recomputes them).
+    ``social_radius_m`` (m) is the segmentation radius. ``fps`` is the rate of the
+    recording's frame numbers (frames per second, ``t = frame / fps`` s); None: the rate its
+    PROVENANCE.md states, else :data:`DEFAULT_FPS` (:func:`recording_fps`). ``counts`` are
+    the numbers last measured with :func:`place_counts` (documentation; the code always
+    recomputes them). ``visible_radius_m`` (m, default :data:`DEFAULT_VISIBLE_RADIUS_M`): the
+    area the robot would see, where anticipation is measured (:func:`load_place`'s
+    ``segment_radius_m``).
     """
 
     name: str
@@ -86,6 +98,8 @@ class Place:
     fragment_gap_s: float | None = None
     fragment_radius_m: float | None = None
     chosen_by: str = ""        # how the point was chosen (e.g. a search for the most positives)
+    fps: float | None = None
+    visible_radius_m: float = DEFAULT_VISIBLE_RADIUS_M
 
     def to_robot(self, wx, wy):
         """World points (m) -> this place's robot frame (x forward, y left), metres."""
@@ -147,6 +161,10 @@ class CombinedPlace:
     def social_radius_m(self) -> float:
         return self.parts[0].social_radius_m
 
+    @property
+    def visible_radius_m(self) -> float:
+        return self.parts[0].visible_radius_m
+
 
 def _combined_from_dict(doc: dict, source, path) -> CombinedPlace:
     missing = [k for k in COMBINED_KEYS if k not in doc]
@@ -161,7 +179,7 @@ def _combined_from_dict(doc: dict, source, path) -> CombinedPlace:
     parts = tuple(get_place(n) for n in names)
     if any(isinstance(p, CombinedPlace) for p in parts):
         raise PlaceError(f"{source}: 'combine' must name single-recording places")
-    for key in ("rule", "radius_m", "dwell_s", "window_s", "social_radius_m"):
+    for key in ("rule", "radius_m", "dwell_s", "window_s", "social_radius_m", "visible_radius_m"):
         values = {getattr(p, key) for p in parts}
         if len(values) > 1:
             raise PlaceError(f"{source}: the combined places differ in '{key}' ({sorted(map(str, values))}); "
@@ -217,7 +235,21 @@ def place_from_dict(doc: dict, *, source="<place>", path: Path | None = None):
         homography_world_offset_m=(_pair(doc, "homography_world_offset_m", source)
                                    if "homography_world_offset_m" in doc else (0.0, 0.0)),
         counts=dict(doc.get("counts") or {}), path=path, chosen_by=str(doc.get("chosen_by") or ""),
-        fragment_gap_s=fragment[0], fragment_radius_m=fragment[1])
+        fragment_gap_s=fragment[0], fragment_radius_m=fragment[1],
+        fps=_number(doc, "fps", source) if doc.get("fps") is not None else None,
+        visible_radius_m=_visible(doc, social, source))
+
+
+def _visible(doc: dict, social: float, source) -> float:
+    """The sidecar's ``visible_radius_m`` (default :data:`DEFAULT_VISIBLE_RADIUS_M`), at least
+    the social radius."""
+    if doc.get("visible_radius_m") is None:
+        return max(DEFAULT_VISIBLE_RADIUS_M, social)
+    v = _number(doc, "visible_radius_m", source)
+    if v < social:
+        raise PlaceError(f"{source}: visible_radius_m={v} m must be at least "
+                         f"social_radius_m={social} m (the robot sees its social space)")
+    return v
 
 
 def _fragment(doc: dict, rule: str, source) -> tuple[float | None, float | None]:
@@ -287,11 +319,12 @@ def place_tracks(place, data_dir=None) -> pd.DataFrame:
     """The place's recording as a track table in its robot frame (metres, seconds).
 
     Columns ``track_id, t, x, y`` plus ``recording`` and ``place`` (pass-through); no yaw
-    columns (the annotations are positions only). ``.attrs["load_report"]`` as usual.
+    columns (the annotations are positions only); ``t = frame / fps`` with the recording's
+    frame rate (:func:`recording_fps`). ``.attrs["load_report"]`` as usual.
     """
     place = get_place(place)
     tracks = read_ucy(obsmat_path(place, data_dir), origin_xy=place.origin_xy_m,
-                      facing_rad=place.heading_rad, fps=OBSMAT_FPS,
+                      facing_rad=place.heading_rad, fps=recording_fps(place, data_dir),
                       world_right_handed=place.world_right_handed)
     report = tracks.attrs.get("load_report", {})
     tracks["recording"] = place.recording
@@ -301,37 +334,9 @@ def place_tracks(place, data_dir=None) -> pd.DataFrame:
     return tracks
 
 
-def track_end_events(tracks: pd.DataFrame, radius_m: float, *,
-                     fragment_gap_s: float | None = None,
-                     fragment_radius_m: float | None = None) -> pd.DataFrame:
-    """Events ``track_id, t`` (s) at the last sample of every track that ends within
-    ``radius_m`` (m) of the origin: the person went through the door there.
-
-    With ``fragment_gap_s`` and ``fragment_radius_m`` (an automatic tracker), an end followed
-    by the first sample of another track within that many seconds after it and metres from it
-    is a break of the tracker, not an exit: it is no event. ``.attrs``: ``ends_within`` (track
-    ends within the radius) and ``fragments_dropped`` (None when not checked)."""
-    g = tracks.groupby("track_id", sort=True)[["t", "x", "y"]]
-    last = g.last().reset_index()
-    near = last[np.hypot(last["x"], last["y"]) <= radius_m].reset_index(drop=True)
-    broken = np.zeros(len(near), bool)
-    if fragment_gap_s is not None and fragment_radius_m is not None and len(near):
-        first = g.first().reset_index()
-        ft, fx, fy = (first[c].to_numpy(float) for c in ("t", "x", "y"))
-        for i, e in enumerate(near.itertuples(index=False)):
-            dt = ft - e.t
-            broken[i] = bool(np.any((dt > 0) & (dt <= fragment_gap_s)
-                                    & (np.hypot(fx - e.x, fy - e.y) <= fragment_radius_m)
-                                    & (first["track_id"].to_numpy() != e.track_id)))
-    events = near.loc[~broken, ["track_id", "t"]].reset_index(drop=True)
-    checked = fragment_gap_s is not None and fragment_radius_m is not None
-    events.attrs.update(ends_within=int(len(near)),
-                        fragments_dropped=int(broken.sum()) if checked else None)
-    return events
-
-
 def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
-               max_gap_s: float = DEFAULT_MAX_GAP_S) -> tuple[LabelledData, dict]:
+               max_gap_s: float = DEFAULT_MAX_GAP_S,
+               segment_radius_m: float | None = None) -> tuple[LabelledData, dict]:
     """Self-labelled sequences of one place, in its robot frame.
 
     Parameters
@@ -340,6 +345,8 @@ def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
     rate_hz : resampling rate of the sequences, Hz (the annotations are 2.5 Hz).
     data_dir : the shared data directory (default: ``../shared/data``, see intent.config).
     max_gap_s : a track unseen for longer than this (s) ends the sequence.
+    segment_radius_m : segment within this radius (m) instead of the place's social radius
+        (e.g. its ``visible_radius_m``); the labels follow the same rule on the same tracks.
 
     Returns
     -------
@@ -351,11 +358,18 @@ def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
     """
     place = get_place(name)
     if isinstance(place, CombinedPlace):
-        return _load_combined(place, rate_hz, data_dir=data_dir, max_gap_s=max_gap_s)
+        return _load_combined(place, rate_hz, data_dir=data_dir, max_gap_s=max_gap_s,
+                              segment_radius_m=segment_radius_m)
     tracks = place_tracks(place, data_dir)
     load_report = dict(tracks.attrs["load_report"])
     # place_tracks has validated the table (read_ucy): not again
-    seqs = segment(tracks, social_radius_m=place.social_radius_m, max_gap_s=max_gap_s,
+    radius = place.social_radius_m if segment_radius_m is None else float(segment_radius_m)
+    if not radius > place.radius_m:
+        raise PlaceError(f"place {place.name!r}: segment_radius_m={segment_radius_m!r} m must be "
+                         f"a number of metres above the interaction radius {place.radius_m:g} m "
+                         f"(the place's social radius is {place.social_radius_m:g} m, its "
+                         f"visible radius {place.visible_radius_m:g} m)")
+    seqs = segment(tracks, social_radius_m=radius, max_gap_s=max_gap_s,
                    rate_hz=rate_hz, check_input=False)
     segment_report = dict(seqs.attrs["segment_report"])
     source = (f"REAL recording {place.recording}, place {place.name} "
@@ -381,10 +395,12 @@ def load_place(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None,
     return data, info
 
 
-def _load_combined(place: CombinedPlace, rate_hz: float, *, data_dir, max_gap_s):
+def _load_combined(place: CombinedPlace, rate_hz: float, *, data_dir, max_gap_s,
+                   segment_radius_m=None):
     """Pool the parts: sequence ids renumbered part after part, track ids made
     ``"<recording>:<id>"`` (the recordings reuse ids), counts summed."""
-    datas, infos = zip(*(load_place(p, rate_hz, data_dir=data_dir, max_gap_s=max_gap_s)
+    datas, infos = zip(*(load_place(p, rate_hz, data_dir=data_dir, max_gap_s=max_gap_s,
+                                    segment_radius_m=segment_radius_m)
                          for p in place.parts))
     samples, sequences, offset = [], [], 0
     for d, p in zip(datas, place.parts):
@@ -449,6 +465,7 @@ from .survey import (COUNT_COLUMNS, counts_of, entries_table, heading_from_data,
 
 __all__ = ["Place", "CombinedPlace", "COMBINED_KEYS", "PlaceError", "RULES", "MIN_POSITIVES", "REQUIRED_KEYS", "PLACES_DIR",
            "place_from_dict", "read_place", "list_places", "get_place", "obsmat_path", "quiet_loads",
+           "DEFAULT_FPS", "recording_fps",
            "place_tracks", "track_end_events", "load_place", "counts_of", "place_counts", "place_parts",
            "qualifying_places", "heading_from_data", "read_homography", "world_to_image",
            "world_is_right_handed", "image_size", "entries_table", "neighbour_counts",

@@ -302,6 +302,53 @@ controls</th><th>simulated: verdict</th><th>simulated: before arrival</th>{th}<t
 </table>{transfer}{_bags_html(real)}{left}"""
 
 
+def _kept_link(name: str, result: RunResult | None) -> str:
+    """The link to a notebook's previous report, kept because this run did not replace it."""
+    kept = (getattr(result, "kept", None) or {}) if result else {}
+    if name not in kept:
+        return ""
+    k = kept[name]
+    return (f'; <a href="{name}.html">the previous report</a> (run '
+            f'{html.escape(str(k.get("run_id")))}, commit {html.escape(str(k.get("commit")))}, '
+            f'the same parameters) is kept')
+
+
+#: the reports that measure anticipation as a robot meets people, and the model each headlines
+MEETING_REPORTS = (("04-sequence-level", "lstm_f5"), ("06-robot-scenarios", "lstm_f5"),
+                   ("08-real-recordings", "lstm_f3"))
+
+
+def _meeting_html(plain: dict) -> str:
+    """The anticipation figures per place (:func:`intent.study.meeting.findings_markdown`) as
+    a table, report by report: the headline model (the one each report summarises, else that of
+    :data:`MEETING_REPORTS`) beside random and the best training-free control."""
+    from ..study import meeting
+
+    head, body = None, []
+    for nb, default in MEETING_REPORTS:
+        h = plain.get(nb) or {}
+        recs = [x for x in h.get("anticipation") or [] if isinstance(x, dict)]
+        if not recs:
+            continue
+        summ = h.get("anticipation_summary") or {}
+        models = {p: ((summ.get(p) or {}).get("model") or {}).get("predictor") or default
+                  for p in dict.fromkeys(x["place"] for x in recs)}
+        lines = meeting.findings_markdown(recs, models).splitlines()
+        head = [c.strip() for c in lines[0].strip("|").split("|")]
+        body += ["<tr>" + "".join(f"<td>{html.escape(c.strip())}</td>"
+                                  for c in ln.strip("|").split("|")) + "</tr>"
+                 for ln in lines[2:]]
+    if head is None:
+        return ""
+    return (f'<h2 id="anticipation">Anticipation as a robot meets people</h2><p>Every person '
+            f'scored at every sample: matched AUROC (2 s windows; chance 0.5) and the share of '
+            f'interacting people alarmed at least h s before arrival within 1 m at the threshold '
+            f'where 10 % of the passers-by get an alarm, for the headline model, random (mean of '
+            f'100 draws) and the best training-free control (reports 04, 06, 08).</p>'
+            f'<table id="meeting"><tr>{"".join(f"<th>{html.escape(c)}</th>" for c in head)}'
+            f'</tr>{"".join(body)}</table>')
+
+
 def _report_rows(heads: dict, result: RunResult | None) -> list[str]:
     """The rows of the reports table: a link, the headline numbers and the files of each report
     (or why it failed / was not run), then the interactive notebooks."""
@@ -320,16 +367,18 @@ def _report_rows(heads: dict, result: RunResult | None) -> list[str]:
             if csvs:
                 files.append(f'{len(csvs)} tables as CSV: ' + ", ".join(
                     f'<a href="{html.escape(t["file"])}">{t["number"]}</a>' for t in csvs))
-            rows.append(f'<tr><td><a href="{name}.html">{name}</a></td><td>{summ}</td>'
+            skipped = "".join(f'<br><i>skipped: {html.escape(t)}</i>'
+                              for t in head.get("skipped") or [])
+            rows.append(f'<tr><td><a href="{name}.html">{name}</a></td><td>{summ}{skipped}</td>'
                         f'<td class="meta">{"; ".join(files)}</td>'
                         f'<td class="meta">{size}{"; " + cache if cache else ""}</td></tr>')
         elif r is not None:
             rows.append(f'<tr class="fail"><td>{name} (<a href="{name}.FAILED.html">failed run'
-                        f'</a>)</td><td>FAILED: {html.escape(r.error)}</td><td></td><td></td>'
-                        f'</tr>')
+                        f'</a>){_kept_link(name, result)}</td><td>FAILED: '
+                        f'{html.escape(r.error)}</td><td></td><td></td></tr>')
         else:
-            rows.append(f'<tr class="fail"><td>{name}</td><td>not run (an earlier notebook '
-                        f'failed)</td><td></td><td></td></tr>')
+            rows.append(f'<tr class="fail"><td>{name}{_kept_link(name, result)}</td><td>not run '
+                        f'(an earlier notebook failed)</td><td></td><td></td></tr>')
     for name in INTERACTIVE_NOTEBOOKS:
         rows.append(f'<tr id="explorer"><td>{name} (interactive)</td><td>Not exported: sliders '
                     f'for the decision threshold and the distance bins redraw precision, recall, '
@@ -425,6 +474,7 @@ these reports are older than the code: run <code>make reproduce</code>.</p>
 {''.join(crow)}
 </table>
 {paper_fig}
+{_meeting_html(plain)}
 {_real_claims_html(rclaims, real, heads)}
 {disagree}
 </body></html>

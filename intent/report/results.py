@@ -35,6 +35,9 @@ class RunResult:
     started: str = ""
     seconds: float = 0.0
     not_run: list = field(default_factory=list)
+    #: notebook -> ``{"run_id", "commit"}`` of its previous report, kept because this run did
+    #: not replace it (:func:`intent.report.staging.keep_previous`)
+    kept: dict = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:

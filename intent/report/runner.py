@@ -13,11 +13,9 @@ notebook's last cell writes its headline numbers to ``reports/NN-topic.json``
 ``reports/index.html`` (see :mod:`intent.study.claims`, the list of the paper's claims and the rule that
 decides whether each holds).
 
-Failure policy: a cell error stops the run with the notebook and the cell named, exit status 1.
-Nothing that looks complete is left behind: reports are written to a temporary name and renamed
-on success; on failure the failed notebook's report and JSON are removed (its executed notebook is
-kept as ``NN-topic.FAILED.html`` for diagnosis), so are those of the notebooks not run, and the
-index page states the run failed.
+Failure policy: a cell error stops the run with the notebook and the cell named, exit status 1;
+its executed notebook is kept as ``NN-topic.FAILED.html`` and the index says the run failed.
+The previous reports are replaced only when a run ends (:mod:`intent.report.staging`).
 
 The notebooks' side (``start`` ... ``finish``) is :mod:`intent.study.run`; the landing page is
 :mod:`intent.report.index`, the command line :mod:`intent.report.__main__`.
@@ -31,6 +29,7 @@ import json
 import os
 import re
 import shutil
+import sys
 import time
 import uuid
 from pathlib import Path
@@ -45,7 +44,9 @@ from ..config import (BENCH_DIR, CACHE_DIR, ENV_HEADLESS, ENV_OUT, ENV_RUN_ID,
 from .. import cores
 from ..cores import ENV_N_JOBS, default_n_jobs
 from ..progress import progress_enabled
-from .kernels import ENV_KERNEL_SERVER, ForkedKernelManager, start_kernel_server
+from . import staging
+from .kernels import (ENV_KERNEL_SERVER, ForkedKernelManager, run_environment,
+                      start_kernel_server)
 from .results import NotebookFailed, NotebookResult, RunResult  # noqa: F401 (re-exported)
 from .schedule import (blocked, census_times, dependency_graph, last_run_times, mark_result,
                        merged, progress_line, run_scheduled, start_child_server)
@@ -229,7 +230,8 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
     name = nb_path.stem
     html_path, json_path = out_dir / f"{name}.html", out_dir / f"{name}.json"
     failed_html = out_dir / f"{name}.FAILED.html"
-    work = CACHE_DIR / "report-work" / hashlib.sha1(str(out_dir.resolve()).encode()).hexdigest()[:8]
+    key = str(staging.reports_dir_of(out_dir).resolve())    # not the run's staging folder
+    work = CACHE_DIR / "report-work" / hashlib.sha1(key.encode()).hexdigest()[:8]
     work.mkdir(parents=True, exist_ok=True)
     executed = work / f"{name}.ipynb"
     # stale outputs of this notebook never survive a new attempt
@@ -304,10 +306,12 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     (:mod:`intent.report.schedule`; ``max_parallel`` notebooks at once, default the number
     of cores), every kernel and fit worker sharing the machine's cores (:mod:`intent.cores`);
     ``sequential``: one after another, in order. Either way the numbers are the same."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    if out_dir.resolve() == QUICK_REPORTS_DIR.resolve():
-        (out_dir / ".gitignore").write_text("# quick-mode reports are not committed\n*\n")
+    final_dir = Path(out_dir).expanduser().resolve()
+    if final_dir.parent == final_dir:
+        raise SystemExit(f"--out {out_dir}: give a folder for the reports, not the root")
+    final_dir.mkdir(parents=True, exist_ok=True)
+    if final_dir.resolve() == QUICK_REPORTS_DIR.resolve():
+        (final_dir / ".gitignore").write_text("# quick-mode reports are not committed\n*\n")
     if not is_scenario(data):  # the kernels run in notebooks/: pass recordings by absolute path
         path = Path(str(data)).expanduser()
         if not path.exists():
@@ -316,41 +320,22 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
         data = str(path.resolve())
     params = {"DATA": str(data), "SEED": int(seed), "QUICK": bool(quick), **(extra_params or {})}
     run_id = _dt.datetime.now().strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:6]
+    out_dir = staging.staging_dir(final_dir, run_id)
     run = {"run_id": run_id, "version": package_version(), "commit": git_commit(),
            "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
            # the kernels of this run (intent.arithmetic; each report's header: its kernel's)
            "arithmetic": arithmetic.describe()}
-    # the kernels inherit this environment (set for the run only, restored afterwards)
-    # the pinned arithmetic first (intent.arithmetic; nothing in native mode): every kernel and
-    # the workers it starts compute with the same kernels and thread counts
-    kernel_env = {**{k: v for k, v in arithmetic.pinned_environment().items()
-                     if k in arithmetic.PINNED_VARIABLES},
-                  ENV_OUT: str(out_dir.resolve()), ENV_RUN_ID: run_id, ENV_HEADLESS: "1",
-                  "TQDM_DISABLE": "1",  # no progress bars in executed notebooks
-                  # inline figures (MPLBACKEND=Agg would silently drop them)
-                  "MPLBACKEND": "module://matplotlib_inline.backend_inline",
-                  "PYTHONWARNINGS": os.environ.get("PYTHONWARNINGS",
-                                                   "ignore::DeprecationWarning")}
-    # the machine's cores as slots shared by the kernels and their workers (intent.cores)
-    n_slots = default_n_jobs()
-    kernel_env[cores.ENV_SLOTS] = str(cores.create_slots(CACHE_DIR / "slots" / run_id, n_slots))
-    if quick and not sequential and not os.environ.get(ENV_N_JOBS):
-        # quick mode: a fit takes a second or two and a pool of fit workers about as long to
-        # start (each imports torch and scikit-learn): every notebook fits in its own kernel,
-        # and the notebooks side by side keep the cores busy (the same numbers: every fit is
-        # seeded and single-threaded wherever it runs)
-        kernel_env[ENV_N_JOBS] = "1"
-    plan = {"mode": "sequential" if sequential else "scheduled", "slots": n_slots,
-            "max_parallel": 1 if sequential else int(max_parallel or n_slots),
-            "fit_jobs_per_notebook": int(kernel_env.get(ENV_N_JOBS) or n_slots)}
+    kernel_env, plan = run_environment(out_dir, run_id, quick, sequential, max_parallel)
     global _CELL_PROGRESS
     # terminal only (not CI, not redirected, not papermill); one notebook at a time only
     _CELL_PROGRESS = progress_enabled() and sequential
     saved = {k: os.environ.get(k) for k in (*kernel_env, ENV_KERNEL_SERVER)}
     os.environ.update(kernel_env)
     os.environ.pop(ENV_KERNEL_SERVER, None)     # an outer run's server is not this run's
-    server = None
+    server, keep_stage = None, False
+    lock = staging.OutputLock(final_dir, run_id).__enter__()   # one run at a time per folder
     try:
+        staging.stage(final_dir, out_dir)      # the previous reports: what an --only run reads
         if not sequential:      # the notebooks' fork server imports while this process goes on
             start_child_server()
         # the kernels' server (their modules loaded once; its environment is the run's)
@@ -360,8 +345,17 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
         from .provenance import model_provenance   # torch: after the servers started
 
         run["models"] = model_provenance(bool(quick), int(seed))
-        return _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
-                        plan, server)
+        return staging.publish(out_dir, final_dir, _run_all(
+            data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo, plan, server,
+            final_dir))
+    except Exception as exc:
+        # an error, not an interruption: keep what the run made, and say where
+        keep_stage = out_dir.exists()
+        if keep_stage:
+            print(f"intent.report: the run's reports did not replace {final_dir} "
+                  f"({type(exc).__name__}: {exc}); what it made is in {out_dir}",
+                  file=sys.stderr)
+        raise
     finally:
         if server is not None:
             server.stop()
@@ -371,10 +365,13 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
             else:
                 os.environ[k] = v
         shutil.rmtree(kernel_env[cores.ENV_SLOTS], ignore_errors=True)
+        if not keep_stage:        # an interrupted run leaves --out as it was
+            shutil.rmtree(out_dir, ignore_errors=True)
+        lock.__exit__(None, None, None)
 
 
 def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
-             plan, server) -> RunResult:
+             plan, server, final_dir: Path) -> RunResult:
     every = notebooks(Path(nb_dir))
     nbs = every
     if only:
@@ -387,27 +384,22 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
         if p not in nbs:
             cores.mark_ended(p.stem, cores.OUTSIDE_RUN)
     last = last_run_times(out_dir, plan["slots"])   # before this run replaces them
-    result = RunResult(run_id=run_id, params=params, out_dir=out_dir,
+    result = RunResult(run_id=run_id, params=params, out_dir=final_dir,
                        started=run["date"])
-    _remove(out_dir / "index.html")  # no index of a previous run while this one is under way
+    _remove(out_dir / "index.html")  # the staging folder holds no index until this run's
     t0 = time.perf_counter()
     record: dict = {"done": {}, "not_run": result.not_run, "timeline": {}}
-    try:
-        if plan["mode"] == "sequential":
-            _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0,
-                      merged(graph, late), last)
-        else:
-            run_scheduled(nbs, run_notebook, (out_dir, params, run), graph=graph,
-                          max_parallel=plan["max_parallel"], slots=plan["slots"],
-                          keep_going=keep_going, last=last, echo=echo if echo is print else None,
-                          t0=t0, record=record, late=late,
-                          order_by=None if last else _first_run_order(params, plan["slots"]))
-    except BaseException:  # interrupted (Ctrl-C, kill): the index says the run is incomplete
-        _settle(nbs, out_dir, result, record)
-        result.seconds = time.perf_counter() - t0
-        _build_index(out_dir, result, run)
-        raise
+    if plan["mode"] == "sequential":
+        _run_loop(nbs, out_dir, params, run, keep_going, echo, record, t0,
+                  merged(graph, late), last)
+    else:
+        run_scheduled(nbs, run_notebook, (out_dir, params, run), graph=graph,
+                      max_parallel=plan["max_parallel"], slots=plan["slots"],
+                      keep_going=keep_going, last=last, echo=echo if echo is print else None,
+                      t0=t0, record=record, late=late,
+                      order_by=None if last else _first_run_order(params, plan["slots"]))
     _settle(nbs, out_dir, result, record)
+    result.kept = staging.keep_previous(final_dir, out_dir, result)
     timeline = record["timeline"]
     result.seconds = time.perf_counter() - t0
     # how the kernels started: forked by the server, or (refused, no server) the usual way
@@ -444,14 +436,14 @@ def _write_run_json(out_dir: Path, result: RunResult, plan: dict, graph: dict, l
                           "reads_headlines": list(late.get(r.name, ())),
                           **timeline.get(r.name, {})}
                          for r in result.results],
-           "not_run": list(result.not_run)}
+           "not_run": list(result.not_run), "kept": dict(result.kept)}
     (out_dir / "run.json").write_text(json.dumps(doc, indent=1))
 
 
 def _settle(nbs, out_dir: Path, result: RunResult, record: dict) -> None:
     """The run's results in the notebooks' order, from what finished (``record["done"]``);
-    every other notebook (not run, or interrupted) is marked not run and its outputs removed
-    (no stale page of an earlier run survives beside this one's)."""
+    every other notebook is marked not run and its outputs in ``out_dir`` removed (the
+    staging folder: :func:`intent.report.staging.keep_previous` puts back the kept ones)."""
     done = record["done"]
     result.results = [done[p.stem] for p in nbs if p.stem in done]
     for nb in nbs:

@@ -28,9 +28,10 @@ from .experiments import (operating_point, sequence_block, control_predictions, 
                           controls_sequence_table, grouping_comparison, velocity_tests,
                           ssl_controls, label_quality, label_quality_table, length_cue,
                           NEAR_MACHINE_WORLD, CLOSE_SWITCH_RATE_HZ, label_noise_sensitivity,
-                          robot_study, robot_controls_table, anticipation_study,
+                          anticipation_study,
                           anticipation_table, best_of, PRESENCE_CONTROLS, anticipation_ablation,
                           view_blocks)
+from .robots import robot_study, robot_controls_table
 from .anchoring import anchoring_comparison, anchoring_configs, anchoring_table
 from .worlds import assumptions_table, recording_statistics
 from .family import (FamilyProtocol, FAMILY_PROTOCOL, NOT_IN_FAMILY, FAMILY_FIGURES,
@@ -43,6 +44,7 @@ from .seeds import (SPREAD_CONFIGS, training_seed_spread, spread_summary, seed_s
 from .headlines import (headline_data, headline_labeling, headline_ablation, headline_per_bin,
                         headline_sequence, headline_sequence_level, headline_ssl, headline_robot)
 from ..config import protocol_sizes
+from . import meeting
 from .run import (Run, start, ENV_OUT, ENV_RUN_ID, ENV_HEADLESS)
 
 __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "cache_stats", "Run",
@@ -60,4 +62,4 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "family_protocol_table", "family_study", "claims_over_worlds", "readings_table",
            "world_table", "over_worlds_table", "main_run_claims", "seed_spread_study",
            "training_seed_spread", "spread_summary", "spread_reference", "headline_worlds", "SPREAD_CONFIGS",
-           "attach_worlds", "worlds_text"]
+           "attach_worlds", "worlds_text", "meeting"]

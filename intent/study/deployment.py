@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from .. import cores
-from ..config import QUICK_N_SEQUENCES
+from ..config import DEFAULT_SOCIAL_RADIUS_M, QUICK_N_SEQUENCES
 from ..dataset import Dataset, label_simulation
 from ..evaluate import default_n_jobs
 from ..evaluate.operating import DEFAULT_RULE, calibrate_and_choose, validation_split
@@ -44,19 +44,22 @@ __all__ = ["train_deployment_model", "scene", "info_traces", "ssl_runs", "ssl_ov
            "ssl_spread", "QUICK_CAPS", "settings", "split_days", "ssl_labeller", "ssl_tracks",
            "headline", "crowded_waiter", "attention_table", "choose_crowded_engagement",
            "crowded_scene", "ros4hri_comparison", "CROWDED_WALK_EVERY_S",
-           "operating_point_table", "load"]
+           "load"]
 
 
 def train_deployment_model(data, *, model: str = "lstm", feature_set: str = "f5",
                            seed: int = 0, validation: float = 0.2, rule=DEFAULT_RULE,
-                           calibration: str | None = "isotonic", **params):
+                           calibration: str | None = "isotonic",
+                           social_radius_m: float = DEFAULT_SOCIAL_RADIUS_M, **params):
     """A `ModelBundle` fitted on ``1 - validation`` of ``data`` (by person), calibrated and
-    with its threshold chosen on the rest, as ``python -m intent train``."""
+    with its threshold chosen on the rest, as ``python -m intent train``; ``social_radius_m``
+    (m): the segmentation radius of ``data``, which the online predictor uses too."""
     fit_ids, val_ids, _ = validation_split(data, validation, seed=seed)
     fit, val = data.subset(fit_ids), data.subset(val_ids)
     with census_step("deployment model"):
         est = fit_on(make_model(model, seed=seed, **params), fit, feature_set)
-    bundle = ModelBundle(est, feature_set, data.rate_hz, metadata={"model_name": model})
+    bundle = ModelBundle(est, feature_set, data.rate_hz, social_radius_m=social_radius_m,
+                         metadata={"model_name": model})
     calibrate_and_choose(bundle, val, rule, calibration)
     return bundle
 
@@ -140,11 +143,21 @@ def info_traces(bundle, data, tracks: pd.DataFrame, *, seed: int = 0):
     return fig, pd.DataFrame(rows)
 
 
-def ssl_runs(tracks: pd.DataFrame, store_root, *, seeds=(0, 1, 2), **kw) -> pd.DataFrame:
+def ssl_runs(tracks: pd.DataFrame, store_root, *, seeds=(0, 1, 2), day_column: str = "day",
+             **kw) -> pd.DataFrame:
     """`ssl_over_days` once per model seed, one row per (run, day); the runs share one store
     (the labelling does not depend on the model), each seed retrains into its own folder.
-    The spread over runs is what a single curve hides."""
-    return ssl_over_days(tracks, store_root, seeds=list(seeds), **kw)
+    The spread over runs is what a single curve hides. A recording of one day (or without a
+    ``day_column``) gives an empty frame whose ``attrs["skipped"]`` says why."""
+    days = tracks[day_column].nunique() if day_column in tracks else 0
+    if days < 2:
+        out = pd.DataFrame(columns=["run", "day", "version", "n_sequences", "auroc_on_day",
+                                    "mean_bin_auroc_on_day"])
+        out.attrs["skipped"] = ("the online self-supervised loop over the days needs a recording "
+                                f"of several days (a '{day_column}' column); this one has "
+                                f"{'one day' if days else 'no such column'}: skipped")
+        return out
+    return ssl_over_days(tracks, store_root, seeds=list(seeds), day_column=day_column, **kw)
 
 
 def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_column: str = "day",
@@ -245,10 +258,13 @@ def _ssl_day_row(day, col, deployed: int, res, multi: bool) -> dict:
 
 
 def ssl_spread(runs: pd.DataFrame, metric: str = "mean_bin_auroc_on_day") -> pd.DataFrame:
-    """Per day: ``median, min, max`` of ``metric`` over the runs of :func:`ssl_runs`."""
+    """Per day: ``median, min, max`` of ``metric`` over the runs of :func:`ssl_runs` (empty,
+    with the runs' ``attrs``, when they were skipped)."""
     g = runs.groupby("day")[metric]
-    return pd.DataFrame({"median": g.median(), "min": g.min(), "max": g.max(),
-                         "runs": g.count()}).reset_index()
+    out = pd.DataFrame({"median": g.median(), "min": g.min(), "max": g.max(),
+                        "runs": g.count()}).reset_index()
+    out.attrs.update(runs.attrs)
+    return out
 
 
 # ------------------------------------------------------------------------------------------
@@ -332,7 +348,7 @@ def headline(sc: dict, wsc: dict, bag_auc: Mapping, spread: pd.DataFrame,
     waiter scene ``wsc`` (`scene`), the ROS4HRI AUROCs and the SSL spread (`ssl_spread`)."""
     eng = sc["events"][sc["events"]["kind"] == "engage"]
     s = sc["summary"]
-    last = float(spread["median"].iloc[-1])
+    last = float(spread["median"].iloc[-1]) if len(spread) else float("nan")
     people = int(sc["window"]["track_id"].nunique())
     base = bag_auc.get("engagement baseline (mean score)", float("nan"))
     model = bag_auc.get("info-trained LSTM f5 (mean probability)", float("nan"))
@@ -472,12 +488,6 @@ def ros4hri_comparison(bundle) -> tuple[pd.Series, pd.DataFrame]:
             ros4hri.ros4hri_ranking_auroc(model_tab, "max_proba")},
         name=f"AUROC, ENGAGED above DISENGAGED ({len(tab)} persons)")
     return auc, tab
-
-
-def operating_point_table(bundle) -> pd.DataFrame:
-    """The operating point stored in ``bundle`` at training time (threshold, rule and the
-    validation precision, recall, false-positive rate, advance time) as a one-column table."""
-    return pd.Series(bundle.operating_point).to_frame("operating point (validation sequences)")
 
 
 def load(spec: str, *, seed: int = 0, n_sequences: int | None = None):

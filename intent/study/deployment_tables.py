@@ -78,5 +78,18 @@ def auroc_table(auc: pd.Series) -> pd.DataFrame:
         "ranking").rename(columns={"AUROC": auc.name or "AUROC"})
 
 
-__all__ = ["settings_table", "scene_summary_table", "attention_view", "auroc_table",
-           "SUMMARY_WORDS"]
+
+def operating_point_table(bundle) -> pd.DataFrame:
+    """The operating point stored in ``bundle`` at training time (threshold, rule and the
+    validation precision, recall, false-positive rate, advance time) as a one-column table."""
+    op = {}
+    for k, v in (bundle.operating_point or {}).items():
+        if isinstance(v, dict):      # the deployment figures: one row each
+            op.update({f"{k}: {kk}": vv for kk, vv in v.items()})
+        else:
+            op[k] = v
+    return pd.Series(op, dtype=object).to_frame("operating point (validation sequences)")
+
+
+__all__ = ["operating_point_table", "settings_table", "scene_summary_table", "attention_view",
+           "auroc_table", "SUMMARY_WORDS"]

@@ -1,6 +1,6 @@
 """What the notebooks compute beyond one model's metrics: the controls beside every result,
-the folds by person beside the paper's folds, the self-labels against the truth, and the
-robot scenarios' sequence-level comparisons.
+the folds by person beside the paper's folds, the self-labels against the truth (the robot
+scenarios are in :mod:`intent.study.robots`).
 
 Every function here runs the evaluation protocol of :mod:`intent.evaluate` (same folds, same
 cache) on the study's model *and* on the :data:`intent.evaluate.CONTROLS`, so that each claim
@@ -64,8 +64,9 @@ def control_predictions(data, *, n_folds: int, seed: int, by: str = "auto") -> d
             for name, (m, fs) in ev.CONTROLS.items()}
 
 
-#: the SSL days' metric on the anticipation view (a column of intent.evaluate.ssl_days)
-VIEW_METRIC = "mean_bin_auroc_before_arrival"
+#: the SSL days' metric as the robot meets people (a column of intent.evaluate.ssl_days: the
+#: matched AUROC 2 s before arrival, chance 0.5)
+VIEW_METRIC = "auroc_matched"
 
 #: the controls that know only "already there" (zero before arrival by construction)
 PRESENCE_CONTROLS = ev.controls.PRESENCE_CONTROLS
@@ -89,7 +90,7 @@ def anticipation_study(preds: dict, sequences: pd.DataFrame, thresholds: dict) -
                                   "counted; recall at each configuration's operating threshold")}
 
 
-def _sequence_level_configs(preds: dict) -> dict:
+def sequence_level_configs(preds: dict) -> dict:
     """``preds`` without the controls refused at sequence level (those not in
     :data:`intent.evaluate.controls.SEQUENCE_CONTROLS`, e.g. the learnt-sign time)."""
     return {n: p for n, p in preds.items() if n not in ev.CONTROLS or n in ev.SEQUENCE_CONTROLS}
@@ -263,14 +264,14 @@ def velocity_tests(preds: dict, *, n_boot: int, seed: int,
 def ssl_controls(data, *, n_days: int, n_runs: int, seed: int, bins=ev.PAPER_BINS) -> dict:
     """The SSL-over-days protocol (:func:`intent.evaluate.ssl_days`, distance ``bins`` in
     metres) on the sample-level controls (:data:`intent.evaluate.controls.SAMPLE_CONTROLS`):
-    ``{name: {median_by_day, median_by_day_before_arrival, table}}`` (the second on the
-    anticipation view)."""
+    ``{name: {median_by_day, median_by_day_anticipation, table}}`` (the second as the robot
+    meets people: :data:`VIEW_METRIC`)."""
     out = {}
     for name in ev.controls.SAMPLE_CONTROLS:
         m, fs = ev.CONTROLS[name]
         tab = ev.ssl_days(data, m, fs, n_days=n_days, n_runs=n_runs, seed=seed, bins=bins)
         out[name] = {"median_by_day": ev.ssl_summary(tab)["median"].tolist(),
-                     "median_by_day_before_arrival": ev.ssl_summary(
+                     "median_by_day_anticipation": ev.ssl_summary(
                          tab, VIEW_METRIC)["median"].tolist(), "table": tab}
     return out
 
@@ -389,112 +390,8 @@ def label_noise_sensitivity(data, *, seed: int, n_sequences: int, n_folds: int,
         lambda v: round(v, 3) if isinstance(v, float) else v)
 
 
-def _robot_view(wdays, wpred, tpred, waiter, info, *, n_boot, seed, threshold) -> dict:
-    """The headline blocks of :func:`robot_study` on the anticipation view (same keys)."""
-    wseq = view_blocks(_sequence_level_configs(wpred), waiter.labelled.sequences)
-    tseq = view_blocks(_sequence_level_configs(tpred), info.labelled.sequences, n_boot=n_boot,
-                       seed=seed, threshold=threshold)
-    by_day, ci = {}, {}
-    for name, preds in wdays.items():
-        if name in PRESENCE_CONTROLS:
-            continue
-        views = ev.anticipation_predictions(preds, waiter.labelled.sequences)
-        by_day[name] = {int(d): float(ev.pooled_auroc(v)) for d, v in views.items()}
-        if name == "lstm_f5" and n_boot:
-            for d, v in views.items():
-                c = ev.bootstrap_ci(v, "pooled_auroc", n_boot=n_boot, seed=seed)
-                ci[str(d)] = [c["low"], c["high"]]
-    m = tseq["lstm_f5"]
-    return {"waiter_auroc_by_day": by_day.get("lstm_f5", {}),
-            "waiter_controls": {k: v for k, v in by_day.items() if k != "lstm_f5"},
-            "waiter_auroc_ci_by_day": ci, "waiter_sequence": wseq, "transfer_sequence": tseq,
-            "transfer_controls": {k: v for k, v in tseq.items() if k != "lstm_f5"},
-            "transfer_auroc": m["auroc"], "transfer_auroc_ci": m["auroc_ci"],
-            "transfer_operating": m["operating"], "transfer_at_threshold": m.get("at_threshold"),
-            "zero_by_construction": list(PRESENCE_CONTROLS), "view": "anticipation"}
-
-
-def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int,
-                n_boot: int, threshold: float) -> dict:
-    """The robot experiments (sec. 4.2) with their controls.
-
-    Waiter: :func:`intent.evaluate.waiter_days` for ``model`` on ``feature_set``, for the
-    LSTM on f1 and for the controls; the pooled AUROC per day with a bootstrap interval; at
-    sequence level, the last day's out-of-fold predictions of each. Transfer (waiter -> info):
-    :func:`intent.evaluate.transfer` for the same set. Returns a dict with ``days`` (the
-    model's waiter table), ``transfer`` (its TransferResult) and the headline blocks
-    ``waiter_controls``, ``waiter_sequence``, ``waiter_auroc_ci_by_day``,
-    ``transfer_controls``, ``transfer_sequence``, and the anticipation view of every
-    configuration (:func:`anticipation_study`) on the waiter's last day and on the transfer:
-    ``anticipation`` (``{"waiter": ..., "transfer": ...}``) and ``lead_time`` (records with
-    ``scenario``).
-    """
-    configs = {"lstm_f5": (model, feature_set), "lstm_f1": (model, "f1"), **ev.CONTROLS}
-    w, wseq, wci, tr, tseq, wpred, wdays = {}, {}, {}, {}, {}, {}, {}
-    for name, (m, fs) in configs.items():
-        days, preds = ev.waiter_days(waiter.labelled, m, fs, n_days=n_days, seed=seed,
-                                     return_predictions=True)
-        w[name] = days
-        wdays[name] = preds
-        last = wpred[name] = preds[max(preds)]
-        wseq[name] = sequence_block(last, waiter.labelled.sequences, n_boot=0, seed=seed)[1]
-        if name == "lstm_f5" and n_boot:
-            for d, p in preds.items():
-                ci = ev.bootstrap_ci(p, "pooled_auroc", n_boot=n_boot, seed=seed)
-                wci[str(d)] = [ci["low"], ci["high"]]
-        t = ev.transfer(waiter.labelled, info.labelled, m, fs, seed=seed, threshold=threshold)
-        tr[name] = t
-        tseq[name] = sequence_block(t.predictions, info.labelled.sequences,
-                                    n_boot=n_boot if name == "lstm_f5" else 0, seed=seed,
-                                    threshold=threshold)[1]
-    by_day = {name: {int(r.day): float(r.pooled_auroc) for r in t.itertuples()}
-              for name, t in w.items()}
-    ant = {where: anticipation_study(
-        preds, data.labelled.sequences,
-        {n: (blocks[n]["operating"] or {}).get("threshold") for n in preds})
-        for where, preds, data, blocks in (
-            ("waiter", _sequence_level_configs(wpred), waiter, wseq),
-            ("transfer", _sequence_level_configs({n: t.predictions for n, t in tr.items()}),
-             info, tseq))}
-    view = _robot_view(wdays, wpred, {n: t.predictions for n, t in tr.items()}, waiter, info,
-                       n_boot=n_boot, seed=seed, threshold=threshold)
-    return {"anticipation_view": view,
-            "anticipation": {k: a["anticipation"] for k, a in ant.items()},
-            "lead_time": [{**r, "scenario": k} for k, a in ant.items() for r in a["lead_time"]],
-            "anticipation_rule": ant["waiter"]["anticipation_rule"],
-            "days": w["lstm_f5"], "transfer": tr["lstm_f5"],
-            "waiter_controls": {k: v for k, v in by_day.items() if k != "lstm_f5"},
-            "waiter_sequence": wseq, "waiter_auroc_ci_by_day": wci,
-            "transfer_controls": {k: v for k, v in tseq.items() if k != "lstm_f5"},
-            "transfer_sequence": tseq, "transfer_operating": tseq["lstm_f5"]["operating"],
-            "transfer_auroc_ci": tseq["lstm_f5"]["auroc_ci"]}
-
-
-def robot_controls_table(study: dict) -> pd.DataFrame:
-    """Waiter (last day, cross-validated) and transfer sequence AUROC of the model, the LSTM
-    on distance alone and the controls, with the advance at each operating threshold."""
-    rows = {}
-    for name in study["waiter_sequence"]:
-        ws, ts = study["waiter_sequence"][name], study["transfer_sequence"][name]
-        rows[name] = {"waiter sequence AUROC": ws["auroc"],
-                      "waiter advance (s)": (ws["operating"] or {}).get("advance_time_s"),
-                      "transfer sequence AUROC": ts["auroc"],
-                      "transfer advance (s)": (ts["operating"] or {}).get("advance_time_s"),
-                      "transfer recall at 0.86": (ts.get("at_threshold") or {}).get("tpr"),
-                      "transfer precision at 0.86": (ts.get("at_threshold") or {}).get(
-                          "precision")}
-    out = pd.DataFrame(rows).T.astype(float).round(3)
-    refused = {name: "; ".join(f"{where}: {b['degenerate']}" for where, b in (
-        ("waiter", study["waiter_sequence"][name]), ("transfer", study["transfer_sequence"][name]))
-        if b.get("degenerate")) for name in rows}
-    if any(refused.values()):
-        out["refused at sequence level"] = pd.Series(refused)
-    return out
-
-
 __all__ = ["operating_point", "sequence_block", "control_predictions", "sequence_study",
            "anticipation_study", "anticipation_table", "best_of", "PRESENCE_CONTROLS",
            "controls_sequence_table", "grouping_comparison", "velocity_tests", "ssl_controls",
            "length_cue", "label_noise_sensitivity",
-           "label_quality", "label_quality_table", "robot_study", "robot_controls_table",
-]
+           "label_quality", "label_quality_table"]

@@ -32,7 +32,8 @@ from ..simulate.assumptions import BY_NAME, family_design, worlds_with
 from . import paper
 from .claims import evaluate_claims
 from .data import load_data
-from .experiments import (anticipation_ablation, best_of, label_quality, robot_study,
+from .robots import robot_study
+from .experiments import (anticipation_ablation, best_of, label_quality,
                           sequence_study, velocity_tests)
 from .headlines import (headline_ablation, headline_labeling, headline_per_bin, headline_robot,
                         headline_sequence_level)

@@ -133,8 +133,10 @@ def _headline_per_bin(table, velocity_test: dict | None = None) -> dict:
             "per_bin_mean_ci": _grid_ci(table, "mean_bin_auroc"), "best": list(best),
             "velocity_test": velocity_test or {},
             "summary": {f"mean per-bin AUROC {m.upper()} {f}": (mean.get(m) or {}).get(f),
-                        "best configuration": f"{best[0].upper()} {best[1]} "
-                                              f"({(mean.get(best[0]) or {}).get(best[1]):.3f})",
+                        "best configuration": (f"{best[0].upper()} {best[1]} "
+                                               f"({(mean.get(best[0]) or {}).get(best[1]):.3f})"
+                                               if best[0] is not None else
+                                               "none (no configuration has a value)"),
                         "LC on f1 (near 0.5 expected)": (mean.get("lc") or {}).get("f1")}}
 
 
@@ -174,10 +176,11 @@ def headline_sequence(sm, ci: dict | None = None, prefix: str = "") -> dict:
 
 
 def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = None,
-                            anchoring: dict | None = None) -> dict:
+                            anchoring: dict | None = None, meeting: dict | None = None) -> dict:
     """Headline of 04-sequence-level; ``study`` is the headline of
     :func:`intent.study.sequence_study` (controls, operating point); ``anchoring`` that of
-    :func:`intent.study.anchoring_comparison`."""
+    :func:`intent.study.anchoring_comparison`; ``meeting`` the measurement of
+    :func:`intent.study.meeting.measure` (its records under ``anticipation``)."""
     study = {**(study or {}), **({"anchoring": anchoring} if anchoring else {})}
     if ci is None and study and study.get("auroc_ci"):
         ci = {"low": study["auroc_ci"][0], "high": study["auroc_ci"][1]}
@@ -187,10 +190,11 @@ def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = Non
         h["operating"] = study.get("operating") or {}
         h["grouping"] = study.get("grouping")
         # the anticipation view beside the paper's protocol (intent.evaluate.anticipation)
-        for k in ("model_label", "extra", "anticipation", "lead_time", "anticipation_rule",
+        for k in ("model_label", "extra", "lead_time", "anticipation_rule",
                   "anticipation_view", "anchoring"):
             if k in study:
                 h[k] = study[k]
+    _add_meeting(h, [meeting] if meeting else [], h.get("model_label") or "lstm_f5")
     h["summary"] = {"sequence AUROC": sm.auroc,
                     "recall 1 at threshold": sm.recall1_threshold,
                     "precision there": h["precision_at_recall1"],
@@ -208,26 +212,39 @@ def headline_ssl(tab, controls: dict | None = None) -> dict:
          "model": tab.attrs.get("model"), "feature_set": tab.attrs.get("feature_set"),
          "controls": {k: {"median_by_day": v["median_by_day"]}
                       for k, v in (controls or {}).items()}}
-    if "mean_bin_auroc_before_arrival" in tab:
-        from .experiments import PRESENCE_CONTROLS, VIEW_METRIC
+    if "auroc_matched" in tab:
+        from .experiments import VIEW_METRIC
         v = evaluate.ssl_summary(tab, VIEW_METRIC)
         h["anticipation_view"] = {
             "days": h["days"], "median_by_day": v["median"].tolist(),
             "q1_by_day": v["q1"].tolist(), "q3_by_day": v["q3"].tolist(),
             "n_train_sequences": h["n_train_sequences"], "n_runs": h["n_runs"],
-            "controls": {k: {"median_by_day": c["median_by_day_before_arrival"]}
+            "controls": {k: {"median_by_day": c["median_by_day_anticipation"]}
                          for k, c in (controls or {}).items()
-                         if k not in PRESENCE_CONTROLS and "median_by_day_before_arrival" in c},
-            "zero_by_construction": list(PRESENCE_CONTROLS), "view": "anticipation",
-            "metric": VIEW_METRIC}
+                         if "median_by_day_anticipation" in c},
+            "zero_by_construction": [], "view": "anticipation", "metric": VIEW_METRIC,
+            "horizon_s": evaluate.SSL_HORIZON_S}
     med = h["median_by_day"]
     h["summary"] = {"median AUROC day 1": med[1] if len(med) > 1 else None,
                     f"median AUROC day {h['days'][-1]}": med[-1], "runs": h["n_runs"]}
     return h
 
 
+def _add_meeting(h: dict, measurements: list, model: str) -> None:
+    """``h["anticipation"]``: the records of every measurement (anticipation as a robot meets
+    people, :mod:`intent.study.meeting`); ``h["anticipation_summary"]``: per place, ``model``
+    at 2 s beside random and the best training-free control."""
+    from . import meeting as _meeting
+    if not measurements:
+        return
+    h["anticipation"] = [r for m in measurements for r in m["records"]]
+    h["anticipation_summary"] = {m["place"]: _meeting.summary(m["records"], model)
+                                 for m in measurements}
+
+
 def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
-                   study: dict | None = None, anchoring: dict | None = None) -> dict:
+                   study: dict | None = None, anchoring: dict | None = None,
+                   meetings: list | None = None) -> dict:
     """Headline of 06-robot-scenarios from :func:`intent.evaluate.waiter_days` and
     :func:`intent.evaluate.transfer` (and the control blocks of
     :func:`intent.study.robot_study`; ``anchoring``: the transfer's
@@ -245,10 +262,10 @@ def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
     h["transfer_auroc_ci"] = h.get("transfer_sequence_auroc_ci")
     for k in ("waiter_controls", "waiter_sequence", "waiter_auroc_ci_by_day",
               "transfer_controls", "transfer_sequence", "transfer_operating",
-              "anticipation", "lead_time", "anticipation_rule", "anticipation_view",
-              "anchoring"):
+              "lead_time", "anticipation_rule", "anticipation_view", "anchoring"):
         if study and k in study:
             h[k] = study[k]
+    _add_meeting(h, meetings or [], "lstm_f5")
     last = max(w)
     at = transfer_result.at_threshold or {}
     h["summary"] = {f"waiter AUROC day {last}": w[last],

@@ -113,13 +113,16 @@ def adapt_bins(samples: pd.DataFrame, bins=ev.PAPER_BINS) -> tuple[tuple, str]:
                         f"({len(out)} bins instead of {len(bins)})")
 
 
-def place_data(name, rate_hz: float = 10.0, *, data_dir=None, max_sequences: int | None = None):
+def place_data(name, rate_hz: float = 10.0, *, data_dir=None, max_sequences: int | None = None,
+               segment_radius_m: float | None = None):
     """The place's self-labelled sequences as a :class:`intent.study.StudyData` (real data:
     no truth), with a ``day`` column on samples and sequences: the index of the recording in
     the place's order, so that :func:`intent.evaluate.day_groups` slices recording after
     recording, each in time order. ``max_sequences`` (quick mode): at most that many, every
-    k-th in that order (``info["subsampled"]`` says how many of how many)."""
-    data, info = _places.load_place(name, rate_hz, data_dir=data_dir)
+    k-th in that order (``info["subsampled"]`` says how many of how many); segmented within
+    ``segment_radius_m`` (m; default the place's social radius)."""
+    data, info = _places.load_place(name, rate_hz, data_dir=data_dir,
+                                    segment_radius_m=segment_radius_m)
     order = {p.recording: i for i, p in enumerate(_places.place_parts(info["place"]))}
     for df in (data.samples, data.sequences):
         df["day"] = df["recording"].map(order).astype(int)
@@ -438,10 +441,11 @@ def claims_table(studies) -> pd.DataFrame:
 
 
 def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
-             skipped: str | None = None, ros4hri: pd.DataFrame | None = None) -> dict:
+             skipped: str | None = None, ros4hri: pd.DataFrame | None = None,
+             anticipation: list | None = None) -> dict:
     """Headline of 08-real-recordings: per place its counts, bins, the claims' headlines
     (read by the index's second claims table) and the claims' verdicts; the left-out places
-    with their counts; the transfer blocks."""
+    with their counts; the transfer blocks; the ``anticipation`` records (realmeeting)."""
     places, summary = {}, {}
     for name, s in studies.items():
         heads = s.headlines()
@@ -474,6 +478,8 @@ def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
             left.append({"place": name, "recording": r["recording"],
                          "sequences": int(r["sequences"]), "positives": int(r["positives"]),
                          "status": r["status"]})
+    from .realmeeting import summary_lines
+    summary.update(summary_lines(list(anticipation or [])))
     if skipped:
         summary = {"skipped": skipped}
     bags = (ros4hri.iloc[:, 0].to_dict() if ros4hri is not None and "note" not in ros4hri
@@ -482,7 +488,8 @@ def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
             "transfer_summary": transfer_summary(transfer or {}),
             "ros4hri": {"auroc": bags, "what": None if ros4hri is None else
                         str(ros4hri.columns[0])},
-            "skipped": skipped, "min_positives": _places.MIN_POSITIVES, "summary": summary}
+            "skipped": skipped, "min_positives": _places.MIN_POSITIVES, "summary": summary,
+            "anticipation": list(anticipation or [])}
 
 
 __all__ = ["MODELS", "FEATURE_SETS", "SEQUENCE_MODEL", "TRANSFER_CONFIGS", "PlaceStudy",

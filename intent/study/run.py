@@ -93,6 +93,12 @@ def _jsonable(obj):
     return str(obj)
 
 
+def _samples(data):
+    """The labelled samples of a :class:`StudyData` or an :class:`intent.dataset.Dataset`."""
+    lab = getattr(data, "labelled", None)
+    return (lab if lab is not None else data.data).samples
+
+
 @dataclass
 class Run:
     """One notebook's run: its parameters, the data it loaded, and its headline numbers."""
@@ -106,6 +112,7 @@ class Run:
         timespec="seconds"))
     sources: list = field(default_factory=list)
     notes: list = field(default_factory=list)
+    skips: list = field(default_factory=list)    # sections skipped: what the data lack
     settings: dict = field(default_factory=dict)
     tables: list = field(default_factory=list)
     t0: float = field(default_factory=time.perf_counter)
@@ -232,24 +239,35 @@ class Run:
                                               seed=int(self.params.get("SEED", 0)))
         return {(rename.get(m, m), f): p for (m, f), p in preds.items()}
 
-    def feature_sets(self, data: StudyData, wanted: list) -> list:
-        """The feature sets of ``wanted`` the data support (a note names those dropped)."""
-        ok = set(available_feature_sets(data.labelled.samples))
+    def feature_sets(self, data, wanted: list) -> list:
+        """The feature sets of ``wanted`` the data (a StudyData or a Dataset) support (a note
+        names those dropped)."""
+        ok = set(available_feature_sets(_samples(data)))
         keep = [f for f in wanted if f in ok]
         dropped = [f for f in wanted if f not in ok]
         if dropped:
-            self.note(f"the data ({data.spec}) lack the yaw columns that "
-                      f"{', '.join(dropped)} need: those feature sets are left out.")
+            self.skipped(f"the data ({getattr(data, 'spec', None) or data.name}) lack the yaw "
+                         f"columns that {', '.join(dropped)} need: those feature sets are left "
+                         "out.")
         return keep
 
     def feature_set(self, data: StudyData, wanted: str) -> str:
-        """``wanted`` if the data support it, else the richest available one (with a note)."""
+        """``wanted`` if the data support it, else f3 (the paper's richest position-only set)
+        or the richest the data support (with a note)."""
         keep = self.feature_sets(data, [wanted])
         if keep:
             return wanted
-        fallback = available_feature_sets(data.labelled.samples)[-1]
+        usable = available_feature_sets(_samples(data))
+        fallback = "f3" if "f3" in usable else usable[-1]
         self.note(f"using {fallback} instead of {wanted}.")
         return fallback
+
+    def skipped(self, text: str | None) -> None:
+        """A section that needs what the data lack: one sentence in the report (a note) and in
+        the report JSON's ``skipped`` list, which the index shows (nothing for None)."""
+        if text:
+            self.skips.append(text)
+            self.note(text)
 
     def note(self, text: str) -> None:
         """Show a note in the report and keep it in the headline JSON (e.g. what a recording
@@ -291,7 +309,8 @@ class Run:
         """Write the notebook's headline numbers (plain JSON, ``json_path``) for the index page
         and the tests."""
         payload = {"notebook": self.name, "run_id": self.run_id, "params": self.params,
-                   "sources": self.sources, "notes": self.notes, "settings": self.settings,
+                   "sources": self.sources, "notes": self.notes, "skipped": self.skips,
+                   "settings": self.settings,
                    "started": self.started,
                    "finished": _dt.datetime.now().astimezone().isoformat(timespec="seconds"),
                    "version": package_version(), "commit": git_commit(),

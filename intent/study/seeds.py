@@ -107,12 +107,25 @@ def run_in_workers(tasks, n_jobs: int | None = None, *, step_prefix: str) -> lis
 
 def seed_spread_study(spec: str, *, n_sequences: int | None, seeds=(0, 1, 2), n_folds: int,
                       fold_seed: int = 0, quick: bool = False, n_jobs: int | None = None,
-                      configs=SPREAD_CONFIGS) -> pd.DataFrame:
+                      configs=SPREAD_CONFIGS, feature_sets=None) -> pd.DataFrame:
     """:func:`training_seed_spread` of ``configs`` on the data ``spec`` (as the notebook loaded
     it: read from the disk cache), one task per seed and model in worker processes
     (:func:`run_in_workers`: the LSTMs first, the longest), the fits counted in this process's
     census as "spread ..." steps. One row per configuration and seed, in the order of
-    ``seeds`` then ``configs``."""
+    ``seeds`` then ``configs``. ``feature_sets``: those the data support (the others'
+    configurations are left out; with none left the frame is empty and its
+    ``attrs["skipped"]`` says why)."""
+    if feature_sets is not None:
+        left = [c for c in configs if c[1] not in feature_sets]
+        configs = [c for c in configs if c[1] in feature_sets]
+        if not configs:
+            out = pd.DataFrame(columns=["model", "feature_set", "seed"])
+            out.attrs["skipped"] = (
+                "the training-seed spread of " + ", ".join(f"{m} on {f}" for m, f in left)
+                + " needs feature sets these data do not support (" + ", ".join(
+                    sorted({f for _, f in left})) + "; on a recording: the torso and head "
+                "yaw): skipped")
+            return out
     models = list(dict.fromkeys(m for m, _ in configs))
     tasks = [(_spread_task, dict(spec=spec, n_sequences=n_sequences, seed=int(s),
                                  n_folds=n_folds, fold_seed=fold_seed, quick=quick,
@@ -136,7 +149,10 @@ def spread_reference(table: pd.DataFrame) -> dict[str, float]:
 
 def spread_summary(spread: pd.DataFrame) -> pd.DataFrame:
     """Per configuration and metric of :func:`training_seed_spread`: the mean, the standard
-    deviation and the range (max - min) over the training seeds."""
+    deviation and the range (max - min) over the training seeds (a note when it was
+    skipped)."""
+    if not len(spread):
+        return pd.DataFrame({"note": [spread.attrs.get("skipped") or "no spread computed"]})
     long = spread.melt(id_vars=["model", "feature_set", "seed"], var_name="metric")
     g = long.groupby(["model", "feature_set", "metric"], sort=False)["value"]
     return pd.DataFrame({"seeds": g.size(), "mean": g.mean(), "sd": g.std(ddof=1),

@@ -77,6 +77,22 @@ def test_ssl_days_scores_each_day_before_arrival_too():
     assert lc["pooled_auroc_before_arrival"].between(0, 1).all()
 
 
+def test_ssl_days_are_read_as_the_robot_meets_people():
+    """Each day is also scored on matched windows 2 s before arrival: day 0 (no model, one
+    constant score) ranks at chance and alarms nobody; the random control stays near chance;
+    the columns equal the measurement computed on that day's predictions directly."""
+    from intent.evaluate import CONTROLS, amoc
+
+    data = labelled_data(n_seq=90, seed=7, kind="approach", min_len=60, max_len=90)
+    lc = ssl_days(data, "lc", "f5", n_days=3, n_runs=2, seed=0, n_jobs=1, cache=False)
+    assert (lc.loc[lc.day == 0, "auroc_matched"] == 0.5).all()
+    assert (lc.loc[lc.day == 0, "detected_at_fa10"] == 0.0).all()
+    m, fs = CONTROLS["random"]
+    rnd = ssl_days(data, m, fs, n_days=3, n_runs=4, seed=0, n_jobs=1, cache=False)
+    assert abs(rnd.loc[rnd.day > 0, "auroc_matched"].mean() - 0.5) < 0.15
+    assert lc["auroc_matched"].dropna().between(0, 1).all()
+
+
 def test_waiter_days_and_transfer():
     waiter = labelled_data(n_seq=45, seed=8)
     info = labelled_data(n_seq=24, seed=9)

@@ -52,6 +52,19 @@ def test_predictor_matches_offline_f6_velocity(tracks, lstm_f6):
     assert err < TOL
 
 
+def test_predictor_matches_offline_lookahead_cues(tracks):
+    """The look-ahead cues stream: the online predictor's f3a (position + cues) gives the
+    offline probabilities, for the LSTM and for a static model on the same cues."""
+    err, n, _ = offline_vs_online(tracks, fit_lstm(tracks, "f3a", seed=2), "f3a")
+    assert n > 1000 and err < TOL
+    seg = intent.segment(tracks)
+    lab = intent.label_by_distance(seg, drop_early_positive=False)
+    lc = make_model("lc").fit(intent.feature_matrix(lab.samples, "fa"),
+                              lab.samples["interacts"].to_numpy())
+    err, _, _ = offline_vs_online(tracks, lc, "fa")
+    assert err < TOL
+
+
 def test_predictor_float64_engine(tracks, lstm_f5):
     err, _, _ = offline_vs_online(tracks.iloc[::2], lstm_f5, "f5", dtype=np.float64)
     assert err < TOL

@@ -53,6 +53,7 @@ def test_every_sidecar_loads_and_validates():
             continue
         assert p.rule in places.RULES
         assert p.radius_m == 1.0 and p.social_radius_m == 4.0 and p.window_s == 10.0
+        assert p.fps == 25.0
         assert (p.dwell_s == 5.0) == (p.rule == "dwell")
         assert -np.pi <= p.heading_rad <= np.pi
         assert (p.path.parent / f"{name}.json") == p.path

@@ -168,3 +168,110 @@ def test_time_base_reads_the_walking_speed(tmp_path):
     _write_obsmat(fast / "my_recording" / "obsmat.txt", tracks, fps=50.0)
     q2 = places.recording_quirks(places.place_from_dict(_door(fast))).iloc[0]
     assert q2["median_walking_speed_mps"] == pytest.approx(0.5, abs=0.03)
+
+
+def _annotated(path, every: int = 6):
+    """Two walkers annotated every ``every`` video frames (6: 2.5 Hz at 15 fps): an
+    obsmat.txt with integer frame numbers; returns its rows (frame, id, x, 0, y, 0, 0, 0)."""
+    rows = [[every * i + f0, tid, 8.0 + 0.3 * i, 0.0, 10.0 + tid, 0.0, 0.0, 0.0]
+            for tid, f0 in ((1, 0), (2, 9)) for i in range(12)]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savetxt(path, np.array(rows), fmt="%g")
+    return np.array(rows)
+
+
+def _place_at(recording, **kw):
+    doc = {"name": "my_stand", "recording": recording, "origin_xy_m": [10.0, 10.0],
+           "heading_rad": 0.0, "world_right_handed": True, "rule": "dwell", "dwell_s": 5.0,
+           "radius_m": 1.0, "social_radius_m": 4.0, "reasoning": "a stand in my lab"}
+    doc.update(kw)
+    return doc
+
+
+def _steps_s(tracks):
+    return tracks.groupby("track_id")["t"].diff().dropna().to_numpy()
+
+
+def test_the_frame_rate_is_the_recordings_fps_key(tmp_path):
+    rows = _annotated(tmp_path / "rec15" / "obsmat.txt")
+    place = places.place_from_dict(_place_at("rec15", fps=15))
+    assert place.fps == 15.0
+    tracks = places.place_tracks(place, data_dir=tmp_path)
+    np.testing.assert_array_equal(np.sort(tracks["t"].to_numpy()), np.sort(rows[:, 0] / 15.0))
+    np.testing.assert_allclose(_steps_s(tracks), 0.4, rtol=0, atol=1e-12)
+    as_25 = places.place_tracks(places.place_from_dict(_place_at("rec15", fps=25.0)),
+                                data_dir=tmp_path)
+    np.testing.assert_allclose(_steps_s(as_25), 0.24, rtol=0, atol=1e-12)
+
+
+def test_without_the_fps_key_the_provenance_rate_else_25_fps(tmp_path):
+    _annotated(tmp_path / "rec15" / "obsmat.txt")
+    place = places.place_from_dict(_place_at("rec15"))
+    assert place.fps is None and places.DEFAULT_FPS == 25.0
+    assert places.recording_fps(place, data_dir=tmp_path) == 25.0
+    np.testing.assert_allclose(_steps_s(places.place_tracks(place, data_dir=tmp_path)), 0.24,
+                               rtol=0, atol=1e-12)
+    (tmp_path / "PROVENANCE.md").write_text("- the video runs at 15 fps, annotated every 6 "
+                                            "frames (2.5 Hz): t = frame / 15 s.\n")
+    assert places.recording_fps(place, data_dir=tmp_path) == 15.0
+    np.testing.assert_allclose(_steps_s(places.place_tracks(place, data_dir=tmp_path)), 0.4,
+                               rtol=0, atol=1e-12)
+    (tmp_path / "rec15" / "PROVENANCE.md").write_text(
+        "frames in 25-fps units so that `t = frame / 25` holds; originally t = frame / 9 s\n")
+    with pytest.raises(places.PlaceError, match=r"states the frame rates 9, 25 fps.*set 'fps'"):
+        places.place_tracks(place, data_dir=tmp_path)
+    assert places.recording_fps(places.place_from_dict(_place_at("rec15", fps=15)),
+                                data_dir=tmp_path) == 15.0
+
+
+def test_each_part_of_a_pooled_place_has_its_own_frame_rate(tmp_path):
+    _annotated(tmp_path / "rec15" / "obsmat.txt")
+    _annotated(tmp_path / "rec25" / "obsmat.txt", every=10)
+    for name, rec, fps in (("stand15", "rec15", 15), ("stand25", "rec25", 25)):
+        doc = _place_at(str(tmp_path / rec), name=name, fps=fps)
+        (tmp_path / f"{name}.json").write_text(json.dumps(doc))
+    pooled = places.place_from_dict({"name": "stands", "reasoning": "one stand, two rates",
+                                     "combine": [str(tmp_path / "stand15.json"),
+                                                 str(tmp_path / "stand25.json")]})
+    assert [p.fps for p in pooled.parts] == [15.0, 25.0]
+    for part in pooled.parts:
+        np.testing.assert_allclose(_steps_s(places.place_tracks(part)), 0.4, rtol=0,
+                                   atol=1e-12)
+
+
+@pytest.mark.parametrize("fps", [0, -15.0, "15", True, [15]])
+def test_a_bad_fps_is_refused_naming_the_key(fps):
+    with pytest.raises(places.PlaceError,
+                       match=r"my_stand.json: 'fps' must be (positive|a finite number)"):
+        places.place_from_dict(_place_at("rec15", fps=fps), source="my_stand.json")
+
+
+def test_the_visible_radius_follows_a_person_from_further_out(tmp_path):
+    """Segmented within the 8 m visible radius, a person walking 6 m to the door is seen from
+    6 m out instead of 4 m, and the labels are the same people's."""
+    _recording(tmp_path)
+    place = places.place_from_dict(_door(tmp_path))
+    assert place.visible_radius_m == places.DEFAULT_VISIBLE_RADIUS_M == 8.0
+    near, _ = places.load_place(place, data_dir=tmp_path)
+    far, _ = places.load_place(place, data_dir=tmp_path,
+                               segment_radius_m=place.visible_radius_m)
+
+    def first_d(d):
+        s = d.samples.groupby("sequence_id")[["x", "y"]].first()
+        return pd_hypot(s).max()
+    assert first_d(near) <= 4.0 + 1e-9 and first_d(far) > 5.5
+    by_track = {str(k): v for k, v in near.sequences.groupby("track_id")["label"].max().items()}
+    assert {str(k): v for k, v in far.sequences.groupby("track_id")["label"].max().items()} \
+        == by_track
+
+
+def pd_hypot(s):
+    return np.hypot(s["x"].to_numpy(), s["y"].to_numpy())
+
+
+@pytest.mark.parametrize("value, message", [
+    (3.0, r"my_door.json: visible_radius_m=3.0 m must be at least social_radius_m=4.0 m"),
+    (0, r"my_door.json: 'visible_radius_m' must be positive")])
+def test_a_bad_visible_radius_is_refused_naming_the_key(tmp_path, value, message):
+    with pytest.raises(places.PlaceError, match=message):
+        places.place_from_dict(_door(tmp_path, visible_radius_m=value), source="my_door.json")

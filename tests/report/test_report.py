@@ -325,3 +325,67 @@ def test_index_real_claims_table(tmp_path):
     (tmp_path / f"{report.index.REAL_NOTEBOOK}.json").unlink()
     page = report.build_index(tmp_path).read_text()
     assert "was not part of this run" in page
+
+
+def test_a_failed_notebook_keeps_its_previous_report(tmp_path):
+    """A run replaces the previous reports only with what it finished: a notebook that fails
+    this time keeps its previous complete report, named in the index, beside the failed run."""
+    d, out = tmp_path / "nbs", tmp_path / "out"
+    d.mkdir()
+    _nb(d / "00-good.py", [TABLE])
+    _nb(d / "01-flaky.py", [NAMED_TABLE])
+    (out / "quick").mkdir(parents=True)              # a nested report folder: left as it is
+    (out / "quick" / "index.html").write_text("quick run")
+    first = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None)
+    assert first.ok
+    files = ["01-flaky.html", "01-flaky.json"] + [
+        f"01-flaky/{p.name}" for p in (out / "01-flaky").glob("table-*.csv")]
+    assert len(files) == 3                                  # its table, as CSV
+    before = {p: (out / p).read_bytes() for p in files}
+    _nb(d / "01-flaky.py", [TABLE, "raise ValueError('flaky today')"])
+    second = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None)
+    assert not second.ok and second.kept["01-flaky"]["run_id"] == first.run_id
+    assert {p: (out / p).read_bytes() for p in files} == before
+    assert (out / "quick" / "index.html").read_text() == "quick run"
+    assert json.loads((out / "run.json").read_text())["kept"] == second.kept
+    assert (out / "01-flaky.FAILED.html").exists()
+    assert json.loads((out / "00-good.json").read_text())["run_id"] == second.run_id
+    index = (out / "index.html").read_text()
+    assert "THIS RUN FAILED" in index and f"(run {first.run_id}, commit" in index
+    assert not list(tmp_path.glob(".out.run-*"))            # no staging folder left
+    # a run with other parameters does not keep this one's report as its own
+    third = report.run_all("coffee", 1, True, out_dir=out, nb_dir=d, echo=None)
+    assert third.kept == {} and not (out / "01-flaky.html").exists()
+
+
+def test_a_second_run_into_the_same_folder_is_refused(tmp_path):
+    from intent.report.staging import OutputLock
+    out = tmp_path / "out"
+    out.mkdir()
+    with OutputLock(out.resolve(), "first"):
+        with pytest.raises(SystemExit, match=r"another report run \(run first, pid \d+\)"):
+            OutputLock(out.resolve(), "second").__enter__()
+    with OutputLock(out.resolve(), "third"):                  # free again
+        pass
+
+
+def test_an_interrupted_run_changes_no_report(tmp_path, monkeypatch):
+    d, out = tmp_path / "nbs", tmp_path / "out"
+    d.mkdir()
+    _nb(d / "00-good.py", [TABLE])
+    _nb(d / "01-next.py", [TABLE])
+    assert report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None).ok
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    real = runner.run_notebook
+    calls = []
+
+    def interrupted(nb_path, *a, **kw):
+        calls.append(nb_path.stem)
+        if len(calls) == 2:                                  # Ctrl-C during the second
+            raise KeyboardInterrupt
+        return real(nb_path, *a, **kw)
+    monkeypatch.setattr(runner, "run_notebook", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None, sequential=True)
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert not list(tmp_path.glob(".out.run-*"))

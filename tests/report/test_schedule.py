@@ -30,11 +30,13 @@ def test_the_study_declares_what_each_notebook_reads():
     assert g["03-per-bin-auroc"] == g["04-sequence-level"] == ("02-feature-ablation",)
     assert set(g["07-deployment"]) == {"00-data", "06-robot-scenarios"}
     # 08 and 10 read only headlines (08: report 07's; 10: the main run's, every report
-    # before it): they start at once and wait where they read them
+    # before it): they start at once and wait where they read them; 11 (the tutorial) reads
+    # nothing
     late = dependency_graph(notebooks(NOTEBOOKS_DIR), keyword="reads_headlines")
     assert g["08-real-recordings"] == g["10-worlds"] == ()
     assert late["08-real-recordings"] == ("07-deployment",)
-    assert set(late["10-worlds"]) == set(g) - {"10-worlds"}
+    assert set(late["10-worlds"]) == set(g) - {"10-worlds", "11-own-recording"}
+    assert g["11-own-recording"] == late["11-own-recording"] == ()
     assert not any(late[n] for n in g if n not in ("08-real-recordings", "10-worlds"))
 
 
@@ -143,7 +145,8 @@ def test_an_interrupt_keeps_what_finished(tmp_path):
                       max_parallel=1, slots=1, keep_going=False, last={}, echo=None,
                       t0=time.perf_counter(), record=record)
     assert list(record["done"]) == ["00-a"] and record["done"]["00-a"].ok
-    # the runner keeps 00-a's outputs and marks the rest not run (their pages removed)
+    # in the run's staging folder, _settle keeps 00-a's outputs and marks the rest not run
+    # (their pages removed there; the previous reports are kept or replaced at publish)
     out = tmp_path / "out"
     out.mkdir()
     for n in ("00-a", "01-b"):

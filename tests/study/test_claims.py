@@ -336,11 +336,6 @@ def test_claim_17_says_where_a_scenario_cannot_reach_3_s_at_all():
 
 # --------------------------------------------------------------------- the anticipation view
 
-def _lead(h, nb, config, scenario=None, lead=3.0):
-    return next(r for r in h[nb]["lead_time"] if r["config"] == config and r["lead_s"] == lead
-                and (scenario is None or r.get("scenario") == scenario))
-
-
 def test_every_claim_is_judged_twice_and_the_view_moves_only_its_own_verdict():
     h = claim_headlines()
     h["06-robot-scenarios"]["anticipation_view"]["transfer_auroc"] = 0.85
@@ -388,37 +383,73 @@ def test_a_claim_without_a_reading_before_arrival_says_why():
     assert counts["none"] >= 4 and sum(counts.values()) == len(_verdicts(h))
 
 
-def test_detected_3_s_before_arrival_needs_positives_that_far_out():
+def _rec(h, nb, predictor, place=None, horizon=3.0):
+    return next(r for r in h[nb]["anticipation"] if r["predictor"] == predictor
+                and r["horizon_s"] == horizon and (place is None or r["place"] == place))
+
+
+def test_detected_3_s_before_arrival_needs_interacting_people_that_far_out():
     h = claim_headlines()
-    for r in h["06-robot-scenarios"]["lead_time"]:
-        if r["scenario"] == "waiter" and r["lead_s"] == 3.0:
-            r.update(n_positive=4, n_positive_left_out=56, enough=False)
+    for r in h["06-robot-scenarios"]["anticipation"]:
+        if r["place"] == "waiter" and r["horizon_s"] == 3.0:
+            r.update(n_interacting=4, n_interacting_left_out=56, enough=False)
     c = _verdicts(h)["19b"]
-    assert c["verdict"] == "not available" and "only 4 positive sequences" in c["why"]
+    assert c["verdict"] == "not available" and "only 4 interacting people" in c["why"]
     assert "not the model" in c["why"]
     assert _verdicts(h)["19c"]["verdict"] == "holds"            # the info robot is untouched
 
 
-@pytest.mark.parametrize("config, auroc, verdict", [
-    ("closest_approach", 0.77, "fails"),     # distance alone within the margin of the model
-    ("lstm_f1", 0.79, "fails"),
-    ("lstm_f5", 0.62, "fails"),
-    ("elapsed", 0.71, "not informative"),    # the length cue alone beats the other cues too
+@pytest.mark.parametrize("predictor, key, value, verdict", [
+    ("closest_fixed", "auroc_matched", 0.77, "fails"),   # distance so far within the margin
+    ("heading", "detected_at_fa10", 0.47, "fails"),      # a forecast detects nearly as many
+    ("lstm_f1", "auroc_matched", 0.79, "fails"),
+    ("lstm_f5", "detected_at_fa10", 0.28, "fails"),
+    ("cv_min_distance", "auroc_matched", 0.9, "fails"),
 ])
-def test_detected_3_s_before_arrival_beats_every_control_by_the_margin(config, auroc, verdict):
+def test_detected_3_s_before_arrival_beats_every_control_on_both_figures(predictor, key,
+                                                                         value, verdict):
     h = claim_headlines()
-    _lead(h, "04-sequence-level", config)["auroc"] = auroc
+    assert _verdicts(h)["19a"]["verdict"] == "holds"
+    _rec(h, "04-sequence-level", predictor)[key] = value
     c = _verdicts(h)["19a"]
     assert c["verdict"] == verdict, c["measured_text"]
     assert c["anticipation"] is None and "defined on the anticipation view" in \
         c["anticipation_why"]
 
 
-def test_detected_3_s_before_arrival_must_beat_chance_too():
-    """Controls below 0.5 (a length cue pointing the other way) do not lift a model near chance."""
+def test_a_chance_like_control_ahead_of_the_others_makes_the_claim_not_informative():
     h = claim_headlines()
-    for cfg, a in (("lstm_f5", 0.54), ("random", 0.25), ("elapsed", 0.18),
-                   ("closest_approach", 0.17), ("lstm_f1", 0.29)):
-        _lead(h, "04-sequence-level", cfg)["auroc"] = a
+    _rec(h, "04-sequence-level", "elapsed").update(auroc_matched=0.74, detected_at_fa10=0.37)
+    c = _verdicts(h)["19a"]
+    assert c["verdict"] == "not informative" and "elapsed" in c["why"]
+    # a forecast ahead of the other controls is a rival the model beat, not a bias
+    h = claim_headlines()
+    _rec(h, "04-sequence-level", "heading").update(auroc_matched=0.72, detected_at_fa10=0.36)
+    assert _verdicts(h)["19a"]["verdict"] == "holds"
+
+
+def test_a_record_without_a_figure_is_not_judged():
+    h = claim_headlines()
+    _rec(h, "04-sequence-level", "heading")["detected_at_fa10"] = None
+    c = _verdicts(h)["19a"]
+    assert c["verdict"] == "not available" and "heading's detected_at_fa10" in c["why"]
+
+
+def test_detected_3_s_before_arrival_must_beat_chance_too():
+    """Controls below 0.5 do not lift a model near chance."""
+    h = claim_headlines()
+    for p in ("lstm_f5", "lstm_f1", "random", "elapsed", "closest_fixed", "cv_min_distance",
+              "heading", "entry_position"):
+        _rec(h, "04-sequence-level", p)["auroc_matched"] = 0.3
+    _rec(h, "04-sequence-level", "lstm_f5")["auroc_matched"] = 0.54
     c = _verdicts(h)["19a"]
     assert c["verdict"] == "fails" and c["measured"] == pytest.approx(0.04)
+
+
+def test_the_ahead_claims_read_the_place_of_their_scenario():
+    h = claim_headlines()
+    _rec(h, "06-robot-scenarios", "lstm_f5", place="info")["auroc_matched"] = 0.6
+    v = _verdicts(h)
+    assert v["19b"]["verdict"] == "holds" and v["19c"]["verdict"] == "fails"
+
+

@@ -54,12 +54,12 @@ HEADLINE_KEYS = {
                          "anticipation_view"),
     "04-sequence-level": ("sequence_auroc", "sequence_auroc_ci", "thresholds", "mean_advance_s",
                           "operating", "controls", "lead_time", "model_label",
-                          "anticipation_view"),
+                          "anticipation_view", "anticipation"),
     "05-ssl-days": ("days", "median_by_day", "n_train_sequences", "controls"),
     "06-robot-scenarios": ("waiter_auroc_by_day", "waiter_auroc_ci_by_day", "waiter_controls",
                            "waiter_sequence", "transfer_auroc", "transfer_auroc_ci",
                            "transfer_at_threshold", "transfer_operating", "transfer_controls",
-                           "lead_time", "anticipation_view"),
+                           "lead_time", "anticipation_view", "anticipation"),
 }
 
 

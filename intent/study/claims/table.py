@@ -13,8 +13,8 @@ from .sample import (c_static_distance_chance, c_static_distance_chance_position
                      c_velocity, c_lstm_far, c_labels)
 from .sequence import (c_sequence_auroc, c_advance_decreases, c_ssl, c_ssl_knee, c_waiter,
                        c_transfer_auroc, c_transfer_recall, c_transfer_advance, c_waiter_distance,
-                       c_info_distance, c_advance_everywhere, c_coffee_ahead, c_waiter_ahead,
-                       c_info_ahead)
+                       c_info_distance, c_advance_everywhere)
+from .meeting import c_coffee_ahead, c_waiter_ahead, c_info_ahead
 
 
 CLAIMS = (c_static_distance_chance, c_richer_features_per_bin, c_richer_features_mean,

@@ -8,6 +8,7 @@ that the evaluation functions do not already provide), by topic:
 ``ssl``            05 and 06: the self-supervised days, the waiter days
 ``paper_vs_ours``  the landing page's figure: every number of the paper beside this run's
 ``scenes``         07: the replayed scenes (floor plans, who is attended), the SSL loop's spread
+``meeting``        04, 06, 08: anticipation as a robot meets people (AMOC curves, leads)
 ``worlds``         10: the claims over a family of simulated worlds, the training-seed spread
                    (``plots.worlds.claims_over_worlds`` ...)
 
@@ -31,6 +32,7 @@ from .ssl import (ssl_boxplots, ssl_table, ssl_day_counts, ssl_controls_table, v
                   waiter_curve, waiter_table)
 from .paper_vs_ours import (paper_vs_ours_figure, side_by_side)
 from .scenes import plot_filmstrip, plot_timeline, plot_ssl_spread
+from .meeting import amoc_curves, lead_distribution, matched_auroc_by_horizon, alarm_timelines
 from . import worlds
 
 __all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label",
@@ -44,4 +46,5 @@ __all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label"
            "sequence_level", "operating_points", "cross_fitted_calibration", "reliability",
            "lead_time", "ssl_boxplots", "ssl_table", "ssl_day_counts", "ssl_controls_table", "velocity_table",
            "waiter_curve", "waiter_table", "paper_vs_ours_figure", "side_by_side",
-           "plot_filmstrip", "plot_timeline", "plot_ssl_spread", "worlds"]
+           "plot_filmstrip", "plot_timeline", "plot_ssl_spread", "amoc_curves",
+           "lead_distribution", "matched_auroc_by_horizon", "alarm_timelines", "worlds"]

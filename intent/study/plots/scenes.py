@@ -188,6 +188,12 @@ def plot_ssl_spread(spread: pd.DataFrame):
     """The online loop's median mean per-bin AUROC per day with the min-max band over runs
     (`ssl_spread`). Returns ``(figure, sentence)``: the sentence gives the widest spread over
     runs on a day (a day-to-day change smaller than it is not evidence of learning)."""
+    if not len(spread):
+        fig, ax = plt.subplots(figsize=(5, 1.2))
+        ax.axis("off")
+        why = spread.attrs.get("skipped") or "no day was run"
+        ax.text(0.5, 0.5, why, ha="center", va="center", wrap=True, fontsize=8)
+        return fig, why
     n = int(spread["runs"].max())
     fig, ax = plt.subplots(figsize=(5, 3))
     ax.fill_between(spread["day"], spread["min"], spread["max"], color=OKABE_ITO[5],

@@ -74,9 +74,8 @@ def ssl_controls_table(tab: pd.DataFrame, controls: dict, *,
                        view: str = "paper") -> pd.DataFrame:
     """Median AUROC per day of the model's SSL runs beside those of the controls
     (:func:`intent.study.ssl_controls`), on the paper's protocol or (``view="anticipation"``)
-    on the samples before arrival within 1 m, where the presence controls are zero by
-    construction and left out."""
-    from ..experiments import PRESENCE_CONTROLS, VIEW_METRIC
+    as the robot meets people (the matched AUROC 2 s before arrival, chance 0.5)."""
+    from ..experiments import VIEW_METRIC
 
     before = view == "anticipation"
     s = ssl_summary(tab, VIEW_METRIC) if before else ssl_summary(tab)
@@ -84,10 +83,8 @@ def ssl_controls_table(tab: pd.DataFrame, controls: dict, *,
                         f"{tab.attrs.get('model', 'model')} {tab.attrs.get('feature_set', '')}":
                             s["median"]})
     for name, c in controls.items():
-        if before and name in PRESENCE_CONTROLS:
-            continue
         out[f"control: {name.replace('_', ' ')}"] = \
-            c["median_by_day_before_arrival" if before else "median_by_day"]
+            c["median_by_day_anticipation" if before else "median_by_day"]
     return out.round(3)
 
 

@@ -107,7 +107,8 @@ def seed_spread(spread: pd.DataFrame, main: dict | None = None):
     (dots; one row per configuration), the main run's value (``main``: "model_fs" -> value of
     the mean per-bin AUROC) as a cross where known."""
     if spread is None or not len(spread):
-        return _note_figure("no training-seed spread was computed")
+        return _note_figure((spread.attrs.get("skipped") if spread is not None else None)
+                            or "no training-seed spread was computed")
     plt = _plt()
     configs = list(dict.fromkeys(zip(spread["model"], spread["feature_set"])))
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 0.5 * len(configs) + 1.5), sharey=True)
