@@ -16,6 +16,8 @@ fitted on the training rows only, inside the estimator.
 * ``lstm`` -- :class:`LSTMClassifier`, PyTorch: 2 stacked LSTM layers with a 10-d hidden
   state, a linear read-out and a sigmoid at every time step (causal: the probability at a
   sample depends on that sample and the earlier ones of its sequence only).
+* ``hgb`` -- gradient-boosted trees (scikit-learn's ``HistGradientBoostingClassifier``), for
+  the look-ahead cues (:func:`intent.features.cue_columns`).
 * ``engagement`` -- :class:`EngagementScore`, the Webb-Lemaignan "visual social engagement"
   score as computed by ROS4HRI ``hri_engagement``; it needs no training.
 * ``random`` -- :class:`RandomScore`, seeded uniform scores (a control).
@@ -32,7 +34,8 @@ from typing import Any
 from .engagement import EngagementScore, engagement_score
 from .inputs import sequence_slices
 from .lstm import LSTMClassifier, loss_window, n_parameters
-from .static import RandomScore, StaticClassifier, ValLossMLP, make_lc, make_mlp, make_rf
+from .static import (RandomScore, StaticClassifier, ValLossMLP, make_hgb, make_lc, make_mlp,
+                     make_rf)
 from .train import fit_cached, fit_history, fit_on, source_hash, training_arrays
 
 __all__ = [
@@ -42,7 +45,7 @@ __all__ = [
 ]
 
 #: Valid names for :func:`make_model`.
-MODEL_NAMES = ("lc", "rf", "mlp", "lstm", "engagement", "random")
+MODEL_NAMES = ("lc", "rf", "mlp", "lstm", "hgb", "engagement", "random")
 
 
 def make_model(name: str, *, seed: int = 0, **params: Any):
@@ -50,7 +53,7 @@ def make_model(name: str, *, seed: int = 0, **params: Any):
 
     Parameters
     ----------
-    name : one of ``lc, rf, mlp, lstm, engagement``, or ``random`` (the control of
+    name : one of ``lc, rf, mlp, lstm, hgb, engagement``, or ``random`` (the control of
         :class:`RandomScore`).
     seed : random seed (ignored by ``engagement``).
     **params : hyper-parameters passed to the underlying estimator (sklearn's
@@ -66,6 +69,8 @@ def make_model(name: str, *, seed: int = 0, **params: Any):
         return make_mlp(seed, **params)
     if key == "lstm":
         return LSTMClassifier(seed=seed, **params)
+    if key == "hgb":
+        return make_hgb(seed, **params)
     if key == "engagement":
         return EngagementScore(**params)
     if key == "random":

@@ -4,6 +4,8 @@
 * ``rf``  -- random forest.
 * ``mlp`` -- multi-layer perceptron, 2 hidden layers of 30 logistic (sigmoid) units, early
   stopped on the validation loss (:class:`ValLossMLP`).
+* ``hgb`` -- gradient-boosted trees (scikit-learn's ``HistGradientBoostingClassifier``), a
+  per-sample learner for the look-ahead cues.
 * ``random`` -- :class:`RandomScore`, seeded uniform scores that see nothing (a control).
 
 Each is a :class:`StaticClassifier` (a ``StandardScaler`` and a scikit-learn estimator); they
@@ -16,7 +18,7 @@ import warnings
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, clone
-from sklearn.ensemble import RandomForestClassifier
+from sklearn.ensemble import HistGradientBoostingClassifier, RandomForestClassifier
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.linear_model import LogisticRegression
 from sklearn.metrics import log_loss
@@ -28,7 +30,7 @@ from sklearn.utils.validation import check_is_fitted
 from .inputs import binary_classes, check_weights, check_Xy
 
 __all__ = ["StaticClassifier", "ValLossMLP", "RandomScore", "STATIC_MAX_TRAIN_SAMPLES",
-           "make_lc", "make_rf", "make_mlp"]
+           "make_lc", "make_rf", "make_mlp", "make_hgb"]
 
 
 class StaticClassifier(ClassifierMixin, BaseEstimator):
@@ -195,6 +197,20 @@ def make_mlp(seed: int, **params) -> StaticClassifier:
     return StaticClassifier(ValLossMLP(random_state=seed, **kw), seed=seed,
                             **{"max_train_samples": STATIC_MAX_TRAIN_SAMPLES, **outer})
 
+
+def make_hgb(seed: int, **params) -> StaticClassifier:
+    # scikit-learn's defaults (log loss, so its probabilities are fitted as probabilities;
+    # 31-leaf trees, learning rate 0.1), early-stopped on the log-loss of a seeded 10% of the
+    # training rows (at most 200 rounds, 10 without a gain), smaller leaves ruled out (>= 50
+    # samples: consecutive 10 Hz samples of one person are near duplicates). Trees need no
+    # scaling. Fixed here, never chosen on a test place.
+    outer, params = _split_params(params)
+    kw = dict(max_iter=200, early_stopping=True, validation_fraction=0.1,
+              n_iter_no_change=10, min_samples_leaf=50)
+    kw.update(params)
+    return StaticClassifier(HistGradientBoostingClassifier(random_state=seed, **kw), seed=seed,
+                            **{"scale": False, "max_train_samples": STATIC_MAX_TRAIN_SAMPLES,
+                               **outer})
 
 
 class RandomScore(ClassifierMixin, BaseEstimator):

@@ -39,7 +39,7 @@ def test_unknown_name_lists_valid_names():
         assert name in str(e.value)
 
 
-@pytest.mark.parametrize("name", ["lc", "rf", "mlp", "lstm", "engagement"])
+@pytest.mark.parametrize("name", ["lc", "rf", "mlp", "lstm", "hgb", "engagement"])
 def test_every_model_follows_the_contract(name):
     X, y, g = _sequences(k=6)
     params = TINY if name == "lstm" else ({"n_estimators": 10} if name == "rf" else {})
@@ -367,3 +367,25 @@ def test_small_training_sets_stretch_the_schedule():
         assert m.stopped_epoch_ == m.best_epoch_ + 3
     big = make_model("lstm", seed=0, batch_size=8, max_epochs=4, min_updates=5).fit(X, y, groups=g)
     assert big.schedule_stretch_ == 1.0 and big.epoch_limit_ == 4
+
+
+def test_gradient_boosting_learns_a_rule_a_linear_model_cannot_and_drops_history_rows():
+    """hgb (trees, no scaling) ranks a ring-shaped class (|x0| < 1 positive) that no linear
+    score can; weight-0 rows are out of its fit as for the other per-sample models."""
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(4000, 3))
+    y = (np.abs(X[:, 0]) < 0.7).astype(int)
+    from sklearn.metrics import roc_auc_score
+    hgb = make_model("hgb", seed=0).fit(X, y)
+    lc = make_model("lc", seed=0).fit(X, y)
+    assert roc_auc_score(y, hgb.predict_proba(X)[:, 1]) > 0.95
+    assert roc_auc_score(y, lc.predict_proba(X)[:, 1]) < 0.6
+    assert "scaler" not in hgb.pipeline_.named_steps
+    w = (np.arange(len(X)) % 4 != 0).astype(float)
+    m = make_model("hgb", seed=0).fit(X, y, sample_weight=w)
+    ref = make_model("hgb", seed=0).fit(X[w > 0], y[w > 0])
+    np.testing.assert_array_equal(m.predict_proba(X), ref.predict_proba(X))
+    assert m.n_dropped_weight0_ == 1000
+    # seeded: the same seed, the same numbers
+    np.testing.assert_array_equal(make_model("hgb", seed=0).fit(X, y).predict_proba(X),
+                                  hgb.predict_proba(X))
