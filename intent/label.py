@@ -341,5 +341,72 @@ def anchor_window(data: LabelledData, anchor: str = "arrival", *, window_s: floa
     return LabelledData(samples, data.sequences.copy(), report, data.rate_hz, source)
 
 
+def horizon_target(data: LabelledData, horizon_s: float, *,
+                   radius_m: float = INTERACTION_RADIUS_M) -> LabelledData:
+    """``data`` relabelled with a target that asks about the future, for a predictor that
+    anticipates by ``horizon_s`` (s): every sample of an interacting person up to arrival -
+    ``horizon_s`` is positive and scored; the later ones are history (``scored`` False: they
+    feed a sequence model's state and train nothing; a per-sample model drops them); every
+    sample of a person who does not interact is negative and scored. Arrival is the first
+    sample within ``radius_m`` (m), at the latest the interaction (a positive without an
+    interaction time: its last sample). The outcome enters only the training target, never a
+    feature. The same sequences and samples; ``report`` counts the positive and history
+    samples and the interacting sequences with no sample that early (they train nothing)."""
+    if not np.isfinite(horizon_s) or horizon_s < 0:
+        raise ValueError(f"horizon_s must be a number of seconds >= 0; got {horizon_s!r}")
+    smp = data.samples
+    seqs = data.sequences.set_index("sequence_id")
+    sid, t = smp["sequence_id"], smp["t"].to_numpy(float)
+    positive = sid.map(seqs["label"]).to_numpy() == 1
+    ti = sid.map(seqs["t_interaction"]).to_numpy(float)
+    last = smp.groupby("sequence_id")["t"].transform("max").to_numpy(float)
+    ti = np.where(positive & ~np.isfinite(ti), last, ti)
+    near = positive & (np.hypot(smp["x"].to_numpy(float), smp["y"].to_numpy(float)) <= radius_m)
+    first = pd.Series(np.where(near, t, np.inf)).groupby(sid.to_numpy()).transform("min")
+    arrival = np.fmin(first.to_numpy(float), ti)
+    early = positive & (t <= arrival - horizon_s + 1e-9)
+    samples = smp.copy()
+    samples["interacts"] = early.astype(int)
+    samples["scored"] = early | ~positive
+    pos_ids = np.unique(sid.to_numpy()[positive])
+    report = {**data.report, "target": f"interacts {horizon_s:g} s before arrival within "
+                                       f"{radius_m:g} m",
+              "horizon_s": float(horizon_s), "positive_samples": int(early.sum()),
+              "samples_within_horizon_kept_unscored": int((positive & ~early).sum()),
+              "positive_sequences_without_early_sample":
+                  int(len(pos_ids) - len(np.unique(sid.to_numpy()[early]))),
+              "scored_samples": int(samples["scored"].sum())}
+    source = data.source + f"; target: interacts {horizon_s:g} s ahead"
+    return LabelledData(samples, data.sequences.copy(), report, data.rate_hz, source)
+
+
+def concat_labelled(parts: dict) -> LabelledData:
+    """Several labelled data sets as one (name -> :class:`LabelledData`, one sample rate):
+    the sequences are numbered anew, part after part (``sequence_id`` 0, 1, ...; no two parts
+    share one), ``part`` says where each row came from and ``part_sequence_id`` its id there;
+    the reports are kept per part under ``parts``."""
+    if not parts:
+        raise ValueError("concat_labelled: no data sets given")
+    rates = {float(d.rate_hz) for d in parts.values()}
+    if len(rates) > 1:
+        raise ValueError(f"concat_labelled: the parts have different sample rates {sorted(rates)}"
+                         " Hz; resample them to one rate first")
+    samples, sequences, offset = [], [], 0
+    for name, d in parts.items():
+        ids = pd.Index(np.unique(d.sequences["sequence_id"]))
+        for df, out in ((d.samples, samples), (d.sequences, sequences)):
+            df = df.copy()
+            df["part"], df["part_sequence_id"] = str(name), df["sequence_id"]
+            df["sequence_id"] = offset + ids.get_indexer(df["sequence_id"])
+            out.append(df.sort_values(["sequence_id", "t"] if "t" in df else "sequence_id",
+                                      kind="stable"))
+        offset += len(ids)
+    return LabelledData(pd.concat(samples, ignore_index=True),
+                        pd.concat(sequences, ignore_index=True),
+                        {"parts": {n: dict(d.report) for n, d in parts.items()}}, rates.pop(),
+                        " + ".join(d.source for d in parts.values()))
+
+
 __all__ = ["LabelledData", "label_by_distance", "label_by_events", "SEQUENCE_COLUMNS",
-           "EARLY_POSITIVE_MODES", "WINDOW_ANCHORS", "anchor_window"]
+           "EARLY_POSITIVE_MODES", "WINDOW_ANCHORS", "anchor_window", "horizon_target",
+           "concat_labelled"]

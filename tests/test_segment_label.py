@@ -304,3 +304,62 @@ def test_check_input_false_skips_validation_of_a_validated_table_only():
                                   check_exact=True)
     waived = intent.segment(raw, check_input=False)
     assert not waived.equals(checked)
+
+
+# ------------------------------------------------------------------ the horizon target
+def _walker_and_passer():
+    tracks = pd.concat([walker(speed=1.2, x0=7.0, x_stop=0.5, stand_s=6.0),
+                        passer(lateral=3.0)], ignore_index=True)
+    return intent.label_by_distance(intent.segment(tracks, rate_hz=10.0))
+
+
+def test_horizon_target_labels_samples_before_arrival_minus_h_and_keeps_the_rest_as_history():
+    from intent.label import horizon_target
+    data = _walker_and_passer()
+    pos = data.sequences.loc[data.sequences["label"] == 1, "sequence_id"].iloc[0]
+    tg = horizon_target(data, 2.0)
+    s = tg.samples
+    w = s[s["sequence_id"] == pos]
+    t_arrival = (7.0 - 1.0) / 1.2                 # first sample within 1 m, s
+    early = w["t"] <= t_arrival - 2.0 + 1e-9
+    # enters 4 m at 2.5 s: positive from there to 3.0 s, history after
+    assert w.loc[early, "t"].min() == pytest.approx(2.5, abs=0.11)
+    assert w.loc[early, "t"].max() == pytest.approx(3.0, abs=0.11)
+    assert (w.loc[early, "interacts"] == 1).all() and w.loc[early, "scored"].all()
+    assert (w.loc[~early, "interacts"] == 0).all() and not w.loc[~early, "scored"].any()
+    neg = s[s["sequence_id"] != pos]
+    assert (neg["interacts"] == 0).all() and neg["scored"].all()
+    assert tg.report["positive_samples"] == int(early.sum())
+    assert tg.report["samples_within_horizon_kept_unscored"] == int((~early).sum())
+    assert tg.report["positive_sequences_without_early_sample"] == 0
+    # the same rows and sequences; the input is untouched
+    assert len(s) == len(data.samples) and tg.sequences.equals(data.sequences)
+    assert data.samples["interacts"].sum() != tg.samples["interacts"].sum()
+    # 4 s ahead is before the walker entered the social space: nothing to train on, counted
+    far = horizon_target(data, 4.0)
+    assert far.report["positive_sequences_without_early_sample"] == 1
+    assert far.samples.loc[far.samples["sequence_id"] == pos, "interacts"].sum() == 0
+    with pytest.raises(ValueError, match="horizon_s"):
+        horizon_target(data, -1.0)
+
+
+def test_concat_labelled_keeps_every_row_under_distinct_ids_and_refuses_mixed_rates():
+    from dataclasses import replace
+    from intent.label import concat_labelled
+    a = _walker_and_passer()
+    both = concat_labelled({"zara": a, "hotel": a})
+    assert len(both.samples) == 2 * len(a.samples)
+    assert both.sequences["sequence_id"].nunique() == 2 * a.sequences["sequence_id"].nunique()
+    assert set(both.samples["part"]) == {"zara", "hotel"}
+    first = both.samples[both.samples["part"] == "zara"]
+    np.testing.assert_array_equal(first["part_sequence_id"], a.samples["sequence_id"])
+    assert not set(first["sequence_id"]) & set(both.samples.loc[both.samples["part"] == "hotel",
+                                                                "sequence_id"])
+    assert both.samples["sequence_id"].is_monotonic_increasing
+    # rows of one sequence stay contiguous and time ordered
+    for _, g in both.samples.groupby("sequence_id", sort=False):
+        assert np.all(np.diff(g.index) == 1) and g["t"].is_monotonic_increasing
+    with pytest.raises(ValueError, match="sample rates"):
+        concat_labelled({"a": a, "b": replace(a, rate_hz=5.0)})
+    with pytest.raises(ValueError, match="no data sets"):
+        concat_labelled({})
