@@ -196,10 +196,21 @@ run.say(realplaces.transfer_summary(tr))
 # %%
 measured = {n: realmeeting.place_measurement(run, s, seed=SEED) for n, s in studies.items()}
 transferred = realmeeting.transfer_measurements(run, measured, realdata.transfer_pairs(studies), seed=SEED)
+from_sim = realmeeting.sim_to_real_measurements(run, measured, seed=SEED)
 realmeeting.reach_table(measured)
 
+# %% [markdown]
+# Beside the paper's models, predictors trained to anticipate: gradient-boosted trees
+# (`hgb`) and the LSTM on the look-ahead cues (`fa`: speed toward and around the robot, heading
+# toward it, the constant-velocity closest approach and the time to it, the time to 1 m), with
+# the position (`f3a`), trained on a target that asks about the future: an interacting
+# person's samples up to 2 s before arrival are positive, the later ones train nothing
+# (`intent.label.horizon_target`). They are trained in place (out of fold by person), on the
+# other real places pooled, and on the three simulated scenarios (`from simulation`, the cues
+# only); their settings are fixed in the package, never read off a test place.
+
 # %%
-realmeeting.figures(measured, transferred)
+realmeeting.figures(measured, transferred, from_sim)
 
 # %% [markdown]
 # The records at h = 0, 2 and 3 s (matched AUROC on 2 s windows: chance 0.5; the share
@@ -208,7 +219,14 @@ realmeeting.figures(measured, transferred)
 # folds). `enough` False: fewer than 10 interacting people in the windows, no verdict.
 
 # %%
-realmeeting.records_tables(measured, transferred)
+realmeeting.records_tables(measured, transferred, from_sim)
+
+# %% [markdown]
+# Which cues carry the trees' decision: the drop in the held-out samples' AUROC (2 s-ahead
+# target, folds by person) when one cue is shuffled (permutation importance), per place.
+
+# %%
+realmeeting.cue_importance(measured, n_folds=run.setting("n_folds"), seed=SEED)
 
 # %% [markdown]
 # ## The paper's position-only claims on real people
@@ -236,4 +254,4 @@ bags
 
 # %%
 run.finish(realdata.headline(studies, counts, tr, realdata.missing_data_message(), bags,
-                             anticipation=realmeeting.records(measured, transferred)))
+                             anticipation=realmeeting.records(measured, transferred, from_sim)))

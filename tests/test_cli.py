@@ -248,6 +248,21 @@ def test_train_with_the_window_at_arrival(tmp_path, capsys):
         main(["train", "coffee", "--out", str(out), "--window-anchor", "entry"])
 
 
+def test_train_to_anticipate_with_gradient_boosting_on_the_cues(tmp_path, capsys):
+    out = tmp_path / "m.pt"
+    assert main(["train", "coffee", "--n-sequences", "120", "--model", "hgb", "--features",
+                 "fa", "--ahead", "2", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "interacting 2 s before arrival within 1 m" in text and "trained hgb on fa" in text
+    meta = read_metadata(out)
+    assert meta["ahead_s"] == 2.0 and meta["feature_set"] == "fa"
+    with pytest.raises(SystemExit):
+        main(["train", "coffee", "--out", str(out), "--ahead", "-1"])
+    assert main(["train", "coffee", "--n-sequences", "60", "--model", "lc", "--features", "fa",
+                 "--ahead", "2", "--window-anchor", "arrival", "--out", str(out)]) != 0
+    assert "give one of them" in capsys.readouterr().err
+
+
 def test_replay_refuses_a_directory_as_out_or_model_before_any_work(trained, tmp_path, capsys):
     """Issue 23: ``replay --out <dir>`` used to run the whole replay first, then fail with
     "Is a directory"; a directory as --model said "does not exist"."""

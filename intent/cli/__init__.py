@@ -183,6 +183,11 @@ def _add_train_parser(sub) -> None:
                          "within 1 m; the samples after it train nothing). The event, each "
                          "sequence's label, stays the labeller's, so the threshold and its "
                          "sequence-level figures mean the same under both")
+    tr.add_argument("--ahead", type=_nonneg, default=None, metavar="S",
+                    help="train to anticipate by S seconds: an interacting person's samples up "
+                         "to S s before their arrival within 1 m are positive, the later ones "
+                         "train nothing, every passer-by's are negative (e.g. --model hgb "
+                         "--features fa --ahead 2); in place of the 10 s window")
     _add_data_options(tr)
 
 

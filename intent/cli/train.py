@@ -11,7 +11,7 @@ from ..evaluate.amoc import deployment_line
 from ..evaluate.operating import (OperatingRule, calibrate_and_choose, choose_operating_point,
                                   parse_rule, validation_split)
 from ..features import feature_matrix
-from ..label import anchor_window
+from ..label import anchor_window, horizon_target
 from ..models import fit_on, make_model
 from ..models.bundle import ModelBundle, save_model
 from ..progress import bar, progress_enabled
@@ -38,6 +38,16 @@ def _train_data(args):
               f"{rep['samples_after_arrival_kept_unscored']} samples after arrival train "
               f"nothing; {rep['positive_sequences_arriving_at_start']} interacting sequences "
               "start within 1 m (no window)")
+    if getattr(args, "ahead", None) is not None:
+        if args.window_anchor != "interaction":
+            raise CLIError("--ahead and --window-anchor both say what a positive sample is; "
+                           "give one of them")
+        train = horizon_target(data, args.ahead)
+        rep = train.report
+        print(f"labels: interacting {args.ahead:g} s before arrival within 1 m; "
+              f"{rep['samples_within_horizon_kept_unscored']} later samples train nothing; "
+              f"{rep['positive_sequences_without_early_sample']} interacting sequences are not "
+              f"seen {args.ahead:g} s before arrival (no positive sample)")
     if args.holdout > 0:
         rng = np.random.default_rng(args.seed)
         ids = seqs["sequence_id"].to_numpy()
@@ -192,7 +202,8 @@ def cmd_train(args) -> int:
                    validation_sequences=0 if val is None else len(val.sequences))
     save_model(bundle, args.out, training_data=train, metrics=metrics, model_name=args.model,
                extra={"data": str(args.data), "seed": args.seed,
-                      "window_anchor": args.window_anchor})
+                      "window_anchor": args.window_anchor,
+                      "ahead_s": getattr(args, "ahead", None)})
     print(f"trained {args.model} on {args.features} ({len(fit_data.sequences)} sequences, "
           f"{len(fit_data.samples)} samples) in {fit_s:.1f} s")
     _print_train_summary(args, bundle.metadata.get("operating_point"), metrics, test)

@@ -9,6 +9,14 @@ person is a track of a recording (``person`` = ``recording/track_id``: folds and
 resample people). The paper's models are trained on this segmentation (out of fold, by person:
 ``in_place``) and on the other places' (``transfer``), beside the six controls of
 :mod:`intent.evaluate.forecasts`; the records are those of :func:`intent.study.meeting.measure`.
+
+Beside them, the *anticipators* (:data:`ANTICIPATORS`): gradient-boosted trees and the LSTM on
+the look-ahead cues, trained with a target that asks about the future
+(:func:`intent.label.horizon_target`: an interacting person's samples up to arrival - 2 s are
+positive, the later ones train nothing), in place, on the other real places pooled
+(``transfer``) and on the simulated scenarios (``sim_to_real``). Every choice they make
+(cues, smoothing window, hyper-parameters) is fixed in the package, never read off a test
+place.
 """
 from __future__ import annotations
 
@@ -21,6 +29,7 @@ from .. import evaluate as ev
 from .. import places as _places
 from ..config import QUICK_PLACE_SEQUENCES
 from ..evaluate import amoc
+from ..label import concat_labelled, horizon_target
 from . import meeting
 from .data import StudyData
 from .realdata import place_data
@@ -31,6 +40,34 @@ MODELS = ("lc", "rf", "mlp", "lstm")
 FEATURE_SETS = ("f1", "f3")
 #: the transferred models (trained on another place's visible-radius segmentation)
 TRANSFER_MODELS = (("lstm", "f3"), ("mlp", "f3"), ("lc", "f3"))
+#: the predictors trained to anticipate, (model, feature set): on the horizon target at
+#: :data:`AHEAD_S` (look-ahead cues ``fa``, and with the position ``f3a``)
+ANTICIPATORS = (("hgb", "fa"), ("hgb", "f3a"), ("lstm", "fa"))
+#: the horizon the anticipators are trained for, seconds before arrival
+AHEAD_S = meeting.HEADLINE_HORIZON_S
+#: the anticipators trained on the simulated scenarios and read on each real place: only
+#: the cues (the positions x, y belong to one place)
+SIM_TO_REAL = (("hgb", "fa"),)
+#: the simulated scenarios they are trained on
+SIM_SCENARIOS = ("coffee", "waiter", "info")
+
+
+def anticipator_name(model: str, feature_set: str, horizon_s: float = AHEAD_S) -> str:
+    """The predictor name of an anticipator, e.g. ``hgb_fa_2s`` (trained for 2 s ahead)."""
+    return f"{model}_{feature_set}_{horizon_s:g}s"
+
+
+def _anticipator_predictions(run, sd: StudyData, horizon_s: float = AHEAD_S) -> dict:
+    """Out-of-fold predictions (by person) of :data:`ANTICIPATORS` trained on ``sd``'s horizon
+    target; keyed by :func:`anticipator_name`."""
+    target = replace(sd, data=horizon_target(sd.labelled, horizon_s))
+    out = {}
+    for m in dict.fromkeys(m for m, _ in ANTICIPATORS):
+        fss = [f for mm, f in ANTICIPATORS if mm == m]
+        for (_, f), p in run.predictions(target, [m], fss,
+                                         n_folds=run.setting("n_folds")).items():
+            out[anticipator_name(m, f, horizon_s)] = p
+    return out
 
 
 def visible_data(name, *, data_dir=None, max_sequences: int | None = None,
@@ -89,6 +126,7 @@ def place_measurement(run, s, *, seed: int = 0, data_dir=None) -> dict:
         run.note(f"{s.name} (visible radius): {info['subsampled']}.")
     run.add_source(sd, description=f"RECORDED data, visible radius: {sd.description}")
     preds = run.predictions(sd, list(MODELS), list(FEATURE_SETS), n_folds=run.setting("n_folds"))
+    preds.update(_anticipator_predictions(run, sd))
     m = meeting.measure(sd.labelled, preds, place=s.name, source="real",
                         n_boot=run.setting("n_boot"), seed=seed, n_folds=run.setting("n_folds"))
     r = float(info["place"].visible_radius_m)
@@ -100,8 +138,10 @@ def place_measurement(run, s, *, seed: int = 0, data_dir=None) -> dict:
 def transfer_measurements(run, measured: dict, pairs: list, *, seed: int = 0) -> dict:
     """For every (train, test) place pair, :data:`TRANSFER_MODELS` trained on all of the
     train place's visible-radius data and scored on the test place's, as records of the test
-    place (``setting: transfer``; predictor ``model_set from train``). ``measured``: place ->
-    :func:`place_measurement`. Returns test place -> measurement."""
+    place (``setting: transfer``; predictor ``model_set from train``), and the
+    :data:`ANTICIPATORS` trained on the horizon target of every train place of that test place
+    pooled (``... from the other places``). ``measured``: place -> :func:`place_measurement`.
+    Returns test place -> measurement."""
     out = {}
     for b in dict.fromkeys(t for _, t in pairs):
         test = measured[b]["data"].labelled
@@ -111,6 +151,13 @@ def transfer_measurements(run, measured: dict, pairs: list, *, seed: int = 0) ->
             for m, fs in TRANSFER_MODELS:
                 t = ev.transfer(train, test, run.model(m), fs, seed=seed)
                 preds[f"{m}_{fs} from {a}"] = t.predictions
+        others = {a: horizon_target(measured[a]["data"].labelled, AHEAD_S)
+                  for a in dict.fromkeys(a for a, t in pairs if t == b)}
+        if others:
+            pooled = concat_labelled(others)
+            for m, fs in ANTICIPATORS:
+                t = ev.transfer(pooled, test, run.model(m), fs, seed=seed)
+                preds[f"{anticipator_name(m, fs)} from the other places"] = t.predictions
         if preds:
             out[b] = meeting.measure(test, preds, place=b, source="real", setting="transfer",
                                      n_boot=run.setting("n_boot"), seed=seed,
@@ -118,12 +165,87 @@ def transfer_measurements(run, measured: dict, pairs: list, *, seed: int = 0) ->
     return out
 
 
-def records(measured: dict, transferred: dict) -> list:
-    """Every record of the real places: in place (with the controls) and transferred (the
-    transferred models only: their controls are the in-place ones)."""
+def sim_to_real_measurements(run, measured: dict, *, seed: int = 0,
+                             scenarios=SIM_SCENARIOS) -> dict:
+    """:data:`SIM_TO_REAL` trained on the horizon target of the simulated ``scenarios``
+    pooled (the run's data size: smaller in quick mode) and scored on every studied real
+    place (``setting: sim_to_real``; predictor ``... from simulation``). Returns place ->
+    measurement."""
+    if not measured:
+        return {}
+    sims = {}
+    for sc in scenarios:
+        d = run.load(sc)
+        sims[sc] = horizon_target(d.labelled, AHEAD_S)
+    pooled = concat_labelled(sims)
+    out = {}
+    for name, v in measured.items():
+        test = v["data"].labelled
+        preds = {f"{anticipator_name(m, fs)} from simulation":
+                 ev.transfer(pooled, test, run.model(m), fs, seed=seed).predictions
+                 for m, fs in SIM_TO_REAL}
+        out[name] = meeting.measure(test, preds, place=name, source="real",
+                                    setting="sim_to_real", n_boot=run.setting("n_boot"),
+                                    seed=seed, n_folds=run.setting("n_folds"))
+    return out
+
+
+def cue_importance(measured: dict, *, horizon_s: float = AHEAD_S, n_folds: int = 5,
+                   n_repeats: int = 5, seed: int = 0) -> pd.DataFrame:
+    """Which look-ahead cues carry the trees' decision, per place: the permutation importance
+    (scikit-learn) of each cue of ``fa`` for ``hgb`` trained on the horizon target, on
+    held-out folds by person: the drop in the held-out samples' AUROC (the scored samples of
+    :func:`intent.label.horizon_target`) when that cue is shuffled, mean over ``n_repeats``
+    shuffles and over the folds (and its spread over the folds). Folds whose training or
+    held-out samples hold one class are left out and counted."""
+    from sklearn.inspection import permutation_importance
+
+    from ..features import FEATURE_SETS, feature_matrix
+    from ..models import make_model
+
+    cues = list(FEATURE_SETS["fa"].columns)
+    out = []
+    for name, v in measured.items():
+        tg = horizon_target(v["data"].labelled, horizon_s)
+        s = tg.samples
+        X, y = feature_matrix(s, "fa"), s["interacts"].to_numpy()
+        scored = s["scored"].to_numpy(bool)
+        fold = ev.fold_assignment(tg, n_folds, seed).reindex(s["sequence_id"]).to_numpy()
+        imp, skipped = [], 0
+        for k in range(n_folds):
+            tr, te = scored & (fold != k), scored & (fold == k)
+            if len(np.unique(y[tr])) < 2 or len(np.unique(y[te])) < 2:
+                skipped += 1
+                continue
+            m = make_model("hgb", seed=seed).fit(X[tr], y[tr])
+            imp.append(permutation_importance(m, X[te], y[te], scoring="roc_auc",
+                                              n_repeats=n_repeats,
+                                              random_state=seed).importances_mean)
+        imp = np.array(imp).reshape(-1, len(cues))
+        for j, c in enumerate(cues):
+            out.append({"place": name, "cue": c,
+                        "AUROC drop (mean)": float(imp[:, j].mean()) if len(imp) else None,
+                        "over folds (sd)": float(imp[:, j].std()) if len(imp) else None,
+                        "folds": len(imp), "folds left out (one class)": skipped})
+    if not out:
+        return pd.DataFrame({"note": ["no place studied"]})
+    return pd.DataFrame(out).set_index(["place", "cue"])
+
+
+def _trained_elsewhere(m: dict) -> list:
+    """The records of a measurement of models trained elsewhere, without its controls (they
+    are the in-place measurement's)."""
+    return [r for r in m["records"] if r["setting"] in ("transfer", "sim_to_real")]
+
+
+def records(measured: dict, *elsewhere: dict) -> list:
+    """Every record of the real places: in place (with the controls) and of the models
+    trained elsewhere (each of ``elsewhere``: place -> measurement, e.g. transferred and
+    sim-to-real; their models only: their controls are the in-place ones)."""
     out = [r for v in measured.values() for r in v["measurement"]["records"]]
-    for m in transferred.values():
-        out += [r for r in m["records"] if r["setting"] == "transfer"]
+    for d in elsewhere:
+        for m in d.values():
+            out += _trained_elsewhere(m)
     return out
 
 
@@ -142,56 +264,70 @@ def reach_table(measured: dict) -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True).set_index(["place", "h (s)"])
 
 
-def figures(measured: dict, transferred: dict) -> None:
-    """Per place: the AMOC curves of the LSTM, MLP and LC on f3 (in place and transferred)
-    with the six controls, and the lead distribution at 10 % false alarms."""
-    from . import plots
-
-    for name, v in measured.items():
-        m = v["measurement"]
-        t = transferred.get(name)
-        if t is not None:      # the transferred models' curves beside the in-place ones
-            m = {**m, "records": m["records"] + [r for r in t["records"]
-                                                 if r["setting"] == "transfer"],
+def _merged(m: dict, *elsewhere: dict) -> dict:
+    """The in-place measurement ``m`` with the records, curves and leads of the models trained
+    elsewhere (measurements of the same place) beside its own."""
+    for t in elsewhere:
+        if t is not None:
+            m = {**m, "records": m["records"] + _trained_elsewhere(t),
                  "curves": {**m["curves"], **{k: c for k, c in t["curves"].items()
                                               if " from " in k}},
                  "leads": {**m["leads"], **{k: c for k, c in t["leads"].items()
                                             if " from " in k}}}
-        models = ["lstm_f3", "mlp_f3", "lc_f3"] + [k for k in m["curves"] if " from " in k
-                                                   and k.startswith("lstm_f3")]
+    return m
+
+
+def figures(measured: dict, transferred: dict, sim: dict | None = None) -> None:
+    """Per place: the AMOC curves of the LSTM on f3, the anticipators on the cues (in place,
+    from the other places, from simulation) and the six controls, and the lead distribution
+    at 10 % false alarms."""
+    from . import plots
+
+    hgb = anticipator_name("hgb", "fa")
+    for name, v in measured.items():
+        m = _merged(v["measurement"], transferred.get(name), (sim or {}).get(name))
+        models = ["lstm_f3", hgb, anticipator_name("lstm", "fa")] + [
+            k for k in m["curves"] if " from " in k and k.startswith(hgb)]
         plots.figure(plots.amoc_curves(m, models=models, title=f"{name}: detected people against "
                                        f"passers-by with a false alarm (visible "
                                        f"{v['visible_radius_m']:g} m)"),
                      f"{name}, segmented within {v['visible_radius_m']:g} m: AMOC at h = 0, 2, "
-                     "3 s of the LSTM, MLP and LC on f3 (out of fold by person; and the LSTM "
-                     "trained on another place) with the six controls; 10 % false alarms dotted.")
+                     "3 s of the LSTM on f3 (the paper's labels), gradient-boosted trees "
+                     f"({hgb}) and the LSTM on the look-ahead cues trained for 2 s ahead (out of "
+                     "fold by person; and the trees trained on the other places and on "
+                     "simulation) with the six controls; 10 % false alarms dotted.")
         plots.figure(plots.lead_distribution(m, models=models),
                      f"{name}: leads (s) of the interacting people detected at least 2 s ahead "
                      "at each predictor's 10 % false-alarm threshold; bar: median.")
 
 
-def records_tables(measured: dict, transferred: dict) -> pd.DataFrame:
-    """The records at h = 0, 2, 3 s of every place, in place and transferred."""
+def records_tables(measured: dict, transferred: dict, sim: dict | None = None) -> pd.DataFrame:
+    """The records at h = 0, 2, 3 s of every place, in place, transferred and from
+    simulation."""
     if not measured:
         return pd.DataFrame({"note": ["no place studied"]})
     parts = []
     for name, v in measured.items():
         t = meeting.records_table(v["measurement"])
-        if name in transferred:
-            tt = meeting.records_table(transferred[name])
-            t = pd.concat([t, tt[tt["setting"] == "transfer"]])
+        for d in (transferred, sim or {}):
+            if name in d:
+                tt = meeting.records_table(d[name])
+                t = pd.concat([t, tt[tt["setting"].isin(["transfer", "sim_to_real"])]])
         parts.append(t.assign(place=name).set_index("place", append=True))
     return pd.concat(parts).reorder_levels(["place", "h (s)", "predictor"]).sort_index(
         level=[0, 1], sort_remaining=False)
 
 
-def summary_lines(recs: list, model: str = "lstm_f3") -> dict:
-    """Per place, one summary line: ``model``'s matched AUROC and share detected at 10 % false
-    alarms at 2 s beside random and the best training-free control."""
+def _summary_lines(recs: list, model: str) -> dict:
+    """Per place where ``model`` was measured, one summary line: ``model``'s matched AUROC
+    and share detected at 10 % false alarms at 2 s beside random and the best training-free
+    control."""
     out = {}
     for place in dict.fromkeys(r["place"] for r in recs):
-        s = meeting.summary([r for r in recs if r["place"] == place and r["setting"] != "transfer"],
-                            model)
+        s = meeting.summary([r for r in recs if r["place"] == place and (
+            r["setting"] in ("in_place", "untrained") or r["predictor"] == model)], model)
+        if s["model"]["auroc_matched"] is None and s["model"]["n_interacting"] is None:
+            continue
         b = s["best_control"] or {}
 
         def f(v):
@@ -204,6 +340,19 @@ def summary_lines(recs: list, model: str = "lstm_f3") -> dict:
     return out
 
 
-__all__ = ["summary_lines", "figures", "records_tables", "MODELS", "FEATURE_SETS", "TRANSFER_MODELS", "visible_data", "unseen_share",
-           "reach_counts", "place_measurement", "transfer_measurements", "records",
+def summary_lines(recs: list, models: tuple | None = None) -> dict:
+    """The summary lines (:func:`_summary_lines`) of each of ``models`` (default: the LSTM on
+    f3, and the trees on the cues in place, from the other places and from simulation)."""
+    hgb = anticipator_name("hgb", "fa")
+    out = {}
+    for model in models or ("lstm_f3", hgb, f"{hgb} from the other places",
+                            f"{hgb} from simulation"):
+        out.update(_summary_lines(recs, model))
+    return out
+
+
+__all__ = ["summary_lines", "figures", "records_tables", "MODELS", "FEATURE_SETS",
+           "TRANSFER_MODELS", "ANTICIPATORS", "AHEAD_S", "SIM_TO_REAL", "SIM_SCENARIOS",
+           "anticipator_name", "cue_importance", "visible_data", "unseen_share", "reach_counts",
+           "place_measurement", "transfer_measurements", "sim_to_real_measurements", "records",
            "reach_table"]

@@ -76,3 +76,24 @@ def test_reach_counts_show_more_lead_with_a_wider_segmentation():
     # the same data twice: the two radii agree, and fewer people remain at 3 s than at 0 s
     assert (t["detectable"]["4 m"] == t["detectable"]["visible"]).all()
     assert t["detectable"]["4 m"].loc[3.0] <= t["detectable"]["4 m"].loc[0.0]
+
+
+def test_cue_importance_counts_folds_and_finds_a_cue_that_matters(lab_and_preds):
+    """Shuffling the cue that separates the synthetic walkers costs held-out AUROC (a
+    permutation that changed nothing would give 0 everywhere); every fold is counted, and a
+    place whose folds hold one class says so instead of a number."""
+    from dataclasses import replace
+    from types import SimpleNamespace
+    data, _ = lab_and_preds
+
+    def table(d):
+        return realmeeting.cue_importance({"p": {"data": SimpleNamespace(labelled=d)}},
+                                          n_folds=3, n_repeats=3, seed=0)
+    t = table(data)
+    drop = t.loc["p", "AUROC drop (mean)"]
+    assert len(drop) == 6 and (t["folds"] == 3).all()
+    assert drop.max() > 0.05
+    seqs = data.sequences.assign(label=0, t_interaction=np.nan)
+    none = table(replace(data, sequences=seqs))
+    assert (none["folds"] == 0).all() and (none["folds left out (one class)"] == 3).all()
+    assert none["AUROC drop (mean)"].isna().all()
