@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import evaluate
+from ..evaluate.forecasts import ANTICIPATION_CONTROLS
 from . import paper, plots
 from .data import StudyData
 
@@ -195,6 +196,9 @@ def headline_sequence_level(sm, ci: dict | None = None, study: dict | None = Non
             if k in study:
                 h[k] = study[k]
     _add_meeting(h, [meeting] if meeting else [], h.get("model_label") or "lstm_f5")
+    if meeting and isinstance(h.get("anticipation_view"), dict):
+        h["anticipation_view"] = matched_view(h["anticipation_view"], meeting["records"],
+                                              h.get("model_label") or "lstm_f5")
     h["summary"] = {"sequence AUROC": sm.auroc,
                     "recall 1 at threshold": sm.recall1_threshold,
                     "precision there": h["precision_at_recall1"],
@@ -228,6 +232,46 @@ def headline_ssl(tab, controls: dict | None = None) -> dict:
     h["summary"] = {"median AUROC day 1": med[1] if len(med) > 1 else None,
                     f"median AUROC day {h['days'][-1]}": med[-1], "runs": h["n_runs"]}
     return h
+
+
+#: the predictors of the matched before-arrival view a sequence-level claim reads beside the
+#: model: the model on distance alone and the six anticipation controls
+MATCHED_VIEW_CONTROLS = ("lstm_f1",) + ANTICIPATION_CONTROLS
+
+
+def matched_view(view: dict, records: list, model: str, *, place: str | None = None,
+                 auroc_key: str = "sequence_auroc", controls_key: str = "controls",
+                 horizon_s: float = 0.0) -> dict:
+    """The before-arrival view a sequence-level claim reads, on the robot's measurement:
+    ``view`` with ``auroc_key`` (and ``auroc_key + "_ci"``) the matched AUROC of ``model`` at
+    ``horizon_s`` (windows of fixed length, chance 0.5: :func:`intent.evaluate.amoc.
+    matched_auroc`) and ``controls_key`` the same figure of :data:`MATCHED_VIEW_CONTROLS`
+    (``records``: the anticipation records; ``place``: only that place's); the other
+    controls keep their other figures with no AUROC. A record with too few interacting
+    people (``enough`` False) gives None: no verdict. The cut view's own numbers stay under
+    ``cut_view``."""
+    at = {r["predictor"]: r for r in records if r["horizon_s"] == horizon_s
+          and (place is None or r["place"] == place)}
+
+    def fig(name):
+        r = at.get(name)
+        ok = r is not None and r.get("enough")
+        return (r["auroc_matched"] if ok else None), (r.get("auroc_ci") if ok else None)
+
+    v, ci = fig(model)
+    # the controls' other figures (threshold curves, operating points) stay; their AUROC is
+    # the matched one, or None where the measurement has no such predictor
+    old = view.get(controls_key) or {}
+    controls = {n: {**b, "auroc": None, "sequence_auroc": None, "sequence_auroc_ci": None}
+                for n, b in old.items() if isinstance(b, dict)}
+    for name in MATCHED_VIEW_CONTROLS:
+        if name in at:
+            cv, cci = fig(name)
+            controls[name] = {**controls.get(name, {}), "auroc": cv, "sequence_auroc": cv,
+                              "sequence_auroc_ci": cci}
+    cut = {k: view.get(k) for k in (auroc_key, f"{auroc_key}_ci", controls_key) if k in view}
+    return {**view, auroc_key: v, f"{auroc_key}_ci": ci, controls_key: controls,
+            "metric": "auroc_matched", "horizon_s": float(horizon_s), "cut_view": cut}
 
 
 def _add_meeting(h: dict, measurements: list, model: str) -> None:
@@ -266,6 +310,11 @@ def headline_robot(waiter_table, transfer_result, ci: dict | None = None,
         if study and k in study:
             h[k] = study[k]
     _add_meeting(h, meetings or [], "lstm_f5")
+    info = [m for m in meetings or [] if m["place"] == "info"]
+    if info and isinstance(h.get("anticipation_view"), dict):
+        h["anticipation_view"] = matched_view(h["anticipation_view"], info[0]["records"],
+                                              "lstm_f5", auroc_key="transfer_auroc",
+                                              controls_key="transfer_controls")
     last = max(w)
     at = transfer_result.at_threshold or {}
     h["summary"] = {f"waiter AUROC day {last}": w[last],

@@ -453,3 +453,36 @@ def test_the_ahead_claims_read_the_place_of_their_scenario():
     assert v["19b"]["verdict"] == "holds" and v["19c"]["verdict"] == "fails"
 
 
+
+
+def _record(predictor, auroc, ci, enough=True, h=0.0, place="coffee"):
+    return {"place": place, "source": "simulated", "predictor": predictor, "setting": "in_place",
+            "horizon_s": h, "auroc_matched": auroc, "auroc_ci": ci, "enough": enough}
+
+
+def test_the_sequence_claims_read_the_matched_view_with_the_forecasts_as_controls():
+    """The before-arrival column of claim 6 reads the matched windows (chance 0.5): the
+    model's matched AUROC, with the six anticipation controls and the model on distance as
+    controls; a forecast that also clears chance makes that reading not informative, one
+    record with too few people decides nothing."""
+    from intent.study.headlines import matched_view
+    h = claim_headlines()
+    cut = h["04-sequence-level"]["anticipation_view"]
+    recs = [_record("lstm_f5", 0.80, [0.75, 0.85]), _record("random", 0.50, [0.45, 0.55]),
+            _record("heading", 0.52, [0.47, 0.57]), _record("lstm_f1", 0.51, [0.46, 0.56]),
+            _record("lstm_f5", 0.10, [0.0, 0.2], h=2.0)]
+    view = matched_view(cut, recs, "lstm_f5")
+    assert view["sequence_auroc"] == 0.80 and view["sequence_auroc_ci"] == [0.75, 0.85]
+    assert view["cut_view"]["sequence_auroc"] == cut["sequence_auroc"]
+    # a control absent from the measurement keeps no AUROC (no cut-view number mixed in)
+    assert view["controls"]["closest_approach"]["sequence_auroc"] is None
+    h["04-sequence-level"]["anticipation_view"] = view
+    c = _verdicts(h)["6"]["anticipation"]
+    assert c["verdict"] == "holds" and c["measured"] == 0.80
+    assert {"heading", "random", "lstm_f1"} <= {x["name"] for x in c["controls"]}
+    recs[2] = _record("heading", 0.70, [0.65, 0.75])
+    h["04-sequence-level"]["anticipation_view"] = matched_view(cut, recs, "lstm_f5")
+    assert _verdicts(h)["6"]["anticipation"]["verdict"] == "not informative"
+    recs[0] = _record("lstm_f5", 0.80, [0.75, 0.85], enough=False)
+    h["04-sequence-level"]["anticipation_view"] = matched_view(cut, recs, "lstm_f5")
+    assert _verdicts(h)["6"]["anticipation"]["verdict"] == "not available"

@@ -1,6 +1,7 @@
 """The claims on sequence-level results (04), the self-supervised days (05) and the robots (06)."""
 from __future__ import annotations
 
+from ...evaluate.forecasts import ANTICIPATION_CONTROLS
 from .. import paper
 from .base import (ABOUT_TOL, CHANCE_TOL, DISTANCE_ONLY_CONTROLS, KNEE_REL_TOL, MARGIN,
                    OPERATING_RECALL, SAMPLE_CONTROLS, SEQUENCE_CONTROLS, SSL_KNEE_MAX_RESIDUAL,
@@ -11,9 +12,12 @@ from .base import (ABOUT_TOL, CHANCE_TOL, DISTANCE_ONLY_CONTROLS, KNEE_REL_TOL, 
 def _sequence_controls(blocks: dict | None, *, with_lstm_f1: bool = True):
     """(name, block) of the sequence-level controls present in ``blocks`` (a headline dict of
     sequence blocks by name): the LSTM on distance alone (``lstm_f1``, in the robot blocks)
-    unless ``with_lstm_f1`` is False, then SEQUENCE_CONTROLS in their order."""
+    unless ``with_lstm_f1`` is False, then SEQUENCE_CONTROLS in their order, then the
+    anticipation controls (training-free forecasts and the entry position: in the blocks of
+    the matched before-arrival view)."""
     blocks = blocks or {}
-    names = (("lstm_f1",) if with_lstm_f1 else ()) + SEQUENCE_CONTROLS
+    names = (("lstm_f1",) if with_lstm_f1 else ()) + SEQUENCE_CONTROLS + tuple(
+        n for n in ANTICIPATION_CONTROLS if n not in SEQUENCE_CONTROLS)
     return [(n, blocks[n]) for n in names if isinstance(blocks.get(n), dict)]
 
 # sequence level: 04
