@@ -81,19 +81,15 @@ class _Link:
             self.mats = [self.mats[i] for i in order]
 
     def at(self, t: float, max_gap_s: float) -> np.ndarray | None:
-        """The transform at time ``t`` (s): nearest dynamic sample, None if it is farther
-        than ``max_gap_s``."""
+        """The transform at time ``t`` (s), causally: the latest dynamic sample stamped at
+        or before ``t`` (what the robot had received by then); None when there is none, or
+        when it is older than ``max_gap_s``."""
         if self.static is not None:
             return self.static
-        i = int(np.searchsorted(self.stamps, t))
-        best = None
-        for j in (i - 1, i):
-            if 0 <= j < len(self.stamps) and (best is None or abs(self.stamps[j] - t)
-                                              < abs(self.stamps[best] - t)):
-                best = j
-        if best is None or abs(self.stamps[best] - t) > max_gap_s:
+        j = int(np.searchsorted(self.stamps, t + 1e-9, side="right")) - 1
+        if j < 0 or t - self.stamps[j] > max_gap_s:
             return None
-        return self.mats[best]
+        return self.mats[j]
 
 
 class _TfTree:

@@ -362,3 +362,21 @@ def test_the_engagement_table_is_built_once_per_version_of_the_bags(ros4hri_bags
     (bag / "metadata.yaml").write_text((bag / "metadata.yaml").read_text() + "\n")
     r4.ros4hri_engagement_table(data)
     assert len(built) == 3
+
+
+def test_tf_lookup_is_causal_it_takes_the_latest_transform_at_or_before_t():
+    """A transform stamped after t was not known at t, however near: the lookup takes the
+    latest one at or before t, and none before the first or beyond the allowed gap."""
+    from intent.tf_tree import _Link
+
+    link = _Link("map")
+    for stamp, x in ((0.0, 1.0), (1.0, 2.0)):
+        m = np.eye(4)
+        m[0, 3] = x
+        link.stamps.append(stamp)
+        link.mats.append(m)
+    link.finish()
+    assert link.at(0.9, max_gap_s=2.0)[0, 3] == 1.0        # nearer to 1.0 s, but later
+    assert link.at(1.0, max_gap_s=2.0)[0, 3] == 2.0
+    assert link.at(-0.1, max_gap_s=2.0) is None             # nothing received yet
+    assert link.at(0.9, max_gap_s=0.5) is None              # the last one is too old
