@@ -77,6 +77,7 @@ def test_the_rule_catches_an_upstream_import(tmp_path):
 #: import only modules of a lower rank (or of its own sub-package)
 STAGE_RANK = {
     "config": 0, "schema": 0, "progress": 0, "arithmetic": 0, "cores": 0, "_lazy": 0,
+    "sources": 0,
     "tf_tree": 1, "simulate": 1, "rosbag": 2, "load": 3, "formats": 4, "pedestrians": 4,
     "segment": 4,
     "label": 5, "places": 6, "dataset": 6, "features": 6,

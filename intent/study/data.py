@@ -11,7 +11,8 @@ import joblib
 from joblib import Memory
 
 from .. import arithmetic, cores, evaluate
-from ..config import (CACHE_DIR, QUICK_N_SEQUENCES, SCENARIOS, is_scenario, source_hash)
+from ..config import CACHE_DIR, QUICK_N_SEQUENCES, SCENARIOS, is_scenario
+from ..sources import sources_hash
 from ..dataset import Dataset, load_dataset
 from ..segment import segment
 
@@ -29,15 +30,18 @@ def describe_data(data: str) -> str:
 # --------------------------------------------------------------------------------------------
 # data loading, shared by the notebooks (cached on disk: simulating the coffee day takes ~30 s)
 # --------------------------------------------------------------------------------------------
+#: the modules that compute a data set; the cache key hashes them and every module they
+#: import (:func:`intent.sources.closure`), with the simulator package
 _CODE_FILES = ("dataset.py", "segment.py", "label.py", "schema.py", "load.py", "features.py")
 
 
 def _code_hash() -> str:
-    """Hash of the modules that determine the data (the simulator package included) and of the
+    """Hash of the modules that determine the data (:data:`_CODE_FILES` and everything they
+    import, the configuration and the bag readers included; the simulator package) and of the
     arithmetic (:func:`intent.arithmetic.fingerprint`), so the on-disk cache follows code
     changes and native runs do not share pinned runs' data."""
     pkg = Path(__file__).resolve().parents[1]
-    files = source_hash([pkg / n for n in _CODE_FILES] + sorted((pkg / "simulate").glob("*.py")))
+    files = sources_hash([pkg / n for n in _CODE_FILES] + sorted((pkg / "simulate").glob("*.py")))
     return files + "-" + hashlib.sha1(arithmetic.fingerprint().encode()).hexdigest()[:8]
 
 

@@ -13,7 +13,8 @@ import numpy as np
 import pandas as pd
 
 from .. import arithmetic, cores
-from ..config import CACHE_DIR, source_hash
+from ..config import CACHE_DIR
+from ..sources import sources_hash
 from ..evaluate.metrics import auroc
 from ..models import engagement_score
 from ..models.model_file import load_model
@@ -24,8 +25,9 @@ from ..rosbag import (ROS4HRI_ENGAGEMENT_DIR, is_ros2_bag, read_ros4hri_bag,
 __all__ = ["ros4hri_engagement_table", "ros4hri_model_table", "ros4hri_ranking_auroc"]
 
 
-#: the code the engagement table depends on (its disk cache follows it)
-_TABLE_CODE = ("rosbag.py", "tf_tree.py", "schema.py", "models/engagement.py", "study/ros4hri.py")
+#: the code the engagement table depends on, with everything it imports (its disk cache
+#: follows it: :func:`intent.sources.closure`)
+_TABLE_CODE = ("rosbag.py", "models/engagement.py", "study/ros4hri.py")
 
 
 def _bags_version(data_dir: Path) -> str:
@@ -36,7 +38,7 @@ def _bags_version(data_dir: Path) -> str:
         st = f.stat()
         h.update(f"{f.relative_to(data_dir)}|{st.st_size}|{st.st_mtime_ns}".encode())
     pkg = Path(__file__).resolve().parents[1]
-    h.update(source_hash([pkg / n for n in _TABLE_CODE]).encode())
+    h.update(sources_hash([pkg / n for n in _TABLE_CODE]).encode())
     h.update(arithmetic.fingerprint().encode())
     return h.hexdigest()[:16]
 
