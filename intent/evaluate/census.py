@@ -43,7 +43,8 @@ def log_fits(what: str, calls: list, cached: list, results: list) -> None:
             epochs=int(info.get("epochs") or 0), hit_cap=info.get("hit_cap"),
             fit_seconds=float(info.get("fit_seconds", 0.0)),
             cpu_seconds=float(info.get("cpu_seconds", 0.0)),
-            steps=int(info.get("n_train_steps", 0)) * int(info.get("epochs") or 1)))
+            steps=int(info.get("n_train_steps", 0)) * int(info.get("epochs") or 1),
+            one_class=bool(info.get("one_class", False))))
 
 
 def fit_records() -> list[dict]:
@@ -83,8 +84,9 @@ def fit_census(records: list[dict] | None = None) -> list[dict]:
     """Per (step, model) of this process's fits (or of ``records``): how many, how many from
     the cache, epochs per fit (median, max; models trained by epochs), how many ended at
     their epoch bound rather than by early stopping, the fit and CPU seconds they took when
-    they ran (seconds; also for fits now read from the cache) and the training steps
-    (samples x epochs) per second of fit time. What a cold run costs, and where, read off
+    they ran (seconds; also for fits now read from the cache), the training steps
+    (samples x epochs) per second of fit time, and ``one_class_constant``: the fits whose
+    training samples held one class, so that their test samples got the constant score 0.5. What a cold run costs, and where, read off
     any run."""
     records = _all_records() if records is None else records
     if not records:
@@ -98,6 +100,8 @@ def fit_census(records: list[dict] | None = None) -> list[dict]:
                          epochs_median=float(ep.median()) if len(ep) else None,
                          epochs_max=int(ep.max()) if len(ep) else None,
                          at_epoch_bound=int((g["hit_cap"] == True).sum()),  # noqa: E712
+                         one_class_constant=(int(g["one_class"].fillna(False).astype(bool).sum())
+                                             if "one_class" in g else 0),
                          fit_seconds=round(float(g["fit_seconds"].sum()), 1),
                          cpu_seconds=round(float(g["cpu_seconds"].sum()), 1),
                          steps_per_second=(round(float(g["steps"].sum() / g["fit_seconds"].sum()))

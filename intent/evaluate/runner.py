@@ -142,8 +142,11 @@ def fit_predict_task(key: str, estimator, X, y, g, w, train_rows, test_rows):
     if len(np.unique(ytr[wtr > 0])) < 2:
         # Training days with one class only (a tiny data set): no model can be learned, so
         # the robot has none yet -- the constant score of day 0 (AUROC 0.5), counted in info.
-        log.warning("training data hold one class only (%d samples): constant score 0.5",
-                    len(ytr))
+        only = "no interaction" if not np.any(ytr[wtr > 0]) else "interactions only"
+        log.warning("%s fit %s: its %d training samples hold one class (%s), so no model "
+                    "can be learned: its %d test samples get the constant score 0.5 (AUROC "
+                    "0.5 there, like a robot that has not seen both outcomes yet)",
+                    type(m).__name__, key[:8], len(ytr), only, len(test_rows))
         p = np.full(len(test_rows), 0.5, dtype=np.float32)
         info = dict(fit_seconds=0.0, predict_seconds=0.0, cpu_seconds=0.0,
                     n_train=int(len(train_rows)), n_test=int(len(test_rows)),

@@ -231,16 +231,24 @@ class ModelBundle:
         cal = self.calibration
         return np.asarray(p, float) if cal is None else cal(p)
 
-    def predict_proba(self, samples: Any, *, calibrated: bool = True) -> np.ndarray:
+    def predict_proba(self, samples: Any, groups: Any = None, *,
+                      calibrated: bool = True) -> np.ndarray:
         """Probability of interaction (n,) for a segmented sample table (rows of `segment`).
 
         Checks that ``samples`` holds the needed columns, builds the feature matrix and passes
-        ``groups = samples["sequence_id"]`` to sequence models. With ``calibrated`` (default)
+        the sequence of every row to sequence models: ``groups`` (one id per row, as the
+        estimators take it) or else ``samples["sequence_id"]``. With ``calibrated`` (default)
         the stored calibration, if any, is applied.
         """
         self.check_data(samples)
         X = feature_matrix(samples, self.feature_set)
-        groups = np.asarray(samples["sequence_id"]) if "sequence_id" in samples else None
+        if groups is not None:
+            groups = np.asarray(groups)
+            if groups.shape != (len(X),):
+                raise ValueError(f"predict_proba: groups holds {groups.size} ids for "
+                                 f"{len(X)} samples; give one sequence id per row")
+        elif "sequence_id" in samples:
+            groups = np.asarray(samples["sequence_id"])
         if self.is_sequence_model:
             p = self.estimator.predict_proba(X, groups=groups)
         else:

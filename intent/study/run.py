@@ -308,6 +308,14 @@ class Run:
     def finish(self, headline: dict) -> None:
         """Write the notebook's headline numbers (plain JSON, ``json_path``) for the index page
         and the tests."""
+        census = self._census()
+        constant = [f"{r['one_class_constant']} of the {r['fits']} {r['model']} fits of "
+                    f"{r['step']}" for r in census["fits"] if r.get("one_class_constant")]
+        if constant:
+            self.note("Constant scores: " + "; ".join(constant) + " had training samples of "
+                      "one class only, so no model could be learned: their test samples got "
+                      "the constant score 0.5 (AUROC 0.5; e.g. a robot's first day, before it "
+                      "has seen both outcomes).")
         payload = {"notebook": self.name, "run_id": self.run_id, "params": self.params,
                    "sources": self.sources, "notes": self.notes, "skipped": self.skips,
                    "settings": self.settings,
@@ -316,7 +324,7 @@ class Run:
                    "version": package_version(), "commit": git_commit(),
                    "seconds": round(time.perf_counter() - self.t0, 1),
                    "reads": list(self.reads), "reads_headlines": list(self.reads_headlines),
-                   **self._census(),
+                   **census,
                    "tables": self.tables,
                    # the kernels this notebook's numbers were computed with (intent.arithmetic)
                    "arithmetic": arithmetic.status(),

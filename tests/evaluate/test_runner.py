@@ -131,6 +131,12 @@ def test_training_days_with_one_class_give_the_constant_score():
     p, info = fit_predict_task("k", intent.make_model("lc"), X, y, g, np.ones(20),
                                 np.arange(10), np.arange(10, 20))
     assert info["one_class"] and np.all(p == 0.5)
+    # the census counts it, so the report can say which fits scored a constant
+    from intent.evaluate import census
+    rec = census.fit_census([dict(what="ssl days", model="StaticClassifier", cached=False,
+                                  epochs=0, hit_cap=None, fit_seconds=0.0, cpu_seconds=0.0,
+                                  steps=0, one_class=c) for c in (True, False, False)])
+    assert rec[0]["fits"] == 3 and rec[0]["one_class_constant"] == 1
 
 
 def test_fit_census_counts_fits_cache_hits_and_epochs(tmp_path):

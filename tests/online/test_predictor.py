@@ -165,6 +165,14 @@ def test_model_file_roundtrip_and_errors(tmp_path, tracks, lstm_f5):
     X = intent.feature_matrix(data.samples, "f5")
     g = data.samples["sequence_id"].to_numpy()
     assert np.allclose(b.predict_proba(data.samples), lstm_f5.predict_proba(X, g)[:, 1])
+    # the estimators' groups= argument: the same rows under other ids give the same numbers;
+    # one id for all rows runs them as one sequence (another state, other numbers)
+    np.testing.assert_array_equal(b.predict_proba(data.samples, groups=g + 100),
+                                  b.predict_proba(data.samples))
+    assert not np.allclose(b.predict_proba(data.samples, groups=np.zeros(len(g), int)),
+                           b.predict_proba(data.samples))
+    with pytest.raises(ValueError, match="one sequence id per row"):
+        b.predict_proba(data.samples, groups=g[:-1])
     with pytest.raises(FeatureMismatchError, match="trained on feature set 'f5'"):
         load_model(path, feature_set="f3")
     with pytest.raises(FeatureMismatchError, match="needs torso_yaw, head_yaw"):
