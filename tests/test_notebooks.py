@@ -360,7 +360,8 @@ _chromium = chromium
 ANTICIPATION_REPORTS = {"04-sequence-level": ({"coffee"}, ("lstm_f5", "lstm_f1", "lc_f1")),
                         "06-robot-scenarios": ({"waiter", "info"}, ("lstm_f5", "lstm_f1")),
                         "08-real-recordings": ({"students01_stand", "edin_staircase"},
-                                               ("lstm_f3", "lc_f1", "mlp_f3", "rf_f3"))}
+                                               ("lstm_f3", "lc_f1", "mlp_f3", "rf_f3",
+                                                "hgb_fa_2s", "hgb_f3a_2s", "lstm_fa_2s"))}
 
 
 @pytest.mark.parametrize("name", sorted(ANTICIPATION_REPORTS))
@@ -387,8 +388,15 @@ def test_anticipation_records_of_every_place(quick_run, name):
             assert 0.45 <= r["auroc_matched"] <= 0.55, r
         assert r["enough"] == (r["n_interacting"] >= 10)
     if name == "08-real-recordings":
-        assert {r["setting"] for r in recs} == {"in_place", "untrained", "transfer"}
+        assert {r["setting"] for r in recs} == {"in_place", "untrained", "transfer",
+                                                "sim_to_real"}
         assert {r["source"] for r in recs} == {"real"}
+        # the anticipators trained elsewhere: on the other places pooled, and on simulation
+        elsewhere = {(r["place"], r["setting"], r["predictor"]) for r in recs
+                     if r["horizon_s"] == 2.0}
+        for place in places:
+            assert (place, "transfer", "hgb_fa_2s from the other places") in elsewhere
+            assert (place, "sim_to_real", "hgb_fa_2s from simulation") in elsewhere
 
 
 def test_tables_as_csv_beside_each_report(quick_run):
