@@ -57,7 +57,7 @@ QUICK_REPORTS_DIR = REPORTS_DIR / "quick"
 #: each HTML report must stay below this size
 MAX_REPORT_BYTES = 5 * 1024 * 1024
 #: cell timeout for papermill (s): generous, a stuck cell still ends the run
-CELL_TIMEOUT_S = 3600
+CELL_TIMEOUT_S = 7200
 
 def notebooks(nb_dir: Path = NOTEBOOKS_DIR) -> list[Path]:
     """The study's notebooks, ``NN-topic.py`` (jupytext percent scripts), in order (without
