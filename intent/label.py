@@ -124,6 +124,18 @@ def _check_anchor(anchor: str) -> None:
                          "person's arrival within radius_m)")
 
 
+def _arrival(samples: pd.DataFrame, candidate: np.ndarray, ti: np.ndarray,
+             radius_m: float) -> np.ndarray:
+    """Per sample of ``samples`` (sorted by sequence and time), its sequence's arrival (s):
+    the first of its ``candidate`` samples within ``radius_m`` (m) of the robot, at the latest
+    ``ti`` (the sample's sequence interaction time; inf where none is within)."""
+    near = candidate & (np.hypot(samples["x"].to_numpy(float),
+                                 samples["y"].to_numpy(float)) <= radius_m)
+    first = pd.Series(np.where(near, samples["t"].to_numpy(float), np.inf)).groupby(
+        samples["sequence_id"].to_numpy()).transform("min").to_numpy()
+    return np.fmin(first, ti)
+
+
 def _window(seqs: pd.DataFrame, ti: np.ndarray, *, window_s: float, early_positive: str,
             anchor: str, radius_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     """``(keep, interacts, scored, counts)`` per sample of ``seqs`` (sorted by sequence and
@@ -137,10 +149,8 @@ def _window(seqs: pd.DataFrame, ti: np.ndarray, *, window_s: float, early_positi
     after = positive_seq & (t > ti + 1e-9)
     end, at_robot, counts = ti, np.zeros_like(after), {}
     if anchor == "arrival":
-        near = positive_seq & ~after & (np.hypot(seqs["x"].to_numpy(),
-                                                 seqs["y"].to_numpy()) <= radius_m)
-        first = pd.Series(np.where(near, t, np.inf)).groupby(sid).transform("min").to_numpy()
-        end = np.where(positive_seq, np.fmin(first, ti), np.nan)
+        end = np.where(positive_seq, _arrival(seqs, positive_seq & ~after, ti, radius_m),
+                       np.nan)
         at_robot = positive_seq & ~after & (t >= end - 1e-9)
         pos_ids = np.unique(sid[positive_seq])
         with_window = np.unique(sid[positive_seq & ~after & ~at_robot])
@@ -361,9 +371,7 @@ def horizon_target(data: LabelledData, horizon_s: float, *,
     ti = sid.map(seqs["t_interaction"]).to_numpy(float)
     last = smp.groupby("sequence_id")["t"].transform("max").to_numpy(float)
     ti = np.where(positive & ~np.isfinite(ti), last, ti)
-    near = positive & (np.hypot(smp["x"].to_numpy(float), smp["y"].to_numpy(float)) <= radius_m)
-    first = pd.Series(np.where(near, t, np.inf)).groupby(sid.to_numpy()).transform("min")
-    arrival = np.fmin(first.to_numpy(float), ti)
+    arrival = _arrival(smp, positive, ti, radius_m)
     early = positive & (t <= arrival - horizon_s + 1e-9)
     samples = smp.copy()
     samples["interacts"] = early.astype(int)
