@@ -10,6 +10,10 @@ STAMP   := $(VENV)/.installed
 # floating-point bits on any x86-64 machine with AVX2); INTENT_ARITHMETIC=native turns it off
 PINNED  := $(PY) -m intent.arithmetic --
 REQS    := environment/requirements.txt
+# the documentation's own venv (mkdocs, mkdocs-material, mkdocstrings: make docs)
+DOCS_VENV  := .venv-docs
+DOCS_STAMP := $(DOCS_VENV)/.installed
+DOCS_REQS  := environment/docs-requirements.txt
 QUICK   ?= 0
 DATA    ?= coffee
 SEED    ?= 0
@@ -20,7 +24,7 @@ LAB_ARGS ?=
 # host:port of a Dask scheduler: the fit grid runs on that cluster (empty: local processes)
 DASK_SCHEDULER ?=
 
-.PHONY: help setup reproduce test lab bench clean
+.PHONY: help setup reproduce test lab bench verify verify-update docs clean
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  make %-10s %s\n", $$1, $$2}'
@@ -59,6 +63,24 @@ bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results
 	  $(PINNED) $(PY) $$b $$extra; done
 	@# where the committed make reproduce run spent its time (read off its reports, no fitting)
 	@if ls reports/[0-9][0-9]-*.json >/dev/null 2>&1; then echo "== benchmarks/census.py"; $(PY) benchmarks/census.py; fi
+
+verify: setup ## run the quick study from an empty cache (a temp folder) and compare every headline leaf with reports/quick-reference.json (a few minutes; exit 1 when any differs)
+	$(PINNED) $(PY) -m intent.report.verify
+
+verify-update: setup ## rewrite reports/quick-reference.json from a cold quick run on this machine (deliberate; recorded in benchmarks/results/machines.json)
+	$(PINNED) $(PY) -m intent.report.verify --update
+
+$(DOCS_STAMP): $(DOCS_REQS)
+	@test -x $(DOCS_VENV)/bin/python || python3 -m venv $(DOCS_VENV)
+	$(DOCS_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(DOCS_VENV)/bin/python -m pip install --quiet -r $(DOCS_REQS)
+	@touch $(DOCS_STAMP)
+
+# docs/generate.py (standard library only) writes docs/results.md, docs/benchmarks.md and the
+# README's facts block from the committed reports; mkdocs reads intent/ by static analysis
+docs: $(DOCS_STAMP) ## build the documentation site into site/ (own .venv-docs; docs/generate.py, then mkdocs build --strict, offline)
+	$(DOCS_VENV)/bin/python docs/generate.py
+	NO_MKDOCS_2_WARNING=1 $(DOCS_VENV)/bin/mkdocs build --strict -d site
 
 clean: ## remove caches and quick-mode reports (keeps .venv and the committed full reports)
 	rm -rf .cache .pytest_cache reports/quick benchmarks/results/*.tmp

@@ -1,0 +1,154 @@
+"""The front door: a short README whose findings agree with the committed reports, the
+generator that keeps them so, the licence and the citation. Fast: no study is run."""
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATE = ROOT / "docs" / "generate.py"
+START, END = "<!-- facts:start -->", "<!-- facts:end -->"
+#: what the generator reads and writes, relative to the root
+INPUTS = ("reports/claims.json", "reports/08-real-recordings.json", "reports/run.json")
+OUTPUTS = ("README.md", "docs/results.md", "docs/benchmarks.md")
+
+
+def generate(*args, root: Path | None = None):
+    cmd = [sys.executable, str(GENERATE), *args]
+    if root is not None:
+        cmd += ["--root", str(root)]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+
+def copy_checkout(tmp_path: Path) -> Path:
+    """The generator's inputs and outputs, copied into ``tmp_path``."""
+    for rel in INPUTS + OUTPUTS:
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT / rel, tmp_path / rel)
+    (tmp_path / "benchmarks" / "results").mkdir(parents=True)
+    for f in (ROOT / "benchmarks" / "results").glob("*.json"):
+        shutil.copy(f, tmp_path / "benchmarks" / "results" / f.name)
+    return tmp_path
+
+
+def test_readme_is_at_most_150_lines():
+    n = len((ROOT / "README.md").read_text(encoding="utf-8").splitlines())
+    assert n <= 150, f"README.md has {n} lines; the limit is 150 (move the rest to docs/)"
+
+
+def test_readme_links_point_to_files_that_exist():
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    links = re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text)
+    local = [link for link in links if "://" not in link]
+    assert local, "the README links to no page"
+    assert [link for link in local if not (ROOT / link).exists()] == []
+
+
+def test_generated_docs_agree_with_the_committed_reports():
+    out = generate("--check")
+    assert out.returncode == 0, out.stderr
+
+
+def test_check_catches_a_hand_edited_facts_block(tmp_path):
+    root = copy_checkout(tmp_path)
+    assert generate("--check", root=root).returncode == 0
+    readme = root / "README.md"
+    text = readme.read_text(encoding="utf-8")
+    block = text[text.index(START):text.index(END)]
+    edited = re.sub(r"\| holds \| (\d+) \|", lambda m: f"| holds | {int(m[1]) + 1} |", block,
+                    count=1)
+    assert edited != block
+    readme.write_text(text.replace(block, edited), encoding="utf-8")
+    out = generate("--check", root=root)
+    assert out.returncode == 1
+    assert "README.md" in out.stderr
+    assert readme.read_text(encoding="utf-8") != text          # --check wrote nothing
+    # running it mends the block, and then --check passes
+    assert generate(root=root).returncode == 0
+    assert readme.read_text(encoding="utf-8") == text
+    assert generate("--check", root=root).returncode == 0
+
+
+def test_check_catches_reports_that_moved(tmp_path):
+    root = copy_checkout(tmp_path)
+    claims = root / "reports" / "claims.json"
+    c = json.loads(claims.read_text())
+    c["verdicts"]["holds"] += 1
+    claims.write_text(json.dumps(c))
+    out = generate("--check", root=root)
+    assert out.returncode == 1
+    assert "README.md" in out.stderr and "docs/results.md" in out.stderr
+
+
+def test_a_missing_key_is_named_with_its_file(tmp_path):
+    root = copy_checkout(tmp_path)
+    claims = root / "reports" / "claims.json"
+    c = json.loads(claims.read_text())
+    del c["verdicts_anticipation"]
+    claims.write_text(json.dumps(c))
+    out = generate("--check", root=root)
+    assert out.returncode == 2
+    assert "reports/claims.json" in out.stderr and "verdicts_anticipation" in out.stderr
+
+    real = root / "reports" / "08-real-recordings.json"
+    h = json.loads(real.read_text())
+    del h["headline"]["anticipation"][0]["auroc_ci"]
+    real.write_text(json.dumps(h))
+    claims.write_text((ROOT / "reports" / "claims.json").read_text())
+    out = generate("--check", root=root)
+    assert out.returncode == 2
+    assert "reports/08-real-recordings.json" in out.stderr
+    assert "headline.anticipation[0].auroc_ci" in out.stderr
+
+
+def test_the_best_learned_anticipator_is_preferred_to_the_papers_models(tmp_path):
+    # without any anticipator (hgb_*, lstm_fa*) the best of the paper's models stands in,
+    # marked; an anticipator's record at h = 2 s takes the row
+    root = copy_checkout(tmp_path)
+    real = root / "reports" / "08-real-recordings.json"
+    h = json.loads(real.read_text())
+    recs = [r for r in h["headline"]["anticipation"]
+            if not r["predictor"].startswith(("hgb_", "lstm_fa"))]
+    h["headline"]["anticipation"] = recs
+    real.write_text(json.dumps(h))
+    place = recs[0]["place"]
+
+    def row():
+        assert generate(root=root).returncode == 0
+        text = (root / "README.md").read_text(encoding="utf-8")
+        return next(line for line in text.splitlines() if line.startswith(f"| `{place}` |"))
+
+    assert "†" in row()
+    fake = dict(next(r for r in recs if r["place"] == place and r["horizon_s"] == 2.0),
+                predictor="hgb_fa_2s", setting="in_place", auroc_matched=0.999,
+                detected_at_fa10=0.654321, enough=True)
+    recs.append(fake)
+    real.write_text(json.dumps(h))
+    r = row()
+    assert "`hgb_fa_2s` 1.00 / 0.65" in r and "†" not in r
+
+
+def test_licence_is_mit():
+    text = (ROOT / "LICENSE").read_text(encoding="utf-8")
+    assert text.startswith("MIT License")
+    assert "Copyright (c) 2026 the intent authors" in text
+    assert "WITHOUT WARRANTY OF ANY KIND" in text
+
+
+def test_citation_cites_the_paper():
+    yaml = pytest.importorskip("yaml")
+    cff = yaml.safe_load((ROOT / "CITATION.cff").read_text(encoding="utf-8"))
+    assert cff["cff-version"] == "1.2.0"
+    assert cff["title"] and cff["message"] and cff["authors"]
+    refs = list(cff.get("references") or []) + (
+        [cff["preferred-citation"]] if cff.get("preferred-citation") else [])
+    paper = [r for r in refs if r.get("title") == "Self-Supervised Prediction of the Intention "
+                                                  "to Interact with a Service Robot"]
+    assert paper, "CITATION.cff does not cite the paper"
+    assert paper[0]["year"] == 2023
+    assert [a["family-names"] for a in paper[0]["authors"]] == [
+        "Abbate", "Giusti", "Schmuck", "Celiktutan", "Paolillo"]
