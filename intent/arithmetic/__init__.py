@@ -49,13 +49,13 @@ fastest and not reproducible across machines); the benchmark of the pin's cost u
 they tell (torch's capability, OpenBLAS's core type and threads through threadpoolctl, numpy's
 enabled features), and what the machine itself has; every report's header shows it.
 
-Across CPU vendors (measured on 2026-12-22): a cold full run of 49c93fe on an AMD EPYC (AVX2)
-gave other LSTM numbers than the committed run on an Intel Xeon (AVX-512) under this same pin:
+Across CPU vendors: under this same pin, a cold full run on an AMD EPYC (AVX2) gives other
+LSTM numbers than the committed run on an Intel Xeon (AVX-512):
 1,950 of 30,266 headline leaves, every one downstream of an LSTM fit (pooled AUROC LSTM f5
-0.93566 there, 0.93586 here); the simulator, the MLP, the SVM and every other model gave the
+0.93566 there, 0.93586 here); the simulator, the MLP, the SVM and every other model give the
 same bits. oneDNN's verbose log names the LSTM's kernels (reference RNN with its AVX2 sgemm for
 training, ``brgemm:avx2`` for inference); which of them, or MKL, rounds otherwise on AMD is not
-found yet. So the fingerprint (the caches' key, and what :func:`check_workers` compares) names
+known. So the fingerprint (the caches' key, and what :func:`check_workers` compares) names
 the vendor: the machines of one vendor share their caches, another vendor's are kept apart.
 
 What the pin cannot fix: a machine without AVX2 (the pinned kernels are then unavailable; its
@@ -220,6 +220,11 @@ def machine_capability(flags: set[str] | None = None) -> str:
     if {"avx2", "fma"} <= flags:
         return "AVX2"
     return "DEFAULT"
+
+
+def cpu_flags() -> frozenset[str]:
+    """The instruction-set flags the CPU reports in ``/proc/cpuinfo`` (empty elsewhere)."""
+    return _cpu_flags()
 
 
 def machine() -> dict:
