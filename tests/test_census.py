@@ -54,7 +54,7 @@ def test_census_refuses_an_empty_directory(tmp_path):
 
 
 def test_census_floor_from_every_cpu_second_and_the_run_wall(tmp_path):
-    """Issue 24: the floor is all the run's CPU (kernels and workers) over its cores, the
+    """The floor is all the run's CPU (kernels and workers) over its cores, the
     wall the runner's (notebooks overlap in a scheduled run), and their ratio."""
     for name, sec, cpu in (("00-data", 30.0, 40.0), ("01-labeling", 100.0, 160.0)):
         (tmp_path / f"{name}.json").write_text(json.dumps(

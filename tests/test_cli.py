@@ -35,7 +35,7 @@ def test_help_documents_every_option():
     for opt in ("--model", "--features", "--out", "--rate-hz", "--holdout", "--n-sequences",
                 "--sensor-height"):
         assert opt in r.stdout
-    # DATA's help names every input the loader takes (issue 23: ROS 2 bags were missing)
+    # DATA's help names every input the loader takes, ROS 2 bags included
     assert all(w in " ".join(r.stdout.split()) for w in
                ("ROS 2 bag", "Kinect .json", ".sensor.json", ".events.csv", ".parquet"))
 
@@ -264,8 +264,8 @@ def test_train_to_anticipate_with_gradient_boosting_on_the_cues(tmp_path, capsys
 
 
 def test_replay_refuses_a_directory_as_out_or_model_before_any_work(trained, tmp_path, capsys):
-    """Issue 23: ``replay --out <dir>`` used to run the whole replay first, then fail with
-    "Is a directory"; a directory as --model said "does not exist"."""
+    """``replay --out <dir>`` is refused before any replay work, with the kind of file name to
+    give; a directory as --model is named a directory, not "does not exist"."""
     d, model = trained
     assert main(["replay", "coffee", "--model", str(model), "--out", str(tmp_path)]) == 1
     err = capsys.readouterr().err
@@ -277,7 +277,8 @@ def test_replay_refuses_a_directory_as_out_or_model_before_any_work(trained, tmp
 
 
 def test_every_lazy_submodule_imports():
-    """Issue 23: ``intent.modelio`` was listed among the lazy submodules and did not exist."""
+    """Every lazy submodule listed in ``intent._SUBMODULES`` imports; a name that is no submodule
+    (``intent.modelio``) is an AttributeError."""
     for name in intent._SUBMODULES:
         assert getattr(intent, name) is not None, name
     with pytest.raises(AttributeError):
@@ -292,7 +293,7 @@ def test_segment_refuses_an_absurd_rate():
 
 
 def test_kinect_without_a_pose_names_the_cli_option(tmp_path, capsys):
-    """Issue 23: from the command line the fix is --sensor-height, not sensor_pose=."""
+    """From the command line the error names the option --sensor-height, not sensor_pose=."""
     rec = tmp_path / "k.json"
     rec.write_text('{"frames": []}')
     assert main(["train", str(rec), "--out", str(tmp_path / "m.pt")]) == 1
@@ -321,8 +322,8 @@ def test_broken_sensor_sidecar_and_obsmat_are_named(tmp_path):
 
 
 def test_events_sidecar_with_text_ids_labels_like_numbers(tmp_path):
-    """Issue 23: ids written "2" for a recording whose ids are 2 were a pandas merge error;
-    the events file in ms names itself and the divisor."""
+    """Ids written "2" for a recording whose ids are 2 label like the numbers they are; an
+    events file in ms names itself and the divisor."""
     from conftest import passer, walker
     rec = intent.write_tracks(pd.concat([walker(track_id=1), passer(track_id=2, t0=2.0)]),
                               tmp_path / "hall.csv")

@@ -1,4 +1,4 @@
-"""The machine's cores as slots shared across processes (intent.cores, issue 24): at most as
+"""The machine's cores as slots shared across processes (intent.cores): at most as
 many computations as slots, a lent slot goes to another process, and one builder per cache
 entry. Real processes, real locks; the assertions are on the order of events, not on speed."""
 from __future__ import annotations

@@ -1,11 +1,16 @@
-"""The package's layout (issue 12): which module may import which.
+"""The package's layout: which module may import which, and no history in its text.
 
 The data source (``intent.simulate``) and the two base modules (``config``, ``schema``) must not
-reach into the pipeline's stages; a violation names the file and the import."""
+reach into the pipeline's stages; a violation names the file and the import. The comments and
+docstrings of the package, the tests and the notebooks say what the code does now: no issue
+numbers, commit hashes or dates (history is git's and ``CHANGELOG.md``'s)."""
 import ast
+import io
 import os
+import re
 import subprocess
 import sys
+import tokenize
 from pathlib import Path
 
 import intent
@@ -73,7 +78,7 @@ def test_the_rule_catches_an_upstream_import(tmp_path):
 
 
 # ----------------------------------------------------------------------------- stage order
-#: the pipeline's stages in order (issue 12: "no module reaches back upstream"): a module may
+#: the pipeline's stages in order (no module reaches back upstream): a module may
 #: import only modules of a lower rank (or of its own sub-package)
 STAGE_RANK = {
     "config": 0, "schema": 0, "progress": 0, "arithmetic": 0, "cores": 0, "_lazy": 0,
@@ -219,8 +224,9 @@ def _mutual_imports(files) -> list[str]:
 
 
 def test_report_modules_import_in_one_direction():
-    """Issue 24: intent.report.index and intent.report.runner imported each other (the index
-    took RunResult, the runner build_index); the report package's modules import one way."""
+    """The report package's modules import one way: no two of them import each other (as
+    intent.report.index and intent.report.runner would if the index took RunResult and the
+    runner build_index)."""
     assert _mutual_imports(sorted((PKG / "report").glob("*.py"))) == []
 
 
@@ -231,3 +237,93 @@ def test_the_mutual_import_rule_can_fail(tmp_path, monkeypatch):
     (pkg / "b.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .a import y\n")
     monkeypatch.setattr(sys.modules[__name__], "PKG", tmp_path / "intent")
     assert _mutual_imports(sorted(pkg.glob("*.py"))) == ["intent.report.a <-> intent.report.b"]
+
+
+# ----------------------------------------------------------------------------- no history
+ROOT = Path(__file__).resolve().parent.parent
+#: the trees whose text says what the code does now (their *.py files)
+HISTORY_FREE = ("intent", "tests", "notebooks")
+#: an issue number anywhere in a file: the word issue(s), then a number, "#N" or "-N"
+ISSUE_RE = re.compile(r"\bissues?[\s#-]*\d+", re.IGNORECASE)
+#: a commit-like token in a comment or docstring: 7-40 lowercase hex digits, at least one a
+#: digit and one a letter (so neither a plain number nor a word like "defaced")
+HASH_RE = re.compile(r"\b(?=[0-9a-f]*[0-9])(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b")
+#: an ISO date in a comment or docstring
+DATE_RE = re.compile(r"\b(?:19|20)\d{2}-(?:0[1-9]|1[0-2])-(?:0[1-9]|[12]\d|3[01])\b")
+#: mentions tolerated, as (file, the line's stripped text), in files whose text is another
+#: change's to rewrite: any other mention is reported, and an entry whose line is gone fails
+HISTORY_EXEMPT: set[tuple[str, str]] = set()
+
+
+def _prose(text: str) -> dict[int, list[str]]:
+    """Line number -> the comment and docstring text on that line of a Python source: every
+    comment token, and each line of a string that stands as a statement of its own (module,
+    class, function and attribute docstrings)."""
+    lines = text.splitlines()
+    out: dict[int, list[str]] = {}
+    for tok in tokenize.generate_tokens(io.StringIO(text).readline):
+        if tok.type == tokenize.COMMENT:
+            out.setdefault(tok.start[0], []).append(tok.string)
+    for node in ast.walk(ast.parse(text)):
+        if (isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)
+                and isinstance(node.value.value, str)):
+            for n in range(node.lineno, node.end_lineno + 1):
+                out.setdefault(n, []).append(lines[n - 1])
+    return out
+
+
+def _history_mentions(path: Path, root: Path = ROOT) -> list[str]:
+    """``file:line: what: text`` for each line of ``path`` naming an issue (anywhere), or with
+    a commit-like hash or an ISO date in a comment or docstring."""
+    text = path.read_text(encoding="utf-8")
+    lines = text.splitlines()
+    rel = path.relative_to(root).as_posix()
+    prose = _prose(text)
+    found = []
+    for n, line in enumerate(lines, 1):
+        what = ["issue number"] if ISSUE_RE.search(line) else []
+        for seg in prose.get(n, ()):
+            if HASH_RE.search(seg) and "commit hash" not in what:
+                what.append("commit hash")
+            if DATE_RE.search(seg) and "date" not in what:
+                what.append("date")
+        if what and (rel, line.strip()) not in HISTORY_EXEMPT:
+            found.append(f"{rel}:{n}: {', '.join(what)}: {line.strip()}")
+    return found
+
+
+def _history_files(root: Path = ROOT) -> list[Path]:
+    return sorted(p for d in HISTORY_FREE for p in (root / d).rglob("*.py")
+                  if not any(part.startswith(".") for part in p.relative_to(root).parts))
+
+
+def test_code_and_tests_carry_no_history():
+    """No issue number anywhere, no commit hash or date in a comment or docstring of the
+    package, the tests or the notebooks: each one found is listed as file:line."""
+    files = _history_files()
+    assert len(files) > 50 and any(f.parent.name == "notebooks" for f in files)
+    found = [m for f in files for m in _history_mentions(f)]
+    assert found == [], "history in the text (say what the code does now):\n" + "\n".join(found)
+    lines = {(rel, line.strip()) for f in files
+             for rel in [f.relative_to(ROOT).as_posix()] for line in f.read_text().splitlines()}
+    assert sorted(HISTORY_EXEMPT - lines) == [], "exempt lines that are gone: drop them"
+
+
+def test_the_history_rule_can_fail(tmp_path):
+    """A planted issue number, a hash in a comment and a date in a docstring are each reported
+    with their line; the same hash and date in code, and a plain long number, are not."""
+    issue, sha, day = "issue", "f0e1d2c", "-".join(("2031", "04", "09"))
+    src = (f'"""A module, changed on {day}."""\n'
+           f"x = 1  # fixes {issue} 12\n"
+           f"y = 2  # as in {sha}\n"
+           f"z = ({sha!r}, {day!r}, 1234567)  # a fixture, not history\n"
+           f"def f():\n    \"\"\"{issue.title()} 7: read.\"\"\"\n")
+    bad = tmp_path / "tests" / "test_planted.py"
+    bad.parent.mkdir()
+    bad.write_text(src)
+    assert _history_files(tmp_path) == [bad]
+    assert _history_mentions(bad, tmp_path) == [
+        f'tests/test_planted.py:1: date: """A module, changed on {day}."""',
+        f"tests/test_planted.py:2: issue number: x = 1  # fixes {issue} 12",
+        f"tests/test_planted.py:3: commit hash: y = 2  # as in {sha}",
+        f'tests/test_planted.py:6: issue number: """{issue.title()} 7: read."""']

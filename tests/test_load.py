@@ -204,7 +204,7 @@ def test_sensor_pose_refuses_degrees_and_millimetres():
         intent.SensorPose(1200.0)
 
 
-# ------------------------------------------------------------------ issue 23: bad CSV inputs
+# ------------------------------------------------------------------ bad CSV inputs
 
 def test_centimetres_get_their_own_fix_and_millimetres_keep_theirs(tmp_path):
     df = good_table()
@@ -306,8 +306,9 @@ _GOOD_MM = (intent.SensorPose(1.0).robot_to_camera(body_joints(2.0, 0.0, np.pi, 
     (_one_body_doc([[1, 2, 3]] * 31 + [5]), r"joint 31 is int 5, not \[x, y, z\]"),
 ])
 def test_kinect_json_of_the_wrong_shape_names_the_place(tmp_path, doc, match):
-    """Issue 23: ``frames: [1, 2]`` was a TypeError, ragged joints numpy's "inhomogeneous
-    shape", strings "could not convert string to float": now the file and the key path."""
+    """``frames: [1, 2]``, ragged joints and strings for numbers are refused with the file and
+    the key path (not a TypeError, numpy's "inhomogeneous shape" or "could not convert string
+    to float")."""
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(doc))
     with pytest.raises(intent.TrackTableError, match=match) as err:
@@ -316,8 +317,8 @@ def test_kinect_json_of_the_wrong_shape_names_the_place(tmp_path, doc, match):
 
 
 def test_kinect_joints_in_metres_are_refused_millimetres_load(tmp_path):
-    """Issue 23: joints in metres loaded silently (everyone at the sensor). A body 2 m ahead
-    in millimetres loads at x = 2; the same body in metres is refused with the factor."""
+    """Joints in metres (everyone at the sensor) do not load silently. A body 2 m ahead in
+    millimetres loads at x = 2; the same body in metres is refused with the factor."""
     pose = intent.SensorPose(1.0)
     mm = tmp_path / "mm.json"
     mm.write_text(json.dumps(_one_body_doc(_GOOD_MM)))
@@ -331,7 +332,7 @@ def test_kinect_joints_in_metres_are_refused_millimetres_load(tmp_path):
 
 
 def test_frame_ordered_formats_count_the_resort_without_a_warning(tmp_path, caplog):
-    """Issue 23: Kinect JSON lists bodies frame by frame, so sorting by track is expected:
+    """Kinect JSON lists bodies frame by frame, so sorting by track is expected:
     the re-sort is in the load report, and the "not sorted" warning is for track tables."""
     pose = intent.SensorPose(1.0)
     frames = [[(7, body_joints(2.0, 0.0, np.pi, np.pi)), (9, body_joints(3.0, 1.0, np.pi, np.pi))]] * 3
@@ -364,8 +365,8 @@ def _events(tmp_path, text, name="rec.events.csv"):
     ("track_id,t\n1,5000\n", r"none of the 1 events.*same clock"),
 ])
 def test_events_sidecar_bad_input_is_named(tmp_path, text, match):
-    """Issue 23: wrong columns, text ids, non-numeric t and t in ms ended in pandas' merge
-    error, a TypeError or "only one class": now the file, the line or column, the fix."""
+    """Wrong columns, text ids, non-numeric t and t in ms or ns are refused with the file, the
+    line or column and the fix (not pandas' merge error, a TypeError or "only one class")."""
     tracks = good_table().assign(t=lambda d: d["t"] + 100.0)      # 100.0 - 100.2 s
     path = _events(tmp_path, text)
     with pytest.raises(intent.TrackTableError, match=match) as err:

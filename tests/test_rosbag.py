@@ -295,8 +295,8 @@ def test_trained_model_ranks_engaged_above_disengaged(tmp_path):
     ("other_key: 1\n", r"not ROS 2 bag metadata \(no key 'rosbag2_bagfile_information'\)"),
 ])
 def test_broken_metadata_yaml_is_named_without_parser_reprs(tmp_path, text, match):
-    """Issue 23: a broken metadata.yaml printed ``<yaml.error.Mark object at 0x...>``; now the
-    line and column, or the missing key, and the fix."""
+    """A broken metadata.yaml is named by its line and column, or the missing key, and the fix,
+    never by a parser repr like ``<yaml.error.Mark object at 0x...>``."""
     bag = tmp_path / "bag"
     bag.mkdir()
     (bag / "metadata.yaml").write_text(text)

@@ -50,7 +50,7 @@ from .framerate import DEFAULT_FPS, recording_fps
 
 PLACES_DIR = Path(__file__).resolve().parent
 RULES = ("track_end_within", "dwell")
-#: A place is studied only with at least this many positive sequences (issue 14).
+#: A place is studied only with at least this many positive sequences.
 MIN_POSITIVES = 30
 REQUIRED_KEYS = ("name", "recording", "origin_xy_m", "heading_rad", "world_right_handed",
                  "rule", "radius_m", "social_radius_m", "reasoning")

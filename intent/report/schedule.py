@@ -199,7 +199,7 @@ def schedule_priorities(graph: dict, late: dict | None, seconds: dict,
 
 
 #: seconds a notebook's process spends outside its cells (the kernel's start, the export): the
-#: runner's time of each notebook less its own, 3.9-6.3 s in a quick run of f557f1b
+#: runner's time of each notebook less its own, 3.9-6.3 s per notebook in a quick run
 NOTEBOOK_START_S = 5.0
 
 

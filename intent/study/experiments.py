@@ -340,8 +340,8 @@ def length_cue(data, *, n_folds: int, seed: int) -> pd.DataFrame:
     return pd.DataFrame(rows).T.round(3)
 
 
-#: label-noise sensitivity: the old near-machine coffee world (issue 10's "before") and the
-#: tracker with close-range ID switches on, beside the defaults
+#: label-noise sensitivity: a coffee world whose non-users stand near the machine (inside the
+#: self-label heuristic's 1 m) and the tracker with close-range ID switches on, beside the defaults
 NEAR_MACHINE_WORLD = dict(mingle_d=(0.65, 1.5), mingle_brush_fraction=0.0, chat_min_d=0.75,
                           companion_d=(0.75, 1.3))
 CLOSE_SWITCH_RATE_HZ = 0.05
@@ -377,10 +377,11 @@ def label_noise_sensitivity(data, *, seed: int, n_sequences: int, n_folds: int,
     """How label noise moves the results: coffee self-label precision and recall against the
     truth, and the pooled and mean per-bin AUROC of the LSTM on f5 and of the best static model
     on f5, at the default simulator settings and with mingling near the machine
-    (:data:`NEAR_MACHINE_WORLD`, the world before issue 10) and close-range ID switches
-    (:data:`CLOSE_SWITCH_RATE_HZ`) turned back up. ``n_sequences`` coffee sequences each; the
-    fits are cached like the rest of the protocol; ``lstm``, ``mlp``: the run's (``run.model``).
-    Only for the simulated coffee scenario (``data``): elsewhere the table says so."""
+    (:data:`NEAR_MACHINE_WORLD`: minglers, chatters and companions from 0.65-0.75 m) and
+    close-range ID switches (:data:`CLOSE_SWITCH_RATE_HZ`) turned on. ``n_sequences`` coffee
+    sequences each; the fits are cached like the rest of the protocol; ``lstm``, ``mlp``: the
+    run's (``run.model``). Only for the simulated coffee scenario (``data``): elsewhere the
+    table says so."""
     if not (getattr(data, "simulated", False) and getattr(data, "spec", "") == "coffee"):
         return pd.DataFrame({"note": ["the label-noise sensitivity simulates the coffee "
                                       "scenario: shown for DATA='coffee' only"]})

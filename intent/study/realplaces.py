@@ -14,7 +14,7 @@ from .. import places as _places
 from ..progress import quiet_log
 from .run import run_headlines
 
-#: the neighbour distances of the point's count table (m): issue 22 asks 0.25-0.5 m
+#: the neighbour distances of the point's count table (m): an inner ring and an outer one
 NEIGHBOUR_STEPS_M = (0.25, 0.5)
 #: quick mode: the outer ring only (each neighbour reloads the whole recording)
 QUICK_NEIGHBOUR_STEPS_M = (0.5,)

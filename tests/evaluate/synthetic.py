@@ -75,7 +75,7 @@ def labelled_data(n_seq=60, seed=0, kind="approach", min_len=10, max_len=40) -> 
 
 class CountingScore:
     """A slow classifier that appends a line to the file ``log`` at every fit (which process
-    built a cache entry, and how often), for the build-lock test of issue 24."""
+    built a cache entry, and how often), for the build-lock test of ``test_runner.py``."""
 
     def __init__(self, log: str = "", seconds: float = 1.0):
         self.log, self.seconds = log, seconds

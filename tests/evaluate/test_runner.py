@@ -170,7 +170,7 @@ def _fit_in_process(cache, log):
 
 
 def test_no_two_processes_build_the_same_fit_at_once(tmp_path):
-    """Issue 24: notebooks run side by side must not fit the same cache entry twice: the
+    """Notebooks run side by side must not fit the same cache entry twice: the
     second process waits for the first's build lock, then loads the entry."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor

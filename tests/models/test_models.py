@@ -335,8 +335,8 @@ def test_fit_cached_loads_the_same_model_the_second_time(tmp_path):
 
 
 def test_every_fit_outside_the_grid_is_counted(tmp_path):
-    """Issue 24: fits through fit_on / fit_cached (the deployment models, the online
-    retraining) were missing from the census: each call is a record, from the cache or run,
+    """Fits through fit_on / fit_cached (the deployment models, the online retraining) are
+    in the census: each call is a record, from the cache or run,
     with the step named by census_step and the fit's own seconds when read back."""
     from intent.models import fit_cache
     X, y, g = _sequences(seed=6)

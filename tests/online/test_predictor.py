@@ -199,8 +199,8 @@ def test_model_file_roundtrip_and_errors(tmp_path, tracks, lstm_f5):
 
 
 def test_yaw_in_degrees_is_refused_not_guessed(lstm_f5):
-    """Issue 23: a head yaw of 170 (degrees) was read as 170 rad; a yaw within +/-2 pi still
-    passes (radians are what the predictor takes)."""
+    """A head yaw of 170 (degrees) is refused with the conversion, not read as 170 rad; a yaw
+    within +/-2 pi passes (radians are what the predictor takes)."""
     pred = IntentionPredictor(lstm_f5, feature_set="f5")
     ok = {"track_id": [1], "x": [2.0], "y": [0.0], "torso_yaw": [3.1], "head_yaw": [-3.1]}
     assert set(pred.update(0.0, ok)) == {1}
@@ -242,8 +242,9 @@ def _rewrite_header(src, dst, change):
      r"trained on feature set f5 = \(d, v\).*no longer mean the same"),
 ])
 def test_model_file_header_refused_with_field_and_fix(tmp_path, lstm_f5, change, match):
-    """Issue 23: a header lacking the feature set or rate was a KeyError, a ragged calibration
-    table numpy's "fp and xp are not of the same length": now the file, the field, the fix."""
+    """A header lacking the feature set or rate, or with a ragged calibration table, is refused
+    with the file, the field and the fix (not a KeyError or numpy's "fp and xp are not of the
+    same length")."""
     path = save_model(lstm_f5, tmp_path / "m.pt", feature_set="f5", rate_hz=10.0)
     bad = _rewrite_header(path, tmp_path / "bad.pt", change)
     with pytest.raises(ModelFileError, match=match) as err:
@@ -252,7 +253,7 @@ def test_model_file_header_refused_with_field_and_fix(tmp_path, lstm_f5, change,
 
 
 def test_model_file_of_another_version_warns_or_is_refused(tmp_path, lstm_f5):
-    """Issue 23: a file of an older version loaded without a word. Compatible: it loads with a
+    """A file of an older version does not load without a word. Compatible: it loads with a
     warning naming both versions; the same file with changed feature columns: refused."""
     path = save_model(lstm_f5, tmp_path / "m.pt", feature_set="f5", rate_hz=10.0)
     with warnings.catch_warnings():

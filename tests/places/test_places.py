@@ -14,7 +14,7 @@ from intent.config import SHARED_DATA_DIR
 SHIPPED = ("edin_01Jul_staircase", "edin_24Aug_staircase", "edin_staircase", "eth_hotel_bench",
            "eth_hotel_tram_side", "eth_hotel_waiting", "students01_stand", "zara01_door",
            "zara02_door", "zara_door")
-#: the shipped places with at least 30 positive sequences (issue 22: three places, three recordings)
+#: the shipped places with at least 30 positive sequences (three places, three recordings)
 STUDIED = ["edin_staircase", "students01_stand", "zara_door"]
 RECORDINGS = ("ucy_zara", "eth_hotel", "ucy_students01", "edinburgh_forum")
 

@@ -270,7 +270,7 @@ def test_index_from_headlines(tmp_path):
     assert f"{n} claims: <b>{n - 2}</b> holds, <b>1</b> not informative, <b>1</b> fails" in page
     assert page.count("no reading before arrival: ") == ant["none"]
     assert f"<b>{ant['holds']}</b> holds" in page[page.index('id="verdict-counts"'):]
-    # issue 23: the first screen has the verdict counts and the reports, the full claims
+    # the first screen has the verdict counts and the reports, the full claims
     # table after them
     glance = page[page.index('id="glance"'):page.index('id="reports"')]
     assert f"on the paper's protocol <b>{n - 2}</b> holds, <b>1</b> not informative, <b>1</b> fails" in glance

@@ -1,4 +1,4 @@
-"""The study as a schedule (intent.report.schedule, issue 24): the notebooks' declared reads,
+"""The study as a schedule (intent.report.schedule): the notebooks' declared reads,
 the order they allow, the estimate of the rest, and notebooks run side by side in processes
 of their own: a reader starts only after what it reads ended, a failure stops its readers."""
 from __future__ import annotations

@@ -20,7 +20,7 @@ def test_the_registry_is_the_simulators_defaults():
         assert a.source.strip() and a.what.strip()
         if a.source_kind == "sensor":
             assert "unchecked" in a.source or "(" in a.source      # a reference, marked
-    # every kind of source the issue names is used
+    # every kind of source in SOURCE_KINDS is used
     assert {a.source_kind for a in asm.ASSUMPTIONS} == set(asm.SOURCE_KINDS)
 
 

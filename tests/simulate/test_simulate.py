@@ -290,7 +290,7 @@ def test_default_coffee_size():
     assert 12.0 <= sim.report["recorded_hours"] <= 16.0     # paper: "more than 12 hours"
 
 
-# ----------------------------------------------------------------------------- realism (issue 10)
+# ----------------------------------------------------------------------------- realism
 @pytest.fixture(scope="module")
 def coffee_full():
     """The default coffee data set (3422 sequences, seed 0), as the reports use it."""

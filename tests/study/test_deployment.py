@@ -138,8 +138,8 @@ def test_ingest_batch_stores_the_sequences_ingest_stores(tmp_path, coffee):
 
 
 def test_report_07_tables_have_named_columns_and_window_times(coffee):
-    """Issue 23: report 07 printed a dict, a Series footer and clock times like 36026.601695;
-    its tables name every column and give times from the window's start."""
+    """Report 07's tables name every column and give times from the window's start (no dict,
+    Series footer or clock times like 36026.601695)."""
     from intent.online import ReactionPolicy
     from intent.study import deployment_tables as tables
 

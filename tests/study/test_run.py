@@ -35,7 +35,7 @@ def test_study_data_is_a_dataset_with_spec_truth_and_events():
 
 
 def test_a_report_counts_its_own_run(tmp_path, monkeypatch):
-    """Issue 24: each report's cache line and census count the work since its study.start
+    """Each report's cache line and census count the work since its study.start
     (the counters are per process), every fit included (those of intent.models.fit_cache:
     deployment models, online retraining), with the kernel's CPU seconds and its workers'."""
     import json
