@@ -223,10 +223,24 @@ realmeeting.records_tables(measured, transferred, from_sim)
 
 # %% [markdown]
 # Which cues carry the trees' decision: the drop in the held-out samples' AUROC (2 s-ahead
-# target, folds by person) when one cue is shuffled (permutation importance), per place.
+# target, folds by person) when one cue is shuffled (permutation importance), per place,
+# beside the largest drop of the same trees under nulls that keep every person's samples and
+# permute only who interacts (`above null`: the cue carries more than the null does).
 
 # %%
 realmeeting.cue_importance(measured, n_folds=run.setting("n_folds"), seed=SEED)
+
+# %% [markdown]
+# Does a predictor trained on the other places beat the best training-free control of each
+# place, over the real places pooled? The paired person-bootstrap difference of matched AUROC
+# at 2 s (the anticipator minus, on each place, the control with the highest matched AUROC
+# there; places weigh the same), with its 90 % interval: the rule holds where the interval
+# lies above 0. The same rule on its controls: random scores in place of the anticipator, and
+# each control in place of it against the best of the others.
+
+# %%
+pooled = realmeeting.pooled_difference(measured, transferred, n_boot=run.setting("n_boot_seq"), seed=SEED)
+realmeeting.pooled_table(pooled)
 
 # %% [markdown]
 # ## The paper's position-only claims on real people
@@ -254,4 +268,5 @@ bags
 
 # %%
 run.finish(realdata.headline(studies, counts, tr, realdata.missing_data_message(), bags,
-                             anticipation=realmeeting.records(measured, transferred, from_sim)))
+                             anticipation=realmeeting.records(measured, transferred, from_sim))
+           | {"anticipation_pooled": pooled})

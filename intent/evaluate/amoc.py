@@ -115,7 +115,7 @@ class People:
         return np.maximum.reduceat(s, self.start) if len(s) else np.zeros(0)
 
 
-def _checked(s: np.ndarray) -> np.ndarray:
+def checked_scores(s: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(s)):
         raise ValueError(f"amoc: {int((~np.isfinite(s)).sum())} scores are not finite numbers; "
                          "every sample the robot sees needs a score")
@@ -159,7 +159,7 @@ def detection_at_budget(people: People, s: np.ndarray, horizon_s: float, *,
     ``n_interacting_left_out`` (seen less than ``horizon_s`` before arrival), ``false_alarms``
     (count), ``false_alarm_share`` (of passers-by) and ``false_alarms_per_hour`` (with
     ``hours`` of recording)."""
-    s = _checked(np.asarray(s, float))
+    s = checked_scores(np.asarray(s, float))
     pos, neg = people.label == 1, people.label == 0
     passer_max = people.whole_max(s)[neg]
     th = budget_threshold(passer_max, budget) if threshold is None else float(threshold)
@@ -187,7 +187,7 @@ def amoc_curve(people: People, s: np.ndarray, horizon_s: float) -> pd.DataFrame:
     ``false_alarm_share`` (passers-by with any sample above it) and ``detected`` (share of the
     detectable interacting people with a sample above it at least ``horizon_s`` before
     arrival), from the strictest threshold to the loosest."""
-    s = _checked(np.asarray(s, float))
+    s = checked_scores(np.asarray(s, float))
     pos, neg = people.label == 1, people.label == 0
     detectable = pos & (people.t_first <= people.t_arrival - horizon_s + _EPS_S)
     early = people.segment_max(s, people.t_first, people.t_arrival - horizon_s)[detectable]
@@ -203,6 +203,11 @@ def amoc_curve(people: People, s: np.ndarray, horizon_s: float) -> pd.DataFrame:
 
     return pd.DataFrame({"threshold": th, "false_alarm_share": share_above(passer),
                          "detected": share_above(early)})
+
+
+def window_seed(seed: int, horizon_s: float) -> int:
+    """The seed of the passers-by's window ends at ``horizon_s`` for the run's ``seed``."""
+    return int(seed) * 1000 + int(round(10 * float(horizon_s)))
 
 
 def matched_windows(people: People, horizon_s: float, *, window_s: float = WINDOW_S,
@@ -240,14 +245,14 @@ def matched_auroc(people: People, s: np.ndarray, windows: dict, *, n_boot: int =
     if not (0 < y.sum() < len(y)):
         return None, None
     lo, hi = windows["lo"], windows["hi"]
-    m = people.segment_max(_checked(np.asarray(s, float)), np.where(use, lo, 0.0),
+    m = people.segment_max(checked_scores(np.asarray(s, float)), np.where(use, lo, 0.0),
                            np.where(use, hi, -np.inf), open_lo=True)[use]
     est = float(roc_auc(y, m))
     if not n_boot:
         return est, None
     codes, units = pd.factorize(people.unit[use])
     rng = np.random.default_rng(seed)
-    rank = _TieRanks(y, m)
+    rank = TieRanks(y, m)
     reps = []
     for _ in range(int(n_boot)):
         w = np.bincount(rng.integers(0, len(units), len(units)), minlength=len(units))[codes]
@@ -261,7 +266,7 @@ def matched_auroc(people: People, s: np.ndarray, windows: dict, *, n_boot: int =
     return est, [float(lo_q), float(hi_q)]
 
 
-class _TieRanks:
+class TieRanks:
     """The weighted AUROC of fixed scores under many weightings (the bootstrap): the scores
     are sorted and grouped into ties once; each weighting costs two bincounts. Equal to
     ``roc_auc_score(y, m, sample_weight=w)`` (ties count one half)."""
@@ -286,7 +291,7 @@ def cut_view_auroc(people: People, s: np.ndarray, horizon_s: float) -> float | N
     people and kept whole for the passers-by: a figure whose chance level is not 0.5 when the
     two views differ in length (kept to show that bias; the records use
     :func:`matched_auroc`)."""
-    s = _checked(np.asarray(s, float))
+    s = checked_scores(np.asarray(s, float))
     pos = people.label == 1
     hi = np.where(pos, people.t_arrival - horizon_s - _EPS_S * 2, people.t_last)
     m = people.segment_max(s, people.t_first, hi)
@@ -304,7 +309,7 @@ def stored_thresholds(people: People, s: np.ndarray, *, budget: float = FA_BUDGE
     days include later ones."""
     if people.fold is None:
         raise ValueError("stored thresholds need cross-validated predictions (a 'fold' column)")
-    s = _checked(np.asarray(s, float))
+    s = checked_scores(np.asarray(s, float))
     mx = people.whole_max(s)
     out = np.full(len(people.ids), np.nan)
     for f in np.unique(people.fold):
@@ -318,7 +323,7 @@ def detection_at_stored(people: People, s: np.ndarray, horizon_s: float, *,
                         budget: float = FA_BUDGET, hours: float | None = None) -> dict:
     """:func:`detection_at_budget`'s figures when each person is judged at the threshold
     stored from the other folds (:func:`stored_thresholds`): what the robot would really do."""
-    s = _checked(np.asarray(s, float))
+    s = checked_scores(np.asarray(s, float))
     th = stored_thresholds(people, s, budget=budget)
     pos, neg = people.label == 1, people.label == 0
     mx = people.whole_max(s)
@@ -412,7 +417,7 @@ def anticipation_records(scores: dict, pred: pd.DataFrame, sequences: pd.DataFra
     out = []
     for h in horizons:
         windows = matched_windows(people, float(h), window_s=window_s,
-                                  seed=int(seed) * 1000 + int(round(10 * float(h))))
+                                  seed=window_seed(seed, h))
         base = {"place": place, "source": source, "horizon_s": float(h),
                 "window_s": float(window_s), "n_interacting": windows["n_interacting"],
                 "n_passers": windows["n_passers"],
@@ -466,6 +471,6 @@ def deployment_line(fig: dict, indent: str = "  ") -> str:
 
 
 __all__ = ["deployment_figures", "deployment_line", "RECORD_KEYS", "anticipation_records", "HORIZONS_S", "WINDOW_S", "FA_BUDGET", "MIN_INTERACTING", "N_RANDOM_DRAWS", "People",
-           "budget_threshold", "detection_at_budget", "amoc_curve", "matched_windows",
+           "budget_threshold", "detection_at_budget", "amoc_curve", "matched_windows", "window_seed", "TieRanks",
            "matched_auroc", "cut_view_auroc", "stored_thresholds", "detection_at_stored",
            "recording_hours"]

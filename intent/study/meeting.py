@@ -5,8 +5,9 @@ reports.
 
 A *measurement* (:func:`measure`) is a dict: ``records`` (the list a report writes under
 ``headline["anticipation"]``), ``curves`` (predictor -> horizon -> the AMOC frame, for the
-figure) and ``leads`` (predictor -> the leads in seconds of the people detected at 2 s at the
-10 % false-alarm threshold).
+figure), ``leads`` (predictor -> the leads in seconds of the people detected at 2 s at the
+10 % false-alarm threshold) and ``maxima`` (predictor -> its window maxima on the 2 s matched
+windows, :func:`intent.evaluate.paired.window_maxima`, for paired comparisons).
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ import pandas as pd
 
 from .. import evaluate as ev
 from ..evaluate import amoc
+from ..evaluate.paired import window_maxima
 from ..evaluate.forecasts import ANTICIPATION_CONTROLS, entry_position_scores, forecast_scores
 
 #: the horizon of the headline figures and of the lead distribution, seconds
@@ -80,19 +82,22 @@ def measure(lab, preds: dict, *, place: str, source: str, setting: str = "in_pla
                                         source=source, horizons=horizons, n_boot=n_boot,
                                         seed=seed, hours=hours)
     people = amoc.People(base, lab.sequences)
-    curves, leads = {}, {}
+    windows = amoc.matched_windows(people, HEADLINE_HORIZON_S,
+                                   seed=amoc.window_seed(seed, HEADLINE_HORIZON_S))
+    curves, leads, maxima = {}, {}, {}
     for name, (_, s, _) in scores.items():
         if name == "random":
             s = np.random.default_rng([seed, 7919]).random(len(base))
         s = people.scores(pd.DataFrame({"s": np.asarray(s, float)}), "s")
         curves[name] = {float(h): amoc.amoc_curve(people, s, float(h)) for h in horizons}
+        maxima[name] = window_maxima(people, s, windows)
         th = amoc.budget_threshold(people.whole_max(s)[people.label == 0])
         if th is not None:
             lead = amoc._alarm_leads(people, s, th)
             ok = (people.label == 1) & (lead >= HEADLINE_HORIZON_S - 1e-6)
             leads[name] = lead[ok]
-    return {"records": records, "curves": curves, "leads": leads, "place": place,
-            "hours": hours}
+    return {"records": records, "curves": curves, "leads": leads, "maxima": maxima,
+            "place": place, "hours": hours}
 
 
 def records_table(m: dict, horizons=TABLE_HORIZONS_S) -> pd.DataFrame:

@@ -29,6 +29,8 @@ from .. import evaluate as ev
 from .. import places as _places
 from ..config import QUICK_PLACE_SEQUENCES
 from ..evaluate import amoc
+from ..evaluate.forecasts import ANTICIPATION_CONTROLS
+from ..evaluate.paired import paired_difference
 from ..label import concat_labelled, horizon_target
 from . import meeting
 from .data import StudyData
@@ -190,18 +192,39 @@ def sim_to_real_measurements(run, measured: dict, *, seed: int = 0,
     return out
 
 
+def _fold_importance(X, y, tr, te, *, seed: int, n_repeats: int):
+    from sklearn.inspection import permutation_importance
+
+    from ..models import make_model
+    if len(np.unique(y[tr])) < 2 or len(np.unique(y[te])) < 2:
+        return None
+    m = make_model("hgb", seed=seed).fit(X[tr], y[tr])
+    return permutation_importance(m, X[te], y[te], scoring="roc_auc", n_repeats=n_repeats,
+                                  random_state=seed).importances_mean
+
+
+def _person_shuffled(s: pd.DataFrame, scored: np.ndarray, rng) -> np.ndarray:
+    """The samples' outcomes with the scored persons' outcomes permuted among them: every
+    person keeps their samples (the cut at arrival - h included), only who interacts moves."""
+    y = s["interacts"].to_numpy()
+    who = s["sequence_id"].to_numpy()
+    per = pd.Series(y[scored], index=who[scored]).groupby(level=0).max()
+    moved = pd.Series(rng.permutation(per.to_numpy()), index=per.index)
+    return moved.reindex(who).fillna(0).to_numpy().astype(y.dtype)
+
+
 def cue_importance(measured: dict, *, horizon_s: float = AHEAD_S, n_folds: int = 5,
-                   n_repeats: int = 5, seed: int = 0) -> pd.DataFrame:
+                   n_repeats: int = 5, n_null: int = 3, seed: int = 0) -> pd.DataFrame:
     """Which look-ahead cues carry the trees' decision, per place: the permutation importance
     (scikit-learn) of each cue of ``fa`` for ``hgb`` trained on the horizon target, on
     held-out folds by person: the drop in the held-out samples' AUROC (the scored samples of
     :func:`intent.label.horizon_target`) when that cue is shuffled, mean over ``n_repeats``
-    shuffles and over the folds (and its spread over the folds). Folds whose training or
-    held-out samples hold one class are left out and counted."""
-    from sklearn.inspection import permutation_importance
-
+    shuffles and over the folds (and its spread over the folds). Beside it the same drop
+    under ``n_null`` nulls that keep every person's samples (the cut at arrival - h) and
+    permute only the outcomes among the persons: a cue counts (``above null``) when its drop
+    exceeds the largest null drop and 0. Folds whose training or held-out samples hold one class
+    are left out and counted."""
     from ..features import FEATURE_SETS, feature_matrix
-    from ..models import make_model
 
     cues = list(FEATURE_SETS["fa"].columns)
     out = []
@@ -211,25 +234,122 @@ def cue_importance(measured: dict, *, horizon_s: float = AHEAD_S, n_folds: int =
         X, y = feature_matrix(s, "fa"), s["interacts"].to_numpy()
         scored = s["scored"].to_numpy(bool)
         fold = ev.fold_assignment(tg, n_folds, seed).reindex(s["sequence_id"]).to_numpy()
-        imp, skipped = [], 0
+        rng = np.random.default_rng([seed, 4099])
+        nulls = [_person_shuffled(s, scored, rng) for _ in range(n_null)]
+        imp, null, skipped = [], [[] for _ in nulls], 0
         for k in range(n_folds):
             tr, te = scored & (fold != k), scored & (fold == k)
-            if len(np.unique(y[tr])) < 2 or len(np.unique(y[te])) < 2:
+            got = _fold_importance(X, y, tr, te, seed=seed, n_repeats=n_repeats)
+            if got is None:
                 skipped += 1
                 continue
-            m = make_model("hgb", seed=seed).fit(X[tr], y[tr])
-            imp.append(permutation_importance(m, X[te], y[te], scoring="roc_auc",
-                                              n_repeats=n_repeats,
-                                              random_state=seed).importances_mean)
+            imp.append(got)
+            for j, yn in enumerate(nulls):
+                g = _fold_importance(X, yn, tr, te, seed=seed, n_repeats=n_repeats)
+                if g is not None:
+                    null[j].append(g)
         imp = np.array(imp).reshape(-1, len(cues))
+        # per null, the fold-mean drop of each cue; the largest over the nulls
+        null_mean = np.array([np.mean(n, axis=0) for n in null if n]).reshape(-1, len(cues))
         for j, c in enumerate(cues):
-            out.append({"place": name, "cue": c,
-                        "AUROC drop (mean)": float(imp[:, j].mean()) if len(imp) else None,
+            top = float(null_mean[:, j].max()) if len(null_mean) else None
+            drop = float(imp[:, j].mean()) if len(imp) else None
+            out.append({"place": name, "cue": c, "AUROC drop (mean)": drop,
                         "over folds (sd)": float(imp[:, j].std()) if len(imp) else None,
-                        "folds": len(imp), "folds left out (one class)": skipped})
+                        "null drop (largest)": top,
+                        "above null": (None if drop is None or top is None
+                                       else drop > max(top, 0.0)),
+                        "folds": len(imp), "folds left out (one class)": skipped,
+                        "nulls": len(null_mean)})
     if not out:
         return pd.DataFrame({"note": ["no place studied"]})
     return pd.DataFrame(out).set_index(["place", "cue"])
+
+
+#: the level of the pooled paired interval of the transfer rule
+POOLED_LEVEL = 0.90
+#: the controls an anticipator must beat on the pooled rule: the anticipation controls that
+#: are not chance (random is a control of the rule itself)
+RIVALS = tuple(c for c in ANTICIPATION_CONTROLS if c != "random")
+
+
+def _best_rival(records: list, place: str, among=None) -> str | None:
+    """The control of ``among`` with the highest matched AUROC at :data:`AHEAD_S` on
+    ``place`` (records with ``enough`` people only), or None."""
+    among = RIVALS if among is None else among
+    rs = {r["predictor"]: r["auroc_matched"] for r in records
+          if r["place"] == place and r["horizon_s"] == AHEAD_S and r["predictor"] in among
+          and r.get("enough") and r.get("auroc_matched") is not None}
+    return max(rs, key=rs.get) if rs else None
+
+
+def _pooled_row(name: str, kind: str, pairs: dict, *, n_boot: int, seed: int,
+                level: float) -> dict:
+    d = paired_difference({p: (a, b) for p, (a, b, _) in pairs.items()}, n_boot=n_boot,
+                          seed=seed, level=level)
+    for p, (_, _, rival) in pairs.items():
+        d["per_place"][p]["vs"] = rival
+    ok = d["interval"] is not None and d["interval"][0] > 0
+    return {"predictor": name, "kind": kind, **d, "holds": ok}
+
+
+def pooled_difference(measured: dict, transferred: dict, *, n_boot: int = 1000, seed: int = 0,
+                      level: float = POOLED_LEVEL) -> dict:
+    """The transfer rule over the real places pooled, at :data:`AHEAD_S`: each anticipator
+    trained on the other places minus, on each place, the best of :data:`RIVALS` there (the
+    control with the highest matched AUROC, in place), as a paired person-bootstrap
+    difference (:func:`intent.evaluate.paired.paired_difference`; places weigh the same). It
+    holds for a predictor when the ``level`` interval lies above 0. The same rule is read on
+    its controls: random scores in place of the anticipator, and each rival in place of it
+    against the best of the other rivals. Places whose 2 s windows hold fewer than
+    :data:`intent.evaluate.amoc.MIN_INTERACTING` interacting people are left out
+    (``left_out``). Returns ``rows`` (one per predictor) and ``places``."""
+    recs = {b: measured[b]["measurement"]["records"] for b in transferred if b in measured}
+    places, left = [], []
+    for b, rs in recs.items():
+        (places if _best_rival(rs, b) else left).append(b)
+    out = {"horizon_s": AHEAD_S, "level": level, "setting": "transfer", "places": places,
+           "left_out": left, "rows": []}
+    if not places:
+        return out
+    local = {b: measured[b]["measurement"]["maxima"] for b in places}
+    best = {b: _best_rival(recs[b], b) for b in places}
+    for m, fs in ANTICIPATORS:
+        name = f"{anticipator_name(m, fs)} from the other places"
+        if all(name in transferred[b]["maxima"] for b in places):
+            pairs = {b: (transferred[b]["maxima"][name], local[b][best[b]], best[b])
+                     for b in places}
+            out["rows"].append(_pooled_row(name, "anticipator", pairs, n_boot=n_boot,
+                                           seed=seed, level=level))
+    pairs = {b: (local[b]["random"], local[b][best[b]], best[b]) for b in places}
+    out["rows"].append(_pooled_row("random", "control", pairs, n_boot=n_boot, seed=seed,
+                                   level=level))
+    for c in RIVALS:
+        other = {b: _best_rival(recs[b], b, [r for r in RIVALS if r != c]) for b in places}
+        if all(c in local[b] and other[b] for b in places):
+            pairs = {b: (local[b][c], local[b][other[b]], other[b]) for b in places}
+            out["rows"].append(_pooled_row(c, "control", pairs, n_boot=n_boot, seed=seed,
+                                           level=level))
+    return out
+
+
+def pooled_table(pooled: dict) -> pd.DataFrame:
+    """:func:`pooled_difference` as a table: one row per predictor, the pooled difference,
+    its interval, whether the rule holds, and per place the rival and the difference."""
+    if not pooled.get("rows"):
+        return pd.DataFrame({"note": [f"no place to pool (left out: "
+                                      f"{', '.join(pooled.get('left_out') or []) or 'none'})"]})
+    rows = []
+    for r in pooled["rows"]:
+        lo, hi = r["interval"] or (None, None)
+        row = {"predictor": r["predictor"], "kind": r["kind"],
+               "pooled difference": r["difference"],
+               f"{pooled['level']:.0%} interval": None if lo is None else f"[{lo:.3f}, {hi:.3f}]",
+               "above 0": r["holds"]}
+        for p, v in r["per_place"].items():
+            row[f"{p} (vs {v['vs']})"] = v["difference"]
+        rows.append(row)
+    return pd.DataFrame(rows).set_index("predictor")
 
 
 def _trained_elsewhere(m: dict) -> list:

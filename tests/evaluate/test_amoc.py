@@ -145,7 +145,7 @@ def test_tie_ranks_equal_sklearn_weighted_auroc():
     y = rng.integers(0, 2, 300)
     m = np.round(rng.random(300), 1)              # many ties
     w = rng.integers(0, 4, 300).astype(float)
-    assert amoc._TieRanks(y, m).auc(w) == pytest.approx(roc_auc_score(y, m, sample_weight=w),
+    assert amoc.TieRanks(y, m).auc(w) == pytest.approx(roc_auc_score(y, m, sample_weight=w),
                                                         abs=1e-12)
 
 

@@ -97,3 +97,83 @@ def test_cue_importance_counts_folds_and_finds_a_cue_that_matters(lab_and_preds)
     none = table(replace(data, sequences=seqs))
     assert (none["folds"] == 0).all() and (none["folds left out (one class)"] == 3).all()
     assert none["AUROC drop (mean)"].isna().all()
+
+
+def test_the_cue_null_keeps_each_persons_samples_and_finds_no_cue(lab_and_preds):
+    """Under the null (outcomes permuted among persons, every person's samples kept) the
+    drops are near 0, far below the cue that separates the synthetic walkers: a cue is above
+    the null only where the outcome depends on it."""
+    from types import SimpleNamespace
+    data, _ = lab_and_preds
+    t = realmeeting.cue_importance({"p": {"data": SimpleNamespace(labelled=data)}},
+                                   n_folds=3, n_repeats=3, n_null=2, seed=0)
+    assert (t["nulls"] == 2).all()
+    top = t["AUROC drop (mean)"].idxmax()
+    assert t.loc[top, "above null"]
+    assert t["null drop (largest)"].max() < t["AUROC drop (mean)"].max()
+    assert t["null drop (largest)"].abs().max() < 0.1
+    # the null moves outcomes between persons, never samples between them
+    s = realmeeting.horizon_target(data, 2.0).samples
+    y = realmeeting._person_shuffled(s, s["scored"].to_numpy(bool), np.random.default_rng(0))
+    per = pd.Series(y).groupby(s["sequence_id"].to_numpy()).nunique()
+    assert (per == 1).all()
+    assert sorted(pd.Series(y).groupby(s["sequence_id"].to_numpy()).max()) == \
+        sorted(s.groupby("sequence_id")["interacts"].max())
+
+
+def test_the_maxima_give_the_records_matched_auroc(lab_and_preds):
+    data, preds = lab_and_preds
+    m = meeting.measure(data, preds, place="synthetic", source="simulated", n_boot=0,
+                        n_folds=3, horizons=(2.0,))
+    for r in m["records"]:
+        if r["predictor"] == "random" or r["auroc_matched"] is None:
+            continue
+        mx = m["maxima"][r["predictor"]]
+        from sklearn.metrics import roc_auc_score
+        assert roc_auc_score(mx["label"], mx["max"]) == pytest.approx(r["auroc_matched"],
+                                                                      abs=1e-12)
+
+
+def _measurement(data, preds, place):
+    return meeting.measure(data, preds, place=place, source="simulated", n_boot=0,
+                           n_folds=3, horizons=(2.0,))
+
+
+def test_the_pooled_rule_pairs_every_place_and_reads_its_controls(monkeypatch):
+    """An anticipator whose scores are the outcome itself beats the best control on every
+    place with an interval above 0; random scores in its place do not; a control that is the
+    best on a place is compared with the best of the others. (On these synthetic walkers the
+    forecasts rank perfectly, so the rivals are the two that do not: where a rival is
+    perfect, the oracle's difference is 0 and the rule fails, as it must.)"""
+    data = labelled_data(n_seq=60, seed=2, kind="approach", min_len=60, max_len=90)
+    preds = {("lc", "f3"): ev.cross_val_predict_sequences("lc", data, "f3", n_folds=3, seed=0,
+                                                          cache=False)}
+    ok = preds[("lc", "f3")].assign(proba=preds[("lc", "f3")]["interacts"].astype(float))
+    monkeypatch.setattr(realmeeting, "ANTICIPATORS", (("oracle", "fa"),))
+    monkeypatch.setattr(realmeeting, "RIVALS", ("elapsed", "closest_fixed"))
+    name = f"{realmeeting.anticipator_name('oracle', 'fa')} from the other places"
+    measured = {p: {"measurement": _measurement(data, preds, p)} for p in ("a", "b")}
+    transferred = {p: _measurement(data, {name: ok}, p) for p in ("a", "b")}
+    pooled = realmeeting.pooled_difference(measured, transferred, n_boot=200, seed=0)
+    rows = {r["predictor"]: r for r in pooled["rows"]}
+    assert pooled["places"] == ["a", "b"] and pooled["level"] == 0.9
+    assert rows[name]["holds"] and rows[name]["interval"][0] > 0
+    assert set(rows[name]["per_place"]) == {"a", "b"}
+    assert rows["random"]["holds"] is False and rows["random"]["interval"][1] < 0.2
+    best = realmeeting._best_rival(measured["a"]["measurement"]["records"], "a")
+    assert rows[best]["per_place"]["a"]["vs"] != best
+    t = realmeeting.pooled_table(pooled)
+    assert t.loc[name, "above 0"] and "a (vs " + best + ")" in t.columns
+
+
+def test_the_pairing_refuses_predictors_scored_on_other_people():
+    from intent.evaluate.paired import paired_difference
+    a = {"label": np.array([0, 1, 0, 1]), "unit": np.array(["p1", "p2", "p3", "p4"]),
+         "max": np.array([0.1, 0.9, 0.2, 0.8])}
+    b = {**a, "unit": np.array(["p1", "p2", "p3", "p5"])}
+    with pytest.raises(ValueError, match="same people"):
+        paired_difference({"x": (a, b)}, n_boot=10)
+    # a predictor against itself: difference 0, interval [0, 0]
+    d = paired_difference({"x": (a, a)}, n_boot=50, seed=1)
+    assert d["difference"] == 0 and d["interval"] == [0.0, 0.0]
+    assert d["replicates"] + d["dropped"] == 50
