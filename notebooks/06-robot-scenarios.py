@@ -129,11 +129,14 @@ plots.figure(plots.lead_time(rs["lead_time"], scenario="transfer", title="Transf
 # closest approach, heading toward the robot, entry position). On the waiter the model is read
 # on its last day's leave-one-day-out predictions (in place; the stored threshold is that of the
 # other days' passers-by); on the info robot it is the waiter model, untouched (transfer).
+# The paper's static models on the same features (LC, RF, MLP) are read the same way.
 
 # %%
-meet_waiter = study.meeting.measure(waiter.labelled, rs["predictions"]["waiter"], place="waiter", source="simulated",
-    n_boot=run.setting("n_boot"), seed=SEED, n_folds=run.setting("n_folds"))
-meet_info = study.meeting.measure(info.labelled, rs["predictions"]["transfer"], place="info", source="simulated",
+static = study.static_predictions(waiter, info, {m: run.model(m) for m in study.robots.STATIC_MODELS}, feature_set,
+                                  n_days=run.setting("waiter_days", WAITER_DAYS), seed=SEED)
+meet_waiter = study.meeting.measure(waiter.labelled, {**rs["predictions"]["waiter"], **static["waiter"]}, place="waiter",
+    source="simulated", n_boot=run.setting("n_boot"), seed=SEED, n_folds=run.setting("n_folds"))
+meet_info = study.meeting.measure(info.labelled, {**rs["predictions"]["transfer"], **static["transfer"]}, place="info", source="simulated",
     setting="transfer", n_boot=run.setting("n_boot"), seed=SEED, n_folds=run.setting("n_folds"))
 plots.figure(plots.amoc_curves(meet_waiter, title="Waiter robot: detected people against passers-by with a false alarm"),
     "Waiter robot, last day: AMOC at h = 0, 2, 3 s for the model, the LSTM on distance alone and the six controls; the 10 % false-alarm budget dotted.")

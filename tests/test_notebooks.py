@@ -358,7 +358,8 @@ _chromium = chromium
 
 
 ANTICIPATION_REPORTS = {"04-sequence-level": ({"coffee"}, ("lstm_f5", "lstm_f1", "lc_f1")),
-                        "06-robot-scenarios": ({"waiter", "info"}, ("lstm_f5", "lstm_f1")),
+                        "06-robot-scenarios": ({"waiter", "info"},
+                                               ("lstm_f5", "lstm_f1", "lc_f5", "rf_f5", "mlp_f5")),
                         "08-real-recordings": ({"students01_stand", "edin_staircase"},
                                                ("lstm_f3", "lc_f1", "mlp_f3", "rf_f3",
                                                 "hgb_fa_2s", "hgb_f3a_2s", "lstm_fa_2s"))}
@@ -397,6 +398,14 @@ def test_anticipation_records_of_every_place(quick_run, name):
         for place in places:
             assert (place, "transfer", "hgb_fa_2s from the other places") in elsewhere
             assert (place, "sim_to_real", "hgb_fa_2s from simulation") in elsewhere
+        # the pooled transfer rule: one row per anticipator and per control, on the places
+        # whose 2 s windows hold enough people
+        pooled = head["anticipation_pooled"]
+        names = {r["predictor"] for r in pooled["rows"]}
+        assert "random" in names and pooled["level"] == 0.9
+        assert set(pooled["places"]) | set(pooled["left_out"]) == set(places)
+        for r in pooled["rows"]:
+            assert r["replicates"] + r["dropped"] == r["n_boot"]
 
 
 def test_tables_as_csv_beside_each_report(quick_run):
@@ -584,7 +593,7 @@ def _compare_runs(a, b) -> dict:
 
 
 def test_scheduled_and_sequential_runs_give_the_same_numbers(quick_run, tmp_path, monkeypatch):
-    """Issue 24: the scheduler changes when notebooks run, never what they compute. Reports
+    """The scheduler changes when notebooks run, never what they compute. Reports
     00 and 06 (neither reads the other: they run side by side) from two empty caches, once
     scheduled and once sequential: their headlines equal leaf for leaf, and run.json shows
     the two overlapping in the scheduled run only."""

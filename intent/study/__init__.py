@@ -31,7 +31,7 @@ from .experiments import (operating_point, sequence_block, control_predictions, 
                           anticipation_study,
                           anticipation_table, best_of, PRESENCE_CONTROLS, anticipation_ablation,
                           view_blocks)
-from .robots import robot_study, robot_controls_table
+from .robots import robot_study, robot_controls_table, static_predictions
 from .anchoring import anchoring_comparison, anchoring_configs, anchoring_table
 from .worlds import assumptions_table, recording_statistics
 from .family import (FamilyProtocol, FAMILY_PROTOCOL, NOT_IN_FAMILY, FAMILY_FIGURES,
@@ -54,7 +54,7 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "control_predictions", "sequence_study", "controls_sequence_table",
            "grouping_comparison", "velocity_tests", "ssl_controls", "label_quality",
            "label_quality_table", "length_cue", "NEAR_MACHINE_WORLD", "CLOSE_SWITCH_RATE_HZ",
-           "label_noise_sensitivity", "robot_study", "robot_controls_table", "protocol_sizes",
+           "label_noise_sensitivity", "robot_study", "robot_controls_table", "static_predictions", "protocol_sizes",
            "anticipation_study", "anticipation_table", "best_of", "PRESENCE_CONTROLS",
            "anticipation_ablation", "view_blocks", "anchoring_comparison", "anchoring_configs",
            "anchoring_table", "assumptions_table", "recording_statistics", "FamilyProtocol",

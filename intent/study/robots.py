@@ -96,6 +96,30 @@ def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int
             "transfer_auroc_ci": tseq["lstm_f5"]["auroc_ci"]}
 
 
+#: the paper's static models read as a robot meets people beside the LSTM (report 06)
+STATIC_MODELS = ("lc", "rf", "mlp")
+
+
+def static_predictions(waiter, info, models: dict, feature_set: str, *, n_days: int,
+                       seed: int) -> dict:
+    """The paper's static models (``models``: name -> model spec, e.g. ``run.model("lc")``)
+    on ``feature_set``, as :func:`robot_study` reads the LSTM: on the waiter's last day out of
+    fold over the days (``fold``: the day each sequence was held out on) and trained on the
+    whole waiter data for the info robot (transfer). Returns ``{"waiter": {name_fs: frame},
+    "transfer": {name_fs: frame}}``, for :func:`intent.study.meeting.measure`."""
+    groups = ev.day_groups(waiter.labelled, n_days)
+    out = {"waiter": {}, "transfer": {}}
+    for name, m in models.items():
+        _, preds = ev.waiter_days(waiter.labelled, m, feature_set, n_days=n_days, seed=seed,
+                                  return_predictions=True)
+        last = preds[max(preds)]
+        key = f"{name}_{feature_set}"
+        out["waiter"][key] = last.assign(fold=groups.reindex(last["sequence_id"]).to_numpy())
+        out["transfer"][key] = ev.transfer(waiter.labelled, info.labelled, m, feature_set,
+                                           seed=seed).predictions
+    return out
+
+
 def robot_controls_table(study: dict) -> pd.DataFrame:
     """Waiter (last day, cross-validated) and transfer sequence AUROC of the model, the LSTM
     on distance alone and the controls, with the advance at each operating threshold."""
