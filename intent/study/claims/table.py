@@ -43,6 +43,13 @@ NO_ANTICIPATION: dict[str, str] = {
           "protocol",
     "15": "the self-labels are the same on both views: the view changes what is scored, not the "
           "labels",
+    "11": "its precision before arrival needs the alarms a robot raises on passers-by as they "
+          "walk by, which the view cut at arrival - h drops; as a robot meets people the "
+          "question is claim 19c's (the share detected at 10 % false alarms per passer-by)",
+    "12": "its advance before arrival is read as a robot meets people by claim 19c (detected at "
+          "least 3 s before arrival, against false alarms per passer-by)",
+    "17": "its advance before arrival in every scenario is read as a robot meets people by "
+          "claims 19a, 19b and 19c",
 }
 #: the fields of a claim's row that its anticipation reading repeats
 ANTICIPATION_FIELDS = ("measured", "measured_text", "ci", "difference", "paper_in_ci", "rule",
