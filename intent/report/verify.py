@@ -20,6 +20,7 @@ import json
 import math
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
@@ -34,6 +35,9 @@ REFERENCE = REPORTS_DIR / "quick-reference.json"
 LEDGER = BENCH_DIR / "results" / "machines.json"
 #: the libraries whose arithmetic the numbers go through
 LIBRARIES = ("numpy", "scipy", "sklearn", "torch", "pandas")
+#: leaves that are wall-clock durations of this run (the worlds' family times), not results:
+#: not compared, and counted
+TIMING_LEAF = re.compile(r"(/seconds|run time \(s\))$")
 #: the instruction-set flags of /proc/cpuinfo that choose kernels in those libraries
 ISA_FLAGS = ("sse4_2", "avx", "avx2", "fma", "f16c", "avx512f", "avx512bw", "avx512vl",
              "avx512dq", "avx512_vnni", "avx512_bf16", "amx_tile")
@@ -90,15 +94,17 @@ def _gap(a, b) -> float:
 
 
 def compare(reference: dict, leaves: dict, largest: int = 10) -> dict:
-    """Leaf by leaf: ``leaves`` (the count compared: the union of both key sets), ``differing``
-    (a value differs, or the leaf is only on one side), ``missing`` (in the reference only),
-    ``new`` (here only) and the ``largest`` differences, furthest first (non-numbers first)."""
-    keys = sorted(set(reference) | set(leaves))
+    """Leaf by leaf: ``leaves`` (the count compared: the union of both key sets but the
+    :data:`TIMING_LEAF` durations, counted in ``timings``), ``differing`` (a value differs, or
+    the leaf is only on one side), ``missing`` (in the reference only), ``new`` (here only)
+    and the ``largest`` differences, furthest first (non-numbers first)."""
+    every = set(reference) | set(leaves)
+    keys = sorted(k for k in every if not TIMING_LEAF.search(k))
     diffs = [k for k in keys if k not in reference or k not in leaves
              or not _same(reference[k], leaves[k])]
     changed = [k for k in diffs if k in reference and k in leaves]
     changed.sort(key=lambda k: -_gap(reference[k], leaves[k]))
-    return {"leaves": len(keys), "differing": len(diffs),
+    return {"leaves": len(keys), "differing": len(diffs), "timings": len(every) - len(keys),
             "missing": sorted(set(reference) - set(leaves)),
             "new": sorted(set(leaves) - set(reference)),
             "largest": [{"leaf": k, "reference": reference[k], "here": leaves[k],
@@ -107,7 +113,9 @@ def compare(reference: dict, leaves: dict, largest: int = 10) -> dict:
 
 def describe(result: dict) -> str:
     """The comparison in a few lines: ``N of M headline leaves differ`` and the largest."""
-    lines = [f"{result['differing']} of {result['leaves']} headline leaves differ"]
+    lines = [f"{result['differing']} of {result['leaves']} headline leaves differ"
+             + (f" ({result['timings']} wall-clock durations not compared)"
+                if result.get("timings") else "")]
     for d in result["largest"]:
         gap = "" if math.isinf(d["gap"]) else f" (|difference| {d['gap']:.3g})"
         lines.append(f"    {d['leaf']}: reference {d['reference']!r}, here {d['here']!r}{gap}")

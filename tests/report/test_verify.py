@@ -94,3 +94,17 @@ def test_no_reference_is_a_clear_error(tmp_path, capsys):
     assert verify.main(["--reports", str(tmp_path), "--reference",
                         str(tmp_path / "none.json")]) == 2
     assert "make verify-update" in capsys.readouterr().err
+
+
+def test_wall_clock_durations_are_counted_not_compared(tmp_path):
+    timed = {**HEADLINE, "seconds": 91.9, "summary2": {"family run time (s)": 91.9},
+             "median_lead_s": 4.0}
+    a = verify.headline_leaves(_reports(tmp_path / "a", timed))
+    b = verify.headline_leaves(_reports(tmp_path / "b", {**timed, "seconds": 144.0,
+                                                         "summary2": {"family run time (s)": 1.0},
+                                                         "median_lead_s": 4.5}))
+    res = verify.compare(a, b)
+    # the two durations are left out; a lead in seconds is a result and is compared
+    assert (res["differing"], res["timings"]) == (1, 2)
+    assert res["largest"][0]["leaf"] == "03-per-bin-auroc/median_lead_s"
+    assert "2 wall-clock durations not compared" in verify.describe(res)
