@@ -32,7 +32,7 @@ from .. import arithmetic
 from ..config import BENCH_DIR, REPORTS_DIR, ROOT, git_commit
 
 REFERENCE = REPORTS_DIR / "quick-reference.json"
-LEDGER = BENCH_DIR / "results" / "machines.json"
+LEDGER = BENCH_DIR / "machines.json"
 #: the libraries whose arithmetic the numbers go through
 LIBRARIES = ("numpy", "scipy", "sklearn", "torch", "pandas")
 #: leaves that are wall-clock durations of this run (the worlds' family times), not results:

@@ -108,3 +108,9 @@ def test_wall_clock_durations_are_counted_not_compared(tmp_path):
     assert (res["differing"], res["timings"]) == (1, 2)
     assert res["largest"][0]["leaf"] == "03-per-bin-auroc/median_lead_s"
     assert "2 wall-clock durations not compared" in verify.describe(res)
+
+
+def test_the_ledger_and_reference_live_where_the_readme_says():
+    from intent.config import ROOT
+    assert verify.LEDGER == ROOT / "benchmarks" / "results" / "machines.json"
+    assert verify.REFERENCE == ROOT / "reports" / "quick-reference.json"
