@@ -291,8 +291,25 @@ def readme_block(cf, places, run, bench) -> str:
     timing = f"The committed run took {seconds(run['wall_seconds'])} ({run['mode']}"
     timing += f", {run['slots']} slots)" if run.get("slots") else ")"
     cold = cold_runs(bench)
-    lines += ["", timing + (f"; recorded runs: {'; '.join(cold)}." if cold else "."), END]
-    return "\n".join(lines)
+    lines += ["", timing + (f"; recorded runs: {'; '.join(cold)}." if cold else ".")]
+    ledger = machines_line(bench)
+    if ledger:
+        lines += ["", ledger]
+    return "\n".join(lines + [END])
+
+
+def machines_line(bench) -> str | None:
+    """The ledger of ``benchmarks/results/machines.json`` in one sentence: each machine,
+    what was checked and how many headline leaves differed."""
+    d = dict(bench).get("machines.json")
+    rows = (d or {}).get("machines") if isinstance(d, dict) else None
+    if not rows:
+        return None
+    parts = [f"{r.get('cpu_model')} ({r.get('cpu_vendor')}, {r.get('capability')}, "
+             f"{r.get('arithmetic')}; `{r.get('kind')}` {r.get('date')}): "
+             f"{r.get('differing_leaves')} of {r.get('leaves')} leaves differ" for r in rows]
+    return ("Machines checked by `make verify` against `reports/quick-reference.json` "
+            "(`benchmarks/results/machines.json`): " + "; ".join(parts) + ".")
 
 
 def record_row(r, label: str) -> list[str]:
