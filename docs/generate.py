@@ -218,7 +218,9 @@ def real_facts(root: Path) -> list[dict]:
         mine = [r for r in at_h if r["place"] == place]
         by = {k: [r for r in mine if kind(r["predictor"]) == k]
               for k in ("anticipator", "model", "control", "random")}
-        learned, fallback = best(by["anticipator"]), False
+        learned, fallback = best([r for r in by["anticipator"]
+                                  if r["setting"] == "in_place"]) or best(by["anticipator"]), False
+        elsewhere = best([r for r in by["anticipator"] if r["setting"] == "transfer"])
         if learned is None and not by["anticipator"]:
             learned, fallback = best(by["model"]), True
         rnd = by["random"][0] if by["random"] else None
@@ -226,6 +228,7 @@ def real_facts(root: Path) -> list[dict]:
         places.append({"place": place, "enough": any(r["enough"] for r in mine),
                        "n_interacting": ref["n_interacting"],
                        "n_passers": ref["n_passers"], "learned": learned, "fallback": fallback,
+                       "transfer": elsewhere,
                        "control": best(by["control"]), "random": rnd,
                        "records": sorted(mine, key=lambda r: -(num(r["auroc_matched"]) or -1))})
     if not places:
@@ -265,7 +268,7 @@ def cold_runs(bench) -> list[str]:
 
 
 # ----------------------------------------------------------------------------- outputs
-def readme_block(cf, places, run, bench) -> str:
+def readme_block(cf, places, run, bench, pooled: dict | None = None) -> str:
     lines = [START, GENERATED, "",
              "The paper's claims as this run judges them (`reports/claims.json`; "
              "[every claim](docs/results.md)):", ""]
@@ -279,12 +282,17 @@ def readme_block(cf, places, run, bench) -> str:
         rows.append([f"`{p['place']}`", f"{p['n_interacting']} / {p['n_passers']}",
                      short(p["learned"], "†" if p["fallback"] else "")
                      if p["enough"] else "— (too few interacting people to compare)",
+                     short(p.get("transfer")),
                      short(p["control"]),
                      "—" if p["random"] is None else
                      f"{f2(p['random']['auroc_matched'])} / "
                      f"{f2(p['random']['detected_at_fa10'])}"])
-    lines += table(["place", "interacting / passers-by", "best learned anticipator",
-                    "best training-free control", "random"], rows)
+    lines += table(["place", "interacting / passers-by", "best anticipator, in place",
+                    "best trained on the other places", "best training-free control",
+                    "random"], rows)
+    pooled = pooled_line(pooled)
+    if pooled:
+        lines += ["", pooled]
     if any_fallback:
         lines += ["", "† these reports hold no anticipator (`hgb_*`, `lstm_fa*`): the best of "
                       "the paper's trained models instead."]
@@ -296,6 +304,25 @@ def readme_block(cf, places, run, bench) -> str:
     if ledger:
         lines += ["", ledger]
     return "\n".join(lines + [END])
+
+
+def pooled_line(pooled: dict | None) -> str | None:
+    """Report 08's pooled transfer rule in one sentence: each anticipator trained on the other
+    places minus each place's best training-free control, and its interval."""
+    rows = [r for r in (pooled or {}).get("rows", []) if r.get("kind") == "anticipator"]
+    if not rows:
+        return None
+    def one(r):
+        iv = r.get("interval")
+        span = f" [{iv[0]:+.3f}, {iv[1]:+.3f}]" if iv else ""
+        return f"`{r['predictor'].split(' ')[0]}` {r['difference']:+.3f}{span}"
+    held = [r["predictor"].split(" ")[0] for r in rows if r.get("holds")]
+    verdict = (f"{', '.join(held)} beat{'s' if len(held) == 1 else ''} them" if held
+               else "none beats them")
+    return (f"Trained on the other places, against each place's best training-free control "
+            f"over the places pooled (matched AUROC difference, paired person bootstrap, "
+            f"{pooled.get('level', 0.9):.0%} interval): {'; '.join(one(r) for r in rows)}: "
+            f"{verdict}.")
 
 
 def machines_line(bench) -> str | None:
@@ -452,8 +479,9 @@ def outputs(root: Path) -> dict[str, str]:
     readme = root / README
     if not readme.is_file():
         raise InputError(f"{README}: file not found under {root}")
+    pooled = (read_json(root, REAL).get("headline") or {}).get("anticipation_pooled")
     return {README: replace_block(readme.read_text(encoding="utf-8"),
-                                  readme_block(cf, places, run, bench)),
+                                  readme_block(cf, places, run, bench, pooled)),
             RESULTS_PAGE: results_page(cf, places, run).rstrip() + "\n",
             BENCH_PAGE: bench_page(bench)}
 

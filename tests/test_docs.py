@@ -152,3 +152,21 @@ def test_citation_cites_the_paper():
     assert paper[0]["year"] == 2023
     assert [a["family-names"] for a in paper[0]["authors"]] == [
         "Abbate", "Giusti", "Schmuck", "Celiktutan", "Paolillo"]
+
+
+def test_the_pooled_sentence_says_which_anticipator_beats_the_controls():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("docs_generate", GENERATE)
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    rows = [{"predictor": "hgb_fa_2s from the other places", "kind": "anticipator",
+             "difference": 0.05, "interval": [0.01, 0.09], "holds": True},
+            {"predictor": "lstm_fa_2s from the other places", "kind": "anticipator",
+             "difference": -0.02, "interval": [-0.05, 0.01], "holds": False},
+            {"predictor": "random", "kind": "control", "difference": -0.4, "interval": None,
+             "holds": False}]
+    line = gen.pooled_line({"level": 0.9, "rows": rows})
+    assert "`hgb_fa_2s` +0.050 [+0.010, +0.090]" in line and line.endswith("hgb_fa_2s beats them.")
+    assert "random" not in line
+    assert gen.pooled_line({"rows": rows[1:]}).endswith("none beats them.")
+    assert gen.pooled_line(None) is None
