@@ -235,22 +235,30 @@ def matched_windows(people: People, horizon_s: float, *, window_s: float = WINDO
             "n_passers_left_out": int((neg & ~use).sum())}
 
 
+def window_maxima(people: People, s: np.ndarray, windows: dict) -> dict:
+    """Per person in the matched windows (``windows["use"]``): ``label`` (0/1), ``unit``
+    (the bootstrap unit: the person) and ``max``, the maximum of ``s`` (per-sample scores in
+    ``people``'s sample order) over that person's window."""
+    use = windows["use"]
+    lo, hi = np.where(use, windows["lo"], 0.0), np.where(use, windows["hi"], -np.inf)
+    m = people.segment_max(checked_scores(np.asarray(s, float)), lo, hi, open_lo=True)[use]
+    return {"label": people.label[use].astype(int), "unit": np.asarray(people.unit[use]),
+            "max": m}
+
+
 def matched_auroc(people: People, s: np.ndarray, windows: dict, *, n_boot: int = 0,
                   seed: int = 0, level: float = 0.95) -> tuple[float | None, list | None]:
     """The AUROC of the window maxima of ``s`` over the people of ``windows`` (None without
     both classes) and its ``level`` percentile interval over ``n_boot`` replicates resampling
     bootstrap units (persons), or None."""
-    use = windows["use"]
-    y = people.label[use]
+    mx = window_maxima(people, s, windows)
+    y, m = mx["label"], mx["max"]
     if not (0 < y.sum() < len(y)):
         return None, None
-    lo, hi = windows["lo"], windows["hi"]
-    m = people.segment_max(checked_scores(np.asarray(s, float)), np.where(use, lo, 0.0),
-                           np.where(use, hi, -np.inf), open_lo=True)[use]
     est = float(roc_auc(y, m))
     if not n_boot:
         return est, None
-    codes, units = pd.factorize(people.unit[use])
+    codes, units = pd.factorize(mx["unit"])
     rng = np.random.default_rng(seed)
     rank = TieRanks(y, m)
     reps = []
@@ -470,7 +478,7 @@ def deployment_line(fig: dict, indent: str = "  ") -> str:
             f"{f(fig['false_alarm_share'])}{per_hour})")
 
 
-__all__ = ["deployment_figures", "deployment_line", "RECORD_KEYS", "anticipation_records", "HORIZONS_S", "WINDOW_S", "FA_BUDGET", "MIN_INTERACTING", "N_RANDOM_DRAWS", "People",
+__all__ = ["window_maxima", "deployment_figures", "deployment_line", "RECORD_KEYS", "anticipation_records", "HORIZONS_S", "WINDOW_S", "FA_BUDGET", "MIN_INTERACTING", "N_RANDOM_DRAWS", "People",
            "budget_threshold", "detection_at_budget", "amoc_curve", "matched_windows", "window_seed", "TieRanks",
            "matched_auroc", "cut_view_auroc", "stored_thresholds", "detection_at_stored",
            "recording_hours"]

@@ -14,20 +14,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .amoc import People, TieRanks, checked_scores
+from .amoc import TieRanks, window_maxima
 from .bootstrap import sorted_quantile
 from .roc import roc_auc
-
-
-def window_maxima(people: People, s: np.ndarray, windows: dict) -> dict:
-    """Per person in the matched windows (``windows["use"]``): ``label`` (0/1), ``unit``
-    (the bootstrap unit: the person) and ``max``, the maximum of ``s`` (per-sample scores in
-    ``people``'s sample order) over that person's window."""
-    use = windows["use"]
-    lo, hi = np.where(use, windows["lo"], 0.0), np.where(use, windows["hi"], -np.inf)
-    m = people.segment_max(checked_scores(np.asarray(s, float)), lo, hi, open_lo=True)[use]
-    return {"label": people.label[use].astype(int), "unit": np.asarray(people.unit[use]),
-            "max": m}
 
 
 def _aligned(name: str, a: dict, b: dict) -> None:
@@ -81,4 +70,4 @@ def paired_difference(places: dict[str, tuple[dict, dict]], *, n_boot: int = 100
             "dropped": int(n_boot) - len(reps)}
 
 
-__all__ = ["window_maxima", "paired_difference"]
+__all__ = ["paired_difference"]

@@ -7,7 +7,7 @@ A *measurement* (:func:`measure`) is a dict: ``records`` (the list a report writ
 ``headline["anticipation"]``), ``curves`` (predictor -> horizon -> the AMOC frame, for the
 figure), ``leads`` (predictor -> the leads in seconds of the people detected at 2 s at the
 10 % false-alarm threshold) and ``maxima`` (predictor -> its window maxima on the 2 s matched
-windows, :func:`intent.evaluate.paired.window_maxima`, for paired comparisons).
+windows, :func:`intent.evaluate.amoc.window_maxima`, for paired comparisons).
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import pandas as pd
 
 from .. import evaluate as ev
 from ..evaluate import amoc
-from ..evaluate.paired import window_maxima
+from ..evaluate.amoc import window_maxima
 from ..evaluate.forecasts import ANTICIPATION_CONTROLS, entry_position_scores, forecast_scores
 
 #: the horizon of the headline figures and of the lead distribution, seconds

@@ -80,10 +80,9 @@ def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int
              info, tseq))}
     view = _robot_view(wdays, wpred, {n: t.predictions for n, t in tr.items()}, waiter, info,
                        n_boot=n_boot, seed=seed, threshold=threshold)
-    groups = ev.day_groups(waiter.labelled, n_days)
     return {"anticipation_view": view,
-            "predictions": {"waiter": {n: wpred[n].assign(fold=groups.reindex(
-                                wpred[n]["sequence_id"]).to_numpy()) for n in ("lstm_f5", "lstm_f1")},
+            "predictions": {"waiter": {n: held_out_day(wpred[n], waiter, n_days)
+                                       for n in ("lstm_f5", "lstm_f1")},
                             "transfer": {n: tr[n].predictions for n in ("lstm_f5", "lstm_f1")}},
             "anticipation": {k: a["anticipation"] for k, a in ant.items()},
             "lead_time": [{**r, "scenario": k} for k, a in ant.items() for r in a["lead_time"]],
@@ -100,6 +99,13 @@ def robot_study(waiter, info, model, feature_set: str, *, n_days: int, seed: int
 STATIC_MODELS = ("lc", "rf", "mlp")
 
 
+def held_out_day(last_day: pd.DataFrame, waiter, n_days: int) -> pd.DataFrame:
+    """The waiter's last-day predictions with ``fold``: the day each sequence was held out on
+    (:func:`intent.evaluate.day_groups`), as the stored thresholds read them."""
+    groups = ev.day_groups(waiter.labelled, n_days)
+    return last_day.assign(fold=groups.reindex(last_day["sequence_id"]).to_numpy())
+
+
 def static_predictions(waiter, info, models: dict, feature_set: str, *, n_days: int,
                        seed: int) -> dict:
     """The paper's static models (``models``: name -> model spec, e.g. ``run.model("lc")``)
@@ -107,14 +113,13 @@ def static_predictions(waiter, info, models: dict, feature_set: str, *, n_days: 
     fold over the days (``fold``: the day each sequence was held out on) and trained on the
     whole waiter data for the info robot (transfer). Returns ``{"waiter": {name_fs: frame},
     "transfer": {name_fs: frame}}``, for :func:`intent.study.meeting.measure`."""
-    groups = ev.day_groups(waiter.labelled, n_days)
     out = {"waiter": {}, "transfer": {}}
     for name, m in models.items():
         _, preds = ev.waiter_days(waiter.labelled, m, feature_set, n_days=n_days, seed=seed,
                                   return_predictions=True)
         last = preds[max(preds)]
         key = f"{name}_{feature_set}"
-        out["waiter"][key] = last.assign(fold=groups.reindex(last["sequence_id"]).to_numpy())
+        out["waiter"][key] = held_out_day(last, waiter, n_days)
         out["transfer"][key] = ev.transfer(waiter.labelled, info.labelled, m, feature_set,
                                            seed=seed).predictions
     return out
