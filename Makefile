@@ -24,7 +24,7 @@ LAB_ARGS ?=
 # host:port of a Dask scheduler: the fit grid runs on that cluster (empty: local processes)
 DASK_SCHEDULER ?=
 
-.PHONY: help setup reproduce test lab bench verify verify-update docs clean
+.PHONY: help setup reproduce test test-fast lab bench verify verify-update docs clean
 
 help: ## list the targets
 	@grep -hE '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  make %-10s %s\n", $$1, $$2}'
@@ -49,6 +49,9 @@ reproduce: setup ## run every notebook on the embedded simulated data into repor
 test: setup ## run the test suite
 	$(PINNED) $(PY) -m pytest -q tests
 
+test-fast: setup ## the tests a developer runs often: no notebooks, no slow marks, across both cores (pytest-xdist)
+	$(PINNED) $(PY) -m pytest -q -n 2 -m "not slow" tests
+
 # environment/jupyter/labconfig: JupyterLab opens the notebooks' .py files (jupytext percent
 # scripts) as notebooks by default (jupytext's "Jupytext Notebook" viewer)
 lab: setup ## open the notebooks (notebooks/NN-topic.py, jupytext scripts) in JupyterLab
@@ -57,8 +60,11 @@ lab: setup ## open the notebooks (notebooks/NN-topic.py, jupytext scripts) in Ju
 
 bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results/
 	@mkdir -p benchmarks/results
-	@# FULL=1: bench_arithmetic.py also times two cold full runs, pinned and native (~45 min)
-	@set -e; for b in benchmarks/bench_*.py; do echo "== $$b"; extra=""; \
+	@# FULL=1: bench_arithmetic.py also times two cold full runs, pinned and native (~45 min),
+	@# and bench_kernels.py six cold quick runs, kernels forked and not (~35 min)
+	@set -e; for b in benchmarks/bench_*.py; do extra=""; \
+	  if [ "$$b" = benchmarks/bench_kernels.py ] && [ -z "$(filter 1 true yes,$(FULL))" ]; then continue; fi; \
+	  echo "== $$b"; \
 	  if [ "$$b" = benchmarks/bench_arithmetic.py ] && [ -n "$(filter 1 true yes,$(FULL))" ]; then extra=--full; fi; \
 	  $(PINNED) $(PY) $$b $$extra; done
 	@# where the committed make reproduce run spent its time (read off its reports, no fitting)

@@ -42,7 +42,8 @@ from pathlib import Path
 
 from jupyter_client.manager import AsyncKernelManager
 
-#: the environment variable that names a run's kernel server (a Unix socket's path)
+#: the environment variable that names a run's kernel server (a Unix socket's path); set to
+#: ``0`` before a run, it turns the server off (every kernel a new interpreter)
 ENV_KERNEL_SERVER = "INTENT_KERNEL_SERVER"
 #: what a notebook's kernel imports, in that order (ipykernel's own modules first, as a kernel
 #: loads them before the notebook's first cell). ``torch._dynamo``: torch's optimizers import it

@@ -141,7 +141,7 @@ def _source_cell_number(nb_path: Path, source: str) -> int | None:
 
 #: the lab template without what it would fetch from a CDN: require.js (no widget or JS output
 #: in the reports needs it), MathJax (no notebook uses LaTeX), mermaid (no diagrams) and the
-#: ipywidgets embedder (widgets are not exported: 09-explore is for JupyterLab)
+#: ipywidgets embedder (widgets are not exported: 12-explore is for JupyterLab)
 OFFLINE_TEMPLATE = """{%- extends 'index.html.j2' -%}
 {%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
 {%- block html_head_js_mathjax -%}{%- endblock html_head_js_mathjax -%}
@@ -330,6 +330,8 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     # terminal only (not CI, not redirected, not papermill); one notebook at a time only
     _CELL_PROGRESS = progress_enabled() and sequential
     saved = {k: os.environ.get(k) for k in (*kernel_env, ENV_KERNEL_SERVER)}
+    # INTENT_KERNEL_SERVER=0: every kernel starts the usual way (no fork server)
+    forked = saved[ENV_KERNEL_SERVER] != "0"
     os.environ.update(kernel_env)
     os.environ.pop(ENV_KERNEL_SERVER, None)     # an outer run's server is not this run's
     server, keep_stage = None, False
@@ -339,7 +341,7 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
         if not sequential:      # the notebooks' fork server imports while this process goes on
             start_child_server()
         # the kernels' server (their modules loaded once; its environment is the run's)
-        server = start_kernel_server(cwd=Path(nb_dir).resolve())
+        server = start_kernel_server(cwd=Path(nb_dir).resolve()) if forked else None
         if server is not None:
             os.environ[ENV_KERNEL_SERVER] = server.path
         from .provenance import model_provenance   # torch: after the servers started

@@ -389,3 +389,23 @@ def test_an_interrupted_run_changes_no_report(tmp_path, monkeypatch):
         report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None, sequential=True)
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
     assert not list(tmp_path.glob(".out.run-*"))
+
+
+def test_the_kernel_server_can_be_turned_off(tmp_path, monkeypatch):
+    """INTENT_KERNEL_SERVER=0: no fork server is started, every kernel is a new interpreter
+    (run.json's kernels is None), and the report is the same one."""
+    from intent.report import runner
+
+    d, out = tmp_path / "nbs", tmp_path / "out"
+    d.mkdir()
+    _nb(d / "00-plain.py", [TABLE])
+    monkeypatch.setenv("INTENT_KERNEL_SERVER", "0")
+
+    def refuse(*a, **k):
+        raise AssertionError("the kernel server was started although it is off")
+
+    monkeypatch.setattr(runner, "start_kernel_server", refuse)
+    res = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None)
+    assert res.ok
+    assert json.loads((out / "run.json").read_text())["kernels"] is None
+    assert json.loads((out / "00-plain.json").read_text())["headline"]["summary"]["answer"] == 42.0
