@@ -47,6 +47,7 @@ _LAZY: dict[str, str] = {
     "sequence_slices": "models",
     "n_parameters": "models",
     "read_trajectories": "formats",
+    "load_place": "places",
     "to_robot_frame": "formats",
     "save_model": "models.bundle",
     "load_model": "models.model_file",

@@ -2,8 +2,10 @@
 status reads off the libraries, the Dask workers' check and the cache keys."""
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -144,7 +146,11 @@ def test_the_pinned_fingerprint_keeps_cpu_vendors_apart_and_one_vendors_models_t
     assert arithmetic._fingerprint(xeon_20) == arithmetic._fingerprint(xeon_28)
     assert arithmetic._fingerprint(xeon_20) != arithmetic._fingerprint(epyc)
     assert arithmetic._fingerprint(epyc).startswith("pinned:AuthenticAMD:")
-    assert arithmetic.machine()["vendor"] == (arithmetic._cpuinfo_field("vendor_id") or "unknown")
+    # the vendor as /proc/cpuinfo states it, read here without the package's parser
+    info = Path("/proc/cpuinfo")
+    text = info.read_text() if info.is_file() else ""
+    found = re.search(r"^vendor_id\s*:\s*(\S+)", text, re.M)
+    assert arithmetic.machine()["vendor"] == (found.group(1) if found else "unknown")
 
 
 def test_check_workers_refuses_a_pinned_worker_of_another_cpu_vendor():
