@@ -8,7 +8,8 @@ all people batched in one call. Also the memory held per tracked person.
 
 Beside the LSTM, the anticipator: gradient-boosted trees on the look-ahead cues (``hgb`` on
 ``fa``, trained for 2 s ahead), streamed by the same predictor (its cues are computed
-incrementally; the trees score every person of a frame in one call), at 10, 100 and 1000 people.
+incrementally; the trees score every person of a frame in one call), and the LSTM on the same
+cues and target (stepped like the LSTM on f5), at 10, 100 and 1000 people.
 
 Writes benchmarks/results/online.json and prints a table.
 Goals (issue 6): >= 1e6 person-updates/s at 1000 people; <= 0.2 ms per frame with 10 people;
@@ -67,16 +68,19 @@ def scene(n, n_frames, rng):
     return frames
 
 
-def train_anticipator():
-    """hgb on the look-ahead cues, trained on the 2 s-ahead target."""
+def train_anticipator(model: str = "hgb"):
+    """``model`` (hgb, or the LSTM briefly) on the look-ahead cues, trained on the 2 s-ahead
+    target (history samples weigh 0)."""
     from intent.label import horizon_target
     sim = intent.simulate("coffee", seed=0, n_sequences=150)
     data = horizon_target(label_simulation(sim, rate_hz=RATE_HZ), 2.0)
     s = data.samples
-    est = make_model("hgb", seed=0)
-    est.fit(intent.feature_matrix(s, "fa"), s["interacts"].to_numpy(),
-            sample_weight=s["scored"].to_numpy(float))
-    return est
+    X, y, w = (intent.feature_matrix(s, "fa"), s["interacts"].to_numpy(),
+               s["scored"].to_numpy(float))
+    if model == "lstm":
+        est = make_model("lstm", seed=0, max_epochs=3)
+        return est.fit(X, y, s["sequence_id"].to_numpy(), sample_weight=w)
+    return make_model(model, seed=0).fit(X, y, sample_weight=w)
 
 
 def time_online(est, n, rng, seconds=1.5, feature_set="f5"):
@@ -158,6 +162,8 @@ def main():
                          nv["per_person_frame_ms"] / on["frame_ms_median"]})
     hgb = train_anticipator()
     ahead = {n: time_online(hgb, n, rng, feature_set="fa") for n in (10, 100, 1000)}
+    lstm_fa = train_anticipator("lstm")
+    ahead_lstm = {n: time_online(lstm_fa, n, rng, feature_set="fa") for n in (10, 100, 1000)}
     mem = memory_per_person(est)
     at = {r["people"]: r for r in rows}
     goals = {
@@ -169,12 +175,17 @@ def main():
             at[1000]["speedup_vs_naive_batched"] >= 100,
         "anticipator (hgb on fa) updates_per_s_at_1000 >= 1e6":
             ahead[1000]["updates_per_s"] >= 1e6,
+        "anticipator (lstm on fa) updates_per_s_at_1000 >= 1e6":
+            ahead_lstm[1000]["updates_per_s"] >= 1e6,
     }
     out = {"model": "lstm (2 x 10) on f5, numpy stepper float32", "rate_hz": RATE_HZ,
            "naive_history_s": HISTORY_S, "threads": 1, "train_seconds": train_s,
            "rows": rows, "memory": mem, "goals_met": goals,
            "anticipator": {"model": "hgb (scikit-learn HistGradientBoosting) on fa, 2 s ahead",
                            "rows": [{"people": n, "online": v} for n, v in ahead.items()]},
+           "anticipator_lstm": {"model": "lstm (2 x 10) on fa, 2 s ahead, numpy stepper",
+                                "rows": [{"people": n, "online": v}
+                                         for n, v in ahead_lstm.items()]},
            "numpy": np.__version__, "machine_cpus": os.cpu_count()}
     BENCH_DIR.mkdir(parents=True, exist_ok=True)
     path = BENCH_DIR / "online.json"
@@ -188,9 +199,10 @@ def main():
               f"{r['online']['updates_per_s']:>10.3g} {r['naive']['frame_ms_median']:>17.3f} "
               f"{r['speedup_vs_naive_batched']:>5.0f} {r['naive']['per_person_frame_ms']:>20.2f} "
               f"{r['speedup_vs_naive_per_person']:>6.0f}")
-    for n, v in ahead.items():
-        print(f"anticipator hgb on fa, {n:>4} people: {v['frame_ms_median']:.4f} ms/frame, "
-              f"{v['updates_per_s']:.3g} updates/s")
+    for tag, got in (("hgb", ahead), ("lstm", ahead_lstm)):
+        for n, v in got.items():
+            print(f"anticipator {tag} on fa, {n:>4} people: {v['frame_ms_median']:.4f} "
+                  f"ms/frame, {v['updates_per_s']:.3g} updates/s")
     print(f"memory per tracked person: {mem['bytes_per_person_measured']:.0f} B measured "
           f"(numeric state {mem['state_bytes_per_slot']} B per slot)")
     for k, v in goals.items():

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The documentation's numbers, written from the committed reports (standard library only).
 
-Reads ``reports/claims.json``, ``reports/08-real-recordings.json``, ``reports/run.json`` and
+Reads ``reports/claims.json``, ``reports/09-anticipation.json``, ``reports/run.json`` and
 ``benchmarks/results/*.json`` and writes
 
 * ``docs/results.md``: every claim's verdict on the paper's protocol and before arrival; per
@@ -32,7 +32,7 @@ from pathlib import Path
 START = "<!-- facts:start -->"
 END = "<!-- facts:end -->"
 CLAIMS = "reports/claims.json"
-REAL = "reports/08-real-recordings.json"
+REAL = "reports/09-anticipation.json"
 RUN = "reports/run.json"
 BENCH_GLOB = "benchmarks/results/*.json"
 RESULTS_PAGE = "docs/results.md"
@@ -273,7 +273,7 @@ def readme_block(cf, places, run, bench, pooled: dict | None = None) -> str:
              "The paper's claims as this run judges them (`reports/claims.json`; "
              "[every claim](docs/results.md)):", ""]
     lines += verdict_table(cf["counts"], len(cf["claims"]))
-    lines += ["", f"Anticipation on real people, {HORIZON_S:g} s before arrival (report 08; "
+    lines += ["", f"Anticipation on real people, {HORIZON_S:g} s before arrival (report 09; "
                   "matched AUROC / share of the interacting people detected at 10 % false "
                   "alarms):", ""]
     rows, any_fallback = [], False
@@ -307,7 +307,7 @@ def readme_block(cf, places, run, bench, pooled: dict | None = None) -> str:
 
 
 def pooled_line(pooled: dict | None) -> str | None:
-    """Report 08's pooled transfer rule in one sentence: each anticipator trained on the other
+    """Report 09's pooled transfer rule in one sentence: each anticipator trained on the other
     places minus each place's best training-free control, and its interval."""
     rows = [r for r in (pooled or {}).get("rows", []) if r.get("kind") == "anticipator"]
     if not rows:
@@ -365,8 +365,8 @@ def results_page(cf, places, run) -> str:
     L += ["", "— : the claim has no reading before arrival (`anticipation_why` in "
               "`reports/claims.json` says why).", "",
           f"## Anticipation on real people, {HORIZON_S:g} s ahead", "",
-          "Report 08, as a robot meets people (`headline.anticipation` of "
-          "`reports/08-real-recordings.json`): matched AUROC with its 95 % interval, the share "
+          "Report 09, as a robot meets people (`headline.anticipation` of "
+          "`reports/09-anticipation.json`): matched AUROC with its 95 % interval, the share "
           f"of interacting people alarmed at least {HORIZON_S:g} s before arrival at the "
           "threshold where "
           "10 % of the passers-by get an alarm, and the median lead of those detected. "

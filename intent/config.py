@@ -23,7 +23,7 @@ ENV_OUT = "INTENT_REPORT_DIR"
 ENV_RUN_ID = "INTENT_RUN_ID"
 ENV_HEADLESS = "INTENT_HEADLESS"
 #: notebooks the runner does not execute (explored by hand in JupyterLab; the index links them)
-INTERACTIVE_NOTEBOOKS = ("09-explore",)
+INTERACTIVE_NOTEBOOKS = ("12-explore",)
 BENCH_DIR = ROOT / "benchmarks" / "results"
 
 

@@ -15,7 +15,7 @@
 # %%
 import intent
 from intent import study
-from intent.study import realdata, realmeeting, realplaces
+from intent.study import realdata, realplaces
 
 # %% tags=["parameters"]
 DATA = "coffee"  # simulator scenario coffee / waiter / info, or the path of a recording
@@ -42,7 +42,8 @@ run = study.start("08-real-recordings", globals(), reads_headlines=("07-deployme
 # the qualifying places, which between them take every code path, and says which it leaves). Every result is shown on the
 # paper's protocol and on the anticipation view (only what is known before the person arrives
 # within 1 m, with the presence and length controls). At the end, the ROS4HRI bags (a real robot,
-# head yaw) sit beside them.
+# head yaw) sit beside them. Anticipation as a robot meets these people, and the predictors
+# trained to anticipate, are report `09-anticipation`.
 # The recordings have **no orientation**: only f1 (distance) and f3 (position x, y) exist, so
 # f2 and f4-f6 and the engagement baseline (which needs head yaw) are not available here. This
 # notebook runs on the shipped recordings whatever `DATA` is, and is skipped with a note where
@@ -178,71 +179,6 @@ realdata.transfer_table(tr)
 run.say(realplaces.transfer_summary(tr))
 
 # %% [markdown]
-# ## Anticipation as a robot meets people, within the visible radius
-# The paper's 4 m social radius starts a person's sequence where the robot's social space
-# begins, which caps the lead: few people are seen 5 s before they arrive. A robot sees
-# further. Here each place's recording is segmented within its visible radius (8 m unless its
-# sidecar says otherwise; where part of that circle lies outside the recorded area, the table
-# says how much), the labels follow the same rule on the same tracks, and the paper's models
-# are trained on that segmentation (out of fold, by person) and on the other places
-# (transfer). Every person is scored at every sample, causally: an interacting person is
-# detected at h when the first alarm comes at least h s before arrival within 1 m; a
-# passer-by with any sample above the threshold is a false alarm. Beside the models, the six
-# controls: random, elapsed, the closest approach so far, the constant-velocity closest
-# approach, the heading toward the robot and the entry position (a place prior fitted on the
-# training folds). The interacting people each horizon leaves, at 4 m and within the visible
-# radius:
-
-# %%
-measured = {n: realmeeting.place_measurement(run, s, seed=SEED) for n, s in studies.items()}
-transferred = realmeeting.transfer_measurements(run, measured, realdata.transfer_pairs(studies), seed=SEED)
-from_sim = realmeeting.sim_to_real_measurements(run, measured, seed=SEED)
-realmeeting.reach_table(measured)
-
-# %% [markdown]
-# Beside the paper's models, predictors trained to anticipate: gradient-boosted trees
-# (`hgb`) and the LSTM on the look-ahead cues (`fa`: speed toward and around the robot, heading
-# toward it, the constant-velocity closest approach and the time to it, the time to 1 m), with
-# the position (`f3a`), trained on a target that asks about the future: an interacting
-# person's samples up to 2 s before arrival are positive, the later ones train nothing
-# (`intent.label.horizon_target`). They are trained in place (out of fold by person), on the
-# other real places pooled, and on the three simulated scenarios (`from simulation`, the cues
-# only); their settings are fixed in the package, never read off a test place.
-
-# %%
-realmeeting.figures(measured, transferred, from_sim)
-
-# %% [markdown]
-# The records at h = 0, 2 and 3 s (matched AUROC on 2 s windows: chance 0.5; the share
-# detected at 10 % false alarms, the median lead and the false alarms per hour of recording
-# there; for the in-place models the same at the threshold each fold stored from the other
-# folds). `enough` False: fewer than 10 interacting people in the windows, no verdict.
-
-# %%
-realmeeting.records_tables(measured, transferred, from_sim)
-
-# %% [markdown]
-# Which cues carry the trees' decision: the drop in the held-out samples' AUROC (2 s-ahead
-# target, folds by person) when one cue is shuffled (permutation importance), per place,
-# beside the largest drop of the same trees under nulls that keep every person's samples and
-# permute only who interacts (`above null`: the cue carries more than the null does).
-
-# %%
-realmeeting.cue_importance(measured, n_folds=run.setting("n_folds"), seed=SEED)
-
-# %% [markdown]
-# Does a predictor trained on the other places beat the best training-free control of each
-# place, over the real places pooled? The paired person-bootstrap difference of matched AUROC
-# at 2 s (the anticipator minus, on each place, the control with the highest matched AUROC
-# there; places weigh the same), with its 90 % interval: the rule holds where the interval
-# lies above 0. The same rule on its controls: random scores in place of the anticipator, and
-# each control in place of it against the best of the others.
-
-# %%
-pooled = realmeeting.pooled_difference(measured, transferred, n_boot=run.setting("n_boot_seq"), seed=SEED)
-realmeeting.pooled_table(pooled)
-
-# %% [markdown]
 # ## The paper's position-only claims on real people
 # The same rules and controls as the simulated study (`intent.claims`): f1 near chance within
 # a bin for the static models (positive control: the same models on f3), the LSTM above
@@ -267,6 +203,4 @@ bags = realplaces.ros4hri_table(run, seed=SEED)
 bags
 
 # %%
-run.finish(realdata.headline(studies, counts, tr, realdata.missing_data_message(), bags,
-                             anticipation=realmeeting.records(measured, transferred, from_sim))
-           | {"anticipation_pooled": pooled})
+run.finish(realdata.headline(studies, counts, tr, realdata.missing_data_message(), bags))

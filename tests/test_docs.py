@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GENERATE = ROOT / "docs" / "generate.py"
 START, END = "<!-- facts:start -->", "<!-- facts:end -->"
 #: what the generator reads and writes, relative to the root
-INPUTS = ("reports/claims.json", "reports/08-real-recordings.json", "reports/run.json")
+INPUTS = ("reports/claims.json", "reports/09-anticipation.json", "reports/run.json")
 OUTPUTS = ("README.md", "docs/results.md", "docs/benchmarks.md")
 
 
@@ -94,14 +94,14 @@ def test_a_missing_key_is_named_with_its_file(tmp_path):
     assert out.returncode == 2
     assert "reports/claims.json" in out.stderr and "verdicts_anticipation" in out.stderr
 
-    real = root / "reports" / "08-real-recordings.json"
+    real = root / "reports" / "09-anticipation.json"
     h = json.loads(real.read_text())
     del h["headline"]["anticipation"][0]["auroc_ci"]
     real.write_text(json.dumps(h))
     claims.write_text((ROOT / "reports" / "claims.json").read_text())
     out = generate("--check", root=root)
     assert out.returncode == 2
-    assert "reports/08-real-recordings.json" in out.stderr
+    assert "reports/09-anticipation.json" in out.stderr
     assert "headline.anticipation[0].auroc_ci" in out.stderr
 
 
@@ -109,7 +109,7 @@ def test_the_best_learned_anticipator_is_preferred_to_the_papers_models(tmp_path
     # without any anticipator (hgb_*, lstm_fa*) the best of the paper's models stands in,
     # marked; an anticipator's record at h = 2 s takes the row
     root = copy_checkout(tmp_path)
-    real = root / "reports" / "08-real-recordings.json"
+    real = root / "reports" / "09-anticipation.json"
     h = json.loads(real.read_text())
     recs = [r for r in h["headline"]["anticipation"]
             if not r["predictor"].startswith(("hgb_", "lstm_fa"))]

@@ -28,9 +28,9 @@ NOTEBOOKS = [p.stem for p in report.notebooks()]
 #: the study's notebooks whose every figure is numbered and captioned by plots.figure
 STUDY = ("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc",
          "04-sequence-level", "05-ssl-days", "06-robot-scenarios", "07-deployment",
-         "08-real-recordings", "10-worlds")
+         "08-real-recordings", "09-anticipation", "10-worlds")
 #: the notebooks on recordings of real people, whatever DATA is
-REAL = ("08-real-recordings",)
+REAL = ("08-real-recordings", "09-anticipation")
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
                   "--disable-background-networking"]
 
@@ -360,7 +360,7 @@ _chromium = chromium
 ANTICIPATION_REPORTS = {"04-sequence-level": ({"coffee"}, ("lstm_f5", "lstm_f1", "lc_f1")),
                         "06-robot-scenarios": ({"waiter", "info"},
                                                ("lstm_f5", "lstm_f1", "lc_f5", "rf_f5", "mlp_f5")),
-                        "08-real-recordings": ({"students01_stand", "edin_staircase"},
+                        "09-anticipation": ({"students01_stand", "edin_staircase"},
                                                ("lstm_f3", "lc_f1", "mlp_f3", "rf_f3",
                                                 "hgb_fa_2s", "hgb_f3a_2s", "lstm_fa_2s"))}
 
@@ -388,7 +388,7 @@ def test_anticipation_records_of_every_place(quick_run, name):
         if r["predictor"] == "random" and r["auroc_matched"] is not None:
             assert 0.45 <= r["auroc_matched"] <= 0.55, r
         assert r["enough"] == (r["n_interacting"] >= 10)
-    if name == "08-real-recordings":
+    if name == "09-anticipation":
         assert {r["setting"] for r in recs} == {"in_place", "untrained", "transfer",
                                                 "sim_to_real"}
         assert {r["source"] for r in recs} == {"real"}
@@ -449,7 +449,7 @@ def test_reports_make_no_request_offline(quick_run, tmp_path):
 
 
 def test_explorer_notebook_runs(quick_run, tmp_path, monkeypatch):
-    """09-explore (JupyterLab only, not in the reports) runs headless on the quick run's cached
+    """12-explore (JupyterLab only, not in the reports) runs headless on the quick run's cached
     predictions; its widget-free numbers are intent.explore's. Its code cells are executed in
     this process, in order, with QUICK = True injected after the parameters cell as papermill
     does: the widgets are built (no frontend shows them), and there is no kernel whose

@@ -315,7 +315,7 @@ def _kept_link(name: str, result: RunResult | None) -> str:
 
 #: the reports that measure anticipation as a robot meets people, and the model each headlines
 MEETING_REPORTS = (("04-sequence-level", "lstm_f5"), ("06-robot-scenarios", "lstm_f5"),
-                   ("08-real-recordings", "lstm_f3"))
+                   ("09-anticipation", "lstm_f3"))
 
 
 def _meeting_html(plain: dict) -> str:

@@ -1,5 +1,5 @@
 """Pick an operating point: the decision threshold and the distance bins, explored on the
-cached out-of-fold predictions (notebooks/09-explore.py, JupyterLab only).
+cached out-of-fold predictions (notebooks/12-explore.py, JupyterLab only).
 
 The logic is :func:`explore` (no widgets: testable, and callable from any script); the
 sliders of :func:`explorer` only call it and redraw :func:`explore_figure`::

@@ -64,9 +64,8 @@ def missing_data_message(data_dir=None) -> str | None:
 
 
 def view_counts(lab) -> dict:
-    """The place's sequences on the anticipation view (:func:`intent.evaluate.anticipation_view`:
-    the samples before arrival within 1 m): ``positives_before_arrival`` (positives with a
-    sample there) and ``negatives_before_arrival``."""
+    """Positives with a sample before arrival within 1 m (:func:`intent.evaluate.
+    anticipation_view`), ``positives_before_arrival``, and ``negatives_before_arrival``."""
     _, c = ev.anticipation_view(lab.samples.assign(proba=0.0), lab.sequences)
     return {"positives_before_arrival": c["n_positive"],
             "negatives_before_arrival": c["n_negative"]}
@@ -194,25 +193,28 @@ def study_place(run, name, *, seed: int = 0, data_dir=None) -> PlaceStudy:
                       _places.entries_table(lab, info, data_dir))
 
 
-def study_places(run, names=None, *, counts: pd.DataFrame | None = None, seed: int = 0,
-                 data_dir=None) -> dict[str, PlaceStudy]:
-    """:func:`study_place` for ``names`` (shipped place names or sidecar paths; default: every
-    qualifying place, read from ``counts`` = :func:`counts_table` when given; in quick mode
-    only those of :data:`intent.config.QUICK_PLACES`, the others noted, and their status in
-    ``counts`` updated in place to say so), keyed by place name; empty, with a note in the
-    report, when the recordings are absent."""
+def studied_names(run, names=None, *, counts: pd.DataFrame | None = None,
+                  data_dir=None) -> list:
+    """The places to study: ``names`` (place names, sidecar paths), else every qualifying one
+    (from ``counts`` = :func:`counts_table` if given; quick mode: :func:`_quick_places`);
+    empty, noted, without the recordings."""
     msg = missing_data_message(data_dir)
     if msg:
         run.note(msg)
-        return {}
+        return []
     if names is None:
         names = (counts.index[counts["status"] == "used"].tolist()
                  if counts is not None and "status" in counts
                  else _places.qualifying_places(data_dir=data_dir))
         if run.params.get("QUICK"):
             names = _quick_places(run, names, counts)
-    studied = (study_place(run, n, seed=seed, data_dir=data_dir) for n in names)
-    return {s.name: s for s in studied}          # a sidecar path is keyed by its place's name
+    return list(names)
+
+
+def study_places(run, names=None, *, counts=None, seed: int = 0, data_dir=None) -> dict:
+    """:func:`study_place` of each of :func:`studied_names`, keyed by the place's name."""
+    return {s.name: s for s in (study_place(run, n, seed=seed, data_dir=data_dir) for n in
+                                studied_names(run, names, counts=counts, data_dir=data_dir))}
 
 
 def _quick_places(run, names: list, counts: pd.DataFrame | None) -> list:
@@ -325,15 +327,17 @@ def ssl_tables(studies) -> pd.DataFrame:
 
 def transfer_pairs(studies, data_dir=None) -> list[tuple[str, str]]:
     """Which (train place, test place) pairs to run: every ordered pair of studied places
-    from different recordings; with one studied place that pools recordings, its parts
+    (name -> a :class:`PlaceStudy` or a dict with its ``info``) from different recordings; with one studied place that pools recordings, its parts
     (one recording each) both ways."""
     names = list(studies)
+    place = {n: (v.info if hasattr(v, "info") else v["info"])["place"]
+             for n, v in studies.items()}
     pairs = [(a, b) for a in names for b in names if a != b
-             and not {p.recording for p in _places.place_parts(studies[a].info["place"])}
-             & {p.recording for p in _places.place_parts(studies[b].info["place"])}]
+             and not {p.recording for p in _places.place_parts(place[a])}
+             & {p.recording for p in _places.place_parts(place[b])}]
     if pairs or not names:
         return pairs
-    parts = [p.name for p in _places.place_parts(studies[names[0]].info["place"])]
+    parts = [p.name for p in _places.place_parts(place[names[0]])]
     return [(a, b) for a in parts for b in parts if a != b]
 
 
@@ -441,11 +445,10 @@ def claims_table(studies) -> pd.DataFrame:
 
 
 def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
-             skipped: str | None = None, ros4hri: pd.DataFrame | None = None,
-             anticipation: list | None = None) -> dict:
+             skipped: str | None = None, ros4hri: pd.DataFrame | None = None) -> dict:
     """Headline of 08-real-recordings: per place its counts, bins, the claims' headlines
     (read by the index's second claims table) and the claims' verdicts; the left-out places
-    with their counts; the transfer blocks; the ``anticipation`` records (realmeeting)."""
+    with their counts; the transfer blocks."""
     places, summary = {}, {}
     for name, s in studies.items():
         heads = s.headlines()
@@ -478,8 +481,6 @@ def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
             left.append({"place": name, "recording": r["recording"],
                          "sequences": int(r["sequences"]), "positives": int(r["positives"]),
                          "status": r["status"]})
-    from .realmeeting import summary_lines
-    summary.update(summary_lines(list(anticipation or [])))
     if skipped:
         summary = {"skipped": skipped}
     bags = (ros4hri.iloc[:, 0].to_dict() if ros4hri is not None and "note" not in ros4hri
@@ -488,13 +489,12 @@ def headline(studies, counts: pd.DataFrame | None, transfer: dict | None,
             "transfer_summary": transfer_summary(transfer or {}),
             "ros4hri": {"auroc": bags, "what": None if ros4hri is None else
                         str(ros4hri.columns[0])},
-            "skipped": skipped, "min_positives": _places.MIN_POSITIVES, "summary": summary,
-            "anticipation": list(anticipation or [])}
+            "skipped": skipped, "min_positives": _places.MIN_POSITIVES, "summary": summary}
 
 
 __all__ = ["MODELS", "FEATURE_SETS", "SEQUENCE_MODEL", "TRANSFER_CONFIGS", "PlaceStudy",
            "missing_data_message", "counts_table", "adapt_bins", "place_data", "study_place",
-           "study_places", "bins_table", "trajectories", "auroc_tables", "per_bin_figures",
+           "studied_names", "study_places", "bins_table", "trajectories", "auroc_tables", "per_bin_figures",
            "controls_tables", "sequence_figures", "sequence_tables", "ssl_figures",
            "ssl_tables", "transfer_pairs", "transfer_study", "transfer_table",
            "claims_headlines", "claims_table", "headline"]

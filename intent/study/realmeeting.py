@@ -117,24 +117,38 @@ def reach_counts(lab4, lab8, horizons=amoc.HORIZONS_S,
                                     values=["detectable", "in windows"])
 
 
-def place_measurement(run, s, *, seed: int = 0, data_dir=None) -> dict:
-    """The measurement of one studied place (``s``: its :class:`intent.study.realdata.
-    PlaceStudy`) at the visible radius: ``measurement`` (in place), ``data`` (the visible
-    StudyData), ``reach`` (:func:`reach_counts`), ``unseen_share`` and ``visible_radius_m``."""
+def place_measurement(run, place, *, seed: int = 0, data_dir=None) -> dict:
+    """The measurement of one studied place (``place``: its name, or its
+    :class:`intent.study.realdata.PlaceStudy`) at the visible radius: ``measurement`` (in
+    place), ``data`` (the visible StudyData), ``info`` (its load information),
+    ``reach`` (:func:`reach_counts` against the 4 m segmentation), ``unseen_share`` and
+    ``visible_radius_m``."""
     quick = bool(run.params.get("QUICK"))
-    sd, info = visible_data(s.name, data_dir=data_dir,
-                            max_sequences=QUICK_PLACE_SEQUENCES if quick else None)
+    name = getattr(place, "name", place)
+    most = QUICK_PLACE_SEQUENCES if quick else None
+    sd, info = visible_data(name, data_dir=data_dir, max_sequences=most)
     if info.get("subsampled"):
-        run.note(f"{s.name} (visible radius): {info['subsampled']}.")
+        run.note(f"{name} (visible radius): {info['subsampled']}.")
     run.add_source(sd, description=f"RECORDED data, visible radius: {sd.description}")
+    if hasattr(place, "data"):
+        lab4 = place.data.labelled
+    else:
+        with _places.quiet_loads():
+            lab4 = place_data(name, data_dir=data_dir, max_sequences=most)[0].labelled
     preds = run.predictions(sd, list(MODELS), list(FEATURE_SETS), n_folds=run.setting("n_folds"))
     preds.update(_anticipator_predictions(run, sd))
-    m = meeting.measure(sd.labelled, preds, place=s.name, source="real",
+    m = meeting.measure(sd.labelled, preds, place=str(info["place"].name), source="real",
                         n_boot=run.setting("n_boot"), seed=seed, n_folds=run.setting("n_folds"))
     r = float(info["place"].visible_radius_m)
-    return {"measurement": m, "data": sd, "visible_radius_m": r,
-            "reach": reach_counts(s.data.labelled, sd.labelled),
+    return {"measurement": m, "data": sd, "info": info, "visible_radius_m": r,
+            "reach": reach_counts(lab4, sd.labelled),
             "unseen_share": unseen_share(info["tracks"], r)}
+
+
+def place_measurements(run, names, *, seed: int = 0, data_dir=None) -> dict:
+    """:func:`place_measurement` of each place of ``names``, keyed by place name."""
+    got = (place_measurement(run, n, seed=seed, data_dir=data_dir) for n in names)
+    return {str(m["info"]["place"].name): m for m in got}
 
 
 def transfer_measurements(run, measured: dict, pairs: list, *, seed: int = 0) -> dict:
@@ -273,13 +287,13 @@ POOLED_LEVEL = 0.90
 RIVALS = tuple(c for c in ANTICIPATION_CONTROLS if c != "random")
 
 
-def _best_rival(records: list, place: str, among=None) -> str | None:
+def best_rival(records: list, place: str, among=None, *, enough: bool = True) -> str | None:
     """The control of ``among`` with the highest matched AUROC at :data:`AHEAD_S` on
-    ``place`` (records with ``enough`` people only), or None."""
+    ``place`` (with ``enough``, among records with enough people only), or None."""
     among = RIVALS if among is None else among
     rs = {r["predictor"]: r["auroc_matched"] for r in records
           if r["place"] == place and r["horizon_s"] == AHEAD_S and r["predictor"] in among
-          and r.get("enough") and r.get("auroc_matched") is not None}
+          and (r.get("enough") or not enough) and r.get("auroc_matched") is not None}
     return max(rs, key=rs.get) if rs else None
 
 
@@ -287,8 +301,9 @@ def _pooled_row(name: str, kind: str, pairs: dict, *, n_boot: int, seed: int,
                 level: float) -> dict:
     d = paired_difference({p: (a, b) for p, (a, b, _) in pairs.items()}, n_boot=n_boot,
                           seed=seed, level=level)
-    for p, (_, _, rival) in pairs.items():
-        d["per_place"][p]["vs"] = rival
+    for p, (a, b, rival) in pairs.items():
+        one = paired_difference({p: (a, b)}, n_boot=n_boot, seed=seed, level=level)
+        d["per_place"][p] |= {"vs": rival, "interval": one["interval"]}
     ok = d["interval"] is not None and d["interval"][0] > 0
     return {"predictor": name, "kind": kind, **d, "holds": ok}
 
@@ -299,7 +314,9 @@ def pooled_difference(measured: dict, transferred: dict, *, n_boot: int = 1000, 
     trained on the other places minus, on each place, the best of :data:`RIVALS` there (the
     control with the highest matched AUROC, in place), as a paired person-bootstrap
     difference (:func:`intent.evaluate.paired.paired_difference`; places weigh the same). It
-    holds for a predictor when the ``level`` interval lies above 0. The same rule is read on
+    holds for a predictor when the ``level`` interval lies above 0 (each place's own interval
+    is under ``per_place``). Beside them, the same anticipators trained in place (out of fold,
+    ``kind`` "anticipator (in place)"): what the place's own data give. The same rule is read on
     its controls: random scores in place of the anticipator, and each rival in place of it
     against the best of the other rivals. Places whose 2 s windows hold fewer than
     :data:`intent.evaluate.amoc.MIN_INTERACTING` interacting people are left out
@@ -307,25 +324,28 @@ def pooled_difference(measured: dict, transferred: dict, *, n_boot: int = 1000, 
     recs = {b: measured[b]["measurement"]["records"] for b in transferred if b in measured}
     places, left = [], []
     for b, rs in recs.items():
-        (places if _best_rival(rs, b) else left).append(b)
+        (places if best_rival(rs, b) else left).append(b)
     out = {"horizon_s": AHEAD_S, "level": level, "setting": "transfer", "places": places,
            "left_out": left, "rows": []}
     if not places:
         return out
     local = {b: measured[b]["measurement"]["maxima"] for b in places}
-    best = {b: _best_rival(recs[b], b) for b in places}
+    best = {b: best_rival(recs[b], b) for b in places}
     for m, fs in ANTICIPATORS:
-        name = f"{anticipator_name(m, fs)} from the other places"
-        if all(name in transferred[b]["maxima"] for b in places):
-            pairs = {b: (transferred[b]["maxima"][name], local[b][best[b]], best[b])
-                     for b in places}
-            out["rows"].append(_pooled_row(name, "anticipator", pairs, n_boot=n_boot,
-                                           seed=seed, level=level))
+        for name, kind, where in ((f"{anticipator_name(m, fs)} from the other places",
+                                   "anticipator", transferred),
+                                  (anticipator_name(m, fs), "anticipator (in place)",
+                                   {b: measured[b]["measurement"] for b in places})):
+            if all(name in where[b]["maxima"] for b in places):
+                pairs = {b: (where[b]["maxima"][name], local[b][best[b]], best[b])
+                         for b in places}
+                out["rows"].append(_pooled_row(name, kind, pairs, n_boot=n_boot, seed=seed,
+                                               level=level))
     pairs = {b: (local[b]["random"], local[b][best[b]], best[b]) for b in places}
     out["rows"].append(_pooled_row("random", "control", pairs, n_boot=n_boot, seed=seed,
                                    level=level))
     for c in RIVALS:
-        other = {b: _best_rival(recs[b], b, [r for r in RIVALS if r != c]) for b in places}
+        other = {b: best_rival(recs[b], b, [r for r in RIVALS if r != c]) for b in places}
         if all(c in local[b] and other[b] for b in places):
             pairs = {b: (local[b][c], local[b][other[b]], other[b]) for b in places}
             out["rows"].append(_pooled_row(c, "control", pairs, n_boot=n_boot, seed=seed,
@@ -474,5 +494,6 @@ def summary_lines(recs: list, models: tuple | None = None) -> dict:
 __all__ = ["summary_lines", "figures", "records_tables", "MODELS", "FEATURE_SETS",
            "TRANSFER_MODELS", "ANTICIPATORS", "AHEAD_S", "SIM_TO_REAL", "SIM_SCENARIOS",
            "anticipator_name", "cue_importance", "visible_data", "unseen_share", "reach_counts",
-           "place_measurement", "transfer_measurements", "sim_to_real_measurements", "records",
+           "place_measurement", "place_measurements", "best_rival",
+           "pooled_difference", "pooled_table", "POOLED_LEVEL", "RIVALS", "transfer_measurements", "sim_to_real_measurements", "records",
            "reach_table"]

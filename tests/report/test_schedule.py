@@ -29,14 +29,16 @@ def test_the_study_declares_what_each_notebook_reads():
     assert g["00-data"] == () and g["06-robot-scenarios"] == ()
     assert g["03-per-bin-auroc"] == g["04-sequence-level"] == ("02-feature-ablation",)
     assert set(g["07-deployment"]) == {"00-data", "06-robot-scenarios"}
-    # 08 and 10 read only headlines (08: report 07's; 10: the main run's, every report
-    # before it): they start at once and wait where they read them; 11 (the tutorial) reads
-    # nothing
+    # 08 and 10 read only headlines (08: report 07's; 10: the main run's claims, every
+    # report before it but 09, which holds none): they start at once and wait where they
+    # read them; 09 (anticipation) and 11 (the tutorial) read nothing
     late = dependency_graph(notebooks(NOTEBOOKS_DIR), keyword="reads_headlines")
     assert g["08-real-recordings"] == g["10-worlds"] == ()
     assert late["08-real-recordings"] == ("07-deployment",)
-    assert set(late["10-worlds"]) == set(g) - {"10-worlds", "11-own-recording"}
+    assert set(late["10-worlds"]) == set(g) - {"09-anticipation", "10-worlds",
+                                               "11-own-recording"}
     assert g["11-own-recording"] == late["11-own-recording"] == ()
+    assert g["09-anticipation"] == late["09-anticipation"] == ()
     assert not any(late[n] for n in g if n not in ("08-real-recordings", "10-worlds"))
 
 

@@ -1,4 +1,4 @@
-"""intent.explore (the logic behind notebooks/09-explore): the decision at a threshold and the
+"""intent.explore (the logic behind notebooks/12-explore): the decision at a threshold and the
 per-bin AUROC grid for chosen bins, on hand-built predictions whose answers are counted by hand."""
 from __future__ import annotations
 

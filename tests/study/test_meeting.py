@@ -152,15 +152,20 @@ def test_the_pooled_rule_pairs_every_place_and_reads_its_controls(monkeypatch):
     monkeypatch.setattr(realmeeting, "ANTICIPATORS", (("oracle", "fa"),))
     monkeypatch.setattr(realmeeting, "RIVALS", ("elapsed", "closest_fixed"))
     name = f"{realmeeting.anticipator_name('oracle', 'fa')} from the other places"
-    measured = {p: {"measurement": _measurement(data, preds, p)} for p in ("a", "b")}
+    here = realmeeting.anticipator_name("oracle", "fa")
+    measured = {p: {"measurement": _measurement(data, {**preds, here: ok}, p)}
+                for p in ("a", "b")}
     transferred = {p: _measurement(data, {name: ok}, p) for p in ("a", "b")}
     pooled = realmeeting.pooled_difference(measured, transferred, n_boot=200, seed=0)
     rows = {r["predictor"]: r for r in pooled["rows"]}
     assert pooled["places"] == ["a", "b"] and pooled["level"] == 0.9
     assert rows[name]["holds"] and rows[name]["interval"][0] > 0
     assert set(rows[name]["per_place"]) == {"a", "b"}
+    assert all(v["interval"][0] > 0 for v in rows[name]["per_place"].values())
+    # the same anticipator trained in place is read by the same rule
+    assert rows[here]["kind"] == "anticipator (in place)" and rows[here]["holds"]
     assert rows["random"]["holds"] is False and rows["random"]["interval"][1] < 0.2
-    best = realmeeting._best_rival(measured["a"]["measurement"]["records"], "a")
+    best = realmeeting.best_rival(measured["a"]["measurement"]["records"], "a")
     assert rows[best]["per_place"]["a"]["vs"] != best
     t = realmeeting.pooled_table(pooled)
     assert t.loc[name, "above 0"] and "a (vs " + best + ")" in t.columns

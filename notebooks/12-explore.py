@@ -30,7 +30,7 @@ N_FOLDS = 5  # the paper's 5 folds (fewer in quick mode)
 
 # %%
 N_FOLDS = study.protocol_sizes(QUICK, n_folds=N_FOLDS)
-run = study.start("09-explore", globals(), reads=("02-feature-ablation",))
+run = study.start("12-explore", globals(), reads=("02-feature-ablation",))
 
 # %% [markdown]
 # # Explore: pick an operating point for your robot
