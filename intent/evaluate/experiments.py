@@ -18,7 +18,7 @@ import pandas as pd
 
 from ..features import get_feature_set
 from . import amoc
-from .anticipation import before_arrival
+from .anticipation import anticipation_predictions, before_arrival
 from .bootstrap import bootstrap_bins, bootstrap_ci
 from .controls import CONTROL_SET, CONTROLS
 from .metrics import (PAPER_BINS, SequenceMetrics, average_precision, mean_bin_auroc,
@@ -106,6 +106,30 @@ def _ablation_metrics(key, preds, sequences, n_boot, seed, bins):
     for (m, fs), pred in preds.items():
         rows += metrics_rows(m, fs, pred, sequences, n_boot, seed, bins)
     return pd.DataFrame(rows)
+
+
+def anticipation_metrics(preds: dict, data, *, n_boot: int, seed: int, bins=None,
+                         lead_s: float = 0.0, exclude=(), cache=True) -> pd.DataFrame:
+    """The ablation table of :func:`intent.evaluate.run_feature_ablation` (same columns and
+    metrics, bootstrap intervals over the same units) on the anticipation view of each
+    ``(model, feature set)`` of ``preds``: only the samples before arrival - ``lead_s``. The
+    bins below 1 m are empty there (their AUROC NaN, n 0). ``exclude``: model names left out
+    (the presence controls, zero before arrival by construction). Cached on disk like the
+    ablation's metrics."""
+
+    bins = tuple(PAPER_BINS if bins is None else bins)
+    views = anticipation_predictions({k: p for k, p in preds.items() if k[0] not in exclude},
+                                     data.sequences, lead_s=lead_s)
+    first = next(iter(views.values()))
+    key = _hash(_models_source_hash(), "anticipation", float(lead_s),
+                {k: _hash(v["proba"].to_numpy(), v["t"].to_numpy()) for k, v in views.items()},
+                _hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
+                _hash(first[["scored"] + (["person"] if "person" in first.columns else [])]),
+                n_boot, seed, bins, "v1")
+    mem = _memory(cache)
+    fn = _ablation_metrics if mem is None else mem.cache(_ablation_metrics,
+                                                         ignore=["preds", "sequences"])
+    return fn(key, views, data.sequences, n_boot, seed, bins)
 
 
 def run_feature_ablation(data, models: Sequence = ("lc", "rf", "mlp", "lstm", "engagement"),
