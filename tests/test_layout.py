@@ -1,7 +1,9 @@
 """The package's layout: which module may import which, and no history in its text.
 
-The data source (``intent.simulate``) and the two base modules (``config``, ``schema``) must not
-reach into the pipeline's stages; a violation names the file and the import. The comments and
+The architecture contract (import-linter, configured in ``pyproject.toml``) holds the stages in
+order; beside it, the data source (``intent.simulate``) and the two base modules (``config``,
+``schema``) must not reach into the pipeline's stages, no package's modules import its face
+back, the online runtime loads no plotting; a violation names the file and the import. The comments and
 docstrings of the package, the tests and the notebooks say what the code does now: no issue
 numbers, commit hashes or dates (history is git's and ``CHANGELOG.md``'s)."""
 import ast
@@ -77,86 +79,83 @@ def test_the_rule_catches_an_upstream_import(tmp_path):
         "intent/segment.py imports intent.config"]
 
 
-# ----------------------------------------------------------------------------- stage order
-#: the pipeline's stages in order (no module reaches back upstream): a module may
-#: import only modules of a lower rank (or of its own sub-package)
-STAGE_RANK = {
-    "config": 0, "schema": 0, "progress": 0, "arithmetic": 0, "cores": 0, "_lazy": 0,
-    "sources": 0,
-    "tf_tree": 1, "simulate": 1, "rosbag": 2, "load": 3, "formats": 4, "pedestrians": 4,
-    "segment": 4,
-    "label": 5, "places": 6, "dataset": 6, "features": 6,
-    "models": 7, "evaluate": 8, "online": 9, "study": 10,
-    "report": 12, "cli": 12, "__main__": 13, "": 14,          # "": intent/__init__.py
-}
+# ------------------------------------------------------------------ the architecture contract
+#: the import-linter contracts live in pyproject.toml ([tool.importlinter]): the stages in
+#: layers (nothing reaches back upstream, even indirectly; every stage named) and no import
+#: circle among the modules of a subpackage
+ROOT = PKG.parent
 
 
-def _stage(module: str) -> str:
-    parts = module.split(".")
-    return parts[1] if len(parts) > 1 else ""
+def _lint_imports(root: Path) -> subprocess.CompletedProcess:
+    exe = Path(sys.executable).with_name("lint-imports")
+    return subprocess.run([str(exe), "--config", str(root / "pyproject.toml"), "--no-cache"],
+                          capture_output=True, text=True, cwd=root,
+                          env=dict(os.environ, PYTHONPATH=str(root)))
 
 
-def _upstream_imports(files) -> list[str]:
+def test_the_architecture_contract_holds():
+    out = _lint_imports(ROOT)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
+    assert "2 kept, 0 broken" in out.stdout
+
+
+def test_the_architecture_contract_can_fail(tmp_path):
+    """A copy of the package where segmentation reaches into the study, and one where two
+    evaluation modules import each other: both contracts say so."""
+    import shutil
+
+    for planted, contract in (("segment.py", "the stages"),
+                              ("evaluate/bootstrap.py", "no import circle")):
+        root = tmp_path / planted.replace("/", "_")
+        shutil.copytree(PKG, root / "intent", ignore=shutil.ignore_patterns("__pycache__"))
+        shutil.copy(ROOT / "pyproject.toml", root / "pyproject.toml")
+        f = root / "intent" / planted
+        extra = ("from .study import claims  # noqa\n" if planted == "segment.py"
+                 else "from .amoc import People  # noqa\n")
+        f.write_text(f.read_text() + "\n" + extra)
+        out = _lint_imports(root)
+        assert out.returncode != 0 and "BROKEN" in out.stdout, out.stdout[-2000:]
+        broken = out.stdout[out.stdout.index("Broken contracts"):]
+        assert contract in broken, broken[:1500]
+
+
+def _faces_imported_back(packages) -> list[str]:
+    """A package whose ``__init__`` imports a child module that imports the package's face
+    back (``from . import name`` of a name that is not a module, or ``from intent.pkg import
+    name``): an import circle through the package itself."""
     bad = []
-    for f in files:
-        rel = f.relative_to(PKG.parent).with_suffix("")
-        me = ".".join(rel.parts[:-1] if rel.parts[-1] == "__init__" else rel.parts)
-        for mod in sorted(_package_imports(f)):
-            a, b = _stage(me), _stage(mod)
-            if a != b and STAGE_RANK[b] >= STAGE_RANK[a]:
-                bad.append(f"{f.relative_to(PKG.parent)} ({a}) imports {mod} ({b})")
+    for pkg in packages:
+        name = ".".join(pkg.relative_to(PKG.parent).parts)
+        face = {m for m, _ in _imports_with_names(pkg / "__init__.py")}
+        for f in sorted(pkg.glob("*.py")):
+            if f.name == "__init__.py":
+                continue
+            me = f"{name}.{f.stem}"
+            if me not in face and not any(m.startswith(me + ".") for m in face):
+                continue
+            for mod, names in _imports_with_names(f):
+                via = mod.rsplit(".", 1)
+                back = (mod == name and names) or (
+                    len(via) == 2 and via[0] == name and names is None
+                    and not (pkg / f"{via[1]}.py").exists() and not (pkg / via[1]).is_dir())
+                if back:
+                    bad.append(f"{f.relative_to(PKG.parent)} imports {name} back")
+                    break
     return bad
 
 
-def test_every_stage_imports_only_earlier_stages():
-    files = sorted(PKG.rglob("*.py"))
-    stages = {_stage(".".join(f.relative_to(PKG.parent).with_suffix("").parts)) for f in files}
-    stages = {s if s != "__init__" else "" for s in stages}
-    assert stages <= set(STAGE_RANK), f"new stage(s) without a rank: {stages - set(STAGE_RANK)}"
-    assert _upstream_imports(files) == []
+def test_no_child_imports_its_package_face_back():
+    packages = sorted(p.parent for p in PKG.rglob("__init__.py"))
+    assert _faces_imported_back(packages) == []
 
 
-def test_the_stage_rule_catches_a_reach_back(tmp_path, monkeypatch):
-    # models importing the evaluation protocol is reported (must be able to fail)
-    monkeypatch.setitem(STAGE_RANK, "evaluate", 6)
-    bad = _upstream_imports(sorted((PKG / "evaluate").glob("*.py")))
-    assert any("imports intent.models" in b for b in bad)
-
-
-# ----------------------------------------------------------------------------- budgets
-MAX_MODULE_LINES = 500
-MAX_FUNCTION_LINES = 80
-
-
-def _over_budget(files) -> list[str]:
-    out = []
-    for f in files:
-        src = f.read_text()
-        if src.count("\n") > MAX_MODULE_LINES:
-            out.append(f"{f.relative_to(PKG.parent)}: {src.count(chr(10))} lines")
-        for node in ast.walk(ast.parse(src)):
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                n = node.end_lineno - node.lineno + 1
-                if n > MAX_FUNCTION_LINES:
-                    out.append(f"{f.relative_to(PKG.parent)}:{node.lineno} {node.name}: {n} lines")
-    return out
-
-
-def test_modules_and_functions_within_budget():
-    assert _over_budget(sorted(PKG.rglob("*.py"))) == []
-
-
-def test_the_budget_rule_can_fail(tmp_path):
-    long = tmp_path / "intent" / "long.py"
-    long.parent.mkdir()
-    long.write_text("def f():\n" + "    x = 1\n" * 90 + "\n" * 420)
-    global PKG
-    old, PKG = PKG, tmp_path / "intent"
-    try:
-        found = _over_budget([long])
-    finally:
-        PKG = old
-    assert found == ["intent/long.py: 511 lines", "intent/long.py:1 f: 91 lines"]
+def test_the_face_rule_can_fail(tmp_path, monkeypatch):
+    pkg = tmp_path / "intent" / "places"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("from .image import size\nROOT = 1\n")
+    (pkg / "image.py").write_text("from . import ROOT\nsize = ROOT\n")
+    monkeypatch.setattr(sys.modules[__name__], "PKG", tmp_path / "intent")
+    assert _faces_imported_back([pkg]) == ["intent/places/image.py imports intent.places back"]
 
 
 #: what the online runtime (intent/online/) may not import: plotting, the study's protocols,

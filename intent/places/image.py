@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import PlaceError, get_place
+from .errors import PlaceError
+from .sidecar import get_place
 
 #: the reference frames of the shipped recordings, tried in this order in a recording's directory
 REFERENCE_IMAGES = ("reference.png", "reference.jpg", "reference_students03.png")

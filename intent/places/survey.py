@@ -17,8 +17,9 @@ import pandas as pd
 from ..label import LabelledData
 from ..progress import quiet_log
 from ..segment import DEFAULT_RATE_HZ
-from . import (MIN_POSITIVES, CombinedPlace, PlaceError, get_place, list_places, load_place,
-               place_parts, place_tracks)
+from .errors import PlaceError
+from .loading import load_place, place_parts, place_tracks
+from .sidecar import MIN_POSITIVES, CombinedPlace, get_place, list_places
 from .image import image_size, read_homography, world_to_image
 
 #: a sequence whose first sample is this far inside the social circle did not enter through
@@ -235,5 +236,11 @@ def recording_quirks(place, data_dir=None, moving_mps: float = 0.5) -> pd.DataFr
     return pd.DataFrame(rows).set_index("place")
 
 
+def qualifying_places(rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None) -> list[str]:
+    """Names of the shipped places with enough positives to be studied."""
+    table = place_counts(rate_hz=rate_hz, data_dir=data_dir)
+    return table.loc[table["qualifies"], "place"].tolist()
+
+
 __all__ = ["COUNT_COLUMNS", "counts_of", "place_counts", "quiet_loads", "heading_from_data", "neighbour_counts", "visible_share", "entries_table",
-           "recording_quirks", "ENTRY_MARGIN_M", "BORDER_PX", "START_S"]
+           "recording_quirks", "ENTRY_MARGIN_M", "BORDER_PX", "START_S", "qualifying_places"]
