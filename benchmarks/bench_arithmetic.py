@@ -14,9 +14,15 @@
    run's reports to DIR (``reports``: the committed re-render is that run) instead of a temporary
    directory.
 
-Without ``--full`` the previous full-run figures in the results file are kept, marked with the
-commit and date they were measured at. Results: ``benchmarks/results/arithmetic.json``.
-Usage: ``python benchmarks/bench_arithmetic.py [--repeats 3] [--full [--pinned-out reports]]``.
+3. **The cold quick run** (``--quick-runs``, about 30 minutes): pinned and native alternately,
+   ``--repeats`` times each, from empty caches; the native wall time estimated from each pinned
+   run's census (its LSTM fit CPU seconds scaled by part 1's rate ratio, the rest unchanged)
+   beside the measured one: the estimate's error; the same estimate for the committed full
+   run's census (``reproduce_full.json``), with that error as its range.
+
+Without ``--full`` (``--quick-runs``) the previous figures in the results file are kept, marked
+with the commit and date they were measured at. Results: ``benchmarks/results/arithmetic.json``.
+Usage: ``python benchmarks/bench_arithmetic.py [--repeats 3] [--quick-runs] [--full [--pinned-out reports]]``.
 """
 from __future__ import annotations
 
@@ -152,18 +158,75 @@ def compare_runs(a_dir: Path, b_dir: Path) -> dict:
     return {"leaves": n_all, "differ": n_diff, "per_report": per_report, "verdicts": verdicts}
 
 
-def cold_run(mode: str, out_dir: Path) -> dict:
-    """``python -m intent.report`` (full) from an empty cache; its wall time."""
+def cold_run(mode: str, out_dir: Path, quick: bool = False) -> dict:
+    """``python -m intent.report`` (full, or ``quick``) from an empty cache; its wall time."""
+    what = "quick" if quick else "full"
     with tempfile.TemporaryDirectory(prefix=f"intent-cold-{mode}-") as cache:
         env = _env(mode, INTENT_CACHE_DIR=cache)
-        print(f"== cold full run, {mode}: reports to {out_dir}", flush=True)
+        print(f"== cold {what} run, {mode}: reports to {out_dir}", flush=True)
         t0 = time.perf_counter()
         proc = subprocess.run([sys.executable, "-m", "intent.report", "--data", "coffee",
-                               "--seed", "0", "--out", str(out_dir)], env=env, cwd=ROOT)
+                               "--seed", "0", "--out", str(out_dir)]
+                              + (["--quick"] if quick else []), env=env, cwd=ROOT,
+                              capture_output=quick, text=True)
         seconds = time.perf_counter() - t0
     if proc.returncode != 0:
-        raise SystemExit(f"the cold {mode} run failed (exit {proc.returncode}); see above")
+        raise SystemExit(f"the cold {what} {mode} run failed (exit {proc.returncode}); "
+                         + ((proc.stdout or "") + (proc.stderr or ""))[-2000:])
     return {"wall_seconds": round(seconds, 1), "out_dir": str(out_dir)}
+
+
+def lstm_cpu_share(census_result: dict) -> tuple[float, float]:
+    """``(LSTM fit CPU seconds run in this run, all CPU seconds of the run)`` of a census
+    (``benchmarks/census.py``)."""
+    lstm = sum(r["cpu_seconds"] * (r["fits"] - r["from_cache"]) / r["fits"]
+               for r in census_result["steps"] if r["model"] == "LSTMClassifier" and r["fits"])
+    return float(lstm), float(census_result["cpu_seconds_total"])
+
+
+def native_estimate(pinned_wall: float, census_result: dict, samples_ratio: float) -> float:
+    """The native run's wall seconds estimated from the pinned run's: its LSTM fit CPU
+    seconds scaled by ``samples_ratio`` (pinned over native LSTM training samples per second:
+    native trains as many samples in that share of the time), everything else as it was."""
+    lstm, total = lstm_cpu_share(census_result)
+    return pinned_wall * (total - lstm * (1.0 - samples_ratio)) / total
+
+
+def quick_runs(repeats: int, samples_ratio: float) -> dict:
+    """The cold quick run pinned and native, alternating, ``repeats`` times each; the native
+    wall time estimated from each pinned run (:func:`native_estimate`) against the measured
+    native one (the estimate's error), and the same estimate applied to the committed full
+    run's census (``benchmarks/results/reproduce_full.json``)."""
+    from census import census
+
+    runs = {"pinned": [], "native": []}
+    with tempfile.TemporaryDirectory(prefix="intent-bench-quick-") as tmp:
+        for i in range(repeats):
+            for mode in (("pinned", "native") if i % 2 == 0 else ("native", "pinned")):
+                out = Path(tmp) / f"{mode}-{i}"
+                r = cold_run(mode, out, quick=True)
+                r["census"] = {k: v for k, v in census(out).items()
+                               if k in ("cpu_seconds_total", "fit_cpu_seconds_run")}
+                r["lstm_cpu_seconds"], _ = lstm_cpu_share(census(out))
+                if mode == "pinned":
+                    r["native_estimate_s"] = native_estimate(r["wall_seconds"], census(out),
+                                                             samples_ratio)
+                runs[mode].append({k: v for k, v in r.items() if k != "out_dir"})
+                print(f"  {mode:6s} quick run {r['wall_seconds']:.1f} s", flush=True)
+    med = {m: statistics.median(r["wall_seconds"] for r in rs) for m, rs in runs.items()}
+    est = statistics.median(r["native_estimate_s"] for r in runs["pinned"])
+    error = est / med["native"] - 1.0
+    full = json.loads((BENCH_DIR / "reproduce_full.json").read_text())
+    full_est = native_estimate(float(full["wall_seconds_total"]), full, samples_ratio)
+    return {"repeats": repeats, "runs": runs, "median_wall_s": med,
+            "pinned_over_native_wall": round(med["pinned"] / med["native"], 3),
+            "native_estimate_s": est, "estimate_error": round(error, 3),
+            "full_run": {"pinned_wall_s": full["wall_seconds_total"], "commit": full["commit"],
+                         "native_estimate_s": round(full_est, 1),
+                         "native_estimate_range_s": sorted(
+                             [round(full_est / (1 + error), 1), round(full_est, 1)])},
+            "commit": git_commit(),
+            "date": _dt.datetime.now().astimezone().isoformat(timespec="seconds")}
 
 
 def full_runs(pinned_out: Path | None) -> dict:
@@ -184,6 +247,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--full", action="store_true", help="also the two cold full runs (~45 min)")
+    ap.add_argument("--quick-runs", action="store_true",
+                    help="also the cold quick run pinned and native, --repeats times each, and "
+                         "the full run's native cost estimated from its census (~30 min)")
     ap.add_argument("--pinned-out", type=Path, default=None,
                     help="write the pinned full run's reports here (default: a temporary dir)")
     args = ap.parse_args(argv)
@@ -198,9 +264,19 @@ def main(argv=None) -> int:
               "lstm_throughput": lstm_throughput(args.repeats)}
     result["cold_full_run"] = previous.get("cold_full_run",
                                            {"note": "not measured yet: make bench FULL=1"})
+    result["cold_quick_runs"] = previous.get("cold_quick_runs",
+                                             {"note": "not measured yet: --quick-runs"})
     OUT.parent.mkdir(parents=True, exist_ok=True)
     # part 1 is written before the full runs start: an interrupted full run keeps it
     OUT.write_text(json.dumps(result, indent=1) + "\n")
+    if args.quick_runs:
+        result["cold_quick_runs"] = quick_runs(
+            args.repeats, result["lstm_throughput"]["pinned_over_native_samples_per_second"])
+        OUT.write_text(json.dumps(result, indent=1) + "\n")
+        q = result["cold_quick_runs"]
+        print(f"cold quick run: pinned / native wall {q['pinned_over_native_wall']}; the "
+              f"estimate from the census is off by {100 * q['estimate_error']:+.1f} %; the full "
+              f"run natively: about {q['full_run']['native_estimate_s']} s")
     if args.full:
         result["cold_full_run"] = full_runs(args.pinned_out)
         OUT.write_text(json.dumps(result, indent=1) + "\n")

@@ -74,3 +74,25 @@ def test_census_floor_from_every_cpu_second_and_the_run_wall(tmp_path):
     (tmp_path / "02-x.json").write_text(json.dumps({"notebook": "02-x", "params": {},
                                                     "seconds": 5.0, "fits": []}))
     assert census.census(tmp_path)["floor_seconds"] is None
+
+
+def test_the_native_estimate_scales_only_the_lstm_fits_that_ran():
+    """benchmarks/bench_arithmetic.py: from a pinned run of 50 s wall and 100 CPU-s, of which
+    40 are LSTM fits run now (the cached ones cost nothing), natively the LSTM trains as many
+    samples in 0.75 of the time: 50 * (100 - 40 * 0.25) / 100 = 45 s."""
+    import sys
+    bench = Path(__file__).resolve().parents[1] / "benchmarks"
+    sys.path.insert(0, str(bench))
+    try:
+        spec = importlib.util.spec_from_file_location("bench_arithmetic",
+                                                      bench / "bench_arithmetic.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(bench))
+    run = {"cpu_seconds_total": 100.0,
+           "steps": [_step("fits", "LSTMClassifier", 20, 10, 80.0),      # 40 CPU-s run now
+                     _step("fits", "StaticClassifier", 10, 0, 30.0)]}
+    assert mod.lstm_cpu_share(run) == (40.0, 100.0)
+    assert mod.native_estimate(50.0, run, 0.75) == pytest.approx(45.0)
+    assert mod.native_estimate(50.0, run, 1.0) == pytest.approx(50.0)     # same rate: same time
