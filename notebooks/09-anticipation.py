@@ -113,14 +113,15 @@ realmeeting.pooled_table(pooled)
 
 # %% [markdown]
 # ## A robot arriving at a new place, day by day
-# Each place's recording is cut into five slices in time order (a person in the slice of their
-# first sequence). The last two are the test days: every predictor below is scored on the
-# same people there. Over the first three the robot collects its own self-labelled days and
-# retrains the trees on the 2 s-ahead target after each: on its days alone (`... days here`),
-# and on the other real places pooled with them (`from elsewhere + ...`; after 0 days, the
-# transferred model). Each is compared with the best control of the test days (paired person
-# bootstrap, 90 % interval). With 40 % of a place's people to score, few places hold enough
-# interacting people for a verdict (`enough`).
+# Each place's recording is cut into five slices in time order. The people first seen in the
+# last two are the test days' people: every predictor below is scored on them. Over the first
+# three slices the robot collects its own self-labelled days and retrains the trees on the 2
+# s-ahead target after each, on what was recorded by then: on its days alone (`... days
+# here`) and on the other real places pooled with them (`from elsewhere + ...`; after 0
+# days, the transferred model). Each is compared with the best training-free control on the
+# test days' people (the place prior would be fitted on them; paired person bootstrap, 90 %
+# interval; picking the best control there favours the control). With 40 % of a place's
+# people to score, few places hold enough interacting people for a verdict (`enough`).
 
 # %%
 days = placedays.days_at_place(run, measured, pairs, seed=SEED)
@@ -129,11 +130,13 @@ days_tab
 
 # %% [markdown]
 # ## Where a learned predictor does not beat a training-free one
-# Per place, computed from the pooled rule and the days above: by how much the best predictor
-# trained on the other places misses the place's best control, with its interval; what the
-# place's own data give in place; and what data would close the gap (at a positive difference,
-# the interacting people at which its interval, narrowing as one over the square root of
-# their number, would clear 0).
+# Per place, computed from the pooled rule and the days above for predictors named in advance
+# (the trees on the cues from the other places, on the cues and the position in place, and on
+# the cues from the other places with every collected day; the tables hold the others): by
+# how much the transferred one misses the place's best control, with its interval; what the
+# place's own data give in place; and what data would close the gap (at a positive
+# difference, the interacting people at which its interval's lower end, narrowing as one over
+# the square root of their number, would reach 0).
 
 # %%
 closing = placedays.closing_lines(pooled, days_tab, measured, n_folds=run.setting("n_folds"))

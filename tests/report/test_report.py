@@ -392,7 +392,7 @@ def test_an_interrupted_run_changes_no_report(tmp_path, monkeypatch):
 
 
 def test_the_kernel_server_can_be_turned_off(tmp_path, monkeypatch):
-    """INTENT_KERNEL_SERVER=0: no fork server is started, every kernel is a new interpreter
+    """INTENT_KERNEL_SERVER=0: the kernel server is not started, every kernel is a new interpreter
     (run.json's kernels is None), and the report is the same one."""
     from intent.report import runner
 
