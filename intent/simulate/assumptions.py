@@ -18,6 +18,14 @@ Source kinds
     ``judgement``   our reading of the scene where nothing above gives a number: said so.
 
 Units are in :attr:`Assumption.unit` (metres, seconds, m/s, per second, fractions).
+
+Scenarios
+    :attr:`Assumption.scenarios` names the scenarios whose simulated data an assumption reaches
+    (:data:`SCENARIO_NAMES`): a coffee, waiter or info parameter only its own scenario's; the
+    tracker's range noise and torso flips every scenario's; its ID switches (and close-range
+    switches) the coffee room's only, since the robots keep them switched off
+    (``intent.simulate.ROBOT_OFF``). :func:`read_by` lists the assumptions a set of scenarios
+    reads.
 """
 from __future__ import annotations
 
@@ -49,6 +57,8 @@ KINECT_BODY = ("Albert et al. 2020, Sensors 20(18):5104; Romeo et al. 2021, Sens
                "joint scatter 1-2 cm near, several cm at 3-5 m, more lost and left/right-swapped "
                "skeletons far away (unchecked: quoted from memory)")
 SOURCE_KINDS = ("paper", "recordings", "sensor", "judgement")
+#: the simulated scenarios (:func:`intent.simulate.simulate`)
+SCENARIO_NAMES = ("coffee", "waiter", "info")
 #: the worlds an assumption can belong to, and their classes
 WORLDS = {"coffee": CoffeeWorld, "waiter": WaiterWorld, "info": InfoWorld,
           "tracker": TrackerNoise}
@@ -64,6 +74,8 @@ class Assumption:
     ``source``: where the range comes from. ``in_view``: the claims the default was set with
     in view (empty: set without a claim in view). ``recording_stat``: the name of a statistic
     of the real recordings shown beside it (``speed_median_mps``, ``stop_median_s``), or None.
+    ``scenarios``: the scenarios whose simulated data it reaches (:data:`SCENARIO_NAMES`;
+    empty: the scenario of ``world``).
     """
 
     name: str
@@ -79,8 +91,17 @@ class Assumption:
     source: str
     in_view: tuple = ()
     recording_stat: str | None = None
+    scenarios: tuple = ()
 
     def __post_init__(self):
+        if not self.scenarios:
+            if self.world not in SCENARIO_NAMES:
+                raise ValueError(f"Assumption {self.name}: a {self.world} parameter names the "
+                                 f"scenarios it reaches")
+            object.__setattr__(self, "scenarios", (self.world,))
+        bad = [s for s in self.scenarios if s not in SCENARIO_NAMES]
+        if bad:
+            raise ValueError(f"Assumption {self.name}: unknown scenario(s) {bad}")
         if self.world not in WORLDS:
             raise ValueError(f"Assumption {self.name}: world {self.world!r} not in {list(WORLDS)}")
         if self.source_kind not in SOURCE_KINDS:
@@ -91,9 +112,13 @@ class Assumption:
 
 
 def _a(name, world, field, part, default, low, high, unit, what, kind, source, in_view=(),
-       stat=None):
+       stat=None, scenarios=()):
     return Assumption(name, world, field, part, default, low, high, unit, what, kind, source,
-                      tuple(in_view), stat)
+                      tuple(in_view), stat, tuple(scenarios))
+
+
+#: the tracker's artefacts every scenario has, and those the robots switch off
+_ALL, _COFFEE = SCENARIO_NAMES, ("coffee",)
 
 
 #: every assumption a claim can depend on (module docstring)
@@ -161,17 +186,29 @@ ASSUMPTIONS: tuple[Assumption, ...] = (
        "\"pretend that they do not have time\": they hardly slow; not quantified", ("10",)),
     # the tracker
     _a("tracker_noise_slope", "tracker", "pos_sigma_per_m", None, 0.006, 0.003, 0.012, "m/m",
-       "growth of the position noise sd per metre of range", "sensor", KINECT_DEPTH, ()),
+       "growth of the position noise sd per metre of range", "sensor", KINECT_DEPTH, (),
+       scenarios=_ALL),
     _a("tracker_id_switch_rate", "tracker", "id_switch_rate_hz", None, 0.002, 0.0005, 0.01,
-       "1/s", "ID switches per second of a tracked person (at 3 m)", "sensor", KINECT_BODY, ()),
+       "1/s", "ID switches per second of a tracked person (at 3 m)", "sensor", KINECT_BODY, (),
+       scenarios=_COFFEE),
     _a("tracker_flip_rate", "tracker", "flip_rate_hz", None, 0.01, 0.002, 0.05, "1/s",
-       "180-degree torso flips per second (at 3 m)", "sensor", KINECT_BODY, ()),
+       "180-degree torso flips per second (at 3 m)", "sensor", KINECT_BODY, (), scenarios=_ALL),
     _a("tracker_close_switch_rate", "tracker", "close_switch_rate_hz", None, 0.0, 0.0, 0.05,
        "1/s", "extra ID switches per second below 0.75 m of a sensor above the machine",
        "judgement", "a body seen from above, legs out of frame; report 01's sensitivity row uses "
-       "0.05", ("15",)),
+       "0.05", ("15",), scenarios=_COFFEE),
 )
 BY_NAME = {a.name: a for a in ASSUMPTIONS}
+
+
+def read_by(scenarios) -> tuple[str, ...]:
+    """The assumptions (names, in :data:`ASSUMPTIONS`'s order) that reach the simulated data of
+    any of ``scenarios`` (names of :data:`SCENARIO_NAMES`; an unknown one is a ValueError)."""
+    scenarios = (scenarios,) if isinstance(scenarios, str) else tuple(scenarios)
+    bad = [s for s in scenarios if s not in SCENARIO_NAMES]
+    if bad:
+        raise ValueError(f"read_by: unknown scenario(s) {bad}; known: {', '.join(SCENARIO_NAMES)}")
+    return tuple(a.name for a in ASSUMPTIONS if set(a.scenarios) & set(scenarios))
 
 
 def default_worlds() -> dict:
@@ -252,5 +289,6 @@ def field_names(world: str) -> tuple[str, ...]:
     return tuple(f.name for f in fields(WORLDS[world]))
 
 
-__all__ = ["Assumption", "ASSUMPTIONS", "BY_NAME", "SOURCE_KINDS", "WORLDS", "default_worlds",
+__all__ = ["Assumption", "ASSUMPTIONS", "BY_NAME", "SOURCE_KINDS", "SCENARIO_NAMES", "WORLDS",
+           "read_by", "default_worlds",
            "worlds_with", "check_defaults", "field_names", "family_design"]

@@ -34,7 +34,8 @@ def recording_statistics(real: dict | None = None) -> dict:
 
 def assumptions_table(real: dict | None = None) -> pd.DataFrame:
     """One row per simulator assumption: the field it sets, default, range and unit, what it
-    is, the source (kind and text), the claims its default was set with in view, and the real
+    is, the source (kind and text), the claims its default was set with in view, the scenarios
+    whose data it reaches (:attr:`Assumption.scenarios`), and the real
     recordings' statistic beside it where one bears on it (``real`` as in
     :func:`recording_statistics`)."""
     stats = recording_statistics(real)
@@ -47,6 +48,7 @@ def assumptions_table(real: dict | None = None) -> pd.DataFrame:
                      "default": a.default, "range": f"{a.low:g}-{a.high:g}", "unit": a.unit,
                      "what": a.what, "source kind": a.source_kind, "source": a.source,
                      "set with claims in view": ", ".join(a.in_view) or "none",
+                     "read by": ", ".join(a.scenarios),
                      "real recordings": rec})
     return pd.DataFrame(rows).set_index("assumption")
 
@@ -55,7 +57,8 @@ def assumptions_headline() -> list[dict]:
     """The registry as JSON-able records (report 00's headline)."""
     return [{"name": a.name, "sets": f"{a.world}.{a.field}", "part": a.part,
              "default": a.default, "low": a.low, "high": a.high, "unit": a.unit,
-             "source_kind": a.source_kind, "in_view": list(a.in_view)} for a in ASSUMPTIONS]
+             "source_kind": a.source_kind, "in_view": list(a.in_view),
+             "scenarios": list(a.scenarios)} for a in ASSUMPTIONS]
 
 
 #: the verdicts a claim can take in one world (intent.study.claims)

@@ -94,3 +94,42 @@ def test_the_family_design_fills_every_range_once_per_stratum():
         asm.family_design(1)
     with pytest.raises(ValueError, match="no simulator assumption"):
         asm.family_design(4, names=["nope"])
+
+
+def _tracks(scenario: str, values: dict) -> pd.DataFrame:
+    """The simulated data of ``scenario`` (small) in the world of ``values``, as
+    intent.dataset builds them (the scenario's world and its tracker): its tracks, and its
+    interaction moments as rows of their own."""
+    from intent.simulate import scenario_noise
+
+    w = asm.worlds_with(values)
+    n = {"coffee": 12, "waiter": 20, "info": 12}[scenario]
+    sim = simulate(scenario, seed=4, n_sequences=n, world=w[scenario],
+                   noise=scenario_noise(scenario, w["tracker"]))
+    events = sim.events[["track_id", "t"]].assign(event=True)
+    return pd.concat([sim.tracks, events], ignore_index=True)
+
+
+def _far_end(a) -> float:
+    return a.high if a.high - a.default >= a.default - a.low else a.low
+
+
+def test_each_scenario_reads_its_declared_assumptions_and_no_other():
+    """An assumption a scenario does not read, moved to the far end of its range, leaves that
+    scenario's simulated data as it was; one it reads changes them."""
+    assert set(asm.read_by("coffee")) & set(asm.read_by("waiter")) == \
+        {"tracker_noise_slope", "tracker_flip_rate"}
+    assert "info_touch_delay" not in asm.read_by("coffee")
+    with pytest.raises(ValueError, match="unknown scenario"):
+        asm.read_by("kitchen")
+    robots = {s: _tracks(s, {}) for s in ("waiter", "info")}
+    for s, base in robots.items():
+        for a in asm.ASSUMPTIONS:
+            moved = _tracks(s, {a.name: _far_end(a)})
+            same = moved.shape == base.shape and moved.equals(base)
+            assert same == (a.name not in asm.read_by(s)), (s, a.name)
+    # the coffee room (a day's plan: slower to simulate): the info robot's touch delay it does
+    # not read; the tracker's ID switches, which the robots do not have, it does
+    base = _tracks("coffee", {})
+    pd.testing.assert_frame_equal(_tracks("coffee", {"info_touch_delay": 1.5}), base)
+    assert not _tracks("coffee", {"tracker_id_switch_rate": 0.01}).equals(base)
