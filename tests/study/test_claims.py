@@ -486,3 +486,18 @@ def test_the_sequence_claims_read_the_matched_view_with_the_forecasts_as_control
     recs[0] = _record("lstm_f5", 0.80, [0.75, 0.85], enough=False)
     h["04-sequence-level"]["anticipation_view"] = matched_view(cut, recs, "lstm_f5")
     assert _verdicts(h)["6"]["anticipation"]["verdict"] == "not available"
+
+
+def test_claim_7_on_a_constant_advance_has_no_trend_and_no_warning():
+    """A control whose advance is the same at every threshold has no ranks: its rho is NaN
+    (its rule cannot hold), and no ConstantInputWarning reaches the report's output."""
+    import warnings
+
+    h = _set(claim_headlines(), ("04-sequence-level", "controls", "random", "mean_advance_s"),
+             [4.0, 4.0, 4.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        c = _verdicts(h)["7"]
+    random = next(x for x in c["controls"] if x["name"] == "random")
+    assert random["measured"] != random["measured"] and random["rule_holds"] is False
+    assert c["verdict"] == "holds"        # the other controls still fail on these numbers

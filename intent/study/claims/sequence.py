@@ -49,9 +49,14 @@ def _rho(th, adv):
              if a is not None and b is not None]
     if len(pairs) < 3:
         return None
+    xs, ys = [p[0] for p in pairs], [p[1] for p in pairs]
+    if len(set(xs)) < 2 or len(set(ys)) < 2:
+        # a constant series has no ranks: rho is undefined (NaN, as spearmanr gives it, without
+        # the warning that would land in the report)
+        return float("nan"), pairs
     from scipy.stats import spearmanr
 
-    return float(spearmanr([p[0] for p in pairs], [p[1] for p in pairs]).statistic), pairs
+    return float(spearmanr(xs, ys).statistic), pairs
 
 
 def c_advance_decreases(heads):
