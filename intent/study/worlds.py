@@ -65,16 +65,32 @@ def assumptions_headline() -> list[dict]:
 WORLD_VERDICTS = ("holds", "not informative", "fails", "not available")
 
 
+def share_interval(k: int, n: int, level: float = 0.95) -> list | None:
+    """The exact (Clopper-Pearson) ``level`` interval ``[low, high]`` of the share behind ``k``
+    of ``n`` (``scipy.stats.binomtest(k, n).proportion_ci(method="exact")``); None for
+    ``n`` = 0."""
+    if int(n) <= 0:
+        return None
+    from scipy.stats import binomtest      # here: scipy.stats is slow to import
+
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=level, method="exact")
+    return [float(ci.low), float(ci.high)]
+
+
 def verdicts_over_worlds(verdicts) -> dict:
-    """``{"n", "holds", "not informative", "fails", "not available"}``: how many of the
-    worlds' verdicts (one per world, as the claims table writes them) fall in each; a verdict
-    outside :data:`WORLD_VERDICTS` is a ValueError naming it."""
+    """``{"n", "holds", "not informative", "fails", "not available", "holds_ci"}``: how many
+    of the worlds' verdicts (one per world, as the claims table writes them) fall in each, and
+    the 95% Clopper-Pearson interval of the share of worlds in which the claim holds
+    (:func:`share_interval`: "holds" of "n"); a verdict outside :data:`WORLD_VERDICTS` is a
+    ValueError naming it."""
     verdicts = list(verdicts)
     bad = sorted({v for v in verdicts if v not in WORLD_VERDICTS})
     if bad:
         raise ValueError(f"verdicts_over_worlds: unknown verdict(s) {bad}; valid: "
                          f"{', '.join(WORLD_VERDICTS)}")
-    return {"n": len(verdicts), **{k: sum(v == k for v in verdicts) for k in WORLD_VERDICTS}}
+    out = {"n": len(verdicts), **{k: sum(v == k for v in verdicts) for k in WORLD_VERDICTS}}
+    out["holds_ci"] = share_interval(out["holds"], out["n"])
+    return out
 
 
 def _centred_ranks(a: np.ndarray) -> np.ndarray:
@@ -94,30 +110,29 @@ def _spearman_columns(rx: np.ndarray, ry: np.ndarray) -> np.ndarray:
         return np.where(den > 0, ry @ rx / den, np.nan)
 
 
-def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int = 0,
-               alpha: float = 0.05):
-    """The assumption whose values best predict a claim's statistic across worlds.
-
-    ``design``: one row per world, one column per swept assumption (the output of
-    :func:`intent.simulate.assumptions.family_design` without its seed columns);
-    ``statistic``: the claim's measured value in each world (same order; NaN where the claim
-    was not available: those worlds are left out). The candidate is the column with the
-    largest |Spearman rho|; its p-value is that of the maximum over *all* columns under
-    ``n_perm`` permutations of the statistic across worlds (so it is corrected for the number
-    of assumptions swept). Returns ``[name, rho, p]`` when p < ``alpha``, else ``"none"``
-    (also with fewer than 4 worlds or a constant statistic)."""
+def deciding_test(design: pd.DataFrame, statistic, *, n_perm: int = 2000,
+                  seed: int = 0) -> dict:
+    """The test behind :func:`decided_by`, uncorrected for other claims: ``{"name", "rho",
+    "p", "candidates"}`` (the column of ``design`` with the largest |Spearman rho| with
+    ``statistic``, its rho, the permutation p-value of the maximum over all columns, the number
+    of columns), or ``{"why": ...}`` when there is nothing to test (fewer than 4 worlds with a
+    statistic, a constant statistic, no column)."""
     y = np.asarray(statistic, dtype=float)
     if len(y) != len(design):
         raise ValueError(f"decided_by: {len(y)} statistics for {len(design)} worlds")
     ok = np.isfinite(y)
     X = design.to_numpy(dtype=float)[ok]
     y = y[ok]
-    if len(y) < 4 or np.ptp(y) == 0:
-        return "none"
+    if design.shape[1] == 0:
+        return {"why": "no candidate assumption"}
+    if len(y) < 4:
+        return {"why": f"{len(y)} worlds with a statistic (at least 4 are needed)"}
+    if np.ptp(y) == 0:
+        return {"why": "the statistic is the same in every world"}
     rx, ry = _centred_ranks(X), _centred_ranks(y)
     rho = _spearman_columns(rx, ry)[0]
     if not np.isfinite(rho).any():
-        return "none"
+        return {"why": "every candidate is constant over these worlds"}
     best = int(np.nanargmax(np.abs(rho)))
     top = abs(rho[best])
     # permuting the statistic permutes its ranks: the design's ranks are computed once
@@ -125,7 +140,44 @@ def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int
     perms = np.array([rng.permutation(ry) for _ in range(int(n_perm))])
     null = np.nanmax(np.abs(_spearman_columns(rx, perms)), axis=1)
     p = float((1 + np.sum(null >= top - 1e-12)) / (1 + len(null)))
-    return [str(design.columns[best]), float(rho[best]), p] if p < alpha else "none"
+    return {"name": str(design.columns[best]), "rho": float(rho[best]), "p": p,
+            "candidates": int(design.shape[1])}
+
+
+def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int = 0,
+               alpha: float = 0.05):
+    """The assumption whose values best predict a claim's statistic across worlds.
+
+    ``design``: one row per world, one column per swept assumption (the output of
+    :func:`intent.simulate.assumptions.family_design` without its seed columns: the claim's
+    candidates); ``statistic``: the claim's measured value in each world (same order; NaN
+    where the claim was not available: those worlds are left out). The candidate is the column
+    with the largest |Spearman rho|; its p-value is that of the maximum over *all* columns under
+    ``n_perm`` permutations of the statistic across worlds (so it is corrected for the number
+    of assumptions swept, not for the other claims: :func:`false_discovery` is). Returns
+    ``[name, rho, p]`` when p < ``alpha``, else ``"none"`` (also with fewer than 4 worlds or a
+    constant statistic)."""
+    t = deciding_test(design, statistic, n_perm=n_perm, seed=seed)
+    return [t["name"], t["rho"], t["p"]] if "p" in t and t["p"] < alpha else "none"
+
+
+def false_discovery(tests: dict, alpha: float = 0.05) -> dict:
+    """Benjamini-Hochberg control of the false-discovery rate over ``tests`` (key -> a record
+    of :func:`deciding_test`): every record with a p-value gains ``q`` (its BH-adjusted value,
+    ``scipy.stats.false_discovery_control``, over all the records with one) and
+    ``decided_by``: ``[name, rho, p, q]`` when q < ``alpha``, else ``"none"``; the others
+    ``decided_by`` ``"none"``. Returns a new dict."""
+    from scipy.stats import false_discovery_control
+
+    keys = [k for k, t in tests.items() if "p" in t]
+    q = false_discovery_control([tests[k]["p"] for k in keys], method="bh") if keys else []
+    out = {k: {**t, "decided_by": "none"} for k, t in tests.items()}
+    for k, qk in zip(keys, q):
+        t = out[k]
+        t["q"] = float(qk)
+        if t["q"] < alpha:
+            t["decided_by"] = [t["name"], t["rho"], t["p"], t["q"]]
+    return out
 
 
 def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict]:
@@ -147,17 +199,38 @@ def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict
     return claims
 
 
+def decided_text(d) -> str:
+    """What decides a claim, as text: "X (rho +0.81, p 0.004, q 0.030)" (``d``: ``[name, rho,
+    p]`` or ``[name, rho, p, q]``, see :func:`false_discovery`), "" for "none"."""
+    if not isinstance(d, (list, tuple)):
+        return ""
+    q = f", q {d[3]:.3f}" if len(d) > 3 else ""
+    return f"{d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f}{q})"
+
+
+def share_text(w: dict) -> str:
+    """"k of N (95% CI lo-hi)" of the worlds in which a claim holds (``w``: counts of
+    :func:`verdicts_over_worlds`)."""
+    ci = w.get("holds_ci") or share_interval(w["holds"], w["n"])
+    return f"{w['holds']} of {w['n']}" + (f" (95% CI {ci[0]:.2f}-{ci[1]:.2f})" if ci else "")
+
+
 def worlds_text(w: dict | None) -> str:
-    """One line for a verdict cell: "holds in k of N worlds (not informative m, fails f, not
-    available a); decided by X (rho, p)", or "" without a family."""
+    """One line for a verdict cell: "holds in k of N worlds (95% CI lo-hi; not informative m,
+    fails f, not available a); decided by X (rho, p, q)", or "" without a family. The interval
+    is the Clopper-Pearson interval of the share of worlds in which the claim holds."""
     if not w:
         return ""
+    ci = w.get("holds_ci") or share_interval(w["holds"], w["n"])
+    parts = [f"95% CI {ci[0]:.2f}-{ci[1]:.2f}"] if ci else []
     rest = ", ".join(f"{k} {w[k]}" for k in ("not informative", "fails", "not available")
                      if w.get(k))
-    d = w.get("decided_by", "none")
-    by = "" if d == "none" else f"; decided by {d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f})"
-    return f"holds in {w['holds']} of {w['n']} worlds" + (f" ({rest})" if rest else "") + by
+    parts += [rest] if rest else []
+    by = decided_text(w.get("decided_by", "none"))
+    return (f"holds in {w['holds']} of {w['n']} worlds"
+            + (f" ({'; '.join(parts)})" if parts else "") + (f"; decided by {by}" if by else ""))
 
 
-__all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table", "assumptions_headline",
-           "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by"]
+__all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table",
+           "assumptions_headline", "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by",
+           "deciding_test", "false_discovery", "share_interval", "share_text", "decided_text"]

@@ -163,10 +163,13 @@ def test_attach_worlds_puts_the_counts_on_both_views_of_claims_json():
 
 def test_worlds_text():
     w = {"n": 8, "holds": 3, "not informative": 1, "fails": 4, "not available": 0,
-         "decided_by": ["coffee_mingler_min_d", -0.81, 0.004]}
-    assert worlds.worlds_text(w) == ("holds in 3 of 8 worlds (not informative 1, fails 4); "
-                                     "decided by coffee_mingler_min_d (rho -0.81, p 0.004)")
+         "decided_by": ["coffee_mingler_min_d", -0.81, 0.004, 0.03]}
+    assert worlds.worlds_text(w) == ("holds in 3 of 8 worlds (95% CI 0.09-0.76; not "
+                                     "informative 1, fails 4); decided by coffee_mingler_min_d "
+                                     "(rho -0.81, p 0.004, q 0.030)")
     assert worlds.worlds_text({**w, "decided_by": "none"}).endswith("fails 4)")
+    # 8 of 8 is not "always": its interval reaches down to 0.63
+    assert worlds.worlds_text({"n": 8, "holds": 8}) == "holds in 8 of 8 worlds (95% CI 0.63-1.00)"
     assert worlds.worlds_text(None) == ""
 
 

@@ -60,6 +60,31 @@ def test_decided_by_says_none_when_no_parameter_beats_the_null():
 
 def test_verdicts_over_worlds_counts_each_kind():
     got = worlds.verdicts_over_worlds(["holds", "fails", "holds", "not available"])
-    assert got == {"n": 4, "holds": 2, "not informative": 0, "fails": 1, "not available": 1}
+    assert got == {"n": 4, "holds": 2, "not informative": 0, "fails": 1, "not available": 1,
+                   "holds_ci": pytest.approx([0.0676, 0.9324], abs=1e-4)}
     with pytest.raises(ValueError, match="unknown verdict"):
         worlds.verdicts_over_worlds(["holds", "maybe"])
+
+
+def test_false_discovery_adjusts_every_test_together():
+    """Benjamini-Hochberg on four p-values: 0.04 and 0.045, below 0.05 alone, are not
+    discoveries among four tests (q 0.06); 0.01 is (q 0.04)."""
+    tests = {k: {"name": k, "rho": 0.9, "p": p}
+             for k, p in (("a", 0.01), ("b", 0.04), ("c", 0.045), ("d", 0.3))}
+    tests["e"] = {"why": "its verdict never turns: fails in every world judged"}
+    got = worlds.false_discovery(tests)
+    assert [round(got[k]["q"], 4) for k in "abcd"] == [0.04, 0.06, 0.06, 0.3]
+    assert got["a"]["decided_by"] == ["a", 0.9, 0.01, pytest.approx(0.04)]
+    assert got["b"]["decided_by"] == got["c"]["decided_by"] == "none"
+    assert got["e"]["decided_by"] == "none" and "q" not in got["e"]
+    assert tests["a"].keys() == {"name", "rho", "p"}          # the input is left as it was
+    assert worlds.false_discovery({}) == {}
+
+
+def test_share_interval_is_clopper_pearsons():
+    assert worlds.share_interval(8, 8) == pytest.approx([0.6306, 1.0], abs=1e-4)
+    assert worlds.share_interval(0, 8) == pytest.approx([0.0, 0.3694], abs=1e-4)
+    assert worlds.share_interval(0, 0) is None
+    # 24 worlds narrow it: 24 of 24 reaches down to 0.86
+    assert worlds.share_interval(24, 24)[0] == pytest.approx(0.8575, abs=1e-4)
+    assert worlds.share_text({"n": 10, "holds": 5}) == "5 of 10 (95% CI 0.19-0.81)"
