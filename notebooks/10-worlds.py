@@ -26,12 +26,12 @@ COFFEE_SEQUENCES = 250  # coffee sequences per world (40 in quick mode)
 N_FOLDS = 2  # folds per world (the main run: 5)
 N_BOOT = 20  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
 N_BOOT_SEQ = 50  # replicates of a world's sequence-level intervals and tests (20 in quick mode)
-REFERENCE_WORLD = False  # also run world 0, the defaults at these sizes (about 100 CPU-s more)
+REFERENCE_SEEDS = 0  # training seeds of world 0, the defaults at these sizes (about 100 CPU-s each; 2 in quick mode)
 
 # %%
 protocol = study.family_protocol(QUICK, n_worlds=N_WORLDS, coffee_sequences=COFFEE_SEQUENCES,
                                  n_folds=N_FOLDS, n_boot=N_BOOT, n_boot_seq=N_BOOT_SEQ,
-                                 reference_world=REFERENCE_WORLD)
+                                 reference_seeds=REFERENCE_SEEDS)
 # the worlds first; then the main run's headlines, every report before it (waits there for them)
 run = study.start("10-worlds", globals(),
                   reads_headlines=("00-data", "01-labeling", "02-feature-ablation", "03-per-bin-auroc", "04-sequence-level",
@@ -52,11 +52,12 @@ run = study.start("10-worlds", globals(),
 #
 # Each world runs a reduced protocol (its sizes are in the table below): fewer coffee
 # sequences and folds than the main run, so its models are weaker and its intervals wider.
-# With `REFERENCE_WORLD = True` a world 0 joins them: the default world at the same reduced
-# sizes, with the main run's seeds (its robot scenes and fits are the main run's), the reference
-# that separates what the reduced protocol changes from what the world changes; it is off by
-# default to keep the family within its time budget, so the main run's verdict (the default
-# world at the full protocol) stands beside the counts. The SSL days (claims 8 and 8b) are not
+# With `REFERENCE_SEEDS = k` a world 0 joins them: the default world at the same reduced
+# sizes, simulated with the main run's seed and trained with k training seeds (the first the
+# main run's), the reference that separates what the reduced protocol changes from what the
+# world changes, with the spread of each claim's statistic over the seeds; it is off by
+# default in the full run to keep the family within its time budget, so the main run's verdict
+# (the default world at the full protocol) stands beside the counts. The SSL days (claims 8 and 8b) are not
 # run in the worlds. The training-seed spread of the main configurations, which tells a
 # difference between configurations from noise in the default world, is in report 03.
 
@@ -79,10 +80,14 @@ study.world_table(family)
 # %% [markdown]
 # ## Per claim: the main run, world 0, and how often it holds over the worlds
 # "holds / NI / fails / NA of N": the number of worlds in which the claim holds, is not
-# informative (a control passes too), fails, or cannot be judged. "Decided by": the assumption
-# whose value best predicts the claim's statistic across the worlds (Spearman's rank
-# correlation), named only when its p-value under permutations of the worlds (corrected for
-# the number of assumptions swept) is below 0.05.
+# informative (a control passes too), fails, or cannot be judged; beside it the share of worlds
+# in which it holds with its 95% Clopper-Pearson interval. "World 0": in how many of its
+# training seeds the claim holds, and the range of its statistic over them. "Decided by": among
+# the assumptions the claim's scenarios read, the one whose value best predicts the claim's
+# statistic across the worlds (Spearman's rank correlation; p under permutations of the worlds,
+# corrected for the assumptions swept), named only when its Benjamini-Hochberg q over every
+# claim and view tested is below 0.05; a claim whose verdict never turns is not tested. Every
+# world's statistic and verdict per claim and view are in the headline (`per_world`).
 
 # %%
 study.over_worlds_table(summary, main)

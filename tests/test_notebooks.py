@@ -141,8 +141,14 @@ def test_worlds_report_counts_every_claim_over_its_worlds(quick_run):
     head = json.loads((out / "10-worlds.json").read_text())
     h = head["headline"]
     n = study.FAMILY_PROTOCOL[True].n_worlds
+    k = study.FAMILY_PROTOCOL[True].reference_seeds
     assert h["n_worlds"] == n and len(h["design"]) == n
-    assert [w["world"] for w in h["worlds"]] == list(range(1, n + 1))   # no world 0 in quick
+    # world 0 once per training seed, then the N worlds
+    assert [w["world"] for w in h["worlds"]] == [0] * k + list(range(1, n + 1))
+    assert [w["train seed"] for w in h["worlds"][:k]] == list(range(k))
+    # every reading of every world is exported for the audit
+    assert {(r["world"], r["train_seed"]) for r in h["per_world"]} == \
+        {(w["world"], w["train seed"]) for w in h["worlds"]}
     rows = {c["id"]: c for c in table["claims"]}
     assert set(h["claims"]) == set(rows)
     for cid, c in rows.items():
@@ -150,6 +156,8 @@ def test_worlds_report_counts_every_claim_over_its_worlds(quick_run):
         assert w["n"] == n and sum(w[k] for k in ("holds", "not informative", "fails",
                                                   "not available")) == n, cid
         assert w["decided_by"] == "none"          # 2 worlds cannot decide anything
+        assert len(w["holds_ci"]) == 2 and w["holds_ci"][0] <= w["holds"] / n <= w["holds_ci"][1]
+        assert h["claims"][cid]["default_world"]["n"] == k, cid
         if c["anticipation"] is not None:
             assert c["anticipation"]["worlds"]["n"] == n, cid
     for cid in study.NOT_IN_FAMILY:

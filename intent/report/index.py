@@ -169,9 +169,13 @@ def _worlds_paragraph(claims: list[dict]) -> str:
               f"report 10</a>, N = {n}) judges the claim again in worlds drawn over the plausible "
               "range of every simulator assumption a claim can depend on (report 00 lists them, "
               "each with its source and the claims it was set with in view), at a reduced "
-              "protocol with its own simulation and training seeds; "
-              "\"decided by\" names the assumption whose value predicts the claim's statistic "
-              "across the worlds beyond what permuting the worlds gives."
+              "protocol with its own simulation and training seeds; beside k of N is the 95% "
+              "Clopper-Pearson interval of the share of worlds in which the claim holds (with "
+              "few worlds it is wide: N of N does not mean always); "
+              "\"decided by\" names, among the assumptions the claim's scenarios read, the one "
+              "whose value predicts the claim's statistic across the worlds beyond what "
+              "permuting the worlds gives, after Benjamini-Hochberg control over every claim "
+              "and view tested (q), and only for a claim whose verdict turns across the worlds."
               if n else "Report 10 (the claims over a family of simulated worlds) did not run.")
     return f"""<p id="worlds-paragraph"><b>What a verdict on simulated data tells.</b> Every
 verdict here is measured in the simulator's default world, one world we designed; some of its

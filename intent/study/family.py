@@ -16,6 +16,8 @@ Worlds run side by side in worker processes (``n_jobs``, default
 :func:`intent.evaluate.default_n_jobs`), each fitting serially, so both cores stay busy through
 the simulation and the bootstraps as well as the fits; every fit is cached on disk like the
 notebooks' and counted in the report's census (:func:`intent.evaluate.merge_fit_records`).
+What the worlds say of each claim (counts with their intervals, world 0 over its training seeds,
+what decides a claim, the per-world records) is :mod:`intent.study.family_claims`.
 """
 from __future__ import annotations
 
@@ -39,7 +41,8 @@ from .headlines import (headline_ablation, headline_labeling, headline_per_bin, 
                         headline_sequence_level)
 from .run import _jsonable, run_headlines
 from .seeds import _fits_of, run_in_workers
-from .worlds import decided_by, verdicts_over_worlds
+from .family_claims import (CLAIM_GROUPS, NOT_IN_FAMILY, claims_over_worlds,  # noqa: F401
+                            headline_worlds, over_worlds_table, readings_table, world_table)
 
 
 @dataclass(frozen=True)
@@ -57,8 +60,10 @@ class FamilyProtocol:
     waiter_days: int
     models: tuple = ("lc", "rf", "mlp", "lstm", "engagement")
     feature_sets: tuple = paper.PAPER_FEATURE_SETS
-    # also run world 0 (the defaults, the main run's seeds) at these sizes: about 100 CPU-s
-    reference_world: bool = False
+    # world 0 (the defaults, the main run's simulation seed) at these sizes with this many
+    # training seeds (the main run's seed, then the next ones): about 100 CPU-s each in the
+    # full run; 0: not run
+    reference_seeds: int = 0
     static_max_train_samples: int | None = 5_000   # RF / MLP training rows (main run: 40,000)
 
 
@@ -66,27 +71,14 @@ class FamilyProtocol:
 FAMILY_PROTOCOL = {
     False: FamilyProtocol(n_worlds=8, coffee_sequences=250, waiter_sequences=None,
                           info_sequences=None, n_folds=2, n_boot=20, n_boot_seq=50,
-                          waiter_days=3, reference_world=False),
+                          waiter_days=3, reference_seeds=0),
     # quick mode exercises every step on tiny worlds: two models and three feature sets, so
     # the claims that need the other models or f2 - f4 are not available there
     True: FamilyProtocol(n_worlds=2, coffee_sequences=40, waiter_sequences=30,
                          info_sequences=12, n_folds=2, n_boot=10, n_boot_seq=20,
                          waiter_days=3, models=("lc", "lstm", "engagement"),
-                         feature_sets=("f1", "f5", "f6"), reference_world=False),
+                         feature_sets=("f1", "f5", "f6"), reference_seeds=2),
 }
-
-#: claims the reduced protocol cannot compute, and why
-NOT_IN_FAMILY = {
-    "8": "the SSL days (report 05: 20 shuffled runs of 10 daily retrains, 143 fits) are not run "
-         "in the worlds: they alone cost half of the main run",
-    "8b": "the SSL days (report 05) are not run in the worlds",
-}
-
-#: notebook of a claim -> the group report 10 shows it in
-CLAIM_GROUPS = {"01-labeling": "self-labels", "02-feature-ablation": "sample level",
-                "03-per-bin-auroc": "sample level", "04-sequence-level": "sequence level",
-                "05-ssl-days": "SSL days", "06-robot-scenarios": "robots"}
-
 
 #: report 10's figures: one per group of claims, with its caption
 FAMILY_FIGURES = tuple(
@@ -125,7 +117,8 @@ def family_protocol_table(protocol: FamilyProtocol) -> pd.DataFrame:
 
     p = protocol
     rows = [("worlds", p.n_worlds, "one (the default)"),
-            ("reference world 0 at these sizes", p.reference_world, "-"),
+            ("world 0 (the defaults) at these sizes: training seeds",
+             p.reference_seeds or "not run", "one"),
             ("coffee sequences", p.coffee_sequences, DEFAULT_N["coffee"]),
             ("waiter sequences", p.waiter_sequences or DEFAULT_N["waiter"], DEFAULT_N["waiter"]),
             ("info sequences", p.info_sequences or DEFAULT_N["info"], DEFAULT_N["info"]),
@@ -269,8 +262,10 @@ def run_world(values: dict, *, world: int, sim_seed: int, train_seed: int,
 
 def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False,
                  n_jobs: int | None = None) -> dict:
-    """The family: world 0 (the default world at the family's sizes with the main run's seeds,
-    ``seed``: the reference of the reduced protocol; when ``protocol.reference_world``) and the ``protocol.n_worlds`` worlds of
+    """The family: world 0 (the default world at the family's sizes, simulated with the main
+    run's seed ``seed`` and trained with ``protocol.reference_seeds`` training seeds from
+    ``seed`` on: the reference of the reduced protocol and its seed spread; none when 0) and
+    the ``protocol.n_worlds`` worlds of
     :func:`intent.simulate.assumptions.family_design` (seeded with ``seed``), run side by side
     in ``n_jobs`` worker processes (default :func:`intent.evaluate.default_n_jobs`), each fitting
     serially. The workers' fits join this process's census (steps named "family ..."). Returns
@@ -281,8 +276,10 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
 
     design = family_design(protocol.n_worlds, seed=seed)
     swept = [c for c in design.columns if c in BY_NAME]
-    # world 0 keeps the main run's seeds: its robots are the main run's (data and fits)
-    worlds = [(0, {}, int(seed), int(seed))] * bool(protocol.reference_world) + [
+    # world 0 keeps the main run's simulation seed (its data are the main run's at these
+    # sizes); its first training seed is the main run's
+    ref = [(0, {}, int(seed), int(seed) + i) for i in range(int(protocol.reference_seeds))]
+    worlds = ref + [
         (int(w), {c: float(r[c]) for c in swept}, int(r["sim_seed"]), int(r["train_seed"]))
         for w, r in design.iterrows()]
     tasks = [(run_world, dict(values=v, world=w, sim_seed=s, train_seed=t, protocol=protocol,
@@ -293,87 +290,6 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
             "seconds": round(time.perf_counter() - t0, 1)}
 
 
-def readings_table(family: dict) -> pd.DataFrame:
-    """Every claim's reading in every world: one row per (world, claim, view)."""
-    rows = [{"world": w["world"], **r} for w in family["worlds"] for r in w["readings"]]
-    return pd.DataFrame(rows)
-
-
-def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0) -> dict:
-    """Per claim: ``{"claim", "group", "worlds": {"n", "holds", "not informative", "fails",
-    "not available", "decided_by"}, "default_world": verdict of world 0, "anticipation":
-    {"worlds": ..., "default_world": ...} or None}`` over the worlds 1..N of ``family``
-    (:func:`family_study`); ``decided_by``: :func:`intent.study.worlds.decided_by` of the
-    claim's statistic across the worlds; ``not_computed``: why, for :data:`NOT_IN_FAMILY`."""
-    tab = readings_table(family)
-    design = family["design"][[c for c in family["design"].columns if c in BY_NAME]]
-    out = {}
-    for cid, g in tab.groupby("id", sort=False):
-        entry = {"claim": g["claim"].iloc[0], "group": CLAIM_GROUPS.get(g["notebook"].iloc[0], "")}
-        for view in ("paper", "anticipation"):
-            v = g[g["view"] == view].set_index("world")
-            fam = v.drop(index=0, errors="ignore").reindex(design.index)
-            if v.empty:
-                block = None
-            else:
-                counts = verdicts_over_worlds(fam["verdict"].fillna("not available"))
-                counts["decided_by"] = decided_by(design, fam["statistic"].to_numpy(float),
-                                                  n_perm=n_perm, seed=seed)
-                block = {"worlds": counts,
-                         "default_world": v["verdict"].get(0, "not run")}
-            if view == "paper":
-                entry.update(block or {})
-            else:
-                entry["anticipation"] = block
-        if cid in NOT_IN_FAMILY:
-            entry["not_computed"] = NOT_IN_FAMILY[cid]
-        out[str(cid)] = entry
-    return out
-
-
-def world_table(family: dict) -> pd.DataFrame:
-    """One row per world (0 = the default world): its swept values (blank for world 0), seeds,
-    key numbers, verdict counts on both views and its run time."""
-    rows = []
-    for w in family["worlds"]:
-        rd = pd.DataFrame(w["readings"])
-        row = {"world": w["world"], "sim seed": w["sim_seed"], "train seed": w["train_seed"],
-               **w["numbers"]}
-        for view in ("paper", "anticipation"):
-            vv = rd[rd["view"] == view]["verdict"].value_counts()
-            row[f"holds ({view})"] = int(vv.get("holds", 0))
-            row[f"fails ({view})"] = int(vv.get("fails", 0))
-        row["seconds"] = w["seconds"]
-        rows.append({**row, **w["values"]})
-    return pd.DataFrame(rows).set_index("world")
-
-
-def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
-    """Report 10's main table: per claim, the verdict of the main run (``main``: claim id ->
-    its claims.json row, when the study's other notebooks ran), of world 0, and the counts over
-    the N worlds with what decides them, for both views."""
-    rows = []
-    for cid, e in summary.items():
-        m = (main or {}).get(cid) or {}
-        r = {"claim": cid, "group": e["group"], "what": e["claim"],
-             "main run": m.get("verdict", "not run")}
-        if e.get("default_world", "not run") != "not run":
-            r["world 0"] = e["default_world"]
-        for view, block in (("paper", e), ("before arrival", e.get("anticipation"))):
-            w = (block or {}).get("worlds")
-            r[f"{view}: holds / NI / fails / NA of N"] = (
-                "no reading" if not w else
-                f"{w['holds']} / {w['not informative']} / {w['fails']} / {w['not available']} "
-                f"of {w['n']}")
-            d = (w or {}).get("decided_by", "none")
-            r[f"{view}: decided by"] = ("none" if d == "none" else
-                                        f"{d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f})")
-        r["main run before arrival"] = ((m.get("anticipation") or {}).get("verdict")
-                                        or ("no reading" if m else "not run"))
-        rows.append(r)
-    return pd.DataFrame(rows).set_index("claim")
-
-
 def main_run_claims(run) -> dict[str, dict]:
     """The claims of this run's notebooks 01-06 (claim id -> its claims.json row), the main
     run beside the worlds; empty when those notebooks have not run (report 10 alone)."""
@@ -381,27 +297,6 @@ def main_run_claims(run) -> dict[str, dict]:
     if not any(nb in heads for nb in CLAIM_GROUPS):
         return {}
     return {str(r["id"]): r for r in evaluate_claims(heads)}
-
-
-def headline_worlds(family: dict, summary: dict) -> dict:
-    """Headline of 10-worlds: per claim its counts over the worlds (``claims``, what the index
-    and claims.json show), the design, the worlds' numbers, the protocol and the family's run
-    time."""
-    tab = world_table(family)
-    held = [c for c, e in summary.items() if e["worlds"]["holds"] == e["worlds"]["n"]]
-    decided = sorted({c for c, e in summary.items()
-                      for b in (e, e.get("anticipation") or {})
-                      if (b.get("worlds") or {}).get("decided_by", "none") != "none"})
-    h = {"claims": summary, "protocol": family["protocol"],
-         "design": family["design"].reset_index().to_dict(orient="records"),
-         "worlds": tab.reset_index().to_dict(orient="records"),
-         "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"],
-         "n_worlds": int(len(family["design"]))}
-    h["summary"] = {"worlds": h["n_worlds"],
-                    "claims holding in every world": ", ".join(held) or "none",
-                    "claims decided by one assumption": ", ".join(decided) or "none",
-                    "family run time (s)": family["seconds"]}
-    return h
 
 
 __all__ = ["FamilyProtocol", "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "CLAIM_GROUPS",

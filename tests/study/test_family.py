@@ -12,8 +12,8 @@ import pytest
 from intent import evaluate
 from intent.dataset import load_dataset
 from intent.simulate import ROBOT_NOISE, TrackerNoise, scenario_noise
-from intent.simulate.assumptions import family_design, worlds_with
-from intent.study import family, seeds, worlds
+from intent.simulate.assumptions import family_design, read_by, worlds_with
+from intent.study import family, family_claims, seeds, worlds
 from intent.study.data import load_data
 
 
@@ -98,22 +98,25 @@ def test_worker_fit_records_join_the_census():
     assert s1["fits_run"] == s0["fits_run"] + 1 and s1["fits_cached"] == s0["fits_cached"] + 1
 
 
-def _fake_family(n=10, statistic=None, verdicts=None):
-    """A family of ``n`` worlds with made-up readings: claim "A" on both views, claim "8" (not
-    run in the worlds) on the paper's view only."""
+def _fake_family(n=10, statistic=None, verdicts=None, claim=("A", "03-per-bin-auroc"),
+                 world0=((1000, "fails", 0.0),)):
+    """A family of ``n`` worlds with made-up readings: ``claim`` (id, notebook) on both views,
+    claim "8" (not run in the worlds) on the paper's view only; world 0 once per ``world0``
+    record (training seed, verdict, statistic)."""
     design = family_design(n, seed=0)
     rng = np.random.default_rng(0)
     stat = statistic(design) if statistic else rng.normal(size=n)
     verdicts = verdicts or ["holds"] * (n // 2) + ["fails"] * (n - n // 2)
-    worlds = [{"world": 0, "values": {}, "sim_seed": 1000, "train_seed": 1000, "seconds": 1.0,
+    cid, nb = claim
+    worlds = [{"world": 0, "values": {}, "sim_seed": 1000, "train_seed": t, "seconds": 1.0,
                "numbers": {}, "readings": [
-                   dict(id="A", claim="a claim", notebook="03-per-bin-auroc", view=v,
-                        verdict="fails", statistic=0.0, measured_text="", why="")
-                   for v in ("paper", "anticipation")]}]
+                   dict(id=cid, claim="a claim", notebook=nb, view=v, verdict=verdict,
+                        statistic=st, measured_text="", why="")
+                   for v in ("paper", "anticipation")]} for t, verdict, st in world0]
     for i, w in enumerate(design.index):
-        rd = [dict(id="A", claim="a claim", notebook="03-per-bin-auroc", view="paper",
+        rd = [dict(id=cid, claim="a claim", notebook=nb, view="paper",
                    verdict=verdicts[i], statistic=float(stat[i]), measured_text="", why=""),
-              dict(id="A", claim="a claim", notebook="03-per-bin-auroc", view="anticipation",
+              dict(id=cid, claim="a claim", notebook=nb, view="anticipation",
                    verdict="not informative", statistic=float(rng.normal()),
                    measured_text="", why=""),
               dict(id="8", claim="ssl", notebook="05-ssl-days", view="paper",
@@ -121,23 +124,28 @@ def _fake_family(n=10, statistic=None, verdicts=None):
                    why=family.NOT_IN_FAMILY["8"])]
         worlds.append({"world": int(w), "values": {}, "sim_seed": 1, "train_seed": 1,
                        "seconds": 1.0, "numbers": {}, "readings": rd})
-    return {"design": design, "worlds": worlds, "protocol": {}, "seconds": 1.0,
-            "spread": pd.DataFrame()}
+    return {"design": design, "worlds": worlds, "protocol": {}, "seconds": 1.0}
 
 
 def test_claims_over_worlds_counts_and_names_what_decides_a_claim():
     fam = _fake_family(statistic=lambda d: 2.0 * d["coffee_brush_fraction"].to_numpy())
     s = family.claims_over_worlds(fam, n_perm=500)
     a = s["A"]
-    assert a["group"] == "sample level" and a["default_world"] == "fails"
+    assert a["group"] == "sample level" and a["scenarios"] == ["coffee"]
+    assert a["default_world"]["verdicts"] == ["fails"] and a["default_world"]["seeds"] == [1000]
     assert {k: a["worlds"][k] for k in ("n", "holds", "fails", "not informative",
                                          "not available")} == \
         {"n": 10, "holds": 5, "fails": 5, "not informative": 0, "not available": 0}
-    name, rho, p = a["worlds"]["decided_by"]
+    name, rho, p, q = a["worlds"]["decided_by"]
     assert name == "coffee_brush_fraction" and rho == pytest.approx(1.0) and p < 0.05
-    # the view before arrival has its own counts; its statistic is noise: nothing decides it
+    # one test only (the other views never turn): BH leaves its p as it is
+    assert q == pytest.approx(p)
+    assert a["worlds"]["decided_test"]["candidates"] == len(read_by("coffee"))
+    # the view before arrival has its own counts; not informative in every world, its verdict
+    # never turns: nothing is tested, whatever its statistic does
     assert a["anticipation"]["worlds"]["not informative"] == 10
     assert a["anticipation"]["worlds"]["decided_by"] == "none"
+    assert "never turns" in a["anticipation"]["worlds"]["decided_test"]["why"]
     assert s["8"]["worlds"]["not available"] == 10 and s["8"]["not_computed"]
     assert s["8"]["anticipation"] is None
     # world 0 is the reference, not one of the N
@@ -212,8 +220,10 @@ def test_world_table_and_over_worlds_table_read_the_records():
     assert list(wt.index) == list(range(0, 11)) and wt.loc[1, "holds (paper)"] == 1
     tab = family.over_worlds_table(s, {"A": {"verdict": "holds",
                                              "anticipation": {"verdict": "fails"}}})
-    assert tab.loc["A", "main run"] == "holds" and tab.loc["A", "world 0"] == "fails"
+    assert tab.loc["A", "main run"] == "holds"
+    assert tab.loc["A", "world 0"] == "holds in 0 of 1 seeds (fails 1); statistic 0.000-0.000"
     assert tab.loc["A", "paper: holds / NI / fails / NA of N"] == "5 / 0 / 5 / 0 of 10"
+    assert tab.loc["A", "paper: holds, k of N (95% CI)"] == "5 of 10 (95% CI 0.19-0.81)"
     assert tab.loc["A", "main run before arrival"] == "fails"
     assert tab.loc["8", "before arrival: holds / NI / fails / NA of N"] == "no reading"
     assert dataclasses.is_dataclass(family.FAMILY_PROTOCOL[False])
@@ -284,3 +294,91 @@ def test_tasks_run_in_this_process_are_named_as_a_workers_would_be():
     out = run_in_workers([(_toy_task, {})], n_jobs=1, step_prefix="family ")
     assert out == [{"value": 1}]
     assert [r["what"] for r in evaluate.records_since(start)] == ["family toy fits"]
+
+
+def test_what_decides_a_claim_is_sought_only_among_what_its_scenario_reads():
+    """A coffee claim whose statistic follows a waiter parameter: a test over every column
+    names it; the family does not (the coffee room never reads it). The same statistic on the
+    waiter's claim 9 is named."""
+    follow = lambda d: d["waiter_take_delay"].to_numpy()      # noqa: E731
+    fam = _fake_family(statistic=follow)
+    design = fam["design"].drop(columns=["sim_seed", "train_seed"])
+    assert worlds.decided_by(design, follow(design), n_perm=300)[0] == "waiter_take_delay"
+    coffee = family.claims_over_worlds(fam, n_perm=300)["A"]["worlds"]
+    assert coffee["decided_by"] == "none"
+    assert coffee["decided_test"]["name"] != "waiter_take_delay"
+    waiter = family.claims_over_worlds(_fake_family(statistic=follow,
+                                                    claim=("9", "06-robot-scenarios")),
+                                       n_perm=300)["9"]
+    assert waiter["scenarios"] == ["waiter"]
+    assert waiter["worlds"]["decided_by"][0] == "waiter_take_delay"
+    assert waiter["worlds"]["decided_test"]["candidates"] == len(read_by("waiter")) == 5
+    assert family_claims.claim_scenarios("17", "04-sequence-level") == ("coffee", "waiter",
+                                                                        "info")
+    assert family_claims.claim_scenarios("10", "06-robot-scenarios") == ("waiter", "info")
+
+
+def test_a_claim_that_never_turns_has_no_deciding_assumption():
+    follow = lambda d: d["coffee_brush_fraction"].to_numpy()    # noqa: E731
+    turns = family.claims_over_worlds(_fake_family(statistic=follow), n_perm=300)["A"]
+    assert turns["worlds"]["decided_by"][0] == "coffee_brush_fraction"
+    never = family.claims_over_worlds(_fake_family(statistic=follow, verdicts=["holds"] * 10),
+                                      n_perm=300)["A"]["worlds"]
+    assert never["holds"] == 10 and never["decided_by"] == "none"
+    assert never["decided_test"] == {"why": "its verdict never turns: holds in every world "
+                                            "judged"}
+
+
+def test_clopper_pearson_intervals_beside_every_count():
+    w = worlds.verdicts_over_worlds(["holds"] * 5 + ["fails"] * 5)
+    assert w["holds_ci"] == pytest.approx([0.1871, 0.8129], abs=1e-4)
+    fam = _fake_family(verdicts=["holds"] * 10)
+    h = family.headline_worlds(fam, family.claims_over_worlds(fam, n_perm=100))
+    assert h["claims"]["A"]["worlds"]["holds_ci"] == pytest.approx([0.6915, 1.0], abs=1e-4)
+    assert h["summary"]["claims holding in every world"] == "A"
+    assert h["summary"]["95% CI of the share where a claim holds in every world"] == \
+        "0.69-1.00"
+
+
+def test_per_world_records_every_reading_for_the_audit():
+    fam = _fake_family(world0=((0, "holds", 0.8), (1, "fails", 0.7)))
+    h = family.headline_worlds(fam, family.claims_over_worlds(fam, n_perm=100))
+    pw = h["per_world"]
+    assert len(pw) == sum(len(w["readings"]) for w in fam["worlds"]) == 2 * 2 + 10 * 3
+    assert pw[0] == {"world": 0, "train_seed": 0, "claim": "A", "view": "paper",
+                     "statistic": 0.8, "verdict": "holds"}
+    w3 = [r for r in pw if r["world"] == 3 and r["claim"] == "A" and r["view"] == "paper"]
+    assert w3 == [{"world": 3, "train_seed": 1, "claim": "A", "view": "paper",
+                   "statistic": fam["worlds"][4]["readings"][0]["statistic"],
+                   "verdict": "holds"}]
+    ssl = [r for r in pw if r["claim"] == "8"]
+    assert len(ssl) == 10 and all(r["statistic"] is None for r in ssl)   # NaN: not a number
+
+
+def test_world_0_over_its_training_seeds():
+    fam = _fake_family(world0=((2, "fails", 0.78), (0, "holds", 0.80), (1, "holds", 0.83)))
+    a = family.claims_over_worlds(fam, n_perm=100)["A"]
+    d = a["default_world"]
+    assert d["seeds"] == [0, 1, 2] and d["verdicts"] == ["holds", "holds", "fails"]
+    assert (d["n"], d["holds"]) == (3, 2)
+    assert d["statistic_spread"] == pytest.approx([0.78, 0.83])
+    assert family_claims.seeds_text(d) == "holds in 2 of 3 seeds (fails 1); statistic " \
+                                          "0.780-0.830"
+    # world 0 is not one of the N worlds whatever its seeds
+    assert a["worlds"]["n"] == 10
+    assert family_claims.default_world(pd.DataFrame()) == "not run"
+
+
+def test_the_family_runs_world_0_once_per_reference_seed(monkeypatch):
+    got = []
+    monkeypatch.setattr(family, "run_in_workers",
+                        lambda tasks, n_jobs, step_prefix: got.extend(tasks) or [])
+    p = family.family_protocol(False, n_worlds=3, reference_seeds=3)
+    family.family_study(p, seed=5)
+    runs = [(kw["world"], kw["sim_seed"], kw["train_seed"]) for _, kw in got]
+    assert runs[:3] == [(0, 5, 5), (0, 5, 6), (0, 5, 7)] and [r[0] for r in runs[3:]] == [1, 2, 3]
+    got.clear()
+    family.family_study(family.family_protocol(False, n_worlds=3), seed=5)
+    assert [kw["world"] for _, kw in got] == [1, 2, 3]           # off in the full run
+    assert family.FAMILY_PROTOCOL[False].reference_seeds == 0
+    assert family.FAMILY_PROTOCOL[True].reference_seeds == 2

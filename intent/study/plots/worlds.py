@@ -75,8 +75,9 @@ def decided_by(readings: pd.DataFrame, design: pd.DataFrame, summary: dict, *,
     if not panels:
         n = len(design)
         return _note_figure("No claim's statistic is decided by one assumption: for every claim "
-                            "and view the largest rank correlation across the worlds is within "
-                            "what permuting the worlds gives (p >= 0.05)"
+                            "and view whose verdict turns across the worlds, the largest rank "
+                            "correlation with an assumption its scenarios read is within what "
+                            "permuting the worlds gives (Benjamini-Hochberg q >= 0.05)"
                             + (f"; with {n} worlds none can be (at least 4 are needed)."
                                if n < 4 else "."), size=(9.0, 1.2))
     panels = panels[:max_panels]
@@ -84,7 +85,9 @@ def decided_by(readings: pd.DataFrame, design: pd.DataFrame, summary: dict, *,
     nc = min(4, len(panels))
     nr = int(np.ceil(len(panels) / nc))
     fig, axes = plt.subplots(nr, nc, figsize=(2.7 * nc + 0.6, 2.6 * nr + 0.4), squeeze=False)
-    for ax, (cid, view, (name, rho, p)) in zip(axes.flat, panels):
+    for ax, (cid, view, d) in zip(axes.flat, panels):
+        name, rho, p = d[:3]
+        q = f", q {d[3]:.3f}" if len(d) > 3 else ""
         r = readings[(readings["id"] == cid) & (readings["view"] == view)
                      & (readings["world"] > 0)].set_index("world")
         x = design.loc[r.index, name]
@@ -93,7 +96,7 @@ def decided_by(readings: pd.DataFrame, design: pd.DataFrame, summary: dict, *,
             if sel.any():
                 ax.scatter(x[sel], r.loc[sel, "statistic"], color=colour, s=28, label=verdict)
         ax.set_title(f"claim {cid} ({'before arrival' if view != 'paper' else 'paper'})\n"
-                     f"rho {rho:+.2f}, p {p:.3f}", fontsize=9)
+                     f"rho {rho:+.2f}, p {p:.3f}{q}", fontsize=9)
         ax.set_xlabel(name, fontsize=8)
         ax.set_ylabel("claim's statistic", fontsize=8)
     for ax in list(axes.flat)[len(panels):]:

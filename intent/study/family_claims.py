@@ -1,0 +1,230 @@
+"""What the family of simulated worlds (report 10, :mod:`intent.study.family`) says of each
+claim: its readings per world (:func:`readings_table`, :func:`per_world_records`), how often it
+holds over the N worlds with the Clopper-Pearson interval of that share, what world 0 gives over
+its training seeds, and which assumption decides it (:func:`claims_over_worlds`: candidates only
+among the assumptions the claim's scenarios read, :data:`CLAIM_SCENARIOS`; Benjamini-Hochberg
+over every claim and view tested; none for a claim whose verdict never turns), and the report's
+tables and headline built from them."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..simulate.assumptions import BY_NAME, read_by
+from .worlds import (decided_text, deciding_test, false_discovery, share_interval, share_text,
+                     verdicts_over_worlds)
+
+#: claims the reduced protocol cannot compute, and why
+NOT_IN_FAMILY = {
+    "8": "the SSL days (report 05: 20 shuffled runs of 10 daily retrains, 143 fits) are not run "
+         "in the worlds: they alone cost half of the main run",
+    "8b": "the SSL days (report 05) are not run in the worlds",
+}
+
+#: notebook of a claim -> the group report 10 shows it in
+CLAIM_GROUPS = {"01-labeling": "self-labels", "02-feature-ablation": "sample level",
+                "03-per-bin-auroc": "sample level", "04-sequence-level": "sequence level",
+                "05-ssl-days": "SSL days", "06-robot-scenarios": "robots"}
+
+#: notebook of a claim -> the scenarios its numbers come from: the coffee room (01-05); the
+#: waiter robot and the waiter model transferred to the info robot (06)
+NOTEBOOK_SCENARIOS = {"01-labeling": ("coffee",), "02-feature-ablation": ("coffee",),
+                      "03-per-bin-auroc": ("coffee",), "04-sequence-level": ("coffee",),
+                      "05-ssl-days": ("coffee",), "06-robot-scenarios": ("waiter", "info")}
+#: the claims whose numbers come from other scenarios than their notebook's: the waiter
+#: robot's own (9: its days, 16a: its sequences, 19b: its meetings) and claim 17, which reads
+#: the operating advance of every scenario
+CLAIM_SCENARIOS = {"9": ("waiter",), "16a": ("waiter",), "19b": ("waiter",),
+                   "17": ("coffee", "waiter", "info")}
+
+
+def claim_scenarios(cid: str, notebook: str) -> tuple[str, ...]:
+    """The scenarios a claim's numbers come from (:data:`CLAIM_SCENARIOS`, else its
+    notebook's, :data:`NOTEBOOK_SCENARIOS`; empty for an unknown notebook)."""
+    return CLAIM_SCENARIOS.get(str(cid), NOTEBOOK_SCENARIOS.get(notebook, ()))
+
+
+def readings_table(family: dict) -> pd.DataFrame:
+    """Every claim's reading in every world: one row per (world, training seed, claim, view)."""
+    rows = [{"world": w["world"], "train_seed": w["train_seed"], **r}
+            for w in family["worlds"] for r in w["readings"]]
+    return pd.DataFrame(rows)
+
+
+def per_world_records(family: dict) -> list[dict]:
+    """The audit trail of report 10's counts: per world (0: the default world, once per
+    training seed), claim and view, the claim's statistic (None where it is not one number)
+    and its verdict."""
+    out = []
+    for w in family["worlds"]:
+        for r in w["readings"]:
+            st = r.get("statistic")
+            ok = st is not None and np.isfinite(float(st))
+            out.append({"world": int(w["world"]), "train_seed": int(w["train_seed"]),
+                        "claim": str(r["id"]), "view": r["view"],
+                        "statistic": float(st) if ok else None, "verdict": r["verdict"]})
+    return out
+
+
+def default_world(rows: pd.DataFrame):
+    """World 0 of one claim and view (``rows``: its readings, one per training seed):
+    ``{"seeds", "verdicts", "n", "holds", "statistics", "statistic_spread"}`` (``holds``: of
+    the ``n`` seeds; ``statistic_spread``: ``[min, max]`` of the statistic over the seeds,
+    None without one), or "not run"."""
+    if rows is None or rows.empty:
+        return "not run"
+    rows = rows.sort_values("train_seed")
+    st = rows["statistic"].to_numpy(float)
+    fin = st[np.isfinite(st)]
+    verdicts = [str(v) for v in rows["verdict"]]
+    return {"seeds": [int(s) for s in rows["train_seed"]], "verdicts": verdicts,
+            "n": len(verdicts), "holds": verdicts.count("holds"),
+            "statistics": [float(x) if np.isfinite(x) else None for x in st],
+            "statistic_spread": [float(fin.min()), float(fin.max())] if len(fin) else None}
+
+
+def seeds_text(d) -> str:
+    """World 0 over its seeds as text: "holds in k of S seeds (fails f); statistic lo-hi"."""
+    if not isinstance(d, dict):
+        return "not run"
+    rest = ", ".join(f"{v} {d['verdicts'].count(v)}" for v in
+                     ("not informative", "fails", "not available") if v in d["verdicts"])
+    sp = d.get("statistic_spread")
+    return (f"holds in {d['holds']} of {d['n']} seeds" + (f" ({rest})" if rest else "")
+            + (f"; statistic {sp[0]:.3f}-{sp[1]:.3f}" if sp else ""))
+
+
+def _never_turns(verdicts) -> str | None:
+    judged = sorted(set(verdicts) - {"not available"})
+    if not judged:
+        return "not judged in any world"
+    if len(judged) == 1:
+        return f"its verdict never turns: {judged[0]} in every world judged"
+    return None
+
+
+def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
+                       alpha: float = 0.05) -> dict:
+    """Per claim: ``{"claim", "group", "scenarios", "worlds": {"n", "holds", "not
+    informative", "fails", "not available", "holds_ci", "decided_by", "decided_test"},
+    "default_world": world 0 (:func:`default_world`), "anticipation": {"worlds": ...,
+    "default_world": ...} or None}`` over the worlds 1..N of ``family``
+    (:func:`intent.study.family.family_study`). What decides a claim: the test of
+    :func:`intent.study.worlds.deciding_test` among the assumptions the claim's scenarios read
+    (:func:`claim_scenarios`, :func:`intent.simulate.assumptions.read_by`), not run for a claim
+    whose verdict never turns; the p-values of every claim and view tested adjusted together
+    (Benjamini-Hochberg, :func:`intent.study.worlds.false_discovery`): ``decided_by`` is
+    ``[name, rho, p, q]`` when q < ``alpha``, else "none"; ``decided_test`` keeps the test
+    (or why there was none). ``not_computed``: why, for :data:`NOT_IN_FAMILY`."""
+    tab = readings_table(family)
+    design = family["design"][[c for c in family["design"].columns if c in BY_NAME]]
+    out, tests = {}, {}
+    for cid, g in tab.groupby("id", sort=False):
+        cid = str(cid)
+        nb = g["notebook"].iloc[0]
+        scen = claim_scenarios(cid, nb)
+        entry = {"claim": g["claim"].iloc[0], "group": CLAIM_GROUPS.get(nb, ""),
+                 "scenarios": list(scen)}
+        cand = design[[c for c in design.columns if c in set(read_by(scen))]]
+        for view in ("paper", "anticipation"):
+            v = g[g["view"] == view]
+            block = None
+            if not v.empty:
+                fam = v[v["world"] != 0].set_index("world").reindex(design.index)
+                verdicts = fam["verdict"].fillna("not available")
+                why = _never_turns(verdicts)
+                tests[(cid, view)] = {"why": why} if why else deciding_test(
+                    cand, fam["statistic"].to_numpy(float), n_perm=n_perm, seed=seed)
+                block = {"worlds": verdicts_over_worlds(verdicts),
+                         "default_world": default_world(v[v["world"] == 0])}
+            if view == "paper":
+                entry.update(block or {})
+            else:
+                entry["anticipation"] = block
+        if cid in NOT_IN_FAMILY:
+            entry["not_computed"] = NOT_IN_FAMILY[cid]
+        out[cid] = entry
+    for (cid, view), t in false_discovery(tests, alpha).items():
+        w = (out[cid] if view == "paper" else out[cid]["anticipation"])["worlds"]
+        w["decided_by"] = t.pop("decided_by")
+        w["decided_test"] = t
+    return out
+
+
+def world_table(family: dict) -> pd.DataFrame:
+    """One row per world (0 = the default world, one row per training seed): its swept values
+    (blank for world 0), seeds, key numbers, verdict counts on both views and its run time."""
+    rows = []
+    for w in family["worlds"]:
+        rd = pd.DataFrame(w["readings"])
+        row = {"world": w["world"], "sim seed": w["sim_seed"], "train seed": w["train_seed"],
+               **w["numbers"]}
+        for view in ("paper", "anticipation"):
+            vv = rd[rd["view"] == view]["verdict"].value_counts()
+            row[f"holds ({view})"] = int(vv.get("holds", 0))
+            row[f"fails ({view})"] = int(vv.get("fails", 0))
+        row["seconds"] = w["seconds"]
+        rows.append({**row, **w["values"]})
+    return pd.DataFrame(rows).set_index("world")
+
+
+def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
+    """Report 10's main table: per claim, the verdict of the main run (``main``: claim id ->
+    its claims.json row, when the study's other notebooks ran), of world 0 over its training
+    seeds (when run), and for both views the counts over the N worlds, the share holding with
+    its 95% Clopper-Pearson interval, and what decides the claim (p, and q after
+    Benjamini-Hochberg)."""
+    rows = []
+    for cid, e in summary.items():
+        m = (main or {}).get(cid) or {}
+        r = {"claim": cid, "group": e["group"], "what": e["claim"],
+             "main run": m.get("verdict", "not run")}
+        if e.get("default_world", "not run") != "not run":
+            r["world 0"] = seeds_text(e["default_world"])
+        for view, block in (("paper", e), ("before arrival", e.get("anticipation"))):
+            w = (block or {}).get("worlds")
+            r[f"{view}: holds / NI / fails / NA of N"] = (
+                "no reading" if not w else
+                f"{w['holds']} / {w['not informative']} / {w['fails']} / {w['not available']} "
+                f"of {w['n']}")
+            r[f"{view}: holds, k of N (95% CI)"] = share_text(w) if w else "no reading"
+            r[f"{view}: decided by"] = decided_text((w or {}).get("decided_by")) or "none"
+        r["main run before arrival"] = ((m.get("anticipation") or {}).get("verdict")
+                                        or ("no reading" if m else "not run"))
+        rows.append(r)
+    return pd.DataFrame(rows).set_index("claim")
+
+
+def headline_worlds(family: dict, summary: dict) -> dict:
+    """Headline of 10-worlds: per claim its counts over the worlds (``claims``, what the index
+    and claims.json show), every reading per world, claim and view (``per_world``), the design,
+    the worlds' numbers, the protocol and the family's run time."""
+    tab = world_table(family)
+    n = int(len(family["design"]))
+    held = [c for c, e in summary.items() if e["worlds"]["holds"] == e["worlds"]["n"]]
+    decided = sorted({c for c, e in summary.items()
+                      for b in (e, e.get("anticipation") or {})
+                      if (b.get("worlds") or {}).get("decided_by", "none") != "none"})
+    tested = sum("p" in (b.get("worlds") or {}).get("decided_test", {})
+                 for e in summary.values() for b in (e, e.get("anticipation") or {}))
+    every = share_interval(n, n)
+    h = {"claims": summary, "protocol": family["protocol"],
+         "design": family["design"].reset_index().to_dict(orient="records"),
+         "worlds": tab.reset_index().to_dict(orient="records"),
+         "per_world": per_world_records(family),
+         "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"], "n_worlds": n}
+    h["summary"] = {"worlds": n,
+                    "claims holding in every world": ", ".join(held) or "none",
+                    "95% CI of the share where a claim holds in every world":
+                        f"{every[0]:.2f}-{every[1]:.2f}" if every else "none",
+                    "claim x view tests of what decides a claim": tested,
+                    "claims decided by one assumption (BH q < 0.05)": ", ".join(decided)
+                    or "none",
+                    "family run time (s)": family["seconds"]}
+    return h
+
+
+__all__ = ["NOT_IN_FAMILY", "CLAIM_GROUPS", "NOTEBOOK_SCENARIOS", "CLAIM_SCENARIOS",
+           "claim_scenarios", "readings_table", "per_world_records", "default_world",
+           "seeds_text", "claims_over_worlds", "world_table", "over_worlds_table",
+           "headline_worlds"]
