@@ -86,7 +86,9 @@ study.world_table(family)
 # the assumptions the claim's scenarios read, the one whose value best predicts the claim's
 # statistic across the worlds (Spearman's rank correlation; p under permutations of the worlds,
 # corrected for the assumptions swept), named only when its Benjamini-Hochberg q over every
-# claim and view tested is below 0.05; a claim whose verdict never turns is not tested. Every
+# claim and view tested is below 0.05, with the value at which its verdict flips (where a
+# logistic fit of "holds" against that assumption crosses 0.5, with a bootstrap interval over
+# the worlds); a claim whose verdict never turns is not tested. Every
 # world's statistic and verdict per claim and view are in the headline (`per_world`).
 
 # %%

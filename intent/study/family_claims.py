@@ -11,8 +11,8 @@ import numpy as np
 import pandas as pd
 
 from ..simulate.assumptions import BY_NAME, read_by
-from .worlds import (decided_text, deciding_test, false_discovery, share_interval, share_text,
-                     verdicts_over_worlds)
+from .worlds import (decided_text, deciding_test, false_discovery, flip_point, share_interval,
+                     share_text, verdicts_over_worlds)
 
 #: claims the reduced protocol cannot compute, and why
 NOT_IN_FAMILY = {
@@ -103,8 +103,17 @@ def _never_turns(verdicts) -> str | None:
     return None
 
 
+def flip_text(f) -> str:
+    """A flip point (:func:`intent.study.worlds.flip_point`) as text: "flips at v (95% CI
+    lo-hi), holds above", "" without one."""
+    if not isinstance(f, dict) or f.get("at") is None:
+        return ""
+    ci = f" (95% CI {f['ci'][0]:.3g}-{f['ci'][1]:.3g})" if f.get("ci") else ""
+    return f"flips at {f['at']:.3g}{ci}, holds {f['holds_when']}"
+
+
 def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
-                       alpha: float = 0.05) -> dict:
+                       alpha: float = 0.05, n_boot_flip: int = 200) -> dict:
     """Per claim: ``{"claim", "group", "scenarios", "worlds": {"n", "holds", "not
     informative", "fails", "not available", "holds_ci", "decided_by", "decided_test"},
     "default_world": world 0 (:func:`default_world`), "anticipation": {"worlds": ...,
@@ -115,10 +124,12 @@ def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
     whose verdict never turns; the p-values of every claim and view tested adjusted together
     (Benjamini-Hochberg, :func:`intent.study.worlds.false_discovery`): ``decided_by`` is
     ``[name, rho, p, q]`` when q < ``alpha``, else "none"; ``decided_test`` keeps the test
-    (or why there was none). ``not_computed``: why, for :data:`NOT_IN_FAMILY`."""
+    (or why there was none) and, for the assumption it found, the value at which the verdict
+    turns (``flip``: :func:`intent.study.worlds.flip_point`, ``n_boot_flip`` resamples).
+    ``not_computed``: why, for :data:`NOT_IN_FAMILY`."""
     tab = readings_table(family)
     design = family["design"][[c for c in family["design"].columns if c in BY_NAME]]
-    out, tests = {}, {}
+    out, tests, seen = {}, {}, {}
     for cid, g in tab.groupby("id", sort=False):
         cid = str(cid)
         nb = g["notebook"].iloc[0]
@@ -133,6 +144,7 @@ def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
                 fam = v[v["world"] != 0].set_index("world").reindex(design.index)
                 verdicts = fam["verdict"].fillna("not available")
                 why = _never_turns(verdicts)
+                seen[(cid, view)] = verdicts
                 tests[(cid, view)] = {"why": why} if why else deciding_test(
                     cand, fam["statistic"].to_numpy(float), n_perm=n_perm, seed=seed)
                 block = {"worlds": verdicts_over_worlds(verdicts),
@@ -147,6 +159,10 @@ def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
     for (cid, view), t in false_discovery(tests, alpha).items():
         w = (out[cid] if view == "paper" else out[cid]["anticipation"])["worlds"]
         w["decided_by"] = t.pop("decided_by")
+        if "name" in t:
+            a = BY_NAME[t["name"]]
+            t["flip"] = flip_point(design[t["name"]], seen[(cid, view)], a.low, a.high,
+                                   n_boot=n_boot_flip, seed=seed)
         w["decided_test"] = t
     return out
 
@@ -173,7 +189,7 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
     its claims.json row, when the study's other notebooks ran), of world 0 over its training
     seeds (when run), and for both views the counts over the N worlds, the share holding with
     its 95% Clopper-Pearson interval, and what decides the claim (p, and q after
-    Benjamini-Hochberg)."""
+    Benjamini-Hochberg; where its verdict flips, :func:`flip_text`)."""
     rows = []
     for cid, e in summary.items():
         m = (main or {}).get(cid) or {}
@@ -188,7 +204,9 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
                 f"{w['holds']} / {w['not informative']} / {w['fails']} / {w['not available']} "
                 f"of {w['n']}")
             r[f"{view}: holds, k of N (95% CI)"] = share_text(w) if w else "no reading"
-            r[f"{view}: decided by"] = decided_text((w or {}).get("decided_by")) or "none"
+            d = decided_text((w or {}).get("decided_by"))
+            flip = flip_text(((w or {}).get("decided_test") or {}).get("flip")) if d else ""
+            r[f"{view}: decided by"] = (d + (f"; {flip}" if flip else "")) or "none"
         r["main run before arrival"] = ((m.get("anticipation") or {}).get("verdict")
                                         or ("no reading" if m else "not run"))
         rows.append(r)
@@ -226,5 +244,5 @@ def headline_worlds(family: dict, summary: dict) -> dict:
 
 __all__ = ["NOT_IN_FAMILY", "CLAIM_GROUPS", "NOTEBOOK_SCENARIOS", "CLAIM_SCENARIOS",
            "claim_scenarios", "readings_table", "per_world_records", "default_world",
-           "seeds_text", "claims_over_worlds", "world_table", "over_worlds_table",
+           "seeds_text", "flip_text", "claims_over_worlds", "world_table", "over_worlds_table",
            "headline_worlds"]

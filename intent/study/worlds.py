@@ -180,6 +180,73 @@ def false_discovery(tests: dict, alpha: float = 0.05) -> dict:
     return out
 
 
+#: inverse L2 penalty of the flip point's logistic slope (the parameter scaled to 0-1): weak
+#: enough to leave an overlapping fit near its maximum likelihood, finite under separation
+FLIP_C = 100.0
+
+
+def _logistic(u: np.ndarray, y: np.ndarray, c: float = FLIP_C) -> tuple[float, float]:
+    """Intercept and slope of a logistic regression of ``y`` (0/1) on ``u``, the slope
+    L2-penalised by 1 / (2 ``c``) (the intercept not), by Newton's method."""
+    X = np.column_stack([np.ones_like(u), u])
+    pen = np.array([0.0, 1.0 / c])
+    b = np.zeros(2)
+    for _ in range(100):
+        p = 1.0 / (1.0 + np.exp(-(X @ b)))
+        grad = X.T @ (p - y) + pen * b
+        hess = (X * (p * (1 - p))[:, None]).T @ X + np.diag(pen) + 1e-12 * np.eye(2)
+        step = np.linalg.solve(hess, grad)
+        b -= step
+        if np.abs(step).max() < 1e-10:
+            break
+    return float(b[0]), float(b[1])
+
+
+def _crossing(u: np.ndarray, y: np.ndarray) -> float | None:
+    """Where a logistic fit of ``y`` (0/1) on ``u`` (the parameter scaled to its range, 0-1)
+    crosses 0.5, in ``u``; None when the fit is flat. The slope is L2-penalised
+    (:func:`_logistic`, :data:`FLIP_C`), so a verdict that separates the worlds perfectly
+    still has a finite fit."""
+    b0, b1 = _logistic(u, y)
+    return None if abs(b1) < 1e-9 else -b0 / b1
+
+
+def flip_point(x, verdicts, low: float, high: float, *, n_boot: int = 200,
+               seed: int = 0) -> dict:
+    """The value of a parameter (``x``, one per world, in its unit; its range ``low`` -
+    ``high``) at which a claim's verdict turns: a logistic fit of "holds" (1) against the other
+    judged verdicts (0; "not available" worlds are left out) crosses 0.5 there
+    (:func:`_crossing`). Returns ``{"at", "ci", "holds_when", "boot"}``: ``at`` the crossing
+    (None when it falls outside the range), ``holds_when`` "above" or "below" it (the side
+    where the fit exceeds 0.5), ``ci`` the 2.5-97.5 percentiles of the crossing over ``n_boot``
+    resamples of the worlds (only those with both outcomes and a crossing inside the range;
+    None with fewer than 20 such), ``boot`` how many they were; or ``{"why": ...}`` when the
+    verdict does not turn over these worlds."""
+    x = np.asarray(x, dtype=float)
+    v = np.asarray(list(verdicts), dtype=object)
+    ok = (v != "not available") & np.isfinite(x)
+    y = (v[ok] == "holds").astype(int)
+    if len(set(y)) < 2:
+        return {"why": "holds in all or none of the worlds judged"}
+    span = float(high - low) or 1.0
+    u = (x[ok] - low) / span
+    at = _crossing(u, y)
+    inside = at is not None and 0.0 <= at <= 1.0
+    slope = _logistic(u, y)[1]
+    rng = np.random.default_rng(seed)
+    boot = []
+    for _ in range(int(n_boot)):
+        i = rng.integers(0, len(y), len(y))
+        if len(set(y[i])) == 2:
+            b = _crossing(u[i], y[i])
+            if b is not None and 0.0 <= b <= 1.0:
+                boot.append(low + b * span)
+    ci = [float(np.percentile(boot, 2.5)), float(np.percentile(boot, 97.5))] \
+        if len(boot) >= 20 else None
+    return {"at": float(low + at * span) if inside else None, "ci": ci,
+            "holds_when": "above" if slope > 0 else "below", "boot": len(boot)}
+
+
 def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict]:
     """The claims table (:func:`intent.study.claims.evaluate_claims`) with each row's counts
     over the worlds of report 10 (``worlds_headline``: its headline, None when it did not run):
@@ -233,4 +300,5 @@ def worlds_text(w: dict | None) -> str:
 
 __all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table",
            "assumptions_headline", "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by",
-           "deciding_test", "false_discovery", "share_interval", "share_text", "decided_text"]
+           "deciding_test", "false_discovery", "share_interval", "share_text", "decided_text",
+           "flip_point"]

@@ -382,3 +382,19 @@ def test_the_family_runs_world_0_once_per_reference_seed(monkeypatch):
     assert [kw["world"] for _, kw in got] == [1, 2, 3]           # off in the full run
     assert family.FAMILY_PROTOCOL[False].reference_seeds == 0
     assert family.FAMILY_PROTOCOL[True].reference_seeds == 2
+
+
+def test_a_deciding_assumption_comes_with_the_value_where_the_verdict_flips():
+    d = family_design(12, seed=0)
+    b = d["coffee_brush_fraction"].to_numpy()
+    verdicts = list(np.where(b > 0.25, "holds", "fails"))
+    fam = _fake_family(n=12, statistic=lambda d: d["coffee_brush_fraction"].to_numpy(),
+                       verdicts=verdicts)
+    s = family.claims_over_worlds(fam, n_perm=300, n_boot_flip=100)
+    w = s["A"]["worlds"]
+    assert w["decided_by"][0] == "coffee_brush_fraction"
+    flip = w["decided_test"]["flip"]
+    gap = (b[b <= 0.25].max(), b[b > 0.25].min())        # the worlds on either side
+    assert gap[0] - 0.03 <= flip["at"] <= gap[1] + 0.03 and flip["holds_when"] == "above"
+    text = family.over_worlds_table(s).loc["A", "paper: decided by"]
+    assert text.startswith("coffee_brush_fraction (rho +1.00") and "flips at" in text

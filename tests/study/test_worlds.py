@@ -88,3 +88,28 @@ def test_share_interval_is_clopper_pearsons():
     # 24 worlds narrow it: 24 of 24 reaches down to 0.86
     assert worlds.share_interval(24, 24)[0] == pytest.approx(0.8575, abs=1e-4)
     assert worlds.share_text({"n": 10, "holds": 5}) == "5 of 10 (95% CI 0.19-0.81)"
+
+
+def test_flip_point_is_where_the_verdict_turns():
+    x = np.linspace(0.0, 1.0, 21)
+    v = np.where(x > 0.5, "holds", "fails")
+    f = worlds.flip_point(x, v, 0.0, 1.0, n_boot=200)
+    assert f["at"] == pytest.approx(0.5, abs=0.03) and f["holds_when"] == "above"
+    assert f["ci"][0] <= f["at"] <= f["ci"][1] and f["ci"][1] - f["ci"][0] < 0.3
+    # the same in a parameter's unit, turned the other way; a world not judged is left out
+    v2 = list(np.where(x < 0.5, "holds", "not informative"))
+    v2[0] = "not available"
+    g = worlds.flip_point(0.3 + 0.9 * x, v2, 0.3, 1.2, n_boot=50)
+    assert g["at"] == pytest.approx(0.75, abs=0.03) and g["holds_when"] == "below"
+    # a verdict that does not follow the parameter does not cross inside its range
+    flat = ["holds", "holds", "fails", "holds", "holds", "fails", "holds", "holds", "fails",
+            "holds", "holds", "fails", "holds", "holds", "fails", "holds", "holds", "fails",
+            "holds", "holds", "holds"]
+    assert worlds.flip_point(x, flat, 0.0, 1.0, n_boot=50)["at"] is None
+    assert "why" in worlds.flip_point(x, ["holds"] * 21, 0.0, 1.0)
+    # the penalised fit is the maximum likelihood's where the classes overlap
+    rng = np.random.default_rng(0)
+    u = rng.uniform(0, 1, 200)
+    y = (rng.uniform(size=200) < 1 / (1 + np.exp(-(8 * u - 4)))).astype(int)
+    b0, b1 = worlds._logistic(u, y, c=1e9)
+    assert -b0 / b1 == pytest.approx(0.5, abs=0.06) and b1 == pytest.approx(8, rel=0.35)
