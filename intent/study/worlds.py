@@ -34,7 +34,8 @@ def recording_statistics(real: dict | None = None) -> dict:
 
 def assumptions_table(real: dict | None = None) -> pd.DataFrame:
     """One row per simulator assumption: the field it sets, default, range and unit, what it
-    is, the source (kind and text), the claims its default was set with in view, and the real
+    is, the source (kind and text), the claims its default was set with in view, the scenarios
+    whose data it reaches (:attr:`Assumption.scenarios`), and the real
     recordings' statistic beside it where one bears on it (``real`` as in
     :func:`recording_statistics`)."""
     stats = recording_statistics(real)
@@ -47,6 +48,7 @@ def assumptions_table(real: dict | None = None) -> pd.DataFrame:
                      "default": a.default, "range": f"{a.low:g}-{a.high:g}", "unit": a.unit,
                      "what": a.what, "source kind": a.source_kind, "source": a.source,
                      "set with claims in view": ", ".join(a.in_view) or "none",
+                     "read by": ", ".join(a.scenarios),
                      "real recordings": rec})
     return pd.DataFrame(rows).set_index("assumption")
 
@@ -55,23 +57,40 @@ def assumptions_headline() -> list[dict]:
     """The registry as JSON-able records (report 00's headline)."""
     return [{"name": a.name, "sets": f"{a.world}.{a.field}", "part": a.part,
              "default": a.default, "low": a.low, "high": a.high, "unit": a.unit,
-             "source_kind": a.source_kind, "in_view": list(a.in_view)} for a in ASSUMPTIONS]
+             "source_kind": a.source_kind, "in_view": list(a.in_view),
+             "scenarios": list(a.scenarios)} for a in ASSUMPTIONS]
 
 
 #: the verdicts a claim can take in one world (intent.study.claims)
 WORLD_VERDICTS = ("holds", "not informative", "fails", "not available")
 
 
+def share_interval(k: int, n: int, level: float = 0.95) -> list | None:
+    """The exact (Clopper-Pearson) ``level`` interval ``[low, high]`` of the share behind ``k``
+    of ``n`` (``scipy.stats.binomtest(k, n).proportion_ci(method="exact")``); None for
+    ``n`` = 0."""
+    if int(n) <= 0:
+        return None
+    from scipy.stats import binomtest      # here: scipy.stats is slow to import
+
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=level, method="exact")
+    return [float(ci.low), float(ci.high)]
+
+
 def verdicts_over_worlds(verdicts) -> dict:
-    """``{"n", "holds", "not informative", "fails", "not available"}``: how many of the
-    worlds' verdicts (one per world, as the claims table writes them) fall in each; a verdict
-    outside :data:`WORLD_VERDICTS` is a ValueError naming it."""
+    """``{"n", "holds", "not informative", "fails", "not available", "holds_ci"}``: how many
+    of the worlds' verdicts (one per world, as the claims table writes them) fall in each, and
+    the 95% Clopper-Pearson interval of the share of worlds in which the claim holds
+    (:func:`share_interval`: "holds" of "n"); a verdict outside :data:`WORLD_VERDICTS` is a
+    ValueError naming it."""
     verdicts = list(verdicts)
     bad = sorted({v for v in verdicts if v not in WORLD_VERDICTS})
     if bad:
         raise ValueError(f"verdicts_over_worlds: unknown verdict(s) {bad}; valid: "
                          f"{', '.join(WORLD_VERDICTS)}")
-    return {"n": len(verdicts), **{k: sum(v == k for v in verdicts) for k in WORLD_VERDICTS}}
+    out = {"n": len(verdicts), **{k: sum(v == k for v in verdicts) for k in WORLD_VERDICTS}}
+    out["holds_ci"] = share_interval(out["holds"], out["n"])
+    return out
 
 
 def _centred_ranks(a: np.ndarray) -> np.ndarray:
@@ -91,30 +110,29 @@ def _spearman_columns(rx: np.ndarray, ry: np.ndarray) -> np.ndarray:
         return np.where(den > 0, ry @ rx / den, np.nan)
 
 
-def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int = 0,
-               alpha: float = 0.05):
-    """The assumption whose values best predict a claim's statistic across worlds.
-
-    ``design``: one row per world, one column per swept assumption (the output of
-    :func:`intent.simulate.assumptions.family_design` without its seed columns);
-    ``statistic``: the claim's measured value in each world (same order; NaN where the claim
-    was not available: those worlds are left out). The candidate is the column with the
-    largest |Spearman rho|; its p-value is that of the maximum over *all* columns under
-    ``n_perm`` permutations of the statistic across worlds (so it is corrected for the number
-    of assumptions swept). Returns ``[name, rho, p]`` when p < ``alpha``, else ``"none"``
-    (also with fewer than 4 worlds or a constant statistic)."""
+def deciding_test(design: pd.DataFrame, statistic, *, n_perm: int = 2000,
+                  seed: int = 0) -> dict:
+    """The test behind :func:`decided_by`, uncorrected for other claims: ``{"name", "rho",
+    "p", "candidates"}`` (the column of ``design`` with the largest |Spearman rho| with
+    ``statistic``, its rho, the permutation p-value of the maximum over all columns, the number
+    of columns), or ``{"why": ...}`` when there is nothing to test (fewer than 4 worlds with a
+    statistic, a constant statistic, no column)."""
     y = np.asarray(statistic, dtype=float)
     if len(y) != len(design):
         raise ValueError(f"decided_by: {len(y)} statistics for {len(design)} worlds")
     ok = np.isfinite(y)
     X = design.to_numpy(dtype=float)[ok]
     y = y[ok]
-    if len(y) < 4 or np.ptp(y) == 0:
-        return "none"
+    if design.shape[1] == 0:
+        return {"why": "no candidate assumption"}
+    if len(y) < 4:
+        return {"why": f"{len(y)} worlds with a statistic (at least 4 are needed)"}
+    if np.ptp(y) == 0:
+        return {"why": "the statistic is the same in every world"}
     rx, ry = _centred_ranks(X), _centred_ranks(y)
     rho = _spearman_columns(rx, ry)[0]
     if not np.isfinite(rho).any():
-        return "none"
+        return {"why": "every candidate is constant over these worlds"}
     best = int(np.nanargmax(np.abs(rho)))
     top = abs(rho[best])
     # permuting the statistic permutes its ranks: the design's ranks are computed once
@@ -122,7 +140,111 @@ def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int
     perms = np.array([rng.permutation(ry) for _ in range(int(n_perm))])
     null = np.nanmax(np.abs(_spearman_columns(rx, perms)), axis=1)
     p = float((1 + np.sum(null >= top - 1e-12)) / (1 + len(null)))
-    return [str(design.columns[best]), float(rho[best]), p] if p < alpha else "none"
+    return {"name": str(design.columns[best]), "rho": float(rho[best]), "p": p,
+            "candidates": int(design.shape[1])}
+
+
+def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int = 0,
+               alpha: float = 0.05):
+    """The assumption whose values best predict a claim's statistic across worlds.
+
+    ``design``: one row per world, one column per swept assumption (the output of
+    :func:`intent.simulate.assumptions.family_design` without its seed columns: the claim's
+    candidates); ``statistic``: the claim's measured value in each world (same order; NaN
+    where the claim was not available: those worlds are left out). The candidate is the column
+    with the largest |Spearman rho|; its p-value is that of the maximum over *all* columns under
+    ``n_perm`` permutations of the statistic across worlds (so it is corrected for the number
+    of assumptions swept, not for the other claims: :func:`false_discovery` is). Returns
+    ``[name, rho, p]`` when p < ``alpha``, else ``"none"`` (also with fewer than 4 worlds or a
+    constant statistic)."""
+    t = deciding_test(design, statistic, n_perm=n_perm, seed=seed)
+    return [t["name"], t["rho"], t["p"]] if "p" in t and t["p"] < alpha else "none"
+
+
+def false_discovery(tests: dict, alpha: float = 0.05) -> dict:
+    """Benjamini-Hochberg control of the false-discovery rate over ``tests`` (key -> a record
+    of :func:`deciding_test`): every record with a p-value gains ``q`` (its BH-adjusted value,
+    ``scipy.stats.false_discovery_control``, over all the records with one) and
+    ``decided_by``: ``[name, rho, p, q]`` when q < ``alpha``, else ``"none"``; the others
+    ``decided_by`` ``"none"``. Returns a new dict."""
+    from scipy.stats import false_discovery_control
+
+    keys = [k for k, t in tests.items() if "p" in t]
+    q = false_discovery_control([tests[k]["p"] for k in keys], method="bh") if keys else []
+    out = {k: {**t, "decided_by": "none"} for k, t in tests.items()}
+    for k, qk in zip(keys, q):
+        t = out[k]
+        t["q"] = float(qk)
+        if t["q"] < alpha:
+            t["decided_by"] = [t["name"], t["rho"], t["p"], t["q"]]
+    return out
+
+
+#: inverse L2 penalty of the flip point's logistic slope (the parameter scaled to 0-1): weak
+#: enough to leave an overlapping fit near its maximum likelihood, finite under separation
+FLIP_C = 100.0
+
+
+def _logistic(u: np.ndarray, y: np.ndarray, c: float = FLIP_C) -> tuple[float, float]:
+    """Intercept and slope of a logistic regression of ``y`` (0/1) on ``u``, the slope
+    L2-penalised by 1 / (2 ``c``) (the intercept not), by Newton's method."""
+    X = np.column_stack([np.ones_like(u), u])
+    pen = np.array([0.0, 1.0 / c])
+    b = np.zeros(2)
+    for _ in range(100):
+        p = 1.0 / (1.0 + np.exp(-(X @ b)))
+        grad = X.T @ (p - y) + pen * b
+        hess = (X * (p * (1 - p))[:, None]).T @ X + np.diag(pen) + 1e-12 * np.eye(2)
+        step = np.linalg.solve(hess, grad)
+        b -= step
+        if np.abs(step).max() < 1e-10:
+            break
+    return float(b[0]), float(b[1])
+
+
+def _crossing(u: np.ndarray, y: np.ndarray) -> float | None:
+    """Where a logistic fit of ``y`` (0/1) on ``u`` (the parameter scaled to its range, 0-1)
+    crosses 0.5, in ``u``; None when the fit is flat. The slope is L2-penalised
+    (:func:`_logistic`, :data:`FLIP_C`), so a verdict that separates the worlds perfectly
+    still has a finite fit."""
+    b0, b1 = _logistic(u, y)
+    return None if abs(b1) < 1e-9 else -b0 / b1
+
+
+def flip_point(x, verdicts, low: float, high: float, *, n_boot: int = 200,
+               seed: int = 0) -> dict:
+    """The value of a parameter (``x``, one per world, in its unit; its range ``low`` -
+    ``high``) at which a claim's verdict turns: a logistic fit of "holds" (1) against the other
+    judged verdicts (0; "not available" worlds are left out) crosses 0.5 there
+    (:func:`_crossing`). Returns ``{"at", "ci", "holds_when", "boot"}``: ``at`` the crossing
+    (None when it falls outside the range), ``holds_when`` "above" or "below" it (the side
+    where the fit exceeds 0.5), ``ci`` the 2.5-97.5 percentiles of the crossing over ``n_boot``
+    resamples of the worlds (only those with both outcomes and a crossing inside the range;
+    None with fewer than 20 such), ``boot`` how many they were; or ``{"why": ...}`` when the
+    verdict does not turn over these worlds."""
+    x = np.asarray(x, dtype=float)
+    v = np.asarray(list(verdicts), dtype=object)
+    ok = (v != "not available") & np.isfinite(x)
+    y = (v[ok] == "holds").astype(int)
+    if len(set(y)) < 2:
+        return {"why": "holds in all or none of the worlds judged"}
+    span = float(high - low) or 1.0
+    u = (x[ok] - low) / span
+    at = _crossing(u, y)
+    inside = at is not None and 0.0 <= at <= 1.0
+    slope = _logistic(u, y)[1]
+    rng = np.random.default_rng(seed)
+    boot = []
+    for _ in range(int(n_boot)):
+        i = rng.integers(0, len(y), len(y))
+        if len(set(y[i])) == 2:
+            b = _crossing(u[i], y[i])
+            if b is not None and 0.0 <= b <= 1.0:
+                boot.append(low + b * span)
+    ci = [float(np.percentile(boot, 2.5)), float(np.percentile(boot, 97.5))] \
+        if len(boot) >= 20 else None
+    return {"at": float(low + at * span) if inside else None, "ci": ci,
+            "holds_when": "above" if slope > 0 else "below", "boot": len(boot)}
 
 
 def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict]:
@@ -144,17 +266,39 @@ def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict
     return claims
 
 
+def decided_text(d) -> str:
+    """What decides a claim, as text: "X (rho +0.81, p 0.004, q 0.030)" (``d``: ``[name, rho,
+    p]`` or ``[name, rho, p, q]``, see :func:`false_discovery`), "" for "none"."""
+    if not isinstance(d, (list, tuple)):
+        return ""
+    q = f", q {d[3]:.3f}" if len(d) > 3 else ""
+    return f"{d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f}{q})"
+
+
+def share_text(w: dict) -> str:
+    """"k of N (95% CI lo-hi)" of the worlds in which a claim holds (``w``: counts of
+    :func:`verdicts_over_worlds`)."""
+    ci = w.get("holds_ci") or share_interval(w["holds"], w["n"])
+    return f"{w['holds']} of {w['n']}" + (f" (95% CI {ci[0]:.2f}-{ci[1]:.2f})" if ci else "")
+
+
 def worlds_text(w: dict | None) -> str:
-    """One line for a verdict cell: "holds in k of N worlds (not informative m, fails f, not
-    available a); decided by X (rho, p)", or "" without a family."""
+    """One line for a verdict cell: "holds in k of N worlds (95% CI lo-hi; not informative m,
+    fails f, not available a); decided by X (rho, p, q)", or "" without a family. The interval
+    is the Clopper-Pearson interval of the share of worlds in which the claim holds."""
     if not w:
         return ""
+    ci = w.get("holds_ci") or share_interval(w["holds"], w["n"])
+    parts = [f"95% CI {ci[0]:.2f}-{ci[1]:.2f}"] if ci else []
     rest = ", ".join(f"{k} {w[k]}" for k in ("not informative", "fails", "not available")
                      if w.get(k))
-    d = w.get("decided_by", "none")
-    by = "" if d == "none" else f"; decided by {d[0]} (rho {d[1]:+.2f}, p {d[2]:.3f})"
-    return f"holds in {w['holds']} of {w['n']} worlds" + (f" ({rest})" if rest else "") + by
+    parts += [rest] if rest else []
+    by = decided_text(w.get("decided_by", "none"))
+    return (f"holds in {w['holds']} of {w['n']} worlds"
+            + (f" ({'; '.join(parts)})" if parts else "") + (f"; decided by {by}" if by else ""))
 
 
-__all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table", "assumptions_headline",
-           "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by"]
+__all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table",
+           "assumptions_headline", "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by",
+           "deciding_test", "false_discovery", "share_interval", "share_text", "decided_text",
+           "flip_point"]

@@ -60,6 +60,56 @@ def test_decided_by_says_none_when_no_parameter_beats_the_null():
 
 def test_verdicts_over_worlds_counts_each_kind():
     got = worlds.verdicts_over_worlds(["holds", "fails", "holds", "not available"])
-    assert got == {"n": 4, "holds": 2, "not informative": 0, "fails": 1, "not available": 1}
+    assert got == {"n": 4, "holds": 2, "not informative": 0, "fails": 1, "not available": 1,
+                   "holds_ci": pytest.approx([0.0676, 0.9324], abs=1e-4)}
     with pytest.raises(ValueError, match="unknown verdict"):
         worlds.verdicts_over_worlds(["holds", "maybe"])
+
+
+def test_false_discovery_adjusts_every_test_together():
+    """Benjamini-Hochberg on four p-values: 0.04 and 0.045, below 0.05 alone, are not
+    discoveries among four tests (q 0.06); 0.01 is (q 0.04)."""
+    tests = {k: {"name": k, "rho": 0.9, "p": p}
+             for k, p in (("a", 0.01), ("b", 0.04), ("c", 0.045), ("d", 0.3))}
+    tests["e"] = {"why": "its verdict never turns: fails in every world judged"}
+    got = worlds.false_discovery(tests)
+    assert [round(got[k]["q"], 4) for k in "abcd"] == [0.04, 0.06, 0.06, 0.3]
+    assert got["a"]["decided_by"] == ["a", 0.9, 0.01, pytest.approx(0.04)]
+    assert got["b"]["decided_by"] == got["c"]["decided_by"] == "none"
+    assert got["e"]["decided_by"] == "none" and "q" not in got["e"]
+    assert tests["a"].keys() == {"name", "rho", "p"}          # the input is left as it was
+    assert worlds.false_discovery({}) == {}
+
+
+def test_share_interval_is_clopper_pearsons():
+    assert worlds.share_interval(8, 8) == pytest.approx([0.6306, 1.0], abs=1e-4)
+    assert worlds.share_interval(0, 8) == pytest.approx([0.0, 0.3694], abs=1e-4)
+    assert worlds.share_interval(0, 0) is None
+    # 24 worlds narrow it: 24 of 24 reaches down to 0.86
+    assert worlds.share_interval(24, 24)[0] == pytest.approx(0.8575, abs=1e-4)
+    assert worlds.share_text({"n": 10, "holds": 5}) == "5 of 10 (95% CI 0.19-0.81)"
+
+
+def test_flip_point_is_where_the_verdict_turns():
+    x = np.linspace(0.0, 1.0, 21)
+    v = np.where(x > 0.5, "holds", "fails")
+    f = worlds.flip_point(x, v, 0.0, 1.0, n_boot=200)
+    assert f["at"] == pytest.approx(0.5, abs=0.03) and f["holds_when"] == "above"
+    assert f["ci"][0] <= f["at"] <= f["ci"][1] and f["ci"][1] - f["ci"][0] < 0.3
+    # the same in a parameter's unit, turned the other way; a world not judged is left out
+    v2 = list(np.where(x < 0.5, "holds", "not informative"))
+    v2[0] = "not available"
+    g = worlds.flip_point(0.3 + 0.9 * x, v2, 0.3, 1.2, n_boot=50)
+    assert g["at"] == pytest.approx(0.75, abs=0.03) and g["holds_when"] == "below"
+    # a verdict that does not follow the parameter does not cross inside its range
+    flat = ["holds", "holds", "fails", "holds", "holds", "fails", "holds", "holds", "fails",
+            "holds", "holds", "fails", "holds", "holds", "fails", "holds", "holds", "fails",
+            "holds", "holds", "holds"]
+    assert worlds.flip_point(x, flat, 0.0, 1.0, n_boot=50)["at"] is None
+    assert "why" in worlds.flip_point(x, ["holds"] * 21, 0.0, 1.0)
+    # the penalised fit is the maximum likelihood's where the classes overlap
+    rng = np.random.default_rng(0)
+    u = rng.uniform(0, 1, 200)
+    y = (rng.uniform(size=200) < 1 / (1 + np.exp(-(8 * u - 4)))).astype(int)
+    b0, b1 = worlds._logistic(u, y, c=1e9)
+    assert -b0 / b1 == pytest.approx(0.5, abs=0.06) and b1 == pytest.approx(8, rel=0.35)
