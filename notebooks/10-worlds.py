@@ -21,12 +21,12 @@ from intent.study import plots
 DATA = "coffee"  # the main run's data (the worlds are simulated whatever it is)
 SEED = 0
 QUICK = False  # small data and few runs: make reproduce QUICK 1, and the tests
-N_WORLDS = 8  # worlds drawn over the assumption ranges (2 in quick mode)
+N_WORLDS = 24  # worlds drawn over the assumption ranges (2 in quick mode)
 COFFEE_SEQUENCES = 250  # coffee sequences per world (40 in quick mode)
 N_FOLDS = 2  # folds per world (the main run: 5)
 N_BOOT = 20  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
 N_BOOT_SEQ = 50  # replicates of a world's sequence-level intervals and tests (20 in quick mode)
-REFERENCE_SEEDS = 0  # training seeds of world 0, the defaults at these sizes (about 100 CPU-s each; 2 in quick mode)
+REFERENCE_SEEDS = 5  # training seeds of world 0, the defaults at these sizes (about 100 CPU-s each; 2 in quick mode)
 
 # %%
 protocol = study.family_protocol(QUICK, n_worlds=N_WORLDS, coffee_sequences=COFFEE_SEQUENCES,
@@ -52,12 +52,11 @@ run = study.start("10-worlds", globals(),
 #
 # Each world runs a reduced protocol (its sizes are in the table below): fewer coffee
 # sequences and folds than the main run, so its models are weaker and its intervals wider.
-# With `REFERENCE_SEEDS = k` a world 0 joins them: the default world at the same reduced
-# sizes, simulated with the main run's seed and trained with k training seeds (the first the
-# main run's), the reference that separates what the reduced protocol changes from what the
-# world changes, with the spread of each claim's statistic over the seeds; it is off by
-# default in the full run to keep the family within its time budget, so the main run's verdict
-# (the default world at the full protocol) stands beside the counts. The SSL days (claims 8 and 8b) are not
+# World 0 joins them: the default world at the same reduced sizes, simulated with the main
+# run's seed and trained with `REFERENCE_SEEDS` training seeds (the first the main run's): the
+# reference that separates what the reduced protocol changes from what the world changes,
+# with the spread of each claim's statistic over the seeds. Beside the counts stands the main
+# run's verdict (the default world at the full protocol). The SSL days (claims 8 and 8b) are not
 # run in the worlds. The training-seed spread of the main configurations, which tells a
 # difference between configurations from noise in the default world, is in report 03.
 
@@ -82,7 +81,9 @@ study.world_table(family)
 # "holds / NI / fails / NA of N": the number of worlds in which the claim holds, is not
 # informative (a control passes too), fails, or cannot be judged; beside it the share of worlds
 # in which it holds with its 95% Clopper-Pearson interval. "World 0": in how many of its
-# training seeds the claim holds, and the range of its statistic over them. "Decided by": among
+# training seeds the claim holds, and the range of its statistic over them; "family protocol":
+# whether world 0 gives the main run's verdict in most of its seeds (where it does not, the
+# reduced protocol cannot judge the claim: "not judged in the family"). "Decided by": among
 # the assumptions the claim's scenarios read, the one whose value best predicts the claim's
 # statistic across the worlds (Spearman's rank correlation; p under permutations of the worlds,
 # corrected for the assumptions swept), named only when its Benjamini-Hochberg q over every
@@ -108,4 +109,4 @@ plots.figure(plots.worlds.decided_by(study.readings_table(family), family["desig
              "The claims' statistics across the worlds against the assumption that decides them (rank correlation and permutation p-value in each title), coloured by the world's verdict.")
 
 # %%
-run.finish(study.headline_worlds(family, summary))
+run.finish(study.headline_worlds(family, summary, main))

@@ -69,9 +69,10 @@ class FamilyProtocol:
 
 #: the family's sizes in the full run and in quick mode (``make reproduce QUICK=1``)
 FAMILY_PROTOCOL = {
-    False: FamilyProtocol(n_worlds=8, coffee_sequences=250, waiter_sequences=None,
+    # 24 worlds and world 0 with 5 training seeds: about 2,800 CPU-s (a world costs about 100)
+    False: FamilyProtocol(n_worlds=24, coffee_sequences=250, waiter_sequences=None,
                           info_sequences=None, n_folds=2, n_boot=20, n_boot_seq=50,
-                          waiter_days=3, reference_seeds=0),
+                          waiter_days=3, reference_seeds=5),
     # quick mode exercises every step on tiny worlds: two models and three feature sets, so
     # the claims that need the other models or f2 - f4 are not available there
     True: FamilyProtocol(n_worlds=2, coffee_sequences=40, waiter_sequences=30,

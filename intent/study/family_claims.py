@@ -94,6 +94,23 @@ def seeds_text(d) -> str:
             + (f"; statistic {sp[0]:.3f}-{sp[1]:.3f}" if sp else ""))
 
 
+def protocol_validity(default_world, main_verdict: str | None) -> dict:
+    """Whether the family's reduced protocol can judge a claim: world 0 (the default world at
+    that protocol, ``default_world`` over its seeds) must give the main run's verdict
+    (``main_verdict``, the default world at the full protocol) in most of its seeds; else the
+    claim is "not judged in the family", with the reason. ``valid`` None where world 0 or the
+    main run did not run."""
+    if not isinstance(default_world, dict) or not main_verdict or main_verdict == "not run":
+        return {"valid": None, "text": "world 0 or the main run not run"}
+    k = default_world["verdicts"].count(main_verdict)
+    n = default_world["n"]
+    if 2 * k > n:
+        return {"valid": True, "text": f"world 0 gives the main run's verdict ({main_verdict}) "
+                                       f"in {k} of {n} seeds"}
+    return {"valid": False, "text": f"not judged in the family: world 0 gives the main run's "
+                                    f"verdict ({main_verdict}) in {k} of {n} seeds"}
+
+
 def _never_turns(verdicts) -> str | None:
     judged = sorted(set(verdicts) - {"not available"})
     if not judged:
@@ -197,6 +214,8 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
              "main run": m.get("verdict", "not run")}
         if e.get("default_world", "not run") != "not run":
             r["world 0"] = seeds_text(e["default_world"])
+            r["family protocol"] = protocol_validity(e["default_world"],
+                                                     m.get("verdict"))["text"]
         for view, block in (("paper", e), ("before arrival", e.get("anticipation"))):
             w = (block or {}).get("worlds")
             r[f"{view}: holds / NI / fails / NA of N"] = (
@@ -213,10 +232,14 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows).set_index("claim")
 
 
-def headline_worlds(family: dict, summary: dict) -> dict:
+def headline_worlds(family: dict, summary: dict, main: dict | None = None) -> dict:
     """Headline of 10-worlds: per claim its counts over the worlds (``claims``, what the index
-    and claims.json show), every reading per world, claim and view (``per_world``), the design,
-    the worlds' numbers, the protocol and the family's run time."""
+    and claims.json show; with ``main``, the main run's claims, each claim's
+    ``family_protocol``: :func:`protocol_validity`), every reading per world, claim and view
+    (``per_world``), the design, the worlds' numbers, the protocol and the family's run time."""
+    summary = {c: {**e, "family_protocol": protocol_validity(
+        e.get("default_world"), ((main or {}).get(c) or {}).get("verdict"))}
+        for c, e in summary.items()}
     tab = world_table(family)
     n = int(len(family["design"]))
     held = [c for c, e in summary.items() if e["worlds"]["holds"] == e["worlds"]["n"]]
@@ -231,18 +254,34 @@ def headline_worlds(family: dict, summary: dict) -> dict:
          "worlds": tab.reset_index().to_dict(orient="records"),
          "per_world": per_world_records(family),
          "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"], "n_worlds": n}
+    invalid = [c for c, e in summary.items() if e["family_protocol"]["valid"] is False]
     h["summary"] = {"worlds": n,
+                    "claims not judged in the family (world 0 differs from the main run)":
+                        ", ".join(invalid) or "none",
                     "claims holding in every world": ", ".join(held) or "none",
                     "95% CI of the share where a claim holds in every world":
                         f"{every[0]:.2f}-{every[1]:.2f}" if every else "none",
                     "claim x view tests of what decides a claim": tested,
                     "claims decided by one assumption (BH q < 0.05)": ", ".join(decided)
                     or "none",
+                    "largest |Spearman rho| between two assumptions of the design":
+                        design_largest_rho(family["design"]),
                     "family run time (s)": family["seconds"]}
     return h
 
 
-__all__ = ["NOT_IN_FAMILY", "CLAIM_GROUPS", "NOTEBOOK_SCENARIOS", "CLAIM_SCENARIOS",
+def design_largest_rho(design: pd.DataFrame) -> float | None:
+    """The largest |Spearman rho| between two swept assumptions across the design's worlds
+    (how far a space-filling design is from independent columns; None below 3 worlds)."""
+    cols = [c for c in design.columns if c in BY_NAME]
+    if len(design) < 3 or len(cols) < 2:
+        return None
+    rho = design[cols].corr(method="spearman").abs().to_numpy()
+    np.fill_diagonal(rho, 0.0)
+    return round(float(np.nanmax(rho)), 3)
+
+
+__all__ = ["design_largest_rho", "protocol_validity", "NOT_IN_FAMILY", "CLAIM_GROUPS", "NOTEBOOK_SCENARIOS", "CLAIM_SCENARIOS",
            "claim_scenarios", "readings_table", "per_world_records", "default_world",
            "seeds_text", "flip_text", "claims_over_worlds", "world_table", "over_worlds_table",
            "headline_worlds"]

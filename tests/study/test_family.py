@@ -378,9 +378,9 @@ def test_the_family_runs_world_0_once_per_reference_seed(monkeypatch):
     runs = [(kw["world"], kw["sim_seed"], kw["train_seed"]) for _, kw in got]
     assert runs[:3] == [(0, 5, 5), (0, 5, 6), (0, 5, 7)] and [r[0] for r in runs[3:]] == [1, 2, 3]
     got.clear()
-    family.family_study(family.family_protocol(False, n_worlds=3), seed=5)
-    assert [kw["world"] for _, kw in got] == [1, 2, 3]           # off in the full run
-    assert family.FAMILY_PROTOCOL[False].reference_seeds == 0
+    family.family_study(family.family_protocol(False, n_worlds=3, reference_seeds=0), seed=5)
+    assert [kw["world"] for _, kw in got] == [1, 2, 3]           # world 0 off
+    assert family.FAMILY_PROTOCOL[False].reference_seeds == 5
     assert family.FAMILY_PROTOCOL[True].reference_seeds == 2
 
 
@@ -398,3 +398,29 @@ def test_a_deciding_assumption_comes_with_the_value_where_the_verdict_flips():
     assert gap[0] - 0.03 <= flip["at"] <= gap[1] + 0.03 and flip["holds_when"] == "above"
     text = family.over_worlds_table(s).loc["A", "paper: decided by"]
     assert text.startswith("coffee_brush_fraction (rho +1.00") and "flips at" in text
+
+
+def test_the_family_judges_a_claim_only_where_world_0_gives_the_main_verdict():
+    from intent.study.family_claims import protocol_validity
+
+    w0 = {"verdicts": ["holds", "holds", "fails", "holds", "fails"], "n": 5}
+    assert protocol_validity(w0, "holds")["valid"] is True
+    bad = protocol_validity(w0, "fails")
+    assert bad["valid"] is False and bad["text"] == ("not judged in the family: world 0 gives "
+                                                     "the main run's verdict (fails) in 2 of "
+                                                     "5 seeds")
+    # a tie is not most of the seeds
+    assert protocol_validity({"verdicts": ["holds", "fails"], "n": 2}, "holds")["valid"] is False
+    assert protocol_validity("not run", "holds")["valid"] is None
+    assert protocol_validity(w0, None)["valid"] is None
+
+
+def test_the_design_reports_its_largest_rank_correlation():
+    import pandas as pd
+    from intent.study.family_claims import design_largest_rho
+
+    d = pd.DataFrame({"coffee_stay_min": [1, 2, 3, 4], "coffee_turn_far": [4, 3, 2, 1],
+                      "info_touch_delay": [1, 3, 2, 4], "sim_seed": [9, 8, 7, 6]})
+    assert design_largest_rho(d) == 1.0                  # two columns in exact reverse order
+    assert design_largest_rho(d[["coffee_stay_min", "info_touch_delay"]]) == 0.8
+    assert design_largest_rho(d.iloc[:2]) is None
