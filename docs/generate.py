@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The documentation's numbers, written from the committed reports (standard library only).
 
-Reads ``reports/claims.json``, ``reports/09-anticipation.json``, ``reports/run.json`` and
+Reads ``reports/claims.json``, ``reports/09-anticipation.json``, ``reports/10-worlds.json``,
+``reports/run.json`` and
 ``benchmarks/results/*.json`` and writes
 
 * ``docs/results.md``: every claim's verdict on the paper's protocol and before arrival; per
@@ -34,6 +35,7 @@ END = "<!-- facts:end -->"
 CLAIMS = "reports/claims.json"
 REAL = "reports/09-anticipation.json"
 RUN = "reports/run.json"
+WORLDS = "reports/10-worlds.json"
 BENCH_GLOB = "benchmarks/results/*.json"
 RESULTS_PAGE = "docs/results.md"
 BENCH_PAGE = "docs/benchmarks.md"
@@ -169,6 +171,40 @@ def claims_facts(root: Path) -> dict:
     return {"run_id": c.get("run_id"), "counts": counts, "claims": rows}
 
 
+def worlds_facts(root: Path) -> dict:
+    """Report 10 per claim: the share of the N worlds where it holds with its 95 % interval,
+    world 0 over its training seeds, whether the family's protocol can judge it; and the
+    claims holding in more than half of the worlds, those the family does not judge."""
+    h = need(read_json(root, WORLDS), "headline", WORLDS)
+    claims = need(h, "claims", WORLDS, "headline")
+    out = {}
+    for cid, e in claims.items():
+        where = f"headline.claims.{cid}"
+        w = need(e, "worlds", WORLDS, where)
+        ci = w.get("holds_ci")
+        d0 = e.get("default_world")
+        fp = (e.get("family_protocol") or {})
+        out[str(cid)] = {
+            "share": f"{need(w, 'holds', WORLDS, where + '.worlds')} of "
+                     f"{need(w, 'n', WORLDS, where + '.worlds')}"
+                     + (f" [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else ""),
+            "holds": w["holds"], "n": w["n"],
+            "world0": (f"{d0['holds']} of {d0['n']} seeds" if isinstance(d0, dict) else "—"),
+            "judged": fp.get("valid")}
+    most = [c for c, v in out.items() if v["n"] and 2 * v["holds"] > v["n"]]
+    unjudged = [c for c, v in out.items() if v["judged"] is False]
+    return {"claims": out, "n": int(h.get("n_worlds") or 0), "most": most,
+            "unjudged": unjudged}
+
+
+def worlds_line(wf: dict) -> str:
+    return (f"Over the {wf['n']} simulated worlds of report 10 (the simulator's assumptions "
+            "drawn over their ranges, a reduced protocol): the claims holding in more than "
+            f"half of them: {', '.join(wf['most']) or 'none'}; not judged there (world 0 at "
+            "that protocol does not give the main run's verdict in most of its seeds): "
+            f"{', '.join(wf['unjudged']) or 'none'} ([per claim](docs/results.md)).")
+
+
 def verdict_table(counts: dict, n_claims: int) -> list[str]:
     keys = [k for k in VERDICTS if k in counts["protocol"] or k in counts["anticipation"]]
     keys += [k for view in counts.values() for k in view if k not in keys]
@@ -268,11 +304,14 @@ def cold_runs(bench) -> list[str]:
 
 
 # ----------------------------------------------------------------------------- outputs
-def readme_block(cf, places, run, bench, pooled: dict | None = None) -> str:
+def readme_block(cf, places, run, bench, pooled: dict | None = None,
+                 wf: dict | None = None) -> str:
     lines = [START, GENERATED, "",
              "The paper's claims as this run judges them (`reports/claims.json`; "
              "[every claim](docs/results.md)):", ""]
     lines += verdict_table(cf["counts"], len(cf["claims"]))
+    if wf:
+        lines += ["", worlds_line(wf)]
     lines += ["", f"Anticipation on real people, {HORIZON_S:g} s before arrival (report 09; "
                   "matched AUROC / share of the interacting people detected at 10 % false "
                   "alarms):", ""]
@@ -319,10 +358,19 @@ def pooled_line(pooled: dict | None) -> str | None:
     held = [r["predictor"].split(" ")[0] for r in rows if r.get("holds")]
     verdict = (f"{', '.join(held)} beat{'s' if len(held) == 1 else ''} them" if held
                else "none beats them")
+    here = [r for r in (pooled or {}).get("rows", [])
+            if r.get("kind") == "anticipator (in place)"]
+    held_here = [r["predictor"] for r in here if r.get("holds")]
+    if held_here:
+        beat = f"{', '.join(held_here)} beat{'s' if len(held_here) == 1 else ''} them"
+    else:
+        beat = "none beats them"
+    in_place = (f" Trained in place (out of fold), by the same rule: "
+                f"{'; '.join(one(r) for r in here)}: {beat}." if here else "")
     return (f"Trained on the other places, against each place's best training-free control "
             f"over the places pooled (matched AUROC difference, paired person bootstrap, "
             f"{pooled.get('level', 0.9):.0%} interval): {'; '.join(one(r) for r in rows)}: "
-            f"{verdict}.")
+            f"{verdict}." + in_place)
 
 
 def machines_line(bench) -> str | None:
@@ -347,7 +395,7 @@ def record_row(r, label: str) -> list[str]:
             lead(r["median_lead_s"])]
 
 
-def results_page(cf, places, run) -> str:
+def results_page(cf, places, run, wf: dict | None = None) -> str:
     L = ["# Results", "", GENERATED, "",
          f"The numbers of the committed reports (run `{run['run_id']}`), written by "
          "`python docs/generate.py` (`make docs` runs it). What each number means: "
@@ -358,12 +406,30 @@ def results_page(cf, places, run) -> str:
          "and fails on every control.", ""]
     L += verdict_table(cf["counts"], len(cf["claims"]))
     L += [""]
-    L += table(["claim", "what the paper says", "paper's protocol", "before arrival"],
+    wc = (wf or {}).get("claims") or {}
+
+    def w(c, k):
+        v = wc.get(str(c["id"]))
+        if v is None:
+            return "—"
+        if k == "judged":
+            return {True: "yes", False: "no", None: "—"}[v["judged"]]
+        return cell(v[k])
+
+    L += table(["claim", "what the paper says", "paper's protocol", "before arrival",
+                f"worlds holding of {(wf or {}).get('n', 'N')} [95 % CI]",
+                "world 0 holding", "judged in the family"],
                [[cell(c["id"]), cell(c["claim"]), cell(c["verdict"]),
-                 "—" if c["anticipation"] is None else cell(c["anticipation"])]
+                 "—" if c["anticipation"] is None else cell(c["anticipation"]),
+                 w(c, "share"), w(c, "world0"), w(c, "judged")]
                 for c in cf["claims"]])
     L += ["", "— : the claim has no reading before arrival (`anticipation_why` in "
-              "`reports/claims.json` says why).", "",
+              "`reports/claims.json` says why). The worlds (report 10, "
+              "`reports/10-worlds.json`): in how many of the simulated worlds the claim holds "
+              "on the paper's protocol, with the 95 % Clopper-Pearson interval; world 0 (the "
+              "default world at the family's reduced protocol) over its training seeds; "
+              "judged in the family only where world 0 gives the main run's verdict in most "
+              "seeds.", "",
           f"## Anticipation on real people, {HORIZON_S:g} s ahead", "",
           "Report 09, as a robot meets people (`headline.anticipation` of "
           "`reports/09-anticipation.json`): matched AUROC with its 95 % interval, the share "
@@ -480,9 +546,10 @@ def outputs(root: Path) -> dict[str, str]:
     if not readme.is_file():
         raise InputError(f"{README}: file not found under {root}")
     pooled = (read_json(root, REAL).get("headline") or {}).get("anticipation_pooled")
+    wf = worlds_facts(root)
     return {README: replace_block(readme.read_text(encoding="utf-8"),
-                                  readme_block(cf, places, run, bench, pooled)),
-            RESULTS_PAGE: results_page(cf, places, run).rstrip() + "\n",
+                                  readme_block(cf, places, run, bench, pooled, wf)),
+            RESULTS_PAGE: results_page(cf, places, run, wf).rstrip() + "\n",
             BENCH_PAGE: bench_page(bench)}
 
 

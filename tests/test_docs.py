@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parents[1]
 GENERATE = ROOT / "docs" / "generate.py"
 START, END = "<!-- facts:start -->", "<!-- facts:end -->"
 #: what the generator reads and writes, relative to the root
-INPUTS = ("reports/claims.json", "reports/09-anticipation.json", "reports/run.json")
+INPUTS = ("reports/claims.json", "reports/09-anticipation.json", "reports/10-worlds.json",
+          "reports/run.json")
 OUTPUTS = ("README.md", "docs/results.md", "docs/benchmarks.md")
 
 
@@ -170,3 +171,15 @@ def test_the_pooled_sentence_says_which_anticipator_beats_the_controls():
     assert "random" not in line
     assert gen.pooled_line({"rows": rows[1:]}).endswith("none beats them.")
     assert gen.pooled_line(None) is None
+
+
+def test_a_report_10_without_its_counts_is_named(tmp_path):
+    root = copy_checkout(tmp_path)
+    worlds = root / "reports" / "10-worlds.json"
+    h = json.loads(worlds.read_text())
+    cid = next(iter(h["headline"]["claims"]))
+    del h["headline"]["claims"][cid]["worlds"]
+    worlds.write_text(json.dumps(h))
+    out = generate("--check", root=root)
+    assert out.returncode == 2
+    assert "reports/10-worlds.json" in out.stderr and f"headline.claims.{cid}" in out.stderr
