@@ -57,9 +57,13 @@ KERNEL_PRELOAD = ("ipykernel.kernelapp", "intent", "intent.study", "intent.study
 #: modules the server must not have loaded: they act at import on the IPython shell, which
 #: only the kernel has (the inline backend hooks the shows of figures into it)
 KERNEL_ONLY = ("matplotlib_inline.backend_inline",)
-#: threads that may run while the server forks: jemalloc's purging thread (pyarrow's allocator,
-#: loaded by pandas), which jemalloc's own fork handlers take care of
-FORK_SAFE_THREADS = frozenset({"jemalloc_bg_thd"})
+#: threads that may run while the server forks: none (a fork copies a thread's locks, not the
+#: thread, so a lock it held stays held in the kernel)
+FORK_SAFE_THREADS: frozenset[str] = frozenset()
+#: the environment that keeps the servers' imports single-threaded: pandas loads pyarrow,
+#: whose allocator (jemalloc, prefixed ``je_arrow_``) starts a background purging thread
+#: unless its options say no; a run sets it for its servers, kernels and workers
+SINGLE_THREADED_IMPORTS = {"JE_ARROW_MALLOC_CONF": "background_thread:false"}
 #: environment variables a kernel manager sets per kernel; no preloaded module reads them
 PER_KERNEL_PREFIXES = ("JPY_",)
 LAUNCHER = Path(__file__).with_name("_kernel_launcher.py")
@@ -372,6 +376,7 @@ def run_environment(out_dir: Path, run_id: str, quick: bool, sequential: bool,
     # and worker computes alike
     kernel_env = {**{k: v for k, v in arithmetic.pinned_environment().items()
                      if k in arithmetic.PINNED_VARIABLES},
+                  **SINGLE_THREADED_IMPORTS,
                   ENV_OUT: str(out_dir.resolve()), ENV_RUN_ID: run_id, ENV_HEADLESS: "1",
                   "TQDM_DISABLE": "1",  # no progress bars in executed notebooks
                   # inline figures (MPLBACKEND=Agg would silently drop them)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import random
+import selectors
 import signal
 import subprocess
 import sys
@@ -16,6 +17,7 @@ import pytest
 
 import intent
 from intent.online import SequenceStore, StoreWarning
+from intent.report.kernels import SINGLE_THREADED_IMPORTS
 from online.scenes import ROOT
 
 
@@ -40,11 +42,15 @@ def test_store_ignores_half_written_and_corrupt(tmp_path, tracks):
 
 ZYGOTE = textwrap.dedent("""
     # Imports once, then forks one writer process per run (a fresh interpreter per run costs
-    # ~2 s of imports on this machine). Each writer appends records forever, printing the id
-    # of every record whose append() returned; the test SIGKILLs it at a random moment.
+    # ~4 s of imports). A fork is safe only from a process with one thread: pandas loads
+    # pyarrow, whose allocator starts a background thread unless told not to (the test's
+    # environment tells it), so the zygote first says how many threads it has. Each writer
+    # appends records forever, printing the id of every record whose append() returned; the
+    # test SIGKILLs it at a random moment.
     import os, sys, numpy as np, pandas as pd
     from intent.online import SequenceStore
     root = sys.argv[1]
+    print(f"threads {len(os.listdir('/proc/self/task'))}", flush=True)
     for line in sys.stdin:
         run = int(line)
         pid = os.fork()
@@ -65,15 +71,49 @@ ZYGOTE = textwrap.dedent("""
         os.waitpid(pid, 0)
         print(f"reaped {run}", flush=True)
 """)
+#: the longest the test waits for one line of the writer's (seconds): a writer that says
+#: nothing for this long fails the test, with what it said, rather than hanging the suite
+LINE_WAIT_S = 120.0
+
+
+class Lines:
+    """The lines of a process's standard output, each read with a deadline."""
+
+    def __init__(self, proc: subprocess.Popen):
+        self.proc, self.buf, self.said = proc, b"", []
+        self.sel = selectors.DefaultSelector()
+        self.sel.register(proc.stdout, selectors.EVENT_READ)
+
+    def next(self) -> str:
+        deadline = time.monotonic() + LINE_WAIT_S
+        while b"\n" not in self.buf:
+            left = deadline - time.monotonic()
+            if left <= 0 or not self.sel.select(left):
+                pytest.fail(f"the writer said nothing for {LINE_WAIT_S:.0f} s; its last lines: "
+                            f"{self.said[-5:]}")
+            chunk = os.read(self.proc.stdout.fileno(), 65536)
+            if not chunk:
+                pytest.fail(f"the writer process died; its last lines: {self.said[-5:]}")
+            self.buf += chunk
+        line, self.buf = self.buf.split(b"\n", 1)
+        self.said.append(line.decode())
+        return self.said[-1]
 
 
 def test_store_survives_sigkill_20_runs(tmp_path):
     """SIGKILL the writer at random moments in 20 runs; after each, check what survived."""
     script = tmp_path / "zygote.py"
     script.write_text(ZYGOTE)
-    env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1")
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1", **SINGLE_THREADED_IMPORTS)
     zyg = subprocess.Popen([sys.executable, str(script), str(tmp_path / "store")],
                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, text=True)
+    out = Lines(zyg)
+    threads = out.next()
+    if threads != "threads 1":
+        zyg.kill()
+        pytest.fail(f"the writers' zygote has {threads.split()[-1]} threads after its imports: "
+                    f"forking it could deadlock a writer (a library started a thread; "
+                    f"{SINGLE_THREADED_IMPORTS} keeps pyarrow's allocator from starting one)")
     rng = random.Random(0)
     done: list[str] = []
     half = 0
@@ -84,16 +124,15 @@ def test_store_survives_sigkill_20_runs(tmp_path):
             lines = []
             pid = None
             while pid is None or not lines:                   # forked, and one write done
-                line = zyg.stdout.readline()
-                assert line, "the writer process died"
+                line = out.next()
                 if line.startswith("pid "):
                     pid = int(line.split()[1])
                 else:
+                    assert not line.startswith("reaped"), "the writer ended by itself"
                     lines.append(line)
             time.sleep(rng.uniform(0.0, 0.3))
             os.kill(pid, signal.SIGKILL)
-            while not (line := zyg.stdout.readline()).startswith("reaped"):
-                assert line, "the writer process died"
+            while not (line := out.next()).startswith("reaped"):
                 lines.append(line)
             done += [x.split()[1] for x in lines if x.startswith("done ")]
             with warnings.catch_warnings(record=True) as w:
