@@ -10,8 +10,9 @@ Reads ``reports/claims.json``, ``reports/09-anticipation.json``, ``reports/10-wo
   control and random scores; the run's timing;
 * ``docs/benchmarks.md``: what each ``benchmarks/results/*.json`` holds (its scalar fields,
   and its tables of records);
-* the README's block between ``<!-- facts:start -->`` and ``<!-- facts:end -->``: the verdict
-  counts of both views and one row per real place.
+* the README's block between ``<!-- facts:start -->`` and ``<!-- facts:end -->``: per claim its
+  verdicts on both views, world 0 over its seeds and the share of report 10's worlds where it
+  holds; the verdicts counted; one row per real place.
 
 Usage::
 
@@ -190,19 +191,11 @@ def worlds_facts(root: Path) -> dict:
                      + (f" [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else ""),
             "holds": w["holds"], "n": w["n"],
             "world0": (f"{d0['holds']} of {d0['n']} seeds" if isinstance(d0, dict) else "—"),
-            "judged": fp.get("valid")}
+            "judged": fp.get("valid"), "not_run": e.get("not_computed")}
     most = [c for c, v in out.items() if v["n"] and 2 * v["holds"] > v["n"]]
     unjudged = [c for c, v in out.items() if v["judged"] is False]
     return {"claims": out, "n": int(h.get("n_worlds") or 0), "most": most,
             "unjudged": unjudged}
-
-
-def worlds_line(wf: dict) -> str:
-    return (f"Over the {wf['n']} simulated worlds of report 10 (the simulator's assumptions "
-            "drawn over their ranges, a reduced protocol): the claims holding in more than "
-            f"half of them: {', '.join(wf['most']) or 'none'}; not judged there (world 0 at "
-            "that protocol does not give the main run's verdict in most of its seeds): "
-            f"{', '.join(wf['unjudged']) or 'none'} ([per claim](docs/results.md)).")
 
 
 def verdict_table(counts: dict, n_claims: int) -> list[str]:
@@ -303,15 +296,51 @@ def cold_runs(bench) -> list[str]:
     return out
 
 
+def counts_line(counts: dict, n_claims: int) -> str:
+    """The verdicts of both views counted, in one sentence."""
+    def view(c):
+        return ", ".join(f"{VERDICT_LABELS.get(k, k)} {c[k]}" for k in
+                         list(dict.fromkeys([*VERDICTS, *c])) if c.get(k))
+    return (f"Of the {n_claims} claims, on the paper's protocol: {view(counts['protocol'])}; "
+            f"before arrival: {view(counts['anticipation'])}.")
+
+
+def claims_table(cf, wf: dict) -> list[str]:
+    """One row per claim: its verdict in the main run on both views, world 0 over its training
+    seeds and the share of report 10's worlds where it holds (with its 95 % interval), "not
+    judged" where the family's protocol cannot judge it."""
+    rows = []
+    for c in cf["claims"]:
+        v = wf["claims"].get(str(c["id"]))
+        if v is None or v["not_run"]:
+            world0, share = "—", "—" if v is None else "not run in the family"
+        else:
+            world0 = v["world0"]
+            share = v["share"] + ("" if v["judged"] is not False else " (not judged)")
+        rows.append([cell(c["id"]), cell(c["verdict"]),
+                     "—" if c["anticipation"] is None else cell(c["anticipation"]), world0,
+                     share])
+    return table(["claim", "paper's protocol", "before arrival",
+                  "world 0: holds in", f"worlds holding, of {wf['n']} [95 % CI]"], rows)
+
+
 # ----------------------------------------------------------------------------- outputs
 def readme_block(cf, places, run, bench, pooled: dict | None = None,
                  wf: dict | None = None) -> str:
-    lines = [START, GENERATED, "",
-             "The paper's claims as this run judges them (`reports/claims.json`; "
-             "[every claim](docs/results.md)):", ""]
-    lines += verdict_table(cf["counts"], len(cf["claims"]))
+    lines = [START, GENERATED, ""]
     if wf:
-        lines += ["", worlds_line(wf)]
+        lines += ["The paper's claims as this run judges them (`reports/claims.json`), in "
+                  "world 0 (the default world at report 10's reduced protocol) over its "
+                  f"training seeds, and over report 10's {wf['n']} simulated worlds (the "
+                  "simulator's assumptions drawn over their ranges; \"not judged\": world 0 "
+                  "does not give the main run's verdict in most seeds; "
+                  "[every claim](docs/results.md)):", ""]
+        lines += claims_table(cf, wf)
+    else:
+        lines += ["The paper's claims as this run judges them (`reports/claims.json`; "
+                  "[every claim](docs/results.md)):", ""]
+        lines += verdict_table(cf["counts"], len(cf["claims"]))
+    lines += ["", counts_line(cf["counts"], len(cf["claims"]))]
     lines += ["", f"Anticipation on real people, {HORIZON_S:g} s before arrival (report 09; "
                   "matched AUROC / share of the interacting people detected at 10 % false "
                   "alarms):", ""]
@@ -412,6 +441,8 @@ def results_page(cf, places, run, wf: dict | None = None) -> str:
         v = wc.get(str(c["id"]))
         if v is None:
             return "—"
+        if v["not_run"]:
+            return "not run in the family" if k == "share" else "—"
         if k == "judged":
             return {True: "yes", False: "no", None: "—"}[v["judged"]]
         return cell(v[k])

@@ -27,6 +27,7 @@ N_FOLDS = 2  # folds per world (the main run: 5)
 N_BOOT = 20  # bootstrap replicates of a world's ablation intervals (10 in quick mode)
 N_BOOT_SEQ = 50  # replicates of a world's sequence-level intervals and tests (20 in quick mode)
 REFERENCE_SEEDS = 5  # training seeds of world 0, the defaults at these sizes (about 100 CPU-s each; 2 in quick mode)
+N_NOISE_DRAWS = 1000  # noise draws of the check of "decided by" (50 in quick mode)
 
 # %%
 protocol = study.family_protocol(QUICK, n_worlds=N_WORLDS, coffee_sequences=COFFEE_SEQUENCES,
@@ -108,5 +109,19 @@ for group, caption in study.FAMILY_FIGURES:
 plots.figure(plots.worlds.decided_by(study.readings_table(family), family["design"], summary),
              "The claims' statistics across the worlds against the assumption that decides them (rank correlation and permutation p-value in each title), coloured by the world's verdict.")
 
+# %% [markdown]
+# ## Would "decided by" name an assumption by accident?
+# The same claim x view tests on this design, each on the same candidates and worlds, with every
+# statistic replaced by independent noise (`N_NOISE_DRAWS` draws): the share of draws in which
+# the Benjamini-Hochberg step names at least one assumption (with every null true it should be
+# at most about 0.05), and the share of single tests with p < 0.05 before the correction (about
+# 0.05 for a valid permutation test). A share well above these would make the names above
+# unreliable.
+
 # %%
-run.finish(study.headline_worlds(family, summary, main))
+false_hits = study.decided_by_false_hits(family, summary, n_draws=N_NOISE_DRAWS, quick=QUICK,
+                                         seed=SEED)
+study.false_hits_table(false_hits)
+
+# %%
+run.finish(study.headline_worlds(family, summary, main, false_hits))

@@ -60,8 +60,8 @@ def test_check_catches_a_hand_edited_facts_block(tmp_path):
     readme = root / "README.md"
     text = readme.read_text(encoding="utf-8")
     block = text[text.index(START):text.index(END)]
-    edited = re.sub(r"\| holds \| (\d+) \|", lambda m: f"| holds | {int(m[1]) + 1} |", block,
-                    count=1)
+    edited = re.sub(r"protocol: holds (\d+)", lambda m: f"protocol: holds {int(m[1]) + 1}",
+                    block, count=1)
     assert edited != block
     readme.write_text(text.replace(block, edited), encoding="utf-8")
     out = generate("--check", root=root)
@@ -183,3 +183,26 @@ def test_a_report_10_without_its_counts_is_named(tmp_path):
     out = generate("--check", root=root)
     assert out.returncode == 2
     assert "reports/10-worlds.json" in out.stderr and f"headline.claims.{cid}" in out.stderr
+
+
+def test_the_readme_gives_each_claim_its_verdicts_world_0_and_worlds(tmp_path):
+    """One row per claim: the main run's verdicts, world 0 over its seeds and k of N worlds
+    with the interval, read off report 10 (a claim the family does not run says so)."""
+    root = copy_checkout(tmp_path)
+    worlds = root / "reports" / "10-worlds.json"
+    h = json.loads(worlds.read_text())
+    claims = h["headline"]["claims"]
+    cid = next(c for c, e in claims.items() if not e.get("not_computed"))
+    e = claims[cid]
+    e["default_world"]["holds"], e["default_world"]["n"] = 3, 7
+    e["worlds"].update(holds=11, n=24, holds_ci=[0.25, 0.67])
+    e.setdefault("family_protocol", {})["valid"] = False
+    skipped = next(c for c in claims if c != cid)
+    claims[skipped]["not_computed"] = "not run here"
+    worlds.write_text(json.dumps(h))
+    assert generate(root=root).returncode == 0
+    rows = {r.split("|")[1].strip(): [c.strip() for c in r.split("|")[2:-1]]
+            for r in (root / "README.md").read_text(encoding="utf-8").splitlines()
+            if r.startswith("| ") and r.count("|") == 6}
+    assert rows[cid][2:] == ["3 of 7 seeds", "11 of 24 [0.25, 0.67] (not judged)"]
+    assert rows[skipped][2:] == ["—", "not run in the family"]

@@ -19,7 +19,7 @@ import pytest
 from intent import config, evaluate, features, report, study
 from intent.config import NOTEBOOKS_DIR, QUICK_PLACE_SEQUENCES, QUICK_PLACES
 from intent.evaluate.forecasts import ANTICIPATION_CONTROLS
-from intent.study import claims
+from intent.study import claims, family_claims
 
 from conftest import chromium, page_requests
 
@@ -126,6 +126,7 @@ def test_worlds_notebook_shows_the_family_protocol_defaults():
     assert (values["N_WORLDS"], values["COFFEE_SEQUENCES"], values["N_FOLDS"],
             values["N_BOOT"], values["N_BOOT_SEQ"]) == \
         (full.n_worlds, full.coffee_sequences, full.n_folds, full.n_boot, full.n_boot_seq)
+    assert values["N_NOISE_DRAWS"] == family_claims.NOISE_DRAWS[False]
     assert study.family_protocol(True, n_worlds=values["N_WORLDS"], n_folds=values["N_FOLDS"],
                                  coffee_sequences=values["COFFEE_SEQUENCES"],
                                  n_boot=values["N_BOOT"], n_boot_seq=values["N_BOOT_SEQ"]) == \

@@ -38,6 +38,7 @@ from .family import (FamilyProtocol, FAMILY_PROTOCOL, NOT_IN_FAMILY, FAMILY_FIGU
                      family_protocol, family_protocol_table, family_study, claims_over_worlds,
                      readings_table, world_table, over_worlds_table, main_run_claims,
                      headline_worlds)
+from .family_claims import decided_by_false_hits, false_hits_table
 from .worlds import attach_worlds, worlds_text
 from .seeds import (SPREAD_CONFIGS, training_seed_spread, spread_summary, seed_spread_study,
                     spread_reference)
@@ -62,4 +63,5 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "family_protocol_table", "family_study", "claims_over_worlds", "readings_table",
            "world_table", "over_worlds_table", "main_run_claims", "seed_spread_study",
            "training_seed_spread", "spread_summary", "spread_reference", "headline_worlds", "SPREAD_CONFIGS",
-           "attach_worlds", "worlds_text", "meeting"]
+           "attach_worlds", "worlds_text", "meeting", "decided_by_false_hits",
+           "false_hits_table"]

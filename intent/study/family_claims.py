@@ -11,8 +11,8 @@ import numpy as np
 import pandas as pd
 
 from ..simulate.assumptions import BY_NAME, read_by
-from .worlds import (decided_text, deciding_test, false_discovery, flip_point, share_interval,
-                     share_text, verdicts_over_worlds)
+from .worlds import (decided_text, deciding_test, false_discovery, flip_point,
+                     noise_false_hits, share_interval, share_text, verdicts_over_worlds)
 
 #: claims the reduced protocol cannot compute, and why
 NOT_IN_FAMILY = {
@@ -184,6 +184,51 @@ def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
     return out
 
 
+#: noise draws of the check of "decided by" (:func:`decided_by_false_hits`): full, quick mode
+NOISE_DRAWS = {False: 1000, True: 50}
+
+
+def decided_by_false_hits(family: dict, summary: dict, *, n_draws: int | None = None,
+                          quick: bool = False, n_perm: int = 500, seed: int = 0,
+                          alpha: float = 0.05) -> dict:
+    """The check of "decided by" on this family's design: the claim x view tests that
+    :func:`claims_over_worlds` ran (``summary``), each with its candidates and its worlds,
+    repeated on pure noise (:func:`intent.study.worlds.noise_false_hits`). ``n_draws``:
+    :data:`NOISE_DRAWS` of the mode when None or at the full default in quick mode."""
+    from ..config import mode_value
+
+    n_draws = mode_value(quick, NOISE_DRAWS[False] if n_draws is None else n_draws,
+                         NOISE_DRAWS[False], NOISE_DRAWS[True])
+    tab = readings_table(family)
+    design = family["design"][[c for c in family["design"].columns if c in BY_NAME]]
+    tests = []
+    for cid, e in summary.items():
+        for view, block in (("paper", e), ("anticipation", e.get("anticipation"))):
+            if "p" not in ((block or {}).get("worlds") or {}).get("decided_test", {}):
+                continue
+            g = tab[(tab["id"].astype(str) == cid) & (tab["view"] == view) & (tab["world"] != 0)]
+            st = g.set_index("world")["statistic"].reindex(design.index).to_numpy(float)
+            cols = [c for c in design.columns
+                    if c in set(read_by(claim_scenarios(cid, g["notebook"].iloc[0])))]
+            tests.append((cols, np.isfinite(st)))
+    return noise_false_hits(design, tests, n_draws=n_draws, n_perm=n_perm, alpha=alpha,
+                            seed=seed)
+
+
+def false_hits_table(check: dict) -> pd.DataFrame:
+    """:func:`decided_by_false_hits` as a one-row table."""
+    ci = check.get("any_hit_ci")
+    return pd.DataFrame([{
+        "noise draws": check["draws"], "claim x view tests per draw": check["tests"],
+        "draws naming an assumption (BH q < alpha)": (
+            f"{check['any_hit_share']:.3f}" + (f" (95% CI {ci[0]:.3f}-{ci[1]:.3f})" if ci
+                                               else "")) if check["any_hit_share"] is not None
+        else "no test",
+        "assumptions named per draw": check["hits_per_draw"],
+        "tests with p < alpha before the correction": check["uncorrected_share"],
+        "alpha": check["alpha"]}])
+
+
 def world_table(family: dict) -> pd.DataFrame:
     """One row per world (0 = the default world, one row per training seed): its swept values
     (blank for world 0), seeds, key numbers, verdict counts on both views and its run time."""
@@ -232,11 +277,13 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
     return pd.DataFrame(rows).set_index("claim")
 
 
-def headline_worlds(family: dict, summary: dict, main: dict | None = None) -> dict:
+def headline_worlds(family: dict, summary: dict, main: dict | None = None,
+                    false_hits: dict | None = None) -> dict:
     """Headline of 10-worlds: per claim its counts over the worlds (``claims``, what the index
     and claims.json show; with ``main``, the main run's claims, each claim's
     ``family_protocol``: :func:`protocol_validity`), every reading per world, claim and view
-    (``per_world``), the design, the worlds' numbers, the protocol and the family's run time."""
+    (``per_world``), the design, the worlds' numbers, the protocol, the family's run time and
+    the check of "decided by" on noise (``false_hits``: :func:`decided_by_false_hits`)."""
     summary = {c: {**e, "family_protocol": protocol_validity(
         e.get("default_world"), ((main or {}).get(c) or {}).get("verdict"))}
         for c, e in summary.items()}
@@ -253,7 +300,8 @@ def headline_worlds(family: dict, summary: dict, main: dict | None = None) -> di
          "design": family["design"].reset_index().to_dict(orient="records"),
          "worlds": tab.reset_index().to_dict(orient="records"),
          "per_world": per_world_records(family),
-         "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"], "n_worlds": n}
+         "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"], "n_worlds": n,
+         "decided_by_false_hits": false_hits}
     invalid = [c for c, e in summary.items() if e["family_protocol"]["valid"] is False]
     h["summary"] = {"worlds": n,
                     "claims not judged in the family (world 0 differs from the main run)":
@@ -267,6 +315,11 @@ def headline_worlds(family: dict, summary: dict, main: dict | None = None) -> di
                     "largest |Spearman rho| between two assumptions of the design":
                         design_largest_rho(family["design"]),
                     "family run time (s)": family["seconds"]}
+    if false_hits and false_hits.get("any_hit_share") is not None:
+        ci = false_hits["any_hit_ci"]
+        h["summary"]["share of noise draws in which \"decided by\" names an assumption"] = (
+            f"{false_hits['any_hit_share']:.3f} (95% CI {ci[0]:.3f}-{ci[1]:.3f}) of "
+            f"{false_hits['draws']}")
     return h
 
 
@@ -284,4 +337,4 @@ def design_largest_rho(design: pd.DataFrame) -> float | None:
 __all__ = ["design_largest_rho", "protocol_validity", "NOT_IN_FAMILY", "CLAIM_GROUPS", "NOTEBOOK_SCENARIOS", "CLAIM_SCENARIOS",
            "claim_scenarios", "readings_table", "per_world_records", "default_world",
            "seeds_text", "flip_text", "claims_over_worlds", "world_table", "over_worlds_table",
-           "headline_worlds"]
+           "headline_worlds", "decided_by_false_hits", "false_hits_table", "NOISE_DRAWS"]

@@ -134,14 +134,22 @@ def deciding_test(design: pd.DataFrame, statistic, *, n_perm: int = 2000,
     if not np.isfinite(rho).any():
         return {"why": "every candidate is constant over these worlds"}
     best = int(np.nanargmax(np.abs(rho)))
-    top = abs(rho[best])
-    # permuting the statistic permutes its ranks: the design's ranks are computed once
-    rng = np.random.default_rng(seed)
+    null = _null_max_rho(rx, ry, n_perm, np.random.default_rng(seed))
+    return {"name": str(design.columns[best]), "rho": float(rho[best]),
+            "p": _permutation_p(abs(rho[best]), null), "candidates": int(design.shape[1])}
+
+
+def _null_max_rho(rx: np.ndarray, ry: np.ndarray, n_perm: int, rng) -> np.ndarray:
+    """The largest |rho| over the design's columns (centred ranks ``rx``) under ``n_perm``
+    permutations of the statistic's centred ranks ``ry`` (permuting a statistic permutes its
+    ranks: the design's are computed once)."""
     perms = np.array([rng.permutation(ry) for _ in range(int(n_perm))])
-    null = np.nanmax(np.abs(_spearman_columns(rx, perms)), axis=1)
-    p = float((1 + np.sum(null >= top - 1e-12)) / (1 + len(null)))
-    return {"name": str(design.columns[best]), "rho": float(rho[best]), "p": p,
-            "candidates": int(design.shape[1])}
+    return np.nanmax(np.abs(_spearman_columns(rx, perms)), axis=1)
+
+
+def _permutation_p(top: float, null: np.ndarray) -> float:
+    """The permutation p-value of the observed maximum ``top`` against its ``null`` sample."""
+    return float((1 + np.sum(null >= top - 1e-12)) / (1 + len(null)))
 
 
 def decided_by(design: pd.DataFrame, statistic, *, n_perm: int = 2000, seed: int = 0,
@@ -178,6 +186,50 @@ def false_discovery(tests: dict, alpha: float = 0.05) -> dict:
         if t["q"] < alpha:
             t["decided_by"] = [t["name"], t["rho"], t["p"], t["q"]]
     return out
+
+
+def noise_false_hits(design: pd.DataFrame, tests: list[tuple[list[str], np.ndarray]], *,
+                     n_draws: int = 100, n_perm: int = 2000, alpha: float = 0.05,
+                     seed: int = 0) -> dict:
+    """How often :func:`deciding_test` and :func:`false_discovery` name an assumption when none
+    decides anything, on this design. ``tests``: per claim and view tested, its candidate
+    columns of ``design`` and the worlds where it had a statistic (a boolean mask). Each of
+    ``n_draws`` draws gives every test a statistic of independent noise over its worlds (its
+    ranks a uniformly random permutation), takes the largest |Spearman rho| over the test's
+    candidates, its permutation p-value against the test's null (``n_perm`` permutations, as
+    :func:`deciding_test` draws them; one null sample per test, shared by the draws, since noise
+    leaves it the same) and corrects the draw's tests together (Benjamini-Hochberg). Returns
+    ``{"draws", "tests", "alpha", "any_hit_share"}`` (the share of draws naming at least one
+    assumption, with its 95% Clopper-Pearson interval ``any_hit_ci``: with every null true,
+    Benjamini-Hochberg keeps it at most about ``alpha``), ``"hits_per_draw"`` (the mean number
+    named) and ``"uncorrected_share"`` (the share of tests with p < ``alpha`` before the
+    correction: about ``alpha`` for a valid permutation test)."""
+    rng = np.random.default_rng(seed)
+    prepared = []
+    for cols, mask in tests:
+        mask = np.asarray(mask, bool)
+        if not cols or mask.sum() < 4:
+            continue
+        rx = _centred_ranks(design[list(cols)].to_numpy(dtype=float)[mask])
+        ry = _centred_ranks(np.arange(int(mask.sum()), dtype=float))
+        prepared.append((rx, ry, _null_max_rho(rx, ry, n_perm, rng)))
+    any_hit, hits, raw = 0, 0, 0
+    for _ in range(int(n_draws)):
+        results = {}
+        for i, (rx, ry, null) in enumerate(prepared):
+            rho = _spearman_columns(rx, rng.permutation(ry))[0]
+            results[i] = {"name": "", "rho": 0.0, "p": _permutation_p(np.nanmax(np.abs(rho)),
+                                                                     null)}
+        named = sum(t["decided_by"] != "none" for t in false_discovery(results, alpha).values())
+        any_hit += named > 0
+        hits += named
+        raw += sum(t["p"] < alpha for t in results.values())
+    n_tests = len(prepared) * int(n_draws)
+    return {"draws": int(n_draws), "tests": len(prepared), "alpha": alpha,
+            "any_hit_share": any_hit / n_draws if n_draws and prepared else None,
+            "any_hit_ci": share_interval(any_hit, int(n_draws)) if prepared else None,
+            "hits_per_draw": hits / n_draws if n_draws and prepared else None,
+            "uncorrected_share": raw / n_tests if n_tests else None}
 
 
 #: inverse L2 penalty of the flip point's logistic slope (the parameter scaled to 0-1): weak
@@ -301,4 +353,4 @@ def worlds_text(w: dict | None) -> str:
 __all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table",
            "assumptions_headline", "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by",
            "deciding_test", "false_discovery", "share_interval", "share_text", "decided_text",
-           "flip_point"]
+           "flip_point", "noise_false_hits"]

@@ -113,3 +113,38 @@ def test_flip_point_is_where_the_verdict_turns():
     y = (rng.uniform(size=200) < 1 / (1 + np.exp(-(8 * u - 4)))).astype(int)
     b0, b1 = worlds._logistic(u, y, c=1e9)
     assert -b0 / b1 == pytest.approx(0.5, abs=0.06) and b1 == pytest.approx(8, rel=0.35)
+
+
+def _noise_tests(n_worlds=24, n_cols=10, n_tests=30, seed=3):
+    rng = np.random.default_rng(seed)
+    design = pd.DataFrame(rng.uniform(size=(n_worlds, n_cols)),
+                          columns=[f"a{i}" for i in range(n_cols)])
+    tests = []
+    for i in range(n_tests):
+        cols = list(rng.choice(design.columns, size=int(rng.integers(3, n_cols + 1)),
+                               replace=False))
+        mask = np.ones(n_worlds, bool)
+        mask[rng.choice(n_worlds, size=i % 4, replace=False)] = False     # NaN worlds
+        tests.append((cols, mask))
+    return design, tests
+
+
+def test_decided_by_on_noise_names_an_assumption_at_about_alpha():
+    """On pure noise, each permutation test rejects at about alpha and the
+    Benjamini-Hochberg step names an assumption in few draws (30 tests a draw)."""
+    design, tests = _noise_tests()
+    r = worlds.noise_false_hits(design, tests, n_draws=60, n_perm=200, seed=0)
+    assert r["draws"] == 60 and r["tests"] == 30
+    assert 0.02 <= r["uncorrected_share"] <= 0.09
+    assert r["any_hit_share"] <= 0.15
+    assert r["any_hit_ci"][0] <= r["any_hit_share"] <= r["any_hit_ci"][1]
+
+
+def test_the_noise_check_catches_an_anti_conservative_test(monkeypatch):
+    """A test whose p-values are too small (here a tenth of the true ones) shows as a share far
+    above alpha: the check can fail."""
+    true = worlds._permutation_p
+    monkeypatch.setattr(worlds, "_permutation_p", lambda top, null: true(top, null) / 10)
+    design, tests = _noise_tests()
+    r = worlds.noise_false_hits(design, tests, n_draws=60, n_perm=200, seed=0)
+    assert r["uncorrected_share"] > 0.3 and r["any_hit_share"] > 0.25
