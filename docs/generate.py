@@ -191,7 +191,8 @@ def worlds_facts(root: Path) -> dict:
                      + (f" [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else ""),
             "holds": w["holds"], "n": w["n"],
             "world0": (f"{d0['holds']} of {d0['n']} seeds" if isinstance(d0, dict) else "—"),
-            "judged": fp.get("valid"), "not_run": e.get("not_computed")}
+            "judged": fp.get("valid"), "not_run": e.get("not_computed"),
+            "beside_noise": noise_cell(e.get("seed_noise"))}
     most = [c for c, v in out.items() if v["n"] and 2 * v["holds"] > v["n"]]
     unjudged = [c for c, v in out.items() if v["judged"] is False]
     return {"claims": out, "n": int(h.get("n_worlds") or 0), "most": most,
@@ -305,6 +306,15 @@ def counts_line(counts: dict, n_claims: int) -> str:
             f"before arrival: {view(counts['anticipation'])}.")
 
 
+def noise_cell(r) -> str | None:
+    """Report 10's worlds beside world 0's seed spread (``seed_noise``): "clear of seed
+    noise: h hold, f fail (w within)"; None where the claim's rule is not one threshold."""
+    if not isinstance(r, dict) or "half_range" not in r:
+        return None
+    return (f"clear of seed noise: {r['holds']} hold, {r['fails']} fail "
+            f"({r['within seed noise']} within)")
+
+
 def claims_table(cf, wf: dict) -> list[str]:
     """One row per claim: its verdict in the main run on both views, world 0 over its training
     seeds and the share of report 10's worlds where it holds (with its 95 % interval), "not
@@ -316,12 +326,14 @@ def claims_table(cf, wf: dict) -> list[str]:
             world0, share = "—", "—" if v is None else "not run in the family"
         else:
             world0 = v["world0"]
-            share = v["share"] + ("" if v["judged"] is not False else " (not judged)")
+            share = v["share"] + ("" if v["judged"] is not False else " (not judged)") + (
+                f"; {v['beside_noise']}" if v["beside_noise"] else "")
         rows.append([cell(c["id"]), cell(c["verdict"]),
                      "—" if c["anticipation"] is None else cell(c["anticipation"]), world0,
                      share])
-    return table(["claim", "paper's protocol", "before arrival",
-                  "world 0: holds in", f"worlds holding, of {wf['n']} [95 % CI]"], rows)
+    return table(["claim", "paper's protocol", "before arrival", "world 0: holds in",
+                  f"worlds holding, of {wf['n']} [95 % CI]; beyond world 0's seed spread"],
+                 rows)
 
 
 # ----------------------------------------------------------------------------- outputs
@@ -443,16 +455,18 @@ def results_page(cf, places, run, wf: dict | None = None) -> str:
             return "—"
         if v["not_run"]:
             return "not run in the family" if k == "share" else "—"
+        if k == "beside_noise":
+            return v[k] or "—"
         if k == "judged":
             return {True: "yes", False: "no", None: "—"}[v["judged"]]
         return cell(v[k])
 
     L += table(["claim", "what the paper says", "paper's protocol", "before arrival",
                 f"worlds holding of {(wf or {}).get('n', 'N')} [95 % CI]",
-                "world 0 holding", "judged in the family"],
+                "beyond world 0's seed spread", "world 0 holding", "judged in the family"],
                [[cell(c["id"]), cell(c["claim"]), cell(c["verdict"]),
                  "—" if c["anticipation"] is None else cell(c["anticipation"]),
-                 w(c, "share"), w(c, "world0"), w(c, "judged")]
+                 w(c, "share"), w(c, "beside_noise"), w(c, "world0"), w(c, "judged")]
                 for c in cf["claims"]])
     L += ["", "— : the claim has no reading before arrival (`anticipation_why` in "
               "`reports/claims.json` says why). The worlds (report 10, "
@@ -460,7 +474,10 @@ def results_page(cf, places, run, wf: dict | None = None) -> str:
               "on the paper's protocol, with the 95 % Clopper-Pearson interval; world 0 (the "
               "default world at the family's reduced protocol) over its training seeds; "
               "judged in the family only where world 0 gives the main run's verdict in most "
-              "seeds.", "",
+              "seeds. Beyond world 0's seed spread: for a claim whose rule is one threshold on "
+              "its statistic, a world holds or fails only where its statistic clears the "
+              "threshold by more than half world 0's range over its seeds, and is within seed "
+              "noise otherwise.", "",
           f"## Anticipation on real people, {HORIZON_S:g} s ahead", "",
           "Report 09, as a robot meets people (`headline.anticipation` of "
           "`reports/09-anticipation.json`): matched AUROC with its 95 % interval, the share "

@@ -90,8 +90,12 @@ study.world_table(family)
 # corrected for the assumptions swept), named only when its Benjamini-Hochberg q over every
 # claim and view tested is below 0.05, with the value at which its verdict flips (where a
 # logistic fit of "holds" against that assumption crosses 0.5, with a bootstrap interval over
-# the worlds); a claim whose verdict never turns is not tested. Every
-# world's statistic and verdict per claim and view are in the headline (`per_world`).
+# the worlds); a claim whose verdict never turns is not tested. "Beside world 0's seed
+# spread": for a claim whose rule is one threshold on its statistic, the worlds counted again,
+# a world holding or failing only where its statistic clears the threshold by more than half
+# world 0's range over its training seeds, "within seed noise" otherwise. Every world's
+# statistic and verdict per claim and view (with, for those claims, the statistic's distance
+# from the threshold) are in the headline (`per_world`).
 
 # %%
 study.over_worlds_table(summary, main)

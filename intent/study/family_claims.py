@@ -11,6 +11,8 @@ import numpy as np
 import pandas as pd
 
 from ..simulate.assumptions import BY_NAME, read_by
+from . import paper
+from .claims.base import ABOUT_TOL, CHANCE_TOL, MARGIN, TABLE2_MIN_SHARE_IN_CI
 from .worlds import (decided_text, deciding_test, false_discovery, flip_point,
                      noise_false_hits, share_interval, share_text, verdicts_over_worlds)
 
@@ -143,7 +145,8 @@ def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
     ``[name, rho, p, q]`` when q < ``alpha``, else "none"; ``decided_test`` keeps the test
     (or why there was none) and, for the assumption it found, the value at which the verdict
     turns (``flip``: :func:`intent.study.worlds.flip_point`, ``n_boot_flip`` resamples).
-    ``not_computed``: why, for :data:`NOT_IN_FAMILY`."""
+    ``not_computed``: why, for :data:`NOT_IN_FAMILY`; ``seed_noise``: the worlds counted again
+    beside world 0's seed spread (:func:`seed_noise`)."""
     tab = readings_table(family)
     design = family["design"][[c for c in family["design"].columns if c in BY_NAME]]
     out, tests, seen = {}, {}, {}
@@ -181,7 +184,99 @@ def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
             t["flip"] = flip_point(design[t["name"]], seen[(cid, view)], a.low, a.high,
                                    n_boot=n_boot_flip, seed=seed)
         w["decided_test"] = t
+    for cid, r in seed_noise(family, out).items():
+        out[cid]["seed_noise"] = r
     return out
+
+
+#: the claims whose rule on the paper's protocol is one threshold on their statistic (the
+#: ``measured`` value of :mod:`intent.study.claims`): the rule as text and the signed distance
+#: of a statistic from its threshold (positive: the rule holds). A claim whose rule reads an
+#: interval, several parts or a count of cells is not here (its seed noise is not judged).
+SEED_NOISE_RULES = {
+    "1": (f"|worst static AUROC - 0.5| <= {CHANCE_TOL}", lambda s: CHANCE_TOL - abs(s - 0.5)),
+    "2b": (f"smallest margin >= {MARGIN}", lambda s: s - MARGIN),
+    "4": (f"far - near gap >= {MARGIN}", lambda s: s - MARGIN),
+    "5": (f"median pooled AUROC > {paper.HEADLINE_AUROC_MIN}",
+          lambda s: s - paper.HEADLINE_AUROC_MIN),
+    "5b": (f"share of cells >= {TABLE2_MIN_SHARE_IN_CI}", lambda s: s - TABLE2_MIN_SHARE_IN_CI),
+    "7": ("Spearman rho < 0", lambda s: -s),
+    "10": (f"|AUROC - {paper.TRANSFER_SEQUENCE_AUROC}| <= {ABOUT_TOL}",
+           lambda s: ABOUT_TOL - abs(s - paper.TRANSFER_SEQUENCE_AUROC)),
+    "12": (f"mean advance > {paper.TRANSFER_MIN_ADVANCE_S:g} s",
+           lambda s: s - paper.TRANSFER_MIN_ADVANCE_S),
+    "14": ("LSTM f5 - best static >= 0", lambda s: s),
+    "16a": (f"LSTM f5 - best distance-only >= {MARGIN}", lambda s: s - MARGIN),
+    "16b": (f"LSTM f5 - best distance-only >= {MARGIN}", lambda s: s - MARGIN),
+    "17": (f"smallest advance > {paper.HEADLINE_MIN_ADVANCE_S:g} s",
+           lambda s: s - paper.HEADLINE_MIN_ADVANCE_S),
+}
+
+
+def seed_noise_verdict(verdict: str, margin: float | None, half_range: float) -> str:
+    """A world's verdict beside world 0's seed spread: "holds" or "fails" only where the
+    statistic clears its threshold by more than ``half_range`` (half world 0's range over its
+    training seeds), "within seed noise" otherwise; "not informative" and "not available" as
+    they are."""
+    if verdict not in ("holds", "fails") or margin is None or not np.isfinite(margin):
+        return verdict
+    return verdict if abs(margin) > half_range else "within seed noise"
+
+
+def seed_noise(family: dict, summary: dict) -> dict:
+    """Per claim of :data:`SEED_NOISE_RULES` (the paper's protocol): world 0's statistic over
+    its training seeds, half its range (``half_range``), and the worlds 1..N counted again with
+    :func:`seed_noise_verdict`: ``{"rule", "seeds", "half_range", "n", "holds", "within seed
+    noise", "fails", "not informative", "not available", "holds_ci", "disagreements"}``
+    (``disagreements``: worlds whose verdict is on the other side of the threshold than their
+    statistic, a rule with another part; 0 when the threshold describes the rule); the other
+    claims ``{"why": ...}``. Returns claim id -> that record."""
+    tab = readings_table(family)
+    tab = tab[tab["view"] == "paper"]
+    out = {}
+    for cid in summary:
+        if cid in NOT_IN_FAMILY:
+            out[cid] = {"why": NOT_IN_FAMILY[cid]}
+            continue
+        if cid not in SEED_NOISE_RULES:
+            out[cid] = {"why": "its rule is not one threshold on its statistic"}
+            continue
+        text, margin_of = SEED_NOISE_RULES[cid]
+        g = tab[tab["id"].astype(str) == cid]
+        w0 = g[g["world"] == 0]["statistic"].to_numpy(float)
+        w0 = w0[np.isfinite(w0)]
+        if len(w0) < 2:
+            out[cid] = {"rule": text, "why": f"world 0 has {len(w0)} seeds with a statistic "
+                                             "(at least 2 are needed)"}
+            continue
+        half = float(np.ptp(w0)) / 2
+        counts = dict.fromkeys(("holds", "within seed noise", "fails", "not informative",
+                                "not available"), 0)
+        disagree = 0
+        fam = g[g["world"] != 0]
+        for st, verdict in zip(fam["statistic"].to_numpy(float), fam["verdict"]):
+            m = margin_of(st) if np.isfinite(st) else None
+            counts[seed_noise_verdict(verdict, m, half)] += 1
+            if m is not None and ((verdict in ("holds", "not informative") and m < 0)
+                                  or (verdict == "fails" and m > 0)):
+                disagree += 1
+        n = int(len(fam))
+        out[cid] = {"rule": text, "seeds": int(len(w0)), "half_range": half, "n": n, **counts,
+                    "holds_ci": share_interval(counts["holds"], n), "disagreements": disagree}
+    return out
+
+
+def seed_noise_text(r: dict | None) -> str:
+    """:func:`seed_noise`'s record as text: "holds 3 / within seed noise 2 / fails 19 of 24
+    (world 0's seeds: +-0.012)", or why it is not judged."""
+    if not r:
+        return "not run"
+    if "why" in r:
+        return f"not judged: {r['why']}"
+    return (f"holds {r['holds']} / within seed noise {r['within seed noise']} / fails "
+            f"{r['fails']} of {r['n']} (world 0's {r['seeds']} seeds: +-{r['half_range']:.3f})"
+            + (f"; {r['disagreements']} worlds disagree with the threshold"
+               if r["disagreements"] else ""))
 
 
 #: noise draws of the check of "decided by" (:func:`decided_by_false_hits`): full, quick mode
@@ -271,10 +366,28 @@ def over_worlds_table(summary: dict, main: dict | None = None) -> pd.DataFrame:
             d = decided_text((w or {}).get("decided_by"))
             flip = flip_text(((w or {}).get("decided_test") or {}).get("flip")) if d else ""
             r[f"{view}: decided by"] = (d + (f"; {flip}" if flip else "")) or "none"
+        r["paper: beside world 0's seed spread"] = seed_noise_text(e.get("seed_noise"))
         r["main run before arrival"] = ((m.get("anticipation") or {}).get("verdict")
                                         or ("no reading" if m else "not run"))
         rows.append(r)
     return pd.DataFrame(rows).set_index("claim")
+
+
+def _with_seed_noise(records: list[dict], summary: dict) -> list[dict]:
+    """The per-world records of the claims of :data:`SEED_NOISE_RULES` (paper's protocol, worlds
+    1..N) with the statistic's signed distance from its threshold (``margin``) and the verdict
+    beside world 0's seed spread (``verdict_beside_seed_noise``)."""
+    out = []
+    for r in records:
+        sn = (summary.get(r["claim"]) or {}).get("seed_noise") or {}
+        if r["view"] == "paper" and r["world"] != 0 and "half_range" in sn:
+            m = None if r["statistic"] is None else float(SEED_NOISE_RULES[r["claim"]][1](
+                r["statistic"]))
+            r = {**r, "margin": m,
+                 "verdict_beside_seed_noise": seed_noise_verdict(r["verdict"], m,
+                                                                 sn["half_range"])}
+        out.append(r)
+    return out
 
 
 def headline_worlds(family: dict, summary: dict, main: dict | None = None,
@@ -299,7 +412,7 @@ def headline_worlds(family: dict, summary: dict, main: dict | None = None,
     h = {"claims": summary, "protocol": family["protocol"],
          "design": family["design"].reset_index().to_dict(orient="records"),
          "worlds": tab.reset_index().to_dict(orient="records"),
-         "per_world": per_world_records(family),
+         "per_world": _with_seed_noise(per_world_records(family), summary),
          "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"], "n_worlds": n,
          "decided_by_false_hits": false_hits}
     invalid = [c for c, e in summary.items() if e["family_protocol"]["valid"] is False]
@@ -337,4 +450,5 @@ def design_largest_rho(design: pd.DataFrame) -> float | None:
 __all__ = ["design_largest_rho", "protocol_validity", "NOT_IN_FAMILY", "CLAIM_GROUPS", "NOTEBOOK_SCENARIOS", "CLAIM_SCENARIOS",
            "claim_scenarios", "readings_table", "per_world_records", "default_world",
            "seeds_text", "flip_text", "claims_over_worlds", "world_table", "over_worlds_table",
-           "headline_worlds", "decided_by_false_hits", "false_hits_table", "NOISE_DRAWS"]
+           "headline_worlds", "decided_by_false_hits", "false_hits_table", "NOISE_DRAWS",
+           "SEED_NOISE_RULES", "seed_noise", "seed_noise_verdict", "seed_noise_text"]

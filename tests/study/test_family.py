@@ -424,3 +424,46 @@ def test_the_design_reports_its_largest_rank_correlation():
     assert design_largest_rho(d) == 1.0                  # two columns in exact reverse order
     assert design_largest_rho(d[["coffee_stay_min", "info_touch_delay"]]) == 0.8
     assert design_largest_rho(d.iloc[:2]) is None
+
+
+def test_seed_noise_counts_a_world_only_where_it_clears_world_0s_spread():
+    """Claim 2b (smallest margin >= 0.05): world 0's seeds at 0.06 and 0.10 give a half range
+    of 0.02; a world holds or fails only 0.02 past the threshold, else it is within seed noise;
+    a verdict on the wrong side of the threshold is counted as a disagreement."""
+    from intent.study import family_claims as fc
+
+    def reading(cid, verdict, st, view="paper"):
+        return {"id": cid, "view": view, "verdict": verdict, "statistic": st,
+                "notebook": "02-feature-ablation", "claim": cid}
+
+    worlds = [{"world": 0, "train_seed": s, "readings": [reading("2b", "fails", st),
+                                                         reading("3", "fails", 0.5)]}
+              for s, st in ((0, 0.06), (1, 0.10))]
+    for w, (verdict, st) in enumerate([("holds", 0.09), ("holds", 0.06), ("fails", 0.02),
+                                       ("fails", 0.04), ("fails", 0.08),
+                                       ("not informative", 0.2)], start=1):
+        worlds.append({"world": w, "train_seed": 0,
+                       "readings": [reading("2b", verdict, st), reading("3", "fails", 0.4)]})
+    out = fc.seed_noise({"worlds": worlds}, {"2b": {}, "3": {}, "8": {}})
+    r = out["2b"]
+    assert r["half_range"] == pytest.approx(0.02) and r["seeds"] == 2 and r["n"] == 6
+    assert (r["holds"], r["within seed noise"], r["fails"], r["not informative"]) == (1, 2, 2, 1)
+    assert r["disagreements"] == 1          # fails at 0.08, above the threshold
+    assert "not one threshold" in out["3"]["why"]
+    assert out["8"]["why"] == fc.NOT_IN_FAMILY["8"]
+    assert fc.seed_noise_verdict("holds", 0.021, 0.02) == "holds"
+    assert fc.seed_noise_verdict("holds", 0.019, 0.02) == "within seed noise"
+    assert fc.seed_noise_verdict("not available", None, 0.02) == "not available"
+
+
+def test_each_seed_noise_threshold_agrees_with_its_rules_text():
+    """The thresholds are the rules' own: at the threshold the signed distance is 0, and it is
+    positive on the side the claim's rule text names."""
+    from intent.study import family_claims as fc
+    from intent.study.claims import base
+
+    assert fc.SEED_NOISE_RULES["2b"][1](base.MARGIN) == 0
+    assert fc.SEED_NOISE_RULES["1"][1](0.5 + base.CHANCE_TOL) == pytest.approx(0)
+    assert fc.SEED_NOISE_RULES["1"][1](0.5) > 0 > fc.SEED_NOISE_RULES["1"][1](0.6)
+    assert fc.SEED_NOISE_RULES["7"][1](-0.3) > 0
+    assert fc.SEED_NOISE_RULES["17"][1](3.5) > 0 > fc.SEED_NOISE_RULES["17"][1](2.5)
