@@ -165,8 +165,10 @@ def claims_facts(root: Path) -> dict:
     for i, cl in enumerate(need(c, "claims", CLAIMS)):
         where = f"claims[{i}]"
         ant = need(cl, "anticipation", CLAIMS, where)
+        main = (cl.get("seed_noise") or {}).get("main_run") or {}
         rows.append({"id": need(cl, "id", CLAIMS, where), "claim": need(cl, "claim", CLAIMS, where),
                      "verdict": need(cl, "verdict", CLAIMS, where),
+                     "within_seed_spread": main.get("within_seed_spread"),
                      "anticipation": None if ant is None
                      else need(ant, "verdict", CLAIMS, f"{where}.anticipation")})
     return {"run_id": c.get("run_id"), "counts": counts, "claims": rows}
@@ -464,7 +466,8 @@ def results_page(cf, places, run, wf: dict | None = None) -> str:
     L += table(["claim", "what the paper says", "paper's protocol", "before arrival",
                 f"worlds holding of {(wf or {}).get('n', 'N')} [95 % CI]",
                 "beyond world 0's seed spread", "world 0 holding", "judged in the family"],
-               [[cell(c["id"]), cell(c["claim"]), cell(c["verdict"]),
+               [[cell(c["id"]), cell(c["claim"]),
+                 cell(c["verdict"]) + (" ‡" if c["within_seed_spread"] else ""),
                  "—" if c["anticipation"] is None else cell(c["anticipation"]),
                  w(c, "share"), w(c, "beside_noise"), w(c, "world0"), w(c, "judged")]
                 for c in cf["claims"]])
@@ -477,7 +480,9 @@ def results_page(cf, places, run, wf: dict | None = None) -> str:
               "seeds. Beyond world 0's seed spread: for a claim whose rule is one threshold on "
               "its statistic, a world holds or fails only where its statistic clears the "
               "threshold by more than half world 0's range over its seeds, and is within seed "
-              "noise otherwise.", "",
+              "noise otherwise. ‡: the main run's statistic is within that spread of its "
+              "threshold (world 0 runs a reduced protocol, whose seed spread is wider than the "
+              "main run's: the verdict may sit inside seed noise).", "",
           f"## Anticipation on real people, {HORIZON_S:g} s ahead", "",
           "Report 09, as a robot meets people (`headline.anticipation` of "
           "`reports/09-anticipation.json`): matched AUROC with its 95 % interval, the share "

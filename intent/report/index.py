@@ -12,7 +12,7 @@ from ..config import INTERACTIVE_NOTEBOOKS, REPORTS_DIR, git_commit, is_scenario
 from ..study import plots
 from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_by_side,
                             verdict_counts)
-from ..study.worlds import attach_worlds, worlds_text
+from ..study.worlds import attach_worlds, seed_spread_text, worlds_text
 from ..study.run import _jsonable, read_report_docs
 from .provenance import _cache_text, _models_html
 from .results import RunResult
@@ -84,6 +84,9 @@ def _claim_row(c: dict, heads: dict) -> str:
     v = c.get("verdict", "not available")
     why = f'<br><span class="meta">{html.escape(c["why"])}</span>' if c.get("why") else ""
     why += _worlds_html(c.get("worlds"), c.get("worlds_not_computed"))
+    spread = seed_spread_text(c.get("seed_noise"))
+    if spread:
+        why += f'<br><span class="meta worlds">{html.escape(spread)}</span>'
     return (f'<tr><td>{html.escape(str(c["id"]))}</td><td>{html.escape(c["claim"])}</td>'
             f'<td>{html.escape(c["measured_text"])}</td>'
             f'<td>{html.escape(c["paper_text"])}</td><td class="meta">{html.escape(dtxt)}</td>'

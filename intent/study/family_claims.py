@@ -266,6 +266,24 @@ def seed_noise(family: dict, summary: dict) -> dict:
     return out
 
 
+def main_run_beside_seed_noise(row: dict | None, noise: dict) -> dict | None:
+    """The main run's claim (``row``: its claims.json row) beside world 0's seed spread
+    (``noise``: a record of :func:`seed_noise`): ``{"margin", "within_seed_spread"}``, the
+    statistic's signed distance from the rule's threshold and whether it is at most half world
+    0's range over its seeds. World 0 runs the family's reduced protocol, whose seed spread is
+    wider than the full protocol's: "within" says the main run's margin is not larger than the
+    reduced protocol's seed noise, not that the main run's verdict is noise. None without a
+    number."""
+    try:
+        st = float((row or {}).get("measured"))
+    except (TypeError, ValueError):
+        return None
+    if not np.isfinite(st):
+        return None
+    m = float(SEED_NOISE_RULES[str(row["id"])][1](st))
+    return {"margin": m, "within_seed_spread": bool(abs(m) <= noise["half_range"])}
+
+
 def seed_noise_text(r: dict | None) -> str:
     """:func:`seed_noise`'s record as text: "holds 3 / within seed noise 2 / fails 19 of 24
     (world 0's seeds: +-0.012)", or why it is not judged."""
@@ -400,6 +418,10 @@ def headline_worlds(family: dict, summary: dict, main: dict | None = None,
     summary = {c: {**e, "family_protocol": protocol_validity(
         e.get("default_world"), ((main or {}).get(c) or {}).get("verdict"))}
         for c, e in summary.items()}
+    for c, e in summary.items():
+        if main and "half_range" in (e.get("seed_noise") or {}):
+            e["seed_noise"] = {**e["seed_noise"],
+                               "main_run": main_run_beside_seed_noise(main.get(c), e["seed_noise"])}
     tab = world_table(family)
     n = int(len(family["design"]))
     held = [c for c, e in summary.items() if e["worlds"]["holds"] == e["worlds"]["n"]]
@@ -451,4 +473,5 @@ __all__ = ["design_largest_rho", "protocol_validity", "NOT_IN_FAMILY", "CLAIM_GR
            "claim_scenarios", "readings_table", "per_world_records", "default_world",
            "seeds_text", "flip_text", "claims_over_worlds", "world_table", "over_worlds_table",
            "headline_worlds", "decided_by_false_hits", "false_hits_table", "NOISE_DRAWS",
-           "SEED_NOISE_RULES", "seed_noise", "seed_noise_verdict", "seed_noise_text"]
+           "SEED_NOISE_RULES", "seed_noise", "seed_noise_verdict", "seed_noise_text",
+           "main_run_beside_seed_noise"]

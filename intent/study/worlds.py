@@ -305,17 +305,32 @@ def attach_worlds(claims: list[dict], worlds_headline: dict | None) -> list[dict
     ``row["worlds"]`` for the paper's view and ``row["anticipation"]["worlds"]`` for the view
     before arrival (``{"n", "holds", "not informative", "fails", "not available",
     "decided_by"}``), None where the family has no reading; ``row["worlds_not_computed"]``
-    says why for the claims the reduced protocol does not compute. Changes ``claims`` in place
-    and returns it."""
+    says why for the claims the reduced protocol does not compute; ``row["seed_noise"]`` the
+    worlds beside world 0's seed spread (with the main run's margin, ``main_run``). Changes
+    ``claims`` in place and returns it."""
     summary = (worlds_headline or {}).get("claims") or {}
     for row in claims:
         e = summary.get(str(row["id"])) or {}
         row["worlds"] = e.get("worlds")
+        if e.get("seed_noise"):
+            row["seed_noise"] = e["seed_noise"]
         if e.get("not_computed"):
             row["worlds_not_computed"] = e["not_computed"]
         if isinstance(row.get("anticipation"), dict):
             row["anticipation"]["worlds"] = (e.get("anticipation") or {}).get("worlds")
     return claims
+
+
+def seed_spread_text(noise: dict | None) -> str:
+    """The main run's verdict beside world 0's seed spread, for the verdict cell: "margin
+    +0.008 from the threshold, within world 0's seed spread (+-0.045, reduced protocol)", ""
+    where not judged."""
+    m = (noise or {}).get("main_run")
+    if not m:
+        return ""
+    where = "within" if m["within_seed_spread"] else "beyond"
+    return (f"margin {m['margin']:+.3f} from the threshold, {where} world 0's seed spread "
+            f"(+-{noise['half_range']:.3f}, reduced protocol)")
 
 
 def decided_text(d) -> str:
@@ -353,4 +368,4 @@ def worlds_text(w: dict | None) -> str:
 __all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table",
            "assumptions_headline", "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by",
            "deciding_test", "false_discovery", "share_interval", "share_text", "decided_text",
-           "flip_point", "noise_false_hits"]
+           "flip_point", "noise_false_hits", "seed_spread_text"]
