@@ -197,6 +197,7 @@ def test_the_readme_gives_each_claim_its_verdicts_world_0_and_worlds(tmp_path):
     e["default_world"]["holds"], e["default_world"]["n"] = 3, 7
     e["worlds"].update(holds=11, n=24, holds_ci=[0.25, 0.67])
     e.setdefault("family_protocol", {})["valid"] = False
+    e["seed_noise"] = {"half_range": 0.02, "holds": 1, "fails": 2, "within seed noise": 3}
     skipped = next(c for c in claims if c != cid)
     claims[skipped]["not_computed"] = "not run here"
     worlds.write_text(json.dumps(h))
@@ -204,5 +205,6 @@ def test_the_readme_gives_each_claim_its_verdicts_world_0_and_worlds(tmp_path):
     rows = {r.split("|")[1].strip(): [c.strip() for c in r.split("|")[2:-1]]
             for r in (root / "README.md").read_text(encoding="utf-8").splitlines()
             if r.startswith("| ") and r.count("|") == 6}
-    assert rows[cid][2:] == ["3 of 7 seeds", "11 of 24 [0.25, 0.67] (not judged)"]
+    assert rows[cid][2:] == ["3 of 7 seeds", "11 of 24 [0.25, 0.67] (not judged); clear of "
+                                             "seed noise: 1 hold, 2 fail (3 within)"]
     assert rows[skipped][2:] == ["—", "not run in the family"]
