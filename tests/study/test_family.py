@@ -467,3 +467,22 @@ def test_each_seed_noise_threshold_agrees_with_its_rules_text():
     assert fc.SEED_NOISE_RULES["1"][1](0.5) > 0 > fc.SEED_NOISE_RULES["1"][1](0.6)
     assert fc.SEED_NOISE_RULES["7"][1](-0.3) > 0
     assert fc.SEED_NOISE_RULES["17"][1](3.5) > 0 > fc.SEED_NOISE_RULES["17"][1](2.5)
+
+
+@pytest.mark.parametrize("median", [0.88, 0.899, 0.901, 0.95])
+def test_claim_5s_seed_noise_threshold_is_where_its_rule_turns(median):
+    """The threshold of SEED_NOISE_RULES is the claim rule's own: claim 5's rule, run on
+    headlines whose median pooled AUROC is ``median``, holds exactly where the signed distance
+    from the threshold is positive."""
+    from intent.evaluate.controls import SAMPLE_CONTROLS
+    from intent.study import paper
+    from intent.study.claims.base import CONTROL, DISTANCE_SETS
+    from intent.study.claims.sample import c_pooled
+    from intent.study.family_claims import SEED_NOISE_RULES
+
+    pooled = {m: {f: median for f in DISTANCE_SETS} for m in paper.PAPER_MODELS}
+    pooled.update({name: {CONTROL: 0.5} for name in SAMPLE_CONTROLS})
+    row = c_pooled({"02-feature-ablation": {"pooled_auroc": pooled}})
+    assert row["measured"] == pytest.approx(median)
+    margin = SEED_NOISE_RULES["5"][1](row["measured"])
+    assert row["verdict"] == ("holds" if margin > 0 else "fails")
