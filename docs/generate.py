@@ -313,8 +313,9 @@ def noise_cell(r) -> str | None:
     noise: h hold, f fail (w within)"; None where the claim's rule is not one threshold."""
     if not isinstance(r, dict) or "half_range" not in r:
         return None
+    rest = "".join(f", {r[k]} {k}" for k in ("not informative", "not available") if r.get(k))
     return (f"clear of seed noise: {r['holds']} hold, {r['fails']} fail "
-            f"({r['within seed noise']} within)")
+            f"({r['within seed noise']} within{rest})")
 
 
 def claims_table(cf, wf: dict) -> list[str]:
@@ -330,7 +331,7 @@ def claims_table(cf, wf: dict) -> list[str]:
             world0 = v["world0"]
             share = v["share"] + ("" if v["judged"] is not False else " (not judged)") + (
                 f"; {v['beside_noise']}" if v["beside_noise"] else "")
-        rows.append([cell(c["id"]), cell(c["verdict"]),
+        rows.append([cell(c["id"]), cell(c["verdict"]) + (" ‡" if c["within_seed_spread"] else ""),
                      "—" if c["anticipation"] is None else cell(c["anticipation"]), world0,
                      share])
     return table(["claim", "paper's protocol", "before arrival", "world 0: holds in",
@@ -347,7 +348,8 @@ def readme_block(cf, places, run, bench, pooled: dict | None = None,
                   "world 0 (the default world at report 10's reduced protocol) over its "
                   f"training seeds, and over report 10's {wf['n']} simulated worlds (the "
                   "simulator's assumptions drawn over their ranges; \"not judged\": world 0 "
-                  "does not give the main run's verdict in most seeds; "
+                  "does not give the main run's verdict in most seeds; ‡: the main run's "
+                  "statistic is within world 0's seed spread of its rule's threshold; "
                   "[every claim](docs/results.md)):", ""]
         lines += claims_table(cf, wf)
     else:

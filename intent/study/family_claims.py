@@ -192,7 +192,7 @@ def claims_over_worlds(family: dict, *, n_perm: int = 2000, seed: int = 0,
 #: the claims whose rule on the paper's protocol is one threshold on their statistic (the
 #: ``measured`` value of :mod:`intent.study.claims`): the rule as text and the signed distance
 #: of a statistic from its threshold (positive: the rule holds). A claim whose rule reads an
-#: interval, several parts or a count of cells is not here (its seed noise is not judged).
+#: interval, several parts or every cell is not here (its seed noise is not judged).
 SEED_NOISE_RULES = {
     "1": (f"|worst static AUROC - 0.5| <= {CHANCE_TOL}", lambda s: CHANCE_TOL - abs(s - 0.5)),
     "2b": (f"smallest margin >= {MARGIN}", lambda s: s - MARGIN),
@@ -217,7 +217,7 @@ def seed_noise_verdict(verdict: str, margin: float | None, half_range: float) ->
     """A world's verdict beside world 0's seed spread: "holds" or "fails" only where the
     statistic clears its threshold by more than ``half_range`` (half world 0's range over its
     training seeds), "within seed noise" otherwise; "not informative" and "not available" as
-    they are."""
+    they are, and so is a verdict without a statistic (``margin`` None: nothing to compare)."""
     if verdict not in ("holds", "fails") or margin is None or not np.isfinite(margin):
         return verdict
     return verdict if abs(margin) > half_range else "within seed noise"
@@ -253,8 +253,11 @@ def seed_noise(family: dict, summary: dict) -> dict:
         counts = dict.fromkeys(("holds", "within seed noise", "fails", "not informative",
                                 "not available"), 0)
         disagree = 0
-        fam = g[g["world"] != 0]
-        for st, verdict in zip(fam["statistic"].to_numpy(float), fam["verdict"]):
+        fam = g[g["world"] != 0].set_index("world")
+        if "design" in family:      # a world without a reading: not available, as in the counts
+            fam = fam.reindex(family["design"].index)
+        for st, verdict in zip(fam["statistic"].to_numpy(float),
+                               fam["verdict"].fillna("not available")):
             m = margin_of(st) if np.isfinite(st) else None
             counts[seed_noise_verdict(verdict, m, half)] += 1
             if m is not None and ((verdict in ("holds", "not informative") and m < 0)
@@ -302,12 +305,13 @@ NOISE_DRAWS = {False: 1000, True: 50}
 
 
 def decided_by_false_hits(family: dict, summary: dict, *, n_draws: int | None = None,
-                          quick: bool = False, n_perm: int = 500, seed: int = 0,
+                          quick: bool = False, n_perm: int = 2000, seed: int = 0,
                           alpha: float = 0.05) -> dict:
     """The check of "decided by" on this family's design: the claim x view tests that
-    :func:`claims_over_worlds` ran (``summary``), each with its candidates and its worlds,
-    repeated on pure noise (:func:`intent.study.worlds.noise_false_hits`). ``n_draws``:
-    :data:`NOISE_DRAWS` of the mode when None or at the full default in quick mode."""
+    :func:`claims_over_worlds` ran (``summary``), each with its candidates, its worlds and the
+    permutations it used (``n_perm``: :func:`claims_over_worlds`'s), repeated under the null
+    (:func:`intent.study.worlds.noise_false_hits`). ``n_draws``: :data:`NOISE_DRAWS` of the
+    mode when None or at the full default in quick mode."""
     from ..config import mode_value
 
     n_draws = mode_value(quick, NOISE_DRAWS[False] if n_draws is None else n_draws,
@@ -323,7 +327,7 @@ def decided_by_false_hits(family: dict, summary: dict, *, n_draws: int | None = 
             st = g.set_index("world")["statistic"].reindex(design.index).to_numpy(float)
             cols = [c for c in design.columns
                     if c in set(read_by(claim_scenarios(cid, g["notebook"].iloc[0])))]
-            tests.append((cols, np.isfinite(st)))
+            tests.append((cols, st))
     return noise_false_hits(design, tests, n_draws=n_draws, n_perm=n_perm, alpha=alpha,
                             seed=seed)
 

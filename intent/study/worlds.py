@@ -193,25 +193,31 @@ def noise_false_hits(design: pd.DataFrame, tests: list[tuple[list[str], np.ndarr
                      seed: int = 0) -> dict:
     """How often :func:`deciding_test` and :func:`false_discovery` name an assumption when none
     decides anything, on this design. ``tests``: per claim and view tested, its candidate
-    columns of ``design`` and the worlds where it had a statistic (a boolean mask). Each of
-    ``n_draws`` draws gives every test a statistic of independent noise over its worlds (its
-    ranks a uniformly random permutation), takes the largest |Spearman rho| over the test's
-    candidates, its permutation p-value against the test's null (``n_perm`` permutations, as
-    :func:`deciding_test` draws them; one null sample per test, shared by the draws, since noise
-    leaves it the same) and corrects the draw's tests together (Benjamini-Hochberg). Returns
-    ``{"draws", "tests", "alpha", "any_hit_share"}`` (the share of draws naming at least one
-    assumption, with its 95% Clopper-Pearson interval ``any_hit_ci``: with every null true,
-    Benjamini-Hochberg keeps it at most about ``alpha``), ``"hits_per_draw"`` (the mean number
-    named) and ``"uncorrected_share"`` (the share of tests with p < ``alpha`` before the
-    correction: about ``alpha`` for a valid permutation test)."""
+    columns of ``design`` and its statistic over the worlds (NaN where it had none). Under the
+    null that no assumption decides it, the statistic's ranks are exchangeable across its
+    worlds: each of ``n_draws`` draws permutes every test's own centred ranks (its ties kept),
+    takes the largest |Spearman rho| over the test's candidates, its permutation p-value
+    against the test's null (``n_perm`` permutations, drawn as :func:`deciding_test` draws them;
+    one null sample per test, shared by the draws) and corrects the draw's tests together
+    (Benjamini-Hochberg). A test :func:`deciding_test` would not run (fewer than 4 worlds, a
+    constant statistic, no candidate or only constant ones) is left out. Returns ``{"draws",
+    "tests", "alpha", "any_hit_share"}`` (the share of draws naming at least one assumption,
+    with its 95% Clopper-Pearson interval ``any_hit_ci``, conditional on the tests' null
+    samples: with every null true, Benjamini-Hochberg keeps the share at most about
+    ``alpha``), ``"hits_per_draw"`` (the mean number named) and ``"uncorrected_share"`` (the
+    share of tests with p < ``alpha`` before the correction: about ``alpha`` for a valid
+    permutation test)."""
     rng = np.random.default_rng(seed)
     prepared = []
-    for cols, mask in tests:
-        mask = np.asarray(mask, bool)
-        if not cols or mask.sum() < 4:
+    for cols, statistic in tests:
+        y = np.asarray(statistic, dtype=float)
+        ok = np.isfinite(y)
+        if not cols or ok.sum() < 4 or np.ptp(y[ok]) == 0:
             continue
-        rx = _centred_ranks(design[list(cols)].to_numpy(dtype=float)[mask])
-        ry = _centred_ranks(np.arange(int(mask.sum()), dtype=float))
+        rx = _centred_ranks(design[list(cols)].to_numpy(dtype=float)[ok])
+        if not ((rx ** 2).sum(axis=0) > 0).any():
+            continue
+        ry = _centred_ranks(y[ok])
         prepared.append((rx, ry, _null_max_rho(rx, ry, n_perm, rng)))
     any_hit, hits, raw = 0, 0, 0
     for _ in range(int(n_draws)):

@@ -108,16 +108,17 @@ def test_store_survives_sigkill_20_runs(tmp_path):
     zyg = subprocess.Popen([sys.executable, str(script), str(tmp_path / "store")],
                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, text=True)
     out = Lines(zyg)
-    threads = out.next()
-    if threads != "threads 1":
-        zyg.kill()
-        pytest.fail(f"the writers' zygote has {threads.split()[-1]} threads after its imports: "
-                    f"forking it could deadlock a writer (a library started a thread; "
-                    f"{SINGLE_THREADED_IMPORTS} keeps pyarrow's allocator from starting one)")
     rng = random.Random(0)
     done: list[str] = []
     half = 0
+    pid = None
     try:
+        threads = out.next()
+        if threads != "threads 1":
+            pytest.fail(f"the writers' zygote has {threads.split()[-1]} threads after its "
+                        f"imports: forking it could deadlock a writer (a library started a "
+                        f"thread; {SINGLE_THREADED_IMPORTS} keeps pyarrow's allocator from "
+                        f"starting one)")
         for run in range(20):
             zyg.stdin.write(f"{run}\n")
             zyg.stdin.flush()
@@ -134,6 +135,7 @@ def test_store_survives_sigkill_20_runs(tmp_path):
             os.kill(pid, signal.SIGKILL)
             while not (line := out.next()).startswith("reaped"):
                 lines.append(line)
+            pid = None                                      # reaped: its pid may be reused
             done += [x.split()[1] for x in lines if x.startswith("done ")]
             with warnings.catch_warnings(record=True) as w:
                 warnings.simplefilter("always")
@@ -148,6 +150,11 @@ def test_store_survives_sigkill_20_runs(tmp_path):
             assert len(set(ids) - set(done)) <= run + 1
             assert len(data.samples) == int(data.sequences["n_samples"].sum())
     finally:
+        if pid is not None:             # a writer left running when the test failed
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
         zyg.stdin.close()
         zyg.kill()
         zyg.wait()

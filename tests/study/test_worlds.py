@@ -123,9 +123,9 @@ def _noise_tests(n_worlds=24, n_cols=10, n_tests=30, seed=3):
     for i in range(n_tests):
         cols = list(rng.choice(design.columns, size=int(rng.integers(3, n_cols + 1)),
                                replace=False))
-        mask = np.ones(n_worlds, bool)
-        mask[rng.choice(n_worlds, size=i % 4, replace=False)] = False     # NaN worlds
-        tests.append((cols, mask))
+        y = rng.standard_normal(n_worlds).round(1)                     # ties, as real ones
+        y[rng.choice(n_worlds, size=i % 4, replace=False)] = np.nan        # worlds without one
+        tests.append((cols, y))
     return design, tests
 
 
@@ -148,3 +148,15 @@ def test_the_noise_check_catches_an_anti_conservative_test(monkeypatch):
     design, tests = _noise_tests()
     r = worlds.noise_false_hits(design, tests, n_draws=60, n_perm=200, seed=0)
     assert r["uncorrected_share"] > 0.3 and r["any_hit_share"] > 0.25
+
+
+def test_the_noise_check_leaves_out_what_deciding_test_would_not_run():
+    """A constant statistic, fewer than 4 worlds or only constant candidates: not a test (as
+    deciding_test says why instead), so no false hit can come of it."""
+    design = pd.DataFrame({"a": np.arange(6.0), "flat": np.ones(6)})
+    y = np.arange(6.0)
+    tests = [(["flat"], y), (["a"], np.ones(6)), (["a"], np.array([1, 2, 3] + [np.nan] * 3)),
+             (["a"], y)]
+    r = worlds.noise_false_hits(design, tests, n_draws=20, n_perm=100, seed=0)
+    assert r["tests"] == 1
+    assert "why" in worlds.deciding_test(design[["flat"]], y)
