@@ -31,7 +31,8 @@ help: ## list the targets
 	@echo "  variables: QUICK=1 (small data, few runs), DATA=coffee|waiter|info|path/to/recording, SEED=0,"
 	@echo "             DASK_SCHEDULER=host:port (fit on a Dask cluster), FULL=1 (make bench: cold full runs),"
 	@echo "             LAB_ARGS=\"--no-browser --port 8899\" (more options for make lab),"
-	@echo "             SEQUENTIAL=1 (make reproduce: notebooks one after another; same numbers)"
+	@echo "             SEQUENTIAL=1 (make reproduce: notebooks one after another; same numbers),"
+	@echo "             FORCE=1 (make reproduce QUICK=1: run even when reports/quick/ is this tree's run)"
 
 $(STAMP): $(REQS)
 	@test -x $(PY) || python3 -m venv $(VENV)
@@ -43,8 +44,8 @@ $(STAMP): $(REQS)
 
 setup: $(STAMP) ## build .venv from environment/requirements.txt (idempotent) and register its python3 kernel
 
-reproduce: setup ## run every notebook on the embedded simulated data into reports/*.html (QUICK=1: small data, about 2 min cold)
-	$(if $(DASK_SCHEDULER),DASK_SCHEDULER="$(DASK_SCHEDULER)" ,)$(PINNED) $(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick,) $(if $(filter 1 true yes,$(SEQUENTIAL)),--sequential,)
+reproduce: setup ## run every notebook on the embedded simulated data into reports/*.html (QUICK=1: small data, a few minutes cold; skipped when reports/quick/ is already this tree's run, e.g. after make test)
+	$(if $(DASK_SCHEDULER),DASK_SCHEDULER="$(DASK_SCHEDULER)" ,)$(PINNED) $(PY) -m intent.report --data "$(DATA)" --seed $(SEED) $(if $(filter 1 true yes,$(QUICK)),--quick $(if $(filter 1 true yes,$(FORCE)),,--if-stale),) $(if $(filter 1 true yes,$(SEQUENTIAL)),--sequential,)
 
 test: setup ## run the test suite
 	$(PINNED) $(PY) -m pytest -q tests

@@ -10,6 +10,8 @@ import subprocess
 from importlib.metadata import version
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS_DIR = ROOT / "notebooks"
 REPORTS_DIR = ROOT / "reports"
@@ -47,8 +49,23 @@ DEFAULT_MAX_GAP_S = 1.0
 DEFAULT_SOCIAL_RADIUS_M = 4.0
 #: The interaction radius (the paper's 1 m), metres: the distance to the robot within which a
 #: person is at the robot. Arrival, near-counting and the labels use
-#: ``d <= INTERACTION_RADIUS_M``.
+#: ``d <= INTERACTION_RADIUS_M`` (:func:`within`).
 INTERACTION_RADIUS_M = 1.0
+#: The paper's labelling rule (sec. 3.2): a person who stays within the interaction radius for
+#: ``STAY_S`` seconds interacts, and the positive samples are the ``WINDOW_S`` seconds before.
+STAY_S = 5.0
+WINDOW_S = 10.0
+#: The stop speed, metres per second: slower than this a person stands (the presence cues'
+#: "still", the recordings' stop durations, the data figures' "standing").
+STOP_SPEED_M_S = 0.2
+
+
+def within(distance_m, radius_m: float = INTERACTION_RADIUS_M):
+    """True where ``distance_m`` (metres to the robot) is inside ``radius_m`` (metres, default
+    the interaction radius), the boundary included (``distance_m <= radius_m``): the one test of
+    "at the robot" that arrival, the labels, the events and the presence cues share. An array
+    gives a bool array, a Series a bool Series on its index."""
+    return np.less_equal(distance_m, radius_m)
 
 #: The simulator's scenarios (paper, sec. 4): a DATA argument naming one of these is simulated,
 #: anything else is the path of a recording.
@@ -154,7 +171,8 @@ def git_commit() -> str:
 
 
 __all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "ENV_OUT", "ENV_RUN_ID", "ENV_HEADLESS", "INTERACTIVE_NOTEBOOKS", "BENCH_DIR", "SHARED_DATA_DIR",
-           "INTERACTION_RADIUS_M",
+           "INTERACTION_RADIUS_M", "STAY_S", "WINDOW_S", "STOP_SPEED_M_S", "within",
+           "DEFAULT_RATE_HZ", "DEFAULT_MAX_GAP_S", "DEFAULT_SOCIAL_RADIUS_M",
            "FULL_SETTINGS", "QUICK_SETTINGS", "protocol_sizes", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
            "QUICK_PLACE_SEQUENCES", "QUICK_PLACES",
            "package_version", "source_hash", "git_head", "git_commit"]

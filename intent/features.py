@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .config import INTERACTION_RADIUS_M
+from .config import INTERACTION_RADIUS_M, STOP_SPEED_M_S, within
 
 #: time constant of the causal velocity low-pass filter, seconds: the causal smoothing window
 #: of the velocity and of every look-ahead cue
@@ -82,7 +82,7 @@ FEATURE_SETS: dict[str, FeatureSet] = {
 NEAR_RADIUS_M = INTERACTION_RADIUS_M
 #: "standing still" for the presence cues: causal speed below this (m/s), the stop speed of
 #: :func:`intent.pedestrians.walking_stats`
-STILL_SPEED_MPS = 0.2
+STILL_SPEED_MPS = STOP_SPEED_M_S
 
 #: Cues used alone as controls (not the paper's): a claim that also holds for a score on one
 #: of these alone is not informative. All are causal (the past of the sequence only).
@@ -257,7 +257,7 @@ def cue_columns(x, y, vx, vy, *, radius_m: float = INTERACTION_RADIUS_M) -> dict
             "cv_min_distance_m": np.hypot(x + vx * tau, y + vy * tau),
             "cv_time_to_min_s": np.minimum(tau, CUE_TIME_CAP_S),
             "cv_time_to_min_uncapped_s": tau,
-            "time_to_radius_s": np.where(d <= radius_m, 0.0,
+            "time_to_radius_s": np.where(within(d, radius_m), 0.0,
                                          np.minimum(to_radius, CUE_TIME_CAP_S))}
 
 
@@ -284,7 +284,7 @@ def time_near_so_far(samples: pd.DataFrame, *, radius_m: float = NEAR_RADIUS_M,
     t = samples["t"].to_numpy(float)
     first = np.r_[True, sid[1:] != sid[:-1]]
     dt = np.where(first, 0.0, np.diff(t, prepend=t[0]))
-    near = distance(samples) <= radius_m
+    near = within(distance(samples), radius_m)
     if still:
         v = samples if {"vx", "vy"} <= set(samples.columns) else add_velocity(samples)
         near &= np.hypot(v["vx"].to_numpy(float), v["vy"].to_numpy(float)) < still_mps

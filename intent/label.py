@@ -43,8 +43,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .config import INTERACTION_RADIUS_M
-from .schema import _id_shown, id_kind
+from .config import DEFAULT_RATE_HZ, INTERACTION_RADIUS_M, STAY_S, WINDOW_S, within
+from .schema import id_shown, id_kind
 
 log = logging.getLogger("intent")
 
@@ -73,7 +73,7 @@ class LabelledData:
     samples: pd.DataFrame
     sequences: pd.DataFrame
     report: dict = field(default_factory=dict)
-    rate_hz: float = 10.0
+    rate_hz: float = DEFAULT_RATE_HZ
     source: str = ""
 
     def subset(self, sequence_ids) -> "LabelledData":
@@ -129,8 +129,8 @@ def _arrival(samples: pd.DataFrame, candidate: np.ndarray, ti: np.ndarray,
     """Per sample of ``samples`` (sorted by sequence and time), its sequence's arrival (s):
     the first of its ``candidate`` samples within ``radius_m`` (m) of the robot, at the latest
     ``ti`` (the sample's sequence interaction time; inf where none is within)."""
-    near = candidate & (np.hypot(samples["x"].to_numpy(float),
-                                 samples["y"].to_numpy(float)) <= radius_m)
+    near = candidate & within(np.hypot(samples["x"].to_numpy(float),
+                                       samples["y"].to_numpy(float)), radius_m)
     first = pd.Series(np.where(near, samples["t"].to_numpy(float), np.inf)).groupby(
         samples["sequence_id"].to_numpy()).transform("min").to_numpy()
     return np.fmin(first, ti)
@@ -215,7 +215,8 @@ def _base_report(seqs: pd.DataFrame) -> dict:
 
 
 def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = INTERACTION_RADIUS_M,
-                      dwell_s: float = 5.0, window_s: float = 10.0, early_positive: str = "history",
+                      dwell_s: float = STAY_S, window_s: float = WINDOW_S,
+                      early_positive: str = "history",
                       drop_early_positive: bool | None = None, anchor: str = "interaction",
                       source: str = "") -> LabelledData:
     """Label sequences with the paper's distance heuristic (1 m / 5 s / 10 s).
@@ -239,7 +240,7 @@ def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = INTERACTION_RADIU
         raise ValueError("radius_m, dwell_s and window_s must be positive (m, s, s)")
     sid = seqs["sequence_id"].to_numpy()
     t = seqs["t"].to_numpy()
-    close = np.hypot(seqs["x"].to_numpy(), seqs["y"].to_numpy()) <= radius_m
+    close = within(np.hypot(seqs["x"].to_numpy(), seqs["y"].to_numpy()), radius_m)
     # Start time of the current uninterrupted close stay, per sample (NaN when not close).
     new_run = close & np.r_[True, ~close[:-1] | (sid[1:] != sid[:-1])]
     run_id = np.cumsum(new_run)
@@ -264,12 +265,12 @@ def _check_event_ids(ev_ids: pd.Series, seq_ids: pd.Series) -> None:
     kinds = id_kind(ev_ids), id_kind(seq_ids)
     if len(ev_ids) and len(seq_ids) and kinds[0] != kinds[1]:
         raise ValueError(
-            f"events' track_id are {kinds[0]} (e.g. {_id_shown(ev_ids.iloc[0])}) but the "
-            f"sequences' are {kinds[1]} (e.g. {_id_shown(seq_ids.iloc[0])}): read the events "
+            f"events' track_id are {kinds[0]} (e.g. {id_shown(ev_ids.iloc[0])}) but the "
+            f"sequences' are {kinds[1]} (e.g. {id_shown(seq_ids.iloc[0])}): read the events "
             "with intent.read_events(path, tracks), which converts them, or convert the column.")
 
 
-def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float = 10.0,
+def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float = WINDOW_S,
                     max_delay_s: float = 1.0, early_positive: str = "history",
                     drop_early_positive: bool | None = None, anchor: str = "interaction",
                     arrival_radius_m: float = INTERACTION_RADIUS_M,
@@ -321,7 +322,7 @@ def label_by_events(seqs: pd.DataFrame, events: pd.DataFrame, *, window_s: float
                    report=report, source=source, anchor=anchor, radius_m=arrival_radius_m)
 
 
-def anchor_window(data: LabelledData, anchor: str = "arrival", *, window_s: float = 10.0,
+def anchor_window(data: LabelledData, anchor: str = "arrival", *, window_s: float = WINDOW_S,
                   radius_m: float = INTERACTION_RADIUS_M) -> LabelledData:
     """``data`` with its positive windows re-anchored: the same sequences, samples and
     interaction times (the event is still the labeller's), only ``interacts`` and ``scored``

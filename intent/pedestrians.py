@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .config import SHARED_DATA_DIR
+from .config import SHARED_DATA_DIR, STOP_SPEED_M_S
 from .load import read_ucy
 
 STEP_S = 0.4                  # the real data's annotation period (2.5 Hz), s
@@ -55,8 +55,8 @@ def _resample(tracks: pd.DataFrame) -> pd.DataFrame:
     return pd.concat(out, ignore_index=True)
 
 
-def walking_stats(tracks: pd.DataFrame, *, walk_min_mps: float = 0.5, stop_mps: float = 0.2,
-                  min_path_m: float = 2.0) -> dict:
+def walking_stats(tracks: pd.DataFrame, *, walk_min_mps: float = 0.5,
+                  stop_mps: float = STOP_SPEED_M_S, min_path_m: float = 2.0) -> dict:
     """Walking speeds, path straightness and stop durations of a track table.
 
     ``tracks`` needs ``track_id, t, x, y`` (s, m). Returns a dict of numpy arrays:

@@ -40,7 +40,7 @@ import pandas as pd
 
 from .config import SHARED_DATA_DIR
 from .schema import validate_tracks, wrap_angle
-from .tf_tree import RosbagError, StaticTransform, _Link, _matrix, _TfTree, planar_pose
+from .tf_tree import RosbagError, StaticTransform, Link, transform_matrix, TfTree, planar_pose
 
 log = logging.getLogger("intent")
 
@@ -214,7 +214,7 @@ def _face_rows_of(bag: Path, frame: str, transforms, max_tf_gap_s: float
     (s since the epoch)."""
     info = _check_metadata(bag)
     t0 = info["starting_time"]["nanoseconds_since_epoch"] * 1e-9
-    tree = _TfTree(str(bag))
+    tree = TfTree(str(bag))
     report: dict = {"bag": bag.name, "frame": frame}
     face_claims, body_claims = _read_tf_and_ids(bag, tree)
     faces = _complete_tree(tree, bag, frame, transforms, report)
@@ -233,7 +233,7 @@ def _face_rows_of(bag: Path, frame: str, transforms, max_tf_gap_s: float
     return rows, report, t0
 
 
-def _read_tf_and_ids(bag: Path, tree: "_TfTree") -> tuple[dict, dict]:
+def _read_tf_and_ids(bag: Path, tree: "TfTree") -> tuple[dict, dict]:
     """Every /tf and /tf_static transform into ``tree``; per face (body) id the persons that
     claim it on ``/humans/persons/<id>/face_id`` (``body_id``), with message counts."""
     from rosbags.highlevel import AnyReaderError
@@ -259,7 +259,7 @@ def _read_tf_and_ids(bag: Path, tree: "_TfTree") -> tuple[dict, dict]:
                     for tr in msg.transforms:
                         v, q = tr.transform.translation, tr.transform.rotation
                         tree.add(tr.header.frame_id, tr.child_frame_id, _stamp(tr.header),
-                                 _matrix((v.x, v.y, v.z), (q.x, q.y, q.z, q.w)),
+                                 transform_matrix((v.x, v.y, v.z), (q.x, q.y, q.z, q.w)),
                                  conn.topic == "/tf_static")
                 else:
                     person, kind = conn.topic.split("/")[3], conn.topic.rsplit("/", 1)[-1]
@@ -272,7 +272,7 @@ def _read_tf_and_ids(bag: Path, tree: "_TfTree") -> tuple[dict, dict]:
     return face_claims, body_claims
 
 
-def _complete_tree(tree: "_TfTree", bag: Path, frame: str, transforms, report: dict) -> list:
+def _complete_tree(tree: "TfTree", bag: Path, frame: str, transforms, report: dict) -> list:
     """Finish the tf links, add the default transforms where a child has no parent, check the
     target frame; returns the face frames (``face_<id>``)."""
     for lk in tree.links.values():
@@ -286,7 +286,7 @@ def _complete_tree(tree: "_TfTree", bag: Path, frame: str, transforms, report: d
     used = []
     for st in transforms:
         if st.child not in tree.links:
-            tree.links[st.child] = _Link(st.parent, st.matrix(), "default")
+            tree.links[st.child] = Link(st.parent, st.matrix(), "default")
             used.append(f"{st.parent} -> {st.child}")
     report["default_transforms_used"] = used
     if frame not in tree.frames():
@@ -302,7 +302,7 @@ def _complete_tree(tree: "_TfTree", bag: Path, frame: str, transforms, report: d
     return faces
 
 
-def _face_rows(tree: "_TfTree", faces: list, frame: str, face_owner: dict, person_body: dict,
+def _face_rows(tree: "TfTree", faces: list, frame: str, face_owner: dict, person_body: dict,
                max_tf_gap_s: float, t0: float, report: dict) -> list[tuple]:
     """One row per usable face sample: (track, t s, x m, y m, torso yaw, head yaw rad,
     person); the position and torso from the person's body frame where it is level. Samples

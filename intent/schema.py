@@ -168,7 +168,7 @@ def id_kind(ids: pd.Series) -> str:
     return "numbers" if pd.api.types.is_numeric_dtype(ids) else "text"
 
 
-def _id_shown(value) -> str:
+def id_shown(value) -> str:
     """An id as an example in a message: numbers as a person reads them, text quoted."""
     return repr(str(value)) if isinstance(value, str) else _id_text(value)
 

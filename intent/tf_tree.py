@@ -30,11 +30,11 @@ class StaticTransform:
     rotation_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
 
     def matrix(self) -> np.ndarray:
-        return _matrix(self.translation_m, self.rotation_xyzw)
+        return transform_matrix(self.translation_m, self.rotation_xyzw)
 
 
 
-def _matrix(t, q) -> np.ndarray:
+def transform_matrix(t, q) -> np.ndarray:
     """4x4 homogeneous transform from a translation (m) and a quaternion (x, y, z, w)."""
     x, y, z, w = (float(v) for v in q)
     n = math.sqrt(x * x + y * y + z * z + w * w)
@@ -64,7 +64,7 @@ def planar_pose(m: np.ndarray) -> tuple[float, float, float, float]:
     return float(m[0, 3]), float(m[1, 3]), math.atan2(ax[1], ax[0]), math.hypot(ax[0], ax[1])
 
 
-class _Link:
+class Link:
     """One tf edge parent -> child: static (one matrix) or dynamic (stamped matrices)."""
 
     def __init__(self, parent: str, static: np.ndarray | None = None, origin: str = "/tf"):
@@ -92,12 +92,12 @@ class _Link:
         return self.mats[j]
 
 
-class _TfTree:
+class TfTree:
     """The tf tree of a bag: each child frame with one parent link."""
 
     def __init__(self, bag: str):
         self.bag = bag
-        self.links: dict[str, _Link] = {}
+        self.links: dict[str, Link] = {}
         self.conflicts: dict[str, list[str]] = {}
 
     def add(self, parent: str, child: str, stamp: float, m: np.ndarray, static: bool):
@@ -114,7 +114,7 @@ class _TfTree:
                     self.conflicts[child].append(parent)
                 return
         if link is None:
-            link = _Link(parent, m if static else None, "/tf_static" if static else "/tf")
+            link = Link(parent, m if static else None, "/tf_static" if static else "/tf")
             self.links[child] = link
         if not static:
             link.stamps.append(stamp)

@@ -111,7 +111,7 @@ run.skipped(spread.attrs.get("skipped"))
 study.spread_summary(spread)
 
 # %%
-plots.figure(plots.worlds.seed_spread(spread, study.spread_reference(table)), "Mean AUROC within the distance bins (left) and sequence AUROC (right) of the main configurations for each training seed; crosses: this report's value (seed 0).")
+plots.figure(plots.world_figures.seed_spread(spread, study.spread_reference(table)), "Mean AUROC within the distance bins (left) and sequence AUROC (right) of the main configurations for each training seed; crosses: this report's value (seed 0).")
 
 # %% [markdown]
 # ## Before the person arrives (beyond the paper)

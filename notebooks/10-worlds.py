@@ -102,7 +102,7 @@ study.over_worlds_table(summary, main)
 
 # %%
 for group, caption in study.FAMILY_FIGURES:
-    plots.figure(plots.worlds.claims_over_worlds(summary, group, main), caption)
+    plots.figure(plots.world_figures.claims_over_worlds(summary, group, main), caption)
 
 # %% [markdown]
 # ## What decides a claim
@@ -110,7 +110,7 @@ for group, caption in study.FAMILY_FIGURES:
 # world against that assumption's value, coloured by the world's verdict.
 
 # %%
-plots.figure(plots.worlds.decided_by(study.readings_table(family), family["design"], summary),
+plots.figure(plots.world_figures.decided_by(study.readings_table(family), family["design"], summary),
              "The claims' statistics across the worlds against the assumption that decides them (rank correlation and permutation p-value in each title), coloured by the world's verdict.")
 
 # %% [markdown]

@@ -23,6 +23,7 @@ def run_cli(*args):
                           text=True, env=env, cwd=ROOT)
 
 
+@pytest.mark.slow
 def test_help_documents_every_option():
     r = run_cli("--help")
     assert r.returncode == 0 and "train" in r.stdout and "replay" in r.stdout
@@ -211,6 +212,7 @@ def test_progress_only_in_a_terminal(monkeypatch):
     assert bar(range(3)).disable                         # pytest: stderr is no terminal
 
 
+@pytest.mark.slow
 def test_train_prints_the_decision_in_arrival_terms(tmp_path, capsys):
     """The lines a robot's operator reads: how many validation interactions the stored
     threshold decides before the person arrives within 1 m, and at what distance."""
@@ -227,6 +229,7 @@ def test_train_prints_the_decision_in_arrival_terms(tmp_path, capsys):
     assert sum("in arrival terms" in ln for ln in text.splitlines()) == 2   # validation, hold-out
 
 
+@pytest.mark.slow
 def test_train_with_the_window_at_arrival(tmp_path, capsys):
     out = tmp_path / "m.pt"
     assert main(["train", "coffee", "--n-sequences", "120", "--model", "lc", "--features",
@@ -248,6 +251,7 @@ def test_train_with_the_window_at_arrival(tmp_path, capsys):
         main(["train", "coffee", "--out", str(out), "--window-anchor", "entry"])
 
 
+@pytest.mark.slow
 def test_train_to_anticipate_with_gradient_boosting_on_the_cues(tmp_path, capsys):
     out = tmp_path / "m.pt"
     assert main(["train", "coffee", "--n-sequences", "120", "--model", "hgb", "--features",

@@ -1,6 +1,8 @@
 """A test that hangs fails, with its stack, instead of holding the suite (pytest-timeout)."""
 from __future__ import annotations
 
+import pytest
+
 import subprocess
 import sys
 import time
@@ -10,6 +12,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow
 def test_a_hanging_test_fails_with_its_stack(tmp_path):
     (tmp_path / "test_hangs.py").write_text(
         "import time\n\ndef test_sleeps_forever():\n    time.sleep(600)\n")

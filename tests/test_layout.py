@@ -1,3 +1,4 @@
+import pytest
 """The package's layout: which module may import which, and no history in its text.
 
 The architecture contract (import-linter, configured in ``pyproject.toml``) holds the stages in
@@ -224,7 +225,7 @@ def _mutual_imports(files) -> list[str]:
 
 def test_report_modules_import_in_one_direction():
     """The report package's modules import one way: no two of them import each other (as
-    intent.report.index and intent.report.runner would if the index took RunResult and the
+    intent.report.index and intent.report.execute would if the index took RunResult and the
     runner build_index)."""
     assert _mutual_imports(sorted((PKG / "report").glob("*.py"))) == []
 
@@ -296,6 +297,7 @@ def _history_files(root: Path = ROOT) -> list[Path]:
                   if not any(part.startswith(".") for part in p.relative_to(root).parts))
 
 
+@pytest.mark.slow
 def test_code_and_tests_carry_no_history():
     """No issue number anywhere, no commit hash or date in a comment or docstring of the
     package, the tests or the notebooks: each one found is listed as file:line."""

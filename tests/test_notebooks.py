@@ -1,6 +1,7 @@
-"""Every notebook, executed with papermill in quick mode through ``intent.report`` (as
-``make reproduce QUICK=1`` does), into a temporary reports directory: each HTML report exists,
-holds figures and tables, has no error output, the headline JSON and the claims table were
+"""Every notebook, executed with papermill in quick mode through ``intent.report`` as
+``make reproduce QUICK=1`` does, into the same directory (``reports/quick/``: ``make reproduce
+QUICK=1`` after ``make test`` finds this tree's run there and runs nothing): each HTML report
+exists, holds figures and tables, has no error output, the headline JSON and the claims table were
 computed; the index page is rendered in headless Chromium and its links resolve. The notebook
 sources (jupytext percent scripts ``notebooks/NN-topic.py``) show their defaults as literals."""
 from __future__ import annotations
@@ -39,7 +40,7 @@ CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run
 def quick_run(tmp_path_factory):
     if not NOTEBOOKS:
         pytest.skip("no notebooks in notebooks/")
-    out = tmp_path_factory.mktemp("reports")
+    out = report.QUICK_REPORTS_DIR
     res = report.run_all("coffee", 0, True, out_dir=out, echo=None)
     return res, out
 

@@ -181,6 +181,7 @@ def _bags(d):
     return sorted(p for p in d.iterdir() if (p / "metadata.yaml").is_file())
 
 
+@pytest.mark.slow
 def test_every_real_bag_reads_with_plausible_people(ros4hri_bags):
     expected = ros4hri_expected_levels(ros4hri_bags)
     bags = _bags(ros4hri_bags)
@@ -269,6 +270,7 @@ def test_bad_copies_of_a_real_bag_fail_clearly(ros4hri_bags, tmp_path):
         intent.read_tracks(bag)
 
 
+@pytest.mark.slow
 def test_trained_model_ranks_engaged_above_disengaged(tmp_path):
     """A model trained by `python -m intent train info --features f5` (defaults, seed 0) on the
     simulated information robot, replayed online over the 16 real bags (torso yaw taken from
@@ -367,9 +369,9 @@ def test_the_engagement_table_is_built_once_per_version_of_the_bags(ros4hri_bags
 def test_tf_lookup_is_causal_it_takes_the_latest_transform_at_or_before_t():
     """A transform stamped after t was not known at t, however near: the lookup takes the
     latest one at or before t, and none before the first or beyond the allowed gap."""
-    from intent.tf_tree import _Link
+    from intent.tf_tree import Link
 
-    link = _Link("map")
+    link = Link("map")
     for stamp, x in ((0.0, 1.0), (1.0, 2.0)):
         m = np.eye(4)
         m[0, 3] = x

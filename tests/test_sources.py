@@ -16,7 +16,7 @@ def test_the_closure_follows_imports_through_other_modules_and_not_parent_packag
     # rosbag imports tf_tree and schema; schema imports config: reached through another module
     assert {"rosbag.py", "tf_tree.py", "schema.py", "config.py"} <= names
     # being in the package does not pull the package's __init__ (which imports everything)
-    assert "__init__.py" not in names and "report/runner.py" not in names
+    assert "__init__.py" not in names and "report/execute.py" not in names
     assert sources.module_file("intent.label") == PKG / "label.py"
     assert sources.module_file("intent.label.horizon_target") is None
 

@@ -26,7 +26,7 @@ import math
 import sys
 from pathlib import Path
 
-from ..config import SCENARIOS
+from ..config import DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M, SCENARIOS
 from ..features import FEATURE_SETS
 from ..label import WINDOW_ANCHORS
 from ..models.bundle import FeatureMismatchError, ModelFileError
@@ -34,9 +34,9 @@ from ..online import OnlineInputError
 from ..schema import TrackTableError
 from .common import MODELS, CLIError
 from ..formats import FORMATS
-from .convert import cmd_convert
-from .replay import cmd_replay
-from .train import cmd_train
+from .convert_command import cmd_convert
+from .replay_command import cmd_replay
+from .train_command import cmd_train
 
 def _number(ok, requirement: str):
     """An argparse type: a finite float for which ``ok(value)`` holds, else a usage error."""
@@ -126,7 +126,7 @@ def _add_convert_parser(sub) -> None:
     cv.add_argument("--world-left-handed", action="store_true",
                     help="the world frame is mirrored seen from above (UCY Zara): robot y "
                          "changes sign")
-    cv.add_argument("--report-radius", type=_positive, default=4.0, metavar="M",
+    cv.add_argument("--report-radius", type=_positive, default=DEFAULT_SOCIAL_RADIUS_M, metavar="M",
                     help="count the tracks that come within this many metres (default 4)")
 
 
@@ -148,7 +148,7 @@ def _add_train_parser(sub) -> None:
                     help="feature set (default f5: position, torso and head yaw)")
     tr.add_argument("--out", required=True, type=Path, metavar="PATH",
                     help="model file to write (e.g. model.pt)")
-    tr.add_argument("--rate-hz", type=_positive, default=10.0, metavar="HZ",
+    tr.add_argument("--rate-hz", type=_positive, default=DEFAULT_RATE_HZ, metavar="HZ",
                     help="sample rate of the resampled sequences, Hz (default 10)")
     tr.add_argument("--holdout", type=_fraction, default=0.0, metavar="F",
                     help="hold out this fraction of the sequences (chosen with --seed), train "

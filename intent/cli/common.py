@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..config import SCENARIOS, is_scenario
+from ..config import DEFAULT_RATE_HZ, SCENARIOS, is_scenario
 from ..dataset import load_dataset, sidecar_path
 from ..models import MODEL_NAMES
 from ..schema import SensorPose
@@ -26,7 +26,7 @@ def _sensor_pose(args):
     return SensorPose(height_m=args.sensor_height, pitch_rad=args.sensor_pitch)
 
 
-def _load(data: str, args, rate_hz: float = 10.0):
+def load_data_arg(data: str, args, rate_hz: float = DEFAULT_RATE_HZ):
     if not is_scenario(data) and not Path(data).exists():
         raise CLIError(f"{data!r} is neither a simulator scenario ({', '.join(SCENARIOS)}) nor "
                        "an existing recording file")
@@ -40,5 +40,5 @@ def _load(data: str, args, rate_hz: float = 10.0):
                         sensor_pose=_sensor_pose(args))
 
 
-def _f(v, nd: int = 3) -> str:
+def fmt_number(v, nd: int = 3) -> str:
     return "n/a" if v is None or not math.isfinite(v) else f"{v:.{nd}f}"

@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 
 from ..config import INTERACTION_RADIUS_M
-from .metrics import _entry_times, auroc, sequence_table
+from .metrics import entry_times, auroc, sequence_table
 
 #: the lead times of the lead-time curve, seconds before arrival
 LEAD_TIMES_S = (0.0, 1.0, 2.0, 3.0, 5.0)
@@ -50,7 +50,7 @@ def arrival_times(pred: pd.DataFrame, sequences: pd.DataFrame | None = None, *,
     (``sequences`` with ``label`` and ``t_interaction``) at the latest the interaction; NaN
     for a sequence that never arrives (a negative that never comes that close)."""
     ids = pd.Index(np.unique(pred["sequence_id"]), name="sequence_id")
-    t_entry = _entry_times(pred, radius_m).reindex(ids)
+    t_entry = entry_times(pred, radius_m).reindex(ids)
     if sequences is not None and "label" in sequences:
         s = sequences.set_index("sequence_id").reindex(ids)
         pos = s["label"] == 1

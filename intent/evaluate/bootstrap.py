@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 from scipy import sparse
 
-from .metrics import (PAPER_BINS, _bin_index, auroc, average_precision, mean_bin_auroc,
+from .metrics import (PAPER_BINS, bin_index, auroc, average_precision, mean_bin_auroc,
                       pooled_auroc, scored_mask)
 
 def sorted_quantile(s: np.ndarray, q) -> np.ndarray:
@@ -135,7 +135,7 @@ class _Bootstrapper:
             self.rankers = [Ranker(y[m], p[m], codes[m], n_seq)]
         elif metric == "mean_bin_auroc":
             d = pred["d"].to_numpy(float)
-            idx = np.where(m, _bin_index(d, bins), -1)
+            idx = np.where(m, bin_index(d, bins), -1)
             self.rankers = [Ranker(y[idx == i], p[idx == i], codes[idx == i], n_seq)
                             for i in range(len(bins))]
         else:

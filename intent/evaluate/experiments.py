@@ -24,8 +24,8 @@ from .controls import CONTROL_SET, CONTROLS
 from .metrics import (PAPER_BINS, SequenceMetrics, average_precision, mean_bin_auroc,
                       per_bin_auroc, pooled_auroc, predictions_frame, scored_mask,
                       sequence_metrics)
-from .runner import (Design, _assemble, _cv_tasks, _hash, _memory, _model_name,
-                     _models_source_hash, _resolve_model, _run_tasks, fit_predict,
+from .runner import (Design, assemble_predictions, cv_tasks, content_hash, task_memory, model_name,
+                     models_source_hash, resolve_model, run_tasks, fit_predict,
                      fold_assignment)
 
 # =============================================================================================
@@ -53,21 +53,21 @@ def ablation_predictions(data, models: Sequence = ("lc", "rf", "mlp", "lstm"),
     """
     all_tasks, spans, meta = [], {}, {}
     designs = {}
-    pairs = [(m, fs, _model_name(m), fs) for fs in feature_sets for m in models
+    pairs = [(m, fs, model_name(m), fs) for fs in feature_sets for m in models
              if _compatible(m, fs)]
     if controls:
         pairs += [(m, fs, name, CONTROL_SET) for name, (m, fs) in CONTROLS.items()]
     for m, fs, name, label in pairs:
         if fs not in designs:
             designs[fs] = Design.of(data, fs)
-        tasks, row_fold = _cv_tasks(m, data, fs, n_folds, seed, designs[fs], by)
+        tasks, row_fold = cv_tasks(m, data, fs, n_folds, seed, designs[fs], by)
         spans[(name, label)] = (len(all_tasks), len(all_tasks) + len(tasks))
         meta[(name, label)] = row_fold
         all_tasks += tasks
-    results = _run_tasks(all_tasks, cache, n_jobs, "ablation fits")
+    results = run_tasks(all_tasks, cache, n_jobs, "ablation fits")
     out = {}
     for key, (a, b) in spans.items():
-        p, infos = _assemble(all_tasks[a:b], results[a:b], len(meta[key]))
+        p, infos = assemble_predictions(all_tasks[a:b], results[a:b], len(meta[key]))
         pred = predictions_frame(data, p, meta[key])
         pred.attrs.update(model=key[0], feature_set=key[1], infos=infos)
         out[key] = pred
@@ -121,12 +121,12 @@ def anticipation_metrics(preds: dict, data, *, n_boot: int, seed: int, bins=None
     views = anticipation_predictions({k: p for k, p in preds.items() if k[0] not in exclude},
                                      data.sequences, lead_s=lead_s)
     first = next(iter(views.values()))
-    key = _hash(_models_source_hash(), "anticipation", float(lead_s),
-                {k: _hash(v["proba"].to_numpy(), v["t"].to_numpy()) for k, v in views.items()},
-                _hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
-                _hash(first[["scored"] + (["person"] if "person" in first.columns else [])]),
+    key = content_hash(models_source_hash(), "anticipation", float(lead_s),
+                {k: content_hash(v["proba"].to_numpy(), v["t"].to_numpy()) for k, v in views.items()},
+                content_hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
+                content_hash(first[["scored"] + (["person"] if "person" in first.columns else [])]),
                 n_boot, seed, bins, "v1")
-    mem = _memory(cache)
+    mem = task_memory(cache)
     fn = _ablation_metrics if mem is None else mem.cache(_ablation_metrics,
                                                          ignore=["preds", "sequences"])
     return fn(key, views, data.sequences, n_boot, seed, bins)
@@ -156,10 +156,10 @@ def run_feature_ablation(data, models: Sequence = ("lc", "rf", "mlp", "lstm", "e
     """
     preds = ablation_predictions(data, models, feature_sets, n_folds=n_folds, seed=seed,
                                  n_jobs=n_jobs, cache=cache, by=by, controls=controls)
-    mem = _memory(cache)
-    key = _hash(_models_source_hash(), {k: _hash(v["proba"].to_numpy()) for k, v in preds.items()},
-                _hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
-                _hash(next(iter(preds.values()))[["scored"] + (
+    mem = task_memory(cache)
+    key = content_hash(models_source_hash(), {k: content_hash(v["proba"].to_numpy()) for k, v in preds.items()},
+                content_hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
+                content_hash(next(iter(preds.values()))[["scored"] + (
                     ["person"] if "person" in data.samples.columns else [])]),
                 n_boot, seed, tuple(bins), "v3")
     fn = _ablation_metrics if mem is None else mem.cache(_ablation_metrics,
@@ -226,7 +226,7 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
     (``auroc_matched, detected_at_fa10``: :func:`_day_scores`).
     """
     groups = day_groups(data, n_days)
-    est = _resolve_model(model, seed)
+    est = resolve_model(model, seed)
     des = Design.of(data, feature_set)
     row_group = groups.reindex(des.g).to_numpy()
     rng = np.random.default_rng(seed)
@@ -241,7 +241,7 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
         tr = np.flatnonzero(np.isin(row_group, sorted(s)))
         te = np.flatnonzero(np.isin(row_group, sorted(need[s])))
         tasks.append((est, des, tr, te))
-    results = _run_tasks(tasks, cache, n_jobs, "ssl fits")
+    results = run_tasks(tasks, cache, n_jobs, "ssl fits")
     p_all = {}
     for s, (_, _, _, te), (p, _) in zip(keys, tasks, results):
         full = np.full(len(des.y), np.nan)
@@ -278,7 +278,7 @@ def ssl_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 10,
                              pooled_auroc_before_arrival=pav, auroc_matched=am,
                              detected_at_fa10=dt))
     out = pd.DataFrame(rows)
-    out.attrs.update(model=_model_name(model), feature_set=feature_set, n_fits=len(tasks),
+    out.attrs.update(model=model_name(model), feature_set=feature_set, n_fits=len(tasks),
                      infos=[info for _, info in results])
     return out
 
@@ -329,7 +329,7 @@ def waiter_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 3,
     out-of-fold predictions frame of that day's data})``.
     """
     groups = day_groups(data, n_days)
-    est = _resolve_model(model, seed)
+    est = resolve_model(model, seed)
     des = Design.of(data, feature_set)
     row_group = groups.reindex(des.g).to_numpy()
     tasks, plan = [], []
@@ -347,7 +347,7 @@ def waiter_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 3,
         for f in np.unique(row_fold):
             tasks.append((est, des, avail[row_fold != f], avail[row_fold == f]))
         plan.append((k, avail, nf, a, len(tasks)))
-    results = _run_tasks(tasks, cache, n_jobs, "waiter fits")
+    results = run_tasks(tasks, cache, n_jobs, "waiter fits")
     base = predictions_frame(data, np.full(len(des.y), 0.5))
     rows = [dict(day=0, n_days_available=0, n_sequences=0, n_folds=0,
                  pooled_auroc=0.5, mean_bin_auroc=0.5, average_precision=np.nan)]
@@ -364,7 +364,7 @@ def waiter_days(data, model="lstm", feature_set: str = "f5", *, n_days: int = 3,
                          mean_bin_auroc=mean_bin_auroc(pred, bins),
                          average_precision=average_precision(pred)))
     out = pd.DataFrame(rows)
-    out.attrs.update(model=_model_name(model), feature_set=feature_set,
+    out.attrs.update(model=model_name(model), feature_set=feature_set,
                      infos=[info for _, info in results])
     return (out, preds) if return_predictions else out
 

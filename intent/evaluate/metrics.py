@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from sklearn.metrics import average_precision_score
 
-from ..config import INTERACTION_RADIUS_M
+from ..config import INTERACTION_RADIUS_M, within
 from .roc import roc_auc, roc_curve
 
 #: The paper's seven distance bins (sec. 4.1.1), metres, as [lo, hi) intervals.
@@ -101,7 +101,7 @@ def average_precision(pred_or_y, y_score=None, *, score: str = "proba") -> float
     return float(average_precision_score(y, p))
 
 
-def _bin_index(d, bins) -> np.ndarray:
+def bin_index(d, bins) -> np.ndarray:
     d = np.asarray(d, dtype=float)
     idx = np.full(len(d), -1)
     for i, (lo, hi) in enumerate(bins):
@@ -134,7 +134,7 @@ def per_bin_auroc(pred: pd.DataFrame, bins=PAPER_BINS, *, score: str = "proba"
     y = pred["interacts"].to_numpy()
     p = pred[score].to_numpy(float)
     sid = pred["sequence_id"].to_numpy()
-    idx = _bin_index(d, bins)
+    idx = bin_index(d, bins)
     rows = []
     for i, ((lo, hi), lab) in enumerate(zip(bins, _bin_labels(bins))):
         m = idx == i
@@ -275,10 +275,10 @@ def _crossing_records(pred: pd.DataFrame, score: str):
             else np.hypot(pred["x"], pred["y"]).to_numpy()[rec])
 
 
-def _entry_times(pred: pd.DataFrame, radius_m: float) -> pd.Series:
+def entry_times(pred: pd.DataFrame, radius_m: float) -> pd.Series:
     """Sequence -> time (s) of its first sample within ``radius_m`` of the robot (NaN: never)."""
     d = pred["d"].to_numpy(float) if "d" in pred else np.hypot(pred["x"], pred["y"]).to_numpy()
-    inside = pred.loc[d <= radius_m]
+    inside = pred.loc[within(d, radius_m)]
     return inside.groupby("sequence_id")["t"].min()
 
 
@@ -315,7 +315,7 @@ def sequence_metrics(pred: pd.DataFrame, sequences: pd.DataFrame | None = None,
     keep = rlab == 1
     rs, rv, rprev, rt, rd = rs[keep], rv[keep], rprev[keep], rt[keep], rd[keep]
     adv_t = t_int.reindex(rs).to_numpy() - rt
-    t_entry = _entry_times(pred, entry_radius_m).reindex(rs).to_numpy()
+    t_entry = entry_times(pred, entry_radius_m).reindex(rs).to_numpy()
     t_entry = np.where(np.isfinite(t_entry), np.fmin(t_entry, t_int.reindex(rs).to_numpy()),
                        t_int.reindex(rs).to_numpy())
     adv_e = t_entry - rt

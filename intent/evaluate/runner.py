@@ -46,6 +46,10 @@ log = logging.getLogger("intent")
 #: environment variable naming a Dask scheduler (``host:port``); when set, the fit grid runs
 #: on that cluster through joblib's ``dask`` backend instead of local worker processes
 ENV_DASK_SCHEDULER = "DASK_SCHEDULER"
+#: seconds to wait for the Dask scheduler before the run fails naming it
+#: (``$DASK_CONNECT_TIMEOUT_S``, default 20)
+ENV_DASK_CONNECT_TIMEOUT = "DASK_CONNECT_TIMEOUT_S"
+DASK_CONNECT_TIMEOUT_S = 20.0
 _DASK_CLIENTS: dict = {}
 
 
@@ -66,16 +70,19 @@ def dask_client(address: str):
                                "package is missing: pip install -r "
                                "environment/requirements.txt") from e
         try:
-            _DASK_CLIENTS[address] = Client(address, timeout="20s", set_as_default=False)
+            timeout_s = float(os.environ.get(ENV_DASK_CONNECT_TIMEOUT) or DASK_CONNECT_TIMEOUT_S)
+            _DASK_CLIENTS[address] = Client(address, timeout=f"{timeout_s}s",
+                                            set_as_default=False)
         except OSError as e:
             raise RuntimeError(f"cannot reach the Dask scheduler {address} named by "
-                               f"${ENV_DASK_SCHEDULER}: {e}; start one (dask scheduler) or "
-                               "unset the variable to run locally") from e
+                               f"${ENV_DASK_SCHEDULER} within {timeout_s:g} s "
+                               f"(${ENV_DASK_CONNECT_TIMEOUT}): {e}; start one (dask scheduler) "
+                               "or unset the variable to run locally") from e
     return _DASK_CLIENTS[address]
 
 
 @functools.lru_cache(maxsize=1)
-def _models_source_hash() -> str:
+def models_source_hash() -> str:
     """Hash of the sources of the intent/models/ package as imported, every file in name order
     (:func:`intent.models.source_hash`; part of every cache key: a change to the models
     retrains)."""
@@ -85,7 +92,7 @@ def _models_source_hash() -> str:
 @functools.lru_cache(maxsize=None)
 def _estimator_source_hash(cls) -> str | None:
     """Hash of the source file defining ``cls`` when it lies outside :mod:`intent.models`
-    (whose sources :func:`_models_source_hash` covers), e.g. the controls'
+    (whose sources :func:`models_source_hash` covers), e.g. the controls'
     :class:`intent.evaluate.controls.CueScore` or a user's estimator; ``None`` inside it."""
     module = getattr(cls, "__module__", "") or ""
     if module == "intent.models" or module.startswith("intent.models."):
@@ -97,7 +104,7 @@ def _estimator_source_hash(cls) -> str | None:
         return module
 
 
-def _memory(cache) -> joblib.Memory | None:
+def task_memory(cache) -> joblib.Memory | None:
     if cache is False or cache is None:
         return None
     location = Path(CACHE_DIR if cache is True else cache) / "evaluate"
@@ -106,12 +113,12 @@ def _memory(cache) -> joblib.Memory | None:
 
 def clear_cache(cache=True) -> None:
     """Delete the cached fits (``CACHE_DIR/evaluate``, or the directory ``cache``)."""
-    mem = _memory(cache)
+    mem = task_memory(cache)
     if mem is not None:
         mem.clear(warn=False)
 
 
-def _resolve_model(model, seed: int):
+def resolve_model(model, seed: int):
     """A model as the protocol takes it: a name (``make_model(name, seed=seed)``), an
     estimator (cloned), or a ``(name, estimator)`` pair (the estimator, cloned, reported under
     the name: two estimators of one class, e.g. an RF and an MLP with their own settings)."""
@@ -122,7 +129,7 @@ def _resolve_model(model, seed: int):
     return clone(model)
 
 
-def _model_name(model) -> str:
+def model_name(model) -> str:
     if isinstance(model, tuple):
         return str(model[0])
     if isinstance(model, str):
@@ -184,7 +191,7 @@ def _fit_weighted(m, X, y, g, w):
 
 _CACHED = {}
 def _task_fn(cache):
-    mem = _memory(cache)
+    mem = task_memory(cache)
     if mem is None:
         return fit_predict_task
     loc = str(mem.location)
@@ -195,7 +202,7 @@ def _task_fn(cache):
     return _CACHED[loc]
 
 
-def _hash(*objs) -> str:
+def content_hash(*objs) -> str:
     return joblib.hash(objs)
 
 
@@ -217,7 +224,7 @@ class Design:
         y = s["interacts"].to_numpy(dtype=np.int64)
         g = s["sequence_id"].to_numpy()
         w = scored_mask(s).astype(np.float64)
-        return cls(X, y, g, w, _hash(X, y, g, w))
+        return cls(X, y, g, w, content_hash(X, y, g, w))
 
     def rows(self, sequence_ids) -> np.ndarray:
         return np.flatnonzero(np.isin(self.g, np.asarray(sequence_ids)))
@@ -237,17 +244,17 @@ def _guarded(fn, lock_dir, call):
             return out, not hit, time.process_time() - c0
 
 
-def _run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"):
+def run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"):
     """Run (estimator, design, train_rows, test_rows) tasks, cached and in parallel."""
     fn = _task_fn(cache)
-    src = _models_source_hash()
+    src = models_source_hash()
     calls = []
     for est, des, tr, te in tasks:
         parts = (src, type(est).__name__, est.get_params(deep=True), des.key, tr, te)
         outside = _estimator_source_hash(type(est))
-        key = _hash(*parts, outside) if outside is not None else _hash(*parts)
+        key = content_hash(*parts, outside) if outside is not None else content_hash(*parts)
         calls.append((key, est, des.X, des.y, des.g, des.w, tr, te))
-    lock_dir = None if fn is fit_predict_task else Path(_memory(cache).location) / "locks"
+    lock_dir = None if fn is fit_predict_task else Path(task_memory(cache).location) / "locks"
     n_jobs = default_n_jobs() if n_jobs is None else int(n_jobs)
     scheduler = dask_scheduler()
     t0 = time.perf_counter()
@@ -310,16 +317,16 @@ def fit_predict(model, train, test, feature_set: str, *, seed: int = 0, cache=Tr
     train, test : :class:`intent.LabelledData`.
     feature_set : ``f1`` ... ``f6``.
     """
-    est = _resolve_model(model, seed)
+    est = resolve_model(model, seed)
     dtr, dte = Design.of(train, feature_set), Design.of(test, feature_set)
     both = Design(np.vstack([dtr.X, dte.X]), np.r_[dtr.y, dte.y],
                    np.r_[_tag(dtr.g, "a"), _tag(dte.g, "b")], np.r_[dtr.w, dte.w],
-                   _hash(dtr.key, dte.key))
+                   content_hash(dtr.key, dte.key))
     tr = np.arange(len(dtr.y))
     te = np.arange(len(dtr.y), len(both.y))
-    (p, info), = _run_tasks([(est, both, tr, te)], cache, 1)
+    (p, info), = run_tasks([(est, both, tr, te)], cache, 1)
     pred = predictions_frame(test, p)
-    pred.attrs.update(model=_model_name(model), feature_set=feature_set, fit=info)
+    pred.attrs.update(model=model_name(model), feature_set=feature_set, fit=info)
     return pred
 
 
@@ -399,8 +406,8 @@ def fold_assignment(data, n_folds: int = 5, seed: int = 0, by: str = "auto") -> 
     return pd.Series(fold, index=pd.Index(order, name="sequence_id"), name="fold").sort_index()
 
 
-def _cv_tasks(model, data, feature_set, n_folds, seed, design=None, by="auto"):
-    est = _resolve_model(model, seed)
+def cv_tasks(model, data, feature_set, n_folds, seed, design=None, by="auto"):
+    est = resolve_model(model, seed)
     des = design or Design.of(data, feature_set)
     folds = fold_assignment(data, n_folds, seed, by)
     row_fold = folds.reindex(des.g).to_numpy()
@@ -412,7 +419,7 @@ def _cv_tasks(model, data, feature_set, n_folds, seed, design=None, by="auto"):
     return tasks, row_fold
 
 
-def _assemble(tasks, results, n):
+def assemble_predictions(tasks, results, n):
     p = np.full(n, np.nan)
     infos = []
     for (_, _, _, te), (pk, info) in zip(tasks, results):
@@ -443,10 +450,10 @@ def cross_val_predict_sequences(model, data, feature_set: str, *, n_folds: int =
     Returns the predictions frame (row order of ``data.samples``) with a ``fold`` column;
     ``attrs`` hold ``model``, ``feature_set``, ``grouping`` and per-fold fit ``infos``.
     """
-    tasks, row_fold = _cv_tasks(model, data, feature_set, n_folds, seed, by=by)
-    res = _run_tasks(tasks, cache, n_jobs)
-    p, infos = _assemble(tasks, res, len(row_fold))
+    tasks, row_fold = cv_tasks(model, data, feature_set, n_folds, seed, by=by)
+    res = run_tasks(tasks, cache, n_jobs)
+    p, infos = assemble_predictions(tasks, res, len(row_fold))
     pred = predictions_frame(data, p, row_fold)
-    pred.attrs.update(model=_model_name(model), feature_set=feature_set, infos=infos,
+    pred.attrs.update(model=model_name(model), feature_set=feature_set, infos=infos,
                       grouping=resolve_grouping(data, n_folds, by))
     return pred

@@ -39,6 +39,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .. import arithmetic
+from ..config import DEFAULT_MAX_GAP_S, DEFAULT_SOCIAL_RADIUS_M
 from ..features import FEATURE_SETS, feature_matrix
 from .calibration import PAPER_THRESHOLD, Calibration
 
@@ -146,8 +147,8 @@ class ModelBundle:
     estimator: Any
     feature_set: str
     rate_hz: float
-    social_radius_m: float = 4.0
-    max_gap_s: float = 1.0
+    social_radius_m: float = DEFAULT_SOCIAL_RADIUS_M
+    max_gap_s: float = DEFAULT_MAX_GAP_S
     metadata: dict[str, Any] = field(default_factory=dict)
 
     @property

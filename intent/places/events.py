@@ -4,6 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..config import within
+
 
 def track_end_events(tracks: pd.DataFrame, radius_m: float, *,
                      fragment_gap_s: float | None = None,
@@ -17,7 +19,7 @@ def track_end_events(tracks: pd.DataFrame, radius_m: float, *,
     ends within the radius) and ``fragments_dropped`` (None when not checked)."""
     g = tracks.groupby("track_id", sort=True)[["t", "x", "y"]]
     last = g.last().reset_index()
-    near = last[np.hypot(last["x"], last["y"]) <= radius_m].reset_index(drop=True)
+    near = last[within(np.hypot(last["x"], last["y"]), radius_m)].reset_index(drop=True)
     broken = np.zeros(len(near), bool)
     if fragment_gap_s is not None and fragment_radius_m is not None and len(near):
         first = g.first().reset_index()

@@ -8,7 +8,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..config import SHARED_DATA_DIR
+from ..config import SHARED_DATA_DIR, WINDOW_S
 from ..load import world_to_robot
 from .errors import PlaceError
 
@@ -52,7 +52,7 @@ class Place:
     social_radius_m: float
     reasoning: str
     dwell_s: float | None = None
-    window_s: float = 10.0
+    window_s: float = WINDOW_S
     homography_world_offset_m: tuple[float, float] = (0.0, 0.0)
     counts: dict = field(default_factory=dict)
     path: Path | None = None

@@ -1,6 +1,6 @@
 """Run the study's notebooks headlessly and publish them as self-contained HTML reports.
 
-``runner``      papermill over ``notebooks/NN-topic.py``, the offline HTML export with its
+``execute``     papermill over ``notebooks/NN-topic.py``, the offline HTML export with its
                 header, the tables as CSV beside each report
 ``provenance``  the render commit and whether the code changed since, the models used
 ``index``       the landing page ``index.html`` and ``claims.json``
@@ -20,16 +20,16 @@ sys.modules.setdefault("rfc3987_syntax", None)
 # package first, and the runner starts its servers before the study, torch, papermill and
 # nbconvert load.
 _NAMES = {
-    "INTERACTIVE_NOTEBOOKS": "runner", "build_index": "index", "read_headlines": "index",
+    "INTERACTIVE_NOTEBOOKS": "execute", "build_index": "index", "read_headlines": "index",
     "real_claims": "index",
     "REPORT_CODE_PATHS": "provenance", "model_provenance": "provenance",
     "rendered_commit": "provenance", "staleness": "provenance",
-    "CELL_TIMEOUT_S": "runner", "MAX_REPORT_BYTES": "runner", "QUICK_REPORTS_DIR": "runner",
-    "NotebookFailed": "runner", "NotebookResult": "runner", "RunResult": "runner",
-    "external_urls": "runner", "notebooks": "runner", "offline_exporter": "runner",
-    "read_notebook": "runner", "run_all": "runner", "run_notebook": "runner",
+    "CELL_TIMEOUT_S": "execute", "MAX_REPORT_BYTES": "execute", "QUICK_REPORTS_DIR": "execute",
+    "NotebookFailed": "execute", "NotebookResult": "execute", "RunResult": "execute",
+    "external_urls": "execute", "notebooks": "execute", "offline_exporter": "execute",
+    "read_notebook": "execute", "run_all": "execute", "run_notebook": "execute",
 }
-_MODULES = {m: m for m in ("index", "provenance", "runner", "schedule", "kernels", "results")}
+_MODULES = {m: m for m in ("index", "provenance", "execute", "schedule", "kernels", "results")}
 
 from .._lazy import lazy_attributes  # noqa: E402
 

@@ -9,8 +9,8 @@ import sys
 from pathlib import Path
 
 from ..config import NOTEBOOKS_DIR, REPORTS_DIR
-from .provenance import staleness
-from .runner import QUICK_REPORTS_DIR, run_all
+from .execute import QUICK_REPORTS_DIR, notebooks, run_all
+from .provenance import current_run, staleness
 
 # CLI
 # --------------------------------------------------------------------------------------------
@@ -41,6 +41,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true",
                     help="run nothing: compare the commit the reports were rendered from with "
                          "the code; exit status 1 when the reports are older than the code")
+    ap.add_argument("--if-stale", action="store_true",
+                    help="run nothing when the reports in --out are already this tree's complete "
+                         "run with these parameters (make reproduce QUICK=1 after make test; "
+                         "FORCE=1 runs it again)")
     a = ap.parse_args(argv)
     if a.check:
         st = staleness(a.out or REPORTS_DIR)
@@ -52,6 +56,12 @@ def main(argv: list[str] | None = None) -> int:
         return 1 if st["stale"] else 0
     if a.out is None:
         a.out = str(QUICK_REPORTS_DIR if a.quick else REPORTS_DIR)
+    if a.if_stale and not a.only:
+        why = current_run(a.out, a.data, a.seed, a.quick,
+                          [p.stem for p in notebooks(Path(a.notebooks))])
+        if why:
+            print(f"intent.report: nothing to run: {why} (FORCE=1 runs it again)")
+            return 0
     committed = staleness(REPORTS_DIR)
     if committed["stale"]:
         print("WARNING: " + committed["message"], file=sys.stderr)

@@ -9,11 +9,11 @@ from __future__ import annotations
 def warm_up() -> None:
     import nbformat
 
-    from .runner import _export_html
+    from .execute import export_html
 
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("warm-up"),
                                          nbformat.v4.new_code_cell("1")])
-    _export_html(nb, "warm-up")
+    export_html(nb, "warm-up")
 
 
 try:

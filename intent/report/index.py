@@ -13,8 +13,8 @@ from ..study import plots
 from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_by_side,
                             verdict_counts)
 from ..study.worlds import attach_worlds, seed_spread_text, worlds_text
-from ..study.run import _jsonable, read_report_docs
-from .provenance import _cache_text, _models_html
+from ..study.run import jsonable, read_report_docs
+from .provenance import cache_text, models_html
 from .results import RunResult
 
 
@@ -368,7 +368,7 @@ def _report_rows(heads: dict, result: RunResult | None) -> list[str]:
         if r is not None and r.ok or (r is None and name in heads and result is None):
             size = f"{r.html_bytes / 1e6:.2f} MB, {r.seconds:.0f} s" if r else ""
             head = heads.get(name, {})
-            cache = _cache_text(head, None).lstrip("; ")
+            cache = cache_text(head, None).lstrip("; ")
             csvs = [t for t in head.get("tables") or [] if t.get("file")]
             files = [f'<a href="{name}.json">headline JSON</a>']
             if csvs:
@@ -432,7 +432,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
         ({k: v for k, v in h.get("params", {}).items() if k in ("DATA", "SEED", "QUICK")}
          for h in heads.values()), {})
     ok = result.ok if result else True
-    (out_dir / "claims.json").write_text(json.dumps(_jsonable(
+    (out_dir / "claims.json").write_text(json.dumps(jsonable(
         {"schema_version": CLAIMS_SCHEMA_VERSION, "run_id": run["run_id"], "params": params,
          "complete": ok, "claims": claims, "verdicts": verdict_counts(claims),
          "verdicts_anticipation": verdict_counts(claims, anticipation=True),
@@ -459,7 +459,7 @@ Parameters: {', '.join(f'<code>{k}={html.escape(repr(v))}</code>' for k, v in pa
 package intent {html.escape(run['version'])}, git commit <code>{html.escape(run['commit'])}</code>;
 run {html.escape(run['date'])} (id <code>{html.escape(run['run_id'])}</code>), {timing} in total.
 {('<br>' + html.escape(run['arithmetic'])) if run.get('arithmetic') else ''}
-{_models_html(run.get('models')).replace('<li>', '<br>').replace('</li>', '')}</div>
+{models_html(run.get('models')).replace('<li>', '<br>').replace('</li>', '')}</div>
 {status}
 {_glance_html(claims, counts)}
 <h2>Reports</h2>

@@ -64,6 +64,51 @@ def staleness(out_dir: Path | str = REPORTS_DIR) -> dict:
     return out
 
 
+def untracked_code() -> list[str]:
+    """Files under :data:`REPORT_CODE_PATHS` that git does not track (and does not ignore): code
+    a render commit cannot name."""
+    return subprocess.run(["git", "ls-files", "--others", "--exclude-standard", "--",
+                           *REPORT_CODE_PATHS], cwd=ROOT, text=True, capture_output=True,
+                          timeout=30, check=True).stdout.split()
+
+
+def current_run(out_dir: Path | str, data: str, seed: int, quick: bool,
+                notebooks: list[str]) -> str | None:
+    """Why the reports in ``out_dir`` are already what a run would make, or None when they are
+    not: a complete run (every one of ``notebooks`` ran and passed, none kept from an older
+    run) with these ``data``, ``seed`` and ``quick``, under this machine's arithmetic
+    (:func:`intent.arithmetic.fingerprint`), rendered from a clean tree whose code
+    (:data:`REPORT_CODE_PATHS`) equals the working tree's, with no untracked file there.
+    ``make reproduce QUICK=1`` skips such a run (``FORCE=1`` runs it again)."""
+    import json
+
+    from .. import arithmetic
+
+    out_dir = Path(out_dir)
+    st = staleness(out_dir)
+    if st["stale"]:
+        return None
+    try:
+        untracked = untracked_code()
+        run = json.loads((out_dir / "run.json").read_text())
+        heads = {n: json.loads((out_dir / f"{n}.json").read_text()) for n in notebooks}
+    except (OSError, ValueError, subprocess.SubprocessError):
+        return None
+    ran = {r.get("notebook"): r.get("ok") for r in run.get("notebooks") or []}
+    want = {"DATA": data, "SEED": int(seed), "QUICK": bool(quick)}
+    fingerprint = arithmetic.fingerprint()
+    if (untracked or run.get("not_run") or run.get("kept")
+            or any(ran.get(n) is not True or not (out_dir / f"{n}.html").is_file()
+                   for n in notebooks)
+            or any({k: h.get("params", {}).get(k) for k in want} != want
+                   or (h.get("arithmetic") or {}).get("fingerprint") != fingerprint
+                   for h in heads.values())):
+        return None
+    return (f"the reports in {out_dir} are a complete run of this tree (render commit "
+            f"{st['rendered']}, run {run.get('run_id')}) with DATA={data} SEED={seed} "
+            f"QUICK={bool(quick)} under this machine's arithmetic")
+
+
 def model_provenance(quick: bool = False, seed: int = 0,
                      feature_sets: tuple = ("f1", "f5", "f6")) -> dict:
     """The MLP and LSTM this run uses beside the paper's (sec. 3.3): the hyperparameters read
@@ -118,7 +163,7 @@ def model_provenance(quick: bool = False, seed: int = 0,
     }
 
 
-def _models_html(models: dict | None) -> str:
+def models_html(models: dict | None) -> str:
     if not models:
         return ""
     rows = []
@@ -131,7 +176,7 @@ def _models_html(models: dict | None) -> str:
     return "<li>models: " + "<br>".join(rows) + "</li>"
 
 
-def _cache_text(headline: dict | None, seconds: float | None) -> str:
+def cache_text(headline: dict | None, seconds: float | None) -> str:
     c = (headline or {}).get("cache") or {}
     run_s = f"rendered in {seconds:.0f} s" if seconds is not None else ""
     if not c:

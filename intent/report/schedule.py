@@ -32,7 +32,7 @@ _POLL_S = 0.5
 #: in the run's fork server, so that a notebook's process starts forked from it, not as a
 #: new interpreter importing them again (about 5 CPU-seconds a notebook); ``export_warmup``
 #: exports an empty notebook there (a process's first export loads nbconvert's templates)
-CHILD_PRELOAD = ("intent.report.runner", "intent.report.index", "intent.report.provenance",
+CHILD_PRELOAD = ("intent.report.execute", "intent.report.index", "intent.report.provenance",
                  "intent.study", "jupytext", "papermill", "nbconvert",
                  "intent.report.export_warmup")
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._coffee_world import (DEG, CoffeeWorld, _beta, _entry, _exit_legs, _gaze, _Machine,
-                            _person)
+from ._coffee_world import (DEG, CoffeeWorld, beta_draw, corridor_entry, corridor_exit_legs, gaze_weights, MachineBookings,
+                            new_person)
 from ._engine import Leg
 
 
@@ -21,7 +21,7 @@ def _user(rng, w, start, machine, truth_kind="interact", looks=None, entry=None,
         ks = list(w.user_entry)
         pe = np.array([w.user_entry[k] for k in ks], float)
         where = ks[int(rng.choice(len(ks), p=pe / pe.sum()))]
-        entry = _entry(rng, w)
+        entry = corridor_entry(rng, w)
     side, lane, (x0, y0), yaw0 = entry
     v0 = None
     if where == "door":
@@ -30,12 +30,12 @@ def _user(rng, w, start, machine, truth_kind="interact", looks=None, entry=None,
     elif where == "table":
         x0, y0, yaw0 = _table_seat(rng, w)
         v0 = 0.1
-    p, v = _person(rng, w, x0, y0, yaw0, start)
+    p, v = new_person(rng, w, x0, y0, yaw0, start)
     if v0 is not None:
         p.v0 = v0
     no_look = rng.random() < w.no_look_fraction if looks is None else not looks
-    look = _beta(rng, w.look_other if no_look else w.look_user)
-    g_app = _gaze(1 - look - 0.05, look, 0, 0.05)
+    look = beta_draw(rng, w.look_other if no_look else w.look_user)
+    g_app = gaze_weights(1 - look - 0.05, look, 0, 0.05)
     if where == "corridor":
         ty = side * rng.uniform(*w.turn_y)
         legs = [Leg(lane - rng.uniform(0.0, 0.5), ty, v, r_pass=0.9, gaze=g_app)]
@@ -55,9 +55,9 @@ def _user(rng, w, start, machine, truth_kind="interact", looks=None, entry=None,
     if rng.random() < w.user_counter_first:
         cx, cy, cface = _counter_spot(rng, w)
         legs.append(Leg(cx, cy, v, stop=True, dwell=rng.uniform(1.5, 5.0), face=cface,
-                        gaze=_gaze(0.4, 0.3, 0, 0.3)))
+                        gaze=gaze_weights(0.4, 0.3, 0, 0.3)))
         t_arr += 4.0
-    g_stand = _gaze(0.25, 0.55, 0, 0.2)
+    g_stand = gaze_weights(0.25, 0.55, 0, 0.2)
     kind = truth_kind
     if position > 0 or wait > 1.0:
         qd = rng.uniform(*(w.queue_d if position <= 1 else w.queue2_d))
@@ -70,20 +70,20 @@ def _user(rng, w, start, machine, truth_kind="interact", looks=None, entry=None,
         if wait > patience:
             kind = "change-mind"
             legs.append(Leg(qx, qy, v, stop=True, dwell=rng.uniform(2.0, 6.0),
-                            face=np.arctan2(-qy, -qx), gaze=_gaze(0.3, 0.5, 0, 0.2)))
-            legs += _exit_legs(rng, w, (qx, qy), v, side, _gaze(0.85, 0.05, 0, 0.1))
+                            face=np.arctan2(-qy, -qx), gaze=gaze_weights(0.3, 0.5, 0, 0.2)))
+            legs += corridor_exit_legs(rng, w, (qx, qy), v, side, gaze_weights(0.85, 0.05, 0, 0.1))
             p.legs = legs
             return [(p, kind, np.nan)]
         legs.append(Leg(qx, qy, v, stop=True, dwell=0.0, release=begin - start - 1.0,
-                        face=np.arctan2(-qy, -qx), gaze=_gaze(0.3, 0.45, 0, 0.25)))
+                        face=np.arctan2(-qy, -qx), gaze=gaze_weights(0.3, 0.45, 0, 0.25)))
     machine.commit(begin, use_s)
     if companion or rng.random() < w.user_turned_fraction:
         # talking to a colleague or looking into the room while the machine works
         face = face + side * rng.uniform(0.5, 1.2)
-        g_stand = _gaze(0.3, 0.3, 0, 0.4)
+        g_stand = gaze_weights(0.3, 0.3, 0, 0.4)
     legs.append(Leg(mx, my, v * 0.9, stop=True, dwell=use_s, face=face, gaze=g_stand,
                     event_delay=rng.uniform(*w.press_delay_s)))
-    legs += _exit_legs(rng, w, (mx, my), v, side, _gaze(0.8, 0.05, 0, 0.15))
+    legs += corridor_exit_legs(rng, w, (mx, my), v, side, gaze_weights(0.8, 0.05, 0, 0.15))
     p.legs = legs
     return [(p, kind, begin)]
 
@@ -92,7 +92,7 @@ def _companion(rng, w, start, entry, friend):
     """Keeps a machine user company beside the machine without taking a coffee."""
     fp, _, begin = friend
     side, lane, (x0, y0), yaw0 = entry
-    p, v = _person(rng, w, x0, y0, yaw0, start, speed=fp.v0)
+    p, v = new_person(rng, w, x0, y0, yaw0, start, speed=fp.v0)
     d, a = rng.uniform(*w.companion_d), side * rng.uniform(0.5, 1.2)
     sx, sy = max(d * np.cos(a), w.wall_x + 0.1), d * np.sin(a)
     machine_leg = next((g for g in fp.legs if np.isfinite(g.event_delay)), None)
@@ -102,30 +102,30 @@ def _companion(rng, w, start, entry, friend):
     else:
         end = begin - fp.start_s + machine_leg.dwell + 1.0
     legs = [Leg(lane - 0.2, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
-                gaze=_gaze(0.6, 0.35, 0, 0.05)),
+                gaze=gaze_weights(0.6, 0.35, 0, 0.05)),
             Leg(sx, sy, v, stop=True, dwell=0.0, release=end + fp.start_s - start,
                 face=np.arctan2(-sy, -sx) + rng.normal(0, 0.4),
-                gaze=_gaze(0.2, 0.35, 0.3, 0.15), poi=(machine_leg.x, machine_leg.y))]
-    legs += _exit_legs(rng, w, (sx, sy), v, side, _gaze(0.8, 0.05, 0, 0.15))
+                gaze=gaze_weights(0.2, 0.35, 0.3, 0.15), poi=(machine_leg.x, machine_leg.y))]
+    legs += corridor_exit_legs(rng, w, (sx, sy), v, side, gaze_weights(0.8, 0.05, 0, 0.15))
     p.legs = legs
     return [(p, "linger", np.nan)]
 
 
 def _passer(rng, w, start, pair=False):
-    side, lane, (x0, y0), yaw0 = _entry(rng, w)
+    side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
     v = float(np.clip(rng.normal(w.speed_mean, w.speed_sd), *w.speed_clip))
     out = []
     offsets = (-0.32, 0.32) if pair else (0.0,)
     for off in offsets:
-        look = _beta(rng, w.look_other)
+        look = beta_draw(rng, w.look_other)
         away = 0.35 if pair else 0.08
-        g = _gaze(1 - look - away, look, 0, away)
-        p, _ = _person(rng, w, x0 + off, y0, yaw0, start, speed=v * rng.uniform(0.98, 1.02))
+        g = gaze_weights(1 - look - away, look, 0, away)
+        p, _ = new_person(rng, w, x0 + off, y0, yaw0, start, speed=v * rng.uniform(0.98, 1.02))
         mid = lane + off + rng.normal(0, 0.15)
         vm, gm = v, g
         if not pair and rng.random() < w.passer_check_fraction:
             # slows down and looks at the machine (is there a queue?), walks on
-            vm, gm = v * rng.uniform(0.6, 0.85), _gaze(0.45, 0.45, 0, 0.1)
+            vm, gm = v * rng.uniform(0.6, 0.85), gaze_weights(0.45, 0.45, 0, 0.1)
             mid -= rng.uniform(0.0, 0.5)
         p.legs = [Leg(mid, side * rng.uniform(1.0, 2.5), v, r_pass=1.0, gaze=g),
                   Leg(mid, -side * rng.uniform(-0.5, 0.5), vm, r_pass=1.0, gaze=gm),
@@ -137,23 +137,23 @@ def _passer(rng, w, start, pair=False):
 
 
 def _tap(rng, w, start):
-    side, lane, (x0, y0), yaw0 = _entry(rng, w)
-    p, v = _person(rng, w, x0, y0, yaw0, start)
+    side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
+    p, v = new_person(rng, w, x0, y0, yaw0, start)
     fridge = rng.random() < 0.45
     tx, ty = w.fridge_xy if fridge else w.tap_xy
     spot = (tx - rng.uniform(0.0, 0.2), ty - np.sign(ty) * rng.uniform(0.3, 0.45))
     face = np.arctan2(ty - spot[1], tx - spot[0])
-    look = _beta(rng, (2.0, 8.0))
+    look = beta_draw(rng, (2.0, 8.0))
     legs = [Leg(lane - 0.3, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
-                gaze=_gaze(0.5 - look / 2, look, 0.4, 0.1), poi=(tx, ty))]
+                gaze=gaze_weights(0.5 - look / 2, look, 0.4, 0.1), poi=(tx, ty))]
     if rng.random() < w.tap_via_machine_fraction:
         a = rng.uniform(-0.6, 0.6)
         d = rng.uniform(0.7, 1.1)
         legs.append(Leg(d * np.cos(a), d * np.sin(a), v * 0.8, r_pass=0.5,
-                        gaze=_gaze(0.5, 0.3, 0.2, 0.0), poi=(tx, ty)))
+                        gaze=gaze_weights(0.5, 0.3, 0.2, 0.0), poi=(tx, ty)))
     legs.append(Leg(*spot, v, stop=True, dwell=rng.uniform(*w.tap_s), face=face,
-                    gaze=_gaze(0.2, 0.1, 0.5, 0.2), poi=(tx, ty)))
-    legs += _exit_legs(rng, w, spot, v, side, _gaze(0.85, 0.05, 0, 0.1))
+                    gaze=gaze_weights(0.2, 0.1, 0.5, 0.2), poi=(tx, ty)))
+    legs += corridor_exit_legs(rng, w, spot, v, side, gaze_weights(0.85, 0.05, 0, 0.1))
     p.legs = legs
     return [(p, "other-target", np.nan)]
 
@@ -181,7 +181,7 @@ def _chat(rng, w, start, machine, hot=0.0):
         t_i = start + rng.uniform(0, w.chat_arrival_s)
         partner = spots[(i + 1 + rng.integers(0, size - 1)) % size]
         face = np.arctan2(cy - sy, cx - sx) + rng.normal(0, w.chat_face_sd)
-        g_chat = _gaze(0.15, 0.08, 0.55, 0.22)
+        g_chat = gaze_weights(0.15, 0.08, 0.55, 0.22)
         if rng.random() < w.chat_coffee_first:
             # gets a coffee first, then joins the group: a user until the interaction
             res = _user(rng, w, t_i, machine)
@@ -193,11 +193,11 @@ def _chat(rng, w, start, machine, hot=0.0):
                         face=face, gaze=g_chat, poi=partner)] + exit_legs
             out.append((p, kind, t_int))
             continue
-        side, lane, (x0, y0), yaw0 = _entry(rng, w)
-        p, v = _person(rng, w, x0, y0, yaw0, t_i)
-        look = _beta(rng, w.look_other)
+        side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
+        p, v = new_person(rng, w, x0, y0, yaw0, t_i)
+        look = beta_draw(rng, w.look_other)
         legs = [Leg(lane - 0.3, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
-                    gaze=_gaze(0.7 - look, look, 0.2, 0.1), poi=(cx, cy))]
+                    gaze=gaze_weights(0.7 - look, look, 0.2, 0.1), poi=(cx, cy))]
         if rng.random() < w.chat_coffee_later:
             # chats first, then takes a coffee (a hard positive: standing near the machine,
             # facing colleagues, then a few steps to it)
@@ -208,18 +208,18 @@ def _chat(rng, w, start, machine, hot=0.0):
             mx, my = rng.uniform(*w.machine_spot_x), rng.normal(w.machine_spot_y,
                                                                  w.machine_spot_y_sd)
             legs += [Leg(sx, sy, v, stop=True, dwell=0.0, release=max(t_go, begin - 2.5) - t_i,
-                         face=face, gaze=_gaze(0.15, 0.15, 0.5, 0.2), poi=partner),
+                         face=face, gaze=gaze_weights(0.15, 0.15, 0.5, 0.2), poi=partner),
                      Leg(mx, my, v * 0.7, stop=True, dwell=use_s,
                          face=w.machine_face + rng.normal(0, w.machine_face_sd),
-                         gaze=_gaze(0.25, 0.45, 0.15, 0.15), poi=partner,
+                         gaze=gaze_weights(0.25, 0.45, 0.15, 0.15), poi=partner,
                          event_delay=rng.uniform(*w.press_delay_s))]
-            legs += _exit_legs(rng, w, (mx, my), v, side, _gaze(0.8, 0.05, 0.05, 0.1))
+            legs += corridor_exit_legs(rng, w, (mx, my), v, side, gaze_weights(0.8, 0.05, 0.05, 0.1))
             p.legs = legs
             out.append((p, "interact", begin))
             continue
         legs.append(Leg(sx, sy, v, stop=True, dwell=0.0, release=end - t_i + rng.uniform(0, 8),
                         face=face, gaze=g_chat, poi=partner))
-        legs += _exit_legs(rng, w, (sx, sy), v, side, _gaze(0.8, 0.05, 0.05, 0.1))
+        legs += corridor_exit_legs(rng, w, (sx, sy), v, side, gaze_weights(0.8, 0.05, 0.05, 0.1))
         p.legs = legs
         out.append((p, "linger", np.nan))
     return out
@@ -241,11 +241,11 @@ def _mingle(rng, w, start, hot=0.0):
     out = []
     spots0 = []
     for i in range(size):
-        side, lane, (x0, y0), yaw0 = _entry(rng, w)
-        p, v = _person(rng, w, x0, y0, yaw0, start + rng.uniform(0, 15))
-        look = _beta(rng, w.look_other)
+        side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
+        p, v = new_person(rng, w, x0, y0, yaw0, start + rng.uniform(0, 15))
+        look = beta_draw(rng, w.look_other)
         legs = [Leg(lane - 0.3, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
-                    gaze=_gaze(0.8 - look, look, 0.1, 0.1))]
+                    gaze=gaze_weights(0.8 - look, look, 0.1, 0.1))]
         n_mv = int(rng.integers(w.mingle_moves[0], w.mingle_moves[1] + 1))
         cuts = np.sort(rng.uniform(0, 1, n_mv))
         dw = np.diff(np.r_[0.0, cuts, 1.0]) * dur
@@ -259,21 +259,21 @@ def _mingle(rng, w, start, hot=0.0):
                                                 sy + 0.8 * np.sin(a + 2.0))
             if faces_machine:
                 face = np.arctan2(-sy, -sx) + rng.normal(0, 0.4)
-                g = _gaze(0.2, 0.4, 0.2, 0.2)
+                g = gaze_weights(0.2, 0.4, 0.2, 0.2)
             else:
                 face = np.arctan2(partner[1] - sy, partner[0] - sx) + rng.normal(0, 0.4)
-                g = _gaze(0.15, 0.12, 0.5, 0.23)
+                g = gaze_weights(0.15, 0.12, 0.5, 0.23)
             if k and rng.random() < w.mingle_brush_fraction:
                 # on the way to the next spot, brushes past the machine without stopping
                 bd, ba = rng.uniform(*w.mingle_brush_d), rng.uniform(-0.7, 0.7)
                 legs.append(Leg(max(bd * np.cos(ba), w.wall_x + 0.15), bd * np.sin(ba),
-                                0.7 * v, r_pass=0.35, gaze=_gaze(0.4, 0.4, 0.1, 0.1)))
+                                0.7 * v, r_pass=0.35, gaze=gaze_weights(0.4, 0.4, 0.1, 0.1)))
             legs.append(Leg(sx, sy, 0.75 * v, stop=True, dwell=float(dk), face=face, gaze=g,
                             poi=partner))
             last = (sx, sy)
             if k == 0:
                 spots0.append(last)
-        legs += _exit_legs(rng, w, last, v, side, _gaze(0.85, 0.05, 0, 0.1))
+        legs += corridor_exit_legs(rng, w, last, v, side, gaze_weights(0.85, 0.05, 0, 0.1))
         p.legs = legs
         out.append((p, "linger", np.nan))
     return out
@@ -281,14 +281,14 @@ def _mingle(rng, w, start, hot=0.0):
 
 def _table(rng, w, start, machine):
     """Sits at the table; some then walk straight to the machine for a coffee."""
-    side, lane, (x0, y0), yaw0 = _entry(rng, w)
-    p, v = _person(rng, w, x0, y0, yaw0, start)
+    side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
+    p, v = new_person(rng, w, x0, y0, yaw0, start)
     sx, sy, face = _table_seat(rng, w)
     sit = rng.uniform(*w.table_s)
-    look = _beta(rng, w.look_other)
+    look = beta_draw(rng, w.look_other)
     legs = [Leg(lane - 0.4, -abs(rng.uniform(*w.turn_y)) - 0.5, v, r_pass=0.9,
-                gaze=_gaze(0.85 - look, look, 0.1, 0.05), poi=w.table_xy),
-            Leg(sx, sy, v, stop=True, dwell=sit, face=face, gaze=_gaze(0.2, 0.1, 0.45, 0.25),
+                gaze=gaze_weights(0.85 - look, look, 0.1, 0.05), poi=w.table_xy),
+            Leg(sx, sy, v, stop=True, dwell=sit, face=face, gaze=gaze_weights(0.2, 0.1, 0.45, 0.25),
                 poi=w.table_xy)]
     kind, t_int = "linger", np.nan
     if rng.random() < w.table_then_coffee:
@@ -296,17 +296,17 @@ def _table(rng, w, start, machine):
         use_s = rng.uniform(*w.coffee_s)
         begin, _ = machine.plan(start + path / v + sit + 3.0, use_s)
         machine.commit(begin, use_s)
-        lk = _beta(rng, w.look_user)
+        lk = beta_draw(rng, w.look_user)
         mx, my = rng.uniform(*w.machine_spot_x), rng.normal(w.machine_spot_y,
                                                              w.machine_spot_y_sd)
         legs[-1].release = begin - start - 3.0
         legs.append(Leg(mx, my, v * 0.9, stop=True, dwell=use_s,
                         face=w.machine_face + rng.normal(0, w.machine_face_sd),
-                        gaze=_gaze(0.9 - lk, lk, 0, 0.1),
+                        gaze=gaze_weights(0.9 - lk, lk, 0, 0.1),
                         event_delay=rng.uniform(*w.press_delay_s)))
         sx, sy = mx, my
         kind, t_int = "interact", begin
-    legs += _exit_legs(rng, w, (sx, sy), v, -1.0, _gaze(0.85, 0.05, 0, 0.1))
+    legs += corridor_exit_legs(rng, w, (sx, sy), v, -1.0, gaze_weights(0.85, 0.05, 0, 0.1))
     p.legs = legs
     return [(p, kind, t_int)]
 
@@ -335,7 +335,7 @@ def _personalise(rng, w, p, st):
     n = len(p.legs)
     for j, g in enumerate(p.legs):
         a, t, poi, aw = g.gaze
-        g.gaze = _gaze(a, t * st["look"], poi, aw * st["away"])
+        g.gaze = gaze_weights(a, t * st["look"], poi, aw * st["away"])
         g.speed = float(g.speed * k)
         if not g.stop:
             g.speed = float(g.speed * np.clip(1 + rng.normal(0, st["speed_var"]), 0.75, 1.3))
@@ -348,25 +348,25 @@ def _personalise(rng, w, p, st):
 
 
 def _change(rng, w, start):
-    side, lane, (x0, y0), yaw0 = _entry(rng, w)
-    p, v = _person(rng, w, x0, y0, yaw0, start)
-    look = _beta(rng, w.look_user)
+    side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
+    p, v = new_person(rng, w, x0, y0, yaw0, start)
+    look = beta_draw(rng, w.look_user)
     d, a = rng.uniform(*w.change_d), rng.normal(0, 0.4)
     sx, sy = d * np.cos(a), d * np.sin(a)
     legs = [Leg(lane - rng.uniform(0, 0.5), side * rng.uniform(*w.turn_y), v, r_pass=0.9,
-                gaze=_gaze(0.95 - look, look, 0, 0.05)),
+                gaze=gaze_weights(0.95 - look, look, 0, 0.05)),
             Leg(sx, sy, v, stop=True, dwell=rng.uniform(*w.change_s),
-                face=np.arctan2(-sy, -sx) + rng.normal(0, 0.3), gaze=_gaze(0.3, 0.5, 0, 0.2))]
-    legs += _exit_legs(rng, w, (sx, sy), v, side, _gaze(0.85, 0.05, 0, 0.1))
+                face=np.arctan2(-sy, -sx) + rng.normal(0, 0.3), gaze=gaze_weights(0.3, 0.5, 0, 0.2))]
+    legs += corridor_exit_legs(rng, w, (sx, sy), v, side, gaze_weights(0.85, 0.05, 0, 0.1))
     p.legs = legs
     return [(p, "change-mind", np.nan)]
 
 
 def _cross(rng, w, start):
-    side, lane, (x0, y0), yaw0 = _entry(rng, w)
-    p, v = _person(rng, w, x0, y0, yaw0, start)
-    look = _beta(rng, w.look_other)
-    g = _gaze(0.9 - look, look, 0, 0.1)
+    side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
+    p, v = new_person(rng, w, x0, y0, yaw0, start)
+    look = beta_draw(rng, w.look_other)
+    g = gaze_weights(0.9 - look, look, 0, 0.1)
     d, a = rng.uniform(0.9, 1.8), rng.uniform(-0.5, 0.5)
     door = -side
     p.legs = [Leg(lane - 0.2, side * rng.uniform(*w.turn_y), v, r_pass=0.9, gaze=g),
@@ -376,16 +376,16 @@ def _cross(rng, w, start):
 
 
 def _wait(rng, w, start, hot=0.0):
-    side, lane, (x0, y0), yaw0 = _entry(rng, w)
-    p, v = _person(rng, w, x0, y0, yaw0, start)
+    side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
+    p, v = new_person(rng, w, x0, y0, yaw0, start)
     d, a = rng.uniform(1.1, 3.6), float(np.clip(rng.uniform(-0.9, 0.9) + hot, -1.2, 1.2))
     sx, sy = max(d * np.cos(a), w.wall_x + 0.2), d * np.sin(a)
-    look = _beta(rng, w.look_other)
+    look = beta_draw(rng, w.look_other)
     legs = [Leg(lane - 0.3, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
-                gaze=_gaze(0.9 - look, look, 0, 0.1)),
+                gaze=gaze_weights(0.9 - look, look, 0, 0.1)),
             Leg(sx, sy, v, stop=True, dwell=rng.uniform(*w.wait_s),
-                face=rng.uniform(-np.pi, np.pi), gaze=_gaze(0.45, look, 0, 0.5))]
-    legs += _exit_legs(rng, w, (sx, sy), v, side, _gaze(0.85, 0.05, 0, 0.1))
+                face=rng.uniform(-np.pi, np.pi), gaze=gaze_weights(0.45, look, 0, 0.5))]
+    legs += corridor_exit_legs(rng, w, (sx, sy), v, side, gaze_weights(0.85, 0.05, 0, 0.1))
     p.legs = legs
     return [(p, "linger", np.nan)]
 
@@ -400,15 +400,15 @@ def _counter_spot(rng, w):
 
 
 def _counter(rng, w, start):
-    side, lane, (x0, y0), yaw0 = _entry(rng, w)
-    p, v = _person(rng, w, x0, y0, yaw0, start)
+    side, lane, (x0, y0), yaw0 = corridor_entry(rng, w)
+    p, v = new_person(rng, w, x0, y0, yaw0, start)
     cx, cy, face = _counter_spot(rng, w)
-    look = _beta(rng, w.look_other)
+    look = beta_draw(rng, w.look_other)
     legs = [Leg(lane - 0.3, side * rng.uniform(*w.turn_y), v, r_pass=0.9,
-                gaze=_gaze(0.9 - look, look, 0, 0.1)),
+                gaze=gaze_weights(0.9 - look, look, 0, 0.1)),
             Leg(cx, cy, v, stop=True, dwell=rng.uniform(*w.counter_s), face=face,
-                gaze=_gaze(0.45, 0.25, 0, 0.3))]
-    legs += _exit_legs(rng, w, (cx, cy), v, side, _gaze(0.85, 0.05, 0, 0.1))
+                gaze=gaze_weights(0.45, 0.25, 0, 0.3))]
+    legs += corridor_exit_legs(rng, w, (cx, cy), v, side, gaze_weights(0.85, 0.05, 0, 0.1))
     p.legs = legs
     return [(p, "other-target", np.nan)]
 
@@ -433,7 +433,7 @@ def plan_coffee_day(w: CoffeeWorld, rng, n_parties: int, day: int, pool=None):
     session = n_parties / (w.parties_per_hour * busy) * 3600.0
     starts = np.sort(rng.uniform(0, session, n_parties))
     choice = rng.choice(len(kinds), size=n_parties, p=p_day)
-    machine = _Machine()
+    machine = MachineBookings()
     parties = []
     for i, (t0, c) in enumerate(zip(starts, choice)):
         kind = kinds[c]
@@ -444,7 +444,7 @@ def plan_coffee_day(w: CoffeeWorld, rng, n_parties: int, day: int, pool=None):
         elif kind == "user":
             mem = _user(rng, w, t0, machine)
         elif kind == "user_pair":
-            entry = _entry(rng, w)
+            entry = corridor_entry(rng, w)
             mem = _user(rng, w, t0, machine, entry=entry)
             lane_off = (entry[0], entry[1] + 0.4, (entry[2][0] + 0.4, entry[2][1]), entry[3])
             if rng.random() < w.companion_no_coffee:

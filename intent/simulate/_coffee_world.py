@@ -17,11 +17,11 @@ from ._tracker import Sensor
 DEG = np.pi / 180
 
 
-def _beta(rng, ab):
+def beta_draw(rng, ab):
     return float(rng.beta(*ab))
 
 
-def _gaze(ahead, target, poi=0.0, away=0.1):
+def gaze_weights(ahead, target, poi=0.0, away=0.1):
     return (max(ahead, 1e-3), max(target, 0.0), max(poi, 0.0), max(away, 0.0))
 
 
@@ -165,7 +165,7 @@ class CoffeeWorld:
                             fov_deg=120.0, min_range_m=0.1, max_range_m=5.5)
 
 
-def _person(rng, w, x0, y0, yaw0, start, speed=None):
+def new_person(rng, w, x0, y0, yaw0, start, speed=None):
     v = speed if speed is not None else float(np.clip(rng.normal(w.speed_mean, w.speed_sd),
                                                       *w.speed_clip))
     p = Person(x0=x0, y0=y0, yaw0=yaw0, v0=v, start_s=start,
@@ -175,14 +175,14 @@ def _person(rng, w, x0, y0, yaw0, start, speed=None):
     return p, v
 
 
-def _entry(rng, w):
+def corridor_entry(rng, w):
     """A corridor entry: side (+1 = from +y end), lane x, start point."""
     side = 1.0 if rng.random() < 0.5 else -1.0
     lane = rng.uniform(*w.corridor_x)
     return side, lane, (lane, side * w.corridor_end_y), -side * np.pi / 2
 
 
-def _exit_legs(rng, w, p_from, v, side_in, gaze, via=True):
+def corridor_exit_legs(rng, w, p_from, v, side_in, gaze, via=True):
     """Legs back into the corridor and out of one of its ends."""
     back = rng.random() < 0.6
     side_out = side_in if back else -side_in
@@ -194,7 +194,7 @@ def _exit_legs(rng, w, p_from, v, side_in, gaze, via=True):
     return legs
 
 
-class _Machine:
+class MachineBookings:
     """Occupancy of the coffee machine (times in s of the day's session): booked intervals,
     so that a use planned far ahead (a colleague who chats first) leaves the gaps free."""
 

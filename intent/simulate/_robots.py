@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._coffee_world import DEG, _beta, _gaze
+from ._coffee_world import DEG, beta_draw, gaze_weights
 from ._engine import Leg, Person
 from ._tracker import Sensor
 
@@ -79,22 +79,22 @@ def _approach_or_pass(rng, interact, *, start_xy, v, style, look_ab_take, look_a
     x0, y0 = start_xy
     gs = style["glance"]
     if interact:
-        look = _beta(rng, look_ab_take)
-        g = _glance(_gaze(0.95 - look, look, 0, 0.05), gs)
+        look = beta_draw(rng, look_ab_take)
+        g = _glance(gaze_weights(0.95 - look, look, 0, 0.05), gs)
         d = rng.uniform(*take_d)
         a = float(np.clip(np.arctan2(y0, x0) * 0.3 + rng.normal(lateral_pref, side_sd),
                           -0.6, 0.6))    # (in front of the robot, in the camera's view)
         sx, sy = d * np.cos(a), d * np.sin(a)
         legs = [Leg(sx, sy, v, stop=True, dwell=rng.uniform(*take_stand),
                     face=np.arctan2(-sy, -sx) + rng.normal(0, 0.1),
-                    gaze=_glance(_gaze(0.2, 0.7, 0, 0.1), gs),
+                    gaze=_glance(gaze_weights(0.2, 0.7, 0, 0.1), gs),
                     event_delay=rng.uniform(*take_delay))]
         legs.append(Leg(exit_xy[0] * 0.5 + 1.0, exit_xy[1] * 0.5, v, r_pass=0.8,
-                        gaze=_glance(_gaze(0.85, 0.05, 0, 0.1), gs)))
-        legs.append(Leg(*exit_xy, v, gaze=_glance(_gaze(0.85, 0.05, 0, 0.1), gs)))
+                        gaze=_glance(gaze_weights(0.85, 0.05, 0, 0.1), gs)))
+        legs.append(Leg(*exit_xy, v, gaze=_glance(gaze_weights(0.85, 0.05, 0, 0.1), gs)))
         return legs, "interact"
-    look = _beta(rng, look_ab_pass)
-    g = _glance(_gaze(0.9 - look, look, 0, 0.1), gs)
+    look = beta_draw(rng, look_ab_pass)
+    g = _glance(gaze_weights(0.9 - look, look, 0, 0.1), gs)
     d = rng.uniform(*pass_d)
     # the closest point of the pass, on the far side of the start-exit line
     mid = np.array([(x0 + exit_xy[0]) / 2, (y0 + exit_xy[1]) / 2])
@@ -104,7 +104,7 @@ def _approach_or_pass(rng, interact, *, start_xy, v, style, look_ab_take, look_a
         return [Leg(cx, cy, v, r_pass=0.35, gaze=g), Leg(*exit_xy, v, gaze=g)], "pass"
     # slows down on the way in, looks at the robot (the chocolate), and walks on
     look_c = min(0.85, look + rng.uniform(0.2, 0.5))
-    g_c = _glance(_gaze(0.9 - look_c, look_c, 0, 0.1), gs)
+    g_c = _glance(gaze_weights(0.9 - look_c, look_c, 0, 0.1), gs)
     vs = v * rng.uniform(*slow)
     ax, ay = 0.5 * (x0 + cx), 0.5 * (y0 + cy)
     legs = [Leg(ax, ay, v, r_pass=0.6, gaze=g), Leg(cx, cy, vs, r_pass=0.3, gaze=g_c),
@@ -215,11 +215,11 @@ def _info_walk(rng, w, interact, *, x0, y0, v, style, lat, wall_side, look_take,
     ex = rng.uniform(*w.exit_x)
     lane = lat + wall_side * rng.uniform(0.4, 0.7) + rng.normal(0, 0.1)
     first = Leg(x0 - 1.3, lane, v, r_pass=0.9,
-                gaze=_glance(_gaze(0.7, 0.25, 0, 0.05), gs))
-    g_exit = _glance(_gaze(0.85, 0.05, 0, 0.1), gs)
+                gaze=_glance(gaze_weights(0.7, 0.25, 0, 0.05), gs))
+    g_exit = _glance(gaze_weights(0.85, 0.05, 0, 0.1), gs)
     if interact:
-        look = _beta(rng, look_take)
-        g = _glance(_gaze(0.95 - look, look, 0, 0.05), gs)
+        look = beta_draw(rng, look_take)
+        g = _glance(gaze_weights(0.95 - look, look, 0, 0.05), gs)
         d = rng.uniform(*w.touch_d)
         a = float(np.clip(rng.normal(np.arctan2(lane, 2.5) * 0.5, w.touch_side_sd_rad),
                           -0.45, 0.45))            # within the head sensor's view
@@ -230,18 +230,18 @@ def _info_walk(rng, w, interact, *, x0, y0, v, style, lat, wall_side, look_take,
         # touch_delay_s after standing still)
         touch = Leg(sx, sy, va, stop=True, dwell=rng.uniform(*w.touch_stand_s),
                     face=np.arctan2(-sy, -sx) + rng.normal(0, 0.1),
-                    gaze=_glance(_gaze(0.2, 0.7, 0, 0.1), gs),
+                    gaze=_glance(gaze_weights(0.2, 0.7, 0, 0.1), gs),
                     event_delay=rng.uniform(*w.touch_delay_s))
         return [first, mid, touch, Leg(ex, 1.2, v, r_pass=0.6, gaze=g_exit),
                 Leg(ex, w.exit_y, v, gaze=g_exit)], "interact"
-    look = _beta(rng, look_pass)
+    look = beta_draw(rng, look_pass)
     vp = v * rng.uniform(*w.pass_speed)
     first.speed = vp
     if rng.random() < w.pass_near_fraction:
         # curious: walks up to the robot as close as a toucher, slowing and looking at it,
         # then turns away into the exit (the inner corner of the turn)
         look_c = min(0.85, look + rng.uniform(0.2, 0.5))
-        g = _glance(_gaze(0.9 - look_c, look_c, 0, 0.1), gs)
+        g = _glance(gaze_weights(0.9 - look_c, look_c, 0, 0.1), gs)
         d = rng.uniform(*w.pass_near_d)
         a = rng.uniform(0.1, 0.75)                 # toward the exit side (+y)
         cx, cy = max(d * np.cos(a), w.wall_x + 0.15), d * np.sin(a)
@@ -251,7 +251,7 @@ def _info_walk(rng, w, interact, *, x0, y0, v, style, lat, wall_side, look_take,
                 Leg(cx, cy, vs, r_pass=0.3, gaze=g), Leg(ex, 1.4, vp, r_pass=0.6, gaze=g_exit),
                 Leg(ex, w.exit_y, vp, gaze=g_exit)]
         return legs, "pass"
-    g = _glance(_gaze(0.9 - look, look, 0, 0.1), style["glance"])
+    g = _glance(gaze_weights(0.9 - look, look, 0, 0.1), style["glance"])
     legs = [first, Leg(ex + rng.uniform(0.2, 0.6), lane * 0.5 + rng.uniform(0.0, 0.5), vp,
                        r_pass=0.9, gaze=g),
             Leg(ex, w.exit_y, vp, gaze=g)]

@@ -5,7 +5,12 @@
 ``data``         :class:`StudyData` (an :class:`intent.dataset.Dataset` with its spec, truth and
                  events) and :func:`load_data` (cached on disk)
 ``headlines``    results -> the plain dict a notebook's last cell writes
-``experiments``  the controls beside every result, label quality, sensitivity, robot studies
+``before_arrival``       the anticipation view of every configuration (02-06)
+``sequence_experiment``  the sequence level beside its controls, on both views (04, 06)
+``ablation_checks``      best configuration, folds by person, velocity tests, length cue (02-03)
+``ssl_checks``           the self-supervised days on the controls (05)
+``label_checks``         the self-labels against the truth, label-noise sensitivity (01)
+``robots``               the waiter and information robots (06)
 ``claims``       the paper's claims checked on the headlines (and on controls)
 ``paper``        every number the paper reports
 ``plots``        figures and tables by topic
@@ -24,13 +29,14 @@ In a notebook::
 from __future__ import annotations
 
 from .data import (StudyData, load_data, describe_data, resolve_n_sequences, cache_stats)
-from .experiments import (operating_point, sequence_block, control_predictions, sequence_study,
-                          controls_sequence_table, grouping_comparison, velocity_tests,
-                          ssl_controls, label_quality, label_quality_table, length_cue,
-                          NEAR_MACHINE_WORLD, CLOSE_SWITCH_RATE_HZ, label_noise_sensitivity,
-                          anticipation_study,
-                          anticipation_table, best_of, PRESENCE_CONTROLS, anticipation_ablation,
-                          view_blocks)
+from .before_arrival import (VIEW_METRIC, PRESENCE_CONTROLS, anticipation_study, anticipation_table,
+                             anticipation_ablation)
+from .sequence_experiment import (operating_point, sequence_block, control_predictions,
+                                  sequence_study, controls_sequence_table, view_blocks)
+from .ablation_checks import best_of, grouping_comparison, velocity_tests, length_cue
+from .ssl_checks import ssl_controls
+from .label_checks import (label_quality, label_quality_table, NEAR_MACHINE_WORLD,
+                           CLOSE_SWITCH_RATE_HZ, label_noise_sensitivity)
 from .robots import robot_study, robot_controls_table, static_predictions
 from .anchoring import anchoring_comparison, anchoring_configs, anchoring_table
 from .worlds import assumptions_table, recording_statistics

@@ -11,7 +11,8 @@ import joblib
 from joblib import Memory
 
 from .. import arithmetic, cores, evaluate
-from ..config import CACHE_DIR, QUICK_N_SEQUENCES, SCENARIOS, is_scenario
+from ..config import (CACHE_DIR, DEFAULT_RATE_HZ, QUICK_N_SEQUENCES, SCENARIOS,
+                      is_scenario)
 from ..sources import sources_hash
 from ..dataset import Dataset, load_dataset
 from ..segment import segment
@@ -136,7 +137,7 @@ def resolve_n_sequences(spec: str, n_sequences: int | None, quick: bool) -> int 
 
 
 def load_data(spec: str, *, seed: int = 0, n_sequences: int | None = None,
-              rate_hz: float = 10.0, cache: bool = True, worlds: dict | None = None) -> StudyData:
+              rate_hz: float = DEFAULT_RATE_HZ, cache: bool = True, worlds: dict | None = None) -> StudyData:
     """The simulated scenario ``spec`` (``coffee``, ``waiter``, ``info``) labelled by its own
     signal, or a recording (see :func:`intent.dataset.load_dataset`: ``.parquet``/``.csv``
     track table or Kinect ``.json``, optional ``.events.csv`` / ``.sensor.json`` sidecars).

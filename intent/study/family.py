@@ -35,12 +35,14 @@ from . import paper
 from .claims import evaluate_claims
 from .data import load_data
 from .robots import robot_study
-from .experiments import (anticipation_ablation, best_of, label_quality,
-                          sequence_study, velocity_tests)
+from .ablation_checks import best_of, velocity_tests
+from .before_arrival import anticipation_ablation
+from .label_checks import label_quality
+from .sequence_experiment import sequence_study
 from .headlines import (headline_ablation, headline_labeling, headline_per_bin, headline_robot,
                         headline_sequence_level)
-from .run import _jsonable, run_headlines
-from .seeds import _fits_of, run_in_workers
+from .run import jsonable, run_headlines
+from .seeds import fits_of, run_in_workers
 from .family_claims import (CLAIM_GROUPS, NOT_IN_FAMILY, claims_over_worlds,  # noqa: F401
                             headline_worlds, over_worlds_table, readings_table, world_table)
 
@@ -186,7 +188,7 @@ def world_headlines(worlds: dict, *, sim_seed: int, train_seed: int,
              "03-per-bin-auroc": headline_per_bin(table, vt, view_table, view_vt),
              "04-sequence-level": headline_sequence_level(sm, study=seq),
              "06-robot-scenarios": headline_robot(rs["days"], rs["transfer"], study=rs)}
-    return _jsonable(heads)
+    return jsonable(heads)
 
 
 def _statistic(v) -> float:
@@ -250,7 +252,7 @@ def run_world(values: dict, *, world: int, sim_seed: int, train_seed: int,
     the census of the reporting process, ``fit_records`` and ``cache_counts`` of its fits.
     ``n_jobs``: parallel fits inside the world (None: as the caller's process decides)."""
     t0, c0 = time.perf_counter(), time.process_time()
-    heads, records, counts = _fits_of(lambda: world_headlines(
+    heads, records, counts = fits_of(lambda: world_headlines(
         worlds_with(values), sim_seed=sim_seed, train_seed=train_seed, protocol=protocol,
         quick=quick), n_jobs)
     return {"world": int(world), "values": {k: float(v) for k, v in values.items()},

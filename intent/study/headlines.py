@@ -217,7 +217,7 @@ def headline_ssl(tab, controls: dict | None = None) -> dict:
          "controls": {k: {"median_by_day": v["median_by_day"]}
                       for k, v in (controls or {}).items()}}
     if "auroc_matched" in tab:
-        from .experiments import VIEW_METRIC
+        from .before_arrival import VIEW_METRIC
         v = evaluate.ssl_summary(tab, VIEW_METRIC)
         h["anticipation_view"] = {
             "days": h["days"], "median_by_day": v["median"].tolist(),

@@ -31,11 +31,14 @@ import pandas as pd
 
 from .. import evaluate as ev
 from .. import places as _places
-from ..config import QUICK_PLACE_SEQUENCES, QUICK_PLACES, SHARED_DATA_DIR
+from ..config import (DEFAULT_RATE_HZ, QUICK_PLACE_SEQUENCES, QUICK_PLACES,
+                      SHARED_DATA_DIR)
 from . import claims as _claims
-from . import experiments as _study
 from . import headlines, plots
+from .before_arrival import anticipation_ablation
 from .data import StudyData
+from .sequence_experiment import controls_sequence_table, sequence_block, sequence_study, view_blocks
+from .ssl_checks import ssl_controls
 from .realplaces import transfer_summary
 
 
@@ -71,7 +74,7 @@ def view_counts(lab) -> dict:
             "negatives_before_arrival": c["n_negative"]}
 
 
-def counts_table(data_dir=None, rate_hz: float = 10.0) -> pd.DataFrame:
+def counts_table(data_dir=None, rate_hz: float = DEFAULT_RATE_HZ) -> pd.DataFrame:
     """Every shipped place with its counts (:func:`intent.places.counts_of`), its positives on
     the anticipation view beside them (:func:`view_counts`) and whether it is studied here;
     indexed by place."""
@@ -112,7 +115,7 @@ def adapt_bins(samples: pd.DataFrame, bins=ev.PAPER_BINS) -> tuple[tuple, str]:
                         f"({len(out)} bins instead of {len(bins)})")
 
 
-def place_data(name, rate_hz: float = 10.0, *, data_dir=None, max_sequences: int | None = None,
+def place_data(name, rate_hz: float = DEFAULT_RATE_HZ, *, data_dir=None, max_sequences: int | None = None,
                segment_radius_m: float | None = None):
     """The place's self-labelled sequences as a :class:`intent.study.StudyData` (real data:
     no truth), with a ``day`` column on samples and sequences: the index of the recording in
@@ -177,16 +180,16 @@ def study_place(run, name, *, seed: int = 0, data_dir=None) -> PlaceStudy:
     n_folds = run.setting("n_folds")
     table, preds = run.ablation(sd, list(MODELS), list(FEATURE_SETS), n_folds=n_folds,
                                 n_boot=run.setting("n_boot"), bins=bins, return_predictions=True)
-    view_table = _study.anticipation_ablation(preds, lab, n_boot=run.setting("n_boot"),
+    view_table = anticipation_ablation(preds, lab, n_boot=run.setting("n_boot"),
                                               seed=seed, bins=bins)
     model, fs = SEQUENCE_MODEL
-    pred, sm, h, ctl = _study.sequence_study(lab, run.model(model), fs, n_folds=n_folds,
+    pred, sm, h, ctl = sequence_study(lab, run.model(model), fs, n_folds=n_folds,
                                              seed=seed, n_boot=run.setting("n_boot_seq"))
     n_days, n_runs = run.setting("n_days"), run.setting("n_runs")
     ssl = ev.ssl_days(lab, run.model(model), fs, n_days=n_days, n_runs=n_runs, seed=seed,
                       bins=bins)
     ssl.attrs["model"] = model
-    ssl_ctl = _study.ssl_controls(lab, n_days=n_days, n_runs=n_runs, seed=seed, bins=bins)
+    ssl_ctl = ssl_controls(lab, n_days=n_days, n_runs=n_runs, seed=seed, bins=bins)
     counts = {**_places.counts_of(lab, info), **view_counts(lab)}
     return PlaceStudy(str(info["place"].name), sd, info, bins, note, table, preds, sm, h, ctl,
                       ssl, ssl_ctl, counts, view_table, pred,
@@ -302,7 +305,7 @@ def sequence_figures(studies) -> None:
 
 def sequence_tables(studies) -> pd.DataFrame:
     """The LSTM on f3 and the controls at sequence level, per place."""
-    return _by_place(studies, lambda s: _study.controls_sequence_table(s.sequence_headline))
+    return _by_place(studies, lambda s: controls_sequence_table(s.sequence_headline))
 
 
 def ssl_figures(studies) -> None:
@@ -357,12 +360,12 @@ def transfer_study(run, studies, *, seed: int = 0, data_dir=None) -> dict:
         n_boot, preds = run.setting("n_boot_seq"), {}
         for name, (m, fs) in TRANSFER_CONFIGS.items():
             t = ev.transfer(train, test, run.model(m), fs, seed=seed)
-            blk = _study.sequence_block(t.predictions, test.sequences,
+            blk = sequence_block(t.predictions, test.sequences,
                                         n_boot=n_boot if name == "lstm_f3" else 0, seed=seed)[1]
             blk.update(pooled_auroc=t.pooled_auroc, mean_bin_auroc=t.mean_bin_auroc)
             block[name], preds[name] = blk, t.predictions
         # the same decisions before arrival within 1 m (presence controls: zero there)
-        for name, v in _study.view_blocks(preds, test.sequences, n_boot=n_boot,
+        for name, v in view_blocks(preds, test.sequences, n_boot=n_boot,
                                           seed=seed).items():
             block[name]["anticipation_view"] = v
         out[f"{a} -> {b}"] = block

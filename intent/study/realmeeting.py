@@ -27,7 +27,7 @@ import pandas as pd
 
 from .. import evaluate as ev
 from .. import places as _places
-from ..config import QUICK_PLACE_SEQUENCES
+from ..config import DEFAULT_RATE_HZ, QUICK_PLACE_SEQUENCES
 from ..evaluate import amoc
 from ..evaluate.forecasts import ANTICIPATION_CONTROLS
 from ..evaluate.paired import paired_difference
@@ -73,7 +73,7 @@ def _anticipator_predictions(run, sd: StudyData, horizon_s: float = AHEAD_S) -> 
 
 
 def visible_data(name, *, data_dir=None, max_sequences: int | None = None,
-                 rate_hz: float = 10.0) -> tuple[StudyData, dict]:
+                 rate_hz: float = DEFAULT_RATE_HZ) -> tuple[StudyData, dict]:
     """The place's recording segmented within its visible radius and labelled by its rule
     (:func:`intent.study.realdata.place_data`), with a ``person`` column (recording/track)."""
     place = _places.get_place(name)

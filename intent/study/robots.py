@@ -6,8 +6,8 @@ from __future__ import annotations
 import pandas as pd
 
 from .. import evaluate as ev
-from .experiments import (PRESENCE_CONTROLS, sequence_level_configs, anticipation_study,
-                          sequence_block, view_blocks)
+from .before_arrival import PRESENCE_CONTROLS, anticipation_study
+from .sequence_experiment import sequence_block, sequence_level_configs, view_blocks
 
 
 def _robot_view(wdays, wpred, tpred, waiter, info, *, n_boot, seed, threshold) -> dict:

@@ -25,8 +25,8 @@ import pandas as pd
 from pandas.io.formats.style import Styler
 
 from .. import arithmetic, cores, evaluate
-from ..config import (CACHE_DIR, FULL_SETTINGS, QUICK_MODEL_PARAMS, QUICK_SETTINGS, git_commit,
-                      package_version)
+from ..config import (CACHE_DIR, DEFAULT_RATE_HZ, FULL_SETTINGS, QUICK_MODEL_PARAMS,
+                      QUICK_SETTINGS, git_commit, package_version)
 from ..features import available_feature_sets
 from ..models import make_model
 from . import plots
@@ -74,18 +74,18 @@ def run_headlines(run) -> dict[str, dict]:
             if d.get("run_id") == run.run_id and d.get("notebook") != run.name}
 
 
-def _jsonable(obj):
+def jsonable(obj):
     """Convert numpy / pandas scalars and containers to plain JSON (NaN -> None)."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return [_jsonable(v) for v in obj.tolist()]
+        return [jsonable(v) for v in obj.tolist()]
     if isinstance(obj, np.generic):
         obj = obj.item()
     if hasattr(obj, "to_dict") and not isinstance(obj, type):
-        return _jsonable(obj.to_dict())
+        return jsonable(obj.to_dict())
     if isinstance(obj, float):
         return None if not math.isfinite(obj) else obj
     if isinstance(obj, (str, int, bool)) or obj is None:
@@ -164,7 +164,7 @@ class Run:
 
     # -- data ----------------------------------------------------------------------------------
     def load(self, spec: str | None = None, *, n_sequences: int | None = None,
-             rate_hz: float = 10.0) -> StudyData:
+             rate_hz: float = DEFAULT_RATE_HZ) -> StudyData:
         """Load (and record in the report header) the data this notebook works on."""
         spec = self.params.get("DATA", "coffee") if spec is None else spec
         seed = int(self.params.get("SEED", 0))
@@ -328,7 +328,7 @@ class Run:
                    "tables": self.tables,
                    # the kernels this notebook's numbers were computed with (intent.arithmetic)
                    "arithmetic": arithmetic.status(),
-                   "headline": _jsonable(headline)}
+                   "headline": jsonable(headline)}
         self.out_dir.mkdir(parents=True, exist_ok=True)
         tmp = self.json_path.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(payload, indent=1, allow_nan=False))
@@ -390,7 +390,7 @@ def start(name: str, namespace: dict | None = None, *, reads=(), reads_headlines
     # interactive runs (JupyterLab) never overwrite the headlines of the rendered reports
     out_dir = Path(os.environ.get(ENV_OUT) or (CACHE_DIR / "interactive"))
     cores.hold_slot()            # a scheduled run's core, for this kernel's cells
-    run = Run(name=name, params=_jsonable(got), out_dir=out_dir,
+    run = Run(name=name, params=jsonable(got), out_dir=out_dir,
               run_id=os.environ.get(ENV_RUN_ID, "interactive"), headless=headless,
               reads=tuple(reads), reads_headlines=tuple(reads_headlines))
     run.counters["data"] = data_cache_stats()

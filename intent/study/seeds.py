@@ -18,7 +18,7 @@ from .data import load_data
 SPREAD_CONFIGS = (("lstm", "f5"), ("lstm", "f6"), ("mlp", "f5"), ("mlp", "f6"))
 
 
-def _fits_of(fn, n_jobs: int | None = None):
+def fits_of(fn, n_jobs: int | None = None):
     """Run ``fn()`` in a worker and return its result with the fit records and cache counts it
     added to this process (for the worker to hand back to the reporting process); ``n_jobs``:
     the parallel fits inside it (``$INTENT_N_JOBS``; None: as the process decides)."""
@@ -63,7 +63,7 @@ def _spread_task(*, spec: str, n_sequences: int | None, seed: int, n_folds: int,
     records."""
     data = load_data(spec, seed=int(fold_seed if data_seed is None else data_seed),
                      n_sequences=n_sequences)
-    spread, records, counts = _fits_of(lambda: training_seed_spread(
+    spread, records, counts = fits_of(lambda: training_seed_spread(
         data, seeds=(seed,), configs=tuple(configs), n_folds=n_folds, fold_seed=fold_seed,
         quick=quick), n_jobs)
     return {"rows": spread.to_dict(orient="records"), "fit_records": records,
@@ -81,7 +81,7 @@ def _in_slot(fn, kw: dict) -> dict:
 
 def run_in_workers(tasks, n_jobs: int | None = None, *, step_prefix: str) -> list[dict]:
     """Run ``tasks`` (``(fn, kwargs)``; ``fn`` takes ``n_jobs`` and returns a dict with its
-    ``fit_records`` and ``cache_counts``, as :func:`_fits_of` gives them) in ``n_jobs`` loky
+    ``fit_records`` and ``cache_counts``, as :func:`fits_of` gives them) in ``n_jobs`` loky
     workers (default :func:`intent.evaluate.default_n_jobs`), each fitting serially, in the
     order given (longest first keeps both cores busy to the end); the workers' fits join this
     process's census as steps named ``step_prefix + step``. Returns the results without those

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import places as _places
+from ..config import DEFAULT_RATE_HZ
 from ..label import label_by_distance, label_by_events
 from .realdata import missing_data_message
 
@@ -38,7 +39,7 @@ def tutorial_input(place_name: str, recording=None, fps=None, *, workdir, seed: 
     return raw, _places.place_from_dict(STAND_IN_PLACE), None, note
 
 
-def place_labels(seqs, tracks, place, rate_hz: float = 10.0):
+def place_labels(seqs, tracks, place, rate_hz: float = DEFAULT_RATE_HZ):
     """The place's rule on the sequences (as :func:`intent.places.load_place`): a door
     (``track_end_within``) labels by the events at the track ends within its radius, a stand
     (``dwell``) by the stay."""

@@ -68,6 +68,7 @@ def test_status_sees_a_setting_that_is_not_pinned(monkeypatch):
     assert "NOT in effect" in arithmetic.describe(st)
 
 
+@pytest.mark.slow
 def test_status_reads_the_kernels_off_the_loaded_libraries():
     """In a fresh process pinned from the start, torch, OpenBLAS and numpy report the pinned
     kernels; the same process started with native mode reports the machine's own."""
@@ -174,6 +175,7 @@ def test_native_fits_do_not_share_the_pinned_cache(monkeypatch):
     assert arithmetic.fingerprint().startswith("native:")
 
 
+@pytest.mark.slow
 def test_launcher_runs_a_command_under_the_pinned_environment():
     out = subprocess.run([sys.executable, "-m", "intent.arithmetic", "--", sys.executable, "-c",
                           "import os; print(os.environ['ATEN_CPU_CAPABILITY'], "
@@ -190,7 +192,7 @@ def test_launcher_runs_a_command_under_the_pinned_environment():
 
 
 def test_every_report_header_names_the_kernels_and_the_machine():
-    from intent.report.runner import _arithmetic_html
+    from intent.report.execute import _arithmetic_html
 
     line = _arithmetic_html({"arithmetic": arithmetic.status()})
     assert "arithmetic pinned (torch avx2, oneDNN AVX2, MKL_CBWR=COMPATIBLE" in line

@@ -20,6 +20,9 @@ import pytest
 
 from intent import arithmetic
 
+#: child processes that train under each machine's kernel choices (about a minute)
+pytestmark = pytest.mark.slow
+
 CHILD = Path(__file__).with_name("fit_child.py")
 
 #: what each library would choose by itself on the two machines ("this machine": nothing
@@ -84,6 +87,7 @@ def runs():
         "pinned this machine import": ("this machine", "pinned")})
 
 
+@pytest.mark.slow
 def test_the_machines_run_other_kernels_unpinned(runs):
     a, b = runs["native no-avx2"], runs["native avx2"]
     assert a["mode"] == b["mode"] == "native"

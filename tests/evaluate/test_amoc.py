@@ -40,6 +40,7 @@ def _frame(n_pos=30, n_neg=60, *, pos_len=60, neg_len=200, seed=0, fold=False):
     return pd.concat(parts, ignore_index=True), pd.DataFrame(seqs)
 
 
+@pytest.mark.slow
 def test_random_scores_rank_matched_windows_at_one_half_and_the_cut_view_below():
     pred, seqs = _frame(n_pos=100, n_neg=200)
     people = amoc.People(pred, seqs)

@@ -81,6 +81,7 @@ def test_bootstrap_resamples_persons_when_known():
     assert (by_person["high"] - by_person["low"]) > (by_seq["high"] - by_seq["low"])
 
 
+@pytest.mark.slow
 def test_sorted_quantile_is_numpys_quantile_bit_for_bit():
     """The Ranker's levels: numpy's linear quantile on the sorted scores, the same floats
     (uniform, heavy-tailed, tied and large-valued scores; the grid of 4,095 levels and

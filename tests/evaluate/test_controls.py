@@ -58,6 +58,7 @@ def test_one_value_per_fold_is_degenerate_and_a_ranking_is_not():
     assert sequence_score_degeneracy(_pred({0: [0.1], 1: [0.2]})) is None
 
 
+@pytest.mark.slow
 def test_every_control_runs_through_the_protocol_and_the_learnt_time_is_refused_there():
     data = labelled_data(n_seq=45, seed=1, kind="approach")
     out = {}

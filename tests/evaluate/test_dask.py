@@ -39,6 +39,7 @@ def _oof(data, model, n_jobs=2):
                                           n_jobs=n_jobs, cache=False)
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_local_out_of_fold_predictions(data, cluster, monkeypatch):
     lstm = make_model("lstm", seed=0, **LSTM_SMALL)
     mlp = make_model("mlp", seed=0, max_train_samples=1500)
@@ -63,6 +64,7 @@ def test_dask_cluster_gives_the_local_out_of_fold_predictions(data, cluster, mon
 
 def test_unreachable_scheduler_is_a_clear_error(data, monkeypatch):
     monkeypatch.setenv(ev.ENV_DASK_SCHEDULER, "127.0.0.1:9")
+    monkeypatch.setenv("DASK_CONNECT_TIMEOUT_S", "1.5")
     lc = make_model("lc", seed=0)
-    with pytest.raises(RuntimeError, match="DASK_SCHEDULER"):
+    with pytest.raises(RuntimeError, match=r"DASK_SCHEDULER within 1.5 s"):
         _oof(data, lc)

@@ -18,6 +18,7 @@ from .synthetic import labelled_data
 
 # ------------------------------------------------------------------------- ablation grid
 
+@pytest.mark.slow
 def test_run_feature_ablation_tidy_table(tmp_path):
     data = labelled_data(n_seq=60, seed=6)
     table, preds = run_feature_ablation(data, ("lc", "engagement"), ("f1", "f5"), n_folds=3,
@@ -118,6 +119,7 @@ def scenarios():
 
 
 @pytest.mark.parametrize("scenario", ["coffee", "waiter", "info"])
+@pytest.mark.slow
 def test_protocol_runs_on_every_scenario(scenarios, scenario):
     data = scenarios[scenario]
     lstm = make_model("lstm", max_epochs=2, min_updates=0, batch_size=16)

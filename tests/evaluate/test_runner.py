@@ -62,6 +62,7 @@ def test_distance_only_separates_across_bins_not_within():
     assert abs(mean_bin_auroc(pred) - 0.5) < 0.03
 
 
+@pytest.mark.slow
 def test_same_seed_identical_numbers_lstm():
     data = labelled_data(n_seq=30)
     kw = dict(n_folds=3, seed=4, n_jobs=1, cache=False)
@@ -102,6 +103,7 @@ def test_fits_are_cached_on_disk(tmp_path):
     assert _CountingLC.fits == 10                      # changed parameters retrain
 
 
+@pytest.mark.slow
 def test_parallel_equals_serial():
     data = labelled_data(n_seq=40)
     a = cross_val_predict_sequences("lc", data, "f4", n_jobs=1, cache=False)
@@ -139,6 +141,7 @@ def test_training_days_with_one_class_give_the_constant_score():
     assert rec[0]["fits"] == 3 and rec[0]["one_class_constant"] == 1
 
 
+@pytest.mark.slow
 def test_fit_census_counts_fits_cache_hits_and_epochs(tmp_path):
     from intent.evaluate import census as runner
     from intent.models import fit_cache
@@ -169,6 +172,7 @@ def _fit_in_process(cache, log):
     return float(pred["proba"].iloc[0])
 
 
+@pytest.mark.slow
 def test_no_two_processes_build_the_same_fit_at_once(tmp_path):
     """Notebooks run side by side must not fit the same cache entry twice: the
     second process waits for the first's build lock, then loads the entry."""

@@ -304,6 +304,7 @@ def test_mlp_stops_on_its_validation_log_loss():
     assert type(clone(clf)) is ValLossMLP
 
 
+@pytest.mark.slow
 def test_fit_records_reach_the_predictions_frame():
     from intent.evaluate import cross_val_predict_sequences
     from intent.simulate import simulate

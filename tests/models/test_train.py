@@ -16,6 +16,7 @@ def coffee():
     return label_simulation(simulate("coffee", seed=0, n_sequences=30))
 
 
+@pytest.mark.slow
 def test_training_arrays_are_the_samples_columns(coffee):
     X, y, g, w = training_arrays(coffee, "f3")
     s = coffee.samples

@@ -57,6 +57,7 @@ def test_policy_release_needs_the_drop_to_last():
         ReactionPolicy(0.7, release_dwell_s=-1)
 
 
+@pytest.mark.slow
 def test_irreversible_policy_matches_sequence_metrics(tracks, lstm_f5):
     seg = intent.segment(tracks)
     data = intent.label_by_distance(seg, drop_early_positive=False)

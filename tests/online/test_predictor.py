@@ -52,6 +52,7 @@ def test_predictor_matches_offline_f6_velocity(tracks, lstm_f6):
     assert err < TOL
 
 
+@pytest.mark.slow
 def test_predictor_matches_offline_lookahead_cues(tracks):
     """The look-ahead cues stream: the online predictor's f3a (position + cues) gives the
     offline probabilities, for the LSTM and for a static model on the same cues."""

@@ -100,6 +100,7 @@ class Lines:
         return self.said[-1]
 
 
+@pytest.mark.slow
 def test_store_survives_sigkill_20_runs(tmp_path):
     """SIGKILL the writer at random moments in 20 runs; after each, check what survived."""
     script = tmp_path / "zygote.py"

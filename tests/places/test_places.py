@@ -209,6 +209,7 @@ def test_place_counts_table_and_the_qualifying_place(shared, counts):
         assert counts.loc["zara_door", col] == z[col]
 
 
+@pytest.mark.slow
 def test_qualifying_places_have_enough_positives_and_both_classes(shared):
     for name in places.qualifying_places():
         data, info = places.load_place(name)

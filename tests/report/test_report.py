@@ -13,7 +13,7 @@ import pytest
 
 from conftest import chromium, claim_headlines, page_requests, real_headlines
 from intent import config, report, study
-from intent.report import provenance, runner
+from intent.report import execute, provenance
 from intent.study import claims, paper
 
 IMPORTS = "from intent import study\nfrom intent.study import plots\nimport matplotlib.pyplot as plt\nimport pandas as pd"
@@ -56,6 +56,7 @@ def two_notebook_run(tmp_path_factory):
     return res, out
 
 
+@pytest.mark.slow
 def test_good_notebook_report(two_notebook_run):
     res, out = two_notebook_run
     good = res.results[0]
@@ -74,6 +75,7 @@ def test_good_notebook_report(two_notebook_run):
     assert head["params"]["SEED"] == 3
 
 
+@pytest.mark.slow
 def test_tables_downloadable_as_csv(two_notebook_run):
     """Every table shown, plain or through run.table, is numbered and written as CSV beside
     the report (full precision, not the 2 digits shown), linked under it."""
@@ -97,6 +99,7 @@ def test_tables_downloadable_as_csv(two_notebook_run):
     assert 'href="00-good.json"' in index and 'href="00-good/table-02-auroc-by-model.csv"' in index
 
 
+@pytest.mark.slow
 def test_report_provenance_banner(two_notebook_run):
     """Models beside the paper's with counted parameters, the runtime, the cache use."""
     res, out = two_notebook_run
@@ -159,6 +162,7 @@ def test_staleness_against_head(tmp_path):
     assert report.staleness(tmp_path)["stale"]
 
 
+@pytest.mark.slow
 def test_reports_reference_no_external_url(two_notebook_run, tmp_path):
     """No script, stylesheet or image of a report comes from the network (the lab template's
     require.js, MathJax and mermaid from a CDN are dropped); with the network disabled in
@@ -183,6 +187,7 @@ def test_reports_reference_no_external_url(two_notebook_run, tmp_path):
     assert urls == ["https://cdn.example.invalid/x.js"]
 
 
+@pytest.mark.slow
 def test_kernel_environment_restored(two_notebook_run):
     import os
 
@@ -192,6 +197,7 @@ def test_kernel_environment_restored(two_notebook_run):
     assert kernels.ENV_KERNEL_SERVER not in os.environ
 
 
+@pytest.mark.slow
 def test_the_run_kernels_are_forked_by_its_server(two_notebook_run):
     """Both notebooks that ran (the third reads the failed one) had a kernel forked by the
     run's server, none refused; run.json says so, with the server's own CPU seconds."""
@@ -201,6 +207,7 @@ def test_the_run_kernels_are_forked_by_its_server(two_notebook_run):
     assert k["server_cpu_seconds"] > 0
 
 
+@pytest.mark.slow
 def test_failure_names_notebook_and_cell(two_notebook_run):
     res, out = two_notebook_run
     bad = res.results[1]
@@ -209,6 +216,7 @@ def test_failure_names_notebook_and_cell(two_notebook_run):
     assert "ValueError" in bad.error and "boom in a cell" in bad.error
 
 
+@pytest.mark.slow
 def test_failure_leaves_no_complete_looking_report(two_notebook_run):
     res, out = two_notebook_run
     assert not (out / "01-bad.html").exists()          # stale report removed
@@ -222,6 +230,7 @@ def test_failure_leaves_no_complete_looking_report(two_notebook_run):
     assert not list(out.glob("*.tmp"))
 
 
+@pytest.mark.slow
 def test_missing_finish_is_an_error(tmp_path):
     d, out = tmp_path / "nbs", tmp_path / "out"
     d.mkdir()
@@ -231,6 +240,7 @@ def test_missing_finish_is_an_error(tmp_path):
     assert not (out / "00-nofinish.html").exists()
 
 
+@pytest.mark.slow
 def test_cli_exit_status(tmp_path):
     d, out = tmp_path / "nbs", tmp_path / "out"
     d.mkdir()
@@ -243,7 +253,7 @@ def test_cli_exit_status(tmp_path):
 
 
 def test_recording_header(tmp_path):
-    h = runner._header_html("03-x", {"DATA": str(tmp_path / "rec.parquet"), "SEED": 0,
+    h = execute._header_html("03-x", {"DATA": str(tmp_path / "rec.parquet"), "SEED": 0,
                                       "QUICK": False}, None,
                             {"run_id": "r", "version": "0", "commit": "c", "date": "today"})
     assert "RECORDING" in h and "SIMULATED" not in h
@@ -327,6 +337,7 @@ def test_index_real_claims_table(tmp_path):
     assert "was not part of this run" in page
 
 
+@pytest.mark.slow
 def test_a_failed_notebook_keeps_its_previous_report(tmp_path):
     """A run replaces the previous reports only with what it finished: a notebook that fails
     this time keeps its previous complete report, named in the index, beside the failed run."""
@@ -369,6 +380,7 @@ def test_a_second_run_into_the_same_folder_is_refused(tmp_path):
         pass
 
 
+@pytest.mark.slow
 def test_an_interrupted_run_changes_no_report(tmp_path, monkeypatch):
     d, out = tmp_path / "nbs", tmp_path / "out"
     d.mkdir()
@@ -376,7 +388,7 @@ def test_an_interrupted_run_changes_no_report(tmp_path, monkeypatch):
     _nb(d / "01-next.py", [TABLE])
     assert report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None).ok
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
-    real = runner.run_notebook
+    real = execute.run_notebook
     calls = []
 
     def interrupted(nb_path, *a, **kw):
@@ -384,17 +396,18 @@ def test_an_interrupted_run_changes_no_report(tmp_path, monkeypatch):
         if len(calls) == 2:                                  # Ctrl-C during the second
             raise KeyboardInterrupt
         return real(nb_path, *a, **kw)
-    monkeypatch.setattr(runner, "run_notebook", interrupted)
+    monkeypatch.setattr(execute, "run_notebook", interrupted)
     with pytest.raises(KeyboardInterrupt):
         report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None, sequential=True)
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
     assert not list(tmp_path.glob(".out.run-*"))
 
 
+@pytest.mark.slow
 def test_the_kernel_server_can_be_turned_off(tmp_path, monkeypatch):
     """INTENT_KERNEL_SERVER=0: the kernel server is not started, every kernel is a new interpreter
     (run.json's kernels is None), and the report is the same one."""
-    from intent.report import runner
+    from intent.report import execute
 
     d, out = tmp_path / "nbs", tmp_path / "out"
     d.mkdir()
@@ -404,7 +417,7 @@ def test_the_kernel_server_can_be_turned_off(tmp_path, monkeypatch):
     def refuse(*a, **k):
         raise AssertionError("the kernel server was started although it is off")
 
-    monkeypatch.setattr(runner, "start_kernel_server", refuse)
+    monkeypatch.setattr(execute, "start_kernel_server", refuse)
     res = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None)
     assert res.ok
     assert json.loads((out / "run.json").read_text())["kernels"] is None

@@ -137,7 +137,7 @@ def test_the_longest_chain_starts_first_also_without_a_last_run(tmp_path):
 
 def test_an_interrupt_keeps_what_finished(tmp_path):
     from intent.report.results import RunResult
-    from intent.report.runner import _settle
+    from intent.report.execute import _settle
 
     nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-b", ["00-a"]), _nb(tmp_path, "02-c", ["01-b"])]
     g = dependency_graph(nbs)
@@ -213,6 +213,7 @@ def run_slots(tmp_path, monkeypatch):
     monkeypatch.setenv(cores.ENV_SLOTS, str(cores.create_slots(tmp_path / "slots", 2)))
 
 
+@pytest.mark.slow
 def test_a_headline_reader_starts_at_once_waits_and_frees_its_seat(tmp_path, run_slots):
     nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-w", reads_headlines=["00-a"]),
            _nb(tmp_path, "02-c")]

@@ -62,6 +62,7 @@ def _non_user_samples_within_1m(world) -> float:
     return float(((d < 1.0) & neg).sum() / neg.sum())
 
 
+@pytest.mark.slow
 def test_the_non_users_standing_distance_follows_its_setting():
     """Minglers and chatters allowed to stand down to 0.6 / 0.7 m put more negative samples
     inside 1 m than the default world (same seed, same size, no brushing past)."""
@@ -114,6 +115,7 @@ def _far_end(a) -> float:
     return a.high if a.high - a.default >= a.default - a.low else a.low
 
 
+@pytest.mark.slow
 def test_each_scenario_reads_its_declared_assumptions_and_no_other():
     """An assumption a scenario does not read, moved to the far end of its range, leaves that
     scenario's simulated data as it was; one it reads changes them."""

@@ -97,6 +97,7 @@ def test_info_counts(info):
     assert dur[1] > 4.5 and dur[0] < 3.5
 
 
+@pytest.mark.slow
 def test_coffee_counts_days_and_labels(coffee):
     sim, data = coffee
     assert set(sim.tracks.columns) == TRACK_COLUMNS          # nothing from the truth leaks
@@ -135,6 +136,7 @@ def test_coffee_hard_cases_near_the_machine(coffee):
     assert share.max() < 0.4 and share[-1] > 0.05
 
 
+@pytest.mark.slow
 def test_coffee_same_seed_same_tables():
     a = simulate("coffee", seed=5, n_sequences=40)
     b = simulate("coffee", seed=5, n_sequences=40)
@@ -170,6 +172,7 @@ def test_passer_speed_and_stance(coffee):
     assert np.nanpercentile(np.abs(passers.groupby("sequence_id")["v"].diff(5) / 0.5), 95) < 1.5
 
 
+@pytest.mark.slow
 def test_people_speed_distribution():
     sim = simulate("coffee", seed=1, n_sequences=60, noise=TrackerNoise.off())
     w = CoffeeWorld()
@@ -304,6 +307,7 @@ def _precision_recall(sim, data):
     return tp / (tp + fp), tp / (tp + fn)
 
 
+@pytest.mark.slow
 def test_coffee_default_size_and_hours(coffee_full):
     """Default settings, tracker artefacts on: as many sequences as the paper's data set and
     as long (more than 12 h over its 3422 sequences). The self-labels' precision is claim 15's
@@ -315,6 +319,7 @@ def test_coffee_default_size_and_hours(coffee_full):
     assert (seq["t_end"] - seq["t_start"]).sum() / 3600.0 > 12.0
 
 
+@pytest.mark.slow
 def test_coffee_minglers_near_the_machine_spoil_the_labels():
     """The mechanism behind claim 15: minglers, chatters and companions standing inside 1 m
     give the heuristic false positives, so its precision drops against the default world's
@@ -358,6 +363,7 @@ def test_tracker_noise_grows_with_range():
     assert far == pytest.approx(near, rel=0.15)
 
 
+@pytest.mark.slow
 def test_tracker_switches_toggle_off():
     """Range / occlusion-driven switches and flips and the partial head turn are seeded and
     each can be switched off."""

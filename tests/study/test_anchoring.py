@@ -17,6 +17,7 @@ def coffee():
     return load_dataset("coffee", seed=0, n_sequences=120).data
 
 
+@pytest.mark.slow
 def test_both_anchorings_are_scored_against_the_papers_labels(coffee, tmp_path, monkeypatch):
     monkeypatch.setenv("INTENT_CACHE_DIR", str(tmp_path))
     configs = {"lc_f3": ("lc", "f3"), "elapsed": ev.CONTROLS["elapsed"],

@@ -31,6 +31,7 @@ def coffee():
     return load_dataset("coffee", seed=0, n_sequences=200)
 
 
+@pytest.mark.slow
 def test_split_days_first_half_trains_rest_replays(coffee):
     train, later, td, ld = deploy.split_days(coffee.data)
     days = sorted(coffee.data.sequences["day"].unique())

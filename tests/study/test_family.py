@@ -43,6 +43,7 @@ def test_robots_keep_their_switched_off_artefacts_and_take_the_rest():
         scenario_noise("waiter", {"pos_sigma_per_m": 0.01})
 
 
+@pytest.mark.slow
 def test_a_world_changes_the_simulated_data_and_refuses_a_recording(tmp_path):
     slow = worlds_with({"coffee_walking_speed": 1.1})
     fast = worlds_with({"coffee_walking_speed": 1.45})
@@ -71,6 +72,7 @@ def test_load_data_keys_the_cache_by_the_world(tmp_path, monkeypatch):
     assert not a.labelled.samples.equals(b.labelled.samples)
 
 
+@pytest.mark.slow
 def test_a_named_estimator_keeps_its_name_in_the_grid(tmp_path, monkeypatch):
     """Two estimators of one class (an RF and an MLP with their own settings) as (name,
     estimator) pairs: each keeps its own key, where bare estimators would share their class's."""
@@ -198,6 +200,7 @@ def test_statistic_is_a_number_or_nan():
     assert np.isnan(family._statistic(float("inf")))
 
 
+@pytest.mark.slow
 def test_training_seed_spread_moves_a_seeded_model_and_not_a_deterministic_one(tmp_path,
                                                                                 monkeypatch):
     monkeypatch.setattr("intent.study.data.CACHE_DIR", tmp_path)
@@ -235,25 +238,26 @@ def test_the_worlds_figures_draw_the_counts_and_what_decides():
     from intent.study import plots
     fam = _fake_family(statistic=lambda d: d["coffee_brush_fraction"].to_numpy())
     s = family.claims_over_worlds(fam, n_perm=200)
-    fig = plots.worlds.claims_over_worlds(s, "sample level", {"A": {"verdict": "holds"}})
+    fig = plots.world_figures.claims_over_worlds(s, "sample level", {"A": {"verdict": "holds"}})
     bars = [p for ax in fig.axes for p in ax.patches]
     # claim A: holds 5 + fails 5 on the paper's view, 10 not informative before arrival
     assert sorted(round(b.get_width()) for b in bars) == [5, 5, 10]
     assert any(t.get_text() == "main: holds" for t in fig.axes[0].texts)
-    fig = plots.worlds.decided_by(family.readings_table(fam), fam["design"], s)
+    fig = plots.world_figures.decided_by(family.readings_table(fam), fam["design"], s)
     assert len([ax for ax in fig.axes if ax.collections]) == 1
     assert "coffee_brush_fraction" in fig.axes[0].get_xlabel()
-    none = plots.worlds.decided_by(family.readings_table(fam), fam["design"].iloc[:3],
+    none = plots.world_figures.decided_by(family.readings_table(fam), fam["design"].iloc[:3],
                                    {"A": {"worlds": {"decided_by": "none"}}})
     assert "at least 4 are needed" in none.axes[0].texts[0].get_text()
     sp = pd.DataFrame({"model": ["lstm"] * 3, "feature_set": ["f5"] * 3, "seed": [0, 1, 2],
                        "mean_bin_auroc": [0.80, 0.81, 0.83], "sequence_auroc": [0.9] * 3,
                        "pooled_auroc": [0.9] * 3})
-    fig = plots.worlds.seed_spread(sp, {"lstm_f5": 0.80})
+    fig = plots.world_figures.seed_spread(sp, {"lstm_f5": 0.80})
     xs = sorted(x for c in fig.axes[0].collections for x in c.get_offsets()[:, 0])
     assert xs == pytest.approx([0.80, 0.80, 0.81, 0.83])      # three seeds and the main run
 
 
+@pytest.mark.slow
 def test_seed_spread_study_runs_one_task_per_seed_and_model_and_orders_the_rows(tmp_path,
                                                                               monkeypatch):
     """Report 03's spread: the tasks of every (model, seed), the rows by seed then

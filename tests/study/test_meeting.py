@@ -78,6 +78,7 @@ def test_reach_counts_show_more_lead_with_a_wider_segmentation():
     assert t["detectable"]["4 m"].loc[3.0] <= t["detectable"]["4 m"].loc[0.0]
 
 
+@pytest.mark.slow
 def test_cue_importance_counts_folds_and_finds_a_cue_that_matters(lab_and_preds):
     """Shuffling the cue that separates the synthetic walkers costs held-out AUROC (a
     permutation that changed nothing would give 0 everywhere); every fold is counted, and a

@@ -15,7 +15,7 @@ import pytest  # noqa: E402
 from intent import evaluate  # noqa: E402
 from intent.study import claims, paper, plots  # noqa: E402
 from intent.study.claims.base import _p  # noqa: E402
-from intent.study.plots import data as plots_data, figures  # noqa: E402
+from intent.study.plots import data_figures as plots_data, figures  # noqa: E402
 
 
 def _fig():
@@ -66,7 +66,7 @@ def test_describe_figure_of_a_grid_and_a_note():
         ax.set_ylabel("LC\nAUROC" if i < 4 else "RF\nAUROC")
     d = plots.describe_figure(fig)
     assert "A grid of 8 panels" in d and "rows: LC AUROC, RF AUROC" in d and "bin 3" in d
-    assert "no data" in plots.describe_figure(figures._note_figure("no data"))
+    assert "no data" in plots.describe_figure(figures.note_figure("no data"))
 
 
 @pytest.mark.parametrize("p, n_boot, text", [(0.0, None, "< 0.001"), (0.0004, 1000, "< 0.001"),

@@ -13,6 +13,7 @@ from intent.study import tutorial
 from evaluate.synthetic import labelled_data
 
 
+@pytest.mark.slow
 def test_without_shared_data_a_simulated_recording_stands_in(tmp_path, monkeypatch):
     monkeypatch.setattr(tutorial, "missing_data_message", lambda: "the recordings are absent.")
     raw, place, fps, note = tutorial.tutorial_input("students01_stand", workdir=tmp_path)

@@ -47,10 +47,10 @@ from .sample import (c_static_distance_chance, c_static_distance_chance_position
                      c_position_adds_lstm, c_position_adds_every_model, c_richer_features_per_bin,
                      c_richer_features_mean, c_lstm_f1, c_close_harder, c_pooled, c_table2_cells,
                      c_velocity, c_lstm_far, c_labels)
-from .sequence import (c_sequence_auroc, c_advance_decreases, c_ssl, c_ssl_knee, c_waiter,
+from .sequence_level import (c_sequence_auroc, c_advance_decreases, c_ssl, c_ssl_knee, c_waiter,
                        c_transfer_auroc, c_transfer_recall, c_transfer_advance, c_waiter_distance,
                        c_info_distance, c_advance_everywhere)
-from .meeting import c_coffee_ahead, c_waiter_ahead, c_info_ahead
+from .ahead import c_coffee_ahead, c_waiter_ahead, c_info_ahead
 from .table import (CLAIMS, REAL_CLAIMS, EXPLANATIONS, evaluate_claims, paper_numbers,
                     side_by_side, verdict_counts, anticipation_headlines, ANTICIPATION_KEY,
                     NO_ANTICIPATION, ANTICIPATION_FIELDS)

@@ -1,5 +1,5 @@
 """The claims' framework: tolerances, the bins and feature sets they compare, the readers of
-headline numbers, and :class:`_Claim`, the row a rule fills (see :mod:`intent.study.claims`)."""
+headline numbers, and :class:`ClaimRow`, the row a rule fills (see :mod:`intent.study.claims`)."""
 from __future__ import annotations
 
 import math
@@ -67,7 +67,7 @@ HEADLINE_KEYS = {
 # helpers
 # ------------------------------------------------------------------------------------------
 
-def _num(x) -> float | None:
+def num(x) -> float | None:
     try:
         v = float(x)
     except (TypeError, ValueError):
@@ -75,22 +75,22 @@ def _num(x) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def _ci(x) -> list | None:
+def ci_pair(x) -> list | None:
     if isinstance(x, (list, tuple)) and len(x) == 2:
-        lo, hi = _num(x[0]), _num(x[1])
+        lo, hi = num(x[0]), num(x[1])
         if lo is not None and hi is not None:
             return [lo, hi]
     return None
 
 
-def _get(heads: dict, nb: str, *keys):
+def get_at(heads: dict, nb: str, *keys):
     v = (heads.get(nb) or {})
     for k in keys:
         v = v.get(k) if isinstance(v, dict) else None
     return v
 
 
-def _f(v, nd=3):
+def fmt(v, nd=3):
     return "n/a" if v is None else f"{v:.{nd}f}"
 
 
@@ -107,7 +107,7 @@ def _mean(xs):
     return sum(xs) / len(xs) if xs else None
 
 
-class _Claim:
+class ClaimRow:
     """Accumulates one claim's row: the study's measurement, the controls, the verdict."""
 
     def __init__(self, cid, claim, nb, paper_text, rule, *, tolerance=None, paper_value=None,
@@ -133,9 +133,9 @@ class _Claim:
 
     def done(self, measured, text: str, holds, ci=None, why: str = "") -> dict:
         r = self.row
-        r.update(measured=measured, measured_text=text, ci=_ci(ci))
-        pv = _num(r["paper_value"])
-        if pv is not None and _num(measured) is not None:
+        r.update(measured=measured, measured_text=text, ci=ci_pair(ci))
+        pv = num(r["paper_value"])
+        if pv is not None and num(measured) is not None:
             r["difference"] = float(measured) - pv
             if r["ci"] is not None:
                 r["paper_in_ci"] = bool(r["ci"][0] <= pv <= r["ci"][1])
@@ -176,18 +176,18 @@ def format_p(p, n_boot: int | None = None) -> str:
 
 
 def _p(v, n_boot=None):
-    return format_p(_num(v), n_boot)
+    return format_p(num(v), n_boot)
 
 
 def _above_chance(v, ci):
     """The "better than chance" rule: 95% CI above 0.5 (without a CI: v > 0.5 + CHANCE_TOL)."""
     if v is None:
         return None
-    ci = _ci(ci)
+    ci = ci_pair(ci)
     return ci[0] > 0.5 if ci is not None else v > 0.5 + CHANCE_TOL
 
 
 def _ci_text(v, ci):
-    ci = _ci(ci)
-    return _f(v) + (f" (95% CI {ci[0]:.3f}-{ci[1]:.3f})" if ci else " (no interval)")
+    ci = ci_pair(ci)
+    return fmt(v) + (f" (95% CI {ci[0]:.3f}-{ci[1]:.3f})" if ci else " (no interval)")
 

@@ -8,8 +8,8 @@ from .. import paper
 from .base import (CHANCE_TOL, CONTROL, EQUIVALENCE_MARGIN, DISTANCE_SETS, FAR_BINS, LABEL_MIN_PRECISION,
                    LABEL_MIN_RECALL, MARGIN, NEAR_BINS, POOR_SETS, RICH_SETS, SAMPLE_CONTROLS,
                    STATIC_MODELS,
-                   TABLE2_MIN_SHARE_IN_CI, _Claim, _above_chance, _ci, _ci_text, _f, _get, _mean,
-                   _median, _num, _p)
+                   TABLE2_MIN_SHARE_IN_CI, ClaimRow, _above_chance, ci_pair, _ci_text, fmt, get_at, _mean,
+                   _median, num, _p)
 
 
 # ------------------------------------------------------------------------------------------
@@ -20,14 +20,14 @@ def c_static_distance_chance(heads, rich: str = "f5"):
     """Claim 1. ``rich``: the feature set of the positive control (the same static models on
     it must not be near chance): f5 on the simulated data, f3 on position-only recordings."""
     nb = "03-per-bin-auroc"
-    c = _Claim("1", "Within a distance bin, distance alone (f1) is near chance for the static "
+    c = ClaimRow("1", "Within a distance bin, distance alone (f1) is near chance for the static "
                "models (LC, RF, MLP)", nb, "AUROC always close to 0.5 (Fig. 3)",
                f"every static model's mean per-bin AUROC within 0.5 +- {CHANCE_TOL}",
                tolerance=CHANCE_TOL, paper_value=0.5, kind="near chance")
-    pm = _get(heads, nb, "per_bin_mean") or {}
+    pm = get_at(heads, nb, "per_bin_mean") or {}
 
     def dev(fs):
-        vals = {m: _num((pm.get(m) or {}).get(fs)) for m in STATIC_MODELS}
+        vals = {m: num((pm.get(m) or {}).get(fs)) for m in STATIC_MODELS}
         return None if None in vals.values() else (max(abs(v - 0.5) for v in vals.values()), vals)
 
     got = dev("f1")
@@ -39,9 +39,9 @@ def c_static_distance_chance(heads, rich: str = "f5"):
         least = min(abs(v - 0.5) for v in pos[1].values())
         c.control(f"positive control: the same models on {rich} (none may be near chance)",
                   least, least <= CHANCE_TOL,
-                  ", ".join(f"{m.upper()} {_f(v)}" for m, v in pos[1].items()))
+                  ", ".join(f"{m.upper()} {fmt(v)}" for m, v in pos[1].items()))
     worst = max(got[1].values(), key=lambda v: abs(v - 0.5))
-    return c.done(worst, ", ".join(f"{m.upper()} {_f(v)}" for m, v in got[1].items())
+    return c.done(worst, ", ".join(f"{m.upper()} {fmt(v)}" for m, v in got[1].items())
                   + f" (max |AUROC - 0.5| = {got[0]:.3f})", got[0] <= CHANCE_TOL)
 
 
@@ -50,18 +50,18 @@ def c_static_distance_chance_positions(heads):
     return c_static_distance_chance(heads, rich="f3")
 
 
-def _position_adds(c: _Claim, heads, models) -> dict:
-    pm = _get(heads, "03-per-bin-auroc", "per_bin_mean") or {}
-    f1 = {m: _num((pm.get(m) or {}).get("f1")) for m in models}
-    f3 = {m: _num((pm.get(m) or {}).get("f3")) for m in models}
+def _position_adds(c: ClaimRow, heads, models) -> dict:
+    pm = get_at(heads, "03-per-bin-auroc", "per_bin_mean") or {}
+    f1 = {m: num((pm.get(m) or {}).get("f1")) for m in models}
+    f3 = {m: num((pm.get(m) or {}).get("f3")) for m in models}
     if None in f1.values() or None in f3.values():
         return c.missing()
     for name in SAMPLE_CONTROLS:
-        cv = _num((pm.get(name) or {}).get(CONTROL))
+        cv = num((pm.get(name) or {}).get(CONTROL))
         if cv is not None:
             gain = min(cv - f1[m] for m in models)
             c.control(f"{name} in place of f3", gain, gain >= MARGIN,
-                      f"{_f(cv)}; smallest gain over f1 {gain:+.3f}")
+                      f"{fmt(cv)}; smallest gain over f1 {gain:+.3f}")
     gains = {m: f3[m] - f1[m] for m in models}
     worst = min(gains.values())
     return c.done(worst, "; ".join(f"{m.upper()} f1 {f1[m]:.3f} -> f3 {f3[m]:.3f} "
@@ -69,7 +69,7 @@ def _position_adds(c: _Claim, heads, models) -> dict:
 
 
 def c_position_adds_lstm(heads):
-    c = _Claim("18a", "The position (x, y) adds to distance alone for the LSTM (f3 beats f1)",
+    c = ClaimRow("18a", "The position (x, y) adds to distance alone for the LSTM (f3 beats f1)",
                "03-per-bin-auroc", "f3 above f1 for the LSTM (Fig. 3)",
                f"LSTM mean per-bin AUROC on f3 above that on f1 by at least {MARGIN}",
                tolerance=MARGIN, kind="better than")
@@ -77,7 +77,7 @@ def c_position_adds_lstm(heads):
 
 
 def c_position_adds_every_model(heads):
-    c = _Claim("18b", "The position (x, y) adds to distance alone for every model (f3 beats "
+    c = ClaimRow("18b", "The position (x, y) adds to distance alone for every model (f3 beats "
                "f1)", "03-per-bin-auroc", "f3 above f1 for every model (Fig. 3)",
                f"for each of LC, RF, MLP and LSTM, mean per-bin AUROC on f3 above that on f1 by "
                f"at least {MARGIN}", tolerance=MARGIN, kind="better than")
@@ -93,8 +93,8 @@ def _richer_rule(grid_rich: dict, grid_poor: dict):
         if poor is None:
             continue
         for b in range(min(len(x) for x in rich + poor)):
-            r = [_num(x[b]) for x in rich]
-            p = [_num(x[b]) for x in poor]
+            r = [num(x[b]) for x in rich]
+            p = [num(x[b]) for x in poor]
             if None in r or None in p:
                 continue
             margins.append(min(r) - max(p))
@@ -113,7 +113,7 @@ def _rich_poor(source: Callable[[str, str], list | None], models, subst=None):
     return rich, poor
 
 
-def _richer(c: _Claim, src):
+def _richer(c: ClaimRow, src):
     """The richer-features rule on ``src(model, feature set) -> list of AUROCs``, with random
     scores, time since start and the presence cues in place of f4-f6 as controls. Returns (smallest margin,
     cells passing, cells), rich, poor -- or None when a model lacks a number."""
@@ -131,11 +131,11 @@ def _richer(c: _Claim, src):
 
 def c_richer_features_per_bin(heads):
     nb = "03-per-bin-auroc"
-    c = _Claim("2", "Richer features yield better results, consistently over all the models "
+    c = ClaimRow("2", "Richer features yield better results, consistently over all the models "
                "and distances", nb, "richer features better, all models and distances (Fig. 3)",
                f"in every model x distance bin, each of f4, f5, f6 beats both f1 and f3 by at "
                f"least {MARGIN}", tolerance=MARGIN, kind="better than")
-    pb = _get(heads, nb, "per_bin_auroc") or {}
+    pb = get_at(heads, nb, "per_bin_auroc") or {}
     got = _richer(c, lambda m, f: (pb.get(m) or {}).get(f))
     if got is None:
         return c.missing()
@@ -146,31 +146,31 @@ def c_richer_features_per_bin(heads):
 
 def c_richer_features_mean(heads):
     nb = "03-per-bin-auroc"
-    c = _Claim("2b", "Richer features yield better results for every model (mean over the "
+    c = ClaimRow("2b", "Richer features yield better results for every model (mean over the "
                "distance bins)", nb, "richer features better (Fig. 3)",
                f"for every model, each of f4, f5, f6 beats both f1 and f3 by at least {MARGIN} "
                "(mean per-bin AUROC)", tolerance=MARGIN, kind="better than")
-    pm = _get(heads, nb, "per_bin_mean") or {}
-    got = _richer(c, lambda m, f: (None if _num((pm.get(m) or {}).get(f)) is None
-                                   else [_num((pm.get(m) or {}).get(f))]))
+    pm = get_at(heads, nb, "per_bin_mean") or {}
+    got = _richer(c, lambda m, f: (None if num((pm.get(m) or {}).get(f)) is None
+                                   else [num((pm.get(m) or {}).get(f))]))
     if got is None:
         return c.missing()
     (worst, n_ok, n), rich, poor = got
-    parts = [f"{m.upper()} f1/f3 {_f(poor[m][0][0], 2)}/{_f(poor[m][1][0], 2)} -> f4/f5/f6 "
-             + "/".join(_f(x[0], 2) for x in rich[m]) for m in rich]
+    parts = [f"{m.upper()} f1/f3 {fmt(poor[m][0][0], 2)}/{fmt(poor[m][1][0], 2)} -> f4/f5/f6 "
+             + "/".join(fmt(x[0], 2) for x in rich[m]) for m in rich]
     return c.done(worst, "; ".join(parts) + f" (smallest margin {worst:+.3f})", n_ok == n)
 
 
 def c_lstm_f1(heads):
     nb = "03-per-bin-auroc"
-    c = _Claim("3", "The LSTM beats chance on distance alone (f1), through its history", nb,
+    c = ClaimRow("3", "The LSTM beats chance on distance alone (f1), through its history", nb,
                "significantly better than chance (Fig. 3)",
                "LSTM f1 mean per-bin AUROC: 95% bootstrap CI above 0.5 (without a CI: above "
                f"0.5 + {CHANCE_TOL}), and above the best static model on f1 (no history) by at "
                f"least {MARGIN}", tolerance=MARGIN, paper_value=None, kind="better than chance")
-    pm, pci = _get(heads, nb, "per_bin_mean") or {}, _get(heads, nb, "per_bin_mean_ci") or {}
-    v = _num((pm.get("lstm") or {}).get("f1"))
-    st = [(m, _num((pm.get(m) or {}).get("f1"))) for m in STATIC_MODELS]
+    pm, pci = get_at(heads, nb, "per_bin_mean") or {}, get_at(heads, nb, "per_bin_mean_ci") or {}
+    v = num((pm.get("lstm") or {}).get("f1"))
+    st = [(m, num((pm.get(m) or {}).get("f1"))) for m in STATIC_MODELS]
     st = [(m, x) for m, x in st if x is not None]
     if v is None or not st:
         return c.missing()
@@ -181,7 +181,7 @@ def c_lstm_f1(heads):
         return None if above is None else bool(above and val - x_best >= MARGIN)
 
     for name in SAMPLE_CONTROLS:
-        cv = _num((pm.get(name) or {}).get(CONTROL))
+        cv = num((pm.get(name) or {}).get(CONTROL))
         if cv is not None:
             cci = (pci.get(name) or {}).get(CONTROL)
             c.control(f"{name} in place of LSTM f1", cv, rule(cv, cci),
@@ -192,24 +192,24 @@ def c_lstm_f1(heads):
 
 
 def _near_far(bins):
-    near = _mean([_num(bins[i]) for i in NEAR_BINS]) if bins else None
-    far = _mean([_num(bins[i]) for i in FAR_BINS]) if bins else None
+    near = _mean([num(bins[i]) for i in NEAR_BINS]) if bins else None
+    far = _mean([num(bins[i]) for i in FAR_BINS]) if bins else None
     return (None if near is None or far is None else far - near), near, far
 
 
 def c_close_harder(heads):
     nb = "03-per-bin-auroc"
-    c = _Claim("4", "With rich features, close range is harder than far range", nb,
+    c = ClaimRow("4", "With rich features, close range is harder than far range", nb,
                "lower AUROC at short distances (Fig. 3)",
                f"with f5, AUROC averaged over the models in the bins below 1 m is lower than in "
                f"the bins at 2.5 m and beyond by at least {MARGIN}", tolerance=MARGIN,
                kind="better than")
-    pb = _get(heads, nb, "per_bin_auroc") or {}
+    pb = get_at(heads, nb, "per_bin_auroc") or {}
     rows = [(pb.get(m) or {}).get("f5") for m in paper.PAPER_MODELS]
     rows = [r for r in rows if isinstance(r, list) and len(r) == 7]
     if not rows:
         return c.missing()
-    avg = [_mean([_num(r[i]) for r in rows]) for i in range(7)]
+    avg = [_mean([num(r[i]) for r in rows]) for i in range(7)]
     gap, near, far = _near_far(avg)
     if gap is None:
         return c.missing()
@@ -227,20 +227,20 @@ def c_pooled(heads):
     nb = "02-feature-ablation"
     t2 = paper.TABLE2_POOLED_AUROC
     pmed = _median([t2[m][f] for m in paper.PAPER_MODELS for f in DISTANCE_SETS])
-    c = _Claim("5", "Pooled over all samples, AUROC is above 0.9 with the distance-bearing "
+    c = ClaimRow("5", "Pooled over all samples, AUROC is above 0.9 with the distance-bearing "
                "feature sets", nb, f"median {pmed:.3f} of Table 2 (those cells); abstract: > "
                f"{paper.HEADLINE_AUROC_MIN}",
                f"median pooled AUROC over the 4 models x {{{', '.join(DISTANCE_SETS)}}} above "
                f"{paper.HEADLINE_AUROC_MIN}", paper_value=pmed, kind="better than chance")
-    pa = _get(heads, nb, "pooled_auroc") or {}
-    vals = [_num((pa.get(m) or {}).get(f)) for m in paper.PAPER_MODELS for f in DISTANCE_SETS]
+    pa = get_at(heads, nb, "pooled_auroc") or {}
+    vals = [num((pa.get(m) or {}).get(f)) for m in paper.PAPER_MODELS for f in DISTANCE_SETS]
     vals = [v for v in vals if v is not None]
     if not vals:
         return c.missing()
     for name in SAMPLE_CONTROLS:
-        cv = _num((pa.get(name) or {}).get(CONTROL))
+        cv = num((pa.get(name) or {}).get(CONTROL))
         if cv is not None:
-            c.control(name, cv, cv > paper.HEADLINE_AUROC_MIN, _f(cv))
+            c.control(name, cv, cv > paper.HEADLINE_AUROC_MIN, fmt(cv))
     med = _median(vals)
     return c.done(med, f"median {med:.3f} (range {min(vals):.3f}-{max(vals):.3f}, "
                   f"{len(vals)} cells)", med > paper.HEADLINE_AUROC_MIN)
@@ -248,19 +248,19 @@ def c_pooled(heads):
 
 def c_table2_cells(heads):
     nb = "02-feature-ablation"
-    c = _Claim("5b", "Table 2 is reproduced cell by cell", nb,
+    c = ClaimRow("5b", "Table 2 is reproduced cell by cell", nb,
                "24 pooled AUROCs (Table 2)",
                f"the paper's value lies inside our 95% CI in at least "
                f"{TABLE2_MIN_SHARE_IN_CI:.0%} of the 24 model x feature-set cells",
                kind="about")
-    pci = _get(heads, nb, "pooled_auroc_ci") or {}
-    pa = _get(heads, nb, "pooled_auroc") or {}
+    pci = get_at(heads, nb, "pooled_auroc_ci") or {}
+    pa = get_at(heads, nb, "pooled_auroc") or {}
     t2 = paper.TABLE2_POOLED_AUROC
     inside, diffs, n = 0, [], 0
     for m in paper.PAPER_MODELS:
         for f in paper.PAPER_FEATURE_SETS:
-            ci = _ci((pci.get(m) or {}).get(f))
-            v = _num((pa.get(m) or {}).get(f))
+            ci = ci_pair((pci.get(m) or {}).get(f))
+            v = num((pa.get(m) or {}).get(f))
             if ci is None or v is None:
                 continue
             n += 1
@@ -268,7 +268,7 @@ def c_table2_cells(heads):
             diffs.append(abs(v - t2[m][f]))
     if n < 24:
         return c.missing("needs the 24 cells with bootstrap intervals (none in quick mode)")
-    rci = _ci((pci.get("random") or {}).get(CONTROL))
+    rci = ci_pair((pci.get("random") or {}).get(CONTROL))
     if rci is not None:
         k = sum(rci[0] <= t2[m][f] <= rci[1] for m in paper.PAPER_MODELS
                 for f in paper.PAPER_FEATURE_SETS)
@@ -281,24 +281,24 @@ def c_table2_cells(heads):
 
 def c_velocity(heads):
     nb = "03-per-bin-auroc"
-    c = _Claim("13", "The LSTM does not benefit from explicit velocity (f6 vs f5)", nb,
+    c = ClaimRow("13", "The LSTM does not benefit from explicit velocity (f6 vs f5)", nb,
                "the LSTM does not benefit from the explicit velocity: it infers it from the "
                "positions (sec. 4.1.1)",
                f"equivalence of LSTM f6 and f5 (mean per-bin AUROC) within +/-{EQUIVALENCE_MARGIN}"
                ": two one-sided paired-bootstrap tests at 5% (the 90% interval of f6 - f5 inside "
                "the margin); the 95% interval is shown beside it", tolerance=EQUIVALENCE_MARGIN,
                kind="no difference")
-    vt = _get(heads, nb, "velocity_test") or {}
+    vt = get_at(heads, nb, "velocity_test") or {}
 
     def reading(t):
         eq = (t or {}).get("equivalence") or {}
-        d, lo, hi = _num((t or {}).get("difference")), _num(eq.get("low")), _num(eq.get("high"))
-        if d is None or lo is None or hi is None or _num(eq.get("margin")) is None:
+        d, lo, hi = num((t or {}).get("difference")), num(eq.get("low")), num(eq.get("high"))
+        if d is None or lo is None or hi is None or num(eq.get("margin")) is None:
             return None
         m = float(eq["margin"])
         text = (f"{d:+.3f} ({eq.get('level', 0.9):.0%} CI {lo:+.3f} to {hi:+.3f}, TOST p "
-                f"{_p(eq.get('p'), t.get('n_boot'))}; 95% CI {_f(_num(t.get('low')))} to "
-                f"{_f(_num(t.get('high')))})")
+                f"{_p(eq.get('p'), t.get('n_boot'))}; 95% CI {fmt(num(t.get('low')))} to "
+                f"{fmt(num(t.get('high')))})")
         return d, -m < lo and hi < m, text
 
     got = reading(vt.get("lstm"))
@@ -314,14 +314,14 @@ def c_velocity(heads):
 
 def c_lstm_far(heads):
     nb = "03-per-bin-auroc"
-    c = _Claim("14", "The LSTM on f5 is the most promising model at the far bins", nb,
+    c = ClaimRow("14", "The LSTM on f5 is the most promising model at the far bins", nb,
                "LSTM on f5 most promising, in particular at higher distances (sec. 4.1.1)",
                "mean AUROC of the bins at 2.5 m and beyond: LSTM f5 at least that of LC, RF and "
                "MLP on f5", kind="better than")
-    pb = _get(heads, nb, "per_bin_auroc") or {}
+    pb = get_at(heads, nb, "per_bin_auroc") or {}
 
     def far(bins):
-        return _mean([_num(bins[i]) for i in FAR_BINS]) if isinstance(bins, list) \
+        return _mean([num(bins[i]) for i in FAR_BINS]) if isinstance(bins, list) \
             and len(bins) == 7 else None
 
     v = far((pb.get("lstm") or {}).get("f5"))
@@ -332,7 +332,7 @@ def c_lstm_far(heads):
     for name in SAMPLE_CONTROLS:
         cv = far((pb.get(name) or {}).get(CONTROL))
         if cv is not None:
-            c.control(f"{name} in place of LSTM f5", cv, cv >= best, _f(cv))
+            c.control(f"{name} in place of LSTM f5", cv, cv >= best, fmt(cv))
     return c.done(v - best, f"LSTM {v:.3f}; " + ", ".join(
         f"{m.upper()} {x:.3f}" for m, x in others.items()), v >= best)
 
@@ -343,27 +343,27 @@ def c_lstm_far(heads):
 
 def c_labels(heads):
     nb = "01-labeling"
-    c = _Claim("15", "The self-labelling heuristic is very effective (1 m / 5 s)", nb,
+    c = ClaimRow("15", "The self-labelling heuristic is very effective (1 m / 5 s)", nb,
                "we empirically verified that such criterion is very effective as a proxy to "
                "detect actual interactions (sec. 3.1)",
                f"precision >= {LABEL_MIN_PRECISION} and recall >= {LABEL_MIN_RECALL} of the "
                "self-labels against the simulator's ground truth", kind="quality")
-    lq = _get(heads, nb, "label_quality") or {}
+    lq = get_at(heads, nb, "label_quality") or {}
     st = lq.get("heuristic") or {}
-    p, r = _num(st.get("precision")), _num(st.get("recall"))
+    p, r = num(st.get("precision")), num(st.get("recall"))
     if p is None or r is None:
         return c.missing("needs ground truth (simulated data only)")
 
     def rule(x):
-        return _num(x.get("precision")) is not None and \
+        return num(x.get("precision")) is not None and \
             x["precision"] >= LABEL_MIN_PRECISION and (x.get("recall") or 0) >= LABEL_MIN_RECALL
 
     for name, label in (("reach_1m", "any approach within 1 m (no 5 s stay)"),
                         ("random", "random labels at the same positive rate")):
         x = lq.get(name) or {}
-        if _num(x.get("precision")) is not None:
+        if num(x.get("precision")) is not None:
             c.control(label, x["precision"], rule(x),
-                      f"precision {_f(x['precision'])}, recall {_f(_num(x.get('recall')))}")
+                      f"precision {fmt(x['precision'])}, recall {fmt(num(x.get('recall')))}")
     return c.done(p, f"precision {p:.3f}, recall {r:.3f} ({st.get('n_positive')} labelled "
                   "positive)", rule(st))
 

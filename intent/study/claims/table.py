@@ -6,15 +6,15 @@ from __future__ import annotations
 from typing import Any
 
 from .. import paper
-from .base import VERDICTS, _Claim, _ci, _get, _num
+from .base import VERDICTS, ClaimRow, ci_pair, get_at, num
 from .sample import (c_static_distance_chance, c_static_distance_chance_positions,
                      c_position_adds_lstm, c_position_adds_every_model, c_richer_features_per_bin,
                      c_richer_features_mean, c_lstm_f1, c_close_harder, c_pooled, c_table2_cells,
                      c_velocity, c_lstm_far, c_labels)
-from .sequence import (c_sequence_auroc, c_advance_decreases, c_ssl, c_ssl_knee, c_waiter,
+from .sequence_level import (c_sequence_auroc, c_advance_decreases, c_ssl, c_ssl_knee, c_waiter,
                        c_transfer_auroc, c_transfer_recall, c_transfer_advance, c_waiter_distance,
                        c_info_distance, c_advance_everywhere)
-from .meeting import c_coffee_ahead, c_waiter_ahead, c_info_ahead
+from .ahead import c_coffee_ahead, c_waiter_ahead, c_info_ahead
 
 
 CLAIMS = (c_static_distance_chance, c_richer_features_per_bin, c_richer_features_mean,
@@ -67,7 +67,7 @@ def _judge(fn, headlines) -> dict:
     try:
         return fn(headlines)
     except Exception as e:  # a malformed headline must not hide the other claims
-        return _Claim("?", fn.__name__, "", "", "").done(
+        return ClaimRow("?", fn.__name__, "", "", "").done(
             None, f"error: {type(e).__name__}: {e}", None, why="error")
 
 
@@ -145,25 +145,25 @@ def paper_numbers(headlines: dict[str, dict[str, Any]]) -> list[dict]:
     rows = []
 
     def add(what, p, v, ci):
-        v, ci = _num(v), _ci(ci)
+        v, ci = num(v), ci_pair(ci)
         rows.append({"what": what, "paper": p, "measured": v, "ci": ci,
                      "difference": None if v is None else v - p,
                      "inside": None if ci is None else bool(ci[0] <= p <= ci[1])})
 
-    pa = _get(headlines, "02-feature-ablation", "pooled_auroc") or {}
-    pci = _get(headlines, "02-feature-ablation", "pooled_auroc_ci") or {}
+    pa = get_at(headlines, "02-feature-ablation", "pooled_auroc") or {}
+    pci = get_at(headlines, "02-feature-ablation", "pooled_auroc_ci") or {}
     for m in paper.PAPER_MODELS:
         for f in paper.PAPER_FEATURE_SETS:
             add(f"Table 2 {paper.MODEL_LABELS[m]} {f}", paper.TABLE2_POOLED_AUROC[m][f],
                 (pa.get(m) or {}).get(f), (pci.get(m) or {}).get(f))
-    w = _get(headlines, "06-robot-scenarios", "waiter_auroc_by_day") or {}
-    wci = _get(headlines, "06-robot-scenarios", "waiter_auroc_ci_by_day") or {}
+    w = get_at(headlines, "06-robot-scenarios", "waiter_auroc_by_day") or {}
+    wci = get_at(headlines, "06-robot-scenarios", "waiter_auroc_ci_by_day") or {}
     for d, p in paper.WAITER_DAY_AUROC.items():
         if d > 0:
             add(f"waiter day {d} AUROC", p, w.get(str(d), w.get(d)), wci.get(str(d)))
     add("transfer sequence AUROC", paper.TRANSFER_SEQUENCE_AUROC,
-        _get(headlines, "06-robot-scenarios", "transfer_auroc"),
-        _get(headlines, "06-robot-scenarios", "transfer_auroc_ci"))
+        get_at(headlines, "06-robot-scenarios", "transfer_auroc"),
+        get_at(headlines, "06-robot-scenarios", "transfer_auroc_ci"))
     return [r for r in rows if r["measured"] is not None]
 
 

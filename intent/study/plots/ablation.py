@@ -10,7 +10,7 @@ import pandas as pd
 from .. import paper
 from ... import evaluate
 from ..claims import format_p
-from .figures import C_CHANCE, C_PAPER, METRIC_LABELS, _note_figure, _plt, model_label
+from .figures import C_CHANCE, C_PAPER, METRIC_LABELS, note_figure, load_pyplot, model_label
 
 # ------------------------------------------------------------------------------------------
 # 02 / 03: the feature ablation
@@ -68,7 +68,7 @@ def auroc_table(table: pd.DataFrame, metric: str = "pooled_auroc", *, with_paper
 def pooled_bars(table: pd.DataFrame, metric: str = "pooled_auroc"):
     """Grouped bars of ``metric`` (models x feature sets) with 95% intervals; the paper's
     Table 2 values as black ticks."""
-    plt = _plt()
+    plt = load_pyplot()
     t = _once(table[table["metric"] == metric])
     models = [m for m in MODEL_ORDER if m in set(t["model"])]
     fsets = [f for f in paper.PAPER_FEATURE_SETS if f in set(t["feature_set"])]
@@ -126,7 +126,7 @@ def controls_table(table: pd.DataFrame) -> pd.DataFrame:
 def per_bin_grid(table: pd.DataFrame):
     """The paper's Fig. 3: AUROC per distance bin (columns, plus the mean over bins) for each
     model (rows), one bar per feature set; dotted line: chance (0.5)."""
-    plt = _plt()
+    plt = load_pyplot()
     t = _once(table[table["metric"].isin(["bin_auroc", "mean_bin_auroc"])])
     models = [m for m in MODEL_ORDER if m in set(t["model"])]
     fsets = [f for f in paper.PAPER_FEATURE_SETS if f in set(t["feature_set"])]
@@ -251,14 +251,14 @@ def training_curves(preds: dict, models=("lstm", "mlp"), feature_set: str | None
     records in ``attrs["infos"]``) on ``feature_set`` (default f5, else the last feature set
     in ``preds``); a dot marks the epoch whose weights were kept, a cross an epoch bound that
     ended a fit. Training loss dashed."""
-    plt = _plt()
+    plt = load_pyplot()
     if feature_set is None:
         fsets = sorted({fs for _, fs in preds})
         feature_set = "f5" if "f5" in fsets else (fsets[-1] if fsets else "f5")
     have = [m for m in models if (m, feature_set) in preds
             and any(i.get("history") for i in preds[(m, feature_set)].attrs.get("infos", []))]
     if not have:
-        return _note_figure(f"no per-epoch training record for {', '.join(models)} on "
+        return note_figure(f"no per-epoch training record for {', '.join(models)} on "
                             f"{feature_set} (models trained without epochs, or old cache)")
     fig, axes = plt.subplots(1, len(have), figsize=(5.0 * len(have), 3.4), squeeze=False)
     cmap = plt.get_cmap("tab10")

@@ -32,8 +32,6 @@ def model_label(m: str) -> str:
     return MODEL_LABELS.get(m, m)
 
 
-#: a sample is "moving" above this speed (m/s); below it the person stands (or tracker noise)
-MOVING_SPEED_M_S = 0.3
 
 
 def setup() -> None:
@@ -53,14 +51,14 @@ def setup() -> None:
         pass
 
 
-def _plt():
+def load_pyplot():
     import matplotlib.pyplot as plt
 
     return plt
 
 
-def _note_figure(text: str, size=(8.0, 1.2)):
-    plt = _plt()
+def note_figure(text: str, size=(8.0, 1.2)):
+    plt = load_pyplot()
     fig, ax = plt.subplots(figsize=size)
     ax.axis("off")
     ax.text(0.5, 0.5, text, ha="center", va="center", wrap=True, fontsize=11)
@@ -152,7 +150,7 @@ def figure(fig, caption: str, alt: str | None = None) -> None:
         return None
     n = _FIGURE_NUMBERS.setdefault(caption, len(_FIGURE_NUMBERS) + 1)
     html_ = figure_html(fig, caption, n, alt)
-    _plt().close(fig)
+    load_pyplot().close(fig)
     try:
         from IPython.display import display
 

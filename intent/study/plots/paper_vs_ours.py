@@ -7,7 +7,7 @@ import pandas as pd
 
 from .. import claims as _claims
 from .. import paper
-from .figures import C_CHANCE, C_PAPER, C_POS, OKABE_ITO, _plt
+from .figures import C_CHANCE, C_PAPER, C_POS, OKABE_ITO, load_pyplot
 
 # ------------------------------------------------------------------------------------------
 # index: every number of the paper beside this run's
@@ -40,7 +40,7 @@ def paper_vs_ours_figure(source):
                    if v is not None]
     if not rows:
         return None
-    plt = _plt()
+    plt = load_pyplot()
     adv = extra.get("advance_s")
     fig, axes = plt.subplots(1, 2, figsize=(10.5, 5.2), gridspec_kw={"width_ratios": [3, 1]})
     ax = axes[0]

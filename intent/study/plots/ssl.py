@@ -7,7 +7,7 @@ import pandas as pd
 from .. import paper
 from ...evaluate import day_groups, ssl_summary
 from ..claims import format_p
-from .figures import C_CHANCE, C_NEG, C_PAPER, C_POS, METRIC_LABELS, _plt, model_label
+from .figures import C_CHANCE, C_NEG, C_PAPER, C_POS, METRIC_LABELS, load_pyplot, model_label
 
 # ------------------------------------------------------------------------------------------
 # 05: self-supervised days; 06: the waiter
@@ -17,7 +17,7 @@ def ssl_boxplots(tab: pd.DataFrame, metric: str = "mean_bin_auroc", *,
     """The paper's Fig. 5: AUROC of the model of each day over the shuffled runs. With
     ``paper_steep`` the day by which the paper's median "steeply increases" (day 4, about 1500
     sequences; the paper gives Fig. 5 only as a graphic) is marked."""
-    plt = _plt()
+    plt = load_pyplot()
     days = sorted(tab["day"].unique())
     data = [tab.loc[tab["day"] == d, metric].dropna().to_numpy() for d in days]
     fig, ax = plt.subplots(figsize=(9, 3.8))
@@ -75,7 +75,7 @@ def ssl_controls_table(tab: pd.DataFrame, controls: dict, *,
     """Median AUROC per day of the model's SSL runs beside those of the controls
     (:func:`intent.study.ssl_controls`), on the paper's protocol or (``view="anticipation"``)
     as the robot meets people (the matched AUROC 2 s before arrival, chance 0.5)."""
-    from ..experiments import VIEW_METRIC
+    from ..before_arrival import VIEW_METRIC
 
     before = view == "anticipation"
     s = ssl_summary(tab, VIEW_METRIC) if before else ssl_summary(tab)
@@ -110,7 +110,7 @@ def velocity_table(tests: dict) -> pd.DataFrame:
 def waiter_curve(wt: pd.DataFrame):
     """Waiter-robot AUROC per day (this run) and the paper's four values."""
 
-    plt = _plt()
+    plt = load_pyplot()
     fig, ax = plt.subplots(figsize=(6, 3.6))
     ax.plot(wt["day"], wt["pooled_auroc"], "o-", color=C_POS, label="this run (pooled AUROC)")
     ax.plot(wt["day"], wt["mean_bin_auroc"], "s--", color=C_NEG, ms=4,

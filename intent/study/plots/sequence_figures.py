@@ -7,7 +7,7 @@ import pandas as pd
 
 from .. import paper
 from ...models.calibration import brier_score, fit_calibration, reliability_table
-from .figures import C_CHANCE, C_NEG, C_PAPER, C_POS, OKABE_ITO, _plt
+from .figures import C_CHANCE, C_NEG, C_PAPER, C_POS, OKABE_ITO, load_pyplot
 
 # ------------------------------------------------------------------------------------------
 # 04 / 06: sequence level
@@ -64,7 +64,7 @@ def sequence_level(sm, *, title: str = "", mark_threshold: float | None = None,
     ``threshold, recall, precision, advance_min_s``, e.g. :func:`paper_transfer_point`) marks
     the paper's operating point: on the ROC at the false positive rate its recall and
     precision imply for these class counts, and on the threshold plot."""
-    plt = _plt()
+    plt = load_pyplot()
     fig, (a0, a1, a3) = plt.subplots(1, 3, figsize=(14, 3.9),
                                      gridspec_kw={"width_ratios": [1, 1.3, 0.9]})
     _roc_panel(a0, sm, controls, paper_auroc, paper_point)
@@ -162,7 +162,7 @@ def reliability(preds: dict, *, n_bins: int = 10, title: str = ""):
     """Reliability diagram: observed interaction rate against mean predicted probability in
     ``n_bins`` bins of scored samples, one line per entry of ``preds`` (name -> predictions
     frame), with its Brier score in the legend; bar heights below: samples per bin."""
-    plt = _plt()
+    plt = load_pyplot()
     fig, (ax, axn) = plt.subplots(2, 1, figsize=(5.2, 5.2), sharex=True,
                                   gridspec_kw={"height_ratios": [3, 1]})
     ax.plot([0, 1], [0, 1], color="0.6", ls=":", lw=1, label="perfect calibration")
@@ -197,7 +197,7 @@ def lead_time(records: list[dict], *, title: str = "", scenario: str | None = No
     markers: fewer than 10 positives (no verdict). Presence controls (zero before arrival by
     construction) are left out and named in the legend title. ``scenario`` keeps the records
     of one scenario (06)."""
-    plt = _plt()
+    plt = load_pyplot()
     recs = [r for r in records if scenario is None or r.get("scenario") == scenario]
     shown = [r for r in recs if not r.get("zero_by_construction")]
     zero = sorted({r["config"] for r in recs if r.get("zero_by_construction")})

@@ -11,7 +11,7 @@ from ..evaluate import arrival_times, predictions_frame
 from ..evaluate.amoc import deployment_figures, deployment_line, recording_hours
 from ..models.model_file import load_model, model_path_problem
 from ..online import IntentionPredictor, ReactionPolicy, engagement_summary, replay
-from .common import MAX_LISTED, MIN_VALIDATION_POSITIVES, CLIError, _f, _load
+from .common import MAX_LISTED, MIN_VALIDATION_POSITIVES, CLIError, fmt_number, load_data_arg
 
 def _advance_times(events, sequences, tracks_ids_dtype=None):
     """Advance time (s) of each engage event whose sequence ends in an interaction."""
@@ -41,7 +41,7 @@ def cmd_replay(args) -> int:
     if problem:
         raise CLIError(f"--model {args.model} {problem}")
     bundle = load_model(args.model)
-    ds = _load(args.recording, args, bundle.rate_hz)
+    ds = load_data_arg(args.recording, args, bundle.rate_hz)
     tracks = ds.tracks
     bundle.check_data(tracks, source=f"recording {args.recording}")
     threshold, source = bundle.threshold(args.threshold)
@@ -114,21 +114,21 @@ def _print_engagements(data, frames, events, policy) -> None:
               f"the recording's {len(sequences)} self-labelled sequences (the offline "
               f"segmentation the labels are scored on; a sequence engaged again after a "
               f"release counts each time){outside}; interactions in the recording: {n_int}")
-        print(f"  precision {_f(es['precision'])} ({es['engaged_interacting']} of "
+        print(f"  precision {fmt_number(es['precision'])} ({es['engaged_interacting']} of "
               f"{es['engaged_sequences']} engaged sequences end in an interaction); recall "
-              f"{_f(es['recall'])} ({es['anticipated']} of {es['interactions']} interactions "
+              f"{fmt_number(es['recall'])} ({es['anticipated']} of {es['interactions']} interactions "
               f"engaged at or before their start; {es['late']} only after)")
         rng = es["distance_range_m"]
         print(f"  in arrival terms: {es['before_arrival']} of {es['interactions']} interactions "
               f"engaged before the person came within 1 m (share "
-              f"{_f(es['share_before_arrival'])}); median distance at the engagement "
-              f"{_f(es['median_distance_m'], 2)} m"
+              f"{fmt_number(es['share_before_arrival'])}); median distance at the engagement "
+              f"{fmt_number(es['median_distance_m'], 2)} m"
               + (f" (range {rng[0]:.2f}-{rng[1]:.2f} m)" if rng else ""))
     else:
         print(f"engagements: {len(eng)}; interactions in the recording: {n_int}")
     if not len(eng):
         print(f"  no probability reached the threshold {policy.threshold:.3f}: highest "
-              f"{_f(float(frames['probability'].max()) if len(frames) else float('nan'))}")
+              f"{fmt_number(float(frames['probability'].max()) if len(frames) else float('nan'))}")
     show = eng.drop_duplicates("track_id") if len(eng) else eng   # first per track
     for e in show.head(MAX_LISTED).itertuples(index=False):
         adv = "" if not np.isfinite(e.advance_s) else f", {e.advance_s:.1f} s before the " \

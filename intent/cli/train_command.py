@@ -15,12 +15,12 @@ from ..label import anchor_window, horizon_target
 from ..models import fit_on, make_model
 from ..models.bundle import ModelBundle, save_model
 from ..progress import bar, progress_enabled
-from .common import MIN_VALIDATION_POSITIVES, CLIError, _f, _load
+from .common import MIN_VALIDATION_POSITIVES, CLIError, fmt_number, load_data_arg
 
 def _train_data(args):
     """The loaded data set and its ``(train, test)`` split by --holdout (test None)."""
     t0 = time.perf_counter()
-    ds = _load(args.data, args, args.rate_hz)
+    ds = load_data_arg(args.data, args, args.rate_hz)
     data = ds.data
     try:
         feature_matrix(data.samples.head(1), args.features)
@@ -127,11 +127,11 @@ def _arrival_line(fig: dict, n_interactions, indent: str = "  ") -> str:
     rng = fig.get("distance_at_decision_range_m")
     return (f"{indent}in arrival terms: {fig.get('n_decided_before_arrival', 0)} of "
             f"{n_interactions} interactions decided before the person came within 1 m "
-            f"(share {_f(fig.get('share_decided_before_arrival'))}); median distance at the "
-            f"decision {_f(fig.get('median_distance_at_decision_m'), 2)} m"
+            f"(share {fmt_number(fig.get('share_decided_before_arrival'))}); median distance at the "
+            f"decision {fmt_number(fig.get('median_distance_at_decision_m'), 2)} m"
             + (f" (range {rng[0]:.2f}-{rng[1]:.2f} m)" if rng else "")
             + f"; median time from the decision to arrival "
-            f"{_f(fig.get('median_advance_before_arrival_s'), 2)} s (negative: after arriving)")
+            f"{fmt_number(fig.get('median_advance_before_arrival_s'), 2)} s (negative: after arriving)")
 
 
 def _print_train_summary(args, op, metrics, test) -> None:
@@ -141,8 +141,8 @@ def _print_train_summary(args, op, metrics, test) -> None:
             print(f"operating point: threshold {op['threshold']:.3f} ({op['rule']}"
                   f"{'' if op.get('target_met', True) else '; target NOT reached, highest precision taken'}"
                   f"); on the {op['n_sequences']} validation sequences: precision "
-                  f"{_f(op['precision'])}, recall {_f(op['recall'])}, FPR {_f(op['fpr'])}, "
-                  f"advance {_f(op['advance_time_s'], 2)} s")
+                  f"{fmt_number(op['precision'])}, recall {fmt_number(op['recall'])}, FPR {fmt_number(op['fpr'])}, "
+                  f"advance {fmt_number(op['advance_time_s'], 2)} s")
             if "share_decided_before_arrival" in op:
                 print(_arrival_line(op, op.get("n_positive")))
             if op.get("deployment"):
@@ -154,8 +154,8 @@ def _print_train_summary(args, op, metrics, test) -> None:
         print(f"held-out ({len(test.sequences)} sequences): pooled AUROC "
               f"{metrics['holdout_pooled_auroc']:.3f}, mean per-bin AUROC "
               f"{metrics['holdout_mean_bin_auroc']:.3f}"
-              + (f"; at the threshold: precision {_f(metrics['holdout_precision'])}, recall "
-                 f"{_f(metrics['holdout_recall'])}" if "holdout_recall" in metrics else ""))
+              + (f"; at the threshold: precision {fmt_number(metrics['holdout_precision'])}, recall "
+                 f"{fmt_number(metrics['holdout_recall'])}" if "holdout_recall" in metrics else ""))
         if "holdout_share_decided_before_arrival" in metrics:
             print(_arrival_line({k: metrics[f"holdout_{k}"] for k in ARRIVAL_FIGURES},
                                 int(test.sequences["label"].sum())))

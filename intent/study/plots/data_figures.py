@@ -8,10 +8,11 @@ import pandas as pd
 
 from .. import paper
 from ... import pedestrians
+from ...config import INTERACTION_RADIUS_M, STAY_S, STOP_SPEED_M_S, WINDOW_S
 from ...features import add_velocity
 from ..paper import WALKING_SPEED_M_S
-from .figures import (C_CHANCE, C_NEG, C_PAPER, C_POS, LABEL_NAMES, MOVING_SPEED_M_S, _note_figure,
-                      _plt, _rng)
+from .figures import (C_CHANCE, C_NEG, C_PAPER, C_POS, LABEL_NAMES, note_figure,
+                      load_pyplot, _rng)
 
 # ------------------------------------------------------------------------------------------
 # 00-data
@@ -32,7 +33,7 @@ def walking_comparison(data, *, real=None):
     params = pd.DataFrame({"simulator parameter": pd.Series(pedestrians.SIM_PARAMETERS)})
     stats = {"simulated": pedestrians.walking_stats(data.tracks),
              **{k: pedestrians.walking_stats(v) for k, v in real.items()}}
-    plt = _plt()
+    plt = load_pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.2))
     for ax, key, label, bins in ((axes[0], "speed_mps", "walking speed (m/s)",
                                   np.linspace(0.5, 2.5, 41)),
@@ -134,7 +135,7 @@ def _unwrapped_deg(a) -> np.ndarray:
 def trajectory_map(data, *, max_sequences: int = 300, seed: int = 0):
     """Trajectories around the robot (at the origin), coloured by label; the 1 m labelling
     radius and the 4 m social space drawn."""
-    plt = _plt()
+    plt = load_pyplot()
     lab = data.labelled
     seqs = lab.sequences
     rng = _rng(seed)
@@ -166,12 +167,12 @@ def trajectory_map(data, *, max_sequences: int = 300, seed: int = 0):
 
 def distributions(data):
     """Walking speed and head yaw relative to the direction of the robot, by label."""
-    plt = _plt()
+    plt = load_pyplot()
     s = data.labelled.samples
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     speed = _speed(s)
     lab = s["interacts"].to_numpy()
-    moving = speed > MOVING_SPEED_M_S
+    moving = speed > STOP_SPEED_M_S
     top = 2.5                                     # faster samples go to the last bin
     bins = np.linspace(0, top, 51)
     for label, color in ((0, C_NEG), (1, C_POS)):
@@ -180,8 +181,8 @@ def distributions(data):
                      label=f"{LABEL_NAMES[label]} ({int((lab == label).sum())} samples)")
     axes[0].axvline(WALKING_SPEED_M_S, color=C_PAPER, ls=":", label="mean walking speed cited "
                     "by the paper")
-    axes[0].axvline(MOVING_SPEED_M_S, color=C_CHANCE, ls="--", lw=1,
-                    label=f"standing below {MOVING_SPEED_M_S:g} m/s")
+    axes[0].axvline(color=C_CHANCE, ls="--", lw=1,
+                    label=f"standing below {STOP_SPEED_M_S:g} m/s")
     axes[0].set_xlim(0, top)
     axes[0].set_xlabel(f"speed per sample (m/s; >= {top:g} in the last bin)")
     axes[0].set_ylabel("density of samples")
@@ -204,7 +205,7 @@ def distributions(data):
 
 def example_sequences(data, *, n_per_class: int = 2, seed: int = 0):
     """A few sequences over time: distance, and torso / head yaw relative to the robot."""
-    plt = _plt()
+    plt = load_pyplot()
     lab = data.labelled
     rng = _rng(seed)
     picks = []
@@ -215,7 +216,7 @@ def example_sequences(data, *, n_per_class: int = 2, seed: int = 0):
         ids = ids[n >= np.median(n)] if len(ids) else ids
         picks += [(label, i) for i in rng.choice(ids, min(n_per_class, len(ids)), replace=False)]
     if not picks:
-        return _note_figure("no sequences")
+        return note_figure("no sequences")
     fig, axes = plt.subplots(2, len(picks), figsize=(3.2 * len(picks), 4.6), sharey="row",
                              squeeze=False)
     for j, (label, sid) in enumerate(picks):
@@ -252,18 +253,18 @@ def true_intents(data) -> dict | None:
     return dict(zip(truth["track_id"], truth["true_intent"]))
 
 
-def labeling_timeline(untruncated: pd.DataFrame, labelled, *, radius_m=1.0, dwell_s=5.0,
-                      window_s=10.0, n: int = 3, seed: int = 0, intents: dict | None = None):
+def labeling_timeline(untruncated: pd.DataFrame, labelled, *, radius_m=INTERACTION_RADIUS_M,
+                      dwell_s=STAY_S, window_s=WINDOW_S, n: int = 3, seed: int = 0, intents: dict | None = None):
     """Distance to the machine over time for ``n`` positive sequences of the *untruncated*
     segmented data (``intent.segment`` output), with the 1 m radius, the 5 s dwell that fires
     the label and the 10 s window of positive samples marked. With ``intents``
     (:func:`true_intents`) each panel names its person's true intent, so a self-label that
     the simulator's truth contradicts is visible."""
-    plt = _plt()
+    plt = load_pyplot()
     seqs = labelled.sequences
     pos = seqs[seqs["label"] == 1]
     if not len(pos):
-        return _note_figure("no interacting sequence to show")
+        return note_figure("no interacting sequence to show")
     rng = _rng(seed)
     pick = pos.iloc[rng.choice(len(pos), min(n, len(pos)), replace=False)]
     fig, axes = plt.subplots(1, len(pick), figsize=(3.6 * len(pick), 3.4), sharey=True,

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .figures import C_CHANCE, OKABE_ITO, _plt
+from .figures import C_CHANCE, OKABE_ITO, load_pyplot
 
 #: colours and line styles of the anticipation controls
 CONTROL_STYLE = {"random": ("#777777", ":"), "elapsed": ("#ccbb44", "-."),
@@ -31,7 +31,7 @@ def amoc_curves(m: dict | None, *, horizons=(0.0, 2.0, 3.0), models=None, title:
     arrival against the share of passers-by with a false alarm, as the threshold sweeps, for
     ``models`` (default every trained predictor of ``m``) and every control; the 10 % budget
     dotted. ``m``: a measurement (:func:`intent.study.meeting.measure`) or None (a note)."""
-    plt = _plt()
+    plt = load_pyplot()
     fig, axes = plt.subplots(1, len(horizons), figsize=(4.2 * len(horizons), 3.9), squeeze=False)
     axes = axes[0]
     if m is None:
@@ -69,7 +69,7 @@ def amoc_curves(m: dict | None, *, horizons=(0.0, 2.0, 3.0), models=None, title:
 def lead_distribution(m: dict | None, *, models=None, title: str = ""):
     """The leads (s, arrival minus alarm) of the interacting people detected at least 2 s
     ahead at each predictor's 10 % false-alarm threshold, one strip per predictor."""
-    plt = _plt()
+    plt = load_pyplot()
     fig, ax = plt.subplots(figsize=(9, 3.6))
     if m is None or not m.get("leads"):
         ax.text(0.5, 0.5, "no measurement", ha="center", transform=ax.transAxes)
@@ -97,7 +97,7 @@ def lead_distribution(m: dict | None, *, models=None, title: str = ""):
 def matched_auroc_by_horizon(m: dict | None, *, models=None, title: str = ""):
     """The matched AUROC (chance 0.5 by construction) against the horizon h, every predictor
     and control; hollow markers: fewer than 10 interacting people in the windows."""
-    plt = _plt()
+    plt = load_pyplot()
     fig, ax = plt.subplots(figsize=(7, 3.8))
     if m is None:
         ax.text(0.5, 0.5, "no measurement", ha="center", transform=ax.transAxes)
@@ -136,7 +136,7 @@ def alarm_timelines(pred, sequences, threshold: float, *, n_each: int = 4, seed:
 
     from ...evaluate.amoc import People
 
-    plt = _plt()
+    plt = load_pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.4), sharey=True)
     people = People(pred, sequences)
     s = people.scores(pred, "proba")

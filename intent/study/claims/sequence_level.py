@@ -6,7 +6,7 @@ from .. import paper
 from .base import (ABOUT_TOL, CHANCE_TOL, DISTANCE_ONLY_CONTROLS, KNEE_REL_TOL, MARGIN,
                    OPERATING_RECALL, SAMPLE_CONTROLS, SEQUENCE_CONTROLS, SSL_KNEE_MAX_RESIDUAL,
                    SSL_KNEE_MAX_SLOPE_RATIO,
-                   SSL_MIN_GAIN, _Claim, _above_chance, _ci_text, _f, _get, _num)
+                   SSL_MIN_GAIN, ClaimRow, _above_chance, _ci_text, fmt, get_at, num)
 
 
 def _sequence_controls(blocks: dict | None, *, with_lstm_f1: bool = True):
@@ -25,27 +25,27 @@ def _sequence_controls(blocks: dict | None, *, with_lstm_f1: bool = True):
 
 def c_sequence_auroc(heads):
     nb = "04-sequence-level"
-    c = _Claim("6", "Sequence-level AUROC on the coffee data is well above 0.5 "
+    c = ClaimRow("6", "Sequence-level AUROC on the coffee data is well above 0.5 "
                f"({paper.PAPER_CHOICE[0].upper()} on {paper.PAPER_CHOICE[1]})", nb,
                "well above 0.5 (Fig. 4)",
                "95% bootstrap CI of the sequence AUROC above 0.5 (without a CI: above "
                f"0.5 + {CHANCE_TOL})", kind="better than chance")
-    v = _num(_get(heads, nb, "sequence_auroc"))
+    v = num(get_at(heads, nb, "sequence_auroc"))
     if v is None:
         return c.missing()
-    for name, x in _sequence_controls(_get(heads, nb, "controls")):
-        cv = _num(x.get("sequence_auroc"))
+    for name, x in _sequence_controls(get_at(heads, nb, "controls")):
+        cv = num(x.get("sequence_auroc"))
         if cv is not None:
             c.control(name, cv, _above_chance(cv, x.get("sequence_auroc_ci")),
                       _ci_text(cv, x.get("sequence_auroc_ci")), degenerate=x.get("degenerate"))
-    ci = _get(heads, nb, "sequence_auroc_ci")
+    ci = get_at(heads, nb, "sequence_auroc_ci")
     return c.done(v, _ci_text(v, ci), _above_chance(v, ci), ci=ci)
 
 
 def _rho(th, adv):
     if not isinstance(th, list) or not isinstance(adv, list) or len(th) != len(adv):
         return None
-    pairs = [(a, b) for a, b in zip(map(_num, th), map(_num, adv))
+    pairs = [(a, b) for a, b in zip(map(num, th), map(num, adv))
              if a is not None and b is not None]
     if len(pairs) < 3:
         return None
@@ -61,14 +61,14 @@ def _rho(th, adv):
 
 def c_advance_decreases(heads):
     nb = "04-sequence-level"
-    c = _Claim("7", "As the threshold increases, the advance detection time decreases", nb,
+    c = ClaimRow("7", "As the threshold increases, the advance detection time decreases", nb,
                "decreasing (Fig. 4)",
                "Spearman correlation between threshold and mean advance time (over true "
                "positives) is negative", kind="trend")
-    got = _rho(_get(heads, nb, "thresholds"), _get(heads, nb, "mean_advance_s"))
+    got = _rho(get_at(heads, nb, "thresholds"), get_at(heads, nb, "mean_advance_s"))
     if got is None:
         return c.missing()
-    for name, x in _sequence_controls(_get(heads, nb, "controls")):
+    for name, x in _sequence_controls(get_at(heads, nb, "controls")):
         g2 = _rho(x.get("thresholds"), x.get("mean_advance_s"))
         if g2 is not None:
             c.control(name, g2[0], g2[0] < 0, f"rho = {g2[0]:+.2f}",
@@ -85,7 +85,7 @@ def c_advance_decreases(heads):
 def _ssl_rule(days, med):
     if not isinstance(days, list) or not isinstance(med, list) or len(days) != len(med):
         return None
-    m = {int(d): _num(v) for d, v in zip(days, med)}
+    m = {int(d): num(v) for d, v in zip(days, med)}
     steep, last = paper.SSL_STEEP_DAYS, max(m)
     if last <= steep or any(m.get(d) is None for d in (1, steep, last)):
         return None
@@ -98,18 +98,18 @@ def _ssl_rule(days, med):
 def c_ssl(heads):
     nb = "05-ssl-days"
     steep = paper.SSL_STEEP_DAYS
-    c = _Claim("8", "Self-supervised training improves the model over the days, steeply at "
+    c = ClaimRow("8", "Self-supervised training improves the model over the days, steeply at "
                "first, then with reduced returns", nb,
                f"steep increase in the first {steep} days, then reduced returns (Fig. 5)",
                f"median AUROC of the last day above day 1's by at least {SSL_MIN_GAIN}, and "
                f"the mean daily gain over days 1-{steep} larger than over days {steep}-last",
                kind="trend")
-    got = _ssl_rule(_get(heads, nb, "days"), _get(heads, nb, "median_by_day"))
+    got = _ssl_rule(get_at(heads, nb, "days"), get_at(heads, nb, "median_by_day"))
     if got is None:
         return c.missing(f"needs more than {steep} days")
     for name in SAMPLE_CONTROLS:
-        x = _get(heads, nb, "controls", name) or {}
-        g2 = _ssl_rule(_get(heads, nb, "days"), x.get("median_by_day"))
+        x = get_at(heads, nb, "controls", name) or {}
+        g2 = _ssl_rule(get_at(heads, nb, "days"), x.get("median_by_day"))
         if g2 is not None:
             c.control(name, g2[1][g2[4]] - g2[1][1], g2[0],
                       f"day 1 {g2[1][1]:.3f} -> day {g2[4]} {g2[1][g2[4]]:.3f}")
@@ -130,7 +130,7 @@ def hinge_knee(days, med, ntrain) -> dict | None:
     if not all(isinstance(v, list) for v in (days, med, ntrain)) or \
             not len(days) == len(med) == len(ntrain):
         return None
-    pts = [(int(d), _num(n), _num(m)) for d, n, m in zip(days, ntrain, med) if int(d) >= 1]
+    pts = [(int(d), num(n), num(m)) for d, n, m in zip(days, ntrain, med) if int(d) >= 1]
     if len(pts) < 4 or any(n is None or m is None for _, n, m in pts):
         return None
     d = np.array([p[0] for p in pts])
@@ -173,7 +173,7 @@ def _knee_text(k: dict) -> str:
 def c_ssl_knee(heads):
     nb = "05-ssl-days"
     p = paper.SSL_STEEP_SEQUENCES
-    c = _Claim("8b", "The self-supervised curve bends at about 1500 training sequences", nb,
+    c = ClaimRow("8b", "The self-supervised curve bends at about 1500 training sequences", nb,
                f"steep increase in the first {paper.SSL_STEEP_DAYS} days (about {p} "
                "sequences) (Fig. 5)",
                f"the best two-segment fit of the median AUROC against the training sequences "
@@ -182,12 +182,12 @@ def c_ssl_knee(heads):
                f"and the hinge leaves <= {SSL_KNEE_MAX_RESIDUAL:.0%} of a straight line's "
                "squared error (a smooth curve such as log(k) has no knee)",
                tolerance=KNEE_REL_TOL * p, paper_value=p, kind="about")
-    days, med = _get(heads, nb, "days"), _get(heads, nb, "median_by_day")
-    nt = _get(heads, nb, "n_train_sequences")
+    days, med = get_at(heads, nb, "days"), get_at(heads, nb, "median_by_day")
+    nt = get_at(heads, nb, "n_train_sequences")
     if not isinstance(med, list):
         return c.missing()
     for name in SAMPLE_CONTROLS:
-        x = _get(heads, nb, "controls", name) or {}
+        x = get_at(heads, nb, "controls", name) or {}
         if isinstance(x.get("median_by_day"), list):
             k2 = hinge_knee(days, x["median_by_day"], nt)
             c.control(name, None if k2 is None else k2["n_train"], bool(knee_rule(k2, p)),
@@ -203,7 +203,7 @@ def c_ssl_knee(heads):
 # ------------------------------------------------------------------------------------------
 
 def _waiter_rule(w):
-    vals = {int(k): _num(v) for k, v in (w or {}).items()}
+    vals = {int(k): num(v) for k, v in (w or {}).items()}
     days = [d for d in paper.WAITER_DAY_AUROC if d > 0]
     if any(vals.get(d) is None for d in days):
         return None
@@ -215,22 +215,22 @@ def _waiter_rule(w):
 def c_waiter(heads):
     nb = "06-robot-scenarios"
     pw = paper.WAITER_DAY_AUROC
-    c = _Claim("9", "Waiter robot: self-supervised AUROC rises over the days to about 0.94 on "
+    c = ClaimRow("9", "Waiter robot: self-supervised AUROC rises over the days to about 0.94 on "
                "day 3, every day about the paper's", nb,
                ", ".join(f"day {d}: {v:.3f}" for d, v in pw.items()),
                f"|measured - paper| <= {ABOUT_TOL} on days 1, 2 and 3, and day 3 above day 1",
                tolerance=ABOUT_TOL, paper_value=pw[3], kind="about")
-    got = _waiter_rule(_get(heads, nb, "waiter_auroc_by_day"))
+    got = _waiter_rule(get_at(heads, nb, "waiter_auroc_by_day"))
     if got is None:
         return c.missing()
-    for name, x in (_get(heads, nb, "waiter_controls") or {}).items():
+    for name, x in (get_at(heads, nb, "waiter_controls") or {}).items():
         g2 = _waiter_rule(x)
         if g2 is not None:
-            c.control(name, g2[1][3], g2[0], ", ".join(f"day {d}: {_f(v)}"
+            c.control(name, g2[1][3], g2[0], ", ".join(f"day {d}: {fmt(v)}"
                                                       for d, v in sorted(g2[1].items())))
     ok, vals = got
-    ci = (_get(heads, nb, "waiter_auroc_ci_by_day") or {}).get("3")
-    return c.done(vals[3], ", ".join(f"day {d}: {_f(v)} (paper {pw.get(d, float('nan')):.3f})"
+    ci = (get_at(heads, nb, "waiter_auroc_ci_by_day") or {}).get("3")
+    return c.done(vals[3], ", ".join(f"day {d}: {fmt(v)} (paper {pw.get(d, float('nan')):.3f})"
                                      for d, v in sorted(vals.items())), ok, ci=ci)
 
 
@@ -241,22 +241,22 @@ def _about(v, p):
 def c_transfer_auroc(heads):
     nb = "06-robot-scenarios"
     p = paper.TRANSFER_SEQUENCE_AUROC
-    c = _Claim("10", "Waiter model transferred to the info robot: sequence AUROC about 0.99",
+    c = ClaimRow("10", "Waiter model transferred to the info robot: sequence AUROC about 0.99",
                nb, f"about {p}", f"|sequence AUROC - {p}| <= {ABOUT_TOL}",
                tolerance=ABOUT_TOL, paper_value=p, kind="about")
-    v = _num(_get(heads, nb, "transfer_auroc"))
+    v = num(get_at(heads, nb, "transfer_auroc"))
     if v is None:
         return c.missing()
-    for name, x in _sequence_controls(_get(heads, nb, "transfer_controls")):
-        cv = _num(x.get("auroc"))
+    for name, x in _sequence_controls(get_at(heads, nb, "transfer_controls")):
+        cv = num(x.get("auroc"))
         if cv is not None:
-            c.control(name, cv, _about(cv, p), _f(cv), degenerate=x.get("degenerate"))
-    ci = _get(heads, nb, "transfer_auroc_ci")
+            c.control(name, cv, _about(cv, p), fmt(cv), degenerate=x.get("degenerate"))
+    ci = get_at(heads, nb, "transfer_auroc_ci")
     return c.done(v, _ci_text(v, ci), _about(v, p), ci=ci)
 
 
 def _recall_precision_rule(at):
-    rec, pr = _num((at or {}).get("tpr")), _num((at or {}).get("precision"))
+    rec, pr = num((at or {}).get("tpr")), num((at or {}).get("precision"))
     if rec is None:
         return None
     return rec >= paper.TRANSFER_RECALL and pr is not None and \
@@ -266,53 +266,53 @@ def _recall_precision_rule(at):
 def c_transfer_recall(heads):
     nb = "06-robot-scenarios"
     p, th = paper.TRANSFER_PRECISION, paper.TRANSFER_THRESHOLD
-    c = _Claim("11", f"Transfer: at threshold {th}, recall is 1 with a precision of about 0.90",
+    c = ClaimRow("11", f"Transfer: at threshold {th}, recall is 1 with a precision of about 0.90",
                nb, f"recall {paper.TRANSFER_RECALL:g}, precision about {p} at threshold {th}",
                f"at threshold {th}: recall {paper.TRANSFER_RECALL:g} and |precision - {p}| <= "
                f"{ABOUT_TOL}", tolerance=ABOUT_TOL, paper_value=p, kind="about")
-    got = _recall_precision_rule(_get(heads, nb, "transfer_at_threshold"))
+    got = _recall_precision_rule(get_at(heads, nb, "transfer_at_threshold"))
     if got is None:
         return c.missing()
-    for name, x in _sequence_controls(_get(heads, nb, "transfer_controls")):
+    for name, x in _sequence_controls(get_at(heads, nb, "transfer_controls")):
         g2 = _recall_precision_rule(x.get("at_threshold"))
         if g2 is not None:
-            c.control(name, g2[2], g2[0], f"recall {g2[1]:.3f}, precision {_f(g2[2])}",
+            c.control(name, g2[2], g2[0], f"recall {g2[1]:.3f}, precision {fmt(g2[2])}",
                       degenerate=x.get("degenerate"))
     ok, rec, pr = got
-    r1 = _get(heads, nb, "transfer_sequence", "lstm_f5", "recall1") or {}
-    beside = "" if _num(r1.get("threshold")) is None else (
-        f"; not deciding: at {_num(r1['threshold']):.3f}, the highest threshold with recall 1 "
+    r1 = get_at(heads, nb, "transfer_sequence", "lstm_f5", "recall1") or {}
+    beside = "" if num(r1.get("threshold")) is None else (
+        f"; not deciding: at {num(r1['threshold']):.3f}, the highest threshold with recall 1 "
         f"(the paper's recall; the 0.86 depends on the calibration), precision "
-        f"{_f(_num(r1.get('precision')))}, advance {_f(_num(r1.get('advance_time_s')), 2)} s")
-    return c.done(pr, f"recall {rec:.3f}, precision {_f(pr)} at {th}" + (
+        f"{fmt(num(r1.get('precision')))}, advance {fmt(num(r1.get('advance_time_s')), 2)} s")
+    return c.done(pr, f"recall {rec:.3f}, precision {fmt(pr)} at {th}" + (
         "" if pr is not None else " (no sequence crosses the threshold)") + beside, ok)
 
 
 def c_transfer_advance(heads):
     nb = "06-robot-scenarios"
     p, th = paper.TRANSFER_MIN_ADVANCE_S, paper.TRANSFER_THRESHOLD
-    c = _Claim("12", "Transfer: the interaction is detected more than 3 s in advance", nb,
+    c = ClaimRow("12", "Transfer: the interaction is detected more than 3 s in advance", nb,
                f"> {p:g} s at threshold {th}",
                f"mean advance time over true positives at threshold {th} above {p:g} s",
                paper_value=p, kind="better than")
     key = _advance_key(heads, nb)
-    adv = _num((_get(heads, nb, "transfer_at_threshold") or {}).get(key))
+    adv = num((get_at(heads, nb, "transfer_at_threshold") or {}).get(key))
     if adv is None:
         return c.missing()
-    for name, x in _sequence_controls(_get(heads, nb, "transfer_controls")):
-        a2 = _num((x.get("at_threshold") or {}).get(key))
-        c.control(name, a2, None if a2 is None else a2 > p, f"{_f(a2, 2)} s",
+    for name, x in _sequence_controls(get_at(heads, nb, "transfer_controls")):
+        a2 = num((x.get("at_threshold") or {}).get(key))
+        c.control(name, a2, None if a2 is None else a2 > p, f"{fmt(a2, 2)} s",
                   degenerate=x.get("degenerate"))
-    at = _get(heads, nb, "transfer_at_threshold") or {}
-    return c.done(adv, f"{adv:.2f} s; {_f(_num(at.get('advance_before_entry_s')), 2)} s before "
-                  f"entering 1 m ({_f(_num(at.get('share_before_entry')), 2)} of true positives "
+    at = get_at(heads, nb, "transfer_at_threshold") or {}
+    return c.done(adv, f"{adv:.2f} s; {fmt(num(at.get('advance_before_entry_s')), 2)} s before "
+                  f"entering 1 m ({fmt(num(at.get('share_before_entry')), 2)} of true positives "
                   "decided before)", adv > p)
 
 
 def _advance_key(heads, nb) -> str:
     """The advance a rule reads: to the interaction (the paper's), or on the anticipation view
     (a headline marked ``view: anticipation``) to the person's arrival within 1 m."""
-    return "advance_before_entry_s" if _get(heads, nb, "view") == "anticipation" \
+    return "advance_before_entry_s" if get_at(heads, nb, "view") == "anticipation" \
         else "advance_time_s"
 
 
@@ -325,15 +325,15 @@ def _distance_rule(s_auc, dist_aucs):
 
 def _c_distance_not_enough(heads, cid, where, key):
     nb = "06-robot-scenarios"
-    c = _Claim(cid, f"{where}: distance-only features are not sufficient (sequence level)", nb,
+    c = ClaimRow(cid, f"{where}: distance-only features are not sufficient (sequence level)", nb,
                "the use of only distance-based features would not be sufficient (sec. 4.2)",
                f"sequence AUROC of LSTM f5 above the best distance-only score (LSTM f1, and the "
                f"rules {', '.join(DISTANCE_ONLY_CONTROLS)}) by at least {MARGIN}",
                tolerance=MARGIN, kind="needs more than distance")
-    block = _get(heads, nb, key) or {}
-    f5 = _num((block.get("lstm_f5") or block.get("model") or {}).get("auroc"))
+    block = get_at(heads, nb, key) or {}
+    f5 = num((block.get("lstm_f5") or block.get("model") or {}).get("auroc"))
     names = ("lstm_f1", *DISTANCE_ONLY_CONTROLS)
-    dist = {n: _num((block.get(n) or {}).get("auroc")) for n in names}
+    dist = {n: num((block.get(n) or {}).get("auroc")) for n in names}
     refused = {n: (block.get(n) or {}).get("degenerate") for n in DISTANCE_ONLY_CONTROLS}
     for n, why in refused.items():
         if why:
@@ -344,17 +344,17 @@ def _c_distance_not_enough(heads, cid, where, key):
         return c.missing()
     for name in ("random", "elapsed"):
         x = block.get(name) or {}
-        cv = _num(x.get("auroc"))
+        cv = num(x.get("auroc"))
         g2 = _distance_rule(cv, usable)
         if g2 is not None:
-            c.control(f"{name} in place of LSTM f5", cv, g2[0], f"{_f(cv)} ({g2[1]:+.3f})",
+            c.control(f"{name} in place of LSTM f5", cv, g2[0], f"{fmt(cv)} ({g2[1]:+.3f})",
                       degenerate=x.get("degenerate"))
-    adv = {n: _num(((block.get(n) or {}).get("operating") or {}).get("advance_time_s"))
+    adv = {n: num(((block.get(n) or {}).get("operating") or {}).get("advance_time_s"))
            for n in ("lstm_f5", "lstm_f1")}
     return c.done(got[1], f"LSTM f5 {f5:.3f}; " + "; ".join(
-        f"{n.replace('_', ' ')} {_f(v)}" for n, v in dist.items() if n in block) +
-        f"; advance at the operating threshold: f5 {_f(adv['lstm_f5'], 2)} s, f1 "
-        f"{_f(adv['lstm_f1'], 2)} s", got[0])
+        f"{n.replace('_', ' ')} {fmt(v)}" for n, v in dist.items() if n in block) +
+        f"; advance at the operating threshold: f5 {fmt(adv['lstm_f5'], 2)} s, f1 "
+        f"{fmt(adv['lstm_f1'], 2)} s", got[0])
 
 
 def c_waiter_distance(heads):
@@ -366,26 +366,26 @@ def c_info_distance(heads):
 
 
 def c_advance_everywhere(heads):
-    c = _Claim("17", "The advance detection time is more than 3 s in every scenario at its "
+    c = ClaimRow("17", "The advance detection time is more than 3 s in every scenario at its "
                "operating threshold", "04-sequence-level",
                "advance of more than 3 s (abstract, sec. 4.3)",
                f"mean advance over true positives above {paper.HEADLINE_MIN_ADVANCE_S:g} s in "
                f"coffee, waiter and info, each at its operating threshold (the highest with "
                f"sequence recall >= {OPERATING_RECALL})", paper_value=paper.HEADLINE_MIN_ADVANCE_S,
                kind="better than")
-    srcs = {"coffee": _get(heads, "04-sequence-level", "operating"),
-            "waiter": _get(heads, "06-robot-scenarios", "waiter_sequence", "lstm_f5", "operating"),
-            "info": _get(heads, "06-robot-scenarios", "transfer_operating")}
+    srcs = {"coffee": get_at(heads, "04-sequence-level", "operating"),
+            "waiter": get_at(heads, "06-robot-scenarios", "waiter_sequence", "lstm_f5", "operating"),
+            "info": get_at(heads, "06-robot-scenarios", "transfer_operating")}
     key = _advance_key(heads, "04-sequence-level")
-    adv = {k: _num((v or {}).get(key)) for k, v in srcs.items()}
+    adv = {k: num((v or {}).get(key)) for k, v in srcs.items()}
     if any(v is None for v in adv.values()):
         return c.missing("needs the coffee, waiter and info sequence-level results")
     where = {"coffee": ("04-sequence-level", "controls"),
              "waiter": ("06-robot-scenarios", "waiter_sequence"),
              "info": ("06-robot-scenarios", "transfer_controls")}
     for name in SEQUENCE_CONTROLS:
-        blocks = {k: _get(heads, nb_, key, name) or {} for k, (nb_, key) in where.items()}
-        cadv = {k: _num((b.get("operating") or {}).get(key)) for k, b in blocks.items()}
+        blocks = {k: get_at(heads, nb_, key, name) or {} for k, (nb_, key) in where.items()}
+        cadv = {k: num((b.get("operating") or {}).get(key)) for k, b in blocks.items()}
         if all(v is not None for v in cadv.values()):
             why = "; ".join(f"{k}: {b['degenerate']}" for k, b in blocks.items()
                             if b.get("degenerate"))
@@ -393,13 +393,13 @@ def c_advance_everywhere(heads):
                       all(v > paper.HEADLINE_MIN_ADVANCE_S for v in cadv.values()),
                       ", ".join(f"{k} {v:.2f} s" for k, v in cadv.items()),
                       degenerate=why or None)
-    ent = {k: _num((v or {}).get("advance_before_entry_s")) for k, v in srcs.items()}
+    ent = {k: num((v or {}).get("advance_before_entry_s")) for k, v in srcs.items()}
     # the most a scenario allows: the mean advance at the lowest threshold (every sequence
     # decided at its first sample); where it is <= 3 s no model can reach 3 s there
-    curves = {"coffee": _get(heads, "04-sequence-level"),
-              "waiter": _get(heads, "06-robot-scenarios", "waiter_sequence", "lstm_f5"),
-              "info": _get(heads, "06-robot-scenarios", "transfer_sequence", "lstm_f5")}
-    reach = {k: _num(((v or {}).get("mean_advance_s") or [None])[0]) for k, v in curves.items()}
+    curves = {"coffee": get_at(heads, "04-sequence-level"),
+              "waiter": get_at(heads, "06-robot-scenarios", "waiter_sequence", "lstm_f5"),
+              "info": get_at(heads, "06-robot-scenarios", "transfer_sequence", "lstm_f5")}
+    reach = {k: num(((v or {}).get("mean_advance_s") or [None])[0]) for k, v in curves.items()}
 
     def part(k):
         r = reach[k]
@@ -407,7 +407,7 @@ def c_advance_everywhere(heads):
             f": this scenario cannot reach {paper.HEADLINE_MIN_ADVANCE_S:g} s at all (its "
             "sequences begin too close to the interaction)"
             if r <= paper.HEADLINE_MIN_ADVANCE_S else ""))
-        return f"{k} {adv[k]:.2f} s ({_f(ent[k], 2)} s before entering 1 m{cap})"
+        return f"{k} {adv[k]:.2f} s ({fmt(ent[k], 2)} s before entering 1 m{cap})"
 
     return c.done(min(adv.values()), "; ".join(part(k) for k in adv),
                   all(v > paper.HEADLINE_MIN_ADVANCE_S for v in adv.values()))

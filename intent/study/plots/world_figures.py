@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .figures import OKABE_ITO, _note_figure, _plt, model_label
+from .figures import OKABE_ITO, note_figure, load_pyplot, model_label
 
 #: colour of each verdict (Okabe-Ito: green, orange, vermillion, grey)
 VERDICT_COLOURS = {"holds": OKABE_ITO[2], "not informative": OKABE_ITO[4],
@@ -19,8 +19,8 @@ def claims_over_worlds(summary: dict, group: str, main: dict | None = None):
     claim id -> claims.json row) written beside each bar where known."""
     ids = [c for c, e in summary.items() if e.get("group") == group]
     if not ids:
-        return _note_figure(f"no claim in the group {group!r}")
-    plt = _plt()
+        return note_figure(f"no claim in the group {group!r}")
+    plt = load_pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 0.45 * len(ids) + 1.4), sharey=True)
     from matplotlib.ticker import MaxNLocator
 
@@ -74,14 +74,14 @@ def decided_by(readings: pd.DataFrame, design: pd.DataFrame, summary: dict, *,
                 panels.append((cid, view, d))
     if not panels:
         n = len(design)
-        return _note_figure("No claim's statistic is decided by one assumption: for every claim "
+        return note_figure("No claim's statistic is decided by one assumption: for every claim "
                             "and view whose verdict turns across the worlds, the largest rank "
                             "correlation with an assumption its scenarios read is within what "
                             "permuting the worlds gives (Benjamini-Hochberg q >= 0.05)"
                             + (f"; with {n} worlds none can be (at least 4 are needed)."
                                if n < 4 else "."), size=(9.0, 1.2))
     panels = panels[:max_panels]
-    plt = _plt()
+    plt = load_pyplot()
     nc = min(4, len(panels))
     nr = int(np.ceil(len(panels) / nc))
     fig, axes = plt.subplots(nr, nc, figsize=(2.7 * nc + 0.6, 2.6 * nr + 0.4), squeeze=False)
@@ -110,9 +110,9 @@ def seed_spread(spread: pd.DataFrame, main: dict | None = None):
     (dots; one row per configuration), the main run's value (``main``: "model_fs" -> value of
     the mean per-bin AUROC) as a cross where known."""
     if spread is None or not len(spread):
-        return _note_figure((spread.attrs.get("skipped") if spread is not None else None)
+        return note_figure((spread.attrs.get("skipped") if spread is not None else None)
                             or "no training-seed spread was computed")
-    plt = _plt()
+    plt = load_pyplot()
     configs = list(dict.fromkeys(zip(spread["model"], spread["feature_set"])))
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 0.5 * len(configs) + 1.5), sharey=True)
     for ax, metric, label in ((axes[0], "mean_bin_auroc", "mean AUROC within the bins"),

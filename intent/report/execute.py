@@ -78,7 +78,7 @@ def _header_html(name: str, params: dict, headline: dict | None, run: dict,
                  seconds: float | None = None) -> str:
     """The header every report starts with."""
     from ..study import describe_data
-    from .provenance import _cache_text, _models_html
+    from .provenance import cache_text, models_html
 
     sources = (headline or {}).get("sources") or []
     data = params.get("DATA", "coffee")
@@ -117,7 +117,7 @@ padding:0.6em 1em;margin:0.5em 0 1em 0;font-family:sans-serif;font-size:0.95em">
 quick mode: <b>{'yes' if params.get('QUICK') else 'no'}</b></li>
 <li>package intent {html.escape(run['version'])}, git commit <code>{html.escape(run['commit'])}</code>,
 run {html.escape(run['date'])} (run id <code>{html.escape(run['run_id'])}</code>);
-{_cache_text(headline, seconds)}</li>{_arithmetic_html(headline)}{_models_html(run.get('models'))}{notes}
+{cache_text(headline, seconds)}</li>{_arithmetic_html(headline)}{models_html(run.get('models'))}{notes}
 </ul>
 <div><a href="index.html">&larr; all reports and the claims table</a></div></div>"""
 
@@ -178,7 +178,7 @@ def external_urls(page: str) -> list[str]:
     return sorted(set(out))
 
 
-def _export_html(nb, header: str) -> str:
+def export_html(nb, header: str) -> str:
     """Executed notebook -> self-contained HTML without code input, figures embedded."""
     import nbformat
 
@@ -272,7 +272,7 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
         if executed.exists():  # keep the executed notebook, clearly marked, for diagnosis
             try:
                 nb = nbformat.read(str(executed), as_version=4)
-                body, _ = _export_html(nb, f'<div style="background:#fdd;border:3px solid red;'
+                body, _ = export_html(nb, f'<div style="background:#fdd;border:3px solid red;'
                                            f'padding:1em;font-size:1.2em"><b>FAILED</b>: '
                                            f'{html.escape(error)}</div>')
                 failed_html.write_text(body)
@@ -280,7 +280,7 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
                 pass
         return NotebookResult(name, False, seconds, error=error)
     nb = nbformat.read(str(executed), as_version=4)
-    body, warnings = _export_html(nb, _header_html(name, params, headline, run, seconds))
+    body, warnings = export_html(nb, _header_html(name, params, headline, run, seconds))
     size = len(body.encode())
     if size > MAX_REPORT_BYTES:
         _remove(html_path, json_path)

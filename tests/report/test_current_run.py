@@ -1,0 +1,100 @@
+"""make reproduce QUICK=1 runs nothing only when the quick reports are this tree's complete run
+with the same parameters and arithmetic; every other case runs the study."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from intent import arithmetic
+from intent.report import provenance
+
+NAMES = ["00-data", "01-labeling"]
+
+
+@pytest.fixture
+def run_dir(tmp_path, monkeypatch):
+    """A complete quick run's files for NAMES, rendered (says the stubbed git) from this tree."""
+    monkeypatch.setattr(provenance, "staleness",
+                        lambda out: {"stale": False, "rendered": "abc1234", "changed": []})
+    monkeypatch.setattr(provenance, "untracked_code", lambda: [])
+    fp = arithmetic.fingerprint()
+    for n in NAMES:
+        (tmp_path / f"{n}.html").write_text("<html></html>")
+        (tmp_path / f"{n}.json").write_text(json.dumps(
+            {"params": {"DATA": "coffee", "SEED": 0, "QUICK": True, "N_SEQUENCES": None},
+             "arithmetic": {"fingerprint": fp}}))
+    (tmp_path / "run.json").write_text(json.dumps(
+        {"run_id": "r1", "notebooks": [{"notebook": n, "ok": True} for n in NAMES],
+         "not_run": [], "kept": {}}))
+    return tmp_path
+
+
+def _edit(path, fn):
+    d = json.loads(path.read_text())
+    fn(d)
+    path.write_text(json.dumps(d))
+
+
+def test_a_complete_run_of_this_tree_is_current(run_dir):
+    why = provenance.current_run(run_dir, "coffee", 0, True, NAMES)
+    assert why is not None and "complete run" in why and "abc1234" in why and "r1" in why
+
+
+@pytest.mark.parametrize("data,seed,quick", [("waiter", 0, True), ("coffee", 1, True),
+                                             ("coffee", 0, False)])
+def test_other_parameters_run_again(run_dir, data, seed, quick):
+    assert provenance.current_run(run_dir, data, seed, quick, NAMES) is None
+
+
+def test_a_failed_missing_or_kept_notebook_runs_again(run_dir):
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES + ["02-feature-ablation"]) \
+        is None
+    (run_dir / "01-labeling.html").unlink()
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+    (run_dir / "01-labeling.html").write_text("<html></html>")
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is not None
+    _edit(run_dir / "run.json", lambda d: d["notebooks"][1].update(ok=False))
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+    _edit(run_dir / "run.json", lambda d: (d["notebooks"][1].update(ok=True),
+                                           d.update(kept={"01-labeling": "older run"})))
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+
+
+def test_other_arithmetic_runs_again(run_dir):
+    _edit(run_dir / "00-data.json", lambda d: d["arithmetic"].update(fingerprint="native"))
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+
+
+def test_stale_code_or_untracked_code_runs_again(run_dir, monkeypatch):
+    monkeypatch.setattr(provenance, "untracked_code", lambda: ["intent/new_module.py"])
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+    monkeypatch.setattr(provenance, "untracked_code", lambda: [])
+    monkeypatch.setattr(provenance, "staleness", lambda out: {"stale": True})
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+
+
+def test_no_run_json_runs_again(run_dir):
+    (run_dir / "run.json").unlink()
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+
+
+def test_if_stale_runs_nothing_for_a_current_run_and_runs_otherwise(tmp_path, monkeypatch,
+                                                                    capsys):
+    from intent.report import __main__ as cli
+
+    calls = []
+    monkeypatch.setattr(cli, "run_all", lambda *a, **k: calls.append(a) or (_ for _ in ()).throw(
+        SystemExit(7)))
+    monkeypatch.setattr(cli, "current_run", lambda *a: "the reports are a complete run")
+    assert cli.main(["--quick", "--if-stale", "--out", str(tmp_path)]) == 0
+    assert "nothing to run" in capsys.readouterr().out and calls == []
+    # without --if-stale, or with --only, it runs
+    with pytest.raises(SystemExit):
+        cli.main(["--quick", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit):
+        cli.main(["--quick", "--if-stale", "--only", "00", "--out", str(tmp_path)])
+    monkeypatch.setattr(cli, "current_run", lambda *a: None)
+    with pytest.raises(SystemExit):
+        cli.main(["--quick", "--if-stale", "--out", str(tmp_path)])
+    assert len(calls) == 3
