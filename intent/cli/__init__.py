@@ -239,3 +239,10 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # pragma: no cover
         print("intent: interrupted", file=sys.stderr)
         return 130
+
+
+from .._lazy import moved_modules  # noqa: E402
+
+__getattr__ = moved_modules(__name__, {"train": "train_command",
+                                           "replay": "replay_command",
+                                           "convert": "convert_command"})

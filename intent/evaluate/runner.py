@@ -60,6 +60,23 @@ def dask_scheduler() -> str | None:
     return addr or None
 
 
+def dask_connect_timeout_s() -> float:
+    """Seconds to wait for the Dask scheduler: ``$DASK_CONNECT_TIMEOUT_S`` (a positive number),
+    else :data:`DASK_CONNECT_TIMEOUT_S`."""
+    raw = (os.environ.get(ENV_DASK_CONNECT_TIMEOUT) or "").strip()
+    if not raw:
+        return DASK_CONNECT_TIMEOUT_S
+    try:
+        value = float(raw)
+    except ValueError:
+        value = float("nan")
+    if not value > 0:
+        raise ValueError(f"{ENV_DASK_CONNECT_TIMEOUT}={raw!r}: give the seconds to wait for the "
+                         f"Dask scheduler as a positive number (default "
+                         f"{DASK_CONNECT_TIMEOUT_S:g}), or unset it")
+    return value
+
+
 def dask_client(address: str):
     """A ``distributed.Client`` connected to ``address`` (one per address and process)."""
     if address not in _DASK_CLIENTS or _DASK_CLIENTS[address].status != "running":
@@ -70,7 +87,7 @@ def dask_client(address: str):
                                "package is missing: pip install -r "
                                "environment/requirements.txt") from e
         try:
-            timeout_s = float(os.environ.get(ENV_DASK_CONNECT_TIMEOUT) or DASK_CONNECT_TIMEOUT_S)
+            timeout_s = dask_connect_timeout_s()
             _DASK_CLIENTS[address] = Client(address, timeout=f"{timeout_s}s",
                                             set_as_default=False)
         except OSError as e:

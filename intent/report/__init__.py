@@ -36,3 +36,7 @@ from .._lazy import lazy_attributes  # noqa: E402
 __getattr__, __dir__ = lazy_attributes(__name__, globals(), _NAMES, _MODULES)
 
 __all__ = list(_NAMES)
+
+from .._lazy import moved_modules  # noqa: E402
+
+__getattr__ = moved_modules(__name__, {"runner": "execute"}, then=__getattr__)

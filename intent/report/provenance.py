@@ -72,19 +72,44 @@ def untracked_code() -> list[str]:
                           timeout=30, check=True).stdout.split()
 
 
+def newest_outside_input() -> float:
+    """The latest modification time (s since the epoch) of what a run reads from outside git:
+    the shared real recordings (:data:`intent.config.SHARED_DATA_DIR`) and the installed
+    packages (the interpreter's site-packages and each entry in it, which an install or
+    upgrade touches)."""
+    import sysconfig
+
+    from ..config import SHARED_DATA_DIR
+
+    times = [0.0]
+    shared = Path(SHARED_DATA_DIR)
+    if shared.is_dir():
+        times += [f.stat().st_mtime for f in shared.rglob("*")]
+    site = Path(sysconfig.get_paths()["purelib"])
+    if site.is_dir():
+        times += [site.stat().st_mtime] + [e.stat().st_mtime for e in site.iterdir()]
+    return max(times)
+
+
 def current_run(out_dir: Path | str, data: str, seed: int, quick: bool,
                 notebooks: list[str]) -> str | None:
     """Why the reports in ``out_dir`` are already what a run would make, or None when they are
     not: a complete run (every one of ``notebooks`` ran and passed, none kept from an older
-    run) with these ``data``, ``seed`` and ``quick``, under this machine's arithmetic
-    (:func:`intent.arithmetic.fingerprint`), rendered from a clean tree whose code
-    (:data:`REPORT_CODE_PATHS`) equals the working tree's, with no untracked file there.
+    run) of a simulated scenario ``data`` with these ``seed`` and ``quick``, under this
+    machine's arithmetic (:func:`intent.arithmetic.fingerprint`), rendered from a clean tree
+    whose code (:data:`REPORT_CODE_PATHS`) equals the working tree's, with no untracked file
+    there, and newer than the shared recordings and the installed packages
+    (:func:`newest_outside_input`). A recording's ``data`` is never current (its file is not
+    tracked).
     ``make reproduce QUICK=1`` skips such a run (``FORCE=1`` runs it again)."""
     import json
 
     from .. import arithmetic
+    from ..config import is_scenario
 
     out_dir = Path(out_dir)
+    if not is_scenario(data):
+        return None
     st = staleness(out_dir)
     if st["stale"]:
         return None
@@ -92,7 +117,10 @@ def current_run(out_dir: Path | str, data: str, seed: int, quick: bool,
         untracked = untracked_code()
         run = json.loads((out_dir / "run.json").read_text())
         heads = {n: json.loads((out_dir / f"{n}.json").read_text()) for n in notebooks}
+        oldest_output = min((out_dir / f"{n}.json").stat().st_mtime for n in notebooks)
     except (OSError, ValueError, subprocess.SubprocessError):
+        return None
+    if not notebooks or newest_outside_input() >= oldest_output:
         return None
     ran = {r.get("notebook"): r.get("ok") for r in run.get("notebooks") or []}
     want = {"DATA": data, "SEED": int(seed), "QUICK": bool(quick)}

@@ -71,3 +71,9 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "training_seed_spread", "spread_summary", "spread_reference", "headline_worlds", "SPREAD_CONFIGS",
            "attach_worlds", "worlds_text", "meeting", "decided_by_false_hits",
            "false_hits_table"]
+
+from .._lazy import moved_modules  # noqa: E402
+
+__getattr__ = moved_modules(__name__, {"experiments": ("before_arrival", "sequence_experiment",
+                                                        "ablation_checks", "ssl_checks",
+                                                        "label_checks")})

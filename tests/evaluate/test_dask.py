@@ -68,3 +68,16 @@ def test_unreachable_scheduler_is_a_clear_error(data, monkeypatch):
     lc = make_model("lc", seed=0)
     with pytest.raises(RuntimeError, match=r"DASK_SCHEDULER within 1.5 s"):
         _oof(data, lc)
+
+
+def test_the_connect_timeout_is_read_and_checked(monkeypatch):
+    from intent.evaluate import runner
+
+    monkeypatch.delenv(runner.ENV_DASK_CONNECT_TIMEOUT, raising=False)
+    assert runner.dask_connect_timeout_s() == runner.DASK_CONNECT_TIMEOUT_S
+    monkeypatch.setenv(runner.ENV_DASK_CONNECT_TIMEOUT, "2.5")
+    assert runner.dask_connect_timeout_s() == 2.5
+    for bad in ("soon", "0", "-3"):
+        monkeypatch.setenv(runner.ENV_DASK_CONNECT_TIMEOUT, bad)
+        with pytest.raises(ValueError, match="DASK_CONNECT_TIMEOUT_S=.*positive number"):
+            runner.dask_connect_timeout_s()

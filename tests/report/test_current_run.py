@@ -18,6 +18,7 @@ def run_dir(tmp_path, monkeypatch):
     monkeypatch.setattr(provenance, "staleness",
                         lambda out: {"stale": False, "rendered": "abc1234", "changed": []})
     monkeypatch.setattr(provenance, "untracked_code", lambda: [])
+    monkeypatch.setattr(provenance, "newest_outside_input", lambda: 0.0)
     fp = arithmetic.fingerprint()
     for n in NAMES:
         (tmp_path / f"{n}.html").write_text("<html></html>")
@@ -72,6 +73,29 @@ def test_stale_code_or_untracked_code_runs_again(run_dir, monkeypatch):
     monkeypatch.setattr(provenance, "untracked_code", lambda: [])
     monkeypatch.setattr(provenance, "staleness", lambda out: {"stale": True})
     assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+
+
+def test_newer_shared_data_or_packages_or_a_recording_run_again(run_dir, monkeypatch):
+    import time
+
+    monkeypatch.setattr(provenance, "newest_outside_input", lambda: time.time() + 60)
+    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
+    monkeypatch.setattr(provenance, "newest_outside_input", lambda: 0.0)
+    assert provenance.current_run(run_dir, str(run_dir / "rec.parquet"), 0, True, NAMES) is None
+    assert provenance.current_run(run_dir, "coffee", 0, True, []) is None
+
+
+def test_the_outside_inputs_include_the_shared_data_and_the_packages():
+    import sysconfig
+
+    from intent.config import SHARED_DATA_DIR
+
+    newest = provenance.newest_outside_input()
+    from pathlib import Path
+    site = Path(sysconfig.get_paths()["purelib"])
+    assert newest >= site.stat().st_mtime
+    if Path(SHARED_DATA_DIR).is_dir():
+        assert newest >= max(f.stat().st_mtime for f in Path(SHARED_DATA_DIR).rglob("*"))
 
 
 def test_no_run_json_runs_again(run_dir):

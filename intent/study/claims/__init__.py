@@ -70,3 +70,7 @@ __all__ = ["CLAIMS", "REAL_CLAIMS", "EXPLANATIONS", "evaluate_claims", "paper_nu
            "c_waiter_distance", "c_info_distance", "c_advance_everywhere", "c_coffee_ahead",
            "c_waiter_ahead", "c_info_ahead", "anticipation_headlines", "ANTICIPATION_KEY",
            "NO_ANTICIPATION", "ANTICIPATION_FIELDS"]
+
+from ..._lazy import moved_modules  # noqa: E402
+
+__getattr__ = moved_modules(__name__, {"meeting": "ahead", "sequence": "sequence_level"})

@@ -2,14 +2,15 @@
 that the evaluation functions do not already provide), by topic:
 
 ``figures``        style, numbered figures with captions and alt text, colours
-``data``           00-data and 01-labeling: the data, the self-labels against the truth
+``data_figures``   00-data and 01-labeling: the data, the self-labels against the truth
 ``ablation``       02 and 03: the feature ablation, the distance bins, the training curves
-``sequence``       04 (and 06's transfer): thresholded sequence metrics, the lead-time curve, calibration
+``sequence_figures``  04 (and 06's transfer): thresholded sequence metrics, the lead-time
+                   curve, calibration
 ``ssl``            05 and 06: the self-supervised days, the waiter days
 ``paper_vs_ours``  the landing page's figure: every number of the paper beside this run's
 ``scenes``         07: the replayed scenes (floor plans, who is attended), the SSL loop's spread
-``meeting``        04, 06, 08: anticipation as a robot meets people (AMOC curves, leads)
-``world_figures``       10: the claims over a family of simulated worlds, the training-seed spread
+``meeting_figures``  04, 06, 08: anticipation as a robot meets people (AMOC curves, leads)
+``world_figures``  10: the claims over a family of simulated worlds, the training-seed spread
                    (``plots.world_figures.claims_over_worlds`` ...)
 
 Every figure function returns the :class:`matplotlib.figure.Figure` (shown inline by the
@@ -50,3 +51,9 @@ __all__ = ["LABEL_NAMES", "FIG_DPI", "OKABE_ITO", "METRIC_LABELS", "model_label"
            "waiter_curve", "waiter_table", "paper_vs_ours_figure", "side_by_side",
            "plot_filmstrip", "plot_timeline", "plot_ssl_spread", "amoc_curves",
            "lead_distribution", "matched_auroc_by_horizon", "alarm_timelines", "world_figures"]
+
+from ..._lazy import moved_modules  # noqa: E402
+
+__getattr__ = moved_modules(__name__, {"data": "data_figures", "sequence": "sequence_figures",
+                                        "meeting": "meeting_figures",
+                                        "worlds": "world_figures"})

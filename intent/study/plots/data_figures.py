@@ -181,7 +181,7 @@ def distributions(data):
                      label=f"{LABEL_NAMES[label]} ({int((lab == label).sum())} samples)")
     axes[0].axvline(WALKING_SPEED_M_S, color=C_PAPER, ls=":", label="mean walking speed cited "
                     "by the paper")
-    axes[0].axvline(color=C_CHANCE, ls="--", lw=1,
+    axes[0].axvline(STOP_SPEED_M_S, color=C_CHANCE, ls="--", lw=1,
                     label=f"standing below {STOP_SPEED_M_S:g} m/s")
     axes[0].set_xlim(0, top)
     axes[0].set_xlabel(f"speed per sample (m/s; >= {top:g} in the last bin)")
