@@ -61,10 +61,8 @@ lab: setup ## open the notebooks (notebooks/NN-topic.py, jupytext scripts) in Ju
 
 bench: setup ## run the benchmarks in benchmarks/, figures to benchmarks/results/
 	@mkdir -p benchmarks/results
-	@# FULL=1: bench_arithmetic.py also times two cold full runs, pinned and native (~45 min),
-	@# and bench_kernels.py six cold quick runs, kernels forked and not (~35 min)
+	@# FULL=1: bench_arithmetic.py also times two cold full runs, pinned and native (~45 min)
 	@set -e; for b in benchmarks/bench_*.py; do extra=""; \
-	  if [ "$$b" = benchmarks/bench_kernels.py ] && [ -z "$(filter 1 true yes,$(FULL))" ]; then continue; fi; \
 	  echo "== $$b"; \
 	  if [ "$$b" = benchmarks/bench_arithmetic.py ] && [ -n "$(filter 1 true yes,$(FULL))" ]; then extra=--full; fi; \
 	  $(PINNED) $(PY) $$b $$extra; done

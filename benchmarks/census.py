@@ -82,9 +82,6 @@ def census(reports: Path) -> dict:
                 > sum(r["fits"] for r in per_report) > 0,
                 fits_trained_by_epochs=n_epoch_fits,
                 fits_at_epoch_bound=sum(s["at_epoch_bound"] for s in epoch_fits),
-                # how the kernels started (run.json: forked by the run's kernel server, whose
-                # own CPU seconds, its imports, are not in any notebook's), null before it
-                kernels=run.get("kernels"),
                 per_report=per_report, steps=steps)
 
 

@@ -97,9 +97,10 @@ _SUBMODULES = {"online": "online", "models": "models", "evaluate": "evaluate", "
                "realdata": "study.realdata", "explore": "study.explore"}
 
 
-from ._lazy import lazy_attributes  # noqa: E402
+from ._lazy import lazy_attributes, moved_modules  # noqa: E402
 
 __getattr__, __dir__ = lazy_attributes(__name__, globals(), _LAZY, _SUBMODULES)
+__getattr__ = moved_modules(__name__, {"sources": "cache"}, then=__getattr__)
 
 
 __all__ = [

@@ -4,7 +4,6 @@ simulator's scenarios (the one list every module uses); the study's protocol siz
 quick; and the identity of the code (package version, git commit, source hash)."""
 from __future__ import annotations
 
-import hashlib
 import os
 import subprocess
 from importlib.metadata import version
@@ -66,6 +65,13 @@ def within(distance_m, radius_m: float = INTERACTION_RADIUS_M):
     "at the robot" that arrival, the labels, the events and the presence cues share. An array
     gives a bool array, a Series a bool Series on its index."""
     return np.less_equal(distance_m, radius_m)
+
+
+def near_robot(x_m, y_m, radius_m: float = INTERACTION_RADIUS_M):
+    """:func:`within` of the distance ``hypot(x_m, y_m)`` (metres, robot frame): True where a
+    position is at most ``radius_m`` from the robot. Arrays give a bool array, Series a bool
+    Series."""
+    return within(np.hypot(x_m, y_m), radius_m)
 
 #: The simulator's scenarios (paper, sec. 4): a DATA argument naming one of these is simulated,
 #: anything else is the path of a recording.
@@ -136,17 +142,6 @@ def package_version() -> str:
         return "unknown"
 
 
-def source_hash(files, n: int = 16) -> str:
-    """SHA-1 (first ``n`` hex digits) of the names and bytes of ``files`` (paths; missing ones
-    are skipped): the identity of the code a cache depends on."""
-    h = hashlib.sha1()
-    for f in map(Path, files):
-        if f.exists():
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
-    return h.hexdigest()[:n]
-
-
 def git_head(short: bool = True) -> str | None:
     """``git rev-parse [--short] HEAD`` of the checkout, None outside git."""
     try:
@@ -171,8 +166,8 @@ def git_commit() -> str:
 
 
 __all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "ENV_OUT", "ENV_RUN_ID", "ENV_HEADLESS", "INTERACTIVE_NOTEBOOKS", "BENCH_DIR", "SHARED_DATA_DIR",
-           "INTERACTION_RADIUS_M", "STAY_S", "WINDOW_S", "STOP_SPEED_M_S", "within",
+           "INTERACTION_RADIUS_M", "STAY_S", "WINDOW_S", "STOP_SPEED_M_S", "within", "near_robot",
            "DEFAULT_RATE_HZ", "DEFAULT_MAX_GAP_S", "DEFAULT_SOCIAL_RADIUS_M",
            "FULL_SETTINGS", "QUICK_SETTINGS", "protocol_sizes", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",
            "QUICK_PLACE_SEQUENCES", "QUICK_PLACES",
-           "package_version", "source_hash", "git_head", "git_commit"]
+           "package_version", "git_head", "git_commit"]

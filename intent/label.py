@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .config import DEFAULT_RATE_HZ, INTERACTION_RADIUS_M, STAY_S, WINDOW_S, within
+from .config import DEFAULT_RATE_HZ, INTERACTION_RADIUS_M, STAY_S, WINDOW_S, near_robot
 from .schema import id_shown, id_kind
 
 log = logging.getLogger("intent")
@@ -129,8 +129,8 @@ def _arrival(samples: pd.DataFrame, candidate: np.ndarray, ti: np.ndarray,
     """Per sample of ``samples`` (sorted by sequence and time), its sequence's arrival (s):
     the first of its ``candidate`` samples within ``radius_m`` (m) of the robot, at the latest
     ``ti`` (the sample's sequence interaction time; inf where none is within)."""
-    near = candidate & within(np.hypot(samples["x"].to_numpy(float),
-                                       samples["y"].to_numpy(float)), radius_m)
+    near = candidate & near_robot(samples["x"].to_numpy(float), samples["y"].to_numpy(float),
+                                    radius_m)
     first = pd.Series(np.where(near, samples["t"].to_numpy(float), np.inf)).groupby(
         samples["sequence_id"].to_numpy()).transform("min").to_numpy()
     return np.fmin(first, ti)
@@ -240,7 +240,7 @@ def label_by_distance(seqs: pd.DataFrame, *, radius_m: float = INTERACTION_RADIU
         raise ValueError("radius_m, dwell_s and window_s must be positive (m, s, s)")
     sid = seqs["sequence_id"].to_numpy()
     t = seqs["t"].to_numpy()
-    close = within(np.hypot(seqs["x"].to_numpy(), seqs["y"].to_numpy()), radius_m)
+    close = near_robot(seqs["x"].to_numpy(), seqs["y"].to_numpy(), radius_m)
     # Start time of the current uninterrupted close stay, per sample (NaN when not close).
     new_run = close & np.r_[True, ~close[:-1] | (sid[1:] != sid[:-1])]
     run_id = np.cumsum(new_run)

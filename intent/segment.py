@@ -15,7 +15,8 @@ import logging
 import numpy as np
 import pandas as pd
 
-from .config import DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M, within
+from .config import (DEFAULT_MAX_GAP_S, DEFAULT_RATE_HZ, DEFAULT_SOCIAL_RADIUS_M,
+                     near_robot)
 from .schema import REQUIRED_COLUMNS, YAW_COLUMNS, validate_tracks
 
 log = logging.getLogger("intent")
@@ -142,7 +143,7 @@ def segment(tracks: pd.DataFrame, *, social_radius_m: float = DEFAULT_SOCIAL_RAD
     tid_codes, tid_values = pd.factorize(df["track_id"])
     bounds = np.flatnonzero(np.diff(tid_codes)) + 1
     cols = {c: df[c].to_numpy() for c in ("t", "x", "y", *yaws, *passthrough)}
-    inside = within(np.hypot(cols["x"], cols["y"]), social_radius_m)
+    inside = near_robot(cols["x"], cols["y"], social_radius_m)
     report["rows_outside_social_space"] = int((~inside).sum())
     starts, ends = np.r_[0, bounds], np.r_[bounds, len(df)]
     near = np.add.reduceat(inside, starts) > 0   # a track never inside has no sequence

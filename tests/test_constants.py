@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from intent import config, features, label
-from intent.config import INTERACTION_RADIUS_M, within
+from intent.config import INTERACTION_RADIUS_M, near_robot, within
 
 PKG = config.ROOT / "intent"
 
@@ -21,6 +21,18 @@ def test_within_includes_the_boundary_and_keeps_the_shape():
     out = within(s)
     assert isinstance(out, pd.Series) and out.index.tolist() == [7, 9]
     assert out.tolist() == [True, False]
+
+
+def test_near_robot_is_within_of_the_distance_to_the_origin():
+    # hypot(3, 4) is exactly 5: on the boundary, inside; a position the robot's frame puts
+    # behind or to the right counts the same
+    x = np.array([3.0, -3.0, 0.6, 0.8, 0.0])
+    y = np.array([4.0, -4.0, 0.8, 0.61, -1.0])
+    assert near_robot(x, y, 5.0).tolist() == [True, True, True, True, True]
+    assert near_robot(x, y).tolist() == [False, False, True, False, True]
+    rows = pd.DataFrame({"x": x, "y": y}, index=[5, 6, 7, 8, 9])
+    out = near_robot(rows["x"], rows["y"])
+    assert isinstance(out, pd.Series) and out[out].index.tolist() == [7, 9]
 
 
 def test_a_stay_exactly_on_the_radius_counts_as_at_the_robot():

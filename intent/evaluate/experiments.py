@@ -20,12 +20,13 @@ from ..features import get_feature_set
 from . import amoc
 from .anticipation import anticipation_predictions, before_arrival
 from .bootstrap import bootstrap_bins, bootstrap_ci
+from ..cache import code_key
 from .controls import CONTROL_SET, CONTROLS
 from .metrics import (PAPER_BINS, SequenceMetrics, average_precision, mean_bin_auroc,
                       per_bin_auroc, pooled_auroc, predictions_frame, scored_mask,
                       sequence_metrics)
 from .runner import (Design, assemble_predictions, cv_tasks, content_hash, task_memory, model_name,
-                     models_source_hash, resolve_model, run_tasks, fit_predict,
+                     resolve_model, run_tasks, fit_predict,
                      fold_assignment)
 
 # =============================================================================================
@@ -121,11 +122,11 @@ def anticipation_metrics(preds: dict, data, *, n_boot: int, seed: int, bins=None
     views = anticipation_predictions({k: p for k, p in preds.items() if k[0] not in exclude},
                                      data.sequences, lead_s=lead_s)
     first = next(iter(views.values()))
-    key = content_hash(models_source_hash(), "anticipation", float(lead_s),
+    key = content_hash(code_key(_ablation_metrics), "anticipation", float(lead_s),
                 {k: content_hash(v["proba"].to_numpy(), v["t"].to_numpy()) for k, v in views.items()},
                 content_hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
                 content_hash(first[["scored"] + (["person"] if "person" in first.columns else [])]),
-                n_boot, seed, bins, "v1")
+                n_boot, seed, bins)
     mem = task_memory(cache)
     fn = _ablation_metrics if mem is None else mem.cache(_ablation_metrics,
                                                          ignore=["preds", "sequences"])
@@ -157,11 +158,11 @@ def run_feature_ablation(data, models: Sequence = ("lc", "rf", "mlp", "lstm", "e
     preds = ablation_predictions(data, models, feature_sets, n_folds=n_folds, seed=seed,
                                  n_jobs=n_jobs, cache=cache, by=by, controls=controls)
     mem = task_memory(cache)
-    key = content_hash(models_source_hash(), {k: content_hash(v["proba"].to_numpy()) for k, v in preds.items()},
+    key = content_hash(code_key(_ablation_metrics), {k: content_hash(v["proba"].to_numpy()) for k, v in preds.items()},
                 content_hash(data.sequences[["sequence_id", "label", "t_interaction"]]),
                 content_hash(next(iter(preds.values()))[["scored"] + (
                     ["person"] if "person" in data.samples.columns else [])]),
-                n_boot, seed, tuple(bins), "v3")
+                n_boot, seed, tuple(bins))
     fn = _ablation_metrics if mem is None else mem.cache(_ablation_metrics,
                                                          ignore=["preds", "sequences"])
     table = fn(key, preds, data.sequences, n_boot, seed, tuple(bins))

@@ -4,17 +4,16 @@
 non-overlapping groups of *sequences* (:func:`fold_assignment`; by person where the data know
 who is who); :func:`fit_predict` -- train on one data set, predict another.
 
-Fitted results are cached on disk (joblib.Memory under ``intent.config.CACHE_DIR``), keyed by
-the feature matrix, labels, sequence ids, the training/test rows, the estimator's parameters
-and the source of ``intent/models.py``, so re-rendering a report does not retrain. The fits
+Fitted results (:func:`intent.evaluate.fitting.fit_predict_task`) are cached on disk
+(:func:`intent.cache.memory`), keyed by the feature matrix, labels, sequence ids, the
+training/test rows, the estimator's parameters and the code the fit runs
+(:func:`intent.cache.code_key`), so re-rendering a report does not retrain. The fits
 run in parallel worker processes (:func:`default_n_jobs`), or on a Dask cluster named by
 ``$DASK_SCHEDULER``.
 """
 from __future__ import annotations
 
 import contextlib
-import functools
-import inspect
 import logging
 import os
 import time
@@ -29,12 +28,13 @@ from sklearn.model_selection import StratifiedGroupKFold
 
 from .. import models as _models
 from .. import arithmetic
-from ..config import CACHE_DIR
+from ..cache import code_key, memory
 from ..features import feature_matrix
 from ..progress import bar
 from .. import cores
 from ..cores import ENV_N_JOBS, default_n_jobs  # noqa: F401 (re-exported)
 from .census import _CACHE_STATS, add_worker_cpu, log_fits
+from .fitting import fit_predict_task
 from .metrics import predictions_frame, scored_mask
 
 log = logging.getLogger("intent")
@@ -98,34 +98,17 @@ def dask_client(address: str):
     return _DASK_CLIENTS[address]
 
 
-@functools.lru_cache(maxsize=1)
-def models_source_hash() -> str:
-    """Hash of the sources of the intent/models/ package as imported, every file in name order
-    (:func:`intent.models.source_hash`; part of every cache key: a change to the models
-    retrains)."""
-    return _models.source_hash()
-
-
-@functools.lru_cache(maxsize=None)
-def _estimator_source_hash(cls) -> str | None:
-    """Hash of the source file defining ``cls`` when it lies outside :mod:`intent.models`
-    (whose sources :func:`models_source_hash` covers), e.g. the controls'
-    :class:`intent.evaluate.controls.CueScore` or a user's estimator; ``None`` inside it."""
-    module = getattr(cls, "__module__", "") or ""
-    if module == "intent.models" or module.startswith("intent.models."):
-        return None
-    try:
-        path = inspect.getsourcefile(cls)
-        return joblib.hash(Path(path).read_bytes()) if path else module
-    except (TypeError, OSError):
-        return module
-
-
 def task_memory(cache) -> joblib.Memory | None:
-    if cache is False or cache is None:
-        return None
-    location = Path(CACHE_DIR if cache is True else cache) / "evaluate"
-    return joblib.Memory(location, verbose=0)
+    """The cache of the cross-validation fits (:func:`intent.cache.memory` ``evaluate``)."""
+    return memory("evaluate", cache)
+
+
+def task_key(estimator, *inputs) -> str:
+    """The cache key of ``estimator`` fitted by :func:`fit_predict_task` on ``inputs`` (the
+    design's key, the rows): the code both run (:func:`intent.cache.code_key`), the
+    estimator's class and parameters, the inputs."""
+    return content_hash(code_key(fit_predict_task, type(estimator)), type(estimator).__name__,
+                        estimator.get_params(deep=True), *inputs)
 
 
 def clear_cache(cache=True) -> None:
@@ -152,58 +135,6 @@ def model_name(model) -> str:
     if isinstance(model, str):
         return model.lower()
     return type(model).__name__
-
-
-def fit_predict_task(key: str, estimator, X, y, g, w, train_rows, test_rows):
-    """Fit a clone of ``estimator`` on ``train_rows`` (weights ``w``: 0 = history, out of the
-    loss) and return (P(interacts) on ``test_rows``, info). ``key`` identifies the inputs for
-    the cache. ``info`` holds the timings, sizes and the training record of
-    :func:`intent.models.fit_history` (``history, epochs, best_epoch, stopped_epoch,
-    epoch_limit, hit_cap``)."""
-    t0, c0 = time.perf_counter(), time.process_time()
-    m = clone(estimator)
-    Xtr, ytr, gtr, wtr = X[train_rows], y[train_rows], g[train_rows], w[train_rows]
-    if len(np.unique(ytr[wtr > 0])) < 2:
-        # Training days with one class only (a tiny data set): no model can be learned, so
-        # the robot has none yet -- the constant score of day 0 (AUROC 0.5), counted in info.
-        only = "no interaction" if not np.any(ytr[wtr > 0]) else "interactions only"
-        log.warning("%s fit %s: its %d training samples hold one class (%s), so no model "
-                    "can be learned: its %d test samples get the constant score 0.5 (AUROC "
-                    "0.5 there, like a robot that has not seen both outcomes yet)",
-                    type(m).__name__, key[:8], len(ytr), only, len(test_rows))
-        p = np.full(len(test_rows), 0.5, dtype=np.float32)
-        info = dict(fit_seconds=0.0, predict_seconds=0.0, cpu_seconds=0.0,
-                    n_train=int(len(train_rows)), n_test=int(len(test_rows)),
-                    n_train_steps=0, one_class=True, **_models.fit_history(m))
-        return p, info
-    _fit_weighted(m, Xtr, ytr, gtr, wtr)
-    t1 = time.perf_counter()
-    p = m.predict_proba(X[test_rows], groups=g[test_rows])[:, 1]
-    t2, c2 = time.perf_counter(), time.process_time()
-    info = dict(fit_seconds=t1 - t0, predict_seconds=t2 - t1, cpu_seconds=c2 - c0,
-                n_train=int(len(train_rows)),
-                n_test=int(len(test_rows)),
-                n_train_steps=int(getattr(m, "n_train_samples_", len(train_rows))),
-                # per-epoch (epoch, train_loss, val_loss), epochs run, stopping epoch and
-                # whether the epoch bound ended the fit (models.fit_history)
-                **_models.fit_history(m))
-    # float32 halves the cache on disk; probabilities need no more than 7 digits
-    return np.asarray(p, dtype=np.float32), info
-
-
-def _fit_weighted(m, X, y, g, w):
-    """``m.fit`` with history rows (weight 0) out of the loss: passed as ``sample_weight`` to
-    estimators that take it; dropped for per-sample estimators that do not."""
-    if np.all(w > 0):
-        return m.fit(X, y, groups=g)
-    if "sample_weight" in inspect.signature(m.fit).parameters:
-        return m.fit(X, y, groups=g, sample_weight=w)
-    if getattr(m, "is_sequence_model", False):
-        raise TypeError(f"{type(m).__name__}.fit takes no sample_weight, so it cannot leave the "
-                        "history samples out of its loss; add the argument, or label with "
-                        "early_positive='drop'")
-    keep = w > 0
-    return m.fit(X[keep], y[keep], groups=g[keep])
 
 
 _CACHED = {}
@@ -264,12 +195,9 @@ def _guarded(fn, lock_dir, call):
 def run_tasks(tasks: list[tuple], cache, n_jobs: int | None, what: str = "fits"):
     """Run (estimator, design, train_rows, test_rows) tasks, cached and in parallel."""
     fn = _task_fn(cache)
-    src = models_source_hash()
     calls = []
     for est, des, tr, te in tasks:
-        parts = (src, type(est).__name__, est.get_params(deep=True), des.key, tr, te)
-        outside = _estimator_source_hash(type(est))
-        key = content_hash(*parts, outside) if outside is not None else content_hash(*parts)
+        key = task_key(est, des.key, tr, te)
         calls.append((key, est, des.X, des.y, des.g, des.w, tr, te))
     lock_dir = None if fn is fit_predict_task else Path(task_memory(cache).location) / "locks"
     n_jobs = default_n_jobs() if n_jobs is None else int(n_jobs)

@@ -36,12 +36,12 @@ from .inputs import sequence_slices
 from .lstm import LSTMClassifier, loss_window, n_parameters
 from .static import (RandomScore, StaticClassifier, ValLossMLP, make_hgb, make_lc, make_mlp,
                      make_rf)
-from .train import fit_cached, fit_history, fit_on, source_hash, training_arrays
+from .train import fit_cached, fit_history, fit_on, training_arrays
 
 __all__ = [
     "MODEL_NAMES", "make_model", "StaticClassifier", "LSTMClassifier", "EngagementScore",
     "RandomScore", "engagement_score", "sequence_slices", "n_parameters", "loss_window",
-    "fit_history", "ValLossMLP", "fit_cached", "fit_on", "training_arrays", "source_hash",
+    "fit_history", "ValLossMLP", "fit_cached", "fit_on", "training_arrays",
 ]
 
 #: Valid names for :func:`make_model`.

@@ -1,14 +1,9 @@
-"""Cached fits: ``clone(estimator).fit(...)`` on disk, keyed by the estimator, its inputs and
-the sources of the models (:func:`source_hash`).
-
-The cache mechanics live apart from the models they cache (this module is one of
-:data:`NOT_IN_FITS`): how a fit is stored, looked up or counted takes no part in what it
-computes, so a change here keeps every cached fit.
-"""
+"""Cached fits: ``clone(estimator).fit(...)`` on disk (:func:`intent.cache.memory` ``fits``),
+keyed by the estimator's class and parameters, its inputs and the code the fit runs
+(:func:`intent.cache.code_key` of the fit and of the estimator's class)."""
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import time
 from pathlib import Path
 
@@ -16,32 +11,11 @@ import joblib
 import numpy as np
 from sklearn.base import clone
 
-from .. import arithmetic, cores
-from ..config import CACHE_DIR
+from .. import cores
+from ..cache import code_key, memory
 
-__all__ = ["fit_cached", "fit_in_place", "source_hash", "NOT_IN_FITS", "FIT_LOG", "census_step",
+__all__ = ["fit_cached", "fit_in_place", "FIT_LOG", "census_step",
            "fit_records"]
-
-#: modules of :mod:`intent.models` that take no part in a cached fit: the cache itself,
-#: writing and reading model files, and the calibration fitted afterwards on held-out
-#: predictions (never cached): a change there (a message, a check) does not retrain
-NOT_IN_FITS = ("bundle.py", "calibration.py", "fit_cache.py", "model_file.py")
-
-
-def source_hash() -> str:
-    """Hash (12 hex digits) of the sources of the :mod:`intent.models` package, every
-    ``*.py`` file in name order but :data:`NOT_IN_FITS`, and of the arithmetic
-    (:func:`intent.arithmetic.fingerprint`): part of the key of every cached fit, so that a
-    change anywhere in the models, or a fit under other kernels (native mode), retrains."""
-    h = hashlib.sha1(arithmetic.fingerprint().encode())
-    for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
-        if path.name in NOT_IN_FITS:
-            continue
-        h.update(path.name.encode())
-        h.update(b"\0")
-        h.update(path.read_bytes())
-    return h.hexdigest()[:12]
-
 
 def _fit_and_time(key: str, estimator, X, y, groups, sample_weight):
     """``(fitted clone, {fit_seconds, cpu_seconds})``: the cached computation (its timings
@@ -53,9 +27,9 @@ def _fit_and_time(key: str, estimator, X, y, groups, sample_weight):
 
 def fit_cached(estimator, X, y, groups=None, sample_weight=None, *, cache=True):
     """``clone(estimator).fit(X, y, groups=groups, sample_weight=sample_weight)``, cached on
-    disk (joblib.Memory under ``CACHE_DIR/fits``, or the directory ``cache``; False: no
-    cache) by the estimator's class and parameters, the inputs and the sources of the models
-    package (:func:`source_hash`): a second identical fit (e.g. a report re-render, or a
+    disk (:func:`intent.cache.memory` ``fits`` under ``CACHE_DIR``, or the directory ``cache``;
+    False: no cache) by the estimator's class and parameters, the inputs and the code the fit
+    runs (:func:`intent.cache.code_key`): a second identical fit (e.g. a report re-render, or a
     notebook re-training what another already trained) loads the fitted model instead of
     training it again. Fits are seeded, so the loaded model is the one the fit would give.
     Every call is counted in :data:`FIT_LOG` (from the cache or run)."""
@@ -63,11 +37,12 @@ def fit_cached(estimator, X, y, groups=None, sample_weight=None, *, cache=True):
         m, info = _fit_and_time("", estimator, X, y, groups, sample_weight)
         _record(m, info, False)
         return m
-    key = joblib.hash((source_hash(), type(estimator).__name__, estimator.get_params(deep=True),
-                       np.asarray(X), np.asarray(y), None if groups is None else np.asarray(groups),
+    key = joblib.hash((code_key(_fit_and_time, type(estimator)), type(estimator).__name__,
+                       estimator.get_params(deep=True), np.asarray(X), np.asarray(y),
+                       None if groups is None else np.asarray(groups),
                        None if sample_weight is None else np.asarray(sample_weight)))
-    root = Path(CACHE_DIR if cache is True else cache) / "fits"
-    mem = joblib.Memory(root, verbose=0)
+    mem = memory("fits", cache)
+    root = Path(mem.location)
     fn = mem.cache(_fit_and_time, ignore=["estimator", "X", "y", "groups", "sample_weight"])
     # one builder per fit across the processes of a run: a second waits, then loads it
     with cores.building(root / "locks", key):

@@ -15,9 +15,9 @@ collector's retraining, the cross-validation of :mod:`intent.evaluate`) fits the
 from __future__ import annotations
 
 from ..features import feature_matrix
-from .fit_cache import fit_cached, fit_in_place, source_hash
+from .fit_cache import fit_cached, fit_in_place
 
-__all__ = ["training_arrays", "fit_on", "fit_cached", "fit_history", "source_hash"]
+__all__ = ["training_arrays", "fit_on", "fit_cached", "fit_history"]
 
 
 def training_arrays(data, feature_set: str):

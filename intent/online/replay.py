@@ -15,7 +15,7 @@ from typing import Iterable
 import numpy as np
 import pandas as pd
 
-from ..config import DEFAULT_SOCIAL_RADIUS_M, within
+from ..config import DEFAULT_SOCIAL_RADIUS_M, near_robot
 from ..progress import bar
 from .frames import FIELDS, FrameResult
 from .policy import ReactionPolicy
@@ -201,7 +201,7 @@ def busy_window(tracks: pd.DataFrame, data, *, length_s: float = 20.0,
     pos = data.sequences[np.isfinite(data.sequences["t_interaction"])]
     if not len(pos):
         raise ValueError("the data hold no interaction to show")
-    inside = tracks[within(np.hypot(tracks["x"], tracks["y"]), social_radius_m)]
+    inside = tracks[near_robot(tracks["x"], tracks["y"], social_radius_m)]
     best, best_n = None, -1
     t_all = inside["t"].to_numpy()
     ids = inside["track_id"].to_numpy()

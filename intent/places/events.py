@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..config import within
+from ..config import near_robot
 
 
 def track_end_events(tracks: pd.DataFrame, radius_m: float, *,
@@ -19,7 +19,7 @@ def track_end_events(tracks: pd.DataFrame, radius_m: float, *,
     ends within the radius) and ``fragments_dropped`` (None when not checked)."""
     g = tracks.groupby("track_id", sort=True)[["t", "x", "y"]]
     last = g.last().reset_index()
-    near = last[within(np.hypot(last["x"], last["y"]), radius_m)].reset_index(drop=True)
+    near = last[near_robot(last["x"], last["y"], radius_m)].reset_index(drop=True)
     broken = np.zeros(len(near), bool)
     if fragment_gap_s is not None and fragment_radius_m is not None and len(near):
         first = g.first().reset_index()

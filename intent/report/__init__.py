@@ -29,7 +29,7 @@ _NAMES = {
     "external_urls": "execute", "notebooks": "execute", "offline_exporter": "execute",
     "read_notebook": "execute", "run_all": "execute", "run_notebook": "execute",
 }
-_MODULES = {m: m for m in ("index", "provenance", "execute", "schedule", "kernels", "results")}
+_MODULES = {m: m for m in ("index", "provenance", "execute", "schedule", "environment", "results")}
 
 from .._lazy import lazy_attributes  # noqa: E402
 

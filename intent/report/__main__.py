@@ -53,6 +53,8 @@ def main(argv: list[str] | None = None) -> int:
             print("    changed: " + f)
         if len(st["changed"]) > 20:
             print(f"    ... and {len(st['changed']) - 20} more")
+        for f in st["untracked"][:20]:
+            print("    untracked: " + f)
         return 1 if st["stale"] else 0
     if a.out is None:
         a.out = str(QUICK_REPORTS_DIR if a.quick else REPORTS_DIR)

@@ -34,9 +34,9 @@ import time
 import uuid
 from pathlib import Path
 
-# Light imports only: ``run_all`` starts the kernels' and the notebooks' servers before it
-# imports the study, torch, papermill or nbconvert (they load in the servers meanwhile; each
-# function imports what it needs, and the notebooks' processes have it preloaded).
+# Light imports only: ``run_all`` starts the notebooks' fork server before it imports the
+# study, torch, papermill or nbconvert (they load in the server meanwhile; each function
+# imports what it needs, and the notebooks' processes have it preloaded).
 from .. import arithmetic
 from ..config import (BENCH_DIR, CACHE_DIR, ENV_HEADLESS, ENV_OUT, ENV_RUN_ID,
                       INTERACTIVE_NOTEBOOKS, NOTEBOOKS_DIR, REPORTS_DIR, SCENARIOS, git_commit,
@@ -45,8 +45,7 @@ from .. import cores
 from ..cores import ENV_N_JOBS, default_n_jobs
 from ..progress import progress_enabled
 from . import staging
-from .kernels import (ENV_KERNEL_SERVER, ForkedKernelManager, run_environment,
-                      start_kernel_server)
+from .environment import run_environment
 from .results import NotebookFailed, NotebookResult, RunResult  # noqa: F401 (re-exported)
 from .schedule import (blocked, census_times, dependency_graph, last_run_times, mark_result,
                        merged, progress_line, run_scheduled, start_child_server)
@@ -242,9 +241,6 @@ def run_notebook(nb_path: Path, out_dir: Path, params: dict, run: dict,
                             kernel_name="python3", language="python",
                             progress_bar=_CELL_PROGRESS, cwd=str(nb_path.parent),
                             request_save_on_cell_execute=False, execution_timeout=timeout,
-                            # forked from the run's kernel server if there is one (the same
-                            # kernel, its modules loaded: intent.report.kernels)
-                            kernel_manager_class=ForkedKernelManager,
                             # the kernel's own log (e.g. ipykernel's TCP notice) off the console
                             extra_arguments=["--IPKernelApp.log_level=CRITICAL"])
         error = None
@@ -329,26 +325,19 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
     global _CELL_PROGRESS
     # terminal only (not CI, not redirected, not papermill); one notebook at a time only
     _CELL_PROGRESS = progress_enabled() and sequential
-    saved = {k: os.environ.get(k) for k in (*kernel_env, ENV_KERNEL_SERVER)}
-    # INTENT_KERNEL_SERVER=0: every kernel starts the usual way (no fork server)
-    forked = saved[ENV_KERNEL_SERVER] != "0"
+    saved = {k: os.environ.get(k) for k in kernel_env}
     os.environ.update(kernel_env)
-    os.environ.pop(ENV_KERNEL_SERVER, None)     # an outer run's server is not this run's
-    server, keep_stage = None, False
+    keep_stage = False
     lock = staging.OutputLock(final_dir, run_id).__enter__()   # one run at a time per folder
     try:
         staging.stage(final_dir, out_dir)      # the previous reports: what an --only run reads
         if not sequential:      # the notebooks' fork server imports while this process goes on
             start_child_server()
-        # the kernels' server (their modules loaded once; its environment is the run's)
-        server = start_kernel_server(cwd=Path(nb_dir).resolve()) if forked else None
-        if server is not None:
-            os.environ[ENV_KERNEL_SERVER] = server.path
-        from .provenance import model_provenance   # torch: after the servers started
+        from .provenance import model_provenance   # torch: after the server started
 
         run["models"] = model_provenance(bool(quick), int(seed))
         return staging.publish(out_dir, final_dir, _run_all(
-            data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo, plan, server,
+            data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo, plan,
             final_dir))
     except Exception as exc:
         # an error, not an interruption: keep what the run made, and say where
@@ -359,8 +348,6 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
                   file=sys.stderr)
         raise
     finally:
-        if server is not None:
-            server.stop()
         for k, v in saved.items():
             if v is None:
                 os.environ.pop(k, None)
@@ -373,7 +360,7 @@ def run_all(data: str = "coffee", seed: int = 0, quick: bool = False, *,
 
 
 def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
-             plan, server, final_dir: Path) -> RunResult:
+             plan, final_dir: Path) -> RunResult:
     every = notebooks(Path(nb_dir))
     nbs = every
     if only:
@@ -404,8 +391,6 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
     result.kept = staging.keep_previous(final_dir, out_dir, result)
     timeline = record["timeline"]
     result.seconds = time.perf_counter() - t0
-    # how the kernels started: forked by the server, or (refused, no server) the usual way
-    plan = {**plan, "kernels": server.stop() if server is not None else None}
     _write_run_json(out_dir, result, plan, graph, late, timeline)
     _build_index(out_dir, result, run)
     return result

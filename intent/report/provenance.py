@@ -33,12 +33,13 @@ def staleness(out_dir: Path | str = REPORTS_DIR) -> dict:
     """Are the reports in ``out_dir`` older than the code? ``rendered`` (commit of the index),
     ``head`` (current HEAD), ``dirty_render`` (rendered from a modified tree), ``changed``
     (files of :data:`REPORT_CODE_PATHS` that differ between the render commit and the working
-    tree: ``git diff --name-only``), ``stale`` (True when anything changed, the render was dirty
-    or the commit is unknown) and ``message`` (what to do)."""
+    tree: ``git diff --name-only``), ``untracked`` (files there git does not track:
+    :func:`untracked_code`), ``stale`` (True when anything changed, a file is untracked, the
+    render was dirty or the commit is unknown) and ``message`` (what to do)."""
     rendered = rendered_commit(out_dir)
     head = git_head()
     out = {"rendered": rendered, "head": head, "dirty_render": False, "changed": [],
-           "stale": True}
+           "untracked": [], "stale": True}
     if rendered is None:
         out["message"] = (f"{Path(out_dir) / 'index.html'} records no render commit: "
                           f"re-render with make reproduce")
@@ -49,13 +50,15 @@ def staleness(out_dir: Path | str = REPORTS_DIR) -> dict:
         diff = subprocess.run(["git", "diff", "--name-only", commit, "--", *REPORT_CODE_PATHS],
                               cwd=ROOT, text=True, capture_output=True, timeout=30, check=True)
         out["changed"] = [f for f in diff.stdout.splitlines() if f.strip()]
+        out["untracked"] = untracked_code()
     except Exception as e:
         out["message"] = f"cannot compare render commit {commit} with the code: {e}"
         return out
-    out["stale"] = bool(out["changed"]) or out["dirty_render"]
+    out["stale"] = bool(out["changed"] or out["untracked"]) or out["dirty_render"]
     if out["stale"]:
         what = (f"{len(out['changed'])} code file(s) changed since" if out["changed"]
-                else "rendered from a modified working tree at")
+                else f"{len(out['untracked'])} untracked code file(s) beside"
+                if out["untracked"] else "rendered from a modified working tree at")
         out["message"] = (f"the reports in {out_dir} are older than the code: {what} their "
                           f"render commit {rendered} (HEAD {head}): run make reproduce")
     else:
@@ -114,7 +117,6 @@ def current_run(out_dir: Path | str, data: str, seed: int, quick: bool,
     if st["stale"]:
         return None
     try:
-        untracked = untracked_code()
         run = json.loads((out_dir / "run.json").read_text())
         heads = {n: json.loads((out_dir / f"{n}.json").read_text()) for n in notebooks}
         oldest_output = min((out_dir / f"{n}.json").stat().st_mtime for n in notebooks)
@@ -125,7 +127,7 @@ def current_run(out_dir: Path | str, data: str, seed: int, quick: bool,
     ran = {r.get("notebook"): r.get("ok") for r in run.get("notebooks") or []}
     want = {"DATA": data, "SEED": int(seed), "QUICK": bool(quick)}
     fingerprint = arithmetic.fingerprint()
-    if (untracked or run.get("not_run") or run.get("kept")
+    if (run.get("not_run") or run.get("kept")
             or any(ran.get(n) is not True or not (out_dir / f"{n}.html").is_file()
                    for n in notebooks)
             or any({k: h.get("params", {}).get(k) for k in want} != want

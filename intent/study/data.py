@@ -8,12 +8,11 @@ from pathlib import Path
 from typing import Any
 
 import joblib
-from joblib import Memory
 
-from .. import arithmetic, cores, evaluate
+from .. import cores, evaluate
+from ..cache import code_key, memory
 from ..config import (CACHE_DIR, DEFAULT_RATE_HZ, QUICK_N_SEQUENCES, SCENARIOS,
                       is_scenario)
-from ..sources import sources_hash
 from ..dataset import Dataset, load_dataset
 from ..segment import segment
 
@@ -31,19 +30,12 @@ def describe_data(data: str) -> str:
 # --------------------------------------------------------------------------------------------
 # data loading, shared by the notebooks (cached on disk: simulating the coffee day takes ~30 s)
 # --------------------------------------------------------------------------------------------
-#: the modules that compute a data set; the cache key hashes them and every module they
-#: import (:func:`intent.sources.closure`), with the simulator package
-_CODE_FILES = ("dataset.py", "segment.py", "label.py", "schema.py", "load.py", "features.py")
-
-
 def _code_hash() -> str:
-    """Hash of the modules that determine the data (:data:`_CODE_FILES` and everything they
-    import, the configuration and the bag readers included; the simulator package) and of the
-    arithmetic (:func:`intent.arithmetic.fingerprint`), so the on-disk cache follows code
-    changes and native runs do not share pinned runs' data."""
-    pkg = Path(__file__).resolve().parents[1]
-    files = sources_hash([pkg / n for n in _CODE_FILES] + sorted((pkg / "simulate").glob("*.py")))
-    return files + "-" + hashlib.sha1(arithmetic.fingerprint().encode()).hexdigest()[:8]
+    """The key of the code that builds a data set (:func:`intent.cache.code_key` of
+    :func:`intent.dataset.load_dataset`: every module it imports, directly or not, the
+    libraries' versions and the arithmetic), so the on-disk cache follows code changes and
+    native runs do not share pinned runs' data."""
+    return code_key(load_dataset)
 
 
 def _file_hash(path: Path) -> str:
@@ -176,7 +168,7 @@ _DATA_STATS = {"data_cached": 0, "data_built": 0}
 
 
 def _memory():
-    return Memory(str(CACHE_DIR / "report-data"), verbose=0)
+    return memory("report-data")
 
 
 def data_cache_stats() -> dict:

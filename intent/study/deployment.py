@@ -17,9 +17,9 @@ Colours are Okabe-Ito (colour-blind safe); axes in metres and seconds.
 from __future__ import annotations
 
 import os
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Mapping, Sequence
 
+import joblib
 import numpy as np
 import pandas as pd
 
@@ -206,8 +206,9 @@ def ssl_over_days(tracks: pd.DataFrame, store_dir: str | os.PathLike, *, day_col
             with census_step("SSL online retrain"):
                 if n_jobs > 1:
                     # each thread takes a core of a scheduled run; the kernel lends its own
-                    with cores.lent_slot(), ThreadPoolExecutor(n_jobs) as pool:
-                        results = list(pool.map(_retrain_in_slot, cols))
+                    with cores.lent_slot():
+                        results = joblib.Parallel(n_jobs=n_jobs, backend="threading")(
+                            joblib.delayed(_retrain_in_slot)(c) for c in cols)
                 else:
                     results = [_retrain_or_error(c) for c in cols]
             rows.extend(_ssl_day_row(day, col, dep, res, multi)

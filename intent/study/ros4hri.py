@@ -12,9 +12,9 @@ import joblib
 import numpy as np
 import pandas as pd
 
-from .. import arithmetic, cores
+from .. import cores
 from ..config import CACHE_DIR
-from ..sources import sources_hash
+from ..cache import code_key, memory
 from ..evaluate.metrics import auroc
 from ..models import engagement_score
 from ..models.model_file import load_model
@@ -25,21 +25,14 @@ from ..rosbag import (ROS4HRI_ENGAGEMENT_DIR, is_ros2_bag, read_ros4hri_bag,
 __all__ = ["ros4hri_engagement_table", "ros4hri_model_table", "ros4hri_ranking_auroc"]
 
 
-#: the code the engagement table depends on, with everything it imports (its disk cache
-#: follows it: :func:`intent.sources.closure`)
-_TABLE_CODE = ("rosbag.py", "models/engagement.py", "study/ros4hri.py")
-
-
 def _bags_version(data_dir: Path) -> str:
-    """Identity of the bags: every file's path, size and modification time, with the code
-    and the arithmetic (:func:`intent.arithmetic.fingerprint`)."""
+    """Identity of the bags (every file's path, size and modification time) and of the code
+    that reads them (:func:`intent.cache.code_key` of the table's builder)."""
     h = hashlib.sha1()
     for f in sorted(p for p in Path(data_dir).rglob("*") if p.is_file()):
         st = f.stat()
         h.update(f"{f.relative_to(data_dir)}|{st.st_size}|{st.st_mtime_ns}".encode())
-    pkg = Path(__file__).resolve().parents[1]
-    h.update(sources_hash([pkg / n for n in _TABLE_CODE]).encode())
-    h.update(arithmetic.fingerprint().encode())
+    h.update(code_key(_engagement_table).encode())
     return h.hexdigest()[:16]
 
 
@@ -64,7 +57,7 @@ def ros4hri_engagement_table(data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "came
     if not cache:
         return _engagement_table(*args)
     key = _bags_version(data_dir)
-    fn = joblib.Memory(str(CACHE_DIR / "report-data"), verbose=0).cache(_engagement_table_of)
+    fn = memory("report-data").cache(_engagement_table_of)
     with cores.building(CACHE_DIR / "locks", "ros4hri-" + joblib.hash((args, key))):
         return fn(*args, key)
 

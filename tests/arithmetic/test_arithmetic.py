@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 from intent import arithmetic
-from intent.models import source_hash
+from intent.cache import code_key
+from intent.models import make_model
 
 
 def test_mode_reads_the_variable_and_refuses_a_typo():
@@ -169,9 +170,9 @@ def test_check_workers_refuses_a_pinned_worker_of_another_cpu_vendor():
 
 
 def test_native_fits_do_not_share_the_pinned_cache(monkeypatch):
-    pinned = source_hash()
+    pinned = code_key(make_model)
     monkeypatch.setenv("INTENT_ARITHMETIC", "native")
-    assert source_hash() != pinned
+    assert code_key(make_model) != pinned
     assert arithmetic.fingerprint().startswith("native:")
 
 

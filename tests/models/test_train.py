@@ -6,8 +6,7 @@ import pytest
 
 from intent.dataset import label_simulation
 from intent.features import feature_matrix
-from intent.models import fit_on, make_model, source_hash, training_arrays
-from intent.models import fit_cache as fit_cache_module
+from intent.models import fit_on, make_model, training_arrays
 from intent.simulate import simulate
 
 
@@ -58,22 +57,3 @@ def test_fit_on_refuses_missing_features(coffee):
         samples = coffee.samples.drop(columns="head_yaw")
     with pytest.raises(ValueError, match="head_yaw"):
         fit_on(make_model("lc"), Data, "f5")
-
-
-def test_source_hash_covers_every_file_of_the_models_package(tmp_path, monkeypatch):
-    h = source_hash()
-    assert len(h) == 12 and h == source_hash()
-    # a copy of the package with one file changed hashes differently
-    pkg = tmp_path / "models"
-    pkg.mkdir()
-    src = fit_cache_module.__file__
-    for f in sorted(type(tmp_path)(src).parent.glob("*.py")):
-        (pkg / f.name).write_bytes(f.read_bytes())
-    monkeypatch.setattr(fit_cache_module, "__file__", str(pkg / "fit_cache.py"))
-    assert source_hash() == h
-    # a model-file module takes no part in a fit: a change there keeps every cached fit
-    for name in fit_cache_module.NOT_IN_FITS:
-        (pkg / name).write_text((pkg / name).read_text() + "\n# a new message\n")
-    assert source_hash() == h
-    (pkg / "engagement.py").write_text((pkg / "engagement.py").read_text() + "\n# changed\n")
-    assert source_hash() != h

@@ -17,7 +17,7 @@ import pytest
 
 import intent
 from intent.online import SequenceStore, StoreWarning
-from intent.report.kernels import SINGLE_THREADED_IMPORTS
+from intent.report.environment import SINGLE_THREADED_IMPORTS
 from online.scenes import ROOT
 
 

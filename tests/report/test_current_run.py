@@ -16,8 +16,8 @@ NAMES = ["00-data", "01-labeling"]
 def run_dir(tmp_path, monkeypatch):
     """A complete quick run's files for NAMES, rendered (says the stubbed git) from this tree."""
     monkeypatch.setattr(provenance, "staleness",
-                        lambda out: {"stale": False, "rendered": "abc1234", "changed": []})
-    monkeypatch.setattr(provenance, "untracked_code", lambda: [])
+                        lambda out: {"stale": False, "rendered": "abc1234", "changed": [],
+                                     "untracked": []})
     monkeypatch.setattr(provenance, "newest_outside_input", lambda: 0.0)
     fp = arithmetic.fingerprint()
     for n in NAMES:
@@ -68,9 +68,7 @@ def test_other_arithmetic_runs_again(run_dir):
 
 
 def test_stale_code_or_untracked_code_runs_again(run_dir, monkeypatch):
-    monkeypatch.setattr(provenance, "untracked_code", lambda: ["intent/new_module.py"])
-    assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
-    monkeypatch.setattr(provenance, "untracked_code", lambda: [])
+    """Changed or untracked code makes the reports stale (:func:`staleness`): run again."""
     monkeypatch.setattr(provenance, "staleness", lambda out: {"stale": True})
     assert provenance.current_run(run_dir, "coffee", 0, True, NAMES) is None
 

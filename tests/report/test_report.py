@@ -145,7 +145,9 @@ def test_staleness_against_head(tmp_path):
     changed = subprocess.run(["git", "diff", "--name-only", "HEAD", "--",
                               *report.REPORT_CODE_PATHS], cwd=config.ROOT, capture_output=True,
                              text=True).stdout.split()
-    assert st["rendered"] == head and st["changed"] == changed and st["stale"] == bool(changed)
+    untracked = report.provenance.untracked_code()
+    assert st["rendered"] == head and st["changed"] == changed and st["untracked"] == untracked
+    assert st["stale"] == bool(changed or untracked)
     # the repository's first commit: intent/config.py (at least) has changed since
     first = subprocess.run(["git", "rev-list", "--max-parents=0", "HEAD"], cwd=config.ROOT,
                            capture_output=True, text=True).stdout.split()[0]
@@ -160,6 +162,22 @@ def test_staleness_against_head(tmp_path):
     assert report.staleness(tmp_path)["stale"]
     (tmp_path / "index.html").unlink()
     assert report.staleness(tmp_path)["stale"]
+
+
+def test_an_untracked_code_file_makes_the_reports_stale(tmp_path, monkeypatch):
+    """A file under intent/ or notebooks/ that git does not track: no render commit names it."""
+    head = config.git_head()
+    if head is None:
+        pytest.skip("not a git checkout")
+    monkeypatch.setattr(report.provenance, "untracked_code", lambda: ["intent/new_module.py"])
+    monkeypatch.setattr(report.provenance.subprocess, "run",
+                        lambda *a, **k: subprocess.CompletedProcess(a, 0, stdout="", stderr=""))
+    (tmp_path / "index.html").write_text(f'<meta name="intent-commit" content="{head}">')
+    st = report.staleness(tmp_path)
+    assert st["stale"] and st["untracked"] == ["intent/new_module.py"] and not st["changed"]
+    assert "1 untracked code file(s) beside" in st["message"]
+    monkeypatch.setattr(report.provenance, "untracked_code", lambda: [])
+    assert not report.staleness(tmp_path)["stale"]
 
 
 @pytest.mark.slow
@@ -191,20 +209,7 @@ def test_reports_reference_no_external_url(two_notebook_run, tmp_path):
 def test_kernel_environment_restored(two_notebook_run):
     import os
 
-    from intent.report import kernels
-
     assert study.ENV_HEADLESS not in os.environ and study.ENV_OUT not in os.environ
-    assert kernels.ENV_KERNEL_SERVER not in os.environ
-
-
-@pytest.mark.slow
-def test_the_run_kernels_are_forked_by_its_server(two_notebook_run):
-    """Both notebooks that ran (the third reads the failed one) had a kernel forked by the
-    run's server, none refused; run.json says so, with the server's own CPU seconds."""
-    _, out = two_notebook_run
-    k = json.loads((out / "run.json").read_text())["kernels"]
-    assert (k["forked"], k["refused"], k["refusals"], k["exit"]) == (2, 0, [], 0)
-    assert k["server_cpu_seconds"] > 0
 
 
 @pytest.mark.slow
@@ -401,24 +406,3 @@ def test_an_interrupted_run_changes_no_report(tmp_path, monkeypatch):
         report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None, sequential=True)
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
     assert not list(tmp_path.glob(".out.run-*"))
-
-
-@pytest.mark.slow
-def test_the_kernel_server_can_be_turned_off(tmp_path, monkeypatch):
-    """INTENT_KERNEL_SERVER=0: the kernel server is not started, every kernel is a new interpreter
-    (run.json's kernels is None), and the report is the same one."""
-    from intent.report import execute
-
-    d, out = tmp_path / "nbs", tmp_path / "out"
-    d.mkdir()
-    _nb(d / "00-plain.py", [TABLE])
-    monkeypatch.setenv("INTENT_KERNEL_SERVER", "0")
-
-    def refuse(*a, **k):
-        raise AssertionError("the kernel server was started although it is off")
-
-    monkeypatch.setattr(execute, "start_kernel_server", refuse)
-    res = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None)
-    assert res.ok
-    assert json.loads((out / "run.json").read_text())["kernels"] is None
-    assert json.loads((out / "00-plain.json").read_text())["headline"]["summary"]["answer"] == 42.0
