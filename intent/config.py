@@ -1,7 +1,7 @@
 """Project configuration: the paths, built from the project root so that code runs the same
 from JupyterLab, papermill, pytest and the command line, whatever the working directory; the
 simulator's scenarios (the one list every module uses); the study's protocol sizes, full and
-quick; and the identity of the code (package version, git commit, source hash)."""
+quick; and the identity of the code (package version, git commit)."""
 from __future__ import annotations
 
 import os

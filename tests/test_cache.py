@@ -77,6 +77,48 @@ def test_the_cache_module_takes_no_part_in_a_key(tmp_path, monkeypatch):
     assert cache.sources_hash([pkg / "a.py"]) != before
 
 
+def test_a_package_that_imports_its_names_on_first_use_counts_with_all_its_modules(
+        tmp_path, monkeypatch):
+    """``from .ev import f`` where ``ev/__init__`` resolves ``f`` at run time: the source does not
+    say which module defines it, so every module of ``ev`` is in the closure."""
+    pkg = _package(tmp_path, monkeypatch, {"a.py": "from .ev import f\n", "b.py": "g = 1\n"})
+    (pkg / "ev").mkdir()
+    (pkg / "ev" / "__init__.py").write_text(
+        "from .._lazy import lazy_attributes\n"
+        "__getattr__, __dir__ = lazy_attributes(__name__, globals(), {'f': 'm'}, {})\n")
+    (pkg / "ev" / "m.py").write_text("from ..b import g\nf = g\n")
+    names = _names_in(pkg, cache.closure([pkg / "a.py"]))
+    assert names == {"a.py", "ev/__init__.py", "ev/m.py", "b.py"}
+    (pkg / "ev" / "__init__.py").write_text("from .m import f\n")     # says where f is
+    cache._imports_on_first_use.cache_clear()
+    assert _names_in(pkg, cache.closure([pkg / "a.py"])) == {"a.py", "ev/__init__.py", "ev/m.py",
+                                                             "b.py"}
+    (pkg / "ev" / "__init__.py").write_text("")
+    cache._imports_on_first_use.cache_clear()
+    assert _names_in(pkg, cache.closure([pkg / "a.py"])) == {"a.py", "ev/__init__.py"}
+
+
+def test_a_class_counts_with_its_bases_and_an_estimator_with_the_estimators_it_holds(
+        tmp_path, monkeypatch):
+    from intent.models import make_model
+    from intent.models.lstm import LSTMClassifier
+
+    (tmp_path / "user_model.py").write_text(
+        "from intent.models.lstm import LSTMClassifier\n"
+        "class Mine(LSTMClassifier):\n    pass\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import user_model
+    code = cache.code_of(user_model.Mine)
+    assert code[0] is user_model.Mine and LSTMClassifier in code
+    files, outside = cache._roots((user_model.Mine,))
+    assert PKG / "models" / "lstm.py" in files and outside[0].startswith("user_model.py:")
+    # the library's own bases (sklearn's BaseEstimator, object) are keyed by its version
+    assert all(c.__module__.startswith(("intent", "user_model")) for c in code)
+    rf = make_model("rf")
+    inner = [type(v) for v in rf.get_params(deep=True).values() if hasattr(v, "get_params")]
+    assert inner and set(inner) <= set(cache.code_of(rf)) and cache.code_of(rf)[0] is type(rf)
+
+
 def test_every_cache_key_follows_the_libraries_and_the_arithmetic(monkeypatch, tmp_path):
     """The four caches (data sets, the ROS4HRI table, cross-validation fits, single fits) and
     the ablation metrics take their code from :func:`intent.cache.code_key`: a library
@@ -91,7 +133,7 @@ def test_every_cache_key_follows_the_libraries_and_the_arithmetic(monkeypatch, t
     def keys():
         return (study_data._code_hash(), ros4hri._bags_version(tmp_path),
                 runner.task_key(est, "design", [0], [1]),
-                cache.code_key(fit_cache._fit_and_time, type(est)),
+                cache.code_key(fit_cache._fit_and_time, *cache.code_of(est)),
                 cache.code_key(experiments._ablation_metrics))
 
     before = keys()

@@ -16,6 +16,7 @@ import pytest
     ("intent.study.claims.meeting", "c_coffee_ahead", "intent.study.claims.ahead"),
     ("intent.study.experiments", "label_quality", "intent.study.label_checks"),
     ("intent.study.experiments", "sequence_study", "intent.study.sequence_experiment"),
+    ("intent.sources", "sources_hash", "intent.cache"),
 ])
 def test_an_old_module_name_imports_with_a_warning_and_gives_the_new_names(old, name, new):
     """In a fresh interpreter: nothing of the old names is in sys.modules until imported; the

@@ -1,9 +1,10 @@
 """One cross-validation fit, what the fit cache stores: a clone of the estimator trained on
 the training rows of a design, its probabilities on the test rows and the fit's record.
 
-The cached computation lives apart from the machinery that schedules and caches it
-(:mod:`intent.evaluate.runner`), so the cache key (:func:`intent.cache.code_key`: the import
-closure of this module and of the estimator's class) follows exactly the code that runs.
+The cached computation lives apart from the machinery that schedules it
+(:mod:`intent.evaluate.runner`), so an edit there keeps every cached fit: the cache key
+(:func:`intent.cache.code_key`) is the import closure of this module (the models package and
+what it imports) and of the estimator's classes.
 """
 from __future__ import annotations
 

@@ -28,7 +28,7 @@ from sklearn.model_selection import StratifiedGroupKFold
 
 from .. import models as _models
 from .. import arithmetic
-from ..cache import code_key, memory
+from ..cache import code_key, code_of, memory
 from ..features import feature_matrix
 from ..progress import bar
 from .. import cores
@@ -105,10 +105,11 @@ def task_memory(cache) -> joblib.Memory | None:
 
 def task_key(estimator, *inputs) -> str:
     """The cache key of ``estimator`` fitted by :func:`fit_predict_task` on ``inputs`` (the
-    design's key, the rows): the code both run (:func:`intent.cache.code_key`), the
-    estimator's class and parameters, the inputs."""
-    return content_hash(code_key(fit_predict_task, type(estimator)), type(estimator).__name__,
-                        estimator.get_params(deep=True), *inputs)
+    design's key, the rows): the code both run (:func:`intent.cache.code_key` of the fit and
+    of the estimator's classes, :func:`intent.cache.code_of`), the estimator's class and
+    parameters, the inputs."""
+    return content_hash(code_key(fit_predict_task, *code_of(estimator)),
+                        type(estimator).__name__, estimator.get_params(deep=True), *inputs)
 
 
 def clear_cache(cache=True) -> None:

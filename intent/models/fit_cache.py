@@ -1,6 +1,6 @@
 """Cached fits: ``clone(estimator).fit(...)`` on disk (:func:`intent.cache.memory` ``fits``),
 keyed by the estimator's class and parameters, its inputs and the code the fit runs
-(:func:`intent.cache.code_key` of the fit and of the estimator's class)."""
+(:func:`intent.cache.code_key` of the fit and of the estimator's classes)."""
 from __future__ import annotations
 
 import contextlib
@@ -12,7 +12,7 @@ import numpy as np
 from sklearn.base import clone
 
 from .. import cores
-from ..cache import code_key, memory
+from ..cache import code_key, code_of, memory
 
 __all__ = ["fit_cached", "fit_in_place", "FIT_LOG", "census_step",
            "fit_records"]
@@ -37,7 +37,7 @@ def fit_cached(estimator, X, y, groups=None, sample_weight=None, *, cache=True):
         m, info = _fit_and_time("", estimator, X, y, groups, sample_weight)
         _record(m, info, False)
         return m
-    key = joblib.hash((code_key(_fit_and_time, type(estimator)), type(estimator).__name__,
+    key = joblib.hash((code_key(_fit_and_time, *code_of(estimator)), type(estimator).__name__,
                        estimator.get_params(deep=True), np.asarray(X), np.asarray(y),
                        None if groups is None else np.asarray(groups),
                        None if sample_weight is None else np.asarray(sample_weight)))

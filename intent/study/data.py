@@ -168,7 +168,7 @@ _DATA_STATS = {"data_cached": 0, "data_built": 0}
 
 
 def _memory():
-    return memory("report-data")
+    return memory("report-data", CACHE_DIR)     # this module's CACHE_DIR: a test may move it
 
 
 def data_cache_stats() -> dict:

@@ -57,7 +57,7 @@ def ros4hri_engagement_table(data_dir=ROS4HRI_ENGAGEMENT_DIR, frame: str = "came
     if not cache:
         return _engagement_table(*args)
     key = _bags_version(data_dir)
-    fn = memory("report-data").cache(_engagement_table_of)
+    fn = memory("report-data", CACHE_DIR).cache(_engagement_table_of)
     with cores.building(CACHE_DIR / "locks", "ros4hri-" + joblib.hash((args, key))):
         return fn(*args, key)
 
