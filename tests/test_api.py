@@ -66,6 +66,7 @@ def _mentions():
             yield f"README.md:{line}", name.rstrip(".")
 
 
+@pytest.mark.slow
 def test_every_name_a_message_or_the_readme_mentions_exists():
     missing = sorted({f"{where}: {name}" for where, name in _mentions() if not resolves(name)})
     assert missing == []

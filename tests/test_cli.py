@@ -57,6 +57,7 @@ def test_usage_errors_are_not_tracebacks(args, msg, capsys):
     assert exc.value.code == 2 and msg in err and "usage:" in err
 
 
+@pytest.mark.slow
 def test_usage_error_in_a_real_process():
     r = run_cli("replay", "x.csv", "--model", "m.pt", "--threshold", "1.5")
     assert r.returncode == 2 and "not a probability" in r.stderr
@@ -134,6 +135,7 @@ def test_replay_simulated_kinect_json(trained, capsys):
     assert "needs torso_yaw, head_yaw" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_train_stores_operating_point_and_replay_uses_it(trained, capsys):
     d, out = trained
     meta = read_metadata(out)

@@ -35,6 +35,7 @@ def _max_overlap(events) -> int:
     return most
 
 
+@pytest.mark.slow
 def test_no_more_computations_at_once_than_slots(tmp_path):
     d = cores.create_slots(tmp_path / "slots", 2)
     log = tmp_path / "log"

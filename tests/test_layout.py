@@ -197,6 +197,7 @@ def test_the_runtime_rule_catches_plotting_and_protocol_imports():
     assert "intent/study/deployment.py imports intent.study.plots (OKABE_ITO)" in found
 
 
+@pytest.mark.slow
 def test_importing_the_online_runtime_loads_no_plotting():
     code = ("import sys, intent.online; "
             "bad = [m for m in sys.modules if m.split('.')[0] == 'matplotlib' or m in "

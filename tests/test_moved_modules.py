@@ -9,7 +9,8 @@ import warnings
 import pytest
 
 
-@pytest.mark.parametrize("old,name,new", [
+#: (old module, a name it gives, the module that now holds it)
+MOVED = [
     ("intent.report.runner", "run_all", "intent.report.execute"),
     ("intent.cli.train", "cmd_train", "intent.cli.train_command"),
     ("intent.study.plots.worlds", "claims_over_worlds", "intent.study.plots.world_figures"),
@@ -17,26 +18,37 @@ import pytest
     ("intent.study.experiments", "label_quality", "intent.study.label_checks"),
     ("intent.study.experiments", "sequence_study", "intent.study.sequence_experiment"),
     ("intent.sources", "sources_hash", "intent.cache"),
-])
-def test_an_old_module_name_imports_with_a_warning_and_gives_the_new_names(old, name, new):
-    """In a fresh interpreter: nothing of the old names is in sys.modules until imported; the
-    import warns naming the new module; its names are the new module's objects."""
+]
+
+
+def test_an_old_module_name_imports_with_a_warning_and_gives_the_new_names():
+    """In one fresh interpreter (importing the package costs seconds, so the cases share it):
+    none of the old names is in sys.modules until imported; the first import of each warns once,
+    naming the new module; its names are the new module's objects; a second name from the same
+    old module warns no more."""
     code = f"""
-import sys, warnings
+import importlib, importlib.util, sys, warnings
 import intent.study, intent.study.plots, intent.study.claims, intent.report, intent.cli
-assert {old!r} not in sys.modules
-with warnings.catch_warnings(record=True) as w:
-    warnings.simplefilter("always")
-    from {old} import {name} as value
-assert [x.category for x in w] == [DeprecationWarning], [str(x.message) for x in w]
-assert {new!r} in str(w[0].message), str(w[0].message)
-import {new} as new_module
-assert value is new_module.{name}
-import importlib.util
-assert importlib.util.find_spec({old!r}) is not None
+moved = {MOVED!r}
+assert not [old for old, _, _ in moved if old in sys.modules]
+seen = set()
+for old, name, new in moved:
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        value = getattr(importlib.import_module(old), name)
+    if old in seen:
+        assert w == [], (old, [str(x.message) for x in w])
+    else:
+        assert [x.category for x in w] == [DeprecationWarning], (old, [str(x.message) for x in w])
+        assert new in str(w[0].message), (old, str(w[0].message))
+    seen.add(old)
+    assert value is getattr(importlib.import_module(new), name), (old, name, new)
+    assert importlib.util.find_spec(old) is not None, old
+print(len(moved))
 """
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split() == [str(len(MOVED))]
 
 
 def test_the_package_attribute_is_the_moved_module_and_unknown_names_fail():

@@ -208,6 +208,7 @@ def test_every_real_bag_reads_with_plausible_people(ros4hri_bags):
         assert 0.0 <= df["t"].min() < 1.0 and df["t"].max() < 30.0
 
 
+@pytest.mark.slow
 def test_head_of_engaged_person_points_back_at_the_camera(ros4hri_bags):
     """REP 155: the face frame's x axis points out of the face. A person facing the camera
     has head_yaw ~ atan2(-y, -x). Mean |error| over the frames of each engaged single-person

@@ -62,6 +62,7 @@ def test_dask_cluster_gives_the_local_out_of_fold_predictions(data, cluster, mon
     assert ev.pooled_auroc(local["lstm"]) > 0.7
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_a_clear_error(data, monkeypatch):
     monkeypatch.setenv(ev.ENV_DASK_SCHEDULER, "127.0.0.1:9")
     monkeypatch.setenv("DASK_CONNECT_TIMEOUT_S", "1.5")

@@ -91,6 +91,7 @@ def test_validation_split_keeps_persons_whole():
     assert seqs.set_index("sequence_id").loc[val, "label"].nunique() == 2
 
 
+@pytest.mark.slow
 def test_stored_calibration_and_threshold_used_batch_and_online(tmp_path):
     from online.scenes import scene          # same synthetic scene as the online tests
 

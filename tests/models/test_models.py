@@ -39,7 +39,8 @@ def test_unknown_name_lists_valid_names():
         assert name in str(e.value)
 
 
-@pytest.mark.parametrize("name", ["lc", "rf", "mlp", "lstm", "hgb", "engagement"])
+@pytest.mark.parametrize("name", ["lc", "rf", "mlp", pytest.param("lstm", marks=pytest.mark.slow),
+                                  "hgb", "engagement"])
 def test_every_model_follows_the_contract(name):
     X, y, g = _sequences(k=6)
     params = TINY if name == "lstm" else ({"n_estimators": 10} if name == "rf" else {})

@@ -78,6 +78,7 @@ def _met(log: Path) -> dict:
     return {n: m for n, _, _, m in (line.split() for line in log.read_text().splitlines())}
 
 
+@pytest.mark.slow
 def test_notebooks_run_side_by_side_after_what_they_read(tmp_path):
     nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-b", ["00-a"]), _nb(tmp_path, "02-c", ["00-a"]),
            _nb(tmp_path, "03-d"), _nb(tmp_path, "04-e", ["01-b", "02-c"])]

@@ -45,6 +45,7 @@ def test_split_days_first_half_trains_rest_replays(coffee):
     assert a is b and d1 == d2 == [days[0]]
 
 
+@pytest.mark.slow
 def test_ssl_labeller_rule(coffee):
     assert deploy.ssl_labeller(coffee) == "distance"
     info = load_dataset("info", seed=0)
@@ -59,6 +60,7 @@ def test_ssl_labeller_rule(coffee):
     assert out.sequences["label"].max() == want      # the simulator's own signal
 
 
+@pytest.mark.slow
 def test_ssl_runs_share_the_store_and_match_a_single_run(tmp_path, coffee):
     tracks = deploy.ssl_tracks(coffee.tracks, 3)
     assert sorted(tracks["day"].unique()) == sorted(coffee.tracks["day"].unique())[:3]
@@ -118,6 +120,7 @@ def test_engagement_after_the_interaction_is_counted_apart():
     assert engagement_summary(ev[ev["t"] > 10], seqs.iloc[:0])["engaged_after_interaction"] == 0
 
 
+@pytest.mark.slow
 def test_ingest_batch_stores_the_sequences_ingest_stores(tmp_path, coffee):
     from intent.online import SelfSupervisedCollector
 
@@ -138,6 +141,7 @@ def test_ingest_batch_stores_the_sequences_ingest_stores(tmp_path, coffee):
     assert len(a.sequences) == 41 and int(a.sequences["label"].sum()) == 4
 
 
+@pytest.mark.slow
 def test_report_07_tables_have_named_columns_and_window_times(coffee):
     """Report 07's tables name every column and give times from the window's start (no dict,
     Series footer or clock times like 36026.601695)."""

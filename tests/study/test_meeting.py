@@ -100,6 +100,7 @@ def test_cue_importance_counts_folds_and_finds_a_cue_that_matters(lab_and_preds)
     assert none["AUROC drop (mean)"].isna().all()
 
 
+@pytest.mark.slow
 def test_the_cue_null_keeps_each_persons_samples_and_finds_no_cue(lab_and_preds):
     """Under the null (outcomes permuted among persons, every person's samples kept) the
     drops are near 0, far below the cue that separates the synthetic walkers: a cue is above
