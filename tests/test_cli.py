@@ -106,6 +106,7 @@ def test_train_writes_model_with_metadata(trained, capsys):
     assert meta["metrics"]["holdout_pooled_auroc"] > 0.6
 
 
+@pytest.mark.slow
 def test_replay_simulated_kinect_json(trained, capsys):
     d, model = trained
     from intent.simulate import simulate, write_kinect_json

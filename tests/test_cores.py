@@ -95,6 +95,7 @@ def _build(lock_dir, entry, log, name):
             f.write(f"{name} end {time.time():.6f}\n")
 
 
+@pytest.mark.slow
 def test_one_builder_per_cache_entry(tmp_path):
     log, entry = tmp_path / "log", tmp_path / "entry"
     ctx = multiprocessing.get_context("spawn")

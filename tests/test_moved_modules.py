@@ -21,14 +21,19 @@ MOVED = [
 ]
 
 
-def test_an_old_module_name_imports_with_a_warning_and_gives_the_new_names():
-    """In one fresh interpreter (importing the package costs seconds, so the cases share it):
-    none of the old names is in sys.modules until imported; the first import of each warns once,
-    naming the new module; its names are the new module's objects; a second name from the same
-    old module warns no more."""
+def test_the_packages_import_silently_and_an_old_module_name_warns_and_gives_the_new_names():
+    """In one fresh interpreter (importing the package costs seconds, so the checks share it):
+    importing the packages warns of nothing, and pickle can find a figure function's module
+    without touching an old name; none of the old names is in sys.modules until imported; the
+    first import of each warns once, naming the new module; its names are the new module's
+    objects; a second name from the same old module warns no more."""
     code = f"""
-import importlib, importlib.util, sys, warnings
-import intent.study, intent.study.plots, intent.study.claims, intent.report, intent.cli
+import importlib, importlib.util, pickle, sys, warnings
+with warnings.catch_warnings():
+    warnings.simplefilter("error", DeprecationWarning)
+    import intent, intent.study, intent.study.plots, intent.study.claims, intent.report, intent.cli
+    from intent.study import plots
+    pickle.whichmodule(plots.figure, None)
 moved = {MOVED!r}
 assert not [old for old, _, _ in moved if old in sys.modules]
 seen = set()
@@ -62,12 +67,3 @@ def test_the_package_attribute_is_the_moved_module_and_unknown_names_fail():
             plots.worlds.no_such_figure
     with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
         plots.nothing_here
-
-
-def test_importing_the_packages_warns_of_nothing():
-    code = ("import warnings; warnings.simplefilter('error', DeprecationWarning); "
-            "import intent, intent.study, intent.study.plots, intent.study.claims, "
-            "intent.report, intent.cli, pickle; "
-            "from intent.study import plots; pickle.whichmodule(plots.figure, None)")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr[-2000:]

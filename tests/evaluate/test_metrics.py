@@ -128,6 +128,7 @@ def test_advance_before_entering_1_m():
     assert c.loc[0.85, "advance_before_entry_s"] == -1.0 and c.loc[0.85, "share_before_entry"] == 0
 
 
+@pytest.mark.slow
 def test_metrics_load_without_the_fit_machinery():
     """The online runtime imports the metrics only: neither the models nor the fit runner."""
     code = ("import sys, intent.evaluate.metrics as m; "

@@ -65,6 +65,7 @@ def test_params_override_defaults_and_seed_is_used():
     assert make_model("lstm", seed=5, lr=0.1).get_params()["lr"] == 0.1
 
 
+@pytest.mark.slow
 def test_scaling_is_fitted_inside_the_estimator():
     X, y, g = _sequences(k=2)
     X = X * 1000 + 5000
@@ -118,6 +119,7 @@ def test_lstm_is_causal_and_equals_running_the_module_from_zero_state():
     np.testing.assert_allclose(manual, p[s], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_lstm_learns_a_temporal_pattern():
     from sklearn.metrics import roc_auc_score
     X, y, g = _sequences(n_seq=80, k=2, seed=2, min_len=15)

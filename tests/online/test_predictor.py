@@ -144,6 +144,7 @@ def test_position_only_tracker(tracks):
         pred.update(0.0, {"track_id": [1], "x": [1.0], "y": [0.0]})
 
 
+@pytest.mark.slow
 def test_static_model_online(tracks):
     seg = intent.segment(tracks)
     lab = intent.label_by_distance(seg)

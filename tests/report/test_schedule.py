@@ -106,6 +106,7 @@ def test_notebooks_run_side_by_side_after_what_they_read(tmp_path):
     assert set(timeline) == set(g) and all(v["end_s"] >= v["start_s"] for v in timeline.values())
 
 
+@pytest.mark.slow
 def test_a_failure_stops_its_readers_only_with_keep_going(tmp_path):
     nbs = [_nb(tmp_path, "00-a"), _nb(tmp_path, "01-b", ["00-a"]), _nb(tmp_path, "02-c")]
     g = dependency_graph(nbs)

@@ -51,8 +51,8 @@ def test_both_anchorings_are_scored_against_the_papers_labels(coffee, tmp_path, 
     assert "share decided before arrival" in tab.columns
 
 
-def test_predictions_on_other_rows_are_refused():
-    coffee = load_dataset("coffee", seed=0, n_sequences=10).data
+@pytest.mark.slow
+def test_predictions_on_other_rows_are_refused(coffee):
     pred = pd.DataFrame({"sequence_id": [0, 1], "proba": [0.1, 0.2]})
     with pytest.raises(ValueError, match="not the data's samples"):
         an._paper_labelled(pred, coffee)

@@ -141,6 +141,7 @@ def _measurement(data, preds, place):
                            n_folds=3, horizons=(2.0,))
 
 
+@pytest.mark.slow
 def test_the_pooled_rule_pairs_every_place_and_reads_its_controls(monkeypatch):
     """An anticipator whose scores are the outcome itself beats the best control on every
     place with an interval above 0; random scores in its place do not; a control that is the
