@@ -38,6 +38,7 @@ moved = {MOVED!r}
 assert not [old for old, _, _ in moved if old in sys.modules]
 seen = set()
 for old, name, new in moved:
+    assert old in seen or old not in sys.modules, old
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
         value = getattr(importlib.import_module(old), name)
