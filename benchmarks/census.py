@@ -82,7 +82,26 @@ def census(reports: Path) -> dict:
                 > sum(r["fits"] for r in per_report) > 0,
                 fits_trained_by_epochs=n_epoch_fits,
                 fits_at_epoch_bound=sum(s["at_epoch_bound"] for s in epoch_fits),
+                family=family_cost(next(
+                    (d for d in docs if d["notebook"] == FAMILY_REPORT), None)),
                 per_report=per_report, steps=steps)
+
+
+FAMILY_REPORT = "10-worlds"
+
+
+def family_cost(doc: dict | None) -> dict | None:
+    """What the family of worlds (report 10) costs from an empty cache, as the report measured
+    it (``headline["cost"]``: :func:`intent.study.family.family_cost`, its fits read back from
+    the cache counted at the CPU seconds they took when they ran), with its worlds and world
+    0's seeds. None without report 10 or its measurement."""
+    head = (doc or {}).get("headline") or {}
+    cost = head.get("cost")
+    if not cost:
+        return None
+    proto = head.get("protocol") or {}
+    return dict(worlds=proto.get("n_worlds"), reference_seeds=proto.get("reference_seeds"),
+                **cost)
 
 
 def output_path(res: dict, bench_dir: Path = BENCH_DIR) -> Path:
@@ -116,6 +135,12 @@ def main(argv=None):
         print(f"run wall {res['wall_seconds_total']} s ({res['mode']}, {res['slots']} cores); all "
               f"its CPU {res['cpu_seconds_total']} s -> floor {res['floor_seconds']} s, wall / "
               f"floor {res['wall_over_floor']} (target <= {res['target_seconds']} s)")
+    fam = res.get("family")
+    if fam and fam.get("cpu_seconds_cold") is not None:
+        print(f"family of worlds: {fam['runs']} runs ({fam['worlds']} worlds, world 0 with "
+              f"{fam['reference_seeds']} seeds) cost {fam['cpu_seconds_cold']} CPU s from an "
+              f"empty cache ({fam['cpu_seconds_per_run']} a run) against a budget of "
+              f"{fam['budget_cpu_seconds']:g}: {'within' if fam['within_budget'] else 'over'}")
     print(f"total wall {res['wall_seconds_total']} s, fit CPU of the fits run "
           f"{res['fit_cpu_seconds_run']} s (all fits asked: {res['fit_cpu_seconds_total']} s), "
           f"{res['fits_at_epoch_bound']}/{res['fits_trained_by_epochs']} epoch-trained fits at "

@@ -94,9 +94,10 @@ walk_params
 # the machine until the self-labels were 85 % precise; the robots' difficult passers were added
 # until the closest approach alone no longer separated the classes). Each parameter a claim can
 # depend on: the value used here, a plausible range, where the range comes from (a quotation of
-# the paper, a statistic of the real recordings computed now, a sensor evaluation marked
-# unchecked where quoted from memory, or our judgement, said so) and the claims its value was set
-# with in view. The table describes the simulator whatever `DATA` is (`intent.simulate.assumptions`).
+# the paper with its number, a statistic of the real recordings computed now with the range
+# it gives, or our judgement with its reason: the sensor evaluations could not be re-read here)
+# and the claims its value was set with in view. The table describes the simulator whatever
+# `DATA` is (`intent.simulate.assumptions`).
 
 # %%
 study.assumptions_table()

@@ -45,11 +45,15 @@ run = study.start("10-worlds", globals(),
 # the simulator's parameters were set with a verdict in view (report 00 lists them: the coffee
 # non-users kept beyond about 1.1 m, the robots' difficult passers). Here the same claims are
 # judged again in a family of worlds drawn over the plausible range of every such assumption
-# (a Latin hypercube over the 20 assumptions of report 00), each world with its own simulation
+# (a Latin hypercube over the 21 assumptions of report 00), each world with its own simulation
 # and training seeds, on both views: the paper's protocol and the samples before arrival within
-# 1 m. A claim that holds in the default world but fails in most others is a property of our
-# tuning, not of the paper's method; a claim decided by one assumption says which fact about the
-# real scene would settle it.
+# 1 m. The readings before arrival use the measurement of reports 04 and 06: every person scored
+# at every sample as the robot meets them, the LSTM on f5 and on f1 beside the six anticipation
+# controls on the coffee room, the waiter and the info robot (matched AUROC, chance 0.5; the
+# share detected at 10 % false alarms), so claims 19a-c are read in the worlds too. A claim
+# that holds in the default world but fails in most others is a property of our tuning, not of
+# the paper's method; a claim decided by one assumption says which fact about the real scene
+# would settle it.
 #
 # Each world runs a reduced protocol (its sizes are in the table below): fewer coffee
 # sequences and folds than the main run, so its models are weaker and its intervals wider.
@@ -76,6 +80,15 @@ main = study.main_run_claims(run)
 
 # %%
 study.world_table(family)
+
+# %% [markdown]
+# What the family costs: its CPU seconds from an empty cache (each run's own, with the fits it
+# read back from the cache counted at the CPU seconds they took when they ran) against its
+# budget. A claim the reduced protocol cannot judge would need a larger protocol for that
+# claim, which adds to this cost.
+
+# %%
+study.family_cost_table(family)
 
 # %% [markdown]
 # ## Per claim: the main run, world 0, and how often it holds over the worlds

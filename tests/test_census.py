@@ -96,3 +96,18 @@ def test_the_native_estimate_scales_only_the_lstm_fits_that_ran():
     assert mod.lstm_cpu_share(run) == (40.0, 100.0)
     assert mod.native_estimate(50.0, run, 0.75) == pytest.approx(45.0)
     assert mod.native_estimate(50.0, run, 1.0) == pytest.approx(50.0)     # same rate: same time
+
+
+def test_the_census_carries_the_familys_own_cost(tmp_path):
+    cost = {"runs": 29, "cpu_seconds_cold": 5800.0, "cpu_seconds_per_run": 200.0,
+            "budget_cpu_seconds": 3000.0, "within_budget": False}
+    (tmp_path / "10-worlds.json").write_text(json.dumps(
+        {"notebook": "10-worlds", "params": {"QUICK": False}, "seconds": 100.0, "fits": [],
+         "headline": {"protocol": {"n_worlds": 24, "reference_seeds": 5}, "cost": cost}}))
+    fam = census.census(tmp_path)["family"]
+    assert fam == {"worlds": 24, "reference_seeds": 5, **cost}
+
+
+def test_no_family_cost_without_report_10(tmp_path):
+    _report(tmp_path, "02-feature-ablation", 40.0, [])
+    assert census.census(tmp_path)["family"] is None

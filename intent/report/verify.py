@@ -35,9 +35,10 @@ REFERENCE = REPORTS_DIR / "quick-reference.json"
 LEDGER = BENCH_DIR / "machines.json"
 #: the libraries whose arithmetic the numbers go through
 LIBRARIES = ("numpy", "scipy", "sklearn", "torch", "pandas")
-#: leaves that are wall-clock durations of this run (the worlds' family times), not results:
-#: not compared, and counted
-TIMING_LEAF = re.compile(r"(/seconds|run time \(s\))$")
+#: leaves that are durations of this run, not results: wall-clock times (the worlds' family
+#: times) and CPU costs (the family's ``cost`` block and its "(CPU s)" summary line); not
+#: compared, and counted
+TIMING_LEAF = re.compile(r"(/seconds|run time \(s\)|/cost/[^/\[]+|\(CPU s\))$")
 #: the instruction-set flags of /proc/cpuinfo that choose kernels in those libraries
 ISA_FLAGS = ("sse4_2", "avx", "avx2", "fma", "f16c", "avx512f", "avx512bw", "avx512vl",
              "avx512dq", "avx512_vnni", "avx512_bf16", "amx_tile")
@@ -114,7 +115,7 @@ def compare(reference: dict, leaves: dict, largest: int = 10) -> dict:
 def describe(result: dict) -> str:
     """The comparison in a few lines: ``N of M headline leaves differ`` and the largest."""
     lines = [f"{result['differing']} of {result['leaves']} headline leaves differ"
-             + (f" ({result['timings']} wall-clock durations not compared)"
+             + (f" ({result['timings']} durations (wall clock, CPU cost) not compared)"
                 if result.get("timings") else "")]
     for d in result["largest"]:
         gap = "" if math.isinf(d["gap"]) else f" (|difference| {d['gap']:.3g})"

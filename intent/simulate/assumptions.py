@@ -10,12 +10,14 @@ scenario worlds and the tracker for any choice of values inside the ranges, so t
 run over a family of worlds instead of one tuning.
 
 Source kinds
-    ``paper``       a quotation of the paper (the only description of the real scene);
+    ``paper``       a quotation of the paper with the number the range is built on;
     ``recordings``  a statistic of the real pedestrian recordings in ``../shared/data``,
                     computed in the report that shows the table (``recording_stat``);
-    ``sensor``      a published sensor evaluation, marked "(unchecked: quoted from memory)"
-                    where the number was not re-read for this table;
-    ``judgement``   our reading of the scene where nothing above gives a number: said so.
+    ``sensor``      a number of a published sensor evaluation or datasheet, re-read for
+                    this table (none is on disk here: the tracker's ranges are judgement,
+                    :data:`SENSOR_UNCHECKED` says why);
+    ``judgement``   our reading of the scene where nothing above gives a number, with the
+                    reason (a quotation of the paper that gives no number is judgement).
 
 Units are in :attr:`Assumption.unit` (metres, seconds, m/s, per second, fractions).
 
@@ -51,11 +53,27 @@ PAPER_INFO = ("\"participants are instructed to walk to the robot when they see 
               "interact\" (sec. 3.3)")
 PAPER_WAITER = ("\"a single user performing the same number of interacting and non-interacting "
                 "actions\" (sec. 3.2); nothing on how close the non-interacting walks come")
-KINECT_DEPTH = ("Toelgyessy et al. 2021, Sensors 21(2):413: Azure Kinect depth error grows with "
-                "distance (unchecked: quoted from memory)")
-KINECT_BODY = ("Albert et al. 2020, Sensors 20(18):5104; Romeo et al. 2021, Sensors 21(3):984: "
-               "joint scatter 1-2 cm near, several cm at 3-5 m, more lost and left/right-swapped "
-               "skeletons far away (unchecked: quoted from memory)")
+#: the sensor evaluations the tracker's ranges were read from; their numbers could not be
+#: re-read for this table (no copy of the papers or of a datasheet is in ../shared), so the
+#: ranges built on them are judgement, said with this reason
+SENSOR_UNCHECKED = ("judgement, not a sensor figure: the evaluation could not be re-read here "
+                    "(no copy of it or of a datasheet in ../shared), so no number of it is "
+                    "quoted")
+KINECT_DEPTH = ("our reading of Toelgyessy et al. 2021, Sensors 21(2):413 (Azure Kinect depth "
+                "error grows with distance); " + SENSOR_UNCHECKED)
+KINECT_BODY = ("our reading of Albert et al. 2020, Sensors 20(18):5104 and Romeo et al. 2021, "
+               "Sensors 21(3):984 (joint scatter grows with range; more lost and left/right-"
+               "swapped skeletons far away); " + SENSOR_UNCHECKED)
+#: the real recordings' statistics a range is built from (intent.study.worlds.
+#: recording_statistics computes them; tests/study/test_worlds.py checks the ranges against
+#: them where ../shared/data is present)
+RECORDED_SPEEDS = ("the per-set medians of the real recordings' walking speeds (UCY zara01 "
+                   "1.21, zara02 1.21, ETH hotel 1.48 m/s), rounded outward to 0.05 m/s, with "
+                   "the paper's 1.35 m/s (Bohannon & Williams Andrews 2011) inside")
+RECORDED_STOPS = ("the real recordings' pedestrian stops (184 runs under 0.2 m/s of at least "
+                  "0.8 s, pooled over UCY zara01, zara02 and ETH hotel): median 4.0 s, upper "
+                  "quartile 8.1 s; the longest stop of one who turns away lies between them "
+                  "(rounded outward to 0.5 s)")
 SOURCE_KINDS = ("paper", "recordings", "sensor", "judgement")
 #: the simulated scenarios (:func:`intent.simulate.simulate`)
 SCENARIO_NAMES = ("coffee", "waiter", "info")
@@ -73,7 +91,8 @@ class Assumption:
     ``high``: the plausible range (``unit``). ``source_kind`` (:data:`SOURCE_KINDS`) and
     ``source``: where the range comes from. ``in_view``: the claims the default was set with
     in view (empty: set without a claim in view). ``recording_stat``: the name of a statistic
-    of the real recordings shown beside it (``speed_median_mps``, ``stop_median_s``), or None.
+    of the real recordings its range is built from, shown beside it (``speed_median_mps``,
+    ``stop_median_s``), or None.
     ``scenarios``: the scenarios whose simulated data it reaches (:data:`SCENARIO_NAMES`;
     empty: the scenario of ``world``).
     """
@@ -125,20 +144,23 @@ _ALL, _COFFEE = SCENARIO_NAMES, ("coffee",)
 ASSUMPTIONS: tuple[Assumption, ...] = (
     # coffee: the people who do not use the machine, and those who do
     _a("coffee_mingler_min_d", "coffee", "mingle_d", 0, 1.15, 0.6, 1.15, "m",
-       "closest standing spot of people hanging around the machine", "paper",
-       PAPER_MINGLE + "; set beyond arm's reach of the machine: 1.15 m (0.65 m in the "
-       "near-machine world of the label-noise sensitivity)", ("15", "1", "4")),
+       "closest standing spot of people hanging around the machine", "judgement",
+       "the paper gives no distance: " + PAPER_MINGLE + "; set beyond arm's reach of the "
+       "machine: 1.15 m (0.65 m in the near-machine world of the label-noise sensitivity)",
+       ("15", "1", "4")),
     _a("coffee_chatter_min_d", "coffee", "chat_min_d", None, 1.2, 0.7, 1.2, "m",
-       "closest standing spot of chatting groups", "paper",
-       PAPER_DISTRACTORS + "; set beyond arm's reach of the machine: 1.2 m (0.75 m in the "
-       "near-machine world of the label-noise sensitivity)", ("15", "1", "4")),
+       "closest standing spot of chatting groups", "judgement",
+       "the paper gives no distance: " + PAPER_DISTRACTORS + "; set beyond arm's reach of "
+       "the machine: 1.2 m (0.75 m in the near-machine world of the label-noise sensitivity)",
+       ("15", "1", "4")),
     _a("coffee_companion_min_d", "coffee", "companion_d", 0, 1.1, 0.7, 1.1, "m",
        "closest spot of a colleague keeping a user company", "judgement",
        "a companion waits beside the user, outside arm's reach of the machine: 1.1 m (0.75 m in "
        "the near-machine world of the label-noise sensitivity)", ("15",)),
     _a("coffee_brush_fraction", "coffee", "mingle_brush_fraction", None, 0.15, 0.0, 0.5, "",
-       "share of the minglers' moves that brush past the machine inside 1 m", "paper",
-       PAPER_MINGLE + " (how often they come inside 1 m is not said)", ()),
+       "share of the minglers' moves that brush past the machine inside 1 m", "judgement",
+       "the paper gives no share: " + PAPER_MINGLE + " (how often they come inside 1 m is not "
+       "said)", ()),
     _a("coffee_user_spot_far", "coffee", "machine_spot_x", 1, 0.6, 0.5, 0.9, "m",
        "farthest spot a user stands at while making a coffee", "paper",
        PAPER_HEURISTIC + ": users stand within 1 m; how far inside is not said", ("15",)),
@@ -153,17 +175,19 @@ ASSUMPTIONS: tuple[Assumption, ...] = (
     _a("coffee_passer_check", "coffee", "passer_check_fraction", None, 0.15, 0.0, 0.4, "",
        "share of passers-by who slow down and look at the machine without stopping",
        "judgement", "a distractor the paper does not list; our reading of a corridor scene", ()),
-    _a("coffee_walking_speed", "coffee", "speed_mean", None, 1.35, 1.1, 1.45, "m/s",
-       "mean preferred walking speed", "recordings",
-       "the paper's 1.35 m/s (Bohannon & Williams Andrews 2011); the real recordings' median "
-       "walking speed shown beside", (), "speed_median_mps"),
+    _a("coffee_walking_speed", "coffee", "speed_mean", None, 1.35, 1.2, 1.5, "m/s",
+       "mean preferred walking speed", "recordings", RECORDED_SPEEDS, (), "speed_median_mps"),
+    _a("coffee_turn_away_stop", "coffee", "change_s", 1, 4.0, 4.0, 8.5, "s",
+       "longest stop of one who walks up to the machine and turns away (queue, no cups)",
+       "recordings", RECORDED_STOPS, (), "stop_median_s"),
     _a("coffee_turn_far", "coffee", "turn_y", 1, 2.8, 1.8, 3.5, "m",
        "farthest point along the corridor where users turn toward the machine", "judgement",
        "sets how early heading and gaze announce a user; not in the paper", ("19a",)),
     # waiter
     _a("waiter_difficult_fraction", "waiter", "difficult_pass_fraction", None, 0.6, 0.2, 0.8,
-       "", "share of the non-interacting walks that come as close as a taker", "paper",
-       PAPER_WAITER + "; 0.6, so that closest approach alone falls below AUROC 0.90",
+       "", "share of the non-interacting walks that come as close as a taker", "judgement",
+       "the paper gives no share: " + PAPER_WAITER + "; 0.6, so that closest approach alone "
+       "falls below AUROC 0.90",
        ("16a", "16b", "9")),
     _a("waiter_difficult_slow", "waiter", "difficult_slow", 0, 0.55, 0.4, 0.8, "",
        "slowest pace (fraction of walking speed) of a difficult pass", "judgement",
@@ -174,8 +198,9 @@ ASSUMPTIONS: tuple[Assumption, ...] = (
        ("17", "19b")),
     # info
     _a("info_pass_near_fraction", "info", "pass_near_fraction", None, 0.6, 0.2, 0.8, "",
-       "share of the walks past that first come as close as a toucher", "paper",
-       PAPER_INFO + "; 0.6 rather than 0.3, so that closest approach falls below 0.90",
+       "share of the walks past that first come as close as a toucher", "judgement",
+       "the paper gives no share: " + PAPER_INFO + "; 0.6 rather than 0.3, so that closest "
+       "approach falls below 0.90",
        ("10", "16a", "16b")),
     _a("info_touch_delay", "info", "touch_delay_s", 0, 1.0, 0.3, 1.5, "s",
        "shortest time from stopping to touching the head", "judgement",
@@ -186,13 +211,14 @@ ASSUMPTIONS: tuple[Assumption, ...] = (
        "\"pretend that they do not have time\": they hardly slow; not quantified", ("10",)),
     # the tracker
     _a("tracker_noise_slope", "tracker", "pos_sigma_per_m", None, 0.006, 0.003, 0.012, "m/m",
-       "growth of the position noise sd per metre of range", "sensor", KINECT_DEPTH, (),
+       "growth of the position noise sd per metre of range", "judgement", KINECT_DEPTH, (),
        scenarios=_ALL),
     _a("tracker_id_switch_rate", "tracker", "id_switch_rate_hz", None, 0.002, 0.0005, 0.01,
-       "1/s", "ID switches per second of a tracked person (at 3 m)", "sensor", KINECT_BODY, (),
-       scenarios=_COFFEE),
+       "1/s", "ID switches per second of a tracked person (at 3 m)", "judgement", KINECT_BODY,
+       (), scenarios=_COFFEE),
     _a("tracker_flip_rate", "tracker", "flip_rate_hz", None, 0.01, 0.002, 0.05, "1/s",
-       "180-degree torso flips per second (at 3 m)", "sensor", KINECT_BODY, (), scenarios=_ALL),
+       "180-degree torso flips per second (at 3 m)", "judgement", KINECT_BODY, (),
+       scenarios=_ALL),
     _a("tracker_close_switch_rate", "tracker", "close_switch_rate_hz", None, 0.0, 0.0, 0.05,
        "1/s", "extra ID switches per second below 0.75 m of a sensor above the machine",
        "judgement", "a body seen from above, legs out of frame; report 01's sensitivity row uses "
@@ -289,6 +315,7 @@ def field_names(world: str) -> tuple[str, ...]:
     return tuple(f.name for f in fields(WORLDS[world]))
 
 
-__all__ = ["Assumption", "ASSUMPTIONS", "BY_NAME", "SOURCE_KINDS", "SCENARIO_NAMES", "WORLDS",
+__all__ = ["Assumption", "ASSUMPTIONS", "BY_NAME", "SOURCE_KINDS", "SENSOR_UNCHECKED",
+           "RECORDED_SPEEDS", "RECORDED_STOPS", "SCENARIO_NAMES", "WORLDS",
            "read_by", "default_worlds",
            "worlds_with", "check_defaults", "field_names", "family_design"]

@@ -41,7 +41,8 @@ from .robots import robot_study, robot_controls_table, static_predictions
 from .anchoring import anchoring_comparison, anchoring_configs, anchoring_table
 from .worlds import assumptions_table, recording_statistics
 from .family import (FamilyProtocol, FAMILY_PROTOCOL, NOT_IN_FAMILY, FAMILY_FIGURES,
-                     family_protocol, family_protocol_table, family_study, claims_over_worlds,
+                     family_protocol, family_protocol_table, family_study, family_cost_table,
+                     claims_over_worlds,
                      readings_table, world_table, over_worlds_table, main_run_claims,
                      headline_worlds)
 from .family_claims import decided_by_false_hits, false_hits_table
@@ -66,7 +67,8 @@ __all__ = ["StudyData", "load_data", "describe_data", "resolve_n_sequences", "ca
            "anticipation_ablation", "view_blocks", "anchoring_comparison", "anchoring_configs",
            "anchoring_table", "assumptions_table", "recording_statistics", "FamilyProtocol",
            "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "FAMILY_FIGURES", "family_protocol",
-           "family_protocol_table", "family_study", "claims_over_worlds", "readings_table",
+           "family_protocol_table", "family_study", "family_cost_table", "claims_over_worlds",
+           "readings_table",
            "world_table", "over_worlds_table", "main_run_claims", "seed_spread_study",
            "training_seed_spread", "spread_summary", "spread_reference", "headline_worlds", "SPREAD_CONFIGS",
            "attach_worlds", "worlds_text", "meeting", "decided_by_false_hits",

@@ -6,7 +6,9 @@ training seeds, on both views (the paper's protocol and the anticipation view).
 What a world runs, in the order of the notebooks: the coffee data, its self-labels against the
 simulator's truth (01); the ablation grid of every model and feature set with its intervals and
 its anticipation view (02, 03, the velocity tests); the sequence-level study of the LSTM on f5
-with its controls (04); the waiter days and the transfer to the info robot (06). It does not run
+with its controls (04); the waiter days and the transfer to the info robot (06); anticipation as
+the robot meets people on the coffee room, the waiter and the info robot, the measurement the
+notebooks' before-arrival readings use (:func:`world_meetings`). It does not run
 the SSL days (05: twenty shuffled runs of ten daily retrains per world do not fit the budget),
 so claims 8 and 8b are ``not available`` in every world (:data:`NOT_IN_FAMILY`). Each world's
 headlines have the shape of the notebooks', so the same claim rules judge them
@@ -31,7 +33,7 @@ from .. import evaluate
 from ..config import QUICK_MODEL_PARAMS, mode_value
 from ..models import make_model
 from ..simulate.assumptions import BY_NAME, family_design, worlds_with
-from . import paper
+from . import meeting, paper
 from .claims import evaluate_claims
 from .data import load_data
 from .robots import robot_study
@@ -183,12 +185,40 @@ def world_headlines(worlds: dict, *, sim_seed: int, train_seed: int,
                                 "lstm_f1": grid[("lstm", "f1")]})
     rs = robot_study(waiter, info, lstm, "f5", n_days=p.waiter_days, seed=seed,
                      n_boot=p.n_boot_seq, threshold=paper.TRANSFER_THRESHOLD)
+    meet = world_meetings(coffee, waiter, info, grid, rs, protocol=p, seed=seed)
     heads = {"01-labeling": headline_labeling(coffee, label_quality(coffee, seed=seed)),
              "02-feature-ablation": headline_ablation(table, view_table),
              "03-per-bin-auroc": headline_per_bin(table, vt, view_table, view_vt),
-             "04-sequence-level": headline_sequence_level(sm, study=seq),
-             "06-robot-scenarios": headline_robot(rs["days"], rs["transfer"], study=rs)}
+             "04-sequence-level": headline_sequence_level(sm, study=seq,
+                                                          meeting=meet["coffee"]),
+             "06-robot-scenarios": headline_robot(rs["days"], rs["transfer"], study=rs,
+                                                  meetings=[meet["waiter"], meet["info"]])}
     return jsonable(heads)
+
+
+#: the predictors a world measures as the robot meets people: the claims read the LSTM on f5
+#: beside the LSTM on distance alone (f1) and the six anticipation controls
+MEETING_PREDICTORS = ("lstm_f5", "lstm_f1")
+
+
+def world_meetings(coffee, waiter, info, grid: dict, robots: dict, *,
+                   protocol: FamilyProtocol, seed: int) -> dict:
+    """Anticipation as the robot meets people (:func:`intent.study.meeting.measure`, the
+    measurement of notebooks 04 and 06) in one world: ``coffee`` on the ablation's out-of-fold
+    LSTM on f5 and f1 (``grid``: ``(model, feature set)`` -> predictions), ``waiter`` on their
+    last day's held-out predictions and ``info`` on the waiter models untouched (``robots``:
+    :func:`intent.study.robots.robot_study`'s result), each beside the six anticipation
+    controls, with ``protocol.n_boot`` person-bootstrap replicates (the notebooks pass their
+    ``n_boot``). Returns place -> measurement."""
+    p = protocol
+    common = dict(source="simulated", n_boot=p.n_boot, seed=seed, n_folds=p.n_folds)
+    coffee_preds = {k: v for k, v in grid.items() if "_".join(k) in MEETING_PREDICTORS}
+    robot = robots["predictions"]
+    return {"coffee": meeting.measure(coffee.labelled, coffee_preds, place="coffee", **common),
+            "waiter": meeting.measure(waiter.labelled, dict(robot["waiter"]), place="waiter",
+                                      **common),
+            "info": meeting.measure(info.labelled, dict(robot["transfer"]), place="info",
+                                    setting="transfer", **common)}
 
 
 def _statistic(v) -> float:
@@ -255,12 +285,57 @@ def run_world(values: dict, *, world: int, sim_seed: int, train_seed: int,
     heads, records, counts = fits_of(lambda: world_headlines(
         worlds_with(values), sim_seed=sim_seed, train_seed=train_seed, protocol=protocol,
         quick=quick), n_jobs)
+    cpu = time.process_time() - c0
     return {"world": int(world), "values": {k: float(v) for k, v in values.items()},
             "sim_seed": int(sim_seed), "train_seed": int(train_seed),
             "readings": claim_readings(heads), "numbers": _key_numbers(heads),
             "seconds": round(time.perf_counter() - t0, 1),
-            "cpu_seconds": round(time.process_time() - c0, 1),
+            "cpu_seconds": round(cpu, 1),
+            "cpu_seconds_cold": round(cold_cpu_seconds(cpu, records), 1),
             "fit_records": records, "cache_counts": counts}
+
+
+#: the family (world 0 over its seeds and the N worlds) may cost at most this many CPU
+#: seconds from an empty cache
+FAMILY_BUDGET_CPU_S = 3000.0
+
+
+def cold_cpu_seconds(cpu_seconds: float, fit_records: list[dict]) -> float:
+    """What a run that took ``cpu_seconds`` here costs from an empty cache: its fits read back
+    from the cache counted at the CPU seconds they took when they ran (recorded with each fit,
+    ``fit_records`` as :func:`intent.study.seeds.fits_of` returns them). A fit run in another
+    process than the one timed is not in ``cpu_seconds``: run the world with ``n_jobs=1``."""
+    return float(cpu_seconds) + sum(float(r.get("cpu_seconds") or 0.0)
+                                    for r in fit_records if r.get("cached"))
+
+
+def family_cost(worlds: list[dict], budget_cpu_s: float = FAMILY_BUDGET_CPU_S) -> dict:
+    """The family's CPU seconds from an empty cache (the runs' ``cpu_seconds_cold``), per run,
+    against ``budget_cpu_s``; ``within_budget`` is None where a run lacks its cost."""
+    cold = [w.get("cpu_seconds_cold") for w in worlds]
+    if not cold or any(c is None for c in cold):
+        return {"runs": len(worlds), "cpu_seconds_cold": None, "cpu_seconds_per_run": None,
+                "budget_cpu_seconds": float(budget_cpu_s), "within_budget": None}
+    total = round(float(sum(cold)), 1)
+    return {"runs": len(worlds), "cpu_seconds_cold": total,
+            "cpu_seconds_per_run": round(total / len(worlds), 1),
+            "budget_cpu_seconds": float(budget_cpu_s),
+            "within_budget": bool(total <= budget_cpu_s)}
+
+
+def family_cost_table(family: dict) -> pd.DataFrame:
+    """What the family cost (:func:`family_cost` of :func:`family_study`'s result) beside what
+    this run spent on it (fits read back from the cache cost nothing here)."""
+    cost = family.get("cost") or family_cost(family["worlds"])
+    here = sum(float(w.get("cpu_seconds") or 0.0) for w in family["worlds"])
+    rows = [("runs (world 0 over its seeds, then the worlds)", cost["runs"]),
+            ("CPU seconds from an empty cache", cost["cpu_seconds_cold"]),
+            ("CPU seconds a run, from an empty cache", cost["cpu_seconds_per_run"]),
+            ("budget (CPU seconds)", cost["budget_cpu_seconds"]),
+            ("within the budget", {True: "yes", False: "no", None: "not measured"}[
+                cost["within_budget"]]),
+            ("CPU seconds in this run (the workers')", round(here, 1))]
+    return pd.DataFrame(rows, columns=["", "family"]).set_index("")
 
 
 def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False,
@@ -273,7 +348,9 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
     in ``n_jobs`` worker processes (default :func:`intent.evaluate.default_n_jobs`), each fitting
     serially. The workers' fits join this process's census (steps named "family ..."). Returns
     ``design`` (DataFrame, one row per world 1..N), ``worlds`` (the records of
-    :func:`run_world`, world 0 first, without their fit records), ``protocol``, ``seconds``.
+    :func:`run_world`, world 0 first, without their fit records), ``protocol``, ``seconds``
+    and ``cost`` (:func:`family_cost`: its CPU seconds from an empty cache against
+    :data:`FAMILY_BUDGET_CPU_S`).
     (The training-seed spread of the main configurations is report 03's:
     :func:`intent.study.seeds.seed_spread_study`.)"""
 
@@ -290,7 +367,7 @@ def family_study(protocol: FamilyProtocol, *, seed: int = 0, quick: bool = False
     t0 = time.perf_counter()
     out = run_in_workers(tasks, n_jobs, step_prefix="family ")
     return {"design": design, "worlds": out, "protocol": asdict(protocol),
-            "seconds": round(time.perf_counter() - t0, 1)}
+            "seconds": round(time.perf_counter() - t0, 1), "cost": family_cost(out)}
 
 
 def main_run_claims(run) -> dict[str, dict]:
@@ -304,5 +381,7 @@ def main_run_claims(run) -> dict[str, dict]:
 
 __all__ = ["FamilyProtocol", "FAMILY_PROTOCOL", "NOT_IN_FAMILY", "CLAIM_GROUPS",
            "FAMILY_FIGURES", "family_protocol", "family_protocol_table", "main_run_claims",
-           "headline_worlds", "world_headlines", "claim_readings", "run_world", "family_study",
+           "headline_worlds", "world_headlines", "world_meetings", "MEETING_PREDICTORS",
+           "claim_readings", "run_world", "family_study", "FAMILY_BUDGET_CPU_S",
+           "cold_cpu_seconds", "family_cost", "family_cost_table",
            "readings_table", "claims_over_worlds", "world_table", "over_worlds_table"]

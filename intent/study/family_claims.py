@@ -440,7 +440,7 @@ def headline_worlds(family: dict, summary: dict, main: dict | None = None,
          "worlds": tab.reset_index().to_dict(orient="records"),
          "per_world": _with_seed_noise(per_world_records(family), summary),
          "not_in_family": NOT_IN_FAMILY, "seconds": family["seconds"], "n_worlds": n,
-         "decided_by_false_hits": false_hits}
+         "decided_by_false_hits": false_hits, "cost": family.get("cost")}
     invalid = [c for c, e in summary.items() if e["family_protocol"]["valid"] is False]
     h["summary"] = {"worlds": n,
                     "claims not judged in the family (world 0 differs from the main run)":
@@ -454,6 +454,12 @@ def headline_worlds(family: dict, summary: dict, main: dict | None = None,
                     "largest |Spearman rho| between two assumptions of the design":
                         design_largest_rho(family["design"]),
                     "family run time (s)": family["seconds"]}
+    cost = family.get("cost") or {}
+    if cost.get("cpu_seconds_cold") is not None:
+        h["summary"]["family cost from an empty cache (CPU s)"] = (
+            f"{cost['cpu_seconds_cold']:,.0f} over {cost['runs']} runs, "
+            f"{cost['cpu_seconds_per_run']:,.0f} a run ({cost['budget_cpu_seconds']:,.0f}: "
+            f"{'within' if cost['within_budget'] else 'over'})")
     if false_hits and false_hits.get("any_hit_share") is not None:
         ci = false_hits["any_hit_ci"]
         h["summary"]["share of noise draws in which \"decided by\" names an assumption"] = (

@@ -32,13 +32,49 @@ def recording_statistics(real: dict | None = None) -> dict:
     return out
 
 
+#: how a range is built from the recordings (:func:`ranges_from_recordings`): statistic name
+#: -> (the per-track-table statistic, its unit, the rounding step of the range, how its ends
+#: are read: "per-set medians" spans the sets' medians, "median to upper quartile" the pooled
+#: median to the pooled upper quartile)
+RECORDED_RANGES = {"speed_median_mps": ("speed_mps", "m/s", 0.05, "per-set medians"),
+                   "stop_median_s": ("stop_s", "s", 0.5, "median to upper quartile")}
+
+
+def _outward(lo: float, hi: float, step: float) -> tuple[float, float]:
+    return (round(float(np.floor(lo / step + 1e-9) * step), 6),
+            round(float(np.ceil(hi / step - 1e-9) * step), 6))
+
+
+def ranges_from_recordings(real: dict | None = None) -> dict:
+    """The range (low, high, in the statistic's unit) the real recordings give each
+    :attr:`Assumption.recording_stat` of :data:`RECORDED_RANGES`, rounded outward to its step:
+    walking speed spans the per-set medians; a stop runs from the pooled median to the pooled
+    upper quartile. ``real`` as in :func:`recording_statistics`; empty without recordings."""
+    real = load_real() if real is None else real
+    st = [walking_stats(tr) for tr in real.values()]
+    out = {}
+    for key, (stat, _, step, how) in RECORDED_RANGES.items():
+        per = [s[stat] for s in st if len(s[stat])]
+        if not per:
+            continue
+        if how == "per-set medians":
+            meds = [float(np.median(v)) for v in per]
+            out[key] = _outward(min(meds), max(meds), step)
+        else:
+            q50, q75 = np.quantile(np.concatenate(per), [0.5, 0.75])
+            out[key] = _outward(float(q50), float(q75), step)
+    return out
+
+
 def assumptions_table(real: dict | None = None) -> pd.DataFrame:
     """One row per simulator assumption: the field it sets, default, range and unit, what it
     is, the source (kind and text), the claims its default was set with in view, the scenarios
     whose data it reaches (:attr:`Assumption.scenarios`), and the real
-    recordings' statistic beside it where one bears on it (``real`` as in
-    :func:`recording_statistics`)."""
+    recordings' statistic beside it where one bears on it with the range they give
+    (:func:`ranges_from_recordings`; ``real`` as in :func:`recording_statistics`)."""
+    real = load_real() if real is None else real
     stats = recording_statistics(real)
+    built = ranges_from_recordings(real)
     rows = []
     for a in ASSUMPTIONS:
         end = "" if a.part is None else ("[min]" if a.part == 0 else "[max]")
@@ -49,7 +85,9 @@ def assumptions_table(real: dict | None = None) -> pd.DataFrame:
                      "what": a.what, "source kind": a.source_kind, "source": a.source,
                      "set with claims in view": ", ".join(a.in_view) or "none",
                      "read by": ", ".join(a.scenarios),
-                     "real recordings": rec})
+                     "real recordings": rec,
+                     "range the recordings give": ("{:g}-{:g}".format(*built[a.recording_stat])
+                                                   if a.recording_stat in built else "")})
     return pd.DataFrame(rows).set_index("assumption")
 
 
@@ -371,7 +409,8 @@ def worlds_text(w: dict | None) -> str:
             + (f" ({'; '.join(parts)})" if parts else "") + (f"; decided by {by}" if by else ""))
 
 
-__all__ = ["attach_worlds", "worlds_text", "recording_statistics", "assumptions_table",
+__all__ = ["attach_worlds", "worlds_text", "recording_statistics", "ranges_from_recordings",
+           "RECORDED_RANGES", "assumptions_table",
            "assumptions_headline", "WORLD_VERDICTS", "verdicts_over_worlds", "decided_by",
            "deciding_test", "false_discovery", "share_interval", "share_text", "decided_text",
            "flip_point", "noise_false_hits", "seed_spread_text"]

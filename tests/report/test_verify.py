@@ -107,7 +107,16 @@ def test_wall_clock_durations_are_counted_not_compared(tmp_path):
     # the two durations are left out; a lead in seconds is a result and is compared
     assert (res["differing"], res["timings"]) == (1, 2)
     assert res["largest"][0]["leaf"] == "03-per-bin-auroc/median_lead_s"
-    assert "2 wall-clock durations not compared" in verify.describe(res)
+    assert "2 durations (wall clock, CPU cost) not compared" in verify.describe(res)
+
+
+def test_cpu_costs_are_durations_too():
+    got = [k for k in ("10-worlds/cost/cpu_seconds_cold", "10-worlds/cost/within_budget",
+                       "10-worlds/summary/family cost from an empty cache (CPU s)",
+                       "10-worlds/claims/5/statistic", "10-worlds/costs[0]")
+           if verify.TIMING_LEAF.search(k)]
+    assert got == ["10-worlds/cost/cpu_seconds_cold", "10-worlds/cost/within_budget",
+                   "10-worlds/summary/family cost from an empty cache (CPU s)"]
 
 
 def test_the_ledger_and_reference_live_where_the_readme_says():

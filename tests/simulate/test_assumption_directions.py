@@ -80,6 +80,14 @@ def _user_head_off_bearing(t):
     return float(np.abs(off[m]).mean())
 
 
+def _turn_away_still_time(t):
+    """Median over the people who walk up and turn away of their time (s) standing still
+    (under 0.2 m/s) within 2.5 m of the robot."""
+    m = t["party_kind"] == "change"
+    return float(_per_track(t, m, lambda g: ((g["speed"] < 0.2) & (g["d"] < 2.5)).sum()
+                            / RATE_HZ).median())
+
+
 def _passer_slowest(t):
     m = (t["party_kind"] == "passer") & (t["d"] < 3.5)
     return float(_per_track(t, m, lambda g: g["speed"].min()).median())
@@ -156,7 +164,8 @@ CASES = {
     "coffee_stay_min": ("coffee", 8.0, _user_time_within_1m, False, -1, {}),
     "coffee_no_look_fraction": ("coffee", 0.5, _user_head_off_bearing, False, +1, {}),
     "coffee_passer_check": ("coffee", 0.4, _passer_slowest, False, -1, {}),
-    "coffee_walking_speed": ("coffee", 1.1, _walking_speed, False, -1, {}),
+    "coffee_walking_speed": ("coffee", 1.2, _walking_speed, False, -1, {}),
+    "coffee_turn_away_stop": ("coffee", 8.5, _turn_away_still_time, False, +1, {}),
     "coffee_turn_far": ("coffee", 3.5, _user_turn_distance, False, +1, {}),
     "waiter_difficult_fraction": ("waiter", 0.2, _near_pass_share, False, -1, {}),
     "waiter_difficult_slow": ("waiter", 0.8, _near_pass_slowest, False, +1, {}),

@@ -2,6 +2,9 @@
 the registry matches the simulator, and each parameter does what it says."""
 from __future__ import annotations
 
+import re
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -18,10 +21,32 @@ def test_the_registry_is_the_simulators_defaults():
     for a in asm.ASSUMPTIONS:
         assert a.field in asm.field_names(a.world), a.name
         assert a.source.strip() and a.what.strip()
-        if a.source_kind == "sensor":
-            assert "unchecked" in a.source or "(" in a.source      # a reference, marked
-    # every kind of source in SOURCE_KINDS is used
-    assert {a.source_kind for a in asm.ASSUMPTIONS} == set(asm.SOURCE_KINDS)
+    assert {a.source_kind for a in asm.ASSUMPTIONS} <= set(asm.SOURCE_KINDS)
+    assert sources_without_their_figure(asm.ASSUMPTIONS) == []
+
+
+def sources_without_their_figure(registry) -> list[str]:
+    """The assumptions whose source does not give what its kind promises: a paper or sensor
+    source a number, a recordings source the statistic it is built from, a judgement a
+    reason."""
+    bad = []
+    for a in registry:
+        if a.source_kind in ("paper", "sensor") and not re.search(r"\d", a.source):
+            bad.append(a.name)
+        if a.source_kind == "recordings" and not a.recording_stat:
+            bad.append(a.name)
+        if a.source_kind == "judgement" and len(a.source.split()) < 5:
+            bad.append(a.name)
+    return bad
+
+
+def test_a_source_without_its_figure_is_found():
+    a = asm.BY_NAME["coffee_user_spot_far"]
+    no_number = replace(a, source="the paper: users stand close to the machine")
+    no_stat = replace(asm.BY_NAME["coffee_walking_speed"], recording_stat=None)
+    terse = replace(asm.BY_NAME["coffee_stay_min"], source="a guess")
+    assert sources_without_their_figure([a, no_number, no_stat, terse]) == [
+        "coffee_user_spot_far", "coffee_walking_speed", "coffee_stay_min"]
 
 
 def test_the_check_can_fail(monkeypatch):

@@ -45,8 +45,8 @@ def test_robots_keep_their_switched_off_artefacts_and_take_the_rest():
 
 @pytest.mark.slow
 def test_a_world_changes_the_simulated_data_and_refuses_a_recording(tmp_path):
-    slow = worlds_with({"coffee_walking_speed": 1.1})
-    fast = worlds_with({"coffee_walking_speed": 1.45})
+    slow = worlds_with({"coffee_walking_speed": 1.2})
+    fast = worlds_with({"coffee_walking_speed": 1.5})
     a = load_dataset("coffee", seed=3, n_sequences=40, worlds=slow)
     b = load_dataset("coffee", seed=3, n_sequences=40, worlds=fast)
     default = load_dataset("coffee", seed=3, n_sequences=40)
@@ -490,3 +490,48 @@ def test_claim_5s_seed_noise_threshold_is_where_its_rule_turns(median):
     assert row["measured"] == pytest.approx(median)
     margin = SEED_NOISE_RULES["5"][1](row["measured"])
     assert row["verdict"] == ("holds" if margin > 0 else "fails")
+
+
+@pytest.mark.slow
+def test_a_world_reads_anticipation_as_the_robot_meets_people():
+    """A world measures its LSTM on f5 and f1 with the six anticipation controls on every
+    person (coffee room, waiter, info robot), and the claims read those records: the
+    notebooks' measurement, not the cut view."""
+    from intent.evaluate.forecasts import ANTICIPATION_CONTROLS
+
+    heads = family.world_headlines(worlds_with({}), sim_seed=0, train_seed=0,
+                                   protocol=family.family_protocol(True), quick=True)
+    for nb, places in (("04-sequence-level", {"coffee"}), ("06-robot-scenarios",
+                                                           {"waiter", "info"})):
+        recs = heads[nb]["anticipation"]
+        assert {r["place"] for r in recs} == places
+        assert {r["predictor"] for r in recs} == set(family.MEETING_PREDICTORS) | set(
+            ANTICIPATION_CONTROLS)
+        assert heads[nb]["anticipation_view"]["metric"] == "auroc_matched"
+    got = {r["id"]: r for r in family.claim_readings(heads) if r["view"] == "paper"}
+    for cid in ("19a", "19b", "19c"):
+        # the records are there: a verdict, or no verdict for too few interacting people
+        assert "needs the anticipation records" not in got[cid]["why"], got[cid]
+        assert got[cid]["verdict"] != "not available" or "interacting people" in got[cid]["why"]
+
+
+def test_a_cold_run_counts_its_cached_fits_at_their_recorded_cost():
+    recs = [{"cached": True, "cpu_seconds": 40.0}, {"cached": False, "cpu_seconds": 25.0},
+            {"cached": True, "cpu_seconds": None}]
+    # 30 CPU s here (the 25 s fit that ran among them) and 40 s of fits read back
+    assert family.cold_cpu_seconds(30.0, recs) == 70.0
+    worlds = [{"cpu_seconds_cold": 1000.0}, {"cpu_seconds_cold": 1500.0}]
+    cost = family.family_cost(worlds, budget_cpu_s=3000.0)
+    assert cost == {"runs": 2, "cpu_seconds_cold": 2500.0, "cpu_seconds_per_run": 1250.0,
+                    "budget_cpu_seconds": 3000.0, "within_budget": True}
+    assert family.family_cost(worlds, budget_cpu_s=2000.0)["within_budget"] is False
+    assert family.family_cost([{"cpu_seconds_cold": None}])["within_budget"] is None
+
+
+def test_the_cost_table_says_what_the_family_costs_and_what_this_run_spent():
+    worlds = [{"cpu_seconds_cold": 200.0, "cpu_seconds": 20.0},
+              {"cpu_seconds_cold": 180.0, "cpu_seconds": 180.0}]
+    tab = family.family_cost_table({"worlds": worlds})
+    assert tab.loc["CPU seconds from an empty cache", "family"] == 380.0
+    assert tab.loc["CPU seconds in this run (the workers')", "family"] == 200.0
+    assert tab.loc["within the budget", "family"] == "yes"

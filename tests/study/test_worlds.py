@@ -6,6 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from intent.pedestrians import walking_stats
+from intent.simulate import assumptions as asm
 from intent.simulate.assumptions import ASSUMPTIONS
 from intent.study import worlds
 
@@ -21,12 +23,53 @@ def test_the_table_shows_the_recordings_statistic_beside_its_assumption():
     assert list(tab.index) == [a.name for a in ASSUMPTIONS]
     speed = tab.loc["coffee_walking_speed"]
     assert speed["real recordings"].startswith("1.25 m/s pooled; here 1.00, there 1.50")
-    assert speed["range"] == "1.1-1.45" and speed["default"] == 1.35
+    assert speed["range"] == "1.2-1.5" and speed["default"] == 1.35
+    assert speed["range the recordings give"] == "1-1.5"      # the two sets' medians
     assert tab.loc["coffee_mingler_min_d", "set with claims in view"] == "15, 1, 4"
     assert tab.loc["coffee_mingler_min_d", "sets"] == "coffee.mingle_d[min]"
     # without recordings the statistic is said to be absent, not invented
     empty = worlds.assumptions_table({})
     assert empty.loc["coffee_walking_speed", "real recordings"] == "recordings absent"
+    assert empty.loc["coffee_walking_speed", "range the recordings give"] == ""
+
+
+def _stopper(stops_s) -> pd.DataFrame:
+    """One track that walks 2 s, then stands still for each of ``stops_s`` (s) in turn."""
+    xs, x = [], 0.0
+    for stop in stops_s:
+        xs += [x + 1.2 * 0.4 * i for i in range(5)]
+        x = xs[-1]
+        xs += [x] * int(round(stop / 0.4))
+    return pd.DataFrame({"track_id": 0, "t": 0.4 * np.arange(len(xs)), "x": xs, "y": 0.0})
+
+
+def test_a_stop_range_runs_from_the_median_to_the_upper_quartile_rounded_outward():
+    got = worlds.ranges_from_recordings({"a": _stopper([1.2, 2.4, 3.6, 6.0, 9.6])})
+    # walking_stats reads 1.6, 2.8, 4.0, 6.4 and 9.6 s (a stop counts the step into it, the
+    # last ends with the track): median 4.0 s, upper quartile 6.4 s, so 4.0-6.5 s
+    assert got["stop_median_s"] == (4.0, 6.5)
+    assert got["speed_median_mps"] == (1.2, 1.2)
+
+
+def test_the_ranges_built_on_the_recordings_are_the_ones_they_give():
+    from intent.pedestrians import load_real
+
+    real = load_real()
+    if not real:
+        pytest.skip("needs the real pedestrian recordings in ../shared/data (../shared is "
+                    "absent)")
+    built = worlds.ranges_from_recordings(real)
+    for a in ASSUMPTIONS:
+        if a.source_kind == "recordings":
+            assert (a.low, a.high) == built[a.recording_stat], a.name
+    # the figures the sources quote are the recordings' own
+    st = [walking_stats(t) for t in real.values()]
+    for s in st:
+        assert f"{np.median(s['speed_mps']):.2f}" in asm.RECORDED_SPEEDS
+    stops = np.concatenate([s["stop_s"] for s in st])
+    q50, q75 = np.quantile(stops, [0.5, 0.75])
+    assert f"({len(stops)} runs" in asm.RECORDED_STOPS
+    assert f"median {q50:.1f} s, upper quartile {q75:.1f} s" in asm.RECORDED_STOPS
 
 
 def _design(n=12, seed=0):
