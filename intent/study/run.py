@@ -53,9 +53,18 @@ def read_report_docs(out_dir) -> dict[str, dict]:
     return out
 
 
+#: the parameters a report of another run must share to stand in for a notebook outside
+#: this run (``--only``)
+RUN_PARAMS = ("DATA", "SEED", "QUICK")
+
+
 def run_headlines(run) -> dict[str, dict]:
     """The headlines the study's other notebooks wrote in this run (same run id, same
-    directory as ``run``): notebook name -> headline; empty when they have not run.
+    directory as ``run``): notebook name -> headline; empty when they have not run. A
+    notebook ``run`` reads that is outside this run (a run of some notebooks, ``--only``)
+    is read from its previous report in the same directory when that report has this run's
+    :data:`RUN_PARAMS`; ``run.kept_headlines`` records its run id and commit (written with
+    the report as ``read_kept``).
 
     In a scheduled run the notebooks ``run`` reads the headlines of
     (``study.start(reads_headlines=...)``) may still be running when it starts: this waits
@@ -69,9 +78,18 @@ def run_headlines(run) -> dict[str, dict]:
                                                               bad.items())
             + " in this run: they did not complete, so this report cannot compare with them; "
               "mend the failed notebook and run again")
-    return {d["notebook"]: d.get("headline") or {}
-            for d in read_report_docs(run.out_dir).values()
-            if d.get("run_id") == run.run_id and d.get("notebook") != run.name}
+    docs = read_report_docs(run.out_dir)
+    out = {d["notebook"]: d.get("headline") or {} for d in docs.values()
+           if d.get("run_id") == run.run_id and d.get("notebook") != run.name}
+    for name, state in states.items():
+        d = docs.get(name)
+        if state != cores.OUTSIDE_RUN or name in out or d is None:
+            continue
+        theirs = d.get("params") or {}
+        if all(theirs.get(k) == run.params.get(k) for k in RUN_PARAMS):
+            out[name] = d.get("headline") or {}
+            run.kept_headlines[name] = {"run_id": d.get("run_id"), "commit": d.get("commit")}
+    return out
 
 
 def jsonable(obj):
@@ -122,6 +140,9 @@ class Run:
     #: the notebooks whose headlines this one reads (:func:`run_headlines`) and which may
     #: still run when it starts: it waits for them where it reads them
     reads_headlines: tuple = ()
+    #: the notebooks outside this run whose previous reports :func:`run_headlines` read:
+    #: name -> their ``run_id`` and ``commit``
+    kept_headlines: dict = field(default_factory=dict)
     #: this process's counters at the start (intent.evaluate.snapshot): the report counts
     #: its own run
     counters: dict = field(default_factory=evaluate.snapshot)
@@ -324,6 +345,7 @@ class Run:
                    "version": package_version(), "commit": git_commit(),
                    "seconds": round(time.perf_counter() - self.t0, 1),
                    "reads": list(self.reads), "reads_headlines": list(self.reads_headlines),
+                   "read_kept": dict(self.kept_headlines),
                    **census,
                    "tables": self.tables,
                    # the kernels this notebook's numbers were computed with (intent.arithmetic)

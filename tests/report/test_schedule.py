@@ -266,6 +266,32 @@ def test_run_headlines_reads_what_ended_well_and_names_what_did_not(tmp_path, ru
     assert run_headlines(run) == {"00-a": {"x": 1}}
 
 
+
+def test_a_notebook_outside_the_run_is_read_from_its_previous_report(tmp_path, run_slots):
+    import json
+
+    from intent.study.run import Run, run_headlines
+
+    params = {"DATA": "coffee", "SEED": 0, "QUICK": False}
+    run = Run(name="02-w", params={**params, "N_WORLDS": 24}, out_dir=tmp_path, run_id="r2",
+              headless=True, reads_headlines=("00-a", "01-b"))
+    (tmp_path / "00-a.json").write_text(json.dumps(
+        {"notebook": "00-a", "run_id": "r1", "commit": "abc", "params": {**params, "N": 5},
+         "headline": {"x": 1}}))
+    (tmp_path / "01-b.json").write_text(json.dumps(
+        {"notebook": "01-b", "run_id": "r0", "commit": "def", "params": {**params, "SEED": 3},
+         "headline": {"y": 2}}))
+    cores.mark_ended("00-a", cores.OUTSIDE_RUN)
+    cores.mark_ended("01-b", cores.OUTSIDE_RUN)
+    # 00-a's previous report has this run's DATA, SEED and QUICK; 01-b's another seed
+    assert run_headlines(run) == {"00-a": {"x": 1}}
+    assert run.kept_headlines == {"00-a": {"run_id": "r1", "commit": "abc"}}
+    # a notebook of this run that ended is read from this run only
+    cores.mark_ended("00-a", "ok")
+    run.kept_headlines.clear()
+    assert run_headlines(run) == {} and run.kept_headlines == {}
+
+
 def test_the_order_that_ends_sooner_in_a_simulated_run():
     from intent.report.schedule import schedule_priorities, simulated_makespan
 
