@@ -60,6 +60,10 @@ def census(reports: Path) -> dict:
     notebooks_wall = round(sum(r["wall_seconds"] or 0 for r in per_report), 1)
     cpu_total = (round(sum(r["cpu_seconds"] for r in per_report), 1)
                  if per_report and all(r["cpu_seconds"] is not None for r in per_report) else None)
+    # a run of some notebooks (--only) leaves the others' reports in place: its census mixes
+    # them with this run's, so it is kept apart from a whole run's
+    ran = [n.get("notebook") for n in run.get("notebooks") or []]
+    partial = bool(ran) and len(ran) < len(per_report)
     slots = int(run.get("slots") or 2)
     wall = run.get("wall_seconds", notebooks_wall)
     floor = None if cpu_total is None else round(cpu_total / slots, 1)
@@ -67,6 +71,7 @@ def census(reports: Path) -> dict:
                 commit=", ".join(ident["commit"]), started=min(
                     (str(d.get("started")) for d in docs if d.get("started")), default=None),
                 quick=quick, mode=run.get("mode", "sequential"),
+                partial=partial, notebooks_run=ran if partial else None,
                 slots=slots, wall_seconds_total=wall, notebook_seconds_total=notebooks_wall,
                 cpu_seconds_total=cpu_total, floor_seconds=floor,
                 wall_over_floor=None if not floor else round(wall / floor, 3),
@@ -105,10 +110,11 @@ def family_cost(doc: dict | None) -> dict | None:
 
 
 def output_path(res: dict, bench_dir: Path = BENCH_DIR) -> Path:
-    """``reproduce_<quick|full>.json``, or ``reproduce_<...>_warm.json`` for a warm run: a
-    re-render's census never replaces a cold run's."""
-    return Path(bench_dir) / (f"reproduce_{'quick' if res['quick'] else 'full'}"
-                              f"{'_warm' if res['warm'] else ''}.json")
+    """``reproduce_<quick|full>.json``, ``reproduce_<...>_warm.json`` for a warm run or
+    ``reproduce_<...>_partial.json`` for a run of some notebooks: a re-render's census never
+    replaces a cold run's, nor a part a whole."""
+    kind = "_partial" if res.get("partial") else "_warm" if res["warm"] else ""
+    return Path(bench_dir) / f"reproduce_{'quick' if res['quick'] else 'full'}{kind}.json"
 
 
 def main(argv=None):

@@ -69,6 +69,9 @@ BENCH_ABOUT = {
     "reproduce_full_warm.json": "`benchmarks/census.py`: a warm full re-render (fits read "
                                 "from the cache: not a timing).",
     "reproduce_quick.json": "`benchmarks/census.py`: the last cold `make reproduce QUICK=1`.",
+    "reproduce_full_partial.json": "`benchmarks/census.py`: a run of some notebooks "
+                                   "(`--only`), the others' reports left in place: read its "
+                                   "`notebooks_run` and their rows only.",
     "simulate.json": "`benchmarks/bench_simulate.py`: simulating and labelling the scenarios.",
     "machines.json": "`make verify` / `make verify-update`: the machines checked against "
                      "`reports/quick-reference.json`.",

@@ -111,3 +111,17 @@ def test_the_census_carries_the_familys_own_cost(tmp_path):
 def test_no_family_cost_without_report_10(tmp_path):
     _report(tmp_path, "02-feature-ablation", 40.0, [])
     assert census.census(tmp_path)["family"] is None
+
+
+def test_a_run_of_some_notebooks_is_kept_apart(tmp_path):
+    _report(tmp_path, "02-feature-ablation", 40.0, [])
+    _report(tmp_path, "10-worlds", 400.0, [])
+    (tmp_path / "run.json").write_text(json.dumps(
+        {"wall_seconds": 400.0, "slots": 2, "notebooks": [{"notebook": "10-worlds"}]}))
+    res = census.census(tmp_path)
+    assert res["partial"] is True and res["notebooks_run"] == ["10-worlds"]
+    assert census.output_path(res, tmp_path).name == "reproduce_full_partial.json"
+    (tmp_path / "run.json").write_text(json.dumps(
+        {"wall_seconds": 440.0, "slots": 2, "notebooks": [{"notebook": "02-feature-ablation"},
+                                                          {"notebook": "10-worlds"}]}))
+    assert census.census(tmp_path)["partial"] is False
