@@ -374,7 +374,7 @@ def _run_all(data, params, run, run_id, out_dir, nb_dir, only, keep_going, echo,
             cores.mark_ended(p.stem, cores.OUTSIDE_RUN)
     last = last_run_times(out_dir, plan["slots"])   # before this run replaces them
     result = RunResult(run_id=run_id, params=params, out_dir=final_dir,
-                       started=run["date"])
+                       started=run["date"], outside=[p.stem for p in every if p not in nbs])
     _remove(out_dir / "index.html")  # the staging folder holds no index until this run's
     t0 = time.perf_counter()
     record: dict = {"done": {}, "not_run": result.not_run, "timeline": {}}

@@ -360,13 +360,20 @@ def _report_rows(heads: dict, result: RunResult | None) -> list[str]:
     """The rows of the reports table: a link, the headline numbers and the files of each report
     (or why it failed / was not run), then the interactive notebooks."""
     rows = []
-    names = [r.name for r in result.results] + result.not_run if result else sorted(heads)
+    outside = [n for n in (getattr(result, "outside", []) if result else [])
+               if n in (result.kept or {}) and n in heads]
+    names = (sorted([r.name for r in result.results] + result.not_run + outside) if result
+             else sorted(heads))
     for name in names:
         r = next((x for x in (result.results if result else []) if x.name == name), None)
         h = heads.get(name, {}).get("headline", {})
         summ = _summary_text(h)
-        if r is not None and r.ok or (r is None and name in heads and result is None):
-            size = f"{r.html_bytes / 1e6:.2f} MB, {r.seconds:.0f} s" if r else ""
+        if r is not None and r.ok or (r is None and name in heads
+                                      and (result is None or name in outside)):
+            k = (result.kept or {}).get(name) if result else None
+            size = (f"{r.html_bytes / 1e6:.2f} MB, {r.seconds:.0f} s" if r else
+                    f"kept from run {html.escape(str(k.get('run_id')))}, commit "
+                    f"{html.escape(str(k.get('commit')))} (not in this run)" if k else "")
             head = heads.get(name, {})
             cache = cache_text(head, None).lstrip("; ")
             csvs = [t for t in head.get("tables") or [] if t.get("file")]
@@ -420,8 +427,11 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     """Write ``index.html`` (links, headline numbers, claims table) and ``claims.json``."""
     out_dir = Path(out_dir)
     heads = read_headlines(out_dir)
-    if result is not None:  # only the headlines of this run count
-        heads = {k: v for k, v in heads.items() if v.get("run_id") == result.run_id}
+    if result is not None:  # the headlines of this run count, and the kept reports of the
+        # notebooks it left out (--only); a failed notebook's kept report does not
+        outside = set(getattr(result, "outside", [])) & set(result.kept or {})
+        heads = {k: v for k, v in heads.items() if v.get("run_id") == result.run_id
+                 or k in outside}
     plain = {k: v.get("headline", {}) for k, v in heads.items()}
     claims = attach_worlds(evaluate_claims(plain), plain.get(WORLDS_NOTEBOOK))
     numbers = paper_numbers(plain)

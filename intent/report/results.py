@@ -38,6 +38,9 @@ class RunResult:
     #: notebook -> ``{"run_id", "commit"}`` of its previous report, kept because this run did
     #: not replace it (:func:`intent.report.staging.keep_previous`)
     kept: dict = field(default_factory=dict)
+    #: the notebooks left out of this run (``--only``): their previous reports, kept where
+    #: made with this run's DATA, SEED and QUICK, stand for them in the index and claims
+    outside: list = field(default_factory=list)
 
     @property
     def ok(self) -> bool:

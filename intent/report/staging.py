@@ -48,12 +48,18 @@ def stage(final_dir: Path, stage_dir: Path) -> None:
             shutil.copytree(p, stage_dir / p.name)
 
 
+#: the run's parameters a kept report must share (its notebook's own may differ)
+RUN_PARAMS = ("DATA", "SEED", "QUICK")
+
+
 def keep_previous(final_dir: Path, stage_dir: Path, result) -> dict:
     """Copy into ``stage_dir`` the previous complete report (HTML, headline JSON, its tables)
-    of every notebook ``result`` did not finish, when it was made with the same parameters;
-    notebook -> ``{"run_id", "commit"}`` of the kept report."""
+    of every notebook ``result`` did not finish or left out (``result.outside``), when it was
+    made with the same run parameters (:data:`RUN_PARAMS`: the notebook's own parameters may
+    differ from the run's); notebook -> ``{"run_id", "commit"}`` of the kept report."""
     kept = {}
-    for name in [r.name for r in result.results if not r.ok] + list(result.not_run):
+    for name in ([r.name for r in result.results if not r.ok] + list(result.not_run)
+                 + list(getattr(result, "outside", []))):
         html_p, json_p = final_dir / f"{name}.html", final_dir / f"{name}.json"
         if not (html_p.is_file() and json_p.is_file()):
             continue
@@ -61,7 +67,8 @@ def keep_previous(final_dir: Path, stage_dir: Path, result) -> dict:
             doc = json.loads(json_p.read_text())
         except (ValueError, OSError):
             continue
-        if doc.get("params") != result.params:
+        theirs = doc.get("params") or {}
+        if any(theirs.get(k) != result.params.get(k) for k in RUN_PARAMS):
             continue                    # another DATA / SEED / QUICK: not this run's report
         shutil.copy2(html_p, stage_dir / html_p.name)
         shutil.copy2(json_p, stage_dir / json_p.name)

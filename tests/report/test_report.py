@@ -374,6 +374,26 @@ def test_a_failed_notebook_keeps_its_previous_report(tmp_path):
     assert third.kept == {} and not (out / "01-flaky.html").exists()
 
 
+def test_a_run_of_some_notebooks_keeps_the_others_reports_in_its_index(tmp_path):
+    """--only: the notebooks left out keep their previous reports, which the index lists (with
+    their run and commit) and counts, as a failed notebook's kept report is not."""
+    d, out = tmp_path / "nbs", tmp_path / "out"
+    d.mkdir()
+    _nb(d / "00-good.py", [TABLE])
+    _nb(d / "01-other.py", [NAMED_TABLE])
+    first = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None)
+    assert first.ok
+    before = (out / "01-other.json").read_bytes()
+    second = report.run_all("coffee", 0, True, out_dir=out, nb_dir=d, echo=None, only=["00"])
+    assert second.outside == ["01-other"]
+    assert second.kept == {"01-other": {"run_id": first.run_id,
+                                        "commit": json.loads(before)["commit"]}}
+    assert (out / "01-other.json").read_bytes() == before
+    index = (out / "index.html").read_text()
+    assert f"kept from run {first.run_id}" in index and 'href="01-other.html"' in index
+    assert json.loads((out / "00-good.json").read_text())["run_id"] == second.run_id
+
+
 def test_a_second_run_into_the_same_folder_is_refused(tmp_path):
     from intent.report.staging import OutputLock
     out = tmp_path / "out"
