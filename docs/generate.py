@@ -283,7 +283,8 @@ def short(r, dagger: str = "") -> str:
 def run_facts(root: Path) -> dict:
     r = read_json(root, RUN)
     return {"run_id": need(r, "run_id", RUN), "wall_seconds": need(r, "wall_seconds", RUN),
-            "mode": r.get("mode"), "slots": r.get("slots"), "notebooks": r.get("notebooks") or []}
+            "mode": r.get("mode"), "slots": r.get("slots"), "notebooks": r.get("notebooks") or [],
+            "kept": r.get("kept") or {}}
 
 
 def bench_files(root: Path) -> list[tuple[str, object]]:
@@ -385,6 +386,12 @@ def readme_block(cf, places, run, bench, pooled: dict | None = None,
                       "the paper's trained models instead."]
     timing = f"The committed run took {seconds(run['wall_seconds'])} ({run['mode']}"
     timing += f", {run['slots']} slots)" if run.get("slots") else ")"
+    kept = run.get("kept") or {}
+    if kept:        # a run of some notebooks: the others' reports are kept from earlier runs
+        ran = ", ".join(str(n.get("notebook")) for n in run.get("notebooks") or [])
+        commits = ", ".join(sorted({str(k.get("commit")) for k in kept.values()}))
+        timing += (f" for {ran} only; the other {len(kept)} reports are kept from commit "
+                   f"{commits}")
     cold = cold_runs(bench)
     lines += ["", timing + (f"; recorded runs: {'; '.join(cold)}." if cold else ".")]
     ledger = machines_line(bench)
