@@ -37,6 +37,7 @@ CLAIMS = "reports/claims.json"
 REAL = "reports/09-anticipation.json"
 RUN = "reports/run.json"
 WORLDS = "reports/10-worlds.json"
+PER_BIN = "reports/03-per-bin-auroc.json"
 BENCH_GLOB = "benchmarks/results/*.json"
 RESULTS_PAGE = "docs/results.md"
 BENCH_PAGE = "docs/benchmarks.md"
@@ -298,7 +299,8 @@ def cold_runs(bench) -> list[str]:
         d = dict(bench).get(name)
         if isinstance(d, dict) and num(d.get("wall_seconds_total")) is not None:
             how = "warm" if d.get("warm") else "cold"
-            out.append(f"{label} {seconds(d['wall_seconds_total'])} ({how}, "
+            at = f", commit {d['commit']}" if d.get("commit") else ""
+            out.append(f"{label} {seconds(d['wall_seconds_total'])} ({how}{at}, "
                        f"`benchmarks/results/{name}`)")
     return out
 
@@ -345,7 +347,7 @@ def claims_table(cf, wf: dict) -> list[str]:
 
 # ----------------------------------------------------------------------------- outputs
 def readme_block(cf, places, run, bench, pooled: dict | None = None,
-                 wf: dict | None = None) -> str:
+                 wf: dict | None = None, spread: dict | None = None) -> str:
     lines = [START, GENERATED, ""]
     if wf:
         lines += ["The paper's claims as this run judges them (`reports/claims.json`), in "
@@ -394,7 +396,7 @@ def readme_block(cf, places, run, bench, pooled: dict | None = None,
                    f"{commits}")
     cold = cold_runs(bench)
     lines += ["", timing + (f"; recorded runs: {'; '.join(cold)}." if cold else ".")]
-    ledger = machines_line(bench)
+    ledger = " ".join(x for x in (machines_line(bench), seed_range_line(spread)) if x)
     if ledger:
         lines += ["", ledger]
     return "\n".join(lines + [END])
@@ -429,17 +431,55 @@ def pooled_line(pooled: dict | None) -> str | None:
 
 
 def machines_line(bench) -> str | None:
-    """The ledger of ``benchmarks/results/machines.json`` in one sentence: each machine,
-    what was checked and how many headline leaves differed."""
+    """The ledger of ``benchmarks/results/machines.json`` in one sentence: each machine (CPU
+    model, vendor, instruction set, arithmetic and library versions alike: one machine), how
+    often and when it was checked, and how many headline leaves differed (the most of any
+    check, and the last check's count)."""
     d = dict(bench).get("machines.json")
     rows = (d or {}).get("machines") if isinstance(d, dict) else None
     if not rows:
         return None
-    parts = [f"{r.get('cpu_model')} ({r.get('cpu_vendor')}, {r.get('capability')}, "
-             f"{r.get('arithmetic')}; `{r.get('kind')}` {r.get('date')}): "
-             f"{r.get('differing_leaves')} of {r.get('leaves')} leaves differ" for r in rows]
+    groups: dict = {}
+    for r in rows:
+        key = (r.get("cpu_model"), r.get("cpu_vendor"), r.get("capability"),
+               r.get("arithmetic"), json.dumps(r.get("libraries") or {}, sort_keys=True))
+        groups.setdefault(key, []).append(r)
+    parts = []
+    for (model, vendor, cap, arith, _), rs in groups.items():
+        kinds = {k: sum(r.get("kind") == k for r in rs) for k in
+                 dict.fromkeys(str(r.get("kind")) for r in rs)}
+        dates = sorted(str(r.get("date")) for r in rs)
+        when = dates[0] if dates[0] == dates[-1] else f"{dates[0]} to {dates[-1]}"
+        worst = max((r.get("differing_leaves") or 0) for r in rs)
+        last = rs[-1]
+        differ = ("0 differing leaves in each" if worst == 0 else
+                  f"at most {worst:,} differing leaves")
+        parts.append(f"{model} ({vendor}, {cap}, {arith}): {len(rs)} checks "
+                     f"({', '.join(f'{n} `{k}`' for k, n in kinds.items())}, {when}), {differ}"
+                     f", the last {last.get('differing_leaves'):,} of {last.get('leaves'):,}")
     return ("Machines checked by `make verify` against `reports/quick-reference.json` "
             "(`benchmarks/results/machines.json`): " + "; ".join(parts) + ".")
+
+
+def seed_range_line(spread: dict | None) -> str | None:
+    """Report 03's training-seed spread in one sentence: the range (max - min over the
+    training seeds, the data and folds fixed) of each LSTM configuration's pooled, mean per-bin
+    and sequence AUROC, the scale against which a CPU's rounding of the LSTM is read."""
+    rows = [r for r in (spread or {}).get("summary") or [] if r.get("model") == "lstm"
+            and num(r.get("range")) is not None]
+    if not rows:
+        return None
+    names = {"pooled_auroc": "pooled", "mean_bin_auroc": "mean per-bin",
+             "sequence_auroc": "sequence"}
+    by_metric: dict = {}
+    for r in rows:
+        rounded = float(f"{r['range']:.2g}")                # 2 significant digits, no e
+        two = f"{rounded:f}".rstrip("0")
+        by_metric.setdefault(r["metric"], []).append(f"{r['feature_set']} {two}")
+    seeds = ", ".join(str(s) for s in (spread.get("seeds") or []))
+    return (f"The LSTM's training-seed range (seeds {seeds}, data and folds fixed; report 03), "
+            "the scale of the digits a CPU vendor's rounding moves: " + "; ".join(
+                f"{names.get(m, m)} AUROC {', '.join(v)}" for m, v in by_metric.items()) + ".")
 
 
 def record_row(r, label: str) -> list[str]:
@@ -612,8 +652,9 @@ def outputs(root: Path) -> dict[str, str]:
         raise InputError(f"{README}: file not found under {root}")
     pooled = (read_json(root, REAL).get("headline") or {}).get("anticipation_pooled")
     wf = worlds_facts(root)
+    spread = (read_json(root, PER_BIN).get("headline") or {}).get("training_seed_spread")
     return {README: replace_block(readme.read_text(encoding="utf-8"),
-                                  readme_block(cf, places, run, bench, pooled, wf)),
+                                  readme_block(cf, places, run, bench, pooled, wf, spread)),
             RESULTS_PAGE: results_page(cf, places, run, wf).rstrip() + "\n",
             BENCH_PAGE: bench_page(bench)}
 

@@ -13,8 +13,8 @@ ROOT = Path(__file__).resolve().parents[1]
 GENERATE = ROOT / "docs" / "generate.py"
 START, END = "<!-- facts:start -->", "<!-- facts:end -->"
 #: what the generator reads and writes, relative to the root
-INPUTS = ("reports/claims.json", "reports/09-anticipation.json", "reports/10-worlds.json",
-          "reports/run.json")
+INPUTS = ("reports/claims.json", "reports/03-per-bin-auroc.json", "reports/09-anticipation.json",
+          "reports/10-worlds.json", "reports/run.json")
 OUTPUTS = ("README.md", "docs/results.md", "docs/benchmarks.md")
 
 
@@ -156,10 +156,7 @@ def test_citation_cites_the_paper():
 
 
 def test_the_pooled_sentence_says_which_anticipator_beats_the_controls():
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("docs_generate", GENERATE)
-    gen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(gen)
+    gen = _generator()
     rows = [{"predictor": "hgb_fa_2s from the other places", "kind": "anticipator",
              "difference": 0.05, "interval": [0.01, 0.09], "holds": True},
             {"predictor": "lstm_fa_2s from the other places", "kind": "anticipator",
@@ -208,3 +205,45 @@ def test_the_readme_gives_each_claim_its_verdicts_world_0_and_worlds(tmp_path):
     assert rows[cid][2:] == ["3 of 7 seeds", "11 of 24 [0.25, 0.67] (not judged); clear of "
                                              "seed noise: 1 hold, 2 fail (3 within)"]
     assert rows[skipped][2:] == ["—", "not run in the family"]
+
+
+def _generator():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("docs_generate", GENERATE)
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    return gen
+
+
+def test_the_ledger_sentence_gives_each_machine_once_with_its_worst_check():
+    gen = _generator()
+    amd = dict(cpu_model="AMD EPYC", cpu_vendor="AuthenticAMD", capability="AVX2",
+               arithmetic="pinned", libraries={"torch": "2.13.0+cpu"})
+    rows = [dict(amd, kind="verify-update", date="2026-12-24", leaves=100, differing_leaves=0),
+            dict(amd, kind="verify", date="2026-12-25", leaves=120, differing_leaves=0),
+            dict(amd, cpu_model="Intel Xeon", cpu_vendor="GenuineIntel", capability="AVX-512",
+                 kind="verify", date="2026-12-26", leaves=120, differing_leaves=7)]
+    line = gen.machines_line([("machines.json", {"machines": rows})])
+    assert line.count("AMD EPYC") == 1 and line.count("Intel Xeon") == 1
+    assert ("AMD EPYC (AuthenticAMD, AVX2, pinned): 2 checks (1 `verify-update`, 1 `verify`, "
+            "2026-12-24 to 2026-12-25), 0 differing leaves in each, the last 0 of 120") in line
+    assert "Intel Xeon (GenuineIntel, AVX-512, pinned): 1 checks" in line
+    assert "at most 7 differing leaves, the last 7 of 120" in line
+    # other library versions make another machine: its numbers need not agree
+    rows[1]["libraries"] = {"torch": "2.14.1+cpu"}
+    assert gen.machines_line([("machines.json", {"machines": rows})]).count("AMD EPYC") == 2
+    assert gen.machines_line([("machines.json", {"machines": []})]) is None
+
+
+def test_the_seed_range_sentence_reads_the_lstm_rows_of_report_03():
+    gen = _generator()
+    summary = [dict(model="lstm", feature_set="f5", metric="pooled_auroc", range=0.0026911),
+               dict(model="lstm", feature_set="f6", metric="pooled_auroc", range=0.0051883),
+               dict(model="lstm", feature_set="f5", metric="sequence_auroc", range=4.925e-05),
+               dict(model="mlp", feature_set="f5", metric="pooled_auroc", range=0.0048)]
+    line = gen.seed_range_line({"summary": summary, "seeds": [0, 1, 2]})
+    assert "(seeds 0, 1, 2," in line
+    assert "pooled AUROC f5 0.0027, f6 0.0052; sequence AUROC f5 0.000049." in line
+    assert "0.0048" not in line                             # the MLP is not the LSTM
+    assert gen.seed_range_line({"summary": summary[3:]}) is None
+    assert gen.seed_range_line(None) is None
