@@ -234,5 +234,6 @@ def memory(name: str, cache=True) -> joblib.Memory | None:
     return joblib.Memory(str(Path(CACHE_DIR if cache is True else cache) / name), verbose=0)
 
 
-__all__ = ["LIBRARIES", "PKG", "arithmetic_key", "closure", "code_key", "code_of", "imported_modules", "library_versions",
-           "memory", "module_file", "source_file", "sources_hash"]
+__all__ = ["LIBRARIES", "PKG", "arithmetic_key", "closure", "code_key", "code_of",
+           "imported_modules", "library_versions", "memory", "module_file", "source_file",
+           "sources_hash"]

@@ -26,6 +26,16 @@ ENV_HEADLESS = "INTENT_HEADLESS"
 #: notebooks the runner does not execute (explored by hand in JupyterLab; the index links them)
 INTERACTIVE_NOTEBOOKS = ("12-explore",)
 BENCH_DIR = ROOT / "benchmarks" / "results"
+#: the run's parameters every report of one run shares (a notebook's own parameters may
+#: differ): a report of another run stands in for a notebook left out of a run (``--only``)
+#: only when it has the same values (:func:`same_run_params`)
+RUN_PARAMS = ("DATA", "SEED", "QUICK")
+
+
+def same_run_params(theirs: dict, ours: dict) -> bool:
+    """Were two reports' parameters (``params`` of their JSON) those of one run: equal in each
+    of :data:`RUN_PARAMS`?"""
+    return all(theirs.get(k) == ours.get(k) for k in RUN_PARAMS)
 
 
 def _shared_data_dir() -> Path:
@@ -165,7 +175,8 @@ def git_commit() -> str:
     return head + ("+dirty" if dirty else "")
 
 
-__all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "ENV_OUT", "ENV_RUN_ID", "ENV_HEADLESS", "INTERACTIVE_NOTEBOOKS", "BENCH_DIR", "SHARED_DATA_DIR",
+__all__ = ["SCENARIOS", "is_scenario", "ROOT", "NOTEBOOKS_DIR", "REPORTS_DIR", "CACHE_DIR", "ENV_OUT", "ENV_RUN_ID", "ENV_HEADLESS", "INTERACTIVE_NOTEBOOKS", "BENCH_DIR",
+           "RUN_PARAMS", "same_run_params", "SHARED_DATA_DIR",
            "INTERACTION_RADIUS_M", "STAY_S", "WINDOW_S", "STOP_SPEED_M_S", "within", "near_robot",
            "DEFAULT_RATE_HZ", "DEFAULT_MAX_GAP_S", "DEFAULT_SOCIAL_RADIUS_M",
            "FULL_SETTINGS", "QUICK_SETTINGS", "protocol_sizes", "QUICK_MODEL_PARAMS", "QUICK_N_SEQUENCES",

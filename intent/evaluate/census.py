@@ -100,7 +100,7 @@ def fit_census(records: list[dict] | None = None) -> list[dict]:
                          epochs_median=float(ep.median()) if len(ep) else None,
                          epochs_max=int(ep.max()) if len(ep) else None,
                          at_epoch_bound=int((g["hit_cap"] == True).sum()),  # noqa: E712
-                         one_class_constant=(int(g["one_class"].fillna(False).astype(bool).sum())
+                         one_class_constant=(int((g["one_class"] == True).sum())  # noqa: E712
                                              if "one_class" in g else 0),
                          fit_seconds=round(float(g["fit_seconds"].sum()), 1),
                          cpu_seconds=round(float(g["cpu_seconds"].sum()), 1),

@@ -8,7 +8,8 @@ import json
 import os
 from pathlib import Path
 
-from ..config import INTERACTIVE_NOTEBOOKS, REPORTS_DIR, git_commit, is_scenario, package_version
+from ..config import (INTERACTIVE_NOTEBOOKS, REPORTS_DIR, RUN_PARAMS, git_commit, is_scenario,
+                      package_version)
 from ..study import plots
 from ..study.claims import (EXPLANATIONS, evaluate_claims, paper_numbers, side_by_side,
                             verdict_counts)
@@ -439,7 +440,7 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     run = run or {"run_id": "?", "version": package_version(), "commit": git_commit(),
                   "date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")}
     params = result.params if result else next(
-        ({k: v for k, v in h.get("params", {}).items() if k in ("DATA", "SEED", "QUICK")}
+        ({k: v for k, v in h.get("params", {}).items() if k in RUN_PARAMS}
          for h in heads.values()), {})
     ok = result.ok if result else True
     (out_dir / "claims.json").write_text(json.dumps(jsonable(

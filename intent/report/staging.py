@@ -17,6 +17,8 @@ import re
 import shutil
 from pathlib import Path
 
+from ..config import same_run_params
+
 #: a notebook's own folder of tables inside the reports folder: ``NN-topic``
 _NOTEBOOK_DIR = re.compile(r"^\d\d-")
 
@@ -48,15 +50,12 @@ def stage(final_dir: Path, stage_dir: Path) -> None:
             shutil.copytree(p, stage_dir / p.name)
 
 
-#: the run's parameters a kept report must share (its notebook's own may differ)
-RUN_PARAMS = ("DATA", "SEED", "QUICK")
-
-
 def keep_previous(final_dir: Path, stage_dir: Path, result) -> dict:
     """Copy into ``stage_dir`` the previous complete report (HTML, headline JSON, its tables)
     of every notebook ``result`` did not finish or left out (``result.outside``), when it was
-    made with the same run parameters (:data:`RUN_PARAMS`: the notebook's own parameters may
-    differ from the run's); notebook -> ``{"run_id", "commit"}`` of the kept report."""
+    made with the same run parameters (:func:`intent.config.same_run_params`: the notebook's
+    own parameters may differ from the run's); notebook -> ``{"run_id", "commit"}`` of the
+    kept report."""
     kept = {}
     for name in ([r.name for r in result.results if not r.ok] + list(result.not_run)
                  + list(getattr(result, "outside", []))):
@@ -67,8 +66,7 @@ def keep_previous(final_dir: Path, stage_dir: Path, result) -> dict:
             doc = json.loads(json_p.read_text())
         except (ValueError, OSError):
             continue
-        theirs = doc.get("params") or {}
-        if any(theirs.get(k) != result.params.get(k) for k in RUN_PARAMS):
+        if not same_run_params(doc.get("params") or {}, result.params):
             continue                    # another DATA / SEED / QUICK: not this run's report
         shutil.copy2(html_p, stage_dir / html_p.name)
         shutil.copy2(json_p, stage_dir / json_p.name)

@@ -26,7 +26,7 @@ from pandas.io.formats.style import Styler
 
 from .. import arithmetic, cores, evaluate
 from ..config import (CACHE_DIR, DEFAULT_RATE_HZ, FULL_SETTINGS, QUICK_MODEL_PARAMS,
-                      QUICK_SETTINGS, git_commit, package_version)
+                      QUICK_SETTINGS, git_commit, package_version, same_run_params)
 from ..features import available_feature_sets
 from ..models import make_model
 from . import plots
@@ -53,17 +53,12 @@ def read_report_docs(out_dir) -> dict[str, dict]:
     return out
 
 
-#: the parameters a report of another run must share to stand in for a notebook outside
-#: this run (``--only``)
-RUN_PARAMS = ("DATA", "SEED", "QUICK")
-
-
 def run_headlines(run) -> dict[str, dict]:
     """The headlines the study's other notebooks wrote in this run (same run id, same
     directory as ``run``): notebook name -> headline; empty when they have not run. A
     notebook ``run`` reads that is outside this run (a run of some notebooks, ``--only``)
     is read from its previous report in the same directory when that report has this run's
-    :data:`RUN_PARAMS`; ``run.kept_headlines`` records its run id and commit (written with
+    :data:`intent.config.RUN_PARAMS`; ``run.kept_headlines`` records its run id and commit (written with
     the report as ``read_kept``).
 
     In a scheduled run the notebooks ``run`` reads the headlines of
@@ -85,8 +80,7 @@ def run_headlines(run) -> dict[str, dict]:
         d = docs.get(name)
         if state != cores.OUTSIDE_RUN or name in out or d is None:
             continue
-        theirs = d.get("params") or {}
-        if all(theirs.get(k) == run.params.get(k) for k in RUN_PARAMS):
+        if same_run_params(d.get("params") or {}, run.params):
             out[name] = d.get("headline") or {}
             run.kept_headlines[name] = {"run_id": d.get("run_id"), "commit": d.get("commit")}
     return out
