@@ -346,6 +346,24 @@ def claims_table(cf, wf: dict) -> list[str]:
 
 
 # ----------------------------------------------------------------------------- outputs
+def kept_phrase(run: dict) -> str:
+    """For a run of some notebooks (``run.json`` has ``kept``): which notebooks ran and which
+    earlier commit each kept report comes from; empty for a complete run."""
+    kept = run.get("kept") or {}
+    if not kept:
+        return ""
+    ran = ", ".join(str(n.get("notebook")) for n in run.get("notebooks") or [])
+    by_commit: dict[str, list[str]] = {}
+    for name, k in sorted(kept.items()):
+        by_commit.setdefault(str(k.get("commit")), []).append(str(name)[:2])
+    if len(by_commit) == 1:
+        return (f" for {ran} only; the other {len(kept)} reports are kept from commit "
+                f"{next(iter(by_commit))}")
+    commits = "; ".join(f"{', '.join(names)} from {c}" for c, names in by_commit.items())
+    return (f" for {ran} only; the other {len(kept)} reports are kept from earlier commits "
+            f"({commits})")
+
+
 def readme_block(cf, places, run, bench, pooled: dict | None = None,
                  wf: dict | None = None, spread: dict | None = None) -> str:
     lines = [START, GENERATED, ""]
@@ -388,12 +406,7 @@ def readme_block(cf, places, run, bench, pooled: dict | None = None,
                       "the paper's trained models instead."]
     timing = f"The committed run took {seconds(run['wall_seconds'])} ({run['mode']}"
     timing += f", {run['slots']} slots)" if run.get("slots") else ")"
-    kept = run.get("kept") or {}
-    if kept:        # a run of some notebooks: the others' reports are kept from earlier runs
-        ran = ", ".join(str(n.get("notebook")) for n in run.get("notebooks") or [])
-        commits = ", ".join(sorted({str(k.get("commit")) for k in kept.values()}))
-        timing += (f" for {ran} only; the other {len(kept)} reports are kept from commit "
-                   f"{commits}")
+    timing += kept_phrase(run)
     cold = cold_runs(bench)
     lines += ["", timing + (f"; recorded runs: {'; '.join(cold)}." if cold else ".")]
     ledger = " ".join(x for x in (machines_line(bench), seed_range_line(spread)) if x)

@@ -247,3 +247,18 @@ def test_the_seed_range_sentence_reads_the_lstm_rows_of_report_03():
     assert "0.0048" not in line                             # the MLP is not the LSTM
     assert gen.seed_range_line({"summary": summary[3:]}) is None
     assert gen.seed_range_line(None) is None
+
+
+def test_the_run_sentence_names_each_kept_reports_commit():
+    gen = _generator()
+    assert gen.kept_phrase({"notebooks": [{"notebook": "00-data"}]}) == ""
+    one = {"notebooks": [{"notebook": "00-data"}],
+           "kept": {"01-labeling": {"commit": "aaa1111"}, "02-features": {"commit": "aaa1111"}}}
+    assert gen.kept_phrase(one) == (" for 00-data only; the other 2 reports are kept from "
+                                    "commit aaa1111")
+    two = {"notebooks": [{"notebook": "00-data"}, {"notebook": "03-per-bin-auroc"}],
+           "kept": {"10-worlds": {"commit": "bbb2222"}, "01-labeling": {"commit": "aaa1111"},
+                    "02-features": {"commit": "aaa1111"}}}
+    assert gen.kept_phrase(two) == (" for 00-data, 03-per-bin-auroc only; the other 3 reports "
+                                    "are kept from earlier commits (01, 02 from aaa1111; 10 "
+                                    "from bbb2222)")
