@@ -454,11 +454,17 @@ def machines_line(bench) -> str | None:
         return None
     groups: dict = {}
     for r in rows:
+        gen = r.get("cpu_generation") or {}
         key = (r.get("cpu_model"), r.get("cpu_vendor"), r.get("capability"),
-               r.get("arithmetic"), json.dumps(r.get("libraries") or {}, sort_keys=True))
+               r.get("arithmetic"), json.dumps(r.get("libraries") or {}, sort_keys=True),
+               gen.get("family"), json.dumps(gen.get("caches_kib") or {}, sort_keys=True))
         groups.setdefault(key, []).append(r)
     parts = []
-    for (model, vendor, cap, arith, _), rs in groups.items():
+    for (model, vendor, cap, arith, _, family, caches), rs in groups.items():
+        caches = json.loads(caches)
+        if family is not None:
+            cap = f"family {family}, {cap}" + (
+                f", L2 {caches['L2']:,} KiB" if caches.get("L2") else "")
         kinds = {k: sum(r.get("kind") == k for r in rs) for k in
                  dict.fromkeys(str(r.get("kind")) for r in rs)}
         dates = sorted(str(r.get("date")) for r in rs)
@@ -467,7 +473,8 @@ def machines_line(bench) -> str | None:
         last = rs[-1]
         differ = ("0 differing leaves in each" if worst == 0 else
                   f"at most {worst:,} differing leaves")
-        parts.append(f"{model} ({vendor}, {cap}, {arith}): {len(rs)} checks "
+        checks = f"{len(rs)} check" + ("s" if len(rs) != 1 else "")
+        parts.append(f"{model} ({vendor}, {cap}, {arith}): {checks} "
                      f"({', '.join(f'{n} `{k}`' for k, n in kinds.items())}, {when}), {differ}"
                      f", the last {last.get('differing_leaves'):,} of {last.get('leaves'):,}")
     return ("Machines checked by `make verify` against `reports/quick-reference.json` "

@@ -227,8 +227,14 @@ def test_the_ledger_sentence_gives_each_machine_once_with_its_worst_check():
     assert line.count("AMD EPYC") == 1 and line.count("Intel Xeon") == 1
     assert ("AMD EPYC (AuthenticAMD, AVX2, pinned): 2 checks (1 `verify-update`, 1 `verify`, "
             "2026-12-24 to 2026-12-25), 0 differing leaves in each, the last 0 of 120") in line
-    assert "Intel Xeon (GenuineIntel, AVX-512, pinned): 1 checks" in line
+    assert "Intel Xeon (GenuineIntel, AVX-512, pinned): 1 check (" in line
     assert "at most 7 differing leaves, the last 7 of 120" in line
+    # a generation the ledger names is told apart, with its family and L2
+    zen = dict(amd, kind="verify", date="2026-12-27", leaves=120, differing_leaves=0,
+               cpu_generation={"family": 26, "model": 2, "caches_kib": {"L2": 1024}})
+    line = gen.machines_line([("machines.json", {"machines": rows + [zen]})])
+    assert line.count("AMD EPYC") == 2
+    assert "AMD EPYC (AuthenticAMD, family 26, AVX2, L2 1,024 KiB, pinned): 1 check (" in line
     # other library versions make another machine: its numbers need not agree
     rows[1]["libraries"] = {"torch": "2.14.1+cpu"}
     assert gen.machines_line([("machines.json", {"machines": rows})]).count("AMD EPYC") == 2

@@ -227,6 +227,26 @@ def cpu_flags() -> frozenset[str]:
     return _cpu_flags()
 
 
+def cpu_generation(sysfs: Path | str = "/sys/devices/system/cpu/cpu0/cache") -> dict:
+    """What tells two CPUs of one model name apart (a virtual machine's "AMD EPYC" covers
+    several generations): ``family`` and ``model`` numbers of ``/proc/cpuinfo`` and the first
+    core's data and unified cache sizes in KiB (``L1d``, ``L2``, ``L3``: oneDNN chooses its
+    blocking from them); None or empty where the system does not say."""
+    def number(field):
+        v = _cpuinfo_field(field)
+        return int(v) if v is not None and v.isdigit() else None
+    caches = {}
+    for d in sorted(Path(sysfs).glob("index*")):
+        try:
+            level, kind, size = ((d / f).read_text().strip() for f in ("level", "type", "size"))
+        except OSError:
+            continue
+        if kind in ("Data", "Unified") and size[:-1].isdigit():
+            kib = int(size[:-1]) * {"K": 1, "M": 1024}.get(size[-1], 0)
+            caches["L1d" if level == "1" else f"L{level}"] = kib
+    return {"family": number("cpu family"), "model": number("model"), "caches_kib": caches}
+
+
 def machine() -> dict:
     """The CPU: model name, vendor, architecture, core count and :func:`machine_capability`."""
     return {"cpu": _cpu_model(), "vendor": _cpu_vendor(), "arch": platform.machine(),

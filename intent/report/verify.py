@@ -144,13 +144,15 @@ def _versions() -> dict:
 
 def machine_row(kind: str, result: dict | None, reference_commit: str | None,
                 seconds: float | None) -> dict:
-    """A ledger row for this machine: CPU vendor and model, ISA flags, library versions, the
+    """A ledger row for this machine: CPU vendor and model, ISA flags, generation (family,
+    model number, cache sizes: :func:`intent.arithmetic.cpu_generation`), library versions, the
     arithmetic mode, what was checked (``kind``) and how many leaves differed."""
     m = arithmetic.machine()
     flags = arithmetic.cpu_flags()
     return {"date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d"),
             "kind": kind, "cpu_vendor": m["vendor"], "cpu_model": m["cpu"], "cores": m["cores"],
             "capability": m["capability"], "isa_flags": [f for f in ISA_FLAGS if f in flags],
+            "cpu_generation": arithmetic.cpu_generation(),
             "arithmetic": arithmetic.status()["mode"], "libraries": _versions(),
             "commit": git_commit(), "reference_commit": reference_commit,
             "leaves": None if result is None else result["leaves"],
@@ -159,13 +161,19 @@ def machine_row(kind: str, result: dict | None, reference_commit: str | None,
 
 
 def _row_key(row: dict) -> tuple:
-    return (row["kind"], row["cpu_vendor"], row["cpu_model"], row["arithmetic"],
+    """One machine and one check: the CPU (vendor, model name, ISA flags, family, model
+    number and caches: one model name covers CPUs of several generations), arithmetic,
+    libraries, kind and reference."""
+    return (row["kind"], row["cpu_vendor"], row["cpu_model"], row.get("capability"),
+            tuple(row.get("isa_flags") or ()),
+            json.dumps(row.get("cpu_generation"), sort_keys=True), row["arithmetic"],
             json.dumps(row["libraries"], sort_keys=True), row["reference_commit"])
 
 
 def record(row: dict, ledger: Path | str = LEDGER) -> list[dict]:
-    """Add ``row`` to the ledger, replacing the row of the same machine, libraries, arithmetic,
-    kind and reference (the latest check of a machine is the one listed); returns the rows."""
+    """Add ``row`` to the ledger, replacing the row of the same machine (CPU and its ISA flags),
+    libraries, arithmetic, kind and reference (the latest check of a machine is the one
+    listed); returns the rows."""
     ledger = Path(ledger)
     rows = json.loads(ledger.read_text())["machines"] if ledger.exists() else []
     rows = [r for r in rows if _row_key(r) != _row_key(row)] + [row]

@@ -199,3 +199,16 @@ def test_every_report_header_names_the_kernels_and_the_machine():
     assert "arithmetic pinned (torch avx2, oneDNN AVX2, MKL_CBWR=COMPATIBLE" in line
     assert f"its own capability {arithmetic.machine_capability()}" in line
     assert _arithmetic_html({}) == ""   # a report of an older run: no line, not a guess
+
+
+def test_cpu_generation_reads_the_data_and_unified_caches(tmp_path):
+    for i, (level, kind, size) in enumerate([("1", "Data", "48K"), ("1", "Instruction", "32K"),
+                                             ("2", "Unified", "1024K"), ("3", "Unified", "32M")]):
+        d = tmp_path / f"index{i}"
+        d.mkdir()
+        for name, value in (("level", level), ("type", kind), ("size", size)):
+            (d / name).write_text(value + "\n")
+    gen = arithmetic.cpu_generation(tmp_path)
+    assert gen["caches_kib"] == {"L1d": 48, "L2": 1024, "L3": 32768}
+    assert set(gen) == {"family", "model", "caches_kib"}
+    assert arithmetic.cpu_generation(tmp_path / "absent")["caches_kib"] == {}

@@ -74,6 +74,22 @@ def test_the_ledger_keeps_one_row_per_machine_and_reference(tmp_path):
     assert json.loads(ledger.read_text())["machines"] == rows
 
 
+def test_a_cpu_of_another_instruction_set_is_another_row(tmp_path):
+    """One model name ("AMD EPYC") covers CPUs with and without AVX-512: each keeps its row."""
+    ledger = tmp_path / "machines.json"
+    row = {**verify.machine_row("verify", {"leaves": 7, "differing": 0}, "abc1234", 1.0),
+           "cpu_model": "AMD EPYC", "capability": "AVX2", "isa_flags": ["avx", "avx2"]}
+    verify.record(row, ledger)
+    wide = {**row, "capability": "AVX512", "isa_flags": ["avx", "avx2", "avx512f"]}
+    rows = verify.record(wide, ledger)
+    assert [r["capability"] for r in rows] == ["AVX2", "AVX512"]
+    rows = verify.record({**wide, "differing_leaves": 2}, ledger)   # the same CPU again
+    assert [(r["capability"], r["differing_leaves"]) for r in rows] == [("AVX2", 0),
+                                                                        ("AVX512", 2)]
+    newer = {**wide, "cpu_generation": {"family": 26, "model": 2, "caches_kib": {"L2": 1024}}}
+    assert len(verify.record(newer, ledger)) == 3                    # another generation
+
+
 def test_the_command_exits_1_on_a_difference_and_never_rewrites_the_reference(tmp_path):
     ref_dir = _reports(tmp_path / "ref", HEADLINE)
     reference, ledger = tmp_path / "quick-reference.json", tmp_path / "machines.json"
