@@ -74,6 +74,9 @@ BENCH_ABOUT = {
                                    "(`--only`), the others' reports left in place: read its "
                                    "`notebooks_run` and their rows only.",
     "simulate.json": "`benchmarks/bench_simulate.py`: simulating and labelling the scenarios.",
+    "lstm_kernels.json": "`benchmarks/bench_lstm_kernels.py`: the LSTM with oneDNN and "
+                         "without (torch's own LSTM): which forced kernel choices move its "
+                         "bits, and its training and inference rates.",
     "machines.json": "`make verify` / `make verify-update`: the machines checked against "
                      "`reports/quick-reference.json`.",
 }

@@ -1,5 +1,6 @@
 """Pinned arithmetic: the same floating-point bits on the x86-64 machines with AVX2 of one CPU
-vendor (measured: Intel; an AMD EPYC gives other LSTM bits, see "Across CPU vendors" below).
+vendor (measured: AMD EPYCs of two generations; an Intel Xeon gives other LSTM bits, see
+"Across CPU vendors" below).
 
 Which kernels the numerical libraries run is chosen at run time by the instruction set of the
 machine: torch's ATen picks its vectorised CPU kernels (DEFAULT, AVX2, AVX512), oneDNN (torch's
@@ -50,12 +51,14 @@ they tell (torch's capability, OpenBLAS's core type and threads through threadpo
 enabled features), and what the machine itself has; every report's header shows it.
 
 Across CPU vendors: under this same pin, a cold full run on an AMD EPYC (AVX2) gives other
-LSTM numbers than the committed run on an Intel Xeon (AVX-512):
+LSTM numbers than one on an Intel Xeon (AVX-512):
 1,950 of 30,266 headline leaves, every one downstream of an LSTM fit (pooled AUROC LSTM f5
-0.93566 there, 0.93586 here); the simulator, the MLP, the SVM and every other model give the
+0.93566 on Intel, 0.93586 on AMD); the simulator, the MLP, the SVM and every other model give the
 same bits. oneDNN's verbose log names the LSTM's kernels (reference RNN with its AVX2 sgemm for
-training, ``brgemm:avx2`` for inference); which of them, or MKL, rounds otherwise on AMD is not
-known. So the fingerprint (the caches' key, and what :func:`check_workers` compares) names
+training, ``brgemm:avx2`` for inference); which of them, or MKL, rounds otherwise across
+vendors is not known. torch's own LSTM (oneDNN off) depends only on MKL's pinned branch, but
+trains at a quarter to a fifth of the rate (``benchmarks/bench_lstm_kernels.py``), so oneDNN
+is kept. So the fingerprint (the caches' key, and what :func:`check_workers` compares) names
 the vendor: the machines of one vendor share their caches, another vendor's are kept apart.
 
 What the pin cannot fix: a machine without AVX2 (the pinned kernels are then unavailable; its
