@@ -192,7 +192,7 @@ def native_estimate(pinned_wall: float, census_result: dict, samples_ratio: floa
     return pinned_wall * (total - lstm * (1.0 - samples_ratio)) / total
 
 
-def quick_runs(repeats: int, samples_ratio: float) -> dict:
+def quick_runs(repeats: int, samples_ratio: float, commit: str | None = None) -> dict:
     """The cold quick run pinned and native, alternating, ``repeats`` times each; the native
     wall time estimated from each pinned run (:func:`native_estimate`) against the measured
     native one (the estimate's error), and the same estimate applied to the committed full
@@ -225,11 +225,11 @@ def quick_runs(repeats: int, samples_ratio: float) -> dict:
                          "native_estimate_s": round(full_est, 1),
                          "native_estimate_range_s": sorted(
                              [round(full_est / (1 + error), 1), round(full_est, 1)])},
-            "commit": git_commit(),
+            "commit": commit or git_commit(),
             "date": _dt.datetime.now().astimezone().isoformat(timespec="seconds")}
 
 
-def full_runs(pinned_out: Path | None) -> dict:
+def full_runs(pinned_out: Path | None, commit: str | None = None) -> dict:
     with tempfile.TemporaryDirectory(prefix="intent-bench-reports-") as tmp:
         p_out = Path(pinned_out) if pinned_out else Path(tmp) / "pinned"
         n_out = Path(tmp) / "native"
@@ -239,7 +239,7 @@ def full_runs(pinned_out: Path | None) -> dict:
     return {"pinned": pinned, "native": native,
             "pinned_over_native_wall": round(pinned["wall_seconds"] / native["wall_seconds"], 3),
             "native_against_pinned": moved,
-            "commit": git_commit(),
+            "commit": commit or git_commit(),
             "date": _dt.datetime.now().astimezone().isoformat(timespec="seconds")}
 
 
@@ -270,15 +270,17 @@ def main(argv=None) -> int:
     # part 1 is written before the full runs start: an interrupted full run keeps it
     OUT.write_text(json.dumps(result, indent=1) + "\n")
     if args.quick_runs:
+        # the commit the run started at: part 1 has written the (tracked) results file since
         result["cold_quick_runs"] = quick_runs(
-            args.repeats, result["lstm_throughput"]["pinned_over_native_samples_per_second"])
+            args.repeats, result["lstm_throughput"]["pinned_over_native_samples_per_second"],
+            result["commit"])
         OUT.write_text(json.dumps(result, indent=1) + "\n")
         q = result["cold_quick_runs"]
         print(f"cold quick run: pinned / native wall {q['pinned_over_native_wall']}; the "
               f"estimate from the census is off by {100 * q['estimate_error']:+.1f} %; the full "
               f"run natively: about {q['full_run']['native_estimate_s']} s")
     if args.full:
-        result["cold_full_run"] = full_runs(args.pinned_out)
+        result["cold_full_run"] = full_runs(args.pinned_out, result["commit"])
         OUT.write_text(json.dumps(result, indent=1) + "\n")
     thr = result["lstm_throughput"]
     print(f"LSTM samples/s pinned / native = {thr['pinned_over_native_samples_per_second']}, "
