@@ -46,18 +46,25 @@ from intent.config import BENCH_DIR, git_commit  # noqa: E402
 
 OUT = BENCH_DIR / "arithmetic.json"
 
-#: the child of part 1: prints one JSON line
-FIT_CHILD = r"""
-import json, time
-import intent
+#: a child's training rows, after its ``import intent``: 80% of the quick coffee data (100
+#: sequences, f5; folds 1-4 of 5): ``des`` (the design) and ``tr`` (the rows' indices)
+TRAIN_ROWS = r"""
 import numpy as np
-from intent import arithmetic, evaluate as ev
+from intent import evaluate as ev
 from intent.study.data import load_data
-from intent.models import make_model
 data = load_data("coffee", seed=0, n_sequences=100).labelled
 des = ev.runner.Design.of(data, "f5")
 folds = ev.fold_assignment(data, 5, 0)
 tr = np.flatnonzero(folds.reindex(des.g).to_numpy() != 0)
+"""
+
+#: the child of part 1: prints one JSON line
+FIT_CHILD = r"""
+import json, time
+import intent
+from intent import arithmetic
+from intent.models import make_model
+""" + TRAIN_ROWS + r"""
 m = make_model("lstm", seed=0, n_threads=1)
 t0 = time.perf_counter(); m.fit(des.X[tr], des.y[tr], groups=des.g[tr]); fit_s = time.perf_counter() - t0
 epochs = len(m.history_); train_s = sum(h["seconds"] for h in m.history_)

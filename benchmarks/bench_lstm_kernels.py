@@ -14,7 +14,7 @@ ATen's element-wise kernels (pinned to ``avx2``). This measures, on this machine
    probabilities. A variable whose forcing changes a path's bits is one that path depends on.
    A child pinned by ``import intent`` itself checks that the settings set by hand are the pin.
 2. **What the path costs**: the study's LSTM fit on 80% of the quick coffee data (100
-   sequences, f5, one thread) with oneDNN on and off, alternating, ``--repeats`` times each:
+   sequences, f5, one thread: ``bench_arithmetic.TRAIN_ROWS``) with oneDNN on and off, alternating, ``--repeats`` times each:
    training samples (time steps) per second of epoch time, and batch inference
    (``predict_proba`` on the same rows) samples per second. The two paths round differently,
    so their epoch counts may differ: the rate is per sample-step. Streaming (``intent.online``)
@@ -38,6 +38,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from bench_arithmetic import TRAIN_ROWS  # noqa: E402
 from intent import arithmetic  # noqa: E402
 from intent.config import BENCH_DIR, git_commit  # noqa: E402
 
@@ -65,20 +68,15 @@ print(json.dumps({"bits": hashlib.sha1(p.tobytes()).hexdigest()[:16],
                   "onednn": torch.backends.mkldnn.enabled}))
 """
 
-#: part 2's child: the study's LSTM fit on the quick coffee data, its rates (one JSON line)
+#: part 2's child: the study's LSTM fit on bench_arithmetic's training rows, its rates (one
+#: JSON line)
 RATE_CHILD = r"""
 import json, os, time
 import intent
 import torch
 torch.backends.mkldnn.enabled = os.environ["BENCH_ONEDNN"] == "1"
-import numpy as np
-from intent import evaluate as ev
-from intent.study.data import load_data
 from intent.models import make_model
-data = load_data("coffee", seed=0, n_sequences=100).labelled
-des = ev.runner.Design.of(data, "f5")
-folds = ev.fold_assignment(data, 5, 0)
-tr = np.flatnonzero(folds.reindex(des.g).to_numpy() != 0)
+""" + TRAIN_ROWS + r"""
 m = make_model("lstm", seed=0, n_threads=1)
 m.fit(des.X[tr], des.y[tr], groups=des.g[tr])
 epochs = len(m.history_); train_s = sum(h["seconds"] for h in m.history_)

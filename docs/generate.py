@@ -463,11 +463,11 @@ def machines_line(bench) -> str | None:
                gen.get("family"), json.dumps(gen.get("caches_kib") or {}, sort_keys=True))
         groups.setdefault(key, []).append(r)
     parts = []
-    for (model, vendor, cap, arith, _, family, caches), rs in groups.items():
-        caches = json.loads(caches)
-        if family is not None:
-            cap = f"family {family}, {cap}" + (
-                f", L2 {caches['L2']:,} KiB" if caches.get("L2") else "")
+    for (model, vendor, cap, arith, *_), rs in groups.items():
+        gen = rs[0].get("cpu_generation") or {}       # the same in every row of the group
+        if gen.get("family") is not None:
+            l2 = (gen.get("caches_kib") or {}).get("L2")
+            cap = f"family {gen['family']}, {cap}" + (f", L2 {l2:,} KiB" if l2 else "")
         kinds = {k: sum(r.get("kind") == k for r in rs) for k in
                  dict.fromkeys(str(r.get("kind")) for r in rs)}
         dates = sorted(str(r.get("date")) for r in rs)

@@ -361,8 +361,7 @@ def _report_rows(heads: dict, result: RunResult | None) -> list[str]:
     """The rows of the reports table: a link, the headline numbers and the files of each report
     (or why it failed / was not run), then the interactive notebooks."""
     rows = []
-    outside = [n for n in (getattr(result, "outside", []) if result else [])
-               if n in (result.kept or {}) and n in heads]
+    outside = [n for n in (result.kept_outside if result else []) if n in heads]
     names = (sorted([r.name for r in result.results] + result.not_run + outside) if result
              else sorted(heads))
     for name in names:
@@ -429,10 +428,9 @@ def build_index(out_dir: Path | str, result: RunResult | None = None,
     out_dir = Path(out_dir)
     heads = read_headlines(out_dir)
     if result is not None:  # the headlines of this run count, and the kept reports of the
-        # notebooks it left out (--only); a failed notebook's kept report does not
-        outside = set(getattr(result, "outside", [])) & set(result.kept or {})
+        # notebooks it left out (--only)
         heads = {k: v for k, v in heads.items() if v.get("run_id") == result.run_id
-                 or k in outside}
+                 or k in result.kept_outside}
     plain = {k: v.get("headline", {}) for k, v in heads.items()}
     claims = attach_worlds(evaluate_claims(plain), plain.get(WORLDS_NOTEBOOK))
     numbers = paper_numbers(plain)

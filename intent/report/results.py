@@ -43,5 +43,11 @@ class RunResult:
     outside: list = field(default_factory=list)
 
     @property
+    def kept_outside(self) -> list:
+        """The notebooks left out of this run whose previous report was kept: they count in
+        the index and claims (a failed notebook's kept report does not)."""
+        return [n for n in self.outside if n in self.kept]
+
+    @property
     def ok(self) -> bool:
         return all(r.ok for r in self.results) and not self.not_run

@@ -58,7 +58,7 @@ def keep_previous(final_dir: Path, stage_dir: Path, result) -> dict:
     kept report."""
     kept = {}
     for name in ([r.name for r in result.results if not r.ok] + list(result.not_run)
-                 + list(getattr(result, "outside", []))):
+                 + list(result.outside)):
         html_p, json_p = final_dir / f"{name}.html", final_dir / f"{name}.json"
         if not (html_p.is_file() and json_p.is_file()):
             continue

@@ -58,8 +58,8 @@ def run_headlines(run) -> dict[str, dict]:
     directory as ``run``): notebook name -> headline; empty when they have not run. A
     notebook ``run`` reads that is outside this run (a run of some notebooks, ``--only``)
     is read from its previous report in the same directory when that report has this run's
-    :data:`intent.config.RUN_PARAMS`; ``run.kept_headlines`` records its run id and commit (written with
-    the report as ``read_kept``).
+    :data:`intent.config.RUN_PARAMS`; ``run.kept_headlines`` records its run id and commit
+    (written with the report as ``read_kept``).
 
     In a scheduled run the notebooks ``run`` reads the headlines of
     (``study.start(reads_headlines=...)``) may still be running when it starts: this waits
